@@ -1,0 +1,75 @@
+cmake_minimum_required(VERSION 3.20)
+project(dyra VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+option(DYRA_BUILD_TESTS "Build the unit tests" ON)
+option(DYRA_BUILD_BENCH "Build the benchmarks" ON)
+option(DYRA_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(DYRA_WITH_SUITESPARSE "Link SuiteSparse (no module uses it yet; see README)" OFF)
+
+if(DYRA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(fmt REQUIRED)
+find_package(TBB REQUIRED)
+find_package(Random123 REQUIRED)
+if(DYRA_WITH_SUITESPARSE)
+  find_package(SuiteSparse REQUIRED)
+endif()
+
+# Version string recorded in every output: project version plus git revision.
+execute_process(COMMAND git describe --always --dirty --abbrev=12
+                WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                OUTPUT_VARIABLE DYRA_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT DYRA_GIT_REVISION)
+  set(DYRA_GIT_REVISION "unknown")
+endif()
+configure_file(cmake/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp @ONLY)
+
+add_library(dyra
+  src/state_space.cpp
+  src/plant.cpp
+  src/controller.cpp
+  src/dual_youla.cpp
+  src/hinf.cpp
+  src/sampling.cpp
+  src/montecarlo.cpp
+  src/io/config.cpp
+  src/io/delta_file.cpp
+  src/io/csv.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
+target_include_directories(dyra PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(dyra PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123::Random123
+                      tomlplusplus::tomlplusplus fmt::fmt NLopt::nlopt)
+target_compile_options(dyra PRIVATE -Wall -Wextra -Wpedantic)
+if(DYRA_WITH_SUITESPARSE)
+  target_link_libraries(dyra PRIVATE SuiteSparse::CHOLMOD)
+endif()
+
+add_executable(dyra_cli src/cli/main.cpp)
+set_target_properties(dyra_cli PROPERTIES OUTPUT_NAME dyra)
+target_link_libraries(dyra_cli PRIVATE dyra CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+target_compile_options(dyra_cli PRIVATE -Wall -Wextra)
+
+if(DYRA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DYRA_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

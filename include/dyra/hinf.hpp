@@ -1,0 +1,77 @@
+#pragma once
+// H-infinity norm of a continuous-time system by the Bruinsma-Steinbuch two-step iteration.
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <string>
+#include <vector>
+
+#include "dyra/fwd.hpp"
+#include "dyra/state_space.hpp"
+
+namespace dyra {
+
+enum class HinfStatus {
+  kNotRun,
+  kStable,    // value is the norm, to the relative tolerance
+  kUnstable,  // the norm is infinite; value is +inf
+  kFailed,    // no convergence; value is a lower bound
+};
+const char* to_string(HinfStatus status);
+
+struct HinfOptions {
+  // The result gamma satisfies gamma <= ||G||_inf <= (1 + 2 tolerance) gamma.
+  double tolerance = 1e-8;
+  // Stable means Re(lambda) < -stability_margin * ||A||_F for every pole.
+  double stability_margin = 1e-10;
+  // A Hamiltonian eigenvalue counts as imaginary when |Re| <= imaginary_tolerance |lambda| (plus a
+  // rounding floor). Generous on purpose: a false candidate costs one frequency evaluation, a
+  // missed one would cost accuracy.
+  double imaginary_tolerance = 1e-6;
+  int max_iterations = 50;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct HinfSummary {
+  HinfStatus status = HinfStatus::kNotRun;
+  double value = std::numeric_limits<double>::quiet_NaN();
+  double peak_frequency = std::numeric_limits<double>::quiet_NaN();  // rad/s; +inf for D
+  double spectral_abscissa = std::numeric_limits<double>::quiet_NaN();
+  int iterations = 0;
+  HinfOptions options;  // the options actually used
+};
+
+// Caller-owned solver: holds the workspaces, so one per thread.
+class HinfSolver {
+ public:
+  explicit HinfSolver(HinfOptions options = {});
+
+  const HinfOptions& options() const { return options_; }
+
+  HinfSummary norm(const StateSpace& sys);
+
+  // Whether ||sys||_inf > gamma, from one Hamiltonian eigenvalue problem (candidate frequencies are
+  // confirmed by sigma_max evaluations). An unstable system exceeds every gamma.
+  bool exceeds(const StateSpace& sys, double gamma);
+
+ private:
+  // Collects the frequencies w >= 0 where H(gamma) may have eigenvalues jw, sorted.
+  bool imaginary_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out);
+  // Best sigma_max over the candidates and the geometric midpoints between neighbours.
+  double best_over_candidates(const std::vector<double>& candidates, double* best_frequency);
+
+  HinfOptions options_;
+  FrequencyResponse response_;
+  Eigen::EigenSolver<Matrix> pole_solver_;
+  Eigen::EigenSolver<Matrix> hamiltonian_solver_;
+  Matrix hamiltonian_;
+  Matrix r_inverse_, scratch_;
+  Eigen::LDLT<Matrix> ldlt_;
+  std::vector<double> candidates_;
+};
+
+HinfSummary hinf_norm(const StateSpace& sys, const HinfOptions& options = {});
+bool exceeds(const StateSpace& sys, double gamma, const HinfOptions& options = {});
+
+}  // namespace dyra

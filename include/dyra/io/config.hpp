@@ -1,0 +1,54 @@
+#pragma once
+// The TOML run configuration: parsing, --set overrides, validation with precise errors, and the
+// canonical form that every output records.
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "dyra/controller.hpp"
+#include "dyra/dual_youla.hpp"
+#include "dyra/montecarlo.hpp"
+#include "dyra/plant.hpp"
+#include "dyra/sampling.hpp"
+
+namespace dyra {
+
+// A bad file, key or value. The message names the file, the key, the value and what was expected;
+// the CLI prints it and exits with status 2.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class ControllerType { kPd, kPdFiltered, kStateSpace };
+const char* to_string(ControllerType type);
+bool controller_type_from_string(const std::string& text, ControllerType* type);
+
+struct Config {
+  std::string path;  // where it was read from
+  std::string name;  // model.name, a label for tables and plots
+  PlantOptions plant;
+  UncertaintyBounds bounds;
+  ControllerType controller_type = ControllerType::kPd;
+  PdGains gains;     // pd and pd_filtered
+  double tau = 0.0;  // pd_filtered
+  Controller controller;
+  std::optional<Matrix> FG, FK;
+  MonteCarloOptions monte_carlo;
+  std::string canonical;  // the resolved configuration as TOML, overrides applied
+  std::string hash;       // FNV-1a 64 of `canonical`, hex
+
+  // Builds the model; a K0 that does not stabilize the nominal loop becomes a ConfigError.
+  DualYoulaModel make_model() const;
+};
+
+// Reads `path` and applies each "table.key=value" override (value in TOML syntax; a bare word is
+// taken as a string). Throws ConfigError.
+Config load_config(const std::string& path, const std::vector<std::string>& overrides = {});
+
+// The same, from TOML text (for tests); `origin` names it in messages.
+Config parse_config(const std::string& text, const std::string& origin, const std::vector<std::string>& overrides = {});
+
+}  // namespace dyra

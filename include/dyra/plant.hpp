@@ -1,0 +1,71 @@
+#pragma once
+// The generalized plant of the perturbed double integrator (paper App. C, Remark 8; note section 1).
+//
+//   x' = A11 x + B11 w + B13 u        x = col(q, q')
+//   z  = C11 x + D11 w + D13 u        z = col(u, z_f, [q], q'_sel), w = Delta z
+//   y  = C31 x + D31 w                y = col(q, q', q_d, q'_d, q''_d)
+
+#include <string>
+#include <vector>
+
+#include "dyra/fwd.hpp"
+
+namespace dyra {
+
+enum class Structure {
+  kRevolute,  // z_Psi = col(z_f, q'_sel): revolute joints, gravity error bounded by a constant
+  kGeneral,   // z_Psi = col(z_f, q, q'_sel): Theorem 1's general structure
+};
+const char* to_string(Structure structure);
+bool structure_from_string(const std::string& text, Structure* structure);
+
+struct PlantOptions {
+  int dof = 2;
+  Structure structure = Structure::kRevolute;
+  std::vector<int> psi_joints;      // 0-based joints where w_Psi enters; empty means all
+  std::vector<int> psi_velocities;  // 0-based joints whose q' feeds z_Psi; empty means all
+
+  bool IsValid(std::string* error) const;
+};
+
+// Delta = blkdiag(Delta_M, Delta_Psi): Delta_M is dof x dof, Delta_Psi is psi_rows x psi_cols.
+struct UncertaintyStructure {
+  Index m_size = 0;
+  Index psi_rows = 0;
+  Index psi_cols = 0;
+
+  Index rows() const { return m_size + psi_rows; }
+  Index cols() const { return m_size + psi_cols; }
+};
+
+// The two spectral norms ||Delta_M||_2, ||Delta_Psi||_2 of a block-diagonal Delta.
+struct BlockNorms {
+  double m = 0.0;
+  double psi = 0.0;
+};
+BlockNorms block_norms(const UncertaintyStructure& structure, ConstMatrixRef delta);
+
+// Throws std::invalid_argument when delta has the wrong shape or a non-zero entry off the blocks.
+void check_block_diagonal(const UncertaintyStructure& structure, ConstMatrixRef delta);
+
+struct GeneralizedPlant {
+  int dof = 0;
+  UncertaintyStructure uncertainty;
+  Matrix A11, B11, B13;
+  Matrix C11, D11, D13;
+  Matrix C31, D31;
+
+  Index states() const { return A11.rows(); }
+  Index controls() const { return B13.cols(); }
+  Index measurements() const { return C31.rows(); }
+  Index uncertainty_inputs() const { return B11.cols(); }   // w
+  Index uncertainty_outputs() const { return C11.rows(); }  // z
+
+  // Throws std::invalid_argument naming the first matrix whose size does not fit.
+  void validate() const;
+};
+
+// Builds the plant of note section 1 for `options` (which must be valid).
+GeneralizedPlant make_manipulator_plant(const PlantOptions& options);
+
+}  // namespace dyra

@@ -1,0 +1,61 @@
+#pragma once
+// Continuous-time state-space systems G(s) = C (sI - A)^-1 B + D and their frequency response.
+
+#include <Eigen/Eigenvalues>
+
+#include "dyra/fwd.hpp"
+
+namespace dyra {
+
+struct StateSpace {
+  Matrix A, B, C, D;
+
+  StateSpace() = default;
+  StateSpace(Matrix a, Matrix b, Matrix c, Matrix d);
+
+  Index states() const { return A.rows(); }
+  Index inputs() const { return B.cols(); }
+  Index outputs() const { return C.rows(); }
+
+  // Throws std::invalid_argument when the four matrices do not fit together.
+  void validate() const;
+};
+
+// Largest real part of the eigenvalues of a square matrix (-inf for an empty one).
+double spectral_abscissa(ConstMatrixRef a);
+
+// Evaluates G(jw) many times at O(n^2 (m + 1)) each: A is reduced once to Hessenberg form
+// H = Q^T A Q, and each frequency solves (jw I - H) X = Q^T B by a Hessenberg LU.
+class FrequencyResponse {
+ public:
+  FrequencyResponse() = default;
+  explicit FrequencyResponse(const StateSpace& sys) { reset(sys); }
+
+  // Re-targets the evaluator at another system, reusing storage when sizes repeat.
+  void reset(const StateSpace& sys);
+
+  // G(jw) for w >= 0, written into `out` (resized to outputs x inputs).
+  // Returns false when jw I - A is singular to working precision (a pole on the axis).
+  bool evaluate(double omega, ComplexMatrix& out);
+
+  // sigma_max(G(jw)); +inf when jw is a pole.
+  double max_singular_value(double omega);
+
+  // sigma_max(D), the gain at infinite frequency.
+  double gain_at_infinity() const { return gain_at_infinity_; }
+
+ private:
+  Matrix hessenberg_;
+  Matrix b_tilde_, c_tilde_, d_;
+  ComplexMatrix lu_, rhs_, response_;
+  Eigen::HessenbergDecomposition<Matrix> decomposition_;
+  double gain_at_infinity_ = 0.0;
+};
+
+}  // namespace dyra
+
+namespace dyra {
+// Hurwitz test with a relative margin: every eigenvalue has Re(lambda) < -margin * ||A||_F.
+// The margin keeps poles that rounding could move across the axis out of the "stable" set.
+bool is_hurwitz(ConstMatrixRef a, double relative_margin, double* abscissa = nullptr);
+}  // namespace dyra

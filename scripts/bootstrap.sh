@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs the Debian packages dyra needs (only the missing ones) and builds into $1 (default build/).
+# Usage: scripts/bootstrap.sh [BUILD_DIR] [extra cmake args...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake git pkg-config gfortran
+  libeigen3-dev libnlopt-dev libnlopt-cxx-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
+  libtbb-dev librandom123-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libslicot-dev liblapack-dev libblas-dev libsuitesparse-dev gnuplot-nox
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "dyra: installing ${missing[*]}" >&2
+  SUDO=""
+  [[ $(id -u) -ne 0 ]] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+build_dir="${1:-build}"
+shift || true
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+cmake --build "$build_dir" -j"$(nproc)"

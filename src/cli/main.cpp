@@ -1,0 +1,264 @@
+// dyra command-line interface: gamma, eval, table.
+
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dyra/dual_youla.hpp"
+#include "dyra/hinf.hpp"
+#include "dyra/io/config.hpp"
+#include "dyra/io/csv.hpp"
+#include "dyra/io/delta_file.hpp"
+#include "dyra/montecarlo.hpp"
+#include "dyra/version.hpp"
+
+namespace {
+
+using dyra::format_number;
+using nlohmann::json;
+
+constexpr int kExitUsage = 2;
+
+// Numbers in JSON: finite as numbers, infinities as the string "inf", NaN as null.
+json json_number(double value) {
+  if (std::isnan(value)) return nullptr;
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  return value;
+}
+
+struct CommonOptions {
+  std::string config;
+  std::vector<std::string> overrides;
+  bool json = false;
+};
+
+struct GammaOptions {
+  std::optional<std::uint64_t> samples, seed;
+  int threads = 0;
+  std::string worst_delta;
+};
+
+dyra::Config load(const CommonOptions& common, const GammaOptions* gamma) {
+  dyra::Config config = dyra::load_config(common.config, common.overrides);
+  if (gamma) {
+    if (gamma->samples) config.monte_carlo.samples = *gamma->samples;
+    if (gamma->seed) config.monte_carlo.seed = *gamma->seed;
+    config.monte_carlo.threads = gamma->threads;
+  }
+  return config;
+}
+
+std::string label(const dyra::Config& config) { return config.name.empty() ? config.path : config.name; }
+
+json gamma_json(const dyra::Config& config, const dyra::MonteCarloSummary& s) {
+  json j;
+  j["config"] = config.path;
+  j["config_hash"] = config.hash;
+  j["name"] = config.name;
+  j["alpha_M"] = s.bounds.alpha_M;
+  j["alpha_Psi"] = s.bounds.alpha_Psi;
+  j["p"] = s.options.p;
+  j["delta"] = s.options.delta;
+  j["gamma_hat"] = json_number(s.gamma_hat);
+  j["samples"] = s.samples;
+  j["unstable"] = s.unstable;
+  j["ill_posed"] = s.ill_posed;
+  j["failed"] = s.failed;
+  j["peak_frequency"] = json_number(s.peak_frequency);
+  j["q_bound"] = json_number(s.q_bound);
+  j["worst_index"] = s.worst_index;
+  j["seconds"] = s.seconds;
+  j["threads"] = s.threads;
+  j["seed"] = s.options.seed;
+  j["version"] = dyra::version();
+  return j;
+}
+
+int run_gamma(const CommonOptions& common, const GammaOptions& options) {
+  const dyra::Config config = load(common, &options);
+  const dyra::DualYoulaModel model = config.make_model();
+  const dyra::MonteCarloSummary s = dyra::run_monte_carlo(model, config.bounds, config.monte_carlo);
+  if (!options.worst_delta.empty()) {
+    dyra::write_delta_file(options.worst_delta, s.worst_delta,
+                           fmt::format("dyra {} worst sample {} of {} (seed {})\nconfig {} (hash {})", dyra::version(),
+                                       s.worst_index, s.samples, s.options.seed, config.path, config.hash));
+  }
+  if (common.json) {
+    std::cout << gamma_json(config, s).dump() << "\n";
+    return 0;
+  }
+  fmt::print("dyra gamma  {}\n", label(config));
+  fmt::print("  bounds        alpha_M = {}, alpha_Psi = {}\n", s.bounds.alpha_M, s.bounds.alpha_Psi);
+  if (s.options.samples > 0) {
+    fmt::print("  samples       {} (explicit), seed {}, {} threads\n", s.samples, s.options.seed, s.threads);
+  } else {
+    fmt::print("  samples       {} (p = {}, delta = {}), seed {}, {} threads\n", s.samples, s.options.p,
+               s.options.delta, s.options.seed, s.threads);
+  }
+  if (s.status == dyra::MonteCarloStatus::kUnstable) {
+    fmt::print("  gamma_hat     inf: {} of {} samples destabilize the loop (first: sample {})\n", s.unstable, s.samples,
+               s.worst_index);
+    fmt::print("  ||Q||_inf <   0 (no robustly stabilizing Q is certified)\n");
+  } else {
+    fmt::print("  gamma_hat     {:.10g} at {:.6g} rad/s (sample {})\n", s.gamma_hat, s.peak_frequency, s.worst_index);
+    fmt::print(
+        "  ||Q||_inf <   {:.6g} (Theorem 3 with gamma_hat; holds with probability >= p, confidence "
+        "1 - delta)\n",
+        s.q_bound);
+  }
+  if (s.failed > 0) fmt::print("  warning       {} norms did not converge; their lower bounds were used\n", s.failed);
+  fmt::print("  time          {:.3f} s\n", s.seconds);
+  return 0;
+}
+
+int run_eval(const CommonOptions& common, const std::string& delta_path) {
+  const dyra::Config config = load(common, nullptr);
+  const dyra::DualYoulaModel model = config.make_model();
+  const dyra::Matrix delta = dyra::read_delta_file(delta_path, model.uncertainty());
+  dyra::SampleWorkspace ws(model, config.monte_carlo.hinf);
+  const dyra::SampleEvaluation e = dyra::evaluate_sample(model, delta, ws);
+  const dyra::BlockNorms norms = dyra::block_norms(model.uncertainty(), delta);
+  // Relative slack for "inside the balls", so a witness written with 17 digits still counts.
+  const double slack = 1e-12;
+  const bool within =
+      norms.m <= config.bounds.alpha_M * (1 + slack) && norms.psi <= config.bounds.alpha_Psi * (1 + slack);
+  if (common.json) {
+    json j;
+    j["config"] = config.path;
+    j["config_hash"] = config.hash;
+    j["delta_file"] = delta_path;
+    j["hinf"] = json_number(e.stable ? e.hinf.value : std::numeric_limits<double>::infinity());
+    j["peak_frequency"] = json_number(e.stable ? e.hinf.peak_frequency : std::nan(""));
+    j["stable"] = e.stable;
+    j["well_posed"] = e.assembly == dyra::AssemblyStatus::kOk;
+    j["status"] = dyra::to_string(e.hinf.status);
+    j["spectral_abscissa"] = json_number(e.hinf.spectral_abscissa);
+    j["block_norms"] = {norms.m, norms.psi};
+    j["within_bounds"] = within;
+    j["version"] = dyra::version();
+    std::cout << j.dump() << "\n";
+  } else {
+    fmt::print("dyra eval  {}  Delta from {}\n", label(config), delta_path);
+    fmt::print("  block norms   ||Delta_M|| = {:.10g} (bound {}), ||Delta_Psi|| = {:.10g} (bound {}){}\n", norms.m,
+               config.bounds.alpha_M, norms.psi, config.bounds.alpha_Psi, within ? "" : "  OUTSIDE the bounds");
+    if (!e.stable) {
+      fmt::print("  S(Delta)      unstable{} (spectral abscissa {})\n",
+                 e.assembly == dyra::AssemblyStatus::kIllPosed ? ", loop not well posed" : "",
+                 format_number(e.hinf.spectral_abscissa));
+    } else {
+      fmt::print("  ||S||_inf     {:.10g} at {:.6g} rad/s\n", e.hinf.value, e.hinf.peak_frequency);
+    }
+  }
+  if (!within) std::fprintf(stderr, "dyra eval: warning: %s lies outside the configured bounds\n", delta_path.c_str());
+  return 0;
+}
+
+int run_table(const std::vector<std::string>& configs, const std::vector<std::string>& overrides,
+              const GammaOptions& options, const std::string& out) {
+  std::string csv;
+  csv += fmt::format("# dyra {} table, written {}\n", dyra::version(), dyra::utc_timestamp());
+  std::vector<std::string> rows;
+  fmt::print("{:<6} {:>8} {:>8} {:>14} {:>9} {:>14} {:>8}\n", "inner", "alpha_M", "alpha_Psi", "gamma_hat", "unstable",
+             "||Q||_inf <", "seconds");
+  std::fflush(stdout);
+  for (const std::string& path : configs) {
+    CommonOptions common{path, overrides, false};
+    const dyra::Config config = load(common, &options);
+    const dyra::DualYoulaModel model = config.make_model();
+    const dyra::MonteCarloSummary s = dyra::run_monte_carlo(model, config.bounds, config.monte_carlo);
+    fmt::print("{:<6} {:>8} {:>8} {:>14} {:>9} {:>14} {:>8.2f}\n", label(config), s.bounds.alpha_M, s.bounds.alpha_Psi,
+               s.status == dyra::MonteCarloStatus::kUnstable ? "inf" : fmt::format("{:.6g}", s.gamma_hat), s.unstable,
+               fmt::format("{:.6g}", s.q_bound), s.seconds);
+    std::fflush(stdout);
+    csv += fmt::format("# config {} hash {} seed {} samples {} p {} delta {}\n", path, config.hash, s.options.seed,
+                       s.samples, s.options.p, s.options.delta);
+    std::string flat = config.canonical;
+    for (char& ch : flat)
+      if (ch == '\n') ch = ' ';
+    csv += fmt::format("#   {}\n", flat);
+    rows.push_back(fmt::format("{},{},{},{},{},{},{},{},{},{},{}", label(config), format_number(s.bounds.alpha_M),
+                               format_number(s.bounds.alpha_Psi), format_number(s.gamma_hat), s.samples, s.unstable,
+                               format_number(s.q_bound), format_number(s.peak_frequency), s.worst_index, s.options.seed,
+                               fmt::format("{:.3f}", s.seconds)));
+  }
+  csv += "controller,alpha_M,alpha_Psi,gamma_hat,samples,unstable,q_bound,peak_frequency,worst_index,seed,seconds\n";
+  for (const auto& r : rows) csv += r + "\n";
+  if (!out.empty()) dyra::write_file_atomically(out, csv);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dyra: double-Youla robustness analyzer (gamma_S of the dual-Youla parameter S(Delta))"};
+  app.set_version_flag("--version", std::string(dyra::version()));
+  app.require_subcommand(1);
+
+  CommonOptions common;
+  GammaOptions gamma_options;
+  auto add_common = [&](CLI::App* sub, bool with_config) {
+    if (with_config) sub->add_option("--config", common.config, "TOML config file")->required();
+    sub->add_option("--set", common.overrides, "override a config key: TABLE.KEY=VALUE (repeatable)");
+  };
+  auto add_sampling = [&](CLI::App* sub) {
+    sub->add_option("--samples", gamma_options.samples, "explicit sample count (overrides p, delta)")
+        ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 40));
+    sub->add_option("--threads", gamma_options.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 4096));
+    sub->add_option("--seed", gamma_options.seed, "random seed");
+  };
+
+  CLI::App* gamma = app.add_subcommand("gamma", "Algorithm 1: gamma_hat = max ||S(Delta)||_inf over uniform samples");
+  add_common(gamma, true);
+  add_sampling(gamma);
+  gamma->add_flag("--json", common.json, "print one JSON object");
+  gamma->add_option("--worst-delta", gamma_options.worst_delta, "write the worst sample's Delta (eval format)");
+
+  CLI::App* eval = app.add_subcommand("eval", "evaluate ||S(Delta)||_inf for one given Delta (witness re-check)");
+  std::string delta_path;
+  add_common(eval, true);
+  eval->add_option("--delta", delta_path, "Delta file")->required();
+  eval->add_flag("--json", common.json, "print one JSON object");
+
+  CLI::App* table = app.add_subcommand("table", "gamma for several configs, as a table and a CSV");
+  std::vector<std::string> table_configs;
+  std::string table_out;
+  table->add_option("configs", table_configs, "config files")->required();
+  add_common(table, false);
+  add_sampling(table);
+  table->add_option("--out", table_out, "CSV output file");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitUsage;
+  }
+
+  try {
+    if (*gamma) return run_gamma(common, gamma_options);
+    if (*eval) return run_eval(common, delta_path);
+    if (*table) return run_table(table_configs, common.overrides, gamma_options, table_out);
+  } catch (const dyra::ConfigError& e) {
+    std::fprintf(stderr, "dyra: error: %s\n", e.what());
+    return kExitUsage;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "dyra: error: %s\n", e.what());
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "dyra: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

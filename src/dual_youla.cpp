@@ -1,0 +1,160 @@
+#include "dyra/dual_youla.hpp"
+
+#include <fmt/format.h>
+
+#include <stdexcept>
+
+namespace dyra {
+
+const char* to_string(AssemblyStatus status) {
+  switch (status) {
+    case AssemblyStatus::kOk:
+      return "ok";
+    case AssemblyStatus::kIllPosed:
+      return "ill_posed";
+  }
+  return "unknown";
+}
+
+DualYoulaModel::DualYoulaModel(GeneralizedPlant plant, Controller controller)
+    : plant_(std::move(plant)), controller_(std::move(controller)) {
+  plant_.validate();
+  gains_ = default_stabilizing_gains(plant_, controller_);
+  build();
+}
+
+DualYoulaModel::DualYoulaModel(GeneralizedPlant plant, Controller controller, StabilizingGains gains)
+    : plant_(std::move(plant)), controller_(std::move(controller)), gains_(std::move(gains)) {
+  plant_.validate();
+  build();
+}
+
+void DualYoulaModel::build() {
+  const GeneralizedPlant& p = plant_;
+  const Controller& k = controller_;
+  k.validate(p);
+  const Index nx = p.states();
+  const Index nk = k.states();
+  const Index nu = p.controls();
+  const Index ny = p.measurements();
+  check_size("F_G", nu, nx, gains_.FG);
+  check_size("F_K", ny, nk, gains_.FK);
+
+  nominal_loop_.resize(nx + nk, nx + nk);
+  nominal_loop_.topLeftCorner(nx, nx) = p.A11 + p.B13 * k.D * p.C31;
+  nominal_loop_.topRightCorner(nx, nk) = p.B13 * k.C;
+  nominal_loop_.bottomLeftCorner(nk, nx) = k.B * p.C31;
+  nominal_loop_.bottomRightCorner(nk, nk) = k.A;
+
+  double abscissa = 0.0;
+  if (!is_hurwitz(nominal_loop_, kNominalStabilityMargin, &abscissa)) {
+    throw std::invalid_argument(
+        fmt::format("controller: K0 does not stabilize the nominal loop (closed-loop spectral abscissa {:.6g}; "
+                    "expected < 0)",
+                    abscissa));
+  }
+  factor_a_ = p.A11 + p.B13 * gains_.FG;
+  if (!is_hurwitz(factor_a_, kNominalStabilityMargin, &abscissa)) {
+    throw std::invalid_argument(
+        fmt::format("controller.FG: A11 + B13 F_G is not stable (spectral abscissa {:.6g}); expected a "
+                    "stabilizing state feedback",
+                    abscissa));
+  }
+  if (nk > 0) {
+    const Matrix controller_factor = k.A + k.B * gains_.FK;
+    if (!is_hurwitz(controller_factor, kNominalStabilityMargin, &abscissa)) {
+      throw std::invalid_argument(
+          fmt::format("controller.FK: A_K + B_K F_K is not stable (spectral abscissa {:.6g}); expected a "
+                      "stabilizing feedback",
+                      abscissa));
+    }
+  }
+
+  const Index nw = p.uncertainty_inputs();
+  const Index nz = p.uncertainty_outputs();
+  loop_input_.resize(nx + nk, nw);
+  loop_input_.topRows(nx) = p.B11 + p.B13 * k.D * p.D31;
+  loop_input_.bottomRows(nk) = k.B * p.D31;
+  loop_output_.resize(nz, nx + nk);
+  loop_output_.leftCols(nx) = p.C11 + p.D13 * k.D * p.C31;
+  loop_output_.rightCols(nk) = p.D13 * k.C;
+  factor_output_ = p.C11 + p.D13 * gains_.FG;
+  measurement_output_.resize(ny, nx + nk);
+  measurement_output_.leftCols(nx) = p.C31;
+  measurement_output_.rightCols(nk) = -gains_.FK;
+  feedthrough_ = p.D11 + p.D13 * k.D * p.D31;
+  has_feedthrough_ = !feedthrough_.isZero(0.0);
+  has_d31_ = !p.D31.isZero(0.0);
+}
+
+DualYoulaWorkspace::DualYoulaWorkspace(const DualYoulaModel& model) {
+  const Index nl = model.loop_states();
+  const Index nx = model.plant().states();
+  const Index nw = model.plant().uncertainty_inputs();
+  const Index nz = model.plant().uncertainty_outputs();
+  const Index ny = model.outputs();
+  const Index nu = model.inputs();
+  loop_gain.resize(nw, nz);
+  loop_block.resize(nl, nl);
+  input_gain.resize(nl, nz);
+  output_gain.resize(ny, nz);
+  well_posed.resize(nw, nw);
+  lu = Eigen::PartialPivLU<Matrix>(nw);
+  system.A = Matrix::Zero(nl + nx, nl + nx);
+  system.A.bottomRightCorner(nx, nx) = model.factor_dynamics();
+  system.B = Matrix::Zero(nl + nx, nu);
+  system.B.bottomRows(nx) = model.plant().B13;
+  system.C = Matrix::Zero(ny, nl + nx);
+  system.C.leftCols(nl) = model.measurement_output();
+  system.D = Matrix::Zero(ny, nu);
+}
+
+namespace {
+// Relative reciprocal condition below which I - Delta M counts as singular.
+constexpr double kIllPosedRcond = 1e-13;
+
+AssemblyStatus compute_loop_gain(const DualYoulaModel& model, ConstMatrixRef delta, DualYoulaWorkspace& ws) {
+  check_size("Delta", model.uncertainty().rows(), model.uncertainty().cols(), delta);
+  if (!model.has_feedthrough()) {
+    ws.loop_gain = delta;
+    return AssemblyStatus::kOk;
+  }
+  ws.well_posed.setIdentity();
+  ws.well_posed.noalias() -= delta * model.feedthrough();
+  ws.lu.compute(ws.well_posed);
+  if (!(ws.lu.rcond() > kIllPosedRcond)) return AssemblyStatus::kIllPosed;
+  ws.loop_gain = ws.lu.solve(delta);
+  return AssemblyStatus::kOk;
+}
+}  // namespace
+
+AssemblyStatus assemble_loop_block(const DualYoulaModel& model, ConstMatrixRef delta, DualYoulaWorkspace& ws) {
+  const AssemblyStatus status = compute_loop_gain(model, delta, ws);
+  if (status != AssemblyStatus::kOk) return status;
+  ws.input_gain.noalias() = model.loop_input() * ws.loop_gain;
+  ws.loop_block = model.nominal_loop();
+  ws.loop_block.noalias() += ws.input_gain * model.loop_output();
+  return AssemblyStatus::kOk;
+}
+
+AssemblyStatus assemble_dual_youla(const DualYoulaModel& model, ConstMatrixRef delta, DualYoulaWorkspace& ws) {
+  const AssemblyStatus status = assemble_loop_block(model, delta, ws);
+  if (status != AssemblyStatus::kOk) return status;
+  const Index nl = model.loop_states();
+  const Index nx = model.plant().states();
+  const GeneralizedPlant& p = model.plant();
+  StateSpace& s = ws.system;
+  s.A.topLeftCorner(nl, nl) = ws.loop_block;
+  s.A.topRightCorner(nl, nx).noalias() = ws.input_gain * model.factor_output();
+  s.B.topRows(nl).noalias() = ws.input_gain * p.D13;
+  if (model.has_measurement_feedthrough()) {
+    ws.output_gain.noalias() = p.D31 * ws.loop_gain;
+    s.C.leftCols(nl) = model.measurement_output();
+    s.C.leftCols(nl).noalias() += ws.output_gain * model.loop_output();
+    s.C.rightCols(nx).noalias() = ws.output_gain * model.factor_output();
+    s.D.noalias() = ws.output_gain * p.D13;
+  }
+  return AssemblyStatus::kOk;
+}
+
+}  // namespace dyra

@@ -1,0 +1,388 @@
+#include "dyra/io/config.hpp"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace dyra {
+
+const char* to_string(ControllerType type) {
+  switch (type) {
+    case ControllerType::kPd:
+      return "pd";
+    case ControllerType::kPdFiltered:
+      return "pd_filtered";
+    case ControllerType::kStateSpace:
+      return "state_space";
+  }
+  return "unknown";
+}
+
+bool controller_type_from_string(const std::string& text, ControllerType* type) {
+  if (text == "pd")
+    *type = ControllerType::kPd;
+  else if (text == "pd_filtered")
+    *type = ControllerType::kPdFiltered;
+  else if (text == "state_space")
+    *type = ControllerType::kStateSpace;
+  else
+    return false;
+  return true;
+}
+
+namespace {
+
+const std::map<std::string, std::set<std::string>>& schema() {
+  static const std::map<std::string, std::set<std::string>> keys = {
+      {"model", {"name", "dof", "structure", "psi_joints", "psi_velocities"}},
+      {"uncertainty", {"alpha_M", "alpha_Psi"}},
+      {"controller", {"type", "Kp", "Kd", "Kff", "tau", "A", "B", "C", "D", "FG", "FK"}},
+      {"sampling", {"p", "delta", "samples", "seed"}},
+      {"hinf", {"tolerance", "stability_margin"}},
+  };
+  return keys;
+}
+
+std::string describe(const toml::node& node) {
+  std::ostringstream out;
+  if (auto* s = node.as_string()) {
+    out << '"' << s->get() << '"';
+  } else if (node.is_table()) {
+    out << "a table";
+  } else {
+    node.visit([&](auto&& n) { out << n; });
+  }
+  return out.str();
+}
+
+class Reader {
+ public:
+  Reader(toml::table& root, std::string origin, std::set<std::string> overridden)
+      : root_(root), origin_(std::move(origin)), overridden_(std::move(overridden)) {}
+
+  [[noreturn]] void fail(const std::string& key, const toml::node* value, const std::string& expected) const {
+    const std::string where = overridden_.count(key) ? " (set by --set)" : "";
+    if (value) {
+      throw ConfigError(
+          fmt::format("{}: key '{}'{} = {}: expected {}", origin_, key, where, describe(*value), expected));
+    }
+    throw ConfigError(fmt::format("{}: key '{}'{}: expected {}", origin_, key, where, expected));
+  }
+
+  const toml::node* find(const std::string& key) const { return root_.at_path(key).node(); }
+
+  double number(const std::string& key, std::optional<double> fallback, const char* expected = "a number") const {
+    const toml::node* node = find(key);
+    if (!node) {
+      if (fallback) return *fallback;
+      fail(key, nullptr, std::string(expected) + " (required)");
+    }
+    if (auto v = node->value<double>(); v && node->is_number()) {
+      if (!std::isfinite(*v)) fail(key, node, expected);
+      return *v;
+    }
+    fail(key, node, expected);
+  }
+
+  std::int64_t integer(const std::string& key, std::optional<std::int64_t> fallback, const char* expected) const {
+    const toml::node* node = find(key);
+    if (!node) {
+      if (fallback) return *fallback;
+      fail(key, nullptr, std::string(expected) + " (required)");
+    }
+    if (auto* i = node->as_integer()) return i->get();
+    if (auto* f = node->as_floating_point()) {
+      const double v = f->get();
+      if (std::isfinite(v) && v == std::floor(v) && std::abs(v) < 9e15) return static_cast<std::int64_t>(v);
+    }
+    fail(key, node, expected);
+  }
+
+  std::string string(const std::string& key, const std::string& fallback) const {
+    const toml::node* node = find(key);
+    if (!node) return fallback;
+    if (auto* s = node->as_string()) return s->get();
+    fail(key, node, "a string");
+  }
+
+  // A scalar (same gain on every joint) or a list of `dof` numbers.
+  Vector per_joint(const std::string& key, int dof, std::optional<double> fallback) const {
+    const toml::node* node = find(key);
+    if (!node) {
+      if (!fallback) fail(key, nullptr, "a number or a list of one number per joint (required)");
+      return Vector::Constant(dof, *fallback);
+    }
+    if (node->is_number()) return Vector::Constant(dof, number(key, std::nullopt));
+    if (auto* arr = node->as_array()) {
+      if (static_cast<int>(arr->size()) != dof)
+        fail(key, node, fmt::format("a list of {} numbers (one per joint), got {}", dof, arr->size()));
+      Vector v(dof);
+      for (int i = 0; i < dof; ++i) {
+        const toml::node& e = *arr->get(i);
+        auto x = e.value<double>();
+        if (!e.is_number() || !x || !std::isfinite(*x)) fail(key, node, "finite numbers");
+        v(i) = *x;
+      }
+      return v;
+    }
+    fail(key, node, "a number or a list of one number per joint");
+  }
+
+  std::vector<int> joints(const std::string& key, int dof) const {
+    const toml::node* node = find(key);
+    if (!node) return {};
+    auto* arr = node->as_array();
+    if (!arr || arr->empty()) fail(key, node, fmt::format("a non-empty list of joint numbers 1..{}", dof));
+    std::vector<int> out;
+    std::set<int> seen;
+    for (const toml::node& e : *arr) {
+      auto* i = e.as_integer();
+      if (!i || i->get() < 1 || i->get() > dof || !seen.insert(static_cast<int>(i->get())).second)
+        fail(key, node, fmt::format("distinct joint numbers in 1..{}", dof));
+      out.push_back(static_cast<int>(i->get()) - 1);
+    }
+    return out;
+  }
+
+  // A matrix as a list of rows; rows x cols when those are >= 0.
+  std::optional<Matrix> matrix(const std::string& key, Index rows, Index cols) const {
+    const toml::node* node = find(key);
+    if (!node) return std::nullopt;
+    const std::string shape = fmt::format("a {}x{} matrix as a list of {} rows of {} numbers", rows, cols, rows, cols);
+    auto* arr = node->as_array();
+    if (!arr) fail(key, node, shape);
+    if (static_cast<Index>(arr->size()) != rows) fail(key, node, shape + fmt::format(", got {} rows", arr->size()));
+    Matrix m(rows, cols);
+    for (Index i = 0; i < rows; ++i) {
+      auto* row = arr->get(static_cast<std::size_t>(i))->as_array();
+      if (!row || static_cast<Index>(row->size()) != cols)
+        fail(key, node, shape + fmt::format(", row {} differs", i + 1));
+      for (Index j = 0; j < cols; ++j) {
+        const toml::node& e = *row->get(static_cast<std::size_t>(j));
+        auto x = e.value<double>();
+        if (!e.is_number() || !x || !std::isfinite(*x))
+          fail(key, node, shape + fmt::format(", entry ({}, {}) is not a finite number", i + 1, j + 1));
+        m(i, j) = *x;
+      }
+    }
+    return m;
+  }
+
+  // Rows of a matrix without knowing its size in advance.
+  Index rows_of(const std::string& key) const {
+    const toml::node* node = find(key);
+    auto* arr = node ? node->as_array() : nullptr;
+    return arr ? static_cast<Index>(arr->size()) : -1;
+  }
+
+  void check_unknown_keys() const {
+    for (auto&& [table_key, node] : root_) {
+      const std::string table(table_key.str());
+      auto it = schema().find(table);
+      if (it == schema().end()) {
+        throw ConfigError(
+            fmt::format("{}: unknown table or key '{}': expected one of [model], [uncertainty], "
+                        "[controller], [sampling], [hinf]",
+                        origin_, table));
+      }
+      auto* tbl = node.as_table();
+      if (!tbl) fail(table, &node, "a table");
+      for (auto&& [key, value] : *tbl) {
+        const std::string k(key.str());
+        if (!it->second.count(k)) {
+          std::string allowed;
+          for (const auto& a : it->second) allowed += (allowed.empty() ? "" : ", ") + a;
+          throw ConfigError(fmt::format("{}: unknown key '{}.{}': expected one of {}", origin_, table, k, allowed));
+        }
+      }
+    }
+  }
+
+ private:
+  toml::table& root_;
+  std::string origin_;
+  std::set<std::string> overridden_;
+};
+
+std::uint64_t fnv1a(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+void apply_override(toml::table& root, const std::string& assignment, const std::string& origin,
+                    std::set<std::string>& overridden) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError(fmt::format("--set '{}': expected KEY=VALUE, e.g. uncertainty.alpha_M=0.5", assignment));
+  const std::string key = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+  const auto dot = key.find('.');
+  if (dot == std::string::npos || key.find('.', dot + 1) != std::string::npos)
+    throw ConfigError(fmt::format("--set '{}': key '{}' must be TABLE.KEY, e.g. controller.Kp", assignment, key));
+  const std::string table = key.substr(0, dot), name = key.substr(dot + 1);
+  auto it = schema().find(table);
+  if (it == schema().end() || !it->second.count(name))
+    throw ConfigError(fmt::format("--set '{}': unknown key '{}' (config {})", assignment, key, origin));
+  toml::table parsed;
+  try {
+    parsed = toml::parse("value = " + text);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{};
+    parsed.insert("value", text);  // a bare word: the string itself
+  }
+  if (!root.contains(table)) root.insert(table, toml::table{});
+  auto* tbl = root[table].as_table();
+  if (!tbl) throw ConfigError(fmt::format("{}: '{}' is not a table", origin, table));
+  tbl->insert_or_assign(name, *parsed.get("value"));
+  overridden.insert(key);
+}
+
+Config build_config(toml::table& root, const std::string& origin, const std::vector<std::string>& overrides) {
+  std::set<std::string> overridden;
+  for (const auto& o : overrides) apply_override(root, o, origin, overridden);
+  Reader r(root, origin, overridden);
+  r.check_unknown_keys();
+
+  Config c;
+  c.path = origin;
+  c.name = r.string("model.name", "");
+  const std::int64_t dof = r.integer("model.dof", std::nullopt, "an integer 1..64");
+  if (dof < 1 || dof > 64) r.fail("model.dof", r.find("model.dof"), "an integer 1..64");
+  c.plant.dof = static_cast<int>(dof);
+  const std::string structure = r.string("model.structure", "revolute");
+  if (!structure_from_string(structure, &c.plant.structure))
+    r.fail("model.structure", r.find("model.structure"), "\"revolute\" or \"general\"");
+  c.plant.psi_joints = r.joints("model.psi_joints", c.plant.dof);
+  c.plant.psi_velocities = r.joints("model.psi_velocities", c.plant.dof);
+
+  c.bounds.alpha_M = r.number("uncertainty.alpha_M", std::nullopt, "a number >= 0");
+  if (c.bounds.alpha_M < 0) r.fail("uncertainty.alpha_M", r.find("uncertainty.alpha_M"), "a number >= 0");
+  c.bounds.alpha_Psi = r.number("uncertainty.alpha_Psi", std::nullopt, "a number >= 0");
+  if (c.bounds.alpha_Psi < 0) r.fail("uncertainty.alpha_Psi", r.find("uncertainty.alpha_Psi"), "a number >= 0");
+
+  const int n = c.plant.dof;
+  const Index ny = 5 * n;
+  const std::string type = r.string("controller.type", "pd");
+  if (!controller_type_from_string(type, &c.controller_type))
+    r.fail("controller.type", r.find("controller.type"), "\"pd\", \"pd_filtered\" or \"state_space\"");
+  const char* pd_only[] = {"controller.Kp", "controller.Kd", "controller.Kff", "controller.tau"};
+  const char* ss_only[] = {"controller.A", "controller.B", "controller.C", "controller.D"};
+  if (c.controller_type == ControllerType::kStateSpace) {
+    for (const char* k : pd_only)
+      if (r.find(k)) r.fail(k, r.find(k), "no gains when controller.type = \"state_space\" (give A, B, C, D)");
+    const Index nk = std::max<Index>(0, r.rows_of("controller.A"));
+    c.controller.A = r.matrix("controller.A", nk, nk).value_or(Matrix(0, 0));
+    c.controller.B = Matrix(0, ny);
+    c.controller.C = Matrix(n, 0);
+    if (nk > 0) {
+      auto b = r.matrix("controller.B", nk, ny);
+      if (!b) r.fail("controller.B", nullptr, fmt::format("a {}x{} matrix (required with A)", nk, ny));
+      auto cm = r.matrix("controller.C", n, nk);
+      if (!cm) r.fail("controller.C", nullptr, fmt::format("a {}x{} matrix (required with A)", n, nk));
+      c.controller.B = *b;
+      c.controller.C = *cm;
+    }
+    if (nk == 0) {
+      for (const char* k : {"controller.B", "controller.C"})
+        if (r.find(k)) r.fail(k, r.find(k), "no B or C without a state matrix A");
+    }
+    auto d = r.matrix("controller.D", n, ny);
+    if (!d) r.fail("controller.D", nullptr, fmt::format("a {}x{} matrix (required)", n, ny));
+    c.controller.D = *d;
+  } else {
+    for (const char* k : ss_only)
+      if (r.find(k)) r.fail(k, r.find(k), "no state-space matrices when controller.type is a PD (use \"state_space\")");
+    c.gains.Kp = r.per_joint("controller.Kp", n, std::nullopt);
+    c.gains.Kd = r.per_joint("controller.Kd", n, std::nullopt);
+    c.gains.Kff = r.per_joint("controller.Kff", n, 0.0);
+    if (c.controller_type == ControllerType::kPdFiltered) {
+      c.tau = r.number("controller.tau", std::nullopt, "a time constant > 0 in seconds");
+      if (!(c.tau > 0)) r.fail("controller.tau", r.find("controller.tau"), "a time constant > 0 in seconds");
+      c.controller = make_filtered_pd(c.gains, c.tau);
+    } else {
+      if (r.find("controller.tau"))
+        r.fail("controller.tau", r.find("controller.tau"), "tau only with type = \"pd_filtered\"");
+      c.controller = make_pd(c.gains);
+    }
+  }
+  c.FG = r.matrix("controller.FG", n, 2 * n);
+  const Index nk = c.controller.states();
+  if (r.find("controller.FK") && nk == 0)
+    r.fail("controller.FK", r.find("controller.FK"), "no FK for a static controller");
+  c.FK = r.matrix("controller.FK", ny, nk);
+
+  c.monte_carlo.p = r.number("sampling.p", 0.9999, "a probability 0 < p < 1");
+  if (!(c.monte_carlo.p > 0 && c.monte_carlo.p < 1))
+    r.fail("sampling.p", r.find("sampling.p"), "a probability 0 < p < 1");
+  c.monte_carlo.delta = r.number("sampling.delta", 1e-4, "a number 0 < delta < 1");
+  if (!(c.monte_carlo.delta > 0 && c.monte_carlo.delta < 1))
+    r.fail("sampling.delta", r.find("sampling.delta"), "a number 0 < delta < 1");
+  const std::int64_t samples = r.integer("sampling.samples", 0, "an integer >= 1");
+  if (samples < 0 || (r.find("sampling.samples") && samples < 1))
+    r.fail("sampling.samples", r.find("sampling.samples"), "an integer >= 1");
+  c.monte_carlo.samples = static_cast<std::uint64_t>(samples);
+  const std::int64_t seed = r.integer("sampling.seed", 1, "an integer >= 0");
+  if (seed < 0) r.fail("sampling.seed", r.find("sampling.seed"), "an integer >= 0");
+  c.monte_carlo.seed = static_cast<std::uint64_t>(seed);
+  c.monte_carlo.hinf.tolerance = r.number("hinf.tolerance", 1e-8, "a number 0 < tolerance < 0.1");
+  c.monte_carlo.hinf.stability_margin = r.number("hinf.stability_margin", 1e-10, "a number 0 <= margin < 1e-2");
+  std::string error;
+  if (!c.monte_carlo.hinf.IsValid(&error)) throw ConfigError(fmt::format("{}: {}", origin, error));
+
+  std::ostringstream canonical;
+  canonical << root;
+  c.canonical = canonical.str();
+  c.hash = fmt::format("{:016x}", fnv1a(c.canonical));
+  return c;
+}
+
+}  // namespace
+
+DualYoulaModel Config::make_model() const {
+  try {
+    GeneralizedPlant p = make_manipulator_plant(plant);
+    if (FG || FK) {
+      StabilizingGains g;
+      if (FG) {
+        g.FG = *FG;
+      } else {
+        g.FG = default_stabilizing_gains(p, controller).FG;
+      }
+      g.FK = FK ? *FK : Matrix::Zero(p.measurements(), controller.states());
+      return DualYoulaModel(std::move(p), controller, std::move(g));
+    }
+    return DualYoulaModel(std::move(p), controller);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(fmt::format("{}: {}", path, e.what()));
+  }
+}
+
+Config parse_config(const std::string& text, const std::string& origin, const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("{}:{}:{}: TOML syntax error: {}", origin, e.source().begin.line,
+                                  e.source().begin.column, e.description()));
+  }
+  return build_config(root, origin, overrides);
+}
+
+Config load_config(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(fmt::format("{}: cannot open the config file", path));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_config(text.str(), path, overrides);
+}
+
+}  // namespace dyra

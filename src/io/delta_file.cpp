@@ -1,0 +1,74 @@
+#include "dyra/io/delta_file.hpp"
+
+#include <fmt/format.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "dyra/io/config.hpp"
+#include "dyra/io/csv.hpp"
+
+namespace dyra {
+
+Matrix read_delta_file(const std::string& path, const UncertaintyStructure& structure) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(fmt::format("{}: cannot open the Delta file", path));
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  int line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    for (char& ch : line)
+      if (ch == ',' || ch == ';' || ch == '\t' || ch == '\r') ch = ' ';
+    std::istringstream fields(line);
+    std::vector<double> row;
+    std::string token;
+    while (fields >> token) {
+      errno = 0;
+      char* end = nullptr;
+      const double v = std::strtod(token.c_str(), &end);
+      if (end == token.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
+        throw ConfigError(fmt::format("{}:{}: '{}' is not a finite number", path, line_number, token));
+      }
+      row.push_back(v);
+    }
+    if (row.empty()) continue;
+    if (static_cast<Index>(row.size()) != structure.cols()) {
+      throw ConfigError(fmt::format("{}:{}: expected {} numbers per row (u 1..n, z_f, [q], selected q'), got {}", path,
+                                    line_number, structure.cols(), row.size()));
+    }
+    rows.push_back(std::move(row));
+  }
+  if (static_cast<Index>(rows.size()) != structure.rows()) {
+    throw ConfigError(fmt::format("{}: expected {} rows (w_M 1..n, then w_Psi per selected joint), got {}", path,
+                                  structure.rows(), rows.size()));
+  }
+  Matrix delta(structure.rows(), structure.cols());
+  for (Index i = 0; i < delta.rows(); ++i)
+    for (Index j = 0; j < delta.cols(); ++j) delta(i, j) = rows[i][j];
+  try {
+    check_block_diagonal(structure, delta);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(fmt::format("{}: {}", path, e.what()));
+  }
+  return delta;
+}
+
+void write_delta_file(const std::string& path, ConstMatrixRef delta, const std::string& comment) {
+  std::string text;
+  std::istringstream lines(comment);
+  std::string line;
+  while (std::getline(lines, line)) text += "# " + line + "\n";
+  for (Index i = 0; i < delta.rows(); ++i) {
+    for (Index j = 0; j < delta.cols(); ++j) text += fmt::format("{}{:.17g}", j ? ", " : "", delta(i, j));
+    text += "\n";
+  }
+  write_file_atomically(path, text);
+}
+
+}  // namespace dyra

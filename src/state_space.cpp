@@ -1,0 +1,142 @@
+#include "dyra/state_space.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace dyra {
+
+void check_size(const char* what, Index expected_rows, Index expected_cols, Index rows, Index cols) {
+  if (rows != expected_rows || cols != expected_cols) {
+    throw std::invalid_argument(
+        fmt::format("{}: expected {}x{}, got {}x{}", what, expected_rows, expected_cols, rows, cols));
+  }
+}
+
+namespace {
+// sigma_max through the smaller Gram matrix: its largest eigenvalue is accurate to a few ulps
+// relative, which is all the H-infinity iteration needs (small singular values are not used).
+template <typename M>
+double gram_max_singular_value(const M& m) {
+  if (m.size() == 0) return 0.0;
+  if (m.cols() == 1) return m.col(0).norm();
+  if (m.rows() == 1) return m.row(0).norm();
+  using Scalar = typename M::Scalar;
+  using Gram = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  Gram gram = m.cols() <= m.rows() ? Gram(m.adjoint() * m) : Gram(m * m.adjoint());
+  if (gram.rows() == 2) {
+    // Closed form for 2x2 Hermitian: (t + sqrt(t^2 - 4 det)) / 2, written without cancellation.
+    const double a = std::real(gram(0, 0)), d = std::real(gram(1, 1));
+    const double b2 = std::norm(gram(0, 1));
+    const double half_diff = 0.5 * (a - d);
+    return std::sqrt(0.5 * (a + d) + std::sqrt(half_diff * half_diff + b2));
+  }
+  Eigen::SelfAdjointEigenSolver<Gram> solver(gram, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(0.0, solver.eigenvalues().maxCoeff()));
+}
+}  // namespace
+
+double max_singular_value(const Eigen::Ref<const ComplexMatrix>& m) { return gram_max_singular_value(m); }
+double max_singular_value(ConstMatrixRef m) { return gram_max_singular_value(m); }
+
+StateSpace::StateSpace(Matrix a, Matrix b, Matrix c, Matrix d)
+    : A(std::move(a)), B(std::move(b)), C(std::move(c)), D(std::move(d)) {
+  validate();
+}
+
+void StateSpace::validate() const {
+  const Index n = A.rows();
+  check_size("StateSpace A", n, n, A);
+  check_size("StateSpace B", n, B.cols(), B);
+  check_size("StateSpace C", C.rows(), n, C);
+  check_size("StateSpace D", C.rows(), B.cols(), D);
+}
+
+double spectral_abscissa(ConstMatrixRef a) {
+  if (a.rows() == 0) return -std::numeric_limits<double>::infinity();
+  Eigen::EigenSolver<Matrix> solver(a, false);
+  if (solver.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
+  return solver.eigenvalues().real().maxCoeff();
+}
+
+void FrequencyResponse::reset(const StateSpace& sys) {
+  sys.validate();
+  const Index n = sys.states();
+  if (n > 0) {
+    decomposition_.compute(sys.A);
+    hessenberg_ = decomposition_.matrixH();
+    // Zero the part below the subdiagonal exactly; the LU below relies on it.
+    for (Index j = 0; j < n; ++j)
+      for (Index i = j + 2; i < n; ++i) hessenberg_(i, j) = 0.0;
+    const Matrix q = decomposition_.matrixQ();
+    b_tilde_.noalias() = q.transpose() * sys.B;
+    c_tilde_.noalias() = sys.C * q;
+  } else {
+    hessenberg_.resize(0, 0);
+    b_tilde_.resize(0, sys.inputs());
+    c_tilde_.resize(sys.outputs(), 0);
+  }
+  d_ = sys.D;
+  lu_.resize(n, n);
+  rhs_.resize(n, sys.inputs());
+  response_.resize(sys.outputs(), sys.inputs());
+  gain_at_infinity_ = dyra::max_singular_value(ConstMatrixRef(d_));
+}
+
+bool FrequencyResponse::evaluate(double omega, ComplexMatrix& out) {
+  const Index n = hessenberg_.rows();
+  const Index m = b_tilde_.cols();
+  out.resize(c_tilde_.rows(), m);
+  if (n == 0) {
+    out = d_.cast<Complex>();
+    return true;
+  }
+  // lu = jw I - H, upper Hessenberg.
+  for (Index j = 0; j < n; ++j) {
+    const Index last = std::min(n - 1, j + 1);
+    for (Index i = 0; i <= last; ++i) lu_(i, j) = Complex(-hessenberg_(i, j), 0.0);
+    lu_(j, j) += Complex(0.0, omega);
+  }
+  rhs_ = b_tilde_.cast<Complex>();
+  // Gaussian elimination with partial pivoting; only the subdiagonal needs eliminating.
+  for (Index k = 0; k + 1 < n; ++k) {
+    if (std::abs(lu_(k + 1, k)) > std::abs(lu_(k, k))) {
+      for (Index j = k; j < n; ++j) std::swap(lu_(k, j), lu_(k + 1, j));
+      rhs_.row(k).swap(rhs_.row(k + 1));
+    }
+    if (lu_(k, k) == Complex(0.0, 0.0)) return false;
+    const Complex factor = lu_(k + 1, k) / lu_(k, k);
+    lu_(k + 1, k) = 0.0;
+    for (Index j = k + 1; j < n; ++j) lu_(k + 1, j) -= factor * lu_(k, j);
+    rhs_.row(k + 1) -= factor * rhs_.row(k);
+  }
+  // Singular to working precision: a pivot negligible against the matrix scale.
+  const double scale = std::max(std::abs(omega), hessenberg_.cwiseAbs().maxCoeff());
+  for (Index k = 0; k < n; ++k)
+    if (std::abs(lu_(k, k)) <= std::numeric_limits<double>::epsilon() * scale * 1e-3) return false;
+  for (Index k = n - 1; k >= 0; --k) {
+    for (Index j = k + 1; j < n; ++j) rhs_.row(k) -= lu_(k, j) * rhs_.row(j);
+    rhs_.row(k) /= lu_(k, k);
+  }
+  out.noalias() = c_tilde_.cast<Complex>() * rhs_;
+  out += d_.cast<Complex>();
+  return true;
+}
+
+double FrequencyResponse::max_singular_value(double omega) {
+  if (!evaluate(omega, response_)) return std::numeric_limits<double>::infinity();
+  return dyra::max_singular_value(response_);
+}
+
+}  // namespace dyra
+
+namespace dyra {
+bool is_hurwitz(ConstMatrixRef a, double relative_margin, double* abscissa) {
+  const double value = spectral_abscissa(a);
+  if (abscissa) *abscissa = value;
+  if (a.rows() == 0) return true;
+  return value < -relative_margin * a.norm();
+}
+}  // namespace dyra

@@ -1,0 +1,27 @@
+find_package(GTest REQUIRED)
+find_package(SLICOT REQUIRED)
+
+add_library(dyra_test_support STATIC oracles.cpp slicot_oracle.cpp)
+target_include_directories(dyra_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dyra_test_support PUBLIC dyra GTest::gtest SLICOT::SLICOT)
+
+set(DYRA_TESTS
+  test_state_space
+  test_plant
+  test_controller
+  test_dual_youla
+  test_hinf
+  test_sampling
+  test_montecarlo
+  test_config
+  test_cli)
+foreach(name ${DYRA_TESTS})
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE dyra_test_support GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    DYRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    DYRA_CLI="$<TARGET_FILE:dyra_cli>")
+  add_test(NAME ${name} COMMAND ${name})
+endforeach()
+target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(test_cli dyra_cli)

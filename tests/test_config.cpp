@@ -1,0 +1,148 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "dyra/io/config.hpp"
+#include "test_helpers.hpp"
+
+namespace dyra {
+namespace {
+
+const char* kElbow = R"(
+[model]
+name = "AID"
+dof = 2
+[uncertainty]
+alpha_M = 0.2523
+alpha_Psi = 9.092
+[controller]
+type = "pd"
+Kp = 1000.0
+Kd = 63.3
+)";
+
+// The message of the ConfigError thrown by parsing `text` (with overrides), or "" if none.
+std::string error_of(const std::string& text, std::vector<std::string> overrides = {}) {
+  try {
+    parse_config(text, "bad.toml", overrides);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void expect_error(const std::string& text, std::initializer_list<const char*> fragments,
+                  std::vector<std::string> overrides = {}) {
+  const std::string message = error_of(text, overrides);
+  ASSERT_FALSE(message.empty()) << "expected an error for:\n" << text;
+  EXPECT_NE(message.find("bad.toml"), std::string::npos) << message;
+  for (const char* f : fragments)
+    EXPECT_NE(message.find(f), std::string::npos) << "missing '" << f << "' in: " << message;
+}
+
+TEST(Config, ShippedConfigsLoadAndBuild) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(DYRA_SOURCE_DIR) + "/configs")) {
+    if (entry.path().extension() != ".toml") continue;
+    const Config c = load_config(entry.path().string());
+    EXPECT_NO_THROW(c.make_model()) << entry.path();
+    ++count;
+  }
+  EXPECT_GE(count, 8);
+}
+
+TEST(Config, DefaultsAndScalarGains) {
+  const Config c = parse_config(kElbow, "elbow");
+  EXPECT_EQ(c.plant.dof, 2);
+  EXPECT_EQ(c.plant.structure, Structure::kRevolute);
+  EXPECT_EQ(c.gains.Kp, Vector::Constant(2, 1000.0));
+  EXPECT_EQ(c.gains.Kff, Vector::Zero(2));
+  EXPECT_EQ(c.monte_carlo.p, 0.9999);
+  EXPECT_EQ(c.monte_carlo.delta, 1e-4);
+  EXPECT_EQ(c.monte_carlo.sample_count(), 92099u);
+  EXPECT_EQ(c.monte_carlo.seed, 1u);
+  EXPECT_EQ(c.hash.size(), 16u);
+}
+
+TEST(Config, OverridesApplyAndChangeTheHash) {
+  const Config base = parse_config(kElbow, "elbow");
+  const Config c = parse_config(kElbow, "elbow",
+                                {"uncertainty.alpha_M=0.5", "controller.Kd=[40, 50]", "model.structure=general",
+                                 "sampling.samples=10", "model.psi_velocities=[2]"});
+  EXPECT_EQ(c.bounds.alpha_M, 0.5);
+  EXPECT_EQ(c.gains.Kd(1), 50.0);
+  EXPECT_EQ(c.plant.structure, Structure::kGeneral);
+  EXPECT_EQ(c.monte_carlo.samples, 10u);
+  EXPECT_EQ(c.plant.psi_velocities, std::vector<int>{1});
+  EXPECT_NE(c.hash, base.hash);
+  EXPECT_NE(c.canonical.find("alpha_M = 0.5"), std::string::npos) << c.canonical;
+}
+
+TEST(Config, BadInputNamesFileKeyValueAndExpectation) {
+  expect_error(std::string(kElbow) + "[extra]\nx = 1\n", {"unknown table or key 'extra'"});
+  expect_error(std::string(kElbow) + "[sampling]\nseeds = 3\n", {"unknown key 'sampling.seeds'", "seed"});
+  expect_error(R"([model]
+dof = 2
+[uncertainty]
+alpha_M = -0.1
+alpha_Psi = 1
+[controller]
+Kp = 1
+Kd = 1
+)",
+               {"uncertainty.alpha_M", "-0.1", ">= 0"});
+  expect_error(R"([model]
+dof = 2
+[uncertainty]
+alpha_M = 0.1
+alpha_Psi = 1
+[controller]
+Kp = "fast"
+Kd = 1
+)",
+               {"controller.Kp", "\"fast\"", "number"});
+  expect_error(kElbow, {"controller.Kp", "2 numbers"}, {"controller.Kp=[1, 2, 3]"});
+  expect_error(kElbow, {"sampling.p", "1.5", "0 < p < 1"}, {"sampling.p=1.5"});
+  expect_error(kElbow, {"sampling.samples", "an integer >= 1"}, {"sampling.samples=0"});
+  expect_error(kElbow, {"model.dof", "1..64"}, {"model.dof=0"});
+  expect_error(kElbow, {"model.psi_joints", "1..2"}, {"model.psi_joints=[3]"});
+  expect_error(kElbow, {"model.structure", "revolute"}, {"model.structure=prismatic"});
+  expect_error(kElbow, {"controller.type"}, {"controller.type=lqr"});
+  expect_error(kElbow, {"controller.tau", "> 0"}, {"controller.type=pd_filtered", "controller.tau=-1"});
+  expect_error(kElbow, {"set by --set"}, {"uncertainty.alpha_Psi=-3"});
+  expect_error("[model]\ndof = 2\n[uncertainty]\nalpha_M = 0\n", {"uncertainty.alpha_Psi", "required"});
+  expect_error("[model\ndof = 2\n", {"bad.toml:1", "syntax"});
+}
+
+TEST(Config, BadOverrideSyntaxIsAnError) {
+  EXPECT_NE(error_of(kElbow, {"alpha_M=1"}).find("TABLE.KEY"), std::string::npos);
+  EXPECT_NE(error_of(kElbow, {"uncertainty.alpha_M"}).find("KEY=VALUE"), std::string::npos);
+  EXPECT_NE(error_of(kElbow, {"uncertainty.alpha=1"}).find("unknown key"), std::string::npos);
+}
+
+TEST(Config, DestabilizingControllerIsAConfigErrorOnBuild) {
+  const Config c = parse_config(kElbow, "elbow", {"controller.Kd=-1"});
+  try {
+    c.make_model();
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not stabilize"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Config, StateSpaceControllerNeedsConsistentMatrices) {
+  const std::string head =
+      "[model]\ndof = 1\n[uncertainty]\nalpha_M = 0.1\nalpha_Psi = 1\n[controller]\ntype = \"state_space\"\n";
+  const Config ok = parse_config(
+      head + "A = [[-100.0]]\nB = [[0, 100, 0, -100, 0]]\nC = [[-20.0]]\nD = [[-100, 0, 100, 0, 0]]\n", "ss");
+  EXPECT_EQ(ok.controller.states(), 1);
+  EXPECT_NO_THROW(ok.make_model());
+  const std::string message =
+      error_of(head + "A = [[-100.0]]\nB = [[0, 100, 0]]\nC = [[-20.0]]\nD = [[-100, 0, 100, 0, 0]]\n");
+  EXPECT_NE(message.find("controller.B"), std::string::npos) << message;
+  EXPECT_NE(message.find("1x5"), std::string::npos) << message;
+  EXPECT_NE(error_of(head + "Kp = 3\nD = [[-100, 0, 100, 0, 0]]\n").find("controller.Kp"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace dyra

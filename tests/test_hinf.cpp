@@ -1,0 +1,198 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/QR>
+#include <random>
+
+#include "dyra/hinf.hpp"
+#include "oracles.hpp"
+#include "slicot_oracle.hpp"
+#include "test_helpers.hpp"
+
+namespace dyra {
+namespace {
+
+using testing::RelativeNear;
+
+StateSpace siso(double a, double b, double c, double d) {
+  return StateSpace(Matrix::Constant(1, 1, a), Matrix::Constant(1, 1, b), Matrix::Constant(1, 1, c),
+                    Matrix::Constant(1, 1, d));
+}
+
+// w_n^2 / (s^2 + 2 zeta w_n s + w_n^2) in companion form.
+StateSpace resonance(double wn, double zeta) {
+  Matrix a(2, 2);
+  a << 0.0, 1.0, -wn * wn, -2.0 * zeta * wn;
+  Matrix b(2, 1);
+  b << 0.0, 1.0;
+  Matrix c(1, 2);
+  c << wn * wn, 0.0;
+  return StateSpace(a, b, c, Matrix::Zero(1, 1));
+}
+
+TEST(Hinf, FirstOrderLagPeaksAtZeroFrequency) {
+  const HinfSummary h = hinf_norm(siso(-3.0, 1.0, 7.5, 0.0));
+  ASSERT_EQ(h.status, HinfStatus::kStable);
+  EXPECT_TRUE(RelativeNear(h.value, 2.5, 1e-8));  // k / a
+  EXPECT_EQ(h.peak_frequency, 0.0);
+}
+
+TEST(Hinf, SecondOrderResonancePeakIsTheClosedForm) {
+  for (double zeta : {0.005, 0.05, 0.2, 0.5}) {
+    const double wn = 31.6;
+    const HinfSummary h = hinf_norm(resonance(wn, zeta));
+    ASSERT_EQ(h.status, HinfStatus::kStable);
+    EXPECT_TRUE(RelativeNear(h.value, 1.0 / (2.0 * zeta * std::sqrt(1.0 - zeta * zeta)), 2e-8)) << zeta;
+    EXPECT_TRUE(RelativeNear(h.peak_frequency, wn * std::sqrt(1.0 - 2.0 * zeta * zeta), 1e-3)) << zeta;
+  }
+  // Past zeta = 1/sqrt(2) there is no resonance: the peak is the DC gain 1.
+  const HinfSummary flat = hinf_norm(resonance(10.0, 0.9));
+  EXPECT_TRUE(RelativeNear(flat.value, 1.0, 1e-8));
+}
+
+TEST(Hinf, DiagonalMimoTakesTheLargestChannel) {
+  const StateSpace r = resonance(5.0, 0.1);
+  Matrix a = Matrix::Zero(4, 4), b = Matrix::Zero(4, 3), c = Matrix::Zero(3, 4);
+  a(0, 0) = -1.0;
+  b(0, 0) = 1.0;
+  c(0, 0) = 2.0;  // 2/(s+1): 2
+  a(1, 1) = -4.0;
+  b(1, 1) = 1.0;
+  c(1, 1) = 12.0;  // 12/(s+4): 3
+  a.bottomRightCorner(2, 2) = r.A;
+  b.bottomRightCorner(2, 1) = r.B;
+  c.bottomRightCorner(1, 2) = r.C;  // resonance: 1/(2 0.1 sqrt(0.99)) = 5.025
+  const HinfSummary h = hinf_norm(StateSpace(a, b, c, Matrix::Zero(3, 3)));
+  EXPECT_TRUE(RelativeNear(h.value, 1.0 / (0.2 * std::sqrt(0.99)), 2e-8));
+}
+
+TEST(Hinf, FeedthroughIsSupported) {
+  // (s + 5)/(s + 1) = 1 + 4/(s + 1): peak 5 at w = 0.
+  HinfSummary h = hinf_norm(siso(-1.0, 1.0, 4.0, 1.0));
+  EXPECT_TRUE(RelativeNear(h.value, 5.0, 1e-8));
+  // (s + 1)/(s + 5) = 1 - 4/(s + 5): gain rises to 1 at infinite frequency.
+  h = hinf_norm(siso(-5.0, 1.0, -4.0, 1.0));
+  EXPECT_TRUE(RelativeNear(h.value, 1.0, 1e-8));
+  EXPECT_TRUE(std::isinf(h.peak_frequency));
+  // All-pass (s - 2)/(s + 2) = 1 - 4/(s + 2): |G| = 1 everywhere.
+  h = hinf_norm(siso(-2.0, 1.0, -4.0, 1.0));
+  EXPECT_TRUE(RelativeNear(h.value, 1.0, 1e-8));
+  // A resonance plus a direct term: 0.5 + resonance, checked on a dense grid.
+  StateSpace r = resonance(3.0, 0.05);
+  r.D(0, 0) = 0.5;
+  h = hinf_norm(r);
+  FrequencyResponse response(r);
+  double grid_max = 0.0;
+  for (int i = 0; i <= 200000; ++i) grid_max = std::max(grid_max, response.max_singular_value(2.5 + i * 1e-5));
+  EXPECT_GE(h.value * (1 + 1e-12), grid_max);
+  EXPECT_TRUE(RelativeNear(h.value, grid_max, 1e-7));
+}
+
+TEST(Hinf, UnstableSystemsReportUnstable) {
+  HinfSummary h = hinf_norm(siso(1.0, 1.0, 1.0, 0.0));
+  EXPECT_EQ(h.status, HinfStatus::kUnstable);
+  EXPECT_TRUE(std::isinf(h.value));
+  h = hinf_norm(resonance(2.0, 0.0));  // poles on the axis
+  EXPECT_EQ(h.status, HinfStatus::kUnstable);
+  EXPECT_TRUE(exceeds(siso(0.5, 1.0, 1.0, 0.0), 1e9));
+}
+
+// Random stable systems: dense random ones and lightly damped modal ones in random coordinates.
+StateSpace random_stable_system(std::mt19937_64& rng, Index n, Index m, Index p, bool with_d) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  auto random_matrix = [&](Index r, Index c) {
+    Matrix x(r, c);
+    for (Index i = 0; i < r; ++i)
+      for (Index j = 0; j < c; ++j) x(i, j) = normal(rng);
+    return x;
+  };
+  Matrix a;
+  if (uniform(rng) < 0.5) {
+    a = random_matrix(n, n) / std::sqrt(static_cast<double>(n));
+    const double abscissa = spectral_abscissa(a);
+    a -= (abscissa + 0.05 + uniform(rng)) * Matrix::Identity(n, n);
+  } else {
+    a = Matrix::Zero(n, n);
+    Index i = 0;
+    for (; i + 1 < n; i += 2) {
+      const double w = std::pow(10.0, 2.0 * uniform(rng) - 0.5), zeta = std::pow(10.0, -2.5 * uniform(rng));
+      a(i, i) = a(i + 1, i + 1) = -zeta * w;
+      a(i, i + 1) = w;
+      a(i + 1, i) = -w;
+    }
+    if (i < n) a(i, i) = -0.1 - uniform(rng);
+    const Matrix t = Matrix::Identity(n, n) + 0.3 * random_matrix(n, n) / std::sqrt(static_cast<double>(n));
+    a = t * a * t.inverse();
+  }
+  return StateSpace(a, random_matrix(n, m), random_matrix(p, n),
+                    with_d ? Matrix(0.3 * random_matrix(p, m)) : Matrix::Zero(p, m));
+}
+
+TEST(Hinf, AgreesWithSlicotAb13ddOnAThousandRandomSystems) {
+  std::mt19937_64 rng(2024);
+  std::uniform_int_distribution<int> states(4, 40), ports(1, 4);
+  HinfSolver solver;
+  double worst = 0.0;
+  int compared = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const Index n = states(rng), m = ports(rng), p = ports(rng);
+    const StateSpace sys = random_stable_system(rng, n, m, p, k % 3 == 0);
+    const HinfSummary h = solver.norm(sys);
+    ASSERT_EQ(h.status, HinfStatus::kStable) << "system " << k;
+    const oracle::SlicotResult ref = oracle::slicot_hinf_norm(sys, 1e-10);
+    ASSERT_EQ(ref.info, 0) << "SLICOT failed on system " << k;
+    const double rel = std::abs(h.value - ref.value) / ref.value;
+    worst = std::max(worst, rel);
+    EXPECT_LE(rel, 1e-7) << "system " << k << " (n = " << n << "): dyra " << h.value << " vs SLICOT " << ref.value;
+    ++compared;
+  }
+  RecordProperty("max_relative_difference", std::to_string(worst));
+  std::printf("max relative difference to AB13DD over %d systems: %.3g\n", compared, worst);
+}
+
+TEST(Hinf, ExceedsIsConsistentWithTheNorm) {
+  std::mt19937_64 rng(99);
+  std::uniform_int_distribution<int> states(2, 24), ports(1, 3);
+  HinfSolver solver;
+  for (int k = 0; k < 200; ++k) {
+    const StateSpace sys = random_stable_system(rng, states(rng), ports(rng), ports(rng), k % 2 == 0);
+    const HinfSummary h = solver.norm(sys);
+    ASSERT_EQ(h.status, HinfStatus::kStable);
+    EXPECT_TRUE(solver.exceeds(sys, h.value * (1.0 - 1e-6))) << "system " << k;
+    EXPECT_FALSE(solver.exceeds(sys, h.value * (1.0 + 1e-6))) << "system " << k;
+    EXPECT_TRUE(solver.exceeds(sys, 0.5 * h.value));
+    EXPECT_FALSE(solver.exceeds(sys, 2.0 * h.value));
+  }
+}
+
+TEST(Hinf, ValueIsAttainedAndNotExceededOnAGrid) {
+  std::mt19937_64 rng(5);
+  for (int k = 0; k < 30; ++k) {
+    const StateSpace sys = random_stable_system(rng, 6, 2, 2, k % 2 == 1);
+    const HinfSummary h = hinf_norm(sys);
+    FrequencyResponse response(sys);
+    if (std::isfinite(h.peak_frequency)) {
+      EXPECT_TRUE(RelativeNear(response.max_singular_value(h.peak_frequency), h.value, 1e-12));
+    }
+    for (int i = 0; i <= 4000; ++i) {
+      const double w = std::pow(10.0, -3.0 + 7.0 * i / 4000.0);
+      EXPECT_LE(response.max_singular_value(w), h.value * (1.0 + 3e-8)) << "w = " << w;
+    }
+  }
+}
+
+TEST(Hinf, OptionsAreValidated) {
+  HinfOptions bad;
+  bad.tolerance = 0.0;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("tolerance"), std::string::npos);
+  EXPECT_THROW(HinfSolver{bad}, std::invalid_argument);
+  HinfSolver solver;
+  const HinfSummary h = solver.norm(siso(-1.0, 1.0, 1.0, 0.0));
+  EXPECT_EQ(h.options.tolerance, 1e-8);  // the summary records what it used
+  EXPECT_EQ(HinfSummary{}.status, HinfStatus::kNotRun);
+}
+
+}  // namespace
+}  // namespace dyra

@@ -1,0 +1,128 @@
+#include <gtest/gtest.h>
+
+#include "dyra/io/config.hpp"
+#include "dyra/montecarlo.hpp"
+#include "test_helpers.hpp"
+
+namespace dyra {
+namespace {
+
+Config elbow(const std::string& name, std::vector<std::string> overrides = {}) {
+  return load_config(std::string(DYRA_SOURCE_DIR) + "/configs/elbow_" + name + ".toml", overrides);
+}
+
+TEST(RequiredSamples, MatchesProposition5) {
+  EXPECT_EQ(required_samples(0.9999, 1e-4), 92099u);
+  EXPECT_EQ(required_samples(0.999, 1e-4), 9206u);
+  EXPECT_EQ(required_samples(0.99, 1e-4), 917u);
+  EXPECT_EQ(required_samples(0.5, 0.25), 2u);  // ln 4 / ln 2 = 2 exactly: no spurious ceiling
+  EXPECT_THROW(required_samples(1.0, 1e-4), std::invalid_argument);
+  EXPECT_THROW(required_samples(0.9, 0.0), std::invalid_argument);
+}
+
+TEST(MonteCarlo, PerfectFeedbackLinearizationGivesExactlyZero) {
+  const Config c = elbow("pfl");
+  MonteCarloOptions o = c.monte_carlo;
+  o.samples = 500;
+  const MonteCarloSummary s = run_monte_carlo(c.make_model(), c.bounds, o);
+  EXPECT_EQ(s.status, MonteCarloStatus::kFinite);
+  EXPECT_EQ(s.gamma_hat, 0.0);
+  EXPECT_EQ(s.unstable, 0u);
+  EXPECT_TRUE(std::isinf(s.q_bound));
+}
+
+TEST(MonteCarlo, GravityCompensationAndNoInverseDynamicsAreUnstable) {
+  for (const char* name : {"gc", "nid"}) {
+    const Config c = elbow(name);
+    MonteCarloOptions o = c.monte_carlo;
+    o.samples = 1000;
+    const MonteCarloSummary s = run_monte_carlo(c.make_model(), c.bounds, o);
+    EXPECT_EQ(s.status, MonteCarloStatus::kUnstable) << name;
+    EXPECT_TRUE(std::isinf(s.gamma_hat)) << name;
+    EXPECT_GT(s.unstable, 0u) << name;
+    EXPECT_EQ(s.q_bound, 0.0) << name;
+  }
+}
+
+// Serial reference: every sample's norm with a fresh workspace, no thread pool.
+MonteCarloSummary serial_reference(const DualYoulaModel& model, const UncertaintyBounds& bounds,
+                                   const MonteCarloOptions& o) {
+  MonteCarloSummary r;
+  r.samples = o.sample_count();
+  r.gamma_hat = -1;
+  const DeltaSampler sampler(model.uncertainty(), o.seed);
+  SampleWorkspace ws(model, o.hinf);
+  bool first_unstable_set = false;
+  for (std::uint64_t i = 0; i < r.samples; ++i) {
+    sampler.sample(i, bounds, ws.sampler, ws.delta);
+    const SampleEvaluation e = evaluate_sample(model, ws.delta, ws);
+    if (!e.stable) {
+      ++r.unstable;
+      if (!first_unstable_set) r.worst_index = i, first_unstable_set = true;
+      continue;
+    }
+    if (e.hinf.value > r.gamma_hat && !first_unstable_set) r.gamma_hat = e.hinf.value, r.worst_index = i;
+  }
+  if (r.unstable) r.gamma_hat = std::numeric_limits<double>::infinity();
+  return r;
+}
+
+TEST(MonteCarlo, ResultsAreIdenticalForAnyThreadCountAndEqualTheSerialReference) {
+  for (const char* name : {"aid", "sid", "ds"}) {
+    const Config c = elbow(name);
+    const DualYoulaModel model = c.make_model();
+    MonteCarloOptions o = c.monte_carlo;
+    o.samples = 3000;
+    o.seed = 77;
+    const MonteCarloSummary ref = serial_reference(model, c.bounds, o);
+    for (int threads : {1, 2, 3}) {
+      o.threads = threads;
+      const MonteCarloSummary s = run_monte_carlo(model, c.bounds, o);
+      EXPECT_EQ(s.gamma_hat, ref.gamma_hat) << name << ", " << threads << " threads";
+      EXPECT_EQ(s.worst_index, ref.worst_index) << name << ", " << threads << " threads";
+      EXPECT_EQ(s.unstable, ref.unstable) << name << ", " << threads << " threads";
+      EXPECT_EQ(s.threads, threads);
+    }
+  }
+}
+
+TEST(MonteCarlo, WorstDeltaReproducesGammaHat) {
+  const Config c = elbow("aid");
+  const DualYoulaModel model = c.make_model();
+  MonteCarloOptions o = c.monte_carlo;
+  o.samples = 2000;
+  const MonteCarloSummary s = run_monte_carlo(model, c.bounds, o);
+  ASSERT_EQ(s.status, MonteCarloStatus::kFinite);
+  SampleWorkspace ws(model, o.hinf);
+  const SampleEvaluation e = evaluate_sample(model, s.worst_delta, ws);
+  EXPECT_EQ(e.hinf.value, s.gamma_hat);
+  EXPECT_EQ(e.hinf.peak_frequency, s.peak_frequency);
+  const BlockNorms norms = block_norms(model.uncertainty(), s.worst_delta);
+  EXPECT_LE(norms.m, c.bounds.alpha_M * (1 + 1e-14));
+  EXPECT_LE(norms.psi, c.bounds.alpha_Psi * (1 + 1e-14));
+}
+
+TEST(MonteCarlo, GammaGrowsWithTheBoundsUnderCommonRandomNumbers) {
+  // Same unit samples scaled up: the AID estimate at doubled bounds cannot be smaller on this grid.
+  const Config small = elbow("aid");
+  const Config big = elbow("aid", {"uncertainty.alpha_M=0.4", "uncertainty.alpha_Psi=20"});
+  MonteCarloOptions o = small.monte_carlo;
+  o.samples = 1000;
+  const double g_small = run_monte_carlo(small.make_model(), small.bounds, o).gamma_hat;
+  const double g_big = run_monte_carlo(big.make_model(), big.bounds, o).gamma_hat;
+  EXPECT_GT(g_big, g_small);
+}
+
+TEST(MonteCarlo, OptionsAreValidated) {
+  MonteCarloOptions o;
+  o.p = 1.5;
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("sampling.p"), std::string::npos);
+  const Config c = elbow("aid");
+  EXPECT_THROW(run_monte_carlo(c.make_model(), {-1.0, 0.0}, c.monte_carlo), std::invalid_argument);
+  EXPECT_EQ(MonteCarloSummary{}.status, MonteCarloStatus::kNotRun);
+}
+
+}  // namespace
+}  // namespace dyra
