@@ -46,6 +46,7 @@ add_library(dyra
   src/plant.cpp
   src/controller.cpp
   src/dual_youla.cpp
+  src/hamiltonian.cpp
   src/hinf.cpp
   src/sampling.cpp
   src/montecarlo.cpp

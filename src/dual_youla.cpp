@@ -140,6 +140,11 @@ AssemblyStatus assemble_loop_block(const DualYoulaModel& model, ConstMatrixRef d
 AssemblyStatus assemble_dual_youla(const DualYoulaModel& model, ConstMatrixRef delta, DualYoulaWorkspace& ws) {
   const AssemblyStatus status = assemble_loop_block(model, delta, ws);
   if (status != AssemblyStatus::kOk) return status;
+  assemble_system(model, ws);
+  return AssemblyStatus::kOk;
+}
+
+void assemble_system(const DualYoulaModel& model, DualYoulaWorkspace& ws) {
   const Index nl = model.loop_states();
   const Index nx = model.plant().states();
   const GeneralizedPlant& p = model.plant();
@@ -154,7 +159,6 @@ AssemblyStatus assemble_dual_youla(const DualYoulaModel& model, ConstMatrixRef d
     s.C.rightCols(nx).noalias() = ws.output_gain * model.factor_output();
     s.D.noalias() = ws.output_gain * p.D13;
   }
-  return AssemblyStatus::kOk;
 }
 
 }  // namespace dyra

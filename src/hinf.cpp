@@ -43,11 +43,12 @@ bool HinfOptions::IsValid(std::string* error) const {
 }
 
 HinfSolver::HinfSolver(HinfOptions options) : options_(options) {
+  candidates_.reserve(256);
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument("HinfOptions: " + error);
 }
 
-bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out) {
+void HinfSolver::build_hamiltonian(const StateSpace& sys, double gamma) {
   const Index n = sys.states();
   const Index m = sys.inputs();
   hamiltonian_.resize(2 * n, 2 * n);
@@ -57,34 +58,51 @@ bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma,
   auto h22 = hamiltonian_.bottomRightCorner(n, n);
   if (sys.D.isZero(0.0)) {
     h11 = sys.A;
-    h12.noalias() = sys.B * sys.B.transpose() / gamma;
-    h21.noalias() = -sys.C.transpose() * sys.C / gamma;
+    // The scalar in front folds into the product (no temporary).
+    h12.noalias() = (1.0 / gamma) * sys.B * sys.B.transpose();
+    h21.noalias() = (-1.0 / gamma) * sys.C.transpose() * sys.C;
   } else {
     // R = D^T D - gamma^2 I is negative definite for gamma > sigma_max(D).
     scratch_.noalias() = sys.D.transpose() * sys.D;
-    scratch_ = gamma * gamma * Matrix::Identity(m, m) - scratch_;  // -R
+    scratch_ *= -1.0;
+    scratch_.diagonal().array() += gamma * gamma;  // -R
     ldlt_.compute(scratch_);
-    r_inverse_ = -ldlt_.solve(Matrix::Identity(m, m));  // R^-1
-    const Matrix b_rinv = sys.B * r_inverse_;
-    h11 = sys.A - b_rinv * sys.D.transpose() * sys.C;
-    h12.noalias() = -gamma * b_rinv * sys.B.transpose();
+    r_inverse_.setIdentity(m, m);
+    ldlt_.solveInPlace(r_inverse_);
+    r_inverse_ *= -1.0;  // R^-1
+    b_rinv_.noalias() = sys.B * r_inverse_;
+    product_.noalias() = sys.D.transpose() * sys.C;
+    h11 = sys.A;
+    h11.noalias() -= b_rinv_ * product_;
+    h12.noalias() = -gamma * b_rinv_ * sys.B.transpose();
     // C^T (D D^T - gamma^2 I)^-1 C = C^T (D R^-1 D^T - I) C / gamma^2, with no p x p solve.
-    Matrix inner = sys.D * r_inverse_ * sys.D.transpose();
-    inner.diagonal().array() -= 1.0;
-    h21.noalias() = sys.C.transpose() * inner * sys.C / gamma;
+    product_.noalias() = sys.D * r_inverse_;
+    inner_.noalias() = product_ * sys.D.transpose();
+    inner_.diagonal().array() -= 1.0;
+    product_.noalias() = inner_ * sys.C;
+    h21.noalias() = sys.C.transpose() * product_;
+    h21 /= gamma;
   }
   h22 = -h11.transpose();
+}
+
+bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out) {
+  build_hamiltonian(sys, gamma);
   hamiltonian_solver_.compute(hamiltonian_, false);
   if (hamiltonian_solver_.info() != Eigen::Success) return false;
   const double scale = hamiltonian_.cwiseAbs().rowwise().sum().maxCoeff();
   const double floor = 100.0 * kEps * scale;
   // w = 0 always bounds the first interval: sigma can exceed gamma on [0, w_1) with one crossing.
   out.assign(1, 0.0);
+  hamiltonian_has_zero_candidate_ = false;
   const auto& ev = hamiltonian_solver_.eigenvalues();
   for (Index i = 0; i < ev.size(); ++i) {
     const double re = ev[i].real(), im = ev[i].imag();
     if (im < 0.0) continue;  // eigenvalues come in conjugate pairs
-    if (std::abs(re) <= options_.imaginary_tolerance * std::abs(ev[i]) + floor) out.push_back(im);
+    if (std::abs(re) <= options_.imaginary_tolerance * std::abs(ev[i]) + floor) {
+      out.push_back(im);
+      if (im == 0.0) hamiltonian_has_zero_candidate_ = true;
+    }
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
@@ -114,8 +132,7 @@ HinfSummary HinfSolver::norm(const StateSpace& sys) {
   sys.validate();
   HinfSummary summary;
   summary.options = options_;
-  const Index n = sys.states();
-  if (n == 0) {
+  if (sys.states() == 0) {
     summary.status = HinfStatus::kStable;
     summary.value = max_singular_value(ConstMatrixRef(sys.D));
     summary.peak_frequency = kInf;
@@ -127,13 +144,19 @@ HinfSummary HinfSolver::norm(const StateSpace& sys) {
     summary.status = HinfStatus::kFailed;
     return summary;
   }
-  const auto& poles = pole_solver_.eigenvalues();
-  summary.spectral_abscissa = poles.real().maxCoeff();
+  summary.spectral_abscissa = pole_solver_.eigenvalues().real().maxCoeff();
   if (!(summary.spectral_abscissa < -options_.stability_margin * sys.A.norm())) {
     summary.status = HinfStatus::kUnstable;
     summary.value = kInf;
     return summary;
   }
+  return norm_of_stable(sys, pole_solver_.eigenvalues());
+}
+
+HinfSummary HinfSolver::norm_of_stable(const StateSpace& sys, const Eigen::Ref<const ComplexVector>& poles) {
+  HinfSummary summary;
+  summary.options = options_;
+  summary.spectral_abscissa = poles.size() ? poles.real().maxCoeff() : -kInf;
   response_.reset(sys);
 
   // Start: the gain at infinity, at zero, and at every pole's natural and damped frequency.
@@ -154,7 +177,7 @@ HinfSummary HinfSolver::norm(const StateSpace& sys) {
   }
   if (gamma_lb == 0.0) {
     // sigma_max vanished at every start frequency: a zero transfer matrix unless B or C hides it.
-    if (sys.B.isZero(0.0) || sys.C.isZero(0.0) || !std::isfinite(gamma_lb)) {
+    if (sys.B.isZero(0.0) || sys.C.isZero(0.0)) {
       summary.status = HinfStatus::kStable;
       summary.value = 0.0;
       summary.peak_frequency = 0.0;
@@ -187,6 +210,21 @@ HinfSummary HinfSolver::norm(const StateSpace& sys) {
   summary.value = gamma_lb;
   summary.peak_frequency = peak;
   return summary;
+}
+
+bool HinfSolver::certify_below(const StateSpace& sys, double gamma) {
+  if (!(gamma > 0.0)) return false;
+  if (!sys.D.isZero(0.0) && !(max_singular_value(ConstMatrixRef(sys.D)) < gamma)) return false;
+  build_hamiltonian(sys, gamma);
+  if (!square_reduced_.compute(hamiltonian_)) return false;
+  // mu = lambda^2 carries an absolute error ~ eps ||H^2||: any mu that small is a candidate.
+  const double mu_floor = 1e3 * kEps * square_reduced_.squared_scale();
+  for (const Complex& mu : square_reduced_.squared_eigenvalues()) {
+    if (std::abs(mu) <= mu_floor) return false;
+    const Complex lambda = std::sqrt(mu);
+    if (std::abs(lambda.real()) <= options_.imaginary_tolerance * std::abs(lambda)) return false;
+  }
+  return true;
 }
 
 bool HinfSolver::exceeds(const StateSpace& sys, double gamma) {

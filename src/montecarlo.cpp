@@ -3,12 +3,15 @@
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
+#include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <stdexcept>
 
 namespace dyra {
@@ -50,15 +53,63 @@ bool MonteCarloOptions::IsValid(std::string* error) const {
   return hinf.IsValid(error);
 }
 
-SampleWorkspace::SampleWorkspace(const DualYoulaModel& model, const HinfOptions& options)
-    : dual_youla(model), hinf(options), delta(model.uncertainty().rows(), model.uncertainty().cols()) {}
+const char* to_string(MonteCarloMethod method) {
+  switch (method) {
+    case MonteCarloMethod::kCertified:
+      return "certified";
+    case MonteCarloMethod::kReference:
+      return "reference";
+  }
+  return "unknown";
+}
 
-SampleEvaluation evaluate_sample(const DualYoulaModel& model, ConstMatrixRef delta, SampleWorkspace& ws) {
+bool method_from_string(const std::string& text, MonteCarloMethod* method) {
+  if (text == "certified") {
+    *method = MonteCarloMethod::kCertified;
+  } else if (text == "reference") {
+    *method = MonteCarloMethod::kReference;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+SampleWorkspace::SampleWorkspace(const DualYoulaModel& model, const HinfOptions& options)
+    : dual_youla(model),
+      hinf(options),
+      delta(model.uncertainty().rows(), model.uncertainty().cols()),
+      loop_eigen(model.loop_states()),
+      poles(model.states()),
+      factor_response(model.plant().states(), model.inputs()),
+      resolvent(model.loop_states(), model.loop_states()),
+      rhs(model.loop_states(), model.inputs()),
+      response(model.outputs(), model.inputs()),
+      resolvent_lu(model.loop_states()),
+      gram_solver(model.inputs()),
+      factor_matrix(model.plant().states(), model.plant().states()),
+      factor_rhs(model.plant().states(), model.inputs()),
+      factor_lu(model.plant().states()) {
+  Eigen::EigenSolver<Matrix> factor(model.factor_dynamics(), false);
+  poles.tail(model.plant().states()) = factor.eigenvalues();
+  solution.resize(model.loop_states(), model.inputs());
+  rhs_real.resize(model.loop_states(), model.inputs());
+  rhs_imag.resize(model.loop_states(), model.inputs());
+  solution_real.resize(model.loop_states(), model.inputs());
+  solution_imag.resize(model.loop_states(), model.inputs());
+  response_real.resize(model.outputs(), model.inputs());
+  response_imag.resize(model.outputs(), model.inputs());
+  factor_real.resize(model.plant().states(), model.inputs());
+  factor_imag.resize(model.plant().states(), model.inputs());
+}
+
+SampleEvaluation check_sample(const DualYoulaModel& model, ConstMatrixRef delta, SampleWorkspace& ws) {
   SampleEvaluation result;
   result.hinf.options = ws.hinf.options();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   if (delta.isZero(0.0)) {
     // S(0) = 0 identically: the nominal loop has no uncertainty to pass on.
     result.stable = true;
+    result.settled = true;
     result.hinf.status = HinfStatus::kStable;
     result.hinf.value = 0.0;
     result.hinf.peak_frequency = 0.0;
@@ -66,30 +117,84 @@ SampleEvaluation evaluate_sample(const DualYoulaModel& model, ConstMatrixRef del
   }
   result.assembly = assemble_loop_block(model, delta, ws.dual_youla);
   if (result.assembly != AssemblyStatus::kOk) {
+    result.settled = true;
     result.hinf.status = HinfStatus::kUnstable;
-    result.hinf.value = std::numeric_limits<double>::infinity();
+    result.hinf.value = kInf;
     return result;
   }
-  double abscissa = 0.0;
-  if (!is_hurwitz(ws.dual_youla.loop_block, ws.hinf.options().stability_margin, &abscissa)) {
+  const Matrix& loop = ws.dual_youla.loop_block;
+  ws.loop_eigen.compute(loop, false);
+  const double abscissa = ws.loop_eigen.info() == Eigen::Success ? ws.loop_eigen.eigenvalues().real().maxCoeff()
+                                                                 : std::numeric_limits<double>::quiet_NaN();
+  result.hinf.spectral_abscissa = abscissa;
+  if (!(abscissa < -ws.hinf.options().stability_margin * loop.norm())) {
+    result.settled = true;
     result.hinf.status = HinfStatus::kUnstable;
-    result.hinf.value = std::numeric_limits<double>::infinity();
-    result.hinf.spectral_abscissa = abscissa;
+    result.hinf.value = kInf;
     return result;
   }
-  assemble_dual_youla(model, delta, ws.dual_youla);
-  result.hinf = ws.hinf.norm(ws.dual_youla.system);
-  result.stable = result.hinf.status != HinfStatus::kUnstable;
+  ws.poles.head(model.loop_states()) = ws.loop_eigen.eigenvalues();
+  assemble_system(model, ws.dual_youla);
+  result.stable = true;
   return result;
 }
 
+SampleEvaluation evaluate_sample(const DualYoulaModel& model, ConstMatrixRef delta, SampleWorkspace& ws) {
+  SampleEvaluation result = check_sample(model, delta, ws);
+  if (result.settled) return result;
+  result.hinf = ws.hinf.norm_of_stable(ws.dual_youla.system, ws.poles);
+  return result;
+}
+
+double dual_youla_gain(const DualYoulaModel& model, double omega, SampleWorkspace& ws) {
+  const Index nl = model.loop_states(), nx = model.plant().states();
+  const StateSpace& s = ws.dual_youla.system;
+  if (omega != ws.factor_frequency) {
+    // (jw I - A_G)^-1 B13 is fixed for a given w; it changes only when the running peak moves.
+    ws.factor_matrix.real() = -model.factor_dynamics();
+    ws.factor_matrix.imag().setZero();
+    ws.factor_matrix.imag().diagonal().setConstant(omega);
+    ws.factor_lu.compute(ws.factor_matrix);
+    ws.factor_rhs.real() = model.plant().B13;
+    ws.factor_rhs.imag().setZero();
+    ws.factor_response.noalias() = ws.factor_lu.solve(ws.factor_rhs);
+    ws.factor_real = ws.factor_response.real();
+    ws.factor_imag = ws.factor_response.imag();
+    ws.factor_frequency = omega;
+  }
+  // Real and imaginary parts separately: every product below is real x real, with no temporaries.
+  ws.resolvent.real() = -ws.dual_youla.loop_block;
+  ws.resolvent.imag().setZero();
+  ws.resolvent.imag().diagonal().setConstant(omega);
+  ws.rhs_real = s.B.topRows(nl);
+  ws.rhs_real.noalias() += s.A.topRightCorner(nl, nx) * ws.factor_real;
+  ws.rhs_imag.noalias() = s.A.topRightCorner(nl, nx) * ws.factor_imag;
+  ws.rhs.real() = ws.rhs_real;
+  ws.rhs.imag() = ws.rhs_imag;
+  ws.resolvent_lu.compute(ws.resolvent);
+  ws.solution.noalias() = ws.resolvent_lu.solve(ws.rhs);
+  ws.solution_real = ws.solution.real();
+  ws.solution_imag = ws.solution.imag();
+  ws.response_real = s.D;
+  ws.response_real.noalias() += s.C.leftCols(nl) * ws.solution_real;
+  ws.response_real.noalias() += s.C.rightCols(nx) * ws.factor_real;
+  ws.response_imag.noalias() = s.C.leftCols(nl) * ws.solution_imag;
+  ws.response_imag.noalias() += s.C.rightCols(nx) * ws.factor_imag;
+  ws.response.real() = ws.response_real;
+  ws.response.imag() = ws.response_imag;
+  return max_singular_value(ws.response, ws.gram, ws.gram_solver);
+}
+
 namespace {
+constexpr std::uint64_t kNoIndex = std::numeric_limits<std::uint64_t>::max();
+
 struct Accumulator {
   double best = -1.0;
   double best_frequency = std::numeric_limits<double>::quiet_NaN();
-  std::uint64_t best_index = std::numeric_limits<std::uint64_t>::max();
-  std::uint64_t first_unstable = std::numeric_limits<std::uint64_t>::max();
-  std::uint64_t unstable = 0, ill_posed = 0, failed = 0;
+  std::uint64_t best_index = kNoIndex;
+  std::uint64_t first_unstable = kNoIndex;
+  std::uint64_t unstable = 0, ill_posed = 0, failed = 0, checked = 0;
+  std::uint64_t norms_computed = 0, certified = 0, peak_records = 0;
 
   // Largest norm wins; ties go to the lower index, so the result is independent of the split.
   void add_norm(std::uint64_t index, double value, double frequency) {
@@ -100,11 +205,40 @@ struct Accumulator {
     }
   }
   void merge(const Accumulator& o) {
-    if (o.best_index != std::numeric_limits<std::uint64_t>::max()) add_norm(o.best_index, o.best, o.best_frequency);
+    if (o.best_index != kNoIndex) add_norm(o.best_index, o.best, o.best_frequency);
     first_unstable = std::min(first_unstable, o.first_unstable);
     unstable += o.unstable;
     ill_posed += o.ill_posed;
     failed += o.failed;
+    checked += o.checked;
+    norms_computed += o.norms_computed;
+    certified += o.certified;
+    peak_records += o.peak_records;
+  }
+};
+
+// The running maximum every thread certifies against; any value below the final maximum is a
+// valid threshold, so its timing never changes a result.
+struct SharedState {
+  std::atomic<double> gamma{-1.0};
+  std::atomic<bool> any_unstable{false};
+  std::atomic<std::uint64_t> first_unstable{kNoIndex};
+  std::mutex mutex;
+  double frequency = 0.0;  // guarded by mutex
+
+  void offer(double value, double omega) {
+    if (!(value > gamma.load(std::memory_order_relaxed)) || !std::isfinite(omega)) return;
+    std::lock_guard<std::mutex> lock(mutex);
+    if (value > gamma.load(std::memory_order_relaxed)) {
+      frequency = omega;
+      gamma.store(value, std::memory_order_release);
+    }
+  }
+  void mark_unstable(std::uint64_t index) {
+    any_unstable.store(true, std::memory_order_relaxed);
+    std::uint64_t current = first_unstable.load(std::memory_order_relaxed);
+    while (index < current && !first_unstable.compare_exchange_weak(current, index)) {
+    }
   }
 };
 
@@ -112,7 +246,52 @@ struct Worker {
   Worker(const DualYoulaModel& model, const HinfOptions& options) : workspace(model, options) {}
   SampleWorkspace workspace;
   Accumulator accumulator;
+  double known_gamma = -1.0;     // the shared maximum this worker last read
+  double known_frequency = 0.0;  // and its peak frequency
 };
+
+void process_sample(const DualYoulaModel& model, const DeltaSampler& sampler, const UncertaintyBounds& bounds,
+                    const MonteCarloOptions& options, std::uint64_t i, SharedState& shared, Worker& worker) {
+  SampleWorkspace& ws = worker.workspace;
+  Accumulator& acc = worker.accumulator;
+  if (options.stop_at_first_unstable && i > shared.first_unstable.load(std::memory_order_relaxed)) return;
+  sampler.sample(i, bounds, ws.sampler, ws.delta);
+  SampleEvaluation e = check_sample(model, ws.delta, ws);
+  ++acc.checked;
+  if (!e.stable) {
+    ++acc.unstable;
+    if (e.assembly == AssemblyStatus::kIllPosed) ++acc.ill_posed;
+    acc.first_unstable = std::min(acc.first_unstable, i);
+    shared.mark_unstable(i);
+    return;
+  }
+  if (e.settled) {
+    acc.add_norm(i, e.hinf.value, e.hinf.peak_frequency);
+    return;
+  }
+  if (options.method == MonteCarloMethod::kCertified) {
+    if (shared.any_unstable.load(std::memory_order_relaxed)) return;  // gamma_hat is inf already
+    const double gamma = shared.gamma.load(std::memory_order_acquire);
+    if (gamma > 0.0) {
+      if (gamma != worker.known_gamma) {
+        std::lock_guard<std::mutex> lock(shared.mutex);
+        worker.known_gamma = shared.gamma.load(std::memory_order_relaxed);
+        worker.known_frequency = shared.frequency;
+      }
+      if (dual_youla_gain(model, worker.known_frequency, ws) > worker.known_gamma) {
+        ++acc.peak_records;
+      } else if (ws.hinf.certify_below(ws.dual_youla.system, worker.known_gamma * (1.0 - options.certificate_margin))) {
+        ++acc.certified;
+        return;
+      }
+    }
+  }
+  e.hinf = ws.hinf.norm_of_stable(ws.dual_youla.system, ws.poles);
+  ++acc.norms_computed;
+  if (e.hinf.status == HinfStatus::kFailed) ++acc.failed;
+  acc.add_norm(i, e.hinf.value, e.hinf.peak_frequency);
+  if (options.method == MonteCarloMethod::kCertified) shared.offer(e.hinf.value, e.hinf.peak_frequency);
+}
 }  // namespace
 
 MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const UncertaintyBounds& bounds,
@@ -131,40 +310,43 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
   summary.samples = options.sample_count();
   summary.threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
   const DeltaSampler sampler(model.uncertainty(), options.seed);
+  SharedState shared;
 
   tbb::enumerable_thread_specific<Worker> workers([&] { return Worker(model, options.hinf); });
+  // Honour a thread count above the core count too (TBB caps workers at the cores otherwise).
+  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
+                                  std::max<std::size_t>(summary.threads, tbb::info::default_concurrency()));
   tbb::task_arena arena(summary.threads);
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, summary.samples, 256),
+    tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, summary.samples, 64),
                       [&](const tbb::blocked_range<std::uint64_t>& range) {
                         Worker& worker = workers.local();
-                        SampleWorkspace& ws = worker.workspace;
-                        Accumulator& acc = worker.accumulator;
-                        for (std::uint64_t i = range.begin(); i != range.end(); ++i) {
-                          sampler.sample(i, bounds, ws.sampler, ws.delta);
-                          const SampleEvaluation e = evaluate_sample(model, ws.delta, ws);
-                          if (!e.stable) {
-                            ++acc.unstable;
-                            if (e.assembly == AssemblyStatus::kIllPosed) ++acc.ill_posed;
-                            acc.first_unstable = std::min(acc.first_unstable, i);
-                            continue;
-                          }
-                          if (e.hinf.status == HinfStatus::kFailed) ++acc.failed;
-                          acc.add_norm(i, e.hinf.value, e.hinf.peak_frequency);
-                        }
+                        for (std::uint64_t i = range.begin(); i != range.end(); ++i)
+                          process_sample(model, sampler, bounds, options, i, shared, worker);
                       });
   });
   Accumulator total;
   for (const Worker& w : workers) total.merge(w.accumulator);
 
-  summary.unstable = total.unstable;
   summary.ill_posed = total.ill_posed;
   summary.failed = total.failed;
+  summary.norms_computed = total.norms_computed;
+  summary.certified = total.certified;
+  summary.peak_records = total.peak_records;
+  summary.samples_checked = summary.samples;
+  summary.unstable = total.unstable;
   if (total.unstable > 0) {
     summary.status = MonteCarloStatus::kUnstable;
     summary.gamma_hat = std::numeric_limits<double>::infinity();
     summary.q_bound = 0.0;
     summary.worst_index = total.first_unstable;
+    if (options.stop_at_first_unstable) {
+      // Every sample before the first unstable one was checked; later ones may or may not have been.
+      summary.samples_checked = total.first_unstable + 1;
+      summary.stopped_early = summary.samples_checked < summary.samples;
+      summary.unstable = 1;
+      summary.ill_posed = 0;  // recounted below for the one sample
+    }
   } else {
     summary.status = MonteCarloStatus::kFinite;
     summary.gamma_hat = total.best;
@@ -175,6 +357,10 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
   summary.worst_delta.resize(model.uncertainty().rows(), model.uncertainty().cols());
   SamplerWorkspace scratch;
   sampler.sample(summary.worst_index, bounds, scratch, summary.worst_delta);
+  if (options.stop_at_first_unstable && total.unstable > 0) {
+    SampleWorkspace ws(model, options.hinf);
+    summary.ill_posed = check_sample(model, summary.worst_delta, ws).assembly == AssemblyStatus::kIllPosed;
+  }
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }

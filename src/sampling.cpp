@@ -41,7 +41,7 @@ double RandomStream::normal() {
   return radius * std::cos(angle);
 }
 
-void sample_unit_spectral_ball(RandomStream& stream, SamplerWorkspace& ws, MatrixRef out) {
+void sample_unit_spectral_ball(RandomStream& stream, BallSamplerWorkspace& ws, MatrixRef out) {
   const Index n = out.rows(), m = out.cols();
   if (n == 0 || m == 0) return;
   const Index rows = n + m + 1;
@@ -95,11 +95,11 @@ void DeltaSampler::sample_unit(std::uint64_t index, SamplerWorkspace& ws, Matrix
   const Index nm = structure_.m_size;
   {
     RandomStream stream(seed_, index, 0u);
-    sample_unit_spectral_ball(stream, ws, delta.topLeftCorner(nm, nm));
+    sample_unit_spectral_ball(stream, ws.m_block, delta.topLeftCorner(nm, nm));
   }
   {
     RandomStream stream(seed_, index, 1u);
-    sample_unit_spectral_ball(stream, ws, delta.bottomRightCorner(structure_.psi_rows, structure_.psi_cols));
+    sample_unit_spectral_ball(stream, ws.psi_block, delta.bottomRightCorner(structure_.psi_rows, structure_.psi_cols));
   }
 }
 

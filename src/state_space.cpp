@@ -70,19 +70,52 @@ void FrequencyResponse::reset(const StateSpace& sys) {
     // Zero the part below the subdiagonal exactly; the LU below relies on it.
     for (Index j = 0; j < n; ++j)
       for (Index i = j + 2; i < n; ++i) hessenberg_(i, j) = 0.0;
-    const Matrix q = decomposition_.matrixQ();
-    b_tilde_.noalias() = q.transpose() * sys.B;
-    c_tilde_.noalias() = sys.C * q;
+    q_.resize(n, n);
+    decomposition_.matrixQ().evalTo(q_, q_workspace_);
+    b_tilde_.noalias() = q_.transpose() * sys.B;
+    c_tilde_.resize(sys.outputs(), n);
+    c_tilde_.real().noalias() = sys.C * q_;
+    c_tilde_.imag().setZero();
   } else {
     hessenberg_.resize(0, 0);
     b_tilde_.resize(0, sys.inputs());
     c_tilde_.resize(sys.outputs(), 0);
   }
-  d_ = sys.D;
+  d_ = sys.D.cast<Complex>();
   lu_.resize(n, n);
   rhs_.resize(n, sys.inputs());
   response_.resize(sys.outputs(), sys.inputs());
-  gain_at_infinity_ = dyra::max_singular_value(ConstMatrixRef(d_));
+  gain_at_infinity_ = sys.D.isZero(0.0) ? 0.0 : dyra::max_singular_value(d_, gram_, gram_solver_);
+}
+
+double max_singular_value(const ComplexMatrix& m, ComplexMatrix& gram,
+                          Eigen::SelfAdjointEigenSolver<ComplexMatrix>& solver) {
+  if (m.size() == 0) return 0.0;
+  if (m.cols() == 1) return m.col(0).norm();
+  if (m.rows() == 1) return m.row(0).norm();
+  const bool tall = m.cols() <= m.rows();
+  if ((tall ? m.cols() : m.rows()) == 2) {
+    // 2x2 Gram matrix [a b; b* d]: lambda_max = (a + d)/2 + sqrt(((a - d)/2)^2 + |b|^2).
+    double a, d, b2;
+    if (tall) {
+      a = m.col(0).squaredNorm();
+      d = m.col(1).squaredNorm();
+      b2 = std::norm(m.col(0).dot(m.col(1)));
+    } else {
+      a = m.row(0).squaredNorm();
+      d = m.row(1).squaredNorm();
+      b2 = std::norm(m.row(0).conjugate().dot(m.row(1).conjugate()));
+    }
+    const double half_diff = 0.5 * (a - d);
+    return std::sqrt(0.5 * (a + d) + std::sqrt(half_diff * half_diff + b2));
+  }
+  if (tall) {
+    gram.noalias() = m.adjoint() * m;
+  } else {
+    gram.noalias() = m * m.adjoint();
+  }
+  solver.compute(gram, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(0.0, solver.eigenvalues().maxCoeff()));
 }
 
 bool FrequencyResponse::evaluate(double omega, ComplexMatrix& out) {
@@ -90,7 +123,7 @@ bool FrequencyResponse::evaluate(double omega, ComplexMatrix& out) {
   const Index m = b_tilde_.cols();
   out.resize(c_tilde_.rows(), m);
   if (n == 0) {
-    out = d_.cast<Complex>();
+    out = d_;
     return true;
   }
   // lu = jw I - H, upper Hessenberg.
@@ -99,7 +132,8 @@ bool FrequencyResponse::evaluate(double omega, ComplexMatrix& out) {
     for (Index i = 0; i <= last; ++i) lu_(i, j) = Complex(-hessenberg_(i, j), 0.0);
     lu_(j, j) += Complex(0.0, omega);
   }
-  rhs_ = b_tilde_.cast<Complex>();
+  rhs_.real() = b_tilde_;
+  rhs_.imag().setZero();
   // Gaussian elimination with partial pivoting; only the subdiagonal needs eliminating.
   for (Index k = 0; k + 1 < n; ++k) {
     if (std::abs(lu_(k + 1, k)) > std::abs(lu_(k, k))) {
@@ -120,14 +154,14 @@ bool FrequencyResponse::evaluate(double omega, ComplexMatrix& out) {
     for (Index j = k + 1; j < n; ++j) rhs_.row(k) -= lu_(k, j) * rhs_.row(j);
     rhs_.row(k) /= lu_(k, k);
   }
-  out.noalias() = c_tilde_.cast<Complex>() * rhs_;
-  out += d_.cast<Complex>();
+  out.noalias() = c_tilde_ * rhs_;
+  out += d_;
   return true;
 }
 
 double FrequencyResponse::max_singular_value(double omega) {
   if (!evaluate(omega, response_)) return std::numeric_limits<double>::infinity();
-  return dyra::max_singular_value(response_);
+  return dyra::max_singular_value(response_, gram_, gram_solver_);
 }
 
 }  // namespace dyra

@@ -10,14 +10,16 @@ set(DYRA_TESTS
   test_plant
   test_controller
   test_dual_youla
+  test_hamiltonian
   test_hinf
   test_sampling
   test_montecarlo
+  test_allocation
   test_config
   test_cli)
 foreach(name ${DYRA_TESTS})
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE dyra_test_support GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE dyra_test_support GTest::gtest_main fmt::fmt)
   target_compile_definitions(${name} PRIVATE
     DYRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     DYRA_CLI="$<TARGET_FILE:dyra_cli>")

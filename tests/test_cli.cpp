@@ -57,10 +57,9 @@ TEST(Cli, GammaJsonIsIdenticalForOneAndTwoThreads) {
   auto a = nlohmann::json::parse(one.out), b = nlohmann::json::parse(two.out);
   EXPECT_EQ(a["threads"], 1);
   EXPECT_EQ(b["threads"], 2);
-  for (auto* j : {&a, &b}) {
-    j->erase("seconds");
-    j->erase("threads");
-  }
+  // Wall time, thread count and the engine's work counters depend on scheduling; nothing else may.
+  for (auto* j : {&a, &b})
+    for (const char* key : {"seconds", "threads", "certified", "norms_computed", "peak_records"}) j->erase(key);
   EXPECT_EQ(a, b);
   for (const char* key :
        {"gamma_hat", "samples", "unstable", "peak_frequency", "q_bound", "worst_index", "seed", "version"})

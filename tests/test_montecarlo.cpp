@@ -1,3 +1,4 @@
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "dyra/io/config.hpp"
@@ -122,6 +123,93 @@ TEST(MonteCarlo, OptionsAreValidated) {
   const Config c = elbow("aid");
   EXPECT_THROW(run_monte_carlo(c.make_model(), {-1.0, 0.0}, c.monte_carlo), std::invalid_argument);
   EXPECT_EQ(MonteCarloSummary{}.status, MonteCarloStatus::kNotRun);
+}
+
+}  // namespace
+}  // namespace dyra
+
+namespace dyra {
+namespace {
+
+struct ExactnessPoint {
+  const char* config;
+  double alpha_m, alpha_psi, kp, kd;
+};
+
+// The certified engine against the reference (every norm) on the same seed: gamma_hat, worst index
+// and unstable count must agree to 1e-9 relative (they agree exactly by construction).
+TEST(CertifiedEngine, EqualsTheReferenceOverManyPoints) {
+  const ExactnessPoint points[] = {
+      {"aid", 0.2523, 9.092, 1000, 63.3},    {"aid", 0.05, 0.0, 1000, 63.3},    {"aid", 0.5, 0.0, 1000, 63.3},
+      {"aid", 0.8, 0.0, 1000, 63.3},         {"aid", 0.84, 0.0, 1000, 63.3},    {"aid", 0.86, 0.0, 1000, 63.3},
+      {"aid", 0.0, 30.0, 1000, 63.3},        {"aid", 0.0, 60.0, 1000, 63.3},    {"aid", 0.0, 64.0, 1000, 63.3},
+      {"aid", 0.3, 40.0, 1000, 63.3},        {"aid", 0.2523, 9.092, 200, 10},   {"aid", 0.2523, 9.092, 20000, 300},
+      {"aid", 0.2523, 9.092, 1000, 8},       {"aid", 0.2523, 9.092, 5000, 20},  {"aid", 0.6457, 59.37, 30000, 2000},
+      {"aid_filtered", 0.2523, 9.092, 0, 0}, {"aid_filtered", 0.6, 20.0, 0, 0},
+  };
+  for (const ExactnessPoint& pt : points) {
+    std::vector<std::string> overrides = {fmt::format("uncertainty.alpha_M={}", pt.alpha_m),
+                                          fmt::format("uncertainty.alpha_Psi={}", pt.alpha_psi)};
+    if (pt.kp > 0) {
+      overrides.push_back(fmt::format("controller.Kp={}", pt.kp));
+      overrides.push_back(fmt::format("controller.Kd={}", pt.kd));
+    }
+    const Config c = elbow(pt.config, overrides);
+    const DualYoulaModel model = c.make_model();
+    MonteCarloOptions o = c.monte_carlo;
+    o.samples = 1500;
+    o.seed = 3;
+    o.method = MonteCarloMethod::kReference;
+    const MonteCarloSummary ref = run_monte_carlo(model, c.bounds, o);
+    o.method = MonteCarloMethod::kCertified;
+    const MonteCarloSummary fast = run_monte_carlo(model, c.bounds, o);
+    const std::string where =
+        fmt::format("{} aM={} aPsi={} Kp={} Kd={}", pt.config, pt.alpha_m, pt.alpha_psi, pt.kp, pt.kd);
+    EXPECT_EQ(fast.status, ref.status) << where;
+    EXPECT_EQ(fast.unstable, ref.unstable) << where;
+    EXPECT_EQ(fast.worst_index, ref.worst_index) << where;
+    if (std::isfinite(ref.gamma_hat)) {
+      EXPECT_TRUE(testing::RelativeNear(fast.gamma_hat, ref.gamma_hat, 1e-9)) << where;
+      EXPECT_EQ(fast.gamma_hat, ref.gamma_hat) << where << " (exact equality expected)";
+      EXPECT_LT(fast.norms_computed, ref.norms_computed) << where;
+    } else {
+      EXPECT_TRUE(std::isinf(fast.gamma_hat)) << where;
+    }
+  }
+}
+
+TEST(CertifiedEngine, EqualsTheReferenceOnTheP560) {
+  const Config c = load_config(std::string(DYRA_SOURCE_DIR) + "/configs/p560.toml");
+  const DualYoulaModel model = c.make_model();
+  MonteCarloOptions o = c.monte_carlo;
+  o.samples = 400;
+  o.method = MonteCarloMethod::kReference;
+  const MonteCarloSummary ref = run_monte_carlo(model, c.bounds, o);
+  o.method = MonteCarloMethod::kCertified;
+  const MonteCarloSummary fast = run_monte_carlo(model, c.bounds, o);
+  EXPECT_EQ(fast.gamma_hat, ref.gamma_hat);
+  EXPECT_EQ(fast.worst_index, ref.worst_index);
+  EXPECT_EQ(fast.unstable, ref.unstable);
+}
+
+TEST(CertifiedEngine, StopAtFirstUnstableIsDeterministic) {
+  const Config c = elbow("sid");
+  const DualYoulaModel model = c.make_model();
+  MonteCarloOptions o = c.monte_carlo;
+  o.samples = 5000;
+  const MonteCarloSummary all = run_monte_carlo(model, c.bounds, o);
+  o.stop_at_first_unstable = true;
+  for (int threads : {1, 2}) {
+    o.threads = threads;
+    const MonteCarloSummary first = run_monte_carlo(model, c.bounds, o);
+    EXPECT_TRUE(std::isinf(first.gamma_hat));
+    EXPECT_EQ(first.worst_index, all.worst_index);  // the lowest unstable index
+    EXPECT_EQ(first.unstable, 1u);
+    EXPECT_EQ(first.samples_checked, all.worst_index + 1);
+    EXPECT_TRUE(first.stopped_early);
+  }
+  EXPECT_GT(all.unstable, 1u);
+  EXPECT_FALSE(all.stopped_early);
 }
 
 }  // namespace

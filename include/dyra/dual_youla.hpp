@@ -85,6 +85,9 @@ struct DualYoulaWorkspace {
 // Computes L and A_bar only: enough to decide stability of S(Delta).
 AssemblyStatus assemble_loop_block(const DualYoulaModel& model, ConstMatrixRef delta, DualYoulaWorkspace& workspace);
 
+// Completes workspace.system from the L and A_bar that assemble_loop_block left in `workspace`.
+void assemble_system(const DualYoulaModel& model, DualYoulaWorkspace& workspace);
+
 // Computes L, A_bar and the full realization workspace.system of S(Delta).
 AssemblyStatus assemble_dual_youla(const DualYoulaModel& model, ConstMatrixRef delta, DualYoulaWorkspace& workspace);
 

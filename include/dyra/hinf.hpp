@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dyra/fwd.hpp"
+#include "dyra/hamiltonian.hpp"
 #include "dyra/state_space.hpp"
 
 namespace dyra {
@@ -51,11 +52,21 @@ class HinfSolver {
 
   HinfSummary norm(const StateSpace& sys);
 
+  // The norm of a system the caller has already found stable, with its poles (the start
+  // frequencies) given: no eigenvalue problem of A is solved here.
+  HinfSummary norm_of_stable(const StateSpace& sys, const Eigen::Ref<const ComplexVector>& poles);
+
+  // True when H(gamma) has no eigenvalue near the imaginary axis (within imaginary_tolerance), which
+  // proves ||sys||_inf < gamma for a stable sys with gamma > sigma_max(D). False means "cannot
+  // certify", not "exceeds". One Hamiltonian eigenvalue problem, no frequency evaluation.
+  bool certify_below(const StateSpace& sys, double gamma);
+
   // Whether ||sys||_inf > gamma, from one Hamiltonian eigenvalue problem (candidate frequencies are
   // confirmed by sigma_max evaluations). An unstable system exceeds every gamma.
   bool exceeds(const StateSpace& sys, double gamma);
 
  private:
+  void build_hamiltonian(const StateSpace& sys, double gamma);
   // Collects the frequencies w >= 0 where H(gamma) may have eigenvalues jw, sorted.
   bool imaginary_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out);
   // Best sigma_max over the candidates and the geometric midpoints between neighbours.
@@ -65,10 +76,12 @@ class HinfSolver {
   FrequencyResponse response_;
   Eigen::EigenSolver<Matrix> pole_solver_;
   Eigen::EigenSolver<Matrix> hamiltonian_solver_;
+  SquareReducedHamiltonian square_reduced_;
   Matrix hamiltonian_;
-  Matrix r_inverse_, scratch_;
+  Matrix r_inverse_, scratch_, b_rinv_, inner_, product_;
   Eigen::LDLT<Matrix> ldlt_;
   std::vector<double> candidates_;
+  bool hamiltonian_has_zero_candidate_ = false;
 };
 
 HinfSummary hinf_norm(const StateSpace& sys, const HinfOptions& options = {});

@@ -15,12 +15,26 @@ namespace dyra {
 // Throws std::invalid_argument unless 0 < p < 1 and 0 < delta < 1.
 std::uint64_t required_samples(double p, double delta);
 
+enum class MonteCarloMethod {
+  kCertified,  // running maximum; a full norm only for samples a certificate cannot place below it
+  kReference,  // a full norm for every sample (the exactness reference)
+};
+const char* to_string(MonteCarloMethod method);
+bool method_from_string(const std::string& text, MonteCarloMethod* method);
+
 struct MonteCarloOptions {
   double p = 0.9999;          // probability level
   double delta = 1e-4;        // confidence 1 - delta
   std::uint64_t samples = 0;  // explicit sample count; 0 means n_S from (p, delta)
   std::uint64_t seed = 1;
   int threads = 0;  // 0 means every hardware thread
+  MonteCarloMethod method = MonteCarloMethod::kCertified;
+  // Off by default: every sample's stability is checked so the unstable fraction is reported.
+  // On: stop at the first unstable sample in index order (gamma_hat = inf is then final).
+  bool stop_at_first_unstable = false;
+  // Certificates are issued at (1 - certificate_margin) times the running maximum, so a sample
+  // whose norm could reach the maximum is never certified through rounding.
+  double certificate_margin = 1e-6;
   HinfOptions hinf;
 
   bool IsValid(std::string* error) const;
@@ -40,10 +54,18 @@ struct MonteCarloSummary {
   double q_bound = std::numeric_limits<double>::quiet_NaN();  // 1/gamma_hat (Theorem 3), 0 if inf
   double peak_frequency = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t samples = 0;
-  std::uint64_t unstable = 0;     // samples with unstable S(Delta), ill-posed ones included
-  std::uint64_t ill_posed = 0;    // samples where I - Delta M is singular
-  std::uint64_t failed = 0;       // norms that did not converge (their lower bound is used)
-  std::uint64_t worst_index = 0;  // the largest norm's sample, or the first unstable one
+  std::uint64_t unstable = 0;         // samples with unstable S(Delta), ill-posed ones included
+  std::uint64_t ill_posed = 0;        // samples where I - Delta M is singular
+  std::uint64_t failed = 0;           // norms that did not converge (their lower bound is used)
+  std::uint64_t worst_index = 0;      // the largest norm's sample, or the first unstable one
+  std::uint64_t samples_checked = 0;  // < samples only when stop_at_first_unstable stopped early
+  bool stopped_early = false;
+  // Engine statistics (certified method): full norms computed, samples settled by the Hamiltonian
+  // certificate, and samples whose sigma_max at the running peak frequency already beat the maximum.
+  // They depend on thread timing; the results above do not.
+  std::uint64_t norms_computed = 0;
+  std::uint64_t certified = 0;
+  std::uint64_t peak_records = 0;
   Matrix worst_delta;
   double seconds = 0.0;
   int threads = 0;
@@ -54,11 +76,12 @@ struct MonteCarloSummary {
 // What one Delta does: stability first (on A_bar alone), then the norm.
 struct SampleEvaluation {
   bool stable = false;
+  bool settled = false;  // the value is final without a norm: Delta = 0, or unstable
   AssemblyStatus assembly = AssemblyStatus::kOk;
   HinfSummary hinf;
 };
 
-// Per-thread state for evaluating samples; sized once.
+// Per-thread state for evaluating samples; sized once, then no allocation per sample.
 struct SampleWorkspace {
   SampleWorkspace(const DualYoulaModel& model, const HinfOptions& options);
 
@@ -66,9 +89,29 @@ struct SampleWorkspace {
   HinfSolver hinf;
   SamplerWorkspace sampler;
   Matrix delta;
+  Eigen::EigenSolver<Matrix> loop_eigen;
+  ComplexVector poles;  // eig(A_bar), then the fixed eig(A_G)
+
+  // sigma_max(S(jw)) through the block-triangular structure (an (2n + nK)-sized complex solve).
+  ComplexMatrix factor_response;  // (jw I - A_G)^-1 B13, cached for factor_frequency
+  double factor_frequency = -1.0;
+  ComplexMatrix resolvent, rhs, solution, response, gram;
+  Eigen::PartialPivLU<ComplexMatrix> resolvent_lu;
+  Eigen::SelfAdjointEigenSolver<ComplexMatrix> gram_solver;
+  ComplexMatrix factor_matrix, factor_rhs;
+  Eigen::PartialPivLU<ComplexMatrix> factor_lu;
+  Matrix factor_real, factor_imag, rhs_real, rhs_imag, solution_real, solution_imag, response_real, response_imag;
 };
 
+// Decides stability from A_bar alone and fills workspace.poles; assembles S(Delta) when stable.
+// The first step of every evaluation, in both methods.
+SampleEvaluation check_sample(const DualYoulaModel& model, ConstMatrixRef delta, SampleWorkspace& workspace);
+
+// The full evaluation: check_sample, then the norm of S(Delta) from its known poles.
 SampleEvaluation evaluate_sample(const DualYoulaModel& model, ConstMatrixRef delta, SampleWorkspace& workspace);
+
+// sigma_max(S(jw)) of the system assembled by check_sample.
+double dual_youla_gain(const DualYoulaModel& model, double omega, SampleWorkspace& workspace);
 
 MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const UncertaintyBounds& bounds,
                                   const MonteCarloOptions& options);

@@ -35,8 +35,8 @@ class RandomStream {
   bool has_spare_ = false;
 };
 
-// Scratch for one thread's draws; grows to the largest block and then stays put.
-struct SamplerWorkspace {
+// Scratch for draws of one block shape; sized on first use, then reused without allocation.
+struct BallSamplerWorkspace {
   Matrix gaussian;     // (n + m + 1) x m, overwritten by its Householder QR
   Vector householder;  // the reflectors' scalars
   Vector signs;        // sign(diag R)
@@ -45,7 +45,12 @@ struct SamplerWorkspace {
 
 // Writes a uniform sample of {X in R^{n x m} : sigma_max(X) <= 1} into `out` (n x m), by the
 // truncated-Haar construction: the top n x m block of a Haar-distributed O(n + m + 1) matrix.
-void sample_unit_spectral_ball(RandomStream& stream, SamplerWorkspace& workspace, MatrixRef out);
+void sample_unit_spectral_ball(RandomStream& stream, BallSamplerWorkspace& workspace, MatrixRef out);
+
+// One thread's scratch for Delta: one ball workspace per block.
+struct SamplerWorkspace {
+  BallSamplerWorkspace m_block, psi_block;
+};
 
 class DeltaSampler {
  public:

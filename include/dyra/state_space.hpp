@@ -21,6 +21,11 @@ struct StateSpace {
   void validate() const;
 };
 
+// sigma_max of `m` without heap allocation when min(rows, cols) <= 2; larger ones use `gram` and
+// `solver` as scratch (no allocation once they have the size).
+double max_singular_value(const ComplexMatrix& m, ComplexMatrix& gram,
+                          Eigen::SelfAdjointEigenSolver<ComplexMatrix>& solver);
+
 // Largest real part of the eigenvalues of a square matrix (-inf for an empty one).
 double spectral_abscissa(ConstMatrixRef a);
 
@@ -46,9 +51,12 @@ class FrequencyResponse {
 
  private:
   Matrix hessenberg_;
-  Matrix b_tilde_, c_tilde_, d_;
-  ComplexMatrix lu_, rhs_, response_;
+  Matrix q_, b_tilde_;
+  Vector q_workspace_;
+  ComplexMatrix c_tilde_, d_;
+  ComplexMatrix lu_, rhs_, response_, gram_;
   Eigen::HessenbergDecomposition<Matrix> decomposition_;
+  Eigen::SelfAdjointEigenSolver<ComplexMatrix> gram_solver_;
   double gain_at_infinity_ = 0.0;
 };
 

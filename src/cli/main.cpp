@@ -75,6 +75,12 @@ json gamma_json(const dyra::Config& config, const dyra::MonteCarloSummary& s) {
   j["peak_frequency"] = json_number(s.peak_frequency);
   j["q_bound"] = json_number(s.q_bound);
   j["worst_index"] = s.worst_index;
+  j["samples_checked"] = s.samples_checked;
+  j["stopped_early"] = s.stopped_early;
+  j["method"] = dyra::to_string(s.options.method);
+  j["norms_computed"] = s.norms_computed;
+  j["certified"] = s.certified;
+  j["peak_records"] = s.peak_records;
   j["seconds"] = s.seconds;
   j["threads"] = s.threads;
   j["seed"] = s.options.seed;

@@ -1,0 +1,123 @@
+// The per-sample path allocates nothing once a thread's workspace is warm. malloc is interposed
+// (glibc) to count calls from this thread while the counter is armed.
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "dyra/io/config.hpp"
+#include "dyra/montecarlo.hpp"
+
+#if !defined(__SANITIZE_ADDRESS__)
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+extern "C" void* __libc_memalign(std::size_t, std::size_t);
+
+namespace {
+thread_local bool g_armed = false;
+thread_local long g_allocations = 0;
+}  // namespace
+
+extern "C" void* malloc(std::size_t size) {
+  if (g_armed) {
+    ++g_allocations;
+    if (std::getenv("DYRA_ABORT_ON_ALLOCATION")) std::abort();  // for finding one under gdb
+  }
+  return __libc_malloc(size);
+}
+extern "C" void* calloc(std::size_t n, std::size_t size) {
+  if (g_armed) ++g_allocations;
+  return __libc_calloc(n, size);
+}
+extern "C" void* realloc(void* p, std::size_t size) {
+  if (g_armed) ++g_allocations;
+  return __libc_realloc(p, size);
+}
+extern "C" void* memalign(std::size_t alignment, std::size_t size) {
+  if (g_armed) ++g_allocations;
+  return __libc_memalign(alignment, size);
+}
+extern "C" int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  if (g_armed) ++g_allocations;
+  *out = __libc_memalign(alignment, size);
+  return *out ? 0 : 12;
+}
+extern "C" void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  if (g_armed) ++g_allocations;
+  return __libc_memalign(alignment, size);
+}
+#endif
+
+namespace dyra {
+namespace {
+
+// What the certified engine does for one sample, through the public pieces it is made of.
+struct Outcome {
+  int unstable = 0, certified = 0, norms = 0;
+};
+void one_sample(const DualYoulaModel& model, const DeltaSampler& sampler, const UncertaintyBounds& bounds,
+                std::uint64_t i, double& gamma, double& omega, SampleWorkspace& ws, Outcome& out) {
+  sampler.sample(i, bounds, ws.sampler, ws.delta);
+  const SampleEvaluation e = check_sample(model, ws.delta, ws);
+  if (!e.stable) {
+    ++out.unstable;
+    return;
+  }
+  if (e.settled) return;
+  if (gamma > 0.0 && dual_youla_gain(model, omega, ws) <= gamma &&
+      ws.hinf.certify_below(ws.dual_youla.system, gamma * (1 - 1e-6))) {
+    ++out.certified;
+    return;
+  }
+  const HinfSummary h = ws.hinf.norm_of_stable(ws.dual_youla.system, ws.poles);
+  ++out.norms;
+  if (h.value > gamma) {
+    gamma = h.value;
+    omega = h.peak_frequency;
+  }
+}
+
+void expect_no_allocation(const std::string& config_name, const std::vector<std::string>& overrides) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "malloc is ASan's under the sanitizer build";
+#else
+  const Config c = load_config(std::string(DYRA_SOURCE_DIR) + "/configs/" + config_name + ".toml", overrides);
+  const DualYoulaModel model = c.make_model();
+  const DeltaSampler sampler(model.uncertainty(), 5);
+  SampleWorkspace ws(model, c.monte_carlo.hinf);
+  double gamma = -1.0, omega = 0.0;
+  Outcome warm, hot;
+  for (std::uint64_t i = 0; i < 200; ++i) one_sample(model, sampler, c.bounds, i, gamma, omega, ws, warm);
+  // Restart the running maximum so the armed stretch also computes full norms.
+  gamma = -1.0;
+  g_allocations = 0;
+  g_armed = true;
+  for (std::uint64_t i = 200; i < 1200; ++i) one_sample(model, sampler, c.bounds, i, gamma, omega, ws, hot);
+  g_armed = false;
+  EXPECT_EQ(g_allocations, 0) << config_name;
+  EXPECT_GT(hot.norms, 0) << "the armed stretch must exercise full norms";
+  EXPECT_GT(hot.certified + hot.unstable, 0);
+#endif
+}
+
+TEST(NoAllocation, PlanarElbowStaticPd) { expect_no_allocation("elbow_aid", {}); }
+TEST(NoAllocation, PlanarElbowDynamicPd) { expect_no_allocation("elbow_aid_filtered", {}); }
+TEST(NoAllocation, PlanarElbowUnstableSamples) { expect_no_allocation("elbow_sid", {}); }
+TEST(NoAllocation, P560) { expect_no_allocation("p560", {}); }
+
+TEST(NoAllocation, TheCounterSeesAllocations) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP();
+#else
+  g_allocations = 0;
+  g_armed = true;
+  Matrix m(40, 40);
+  m.setZero();
+  g_armed = false;
+  EXPECT_GE(g_allocations, 1);
+#endif
+}
+
+}  // namespace
+}  // namespace dyra
