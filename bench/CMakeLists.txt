@@ -1,1 +1,12 @@
-# Benchmarks (run on request, never as timed unit tests). See bench/README in the issue tracker.
+# Benchmarks run on request (bench/run.sh), never as timed unit tests.
+find_package(benchmark REQUIRED)
+
+add_executable(dyra_micro micro.cpp)
+target_link_libraries(dyra_micro PRIVATE dyra benchmark::benchmark fmt::fmt)
+target_compile_definitions(dyra_micro PRIVATE DYRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET dyra_test_support)
+  target_link_libraries(dyra_micro PRIVATE dyra_test_support)
+  target_compile_definitions(dyra_micro PRIVATE DYRA_HAVE_TEST_SUPPORT=1)
+  add_executable(compare_slicot compare_slicot.cpp)
+  target_link_libraries(compare_slicot PRIVATE dyra dyra_test_support fmt::fmt nlohmann_json::nlohmann_json)
+endif()

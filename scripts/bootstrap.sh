@@ -24,5 +24,5 @@ fi
 
 build_dir="${1:-build}"
 shift || true
-cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DDYRA_BUILD_TESTS=ON -DDYRA_BUILD_BENCH=ON "$@" >/dev/null
 cmake --build "$build_dir" -j"$(nproc)"

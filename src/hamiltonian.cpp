@@ -20,25 +20,21 @@ double make_householder(const double* x, Index m, double* v) {
 }  // namespace
 
 void SquareReducedHamiltonian::apply_symplectic_householder(Index first, Index length, const double* v, double beta) {
-  // W <- P W P with P = diag(H, H), H = I - beta v v^T acting on indices first .. first + length - 1.
+  // W <- P W P with P = diag(H, H), H = I - beta v v^T acting on indices first .. first + length - 1,
+  // as rank-one updates (gemv + ger) on contiguous column blocks.
   Matrix& w = squared_matrix_;
   const Index n2 = w.rows(), n = n2 / 2;
+  const Eigen::Map<const Vector> vec(v, length);
   for (Index half : {Index{0}, n}) {
     const Index r0 = half + first;
-    // Left: rows r0 .. r0 + length - 1.
     for (Index c = 0; c < n2; ++c) {
-      double dot = 0.0;
-      for (Index k = 0; k < length; ++k) dot += v[k] * w(r0 + k, c);
-      dot *= beta;
-      for (Index k = 0; k < length; ++k) w(r0 + k, c) -= dot * v[k];
+      auto segment = w.col(c).segment(r0, length);
+      segment -= (beta * vec.dot(segment)) * vec;
     }
-    // Right: columns r0 .. r0 + length - 1.
-    for (Index r = 0; r < n2; ++r) {
-      double dot = 0.0;
-      for (Index k = 0; k < length; ++k) dot += w(r, r0 + k) * v[k];
-      dot *= beta;
-      for (Index k = 0; k < length; ++k) w(r, r0 + k) -= dot * v[k];
-    }
+    auto cols = w.middleCols(r0, length);
+    col_work2_.noalias() = cols * vec;
+    col_work2_ *= beta;
+    for (Index k = 0; k < length; ++k) cols.col(k) -= vec[k] * col_work2_;
   }
 }
 
@@ -61,12 +57,22 @@ void SquareReducedHamiltonian::apply_symplectic_givens(Index index, double c, do
 
 bool SquareReducedHamiltonian::compute(ConstMatrixRef h) {
   check_size("Hamiltonian", h.rows(), h.rows(), h);
-  const Index n2 = h.rows(), n = n2 / 2;
-  squared_matrix_.resize(n2, n2);
-  squared_matrix_.noalias() = h * h;
+  prepare(h.rows()).noalias() = h * h;
+  return reduce();
+}
+
+Matrix& SquareReducedHamiltonian::prepare(Index size) {
+  squared_matrix_.resize(size, size);
+  return squared_matrix_;
+}
+
+bool SquareReducedHamiltonian::reduce() {
+  const Index n2 = squared_matrix_.rows(), n = n2 / 2;
   squared_scale_ = squared_matrix_.norm();
   householder_.resize(n);
   col_work_.resize(n);
+  row_work_.resize(n2);
+  col_work2_.resize(n2);
   Matrix& w = squared_matrix_;
   for (Index j = 0; j + 1 < n; ++j) {
     const Index length = n - j - 1;
@@ -83,10 +89,28 @@ bool SquareReducedHamiltonian::compute(ConstMatrixRef h) {
     beta = make_householder(col_work_.data(), length, householder_.data());
     if (beta != 0.0) apply_symplectic_householder(j + 1, length, householder_.data(), beta);
   }
+  // A' is upper Hessenberg already: run the QR iteration on it directly, no second reduction.
   block_ = w.topLeftCorner(n, n);
-  solver_.compute(block_, false);
-  if (solver_.info() != Eigen::Success) return false;
-  squared_ = solver_.eigenvalues();
+  for (Index j = 0; j < n; ++j)
+    for (Index i = j + 2; i < n; ++i) block_(i, j) = 0.0;
+  if (identity_.rows() != n) identity_.setIdentity(n, n);
+  schur_.computeFromHessenberg(block_, identity_, false);
+  if (schur_.info() != Eigen::Success) return false;
+  const Matrix& t = schur_.matrixT();
+  squared_.resize(n);
+  for (Index i = 0; i < n;) {
+    if (i + 1 < n && t(i + 1, i) != 0.0) {
+      const double a = t(i, i), b = t(i, i + 1), c = t(i + 1, i), d = t(i + 1, i + 1);
+      const double half = 0.5 * (a - d);
+      const Complex root = std::sqrt(Complex(half * half + b * c, 0.0));
+      squared_[i] = 0.5 * (a + d) + root;
+      squared_[i + 1] = 0.5 * (a + d) - root;
+      i += 2;
+    } else {
+      squared_[i] = t(i, i);
+      i += 1;
+    }
+  }
   return true;
 }
 

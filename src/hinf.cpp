@@ -48,60 +48,108 @@ HinfSolver::HinfSolver(HinfOptions options) : options_(options) {
   if (!options_.IsValid(&error)) throw std::invalid_argument("HinfOptions: " + error);
 }
 
-void HinfSolver::build_hamiltonian(const StateSpace& sys, double gamma) {
-  const Index n = sys.states();
-  const Index m = sys.inputs();
-  hamiltonian_.resize(2 * n, 2 * n);
-  auto h11 = hamiltonian_.topLeftCorner(n, n);
-  auto h12 = hamiltonian_.topRightCorner(n, n);
-  auto h21 = hamiltonian_.bottomLeftCorner(n, n);
-  auto h22 = hamiltonian_.bottomRightCorner(n, n);
+void HinfSolver::factor_hamiltonian(const StateSpace& sys, double gamma) {
+  // H = [A_H, B S_g B^T; C^T S_q C, -A_H^T]: the Hamiltonian kept in factored form.
+  const Index m = sys.inputs(), p = sys.outputs();
+  a_h_ = sys.A;
   if (sys.D.isZero(0.0)) {
-    h11 = sys.A;
-    // The scalar in front folds into the product (no temporary).
-    h12.noalias() = (1.0 / gamma) * sys.B * sys.B.transpose();
-    h21.noalias() = (-1.0 / gamma) * sys.C.transpose() * sys.C;
-  } else {
-    // R = D^T D - gamma^2 I is negative definite for gamma > sigma_max(D).
-    scratch_.noalias() = sys.D.transpose() * sys.D;
-    scratch_ *= -1.0;
-    scratch_.diagonal().array() += gamma * gamma;  // -R
-    ldlt_.compute(scratch_);
-    r_inverse_.setIdentity(m, m);
-    ldlt_.solveInPlace(r_inverse_);
-    r_inverse_ *= -1.0;  // R^-1
-    b_rinv_.noalias() = sys.B * r_inverse_;
-    product_.noalias() = sys.D.transpose() * sys.C;
-    h11 = sys.A;
-    h11.noalias() -= b_rinv_ * product_;
-    h12.noalias() = -gamma * b_rinv_ * sys.B.transpose();
-    // C^T (D D^T - gamma^2 I)^-1 C = C^T (D R^-1 D^T - I) C / gamma^2, with no p x p solve.
-    product_.noalias() = sys.D * r_inverse_;
-    inner_.noalias() = product_ * sys.D.transpose();
-    inner_.diagonal().array() -= 1.0;
-    product_.noalias() = inner_ * sys.C;
-    h21.noalias() = sys.C.transpose() * product_;
-    h21 /= gamma;
+    s_g_.setIdentity(m, m);
+    s_g_ *= 1.0 / gamma;
+    s_q_.setIdentity(p, p);
+    s_q_ *= -1.0 / gamma;
+    return;
   }
-  h22 = -h11.transpose();
+  // R = D^T D - gamma^2 I is negative definite for gamma > sigma_max(D).
+  scratch_.noalias() = sys.D.transpose() * sys.D;
+  scratch_ *= -1.0;
+  scratch_.diagonal().array() += gamma * gamma;  // -R
+  ldlt_.compute(scratch_);
+  r_inverse_.setIdentity(m, m);
+  ldlt_.solveInPlace(r_inverse_);
+  r_inverse_ *= -1.0;  // R^-1
+  b_rinv_.noalias() = sys.B * r_inverse_;
+  dtc_.noalias() = sys.D.transpose() * sys.C;
+  a_h_.noalias() -= b_rinv_ * dtc_;
+  s_g_ = r_inverse_;
+  s_g_ *= -gamma;
+  // C^T (D D^T - gamma^2 I)^-1 C = C^T (D R^-1 D^T - I) C / gamma^2, with no p x p solve.
+  drinv_.noalias() = sys.D * r_inverse_;
+  s_q_.noalias() = drinv_ * sys.D.transpose();
+  s_q_.diagonal().array() -= 1.0;
+  s_q_ *= 1.0 / gamma;
+}
+
+void HinfSolver::build_hamiltonian(const StateSpace& sys, double gamma) {
+  factor_hamiltonian(sys, gamma);
+  const Index n = sys.states();
+  hamiltonian_.resize(2 * n, 2 * n);
+  hamiltonian_.topLeftCorner(n, n) = a_h_;
+  b_rinv_.noalias() = sys.B * s_g_;
+  hamiltonian_.topRightCorner(n, n).noalias() = b_rinv_ * sys.B.transpose();
+  sqc_.noalias() = s_q_ * sys.C;
+  hamiltonian_.bottomLeftCorner(n, n).noalias() = sys.C.transpose() * sqc_;
+  hamiltonian_.bottomRightCorner(n, n) = -a_h_.transpose();
+}
+
+void HinfSolver::build_squared_hamiltonian(const StateSpace& sys, double gamma) {
+  // W = H^2 = [A_H^2 + G Q, A_H G - G A_H^T; Q A_H - A_H^T Q, W11^T] from the factors, with the
+  // low-rank G = B S_g B^T and Q = C^T S_q C: one n x n product plus O(n^2 (m + p)) work.
+  factor_hamiltonian(sys, gamma);
+  const Index n = sys.states();
+  Matrix& w = square_reduced_.prepare(2 * n);
+  auto w11 = w.topLeftCorner(n, n);
+  auto w12 = w.topRightCorner(n, n);
+  auto w21 = w.bottomLeftCorner(n, n);
+  w11.noalias() = a_h_ * a_h_;
+  // G Q = B (S_g B^T C^T S_q) C.
+  bc_.noalias() = sys.B.transpose() * sys.C.transpose();  // m x p
+  sgbc_.noalias() = s_g_ * bc_;
+  sgbcsq_.noalias() = sgbc_ * s_q_;  // m x p
+  gq_.noalias() = sys.B * sgbcsq_;   // n x p
+  w11.noalias() += gq_ * sys.C;
+  // A_H G - G A_H^T = X - X^T with X = (A_H B) S_g B^T.
+  ab_.noalias() = a_h_ * sys.B;  // n x m
+  absg_.noalias() = ab_ * s_g_;
+  square_.noalias() = absg_ * sys.B.transpose();
+  w12 = square_ - square_.transpose();
+  // Q A_H - A_H^T Q = Y - Y^T with Y = C^T S_q (C A_H).
+  csq_.noalias() = sys.C.transpose() * s_q_;  // n x p
+  ca_.noalias() = sys.C * a_h_;               // p x n
+  square_.noalias() = csq_ * ca_;
+  w21 = square_ - square_.transpose();
+  w.bottomRightCorner(n, n) = w11.transpose();
 }
 
 bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out) {
-  build_hamiltonian(sys, gamma);
-  hamiltonian_solver_.compute(hamiltonian_, false);
-  if (hamiltonian_solver_.info() != Eigen::Success) return false;
-  const double scale = hamiltonian_.cwiseAbs().rowwise().sum().maxCoeff();
-  const double floor = 100.0 * kEps * scale;
   // w = 0 always bounds the first interval: sigma can exceed gamma on [0, w_1) with one crossing.
   out.assign(1, 0.0);
   hamiltonian_has_zero_candidate_ = false;
-  const auto& ev = hamiltonian_solver_.eigenvalues();
-  for (Index i = 0; i < ev.size(); ++i) {
-    const double re = ev[i].real(), im = ev[i].imag();
-    if (im < 0.0) continue;  // eigenvalues come in conjugate pairs
-    if (std::abs(re) <= options_.imaginary_tolerance * std::abs(ev[i]) + floor) {
-      out.push_back(im);
-      if (im == 0.0) hamiltonian_has_zero_candidate_ = true;
+  if (options_.structured_hamiltonian) {
+    build_squared_hamiltonian(sys, gamma);
+    if (!square_reduced_.reduce()) return false;
+    // mu = lambda^2 carries an absolute error ~ eps ||H^2||; a mu that small is a candidate near 0.
+    const double mu_floor = 1e3 * kEps * square_reduced_.squared_scale();
+    for (const Complex& mu : square_reduced_.squared_eigenvalues()) {
+      const Complex lambda = std::sqrt(mu);
+      if (std::abs(mu) <= mu_floor || std::abs(lambda.real()) <= options_.imaginary_tolerance * std::abs(lambda)) {
+        out.push_back(std::abs(lambda.imag()));
+        if (lambda.imag() == 0.0) hamiltonian_has_zero_candidate_ = true;
+      }
+    }
+  } else {
+    build_hamiltonian(sys, gamma);
+    hamiltonian_solver_.compute(hamiltonian_, false);
+    if (hamiltonian_solver_.info() != Eigen::Success) return false;
+    const double scale = hamiltonian_.cwiseAbs().rowwise().sum().maxCoeff();
+    const double floor = 100.0 * kEps * scale;
+    const auto& ev = hamiltonian_solver_.eigenvalues();
+    for (Index i = 0; i < ev.size(); ++i) {
+      const double re = ev[i].real(), im = ev[i].imag();
+      if (im < 0.0) continue;  // eigenvalues come in conjugate pairs
+      if (std::abs(re) <= options_.imaginary_tolerance * std::abs(ev[i]) + floor) {
+        out.push_back(im);
+        if (im == 0.0) hamiltonian_has_zero_candidate_ = true;
+      }
     }
   }
   std::sort(out.begin(), out.end());
@@ -139,25 +187,48 @@ HinfSummary HinfSolver::norm(const StateSpace& sys) {
     summary.spectral_abscissa = -kInf;
     return summary;
   }
-  pole_solver_.compute(sys.A, false);
-  if (pole_solver_.info() != Eigen::Success) {
+  // Poles from the Hessenberg form the frequency response needs anyway: one reduction, not two.
+  response_.reset(sys);
+  pole_schur_.computeFromHessenberg(response_.hessenberg(), response_.orthogonal(), false);
+  if (pole_schur_.info() != Eigen::Success) {
     summary.status = HinfStatus::kFailed;
     return summary;
   }
-  summary.spectral_abscissa = pole_solver_.eigenvalues().real().maxCoeff();
+  const Matrix& t = pole_schur_.matrixT();
+  const Index n = t.rows();
+  poles_.resize(n);
+  for (Index i = 0; i < n;) {
+    if (i + 1 < n && t(i + 1, i) != 0.0) {
+      // 2x2 block [a b; c d] with complex pair (a + d)/2 +- sqrt(((a - d)/2)^2 + b c).
+      const double a = t(i, i), b = t(i, i + 1), c = t(i + 1, i), d = t(i + 1, i + 1);
+      const double half = 0.5 * (a - d);
+      const Complex root = std::sqrt(Complex(half * half + b * c, 0.0));
+      poles_[i] = 0.5 * (a + d) + root;
+      poles_[i + 1] = 0.5 * (a + d) - root;
+      i += 2;
+    } else {
+      poles_[i] = t(i, i);
+      i += 1;
+    }
+  }
+  summary.spectral_abscissa = poles_.real().maxCoeff();
   if (!(summary.spectral_abscissa < -options_.stability_margin * sys.A.norm())) {
     summary.status = HinfStatus::kUnstable;
     summary.value = kInf;
     return summary;
   }
-  return norm_of_stable(sys, pole_solver_.eigenvalues());
+  return iterate(sys, poles_);
 }
 
 HinfSummary HinfSolver::norm_of_stable(const StateSpace& sys, const Eigen::Ref<const ComplexVector>& poles) {
+  response_.reset(sys);
+  return iterate(sys, poles);
+}
+
+HinfSummary HinfSolver::iterate(const StateSpace& sys, const Eigen::Ref<const ComplexVector>& poles) {
   HinfSummary summary;
   summary.options = options_;
   summary.spectral_abscissa = poles.size() ? poles.real().maxCoeff() : -kInf;
-  response_.reset(sys);
 
   // Start: the gain at infinity, at zero, and at every pole's natural and damped frequency.
   double gamma_lb = response_.gain_at_infinity();
@@ -170,10 +241,24 @@ HinfSummary HinfSolver::norm_of_stable(const StateSpace& sys, const Eigen::Ref<c
     }
   };
   consider(0.0);
+  // Bruinsma-Steinbuch's start: the pole with the largest |Im / (Re |lambda|)| (the most resonant),
+  // else the largest |lambda|. Its damped frequency is tried too; the iteration does the rest.
+  Index pick = -1;
+  double best_score = -1.0;
+  bool any_complex = false;
+  for (Index i = 0; i < poles.size(); ++i) any_complex = any_complex || poles[i].imag() != 0.0;
   for (Index i = 0; i < poles.size(); ++i) {
-    if (poles[i].imag() < 0.0) continue;
-    consider(std::abs(poles[i]));
-    if (poles[i].imag() > 0.0) consider(poles[i].imag());
+    const double magnitude = std::abs(poles[i]);
+    if (magnitude == 0.0) continue;
+    const double score = any_complex ? std::abs(poles[i].imag() / (poles[i].real() * magnitude)) : magnitude;
+    if (score > best_score) {
+      best_score = score;
+      pick = i;
+    }
+  }
+  if (pick >= 0) {
+    consider(std::abs(poles[pick]));
+    if (poles[pick].imag() != 0.0) consider(std::abs(poles[pick].imag()));
   }
   if (gamma_lb == 0.0) {
     // sigma_max vanished at every start frequency: a zero transfer matrix unless B or C hides it.
@@ -188,7 +273,7 @@ HinfSummary HinfSolver::norm_of_stable(const StateSpace& sys, const Eigen::Ref<c
 
   for (int iteration = 1; iteration <= options_.max_iterations; ++iteration) {
     summary.iterations = iteration;
-    const double gamma = (1.0 + 2.0 * options_.tolerance) * gamma_lb;
+    const double gamma = (1.0 + options_.tolerance) * gamma_lb;
     if (!imaginary_axis_frequencies(sys, gamma, candidates_)) {
       summary.status = HinfStatus::kFailed;
       summary.value = gamma_lb;
@@ -215,8 +300,8 @@ HinfSummary HinfSolver::norm_of_stable(const StateSpace& sys, const Eigen::Ref<c
 bool HinfSolver::certify_below(const StateSpace& sys, double gamma) {
   if (!(gamma > 0.0)) return false;
   if (!sys.D.isZero(0.0) && !(max_singular_value(ConstMatrixRef(sys.D)) < gamma)) return false;
-  build_hamiltonian(sys, gamma);
-  if (!square_reduced_.compute(hamiltonian_)) return false;
+  build_squared_hamiltonian(sys, gamma);
+  if (!square_reduced_.reduce()) return false;
   // mu = lambda^2 carries an absolute error ~ eps ||H^2||: any mu that small is a candidate.
   const double mu_floor = 1e3 * kEps * square_reduced_.squared_scale();
   for (const Complex& mu : square_reduced_.squared_eigenvalues()) {

@@ -141,7 +141,7 @@ bool FrequencyResponse::evaluate(double omega, ComplexMatrix& out) {
       rhs_.row(k).swap(rhs_.row(k + 1));
     }
     if (lu_(k, k) == Complex(0.0, 0.0)) return false;
-    const Complex factor = lu_(k + 1, k) / lu_(k, k);
+    const Complex factor = lu_(k + 1, k) * (1.0 / lu_(k, k));
     lu_(k + 1, k) = 0.0;
     for (Index j = k + 1; j < n; ++j) lu_(k + 1, j) -= factor * lu_(k, j);
     rhs_.row(k + 1) -= factor * rhs_.row(k);
@@ -152,7 +152,7 @@ bool FrequencyResponse::evaluate(double omega, ComplexMatrix& out) {
     if (std::abs(lu_(k, k)) <= std::numeric_limits<double>::epsilon() * scale * 1e-3) return false;
   for (Index k = n - 1; k >= 0; --k) {
     for (Index j = k + 1; j < n; ++j) rhs_.row(k) -= lu_(k, j) * rhs_.row(j);
-    rhs_.row(k) /= lu_(k, k);
+    rhs_.row(k) *= 1.0 / lu_(k, k);
   }
   out.noalias() = c_tilde_ * rhs_;
   out += d_;

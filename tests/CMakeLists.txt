@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 find_package(SLICOT REQUIRED)
 
-add_library(dyra_test_support STATIC oracles.cpp slicot_oracle.cpp)
+add_library(dyra_test_support STATIC oracles.cpp slicot_oracle.cpp random_systems.cpp)
 target_include_directories(dyra_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dyra_test_support PUBLIC dyra GTest::gtest SLICOT::SLICOT)
 

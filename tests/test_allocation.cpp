@@ -19,32 +19,34 @@ thread_local bool g_armed = false;
 thread_local long g_allocations = 0;
 }  // namespace
 
+void count_allocation() {
+  ++g_allocations;
+  if (std::getenv("DYRA_ABORT_ON_ALLOCATION")) std::abort();  // for finding one under gdb
+}
+
 extern "C" void* malloc(std::size_t size) {
-  if (g_armed) {
-    ++g_allocations;
-    if (std::getenv("DYRA_ABORT_ON_ALLOCATION")) std::abort();  // for finding one under gdb
-  }
+  if (g_armed) count_allocation();
   return __libc_malloc(size);
 }
 extern "C" void* calloc(std::size_t n, std::size_t size) {
-  if (g_armed) ++g_allocations;
+  if (g_armed) count_allocation();
   return __libc_calloc(n, size);
 }
 extern "C" void* realloc(void* p, std::size_t size) {
-  if (g_armed) ++g_allocations;
+  if (g_armed) count_allocation();
   return __libc_realloc(p, size);
 }
 extern "C" void* memalign(std::size_t alignment, std::size_t size) {
-  if (g_armed) ++g_allocations;
+  if (g_armed) count_allocation();
   return __libc_memalign(alignment, size);
 }
 extern "C" int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
-  if (g_armed) ++g_allocations;
+  if (g_armed) count_allocation();
   *out = __libc_memalign(alignment, size);
   return *out ? 0 : 12;
 }
 extern "C" void* aligned_alloc(std::size_t alignment, std::size_t size) {
-  if (g_armed) ++g_allocations;
+  if (g_armed) count_allocation();
   return __libc_memalign(alignment, size);
 }
 #endif

@@ -5,6 +5,7 @@
 
 #include "dyra/hinf.hpp"
 #include "oracles.hpp"
+#include "random_systems.hpp"
 #include "slicot_oracle.hpp"
 #include "test_helpers.hpp"
 
@@ -96,38 +97,6 @@ TEST(Hinf, UnstableSystemsReportUnstable) {
   EXPECT_TRUE(exceeds(siso(0.5, 1.0, 1.0, 0.0), 1e9));
 }
 
-// Random stable systems: dense random ones and lightly damped modal ones in random coordinates.
-StateSpace random_stable_system(std::mt19937_64& rng, Index n, Index m, Index p, bool with_d) {
-  std::normal_distribution<double> normal(0.0, 1.0);
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  auto random_matrix = [&](Index r, Index c) {
-    Matrix x(r, c);
-    for (Index i = 0; i < r; ++i)
-      for (Index j = 0; j < c; ++j) x(i, j) = normal(rng);
-    return x;
-  };
-  Matrix a;
-  if (uniform(rng) < 0.5) {
-    a = random_matrix(n, n) / std::sqrt(static_cast<double>(n));
-    const double abscissa = spectral_abscissa(a);
-    a -= (abscissa + 0.05 + uniform(rng)) * Matrix::Identity(n, n);
-  } else {
-    a = Matrix::Zero(n, n);
-    Index i = 0;
-    for (; i + 1 < n; i += 2) {
-      const double w = std::pow(10.0, 2.0 * uniform(rng) - 0.5), zeta = std::pow(10.0, -2.5 * uniform(rng));
-      a(i, i) = a(i + 1, i + 1) = -zeta * w;
-      a(i, i + 1) = w;
-      a(i + 1, i) = -w;
-    }
-    if (i < n) a(i, i) = -0.1 - uniform(rng);
-    const Matrix t = Matrix::Identity(n, n) + 0.3 * random_matrix(n, n) / std::sqrt(static_cast<double>(n));
-    a = t * a * t.inverse();
-  }
-  return StateSpace(a, random_matrix(n, m), random_matrix(p, n),
-                    with_d ? Matrix(0.3 * random_matrix(p, m)) : Matrix::Zero(p, m));
-}
-
 TEST(Hinf, AgreesWithSlicotAb13ddOnAThousandRandomSystems) {
   std::mt19937_64 rng(2024);
   std::uniform_int_distribution<int> states(4, 40), ports(1, 4);
@@ -136,7 +105,7 @@ TEST(Hinf, AgreesWithSlicotAb13ddOnAThousandRandomSystems) {
   int compared = 0;
   for (int k = 0; k < 1000; ++k) {
     const Index n = states(rng), m = ports(rng), p = ports(rng);
-    const StateSpace sys = random_stable_system(rng, n, m, p, k % 3 == 0);
+    const StateSpace sys = oracle::random_stable_system(rng, n, m, p, k % 3 == 0);
     const HinfSummary h = solver.norm(sys);
     ASSERT_EQ(h.status, HinfStatus::kStable) << "system " << k;
     const oracle::SlicotResult ref = oracle::slicot_hinf_norm(sys, 1e-10);
@@ -155,7 +124,7 @@ TEST(Hinf, ExceedsIsConsistentWithTheNorm) {
   std::uniform_int_distribution<int> states(2, 24), ports(1, 3);
   HinfSolver solver;
   for (int k = 0; k < 200; ++k) {
-    const StateSpace sys = random_stable_system(rng, states(rng), ports(rng), ports(rng), k % 2 == 0);
+    const StateSpace sys = oracle::random_stable_system(rng, states(rng), ports(rng), ports(rng), k % 2 == 0);
     const HinfSummary h = solver.norm(sys);
     ASSERT_EQ(h.status, HinfStatus::kStable);
     EXPECT_TRUE(solver.exceeds(sys, h.value * (1.0 - 1e-6))) << "system " << k;
@@ -168,7 +137,7 @@ TEST(Hinf, ExceedsIsConsistentWithTheNorm) {
 TEST(Hinf, ValueIsAttainedAndNotExceededOnAGrid) {
   std::mt19937_64 rng(5);
   for (int k = 0; k < 30; ++k) {
-    const StateSpace sys = random_stable_system(rng, 6, 2, 2, k % 2 == 1);
+    const StateSpace sys = oracle::random_stable_system(rng, 6, 2, 2, k % 2 == 1);
     const HinfSummary h = hinf_norm(sys);
     FrequencyResponse response(sys);
     if (std::isfinite(h.peak_frequency)) {

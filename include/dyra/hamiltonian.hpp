@@ -18,6 +18,11 @@ class SquareReducedHamiltonian {
   // Returns false when the QR iteration fails.
   bool compute(ConstMatrixRef hamiltonian);
 
+  // For callers that form W = H^2 themselves (from a factored H): fill the returned 2n x 2n
+  // matrix with W, then reduce().
+  Matrix& prepare(Index size);
+  bool reduce();
+
   const ComplexVector& squared_eigenvalues() const { return squared_; }
   // ||H^2||_F, the scale of the absolute error in the squared eigenvalues.
   double squared_scale() const { return squared_scale_; }
@@ -30,8 +35,9 @@ class SquareReducedHamiltonian {
 
   Matrix squared_matrix_;  // W = H^2, reduced in place
   Matrix block_;
-  Vector householder_, row_work_, col_work_;
-  Eigen::EigenSolver<Matrix> solver_;
+  Vector householder_, row_work_, col_work_, col_work2_;
+  Matrix identity_;
+  Eigen::RealSchur<Matrix> schur_;
   ComplexVector squared_;
   double squared_scale_ = 0.0;
 };

@@ -21,7 +21,7 @@ enum class HinfStatus {
 const char* to_string(HinfStatus status);
 
 struct HinfOptions {
-  // The result gamma satisfies gamma <= ||G||_inf <= (1 + 2 tolerance) gamma.
+  // The result gamma satisfies gamma <= ||G||_inf <= (1 + tolerance) gamma.
   double tolerance = 1e-8;
   // Stable means Re(lambda) < -stability_margin * ||A||_F for every pole.
   double stability_margin = 1e-10;
@@ -30,6 +30,10 @@ struct HinfOptions {
   // missed one would cost accuracy.
   double imaginary_tolerance = 1e-6;
   int max_iterations = 50;
+  // Hamiltonian eigenvalues by Van Loan's square-reduced method (half the order; what SLICOT's
+  // AB13DD does through MB03XD) rather than a general eigensolver. The norm itself is always a
+  // sigma_max evaluated on the Hessenberg form, so this changes speed, not the accuracy contract.
+  bool structured_hamiltonian = true;
 
   bool IsValid(std::string* error) const;
 };
@@ -66,7 +70,9 @@ class HinfSolver {
   bool exceeds(const StateSpace& sys, double gamma);
 
  private:
+  void factor_hamiltonian(const StateSpace& sys, double gamma);
   void build_hamiltonian(const StateSpace& sys, double gamma);
+  void build_squared_hamiltonian(const StateSpace& sys, double gamma);
   // Collects the frequencies w >= 0 where H(gamma) may have eigenvalues jw, sorted.
   bool imaginary_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out);
   // Best sigma_max over the candidates and the geometric midpoints between neighbours.
@@ -74,11 +80,16 @@ class HinfSolver {
 
   HinfOptions options_;
   FrequencyResponse response_;
-  Eigen::EigenSolver<Matrix> pole_solver_;
+  HinfSummary iterate(const StateSpace& sys, const Eigen::Ref<const ComplexVector>& poles);
+
+  Eigen::RealSchur<Matrix> pole_schur_;
+  ComplexVector poles_;
   Eigen::EigenSolver<Matrix> hamiltonian_solver_;
   SquareReducedHamiltonian square_reduced_;
   Matrix hamiltonian_;
   Matrix r_inverse_, scratch_, b_rinv_, inner_, product_;
+  // One scratch matrix per shape, so none is ever resized (and reallocated) between uses.
+  Matrix a_h_, s_g_, s_q_, dtc_, drinv_, sqc_, bc_, sgbc_, sgbcsq_, gq_, ab_, absg_, csq_, ca_, square_;
   Eigen::LDLT<Matrix> ldlt_;
   std::vector<double> candidates_;
   bool hamiltonian_has_zero_candidate_ = false;

@@ -49,6 +49,10 @@ class FrequencyResponse {
   // sigma_max(D), the gain at infinite frequency.
   double gain_at_infinity() const { return gain_at_infinity_; }
 
+  // The Hessenberg form H = Q^T A Q the evaluator works with.
+  const Matrix& hessenberg() const { return hessenberg_; }
+  const Matrix& orthogonal() const { return q_; }
+
  private:
   Matrix hessenberg_;
   Matrix q_, b_tilde_;
