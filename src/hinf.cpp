@@ -91,12 +91,46 @@ void HinfSolver::build_hamiltonian(const StateSpace& sys, double gamma) {
   hamiltonian_.bottomRightCorner(n, n) = -a_h_.transpose();
 }
 
+namespace {
+template <class Reducer>
+bool reduce_with(Reducer& reducer, const Matrix& w, ComplexVector& eigenvalues, double& scale) {
+  reducer.prepare(w.rows()) = w;
+  if (!reducer.reduce()) return false;
+  eigenvalues = reducer.squared_eigenvalues();
+  scale = reducer.squared_scale();
+  return true;
+}
+}  // namespace
+
+bool HinfSolver::reduce_squared_hamiltonian() {
+  // Fixed-size kernels for the common models; the copy into them is O(n^2) against O(n^3) work.
+  switch (squared_states_) {
+    case 8:
+      return reduce_with(reducer8_, squared_, squared_eigenvalues_, squared_scale_);
+    case 10:
+      return reduce_with(reducer10_, squared_, squared_eigenvalues_, squared_scale_);
+    case 24:
+      return reduce_with(reducer24_, squared_, squared_eigenvalues_, squared_scale_);
+    case 30:
+      return reduce_with(reducer30_, squared_, squared_eigenvalues_, squared_scale_);
+    default: {
+      if (!square_reduced_.reduce()) return false;
+      squared_eigenvalues_ = square_reduced_.squared_eigenvalues();
+      squared_scale_ = square_reduced_.squared_scale();
+      return true;
+    }
+  }
+}
+
 void HinfSolver::build_squared_hamiltonian(const StateSpace& sys, double gamma) {
   // W = H^2 = [A_H^2 + G Q, A_H G - G A_H^T; Q A_H - A_H^T Q, W11^T] from the factors, with the
   // low-rank G = B S_g B^T and Q = C^T S_q C: one n x n product plus O(n^2 (m + p)) work.
   factor_hamiltonian(sys, gamma);
   const Index n = sys.states();
-  Matrix& w = square_reduced_.prepare(2 * n);
+  squared_states_ = n;
+  const bool fixed = n == 8 || n == 10 || n == 24 || n == 30;
+  Matrix& w = fixed ? squared_ : square_reduced_.prepare(2 * n);
+  w.resize(2 * n, 2 * n);
   auto w11 = w.topLeftCorner(n, n);
   auto w12 = w.topRightCorner(n, n);
   auto w21 = w.bottomLeftCorner(n, n);
@@ -126,10 +160,10 @@ bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma,
   hamiltonian_has_zero_candidate_ = false;
   if (options_.structured_hamiltonian) {
     build_squared_hamiltonian(sys, gamma);
-    if (!square_reduced_.reduce()) return false;
+    if (!reduce_squared_hamiltonian()) return false;
     // mu = lambda^2 carries an absolute error ~ eps ||H^2||; a mu that small is a candidate near 0.
-    const double mu_floor = 1e3 * kEps * square_reduced_.squared_scale();
-    for (const Complex& mu : square_reduced_.squared_eigenvalues()) {
+    const double mu_floor = 1e3 * kEps * squared_scale_;
+    for (const Complex& mu : squared_eigenvalues_) {
       const Complex lambda = std::sqrt(mu);
       if (std::abs(mu) <= mu_floor || std::abs(lambda.real()) <= options_.imaginary_tolerance * std::abs(lambda)) {
         out.push_back(std::abs(lambda.imag()));
@@ -301,10 +335,10 @@ bool HinfSolver::certify_below(const StateSpace& sys, double gamma) {
   if (!(gamma > 0.0)) return false;
   if (!sys.D.isZero(0.0) && !(max_singular_value(ConstMatrixRef(sys.D)) < gamma)) return false;
   build_squared_hamiltonian(sys, gamma);
-  if (!square_reduced_.reduce()) return false;
+  if (!reduce_squared_hamiltonian()) return false;
   // mu = lambda^2 carries an absolute error ~ eps ||H^2||: any mu that small is a candidate.
-  const double mu_floor = 1e3 * kEps * square_reduced_.squared_scale();
-  for (const Complex& mu : square_reduced_.squared_eigenvalues()) {
+  const double mu_floor = 1e3 * kEps * squared_scale_;
+  for (const Complex& mu : squared_eigenvalues_) {
     if (std::abs(mu) <= mu_floor) return false;
     const Complex lambda = std::sqrt(mu);
     if (std::abs(lambda.real()) <= options_.imaginary_tolerance * std::abs(lambda)) return false;

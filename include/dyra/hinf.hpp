@@ -73,6 +73,7 @@ class HinfSolver {
   void factor_hamiltonian(const StateSpace& sys, double gamma);
   void build_hamiltonian(const StateSpace& sys, double gamma);
   void build_squared_hamiltonian(const StateSpace& sys, double gamma);
+  bool reduce_squared_hamiltonian();
   // Collects the frequencies w >= 0 where H(gamma) may have eigenvalues jw, sorted.
   bool imaginary_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out);
   // Best sigma_max over the candidates and the geometric midpoints between neighbours.
@@ -86,6 +87,14 @@ class HinfSolver {
   ComplexVector poles_;
   Eigen::EigenSolver<Matrix> hamiltonian_solver_;
   SquareReducedHamiltonian square_reduced_;
+  BasicSquareReducedHamiltonian<8> reducer8_;
+  BasicSquareReducedHamiltonian<10> reducer10_;
+  BasicSquareReducedHamiltonian<24> reducer24_;
+  BasicSquareReducedHamiltonian<30> reducer30_;
+  Matrix squared_;
+  ComplexVector squared_eigenvalues_;
+  double squared_scale_ = 0.0;
+  Index squared_states_ = 0;
   Matrix hamiltonian_;
   Matrix r_inverse_, scratch_, b_rinv_, inner_, product_;
   // One scratch matrix per shape, so none is ever resized (and reallocated) between uses.

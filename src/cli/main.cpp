@@ -43,6 +43,8 @@ struct CommonOptions {
 struct GammaOptions {
   std::optional<std::uint64_t> samples, seed;
   int threads = 0;
+  bool reference = false;
+  bool stop_at_first_unstable = false;
   std::string worst_delta;
 };
 
@@ -52,6 +54,8 @@ dyra::Config load(const CommonOptions& common, const GammaOptions* gamma) {
     if (gamma->samples) config.monte_carlo.samples = *gamma->samples;
     if (gamma->seed) config.monte_carlo.seed = *gamma->seed;
     config.monte_carlo.threads = gamma->threads;
+    if (gamma->reference) config.monte_carlo.method = dyra::MonteCarloMethod::kReference;
+    if (gamma->stop_at_first_unstable) config.monte_carlo.stop_at_first_unstable = true;
   }
   return config;
 }
@@ -219,6 +223,10 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 40));
     sub->add_option("--threads", gamma_options.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 4096));
     sub->add_option("--seed", gamma_options.seed, "random seed");
+    sub->add_flag("--reference", gamma_options.reference,
+                  "compute every sample's norm (the exactness reference; same results, slower)");
+    sub->add_flag("--stop-at-first-unstable", gamma_options.stop_at_first_unstable,
+                  "stop at the first destabilizing sample (gamma_hat = inf is final; unstable fraction not counted)");
   };
 
   CLI::App* gamma = app.add_subcommand("gamma", "Algorithm 1: gamma_hat = max ||S(Delta)||_inf over uniform samples");

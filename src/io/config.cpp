@@ -42,7 +42,7 @@ const std::map<std::string, std::set<std::string>>& schema() {
       {"model", {"name", "dof", "structure", "psi_joints", "psi_velocities"}},
       {"uncertainty", {"alpha_M", "alpha_Psi"}},
       {"controller", {"type", "Kp", "Kd", "Kff", "tau", "A", "B", "C", "D", "FG", "FK"}},
-      {"sampling", {"p", "delta", "samples", "seed"}},
+      {"sampling", {"p", "delta", "samples", "seed", "method", "stop_at_first_unstable"}},
       {"hinf", {"tolerance", "stability_margin"}},
   };
   return keys;
@@ -108,6 +108,13 @@ class Reader {
     if (!node) return fallback;
     if (auto* s = node->as_string()) return s->get();
     fail(key, node, "a string");
+  }
+
+  bool boolean(const std::string& key, bool fallback) const {
+    const toml::node* node = find(key);
+    if (!node) return fallback;
+    if (auto* b = node->as_boolean()) return b->get();
+    fail(key, node, "true or false");
   }
 
   // A scalar (same gain on every joint) or a list of `dof` numbers.
@@ -333,6 +340,10 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
   const std::int64_t seed = r.integer("sampling.seed", 1, "an integer >= 0");
   if (seed < 0) r.fail("sampling.seed", r.find("sampling.seed"), "an integer >= 0");
   c.monte_carlo.seed = static_cast<std::uint64_t>(seed);
+  const std::string method = r.string("sampling.method", "certified");
+  if (!method_from_string(method, &c.monte_carlo.method))
+    r.fail("sampling.method", r.find("sampling.method"), "\"certified\" or \"reference\"");
+  c.monte_carlo.stop_at_first_unstable = r.boolean("sampling.stop_at_first_unstable", false);
   c.monte_carlo.hinf.tolerance = r.number("hinf.tolerance", 1e-8, "a number 0 < tolerance < 0.1");
   c.monte_carlo.hinf.stability_margin = r.number("hinf.stability_margin", 1e-10, "a number 0 <= margin < 1e-2");
   std::string error;

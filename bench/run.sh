@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# End-to-end benchmark: dyra gamma at 92 099 samples for elbow_aid, elbow_sid and p560 (2 threads),
+# dyra's H-infinity norm against SLICOT AB13DD, and the Google Benchmark micro suite.
+# Writes results/bench.json (machine-readable, with the git revision) and prints a table.
+#   bench/run.sh           full run (a few minutes)
+#   bench/run.sh --quick   smoke version (well under 60 s): fewer samples and systems, no micro suite
+# Needs a built tree (./run.sh or ./test.sh builds build/).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${DYRA_BUILD_DIR:-build}
+quick=0
+[[ "${1:-}" == "--quick" ]] && quick=1
+for exe in "$build/dyra" "$build/bench/compare_slicot" "$build/bench/dyra_micro"; do
+  [[ -x "$exe" ]] || { echo "bench/run.sh: $exe not found; build first (./run.sh)" >&2; exit 2; }
+done
+samples=92099
+systems=2500
+if ((quick)); then samples=9206; systems=100; fi
+threads=2
+out=results/bench.json
+mkdir -p results
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+for config in elbow_aid elbow_sid p560; do
+  /usr/bin/time -f '%M' -o "$tmp/$config.rss" \
+    "$build/dyra" gamma --config "configs/$config.toml" --samples "$samples" --threads "$threads" --json \
+    > "$tmp/$config.json"
+done
+"$build/bench/compare_slicot" --systems-per-size "$systems" --json "$tmp/slicot.json" > "$tmp/slicot.txt"
+if ((!quick)); then
+  "$build/bench/dyra_micro" --benchmark_min_time=0.2 --benchmark_format=json > "$tmp/micro.json" 2>/dev/null
+else
+  echo '{}' > "$tmp/micro.json"
+fi
+
+revision=$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
+git diff --quiet 2>/dev/null || revision="$revision-dirty"
+python3 - "$tmp" "$out" "$revision" "$quick" "$samples" "$threads" <<'PY'
+import json, sys, datetime, os
+tmp, out, revision, quick, samples, threads = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4] == "1", int(sys.argv[5]), int(sys.argv[6])
+targets = {"elbow_aid": 1.0, "elbow_sid": 1.5, "p560": 10.0}
+runs = []
+for config in ["elbow_aid", "elbow_sid", "p560"]:
+    j = json.load(open(os.path.join(tmp, config + ".json")))
+    rss_kib = int(open(os.path.join(tmp, config + ".rss")).read().split()[-1])
+    stable = j["samples_checked"] - j["unstable"]
+    decided = j["certified"] + j["norms_computed"]
+    runs.append({
+        "config": config, "samples": j["samples"], "threads": j["threads"], "seconds": j["seconds"],
+        "samples_per_second": j["samples"] / j["seconds"], "gamma_hat": j["gamma_hat"],
+        "unstable": j["unstable"], "records": j["norms_computed"], "peak_records": j["peak_records"],
+        "certified": j["certified"],
+        "certificate_hit_rate": (j["certified"] / decided) if decided else None,
+        "peak_rss_mib": rss_kib / 1024.0, "target_seconds": targets[config] * samples / 92099,
+        "version": j["version"],
+    })
+slicot = json.load(open(os.path.join(tmp, "slicot.json")))
+micro = json.load(open(os.path.join(tmp, "micro.json")))
+report = {"revision": revision, "date": datetime.datetime.utcnow().strftime("%Y-%m-%dT%H:%M:%SZ"),
+          "quick": quick, "machine": os.uname().nodename, "cores": os.cpu_count(),
+          "gamma_runs": runs, "hinf_vs_slicot": slicot,
+          "micro": [{"name": b["name"], "real_time_ns": b["real_time"]} for b in micro.get("benchmarks", [])]}
+tmp_out = out + ".tmp"
+json.dump(report, open(tmp_out, "w"), indent=2)
+os.replace(tmp_out, out)
+print(f"dyra bench  revision {revision}  {'QUICK ' if quick else ''}{samples} samples, {threads} threads")
+print(f"{'config':<10} {'wall s':>8} {'target s':>9} {'samples/s':>11} {'records':>8} {'cert. hit':>10} {'RSS MiB':>8} {'gamma_hat':>14}")
+for r in runs:
+    hit = f"{100 * r['certificate_hit_rate']:.3f}%" if r["certificate_hit_rate"] is not None else "-"
+    g = r["gamma_hat"] if isinstance(r["gamma_hat"], str) else f"{r['gamma_hat']:.6g}"
+    print(f"{r['config']:<10} {r['seconds']:>8.3f} {r['target_seconds']:>9.2f} {r['samples_per_second']:>11.0f} "
+          f"{r['records']:>8} {hit:>10} {r['peak_rss_mib']:>8.1f} {g:>14}")
+print()
+print(f"{'states':>6} {'systems':>8} {'dyra err':>10} {'AB13DD err':>11} {'dyra us':>9} {'AB13DD us':>10} {'speedup':>8}")
+for s in slicot:
+    print(f"{s['states']:>6} {s['systems']:>8} {s['dyra_max_relative_error']:>10.2e} {s['ab13dd_max_relative_error']:>11.2e} "
+          f"{s['dyra_us_per_system']:>9.1f} {s['ab13dd_us_per_system']:>10.1f} {s['speedup']:>7.2f}x")
+print(f"\nwrote {out}")
+PY
