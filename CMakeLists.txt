@@ -50,9 +50,12 @@ add_library(dyra
   src/hinf.cpp
   src/sampling.cpp
   src/montecarlo.cpp
+  src/sweep.cpp
   src/io/config.cpp
   src/io/delta_file.cpp
   src/io/csv.cpp
+  src/io/sweep_csv.cpp
+  src/io/plot.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
 target_include_directories(dyra PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dyra PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123::Random123

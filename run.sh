@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs, builds and runs dyra's main job: gamma_hat for the six Table C1 inner loops at gains (43),
 # p = 0.9999, delta = 1e-4 (92 099 samples each). Writes results/table_c1.csv.
+#   ./run.sh                 the Table C1 job
+#   ./run.sh figures         the paper's Figures 6-8 (results/fig*.csv and .png), resumable
+#   ./run.sh gamma ...       any other arguments go to the dyra binary
 set -euo pipefail
 cd "$(dirname "$0")"
 scripts/bootstrap.sh build
@@ -8,6 +11,15 @@ mkdir -p results
 if (($# == 0)); then
   ./build/dyra table configs/elbow_{pfl,aid,sid,ds,gc,nid}.toml --out results/table_c1.csv
   echo "wrote results/table_c1.csv"
+elif [[ "$1" == "figures" ]]; then
+  # The paper's Figures 6-8 at p = 0.9999, delta = 1e-4. Each sweep resumes where it stopped, so an
+  # interrupted run picks up on the next call. Pass further options (e.g. --threads 8) after "figures".
+  shift
+  for fig in fig6a fig6b fig7 fig8_aid fig8_sid fig8_ds; do
+    echo "== $fig"
+    ./build/dyra sweep --config "configs/$fig.toml" --out "results/$fig.csv" --resume "$@"
+    ./build/dyra plot "results/$fig.csv" --out "results/$fig.png"
+  done
 else
   ./build/dyra "$@"
 fi

@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -255,6 +256,7 @@ void process_sample(const DualYoulaModel& model, const DeltaSampler& sampler, co
   SampleWorkspace& ws = worker.workspace;
   Accumulator& acc = worker.accumulator;
   if (options.stop_at_first_unstable && i > shared.first_unstable.load(std::memory_order_relaxed)) return;
+  if (options.cancel && options.cancel->load(std::memory_order_relaxed)) return;
   sampler.sample(i, bounds, ws.sampler, ws.delta);
   SampleEvaluation e = check_sample(model, ws.delta, ws);
   ++acc.checked;
@@ -316,17 +318,32 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
   // Honour a thread count above the core count too (TBB caps workers at the cores otherwise).
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
                                   std::max<std::size_t>(summary.threads, tbb::info::default_concurrency()));
+  // Warm start: these samples first, so the threads begin with a running maximum.
+  std::vector<std::uint64_t> warm;
+  for (std::uint64_t i : options.warm_start_indices)
+    if (i < summary.samples) warm.push_back(i);
+  std::sort(warm.begin(), warm.end());
+  warm.erase(std::unique(warm.begin(), warm.end()), warm.end());
+  Accumulator warm_accumulator;
+  if (!warm.empty()) {
+    Worker seed(model, options.hinf);
+    for (std::uint64_t i : warm) process_sample(model, sampler, bounds, options, i, shared, seed);
+    warm_accumulator = seed.accumulator;
+  }
+  auto is_warm = [&](std::uint64_t i) { return !warm.empty() && std::binary_search(warm.begin(), warm.end(), i); };
+
   tbb::task_arena arena(summary.threads);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, summary.samples, 64),
                       [&](const tbb::blocked_range<std::uint64_t>& range) {
                         Worker& worker = workers.local();
                         for (std::uint64_t i = range.begin(); i != range.end(); ++i)
-                          process_sample(model, sampler, bounds, options, i, shared, worker);
+                          if (!is_warm(i)) process_sample(model, sampler, bounds, options, i, shared, worker);
                       });
   });
-  Accumulator total;
+  Accumulator total = warm_accumulator;
   for (const Worker& w : workers) total.merge(w.accumulator);
+  if (options.cancel && options.cancel->load()) summary.cancelled = true;
 
   summary.ill_posed = total.ill_posed;
   summary.failed = total.failed;

@@ -16,6 +16,7 @@ set(DYRA_TESTS
   test_montecarlo
   test_allocation
   test_config
+  test_sweep
   test_cli)
 foreach(name ${DYRA_TESTS})
   add_executable(${name} ${name}.cpp)

@@ -1,11 +1,14 @@
 // End-to-end checks of the dyra binary: exit codes, messages and the JSON contract.
 
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -169,6 +172,183 @@ TEST(Cli, TableWritesAnAtomicCsvWithItsProvenance) {
   const CliRun bad_dir = run("table " + config("elbow_aid") + " --samples 10 --out /nonexistent/dir/t.csv");
   EXPECT_NE(bad_dir.status, 0);
   EXPECT_NE(bad_dir.err.find("/nonexistent/dir/t.csv"), std::string::npos) << bad_dir.err;
+}
+
+}  // namespace
+
+namespace {
+
+const char* kSweepConfig = R"(
+[model]
+name = "AID"
+dof = 2
+[uncertainty]
+alpha_M = 0.2523
+alpha_Psi = 9.092
+[controller]
+Kp = 1000.0
+Kd = 63.3
+[sampling]
+samples = SAMPLES
+[[sweep.axis]]
+key = "uncertainty.alpha_M"
+values = [0.1, 0.4, 0.7, 0.95]
+[[sweep.axis]]
+key = "uncertainty.alpha_Psi"
+values = [0.0, 40.0]
+)";
+
+std::string sweep_config(const std::string& name, int samples) {
+  std::string text = kSweepConfig;
+  text.replace(text.find("SAMPLES"), 7, std::to_string(samples));
+  return write(name, text);
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The data rows without the timing column, keyed by point.
+std::map<int, std::string> rows_of(const std::string& csv) {
+  std::map<int, std::string> rows;
+  std::istringstream in(csv);
+  std::string line;
+  bool columns = false;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (!columns) {
+      columns = true;
+      continue;
+    }
+    const int point = std::stoi(line.substr(0, line.find(',')));
+    EXPECT_EQ(rows.count(point), 0u) << "duplicate row for point " << point;
+    rows[point] = line.substr(0, line.rfind(','));  // drop "seconds"
+  }
+  return rows;
+}
+
+TEST(CliSweep, WritesTheTidySchemaAndIsIdenticalForAnyThreadCount) {
+  static const auto dir = scratch_dir();
+  const std::string cfg = sweep_config("sweep_a.toml", 800);
+  const std::string one = (dir / "one.csv").string(), two = (dir / "two.csv").string();
+  std::filesystem::remove(one);
+  std::filesystem::remove(two);
+  ASSERT_EQ(run("sweep --config " + cfg + " --out " + one + " --threads 1 --quiet").status, 0);
+  ASSERT_EQ(run("sweep --config " + cfg + " --out " + two + " --threads 2 --quiet").status, 0);
+  const std::string csv = slurp(one);
+  EXPECT_NE(csv.find("# dyra "), std::string::npos);
+  EXPECT_NE(csv.find(" hash "), std::string::npos);
+  EXPECT_NE(csv.find(" seed 1 "), std::string::npos);
+  EXPECT_NE(csv.find("# axes alpha_M:linear alpha_Psi:linear"), std::string::npos);
+  EXPECT_NE(
+      csv.find("\npoint,alpha_M,alpha_Psi,samples,gamma_hat,unstable,q_bound,peak_frequency,worst_index,seconds\n"),
+      std::string::npos);
+  const auto a = rows_of(csv), b = rows_of(slurp(two));
+  EXPECT_EQ(a.size(), 8u);
+  EXPECT_EQ(a, b);
+  // An unstable cell reads "inf" with q_bound 0.
+  EXPECT_NE(a.at(7).find(",inf,"), std::string::npos) << a.at(7);
+}
+
+TEST(CliSweep, ResumeAfterSigkillEqualsAnUninterruptedRun) {
+  static const auto dir = scratch_dir();
+  const std::string cfg = sweep_config("sweep_kill.toml", 40000);
+  const std::string full = (dir / "full.csv").string(), cut = (dir / "cut.csv").string();
+  std::filesystem::remove(full);
+  std::filesystem::remove(cut);
+  ASSERT_EQ(run("sweep --config " + cfg + " --out " + full + " --quiet").status, 0);
+  // Start, wait for some rows, kill -9 mid-run, append a torn line as a kill mid-write would.
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl(DYRA_CLI, DYRA_CLI, "sweep", "--config", cfg.c_str(), "--out", cut.c_str(), "--quiet", "--threads", "1",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  for (int i = 0; i < 600 && rows_of(slurp(cut)).size() < 2; ++i) ::usleep(20000);
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  const std::size_t before = rows_of(slurp(cut)).size();
+  ASSERT_GE(before, 1u);
+  ASSERT_LT(before, 8u) << "the run finished before the kill; make it slower";
+  std::ofstream(cut, std::ios::app) << "5,0.7,40.0,4000";  // torn row, no newline
+  const CliRun resumed = run("sweep --config " + cfg + " --out " + cut + " --resume --quiet");
+  ASSERT_EQ(resumed.status, 0) << resumed.err;
+  EXPECT_EQ(rows_of(slurp(cut)), rows_of(slurp(full)));
+}
+
+TEST(CliSweep, SigintLeavesAResumableFile) {
+  static const auto dir = scratch_dir();
+  const std::string cfg = sweep_config("sweep_int.toml", 40000);
+  const std::string out = (dir / "int.csv").string();
+  std::filesystem::remove(out);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl(DYRA_CLI, DYRA_CLI, "sweep", "--config", cfg.c_str(), "--out", out.c_str(), "--quiet", "--threads", "1",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  for (int i = 0; i < 600 && rows_of(slurp(out)).size() < 1; ++i) ::usleep(20000);
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const std::string csv = slurp(out);
+  EXPECT_EQ(csv.back(), '\n');  // no torn row after a clean stop
+  const CliRun resumed = run("sweep --config " + cfg + " --out " + out + " --resume --quiet");
+  EXPECT_EQ(resumed.status, 0) << resumed.err;
+  EXPECT_EQ(rows_of(slurp(out)).size(), 8u);
+}
+
+TEST(CliSweep, BadInputIsAnErrorAndWritesNothing) {
+  static const auto dir = scratch_dir();
+  const std::string cfg = sweep_config("sweep_bad.toml", 100);
+  const CliRun no_dir = run("sweep --config " + cfg + " --out /nonexistent/dir/s.csv");
+  EXPECT_EQ(no_dir.status, 2);
+  EXPECT_NE(no_dir.err.find("does not exist"), std::string::npos) << no_dir.err;
+  const CliRun no_axes = run("sweep --config " + config("elbow_aid") + " --out " + (dir / "none.csv").string());
+  EXPECT_EQ(no_axes.status, 2);
+  EXPECT_NE(no_axes.err.find("sweep.axis"), std::string::npos) << no_axes.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "none.csv"));
+  const std::string out = (dir / "twice.csv").string();
+  std::filesystem::remove(out);
+  ASSERT_EQ(run("sweep --config " + cfg + " --out " + out + " --quiet").status, 0);
+  const CliRun again = run("sweep --config " + cfg + " --out " + out + " --quiet");
+  EXPECT_EQ(again.status, 2);
+  EXPECT_NE(again.err.find("--resume"), std::string::npos) << again.err;
+  const CliRun other = run("sweep --config " + cfg + " --out " + out + " --resume --set controller.Kd=50");
+  EXPECT_EQ(other.status, 2);
+  EXPECT_NE(other.err.find("hash"), std::string::npos) << other.err;
+  const CliRun bad_axis =
+      run("sweep --config " + cfg + " --out " + (dir / "x.csv").string() + " --set uncertainty.alpha_M=-1");
+  EXPECT_EQ(bad_axis.status, 2);
+}
+
+TEST(CliPlot, DrawsLineAndHeatmapPngs) {
+  static const auto dir = scratch_dir();
+  const std::string cfg = sweep_config("sweep_plot.toml", 300);
+  const std::string csv2 = (dir / "plot2.csv").string(), csv1 = (dir / "plot1.csv").string();
+  std::filesystem::remove(csv2);
+  std::filesystem::remove(csv1);
+  ASSERT_EQ(run("sweep --config " + cfg + " --out " + csv2 + " --quiet").status, 0);
+  std::string one_text = kSweepConfig;
+  one_text.replace(one_text.find("SAMPLES"), 7, "300");
+  one_text.resize(one_text.find("[[sweep.axis]]\nkey = \"uncertainty.alpha_Psi\""));
+  const std::string one_axis = write("plot1.toml", one_text);
+  ASSERT_EQ(run("sweep --config " + one_axis + " --out " + csv1 + " --quiet").status, 0);
+  for (const auto& csv : {csv1, csv2}) {
+    const std::string png = csv + ".png";
+    const CliRun r = run("plot " + csv + " --out " + png);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const std::string bytes = slurp(png);
+    ASSERT_GE(bytes.size(), 1000u);
+    EXPECT_EQ(bytes.substr(1, 3), "PNG");
+  }
+  EXPECT_EQ(run("plot /nonexistent.csv --out " + (dir / "x.png").string()).status, 2);
 }
 
 }  // namespace

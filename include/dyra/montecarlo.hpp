@@ -1,9 +1,11 @@
 #pragma once
 // Algorithm 1: gamma_hat = max over n_S uniform samples Delta of ||S(Delta)||_inf.
 
+#include <atomic>
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "dyra/dual_youla.hpp"
 #include "dyra/hinf.hpp"
@@ -35,6 +37,11 @@ struct MonteCarloOptions {
   // Certificates are issued at (1 - certificate_margin) times the running maximum, so a sample
   // whose norm could reach the maximum is never certified through rounding.
   double certificate_margin = 1e-6;
+  // Samples evaluated first, serially, to seed the running maximum (a sweep passes its neighbour's
+  // worst index). They are ordinary samples of this run, so no result depends on them.
+  std::vector<std::uint64_t> warm_start_indices;
+  // Checked between samples; when it becomes true the run stops and reports cancelled.
+  const std::atomic<bool>* cancel = nullptr;
   HinfOptions hinf;
 
   bool IsValid(std::string* error) const;
@@ -60,6 +67,7 @@ struct MonteCarloSummary {
   std::uint64_t worst_index = 0;      // the largest norm's sample, or the first unstable one
   std::uint64_t samples_checked = 0;  // < samples only when stop_at_first_unstable stopped early
   bool stopped_early = false;
+  bool cancelled = false;  // options.cancel fired: the other fields are incomplete
   // Engine statistics (certified method): full norms computed, samples settled by the Hamiltonian
   // certificate, and samples whose sigma_max at the running peak frequency already beat the maximum.
   // They depend on thread timing; the results above do not.

@@ -1,10 +1,15 @@
 // dyra command-line interface: gamma, eval, table.
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -17,6 +22,8 @@
 #include "dyra/io/config.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/delta_file.hpp"
+#include "dyra/io/plot.hpp"
+#include "dyra/io/sweep_csv.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/version.hpp"
 
@@ -205,6 +212,104 @@ int run_table(const std::vector<std::string>& configs, const std::vector<std::st
   return 0;
 }
 
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_sigint(int) { g_interrupted.store(true); }
+
+struct SweepCliOptions {
+  std::string out;
+  bool resume = false, quiet = false, progress = false;
+};
+
+std::string duration_text(double seconds) {
+  if (!std::isfinite(seconds)) return "?";
+  const long s = static_cast<long>(seconds + 0.5);
+  if (s >= 3600) return fmt::format("{}h{:02}m", s / 3600, (s / 60) % 60);
+  if (s >= 60) return fmt::format("{}m{:02}s", s / 60, s % 60);
+  return fmt::format("{}s", s);
+}
+
+int run_sweep_command(const CommonOptions& common, const GammaOptions& options, const SweepCliOptions& cli) {
+  const dyra::Config config = load(common, &options);
+  if (config.sweep.axes.empty()) {
+    throw dyra::ConfigError(fmt::format("{}: no [[sweep.axis]] tables; expected at least one axis", config.path));
+  }
+  const std::string out = cli.out.empty() ? "sweep.csv" : cli.out;
+  const auto parent = std::filesystem::path(out).parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent)) {
+    throw dyra::ConfigError(fmt::format("--out {}: directory '{}' does not exist", out, parent.string()));
+  }
+  // Validate every point's model before writing anything.
+  const std::size_t n = config.sweep.size();
+  for (std::size_t i = 0; i < n; ++i) (void)config.at(config.sweep.coordinates(i)).make_model();
+
+  dyra::SweepCsvState state;
+  state.done.assign(n, false);
+  if (cli.resume && std::filesystem::exists(out)) {
+    state = dyra::read_sweep_csv(out, config);
+    std::filesystem::resize_file(out, state.valid_bytes);  // drop a row cut short by a kill
+  } else if (std::filesystem::exists(out)) {
+    throw dyra::ConfigError(
+        fmt::format("--out {}: the file exists; pass --resume to continue it, or choose another", out));
+  } else {
+    dyra::write_file_atomically(out, dyra::sweep_csv_header(config) + dyra::sweep_csv_columns(config.sweep));
+  }
+  dyra::SweepCsvAppender appender(out);
+
+  const bool show = cli.progress || (!cli.quiet && ::isatty(STDERR_FILENO));
+  std::size_t remaining = 0;
+  for (bool d : state.done) remaining += !d;
+  std::size_t finished = 0;
+  std::uint64_t samples = 0;
+  const auto start = std::chrono::steady_clock::now();
+  std::signal(SIGINT, on_sigint);
+  std::signal(SIGTERM, on_sigint);
+
+  dyra::SweepOptions sweep_options;
+  sweep_options.monte_carlo = config.monte_carlo;
+  sweep_options.warm_start = config.sweep_warm_start;
+  sweep_options.cancel = &g_interrupted;
+  const bool complete = dyra::run_sweep(
+      config.sweep,
+      [&](const std::vector<double>& coordinates) {
+        const dyra::Config point = config.at(coordinates);
+        return dyra::SweepPoint{point.make_model(), point.bounds};
+      },
+      sweep_options, state.done,
+      [&](const dyra::SweepPointResult& r) {
+        appender.append(dyra::sweep_csv_row(r));
+        ++finished;
+        samples += r.summary.samples_checked;
+        if (show) {
+          const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          const double eta = elapsed / finished * (remaining - finished);
+          std::fprintf(stderr, "\r  %zu/%zu points  %.0f samples/s  elapsed %s  ETA %s   ", finished, remaining,
+                       samples / std::max(elapsed, 1e-9), duration_text(elapsed).c_str(), duration_text(eta).c_str());
+          std::fflush(stderr);
+        }
+      });
+  if (show) std::fprintf(stderr, "\n");
+  if (!complete) {
+    std::fprintf(stderr,
+                 "dyra sweep: interrupted after %zu new points; %s is complete up to them. Resume with --resume.\n",
+                 finished, out.c_str());
+    return 130;
+  }
+  if (!cli.quiet) fmt::print("dyra sweep: {} points in {} ({} new)\n", n, out, finished);
+  return 0;
+}
+
+int run_plot(const std::string& csv, const std::string& png, const std::string& title) {
+  const auto parent = std::filesystem::path(png).parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent))
+    throw dyra::ConfigError(fmt::format("--out {}: directory '{}' does not exist", png, parent.string()));
+  const dyra::SweepTable table = dyra::read_sweep_table(csv);
+  dyra::PlotOptions options;
+  options.title = title;
+  dyra::plot_sweep(table, png, options);
+  fmt::print("dyra plot: wrote {} ({} points)\n", png, table.gamma_hat.size());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -249,6 +354,21 @@ int main(int argc, char** argv) {
   add_sampling(table);
   table->add_option("--out", table_out, "CSV output file");
 
+  CLI::App* sweep = app.add_subcommand("sweep", "gamma over the [[sweep.axis]] grid of the config, as a tidy CSV");
+  SweepCliOptions sweep_cli;
+  add_common(sweep, true);
+  add_sampling(sweep);
+  sweep->add_option("--out", sweep_cli.out, "CSV output (default sweep.csv)");
+  sweep->add_flag("--resume", sweep_cli.resume, "continue an interrupted sweep in --out");
+  sweep->add_flag("--quiet", sweep_cli.quiet, "no progress line");
+  sweep->add_flag("--progress", sweep_cli.progress, "progress line even when stderr is not a terminal");
+
+  CLI::App* plot = app.add_subcommand("plot", "PNG of a sweep CSV (line plot for one axis, heatmap for two)");
+  std::string plot_csv, plot_png, plot_title;
+  plot->add_option("csv", plot_csv, "sweep CSV")->required();
+  plot->add_option("--out", plot_png, "PNG output")->required();
+  plot->add_option("--title", plot_title, "title (default: from the CSV header)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -264,6 +384,8 @@ int main(int argc, char** argv) {
     if (*gamma) return run_gamma(common, gamma_options);
     if (*eval) return run_eval(common, delta_path);
     if (*table) return run_table(table_configs, common.overrides, gamma_options, table_out);
+    if (*sweep) return run_sweep_command(common, gamma_options, sweep_cli);
+    if (*plot) return run_plot(plot_csv, plot_png, plot_title);
   } catch (const dyra::ConfigError& e) {
     std::fprintf(stderr, "dyra: error: %s\n", e.what());
     return kExitUsage;

@@ -44,6 +44,7 @@ const std::map<std::string, std::set<std::string>>& schema() {
       {"controller", {"type", "Kp", "Kd", "Kff", "tau", "A", "B", "C", "D", "FG", "FK"}},
       {"sampling", {"p", "delta", "samples", "seed", "method", "stop_at_first_unstable"}},
       {"hinf", {"tolerance", "stability_margin"}},
+      {"sweep", {"axis", "warm_start"}},
   };
   return keys;
 }
@@ -349,6 +350,76 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
   std::string error;
   if (!c.monte_carlo.hinf.IsValid(&error)) throw ConfigError(fmt::format("{}: {}", origin, error));
 
+  c.sweep_warm_start = r.boolean("sweep.warm_start", true);
+  if (const toml::node* axes = r.find("sweep.axis")) {
+    const toml::array* list = axes->as_array();
+    if (!list || list->empty()) r.fail("sweep.axis", axes, "a non-empty array of [[sweep.axis]] tables");
+    std::set<std::string> seen;
+    for (std::size_t k = 0; k < list->size(); ++k) {
+      const std::string prefix = fmt::format("sweep.axis[{}]", k + 1);
+      const toml::table* t = list->get(k)->as_table();
+      if (!t) r.fail(prefix, list->get(k), "a table with key and from/to/steps or values");
+      for (auto&& [name, value] : *t) {
+        const std::string n(name.str());
+        if (n != "key" && n != "from" && n != "to" && n != "steps" && n != "scale" && n != "values")
+          throw ConfigError(fmt::format("{}: unknown key '{}.{}': expected key, from, to, steps, scale or values",
+                                        origin, prefix, n));
+      }
+      auto sub = [&](const char* name) { return t->get(name); };
+      const toml::node* key_node = sub("key");
+      SweepAxis axis;
+      const char* key_help =
+          "one of \"uncertainty.alpha_M\", \"uncertainty.alpha_Psi\", \"controller.Kp\", \"controller.Kd\"";
+      if (!key_node || !key_node->as_string() || !sweep_key_from_string(key_node->as_string()->get(), &axis.key))
+        r.fail(prefix + ".key", key_node, key_help);
+      if (!seen.insert(to_string(axis.key)).second) r.fail(prefix + ".key", key_node, "each key on one axis only");
+      if ((axis.key == SweepKey::kKp || axis.key == SweepKey::kKd) && c.controller_type == ControllerType::kStateSpace)
+        r.fail(prefix + ".key", key_node,
+               "an uncertainty key: Kp and Kd axes need controller.type \"pd\" or \"pd_filtered\"");
+      const std::string scale = sub("scale") && sub("scale")->as_string() ? sub("scale")->as_string()->get()
+                                                                          : std::string(sub("scale") ? "?" : "linear");
+      if (scale != "linear" && scale != "log") r.fail(prefix + ".scale", sub("scale"), "\"linear\" or \"log\"");
+      axis.logarithmic = scale == "log";
+      if (const toml::node* values = sub("values")) {
+        if (sub("from") || sub("to") || sub("steps"))
+          r.fail(prefix + ".values", values, "either values or from/to/steps, not both");
+        const toml::array* v = values->as_array();
+        if (!v || v->empty()) r.fail(prefix + ".values", values, "a non-empty list of numbers");
+        for (const toml::node& e : *v) {
+          auto x = e.value<double>();
+          if (!e.is_number() || !x || !std::isfinite(*x)) r.fail(prefix + ".values", values, "finite numbers");
+          axis.values.push_back(*x);
+        }
+      } else {
+        auto number_of = [&](const char* name) {
+          const toml::node* n = sub(name);
+          auto x = n ? n->value<double>() : std::nullopt;
+          if (!n || !n->is_number() || !x || !std::isfinite(*x))
+            r.fail(prefix + "." + name, n, "a finite number (or give values = [...])");
+          return *x;
+        };
+        const double from = number_of("from"), to = number_of("to");
+        const toml::node* steps_node = sub("steps");
+        if (!steps_node || !steps_node->as_integer() || steps_node->as_integer()->get() < 1 ||
+            steps_node->as_integer()->get() > 100000)
+          r.fail(prefix + ".steps", steps_node, "an integer 1..100000");
+        try {
+          axis.values = spaced_values(from, to, static_cast<int>(steps_node->as_integer()->get()), axis.logarithmic);
+        } catch (const std::invalid_argument& e) {
+          throw ConfigError(fmt::format("{}: {}: {}", origin, prefix, e.what()));
+        }
+      }
+      for (double v : axis.values) {
+        const bool gain = axis.key == SweepKey::kKp || axis.key == SweepKey::kKd;
+        if (gain ? !(v > 0.0) : !(v >= 0.0))
+          r.fail(prefix, sub("values") ? sub("values") : sub("from"),
+                 gain ? "gains > 0 on the axis" : "bounds >= 0 on the axis");
+        if (axis.logarithmic && !(v > 0.0)) r.fail(prefix, sub("values"), "values > 0 on a log axis");
+      }
+      c.sweep.axes.push_back(std::move(axis));
+    }
+  }
+
   std::ostringstream canonical;
   canonical << root;
   c.canonical = canonical.str();
@@ -375,6 +446,42 @@ DualYoulaModel Config::make_model() const {
   } catch (const std::invalid_argument& e) {
     throw ConfigError(fmt::format("{}: {}", path, e.what()));
   }
+}
+
+Config Config::at(const std::vector<double>& coordinates) const {
+  if (coordinates.size() != sweep.axes.size())
+    throw ConfigError(
+        fmt::format("{}: expected {} sweep coordinates, got {}", path, sweep.axes.size(), coordinates.size()));
+  Config c = *this;
+  bool gains_changed = false;
+  for (std::size_t k = 0; k < coordinates.size(); ++k) {
+    const double v = coordinates[k];
+    switch (sweep.axes[k].key) {
+      case SweepKey::kAlphaM:
+        c.bounds.alpha_M = v;
+        break;
+      case SweepKey::kAlphaPsi:
+        c.bounds.alpha_Psi = v;
+        break;
+      case SweepKey::kKp:
+        c.gains.Kp.setConstant(v);
+        gains_changed = true;
+        break;
+      case SweepKey::kKd:
+        c.gains.Kd.setConstant(v);
+        gains_changed = true;
+        break;
+    }
+  }
+  if (gains_changed) {
+    c.controller =
+        c.controller_type == ControllerType::kPdFiltered ? make_filtered_pd(c.gains, c.tau) : make_pd(c.gains);
+    // A custom F_G was designed for the base gains; the defaults follow the gains.
+    if (FG)
+      throw ConfigError(
+          fmt::format("{}: controller.FG is fixed, so Kp/Kd cannot be swept; drop FG to use the default F_G", path));
+  }
+  return c;
 }
 
 Config parse_config(const std::string& text, const std::string& origin, const std::vector<std::string>& overrides) {

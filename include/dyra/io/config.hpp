@@ -12,6 +12,7 @@
 #include "dyra/montecarlo.hpp"
 #include "dyra/plant.hpp"
 #include "dyra/sampling.hpp"
+#include "dyra/sweep.hpp"
 
 namespace dyra {
 
@@ -37,11 +38,16 @@ struct Config {
   Controller controller;
   std::optional<Matrix> FG, FK;
   MonteCarloOptions monte_carlo;
-  std::string canonical;  // the resolved configuration as TOML, overrides applied
-  std::string hash;       // FNV-1a 64 of `canonical`, hex
+  SweepGrid sweep;               // [[sweep.axis]] tables; empty when there are none
+  bool sweep_warm_start = true;  // sweep.warm_start
+  std::string canonical;         // the resolved configuration as TOML, overrides applied
+  std::string hash;              // FNV-1a 64 of `canonical`, hex
 
   // Builds the model; a K0 that does not stabilize the nominal loop becomes a ConfigError.
   DualYoulaModel make_model() const;
+
+  // This config with the sweep coordinates (axis order of `sweep`) applied. Throws ConfigError.
+  Config at(const std::vector<double>& coordinates) const;
 };
 
 // Reads `path` and applies each "table.key=value" override (value in TOML syntax; a bare word is

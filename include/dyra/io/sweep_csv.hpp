@@ -1,0 +1,54 @@
+#pragma once
+// The tidy sweep CSV: '#' header lines that record the config (and its hash), seed, version and
+// date, one column line, then one row per grid point, appended and flushed as points finish.
+
+#include <string>
+#include <vector>
+
+#include "dyra/io/config.hpp"
+#include "dyra/sweep.hpp"
+
+namespace dyra {
+
+// Header lines and the column line: point, the axis columns, samples, gamma_hat, unstable, q_bound,
+// peak_frequency, worst_index, seconds.
+std::string sweep_csv_header(const Config& config);
+std::string sweep_csv_columns(const SweepGrid& grid);
+std::string sweep_csv_row(const SweepPointResult& result);
+
+struct SweepCsvState {
+  std::vector<bool> done;       // per grid point
+  std::size_t valid_bytes = 0;  // the file up to the last complete, well-formed row
+  std::size_t rows = 0;
+};
+
+// Reads an existing sweep CSV for --resume. Throws ConfigError when it was written for another
+// config (hash), another grid (columns or point coordinates) or is not a dyra sweep file. A trailing
+// partial row (a run killed mid-write) is reported through valid_bytes, not as an error.
+SweepCsvState read_sweep_csv(const std::string& path, const Config& config);
+
+// Appends rows durably: each row is one write() of a whole line, followed by fsync.
+class SweepCsvAppender {
+ public:
+  explicit SweepCsvAppender(const std::string& path);
+  ~SweepCsvAppender();
+  SweepCsvAppender(const SweepCsvAppender&) = delete;
+  SweepCsvAppender& operator=(const SweepCsvAppender&) = delete;
+  void append(const std::string& line);
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
+// One sweep CSV, parsed for plotting.
+struct SweepTable {
+  std::string title;  // from the header: config name and path
+  std::vector<std::string> axis_names;
+  std::vector<bool> axis_log;
+  std::vector<std::vector<double>> coordinates;  // per row
+  std::vector<double> gamma_hat;                 // +inf when unstable
+};
+SweepTable read_sweep_table(const std::string& path);
+
+}  // namespace dyra

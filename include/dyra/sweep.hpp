@@ -1,0 +1,64 @@
+#pragma once
+// Grid sweeps of Algorithm 1 over (alpha_M, alpha_Psi, Kp, Kd): the grid, and the driver that runs
+// its points in order with common random numbers and warm starts.
+
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dyra/dual_youla.hpp"
+#include "dyra/montecarlo.hpp"
+
+namespace dyra {
+
+enum class SweepKey { kAlphaM, kAlphaPsi, kKp, kKd };
+const char* to_string(SweepKey key);    // the config key, e.g. "uncertainty.alpha_M"
+const char* column_name(SweepKey key);  // the CSV column, e.g. "alpha_M"
+bool sweep_key_from_string(const std::string& text, SweepKey* key);
+
+struct SweepAxis {
+  SweepKey key = SweepKey::kAlphaM;
+  std::vector<double> values;
+  bool logarithmic = false;  // how the values were spaced (plots use it)
+};
+
+// The Cartesian product of the axes; point i runs the last axis fastest.
+struct SweepGrid {
+  std::vector<SweepAxis> axes;
+
+  std::size_t size() const;
+  std::vector<double> coordinates(std::size_t index) const;
+};
+
+// Linearly or logarithmically spaced values from..to (steps >= 1; log needs 0 < from <= to).
+// Throws std::invalid_argument naming what is wrong.
+std::vector<double> spaced_values(double from, double to, int steps, bool logarithmic);
+
+struct SweepPoint {
+  DualYoulaModel model;
+  UncertaintyBounds bounds;
+};
+// Builds the model and bounds of one grid point from its coordinates (axis order).
+using SweepPointBuilder = std::function<SweepPoint(const std::vector<double>& coordinates)>;
+
+struct SweepOptions {
+  MonteCarloOptions monte_carlo;
+  // Start each point's running maximum from the previous point's worst sample (the same unit
+  // sample, rescaled). It is one of this point's samples, so no result changes.
+  bool warm_start = true;
+  const std::atomic<bool>* cancel = nullptr;  // set (e.g. by SIGINT) to stop after the current sample
+};
+
+struct SweepPointResult {
+  std::size_t index = 0;
+  std::vector<double> coordinates;
+  MonteCarloSummary summary;
+};
+
+// Runs every point whose `done[index]` is false, in index order, calling `on_point` after each.
+// Returns false when cancelled (the interrupted point is not reported).
+bool run_sweep(const SweepGrid& grid, const SweepPointBuilder& build, const SweepOptions& options,
+               const std::vector<bool>& done, const std::function<void(const SweepPointResult&)>& on_point);
+
+}  // namespace dyra

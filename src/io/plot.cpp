@@ -1,0 +1,165 @@
+#include "dyra/io/plot.hpp"
+
+#include <fmt/format.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+namespace dyra {
+
+std::string axis_label(const std::string& column) {
+  if (column == "alpha_M") return "{/Symbol a}_M  (bound on ||{/Symbol D}_M||_2, dimensionless)";
+  if (column == "alpha_Psi") return "{/Symbol a}_{/Symbol Y}  (bound on ||{/Symbol D}_{/Symbol Y}||_2)";
+  if (column == "Kp") return "K_p  (1/s^2)";
+  if (column == "Kd") return "K_d  (1/s)";
+  return column;
+}
+
+namespace {
+// Cell edges around sorted distinct values: midpoints (geometric ones on a log axis).
+std::map<double, std::pair<double, double>> cell_edges(std::vector<double> values, bool logarithmic) {
+  std::sort(values.begin(), values.end());
+  values.erase(std::unique(values.begin(), values.end()), values.end());
+  std::map<double, std::pair<double, double>> edges;
+  auto mid = [&](double a, double b) { return logarithmic ? std::sqrt(a * b) : 0.5 * (a + b); };
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    double lo, hi;
+    if (values.size() == 1) {
+      lo = logarithmic ? values[0] / 1.1 : values[0] - 0.5;
+      hi = logarithmic ? values[0] * 1.1 : values[0] + 0.5;
+    } else {
+      lo = i > 0 ? mid(values[i - 1], values[i])
+                 : (logarithmic ? values[0] * values[0] / mid(values[0], values[1])
+                                : 2 * values[0] - mid(values[0], values[1]));
+      hi = i + 1 < values.size() ? mid(values[i], values[i + 1])
+                                 : (logarithmic ? values[i] * values[i] / mid(values[i - 1], values[i])
+                                                : 2 * values[i] - mid(values[i - 1], values[i]));
+    }
+    edges[values[i]] = {lo, hi};
+  }
+  return edges;
+}
+
+std::string quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+}  // namespace
+
+void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& options) {
+  if (t.coordinates.empty()) throw ConfigError("plot: the sweep CSV has no rows yet");
+  if (t.axis_names.size() > 2)
+    throw ConfigError(fmt::format("plot: {} axes; expected 1 (line plot) or 2 (heatmap)", t.axis_names.size()));
+  const auto dir = std::filesystem::temp_directory_path() / fmt::format("dyra_plot_{}", ::getpid());
+  std::filesystem::create_directories(dir);
+  const std::string finite_path = (dir / "finite.dat").string(), unstable_path = (dir / "unstable.dat").string();
+  std::ofstream finite(finite_path), unstable(unstable_path);
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  std::size_t n_unstable = 0, n_finite = 0;
+  for (double g : t.gamma_hat)
+    if (std::isfinite(g) && g > 0) lo = std::min(lo, g), hi = std::max(hi, g);
+  if (!(hi > 0)) lo = 1e-3, hi = 1.0;
+  const std::string title = options.title.empty() ? t.title : options.title;
+  const std::string tmp_png = png + fmt::format(".tmp.{}", ::getpid());
+  std::string script = fmt::format(
+      "set terminal pngcairo size {},{} enhanced font 'DejaVu Sans,12'\nset output {}\nset title {}\n"
+      "set encoding utf8\nset grid\nset key outside top center horizontal\nset offsets graph 0.02, graph 0.02, 0, 0\n",
+      options.width, options.height, quote(tmp_png), quote(title + " — worst-case ||S||_∞ (Algorithm 1)"));
+  if (t.axis_names.size() == 1) {
+    for (std::size_t i = 0; i < t.gamma_hat.size(); ++i) {
+      const double x = t.coordinates[i][0], g = t.gamma_hat[i];
+      if (std::isfinite(g) && g > 0) {
+        finite << fmt::format("{:.17g} {:.17g}\n", x, g);
+        ++n_finite;
+      } else if (std::isinf(g)) {
+        unstable << fmt::format("{:.17g} {:.17g}\n", x, hi * 3.0);
+        ++n_unstable;
+      }
+    }
+    script += fmt::format("set xlabel {}\nset ylabel {}\nset logscale y\n", quote(axis_label(t.axis_names[0])),
+                          quote("γ̂_S  (largest sampled ||S(Δ)||_∞)"));
+    if (t.axis_log[0]) script += "set logscale x\n";
+    script += fmt::format("set yrange [{:.6g}:{:.6g}]\n", lo / 3.0, hi * 10.0);
+    std::vector<std::string> parts;
+    if (n_finite)
+      parts.push_back(
+          fmt::format("{} using 1:2 with linespoints lw 2 pt 7 ps 0.6 title {}", quote(finite_path), quote("γ̂_S")));
+    if (n_unstable)
+      parts.push_back(fmt::format("{} using 1:2 with points pt 2 ps 1.5 lw 2 lc rgb 'red' title {}",
+                                  quote(unstable_path), quote("unstable S (x)")));
+    script += "plot " + fmt::format("{}", fmt::join(parts, ", ")) + "\n";
+  } else {
+    std::vector<double> xs, ys;
+    for (const auto& c : t.coordinates) xs.push_back(c[0]), ys.push_back(c[1]);
+    // The slower axis goes on y, the faster on x, as the grid is stored.
+    const auto ex = cell_edges(ys, t.axis_log[1]), ey = cell_edges(xs, t.axis_log[0]);
+    for (std::size_t i = 0; i < t.gamma_hat.size(); ++i) {
+      const double x = t.coordinates[i][1], y = t.coordinates[i][0], g = t.gamma_hat[i];
+      const auto [x0, x1] = ex.at(x);
+      const auto [y0, y1] = ey.at(y);
+      const std::string cell = fmt::format("{:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}", x, y, x0, x1, y0, y1);
+      if (std::isfinite(g)) {
+        finite << cell << fmt::format(" {:.17g}\n", std::max(g, lo));
+        ++n_finite;
+      } else {
+        unstable << cell << "\n";
+        ++n_unstable;
+      }
+    }
+    script +=
+        fmt::format("set xlabel {}\nset ylabel {}\nset cblabel {}\nset logscale cb\nset palette rgb 33,13,10\n",
+                    quote(axis_label(t.axis_names[1])), quote(axis_label(t.axis_names[0])), quote("γ̂_S (log scale)"));
+    if (t.axis_log[1]) script += "set logscale x\n";
+    if (t.axis_log[0]) script += "set logscale y\n";
+    const auto& fx = ex.begin()->second;
+    const auto& lx = ex.rbegin()->second;
+    const auto& fy = ey.begin()->second;
+    const auto& ly = ey.rbegin()->second;
+    script += fmt::format("set xrange [{:.17g}:{:.17g}]\nset yrange [{:.17g}:{:.17g}]\nset cbrange [{:.6g}:{:.6g}]\n",
+                          fx.first, lx.second, fy.first, ly.second, lo, hi);
+    std::vector<std::string> parts;
+    if (n_finite)
+      parts.push_back(fmt::format("{} using 1:2:3:4:5:6:7 with boxxyerror fs solid 1.0 noborder lc palette notitle",
+                                  quote(finite_path)));
+    if (n_unstable) {
+      parts.push_back(fmt::format("{} using 1:2:3:4:5:6 with boxxyerror fs solid 1.0 noborder lc rgb '#d0d0d0' notitle",
+                                  quote(unstable_path)));
+      parts.push_back(fmt::format("{} using 1:2 with points pt 2 ps 0.7 lc rgb 'black' title {}", quote(unstable_path),
+                                  quote("unstable S (x)")));
+    }
+    script += "plot " + fmt::format("{}", fmt::join(parts, ", ")) + "\n";
+  }
+  finite.close();
+  unstable.close();
+  const std::string script_path = (dir / "plot.gp").string();
+  std::ofstream(script_path) << script;
+  const std::string command = fmt::format("gnuplot {} 2>{}", quote(script_path), quote((dir / "gnuplot.err").string()));
+  const int status = std::system(command.c_str());
+  std::string err;
+  {
+    std::ifstream e(dir / "gnuplot.err");
+    std::getline(e, err, '\0');
+  }
+  std::filesystem::remove_all(dir);
+  if (status != 0 || !std::filesystem::exists(tmp_png)) {
+    std::filesystem::remove(tmp_png);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
+      throw std::runtime_error("plot: gnuplot not found; install gnuplot-nox (./run.sh does)");
+    throw std::runtime_error(fmt::format("plot: gnuplot failed: {}", err));
+  }
+  std::filesystem::rename(tmp_png, png);
+}
+
+}  // namespace dyra

@@ -1,0 +1,207 @@
+#include "dyra/io/sweep_csv.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "dyra/io/csv.hpp"
+#include "dyra/version.hpp"
+
+namespace dyra {
+
+namespace {
+const char* kResultColumns = "samples,gamma_hat,unstable,q_bound,peak_frequency,worst_index,seconds";
+
+std::vector<std::string> split(const std::string& line, char sep) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, sep)) out.push_back(field);
+  if (!line.empty() && line.back() == sep) out.emplace_back();
+  return out;
+}
+
+bool parse_double(const std::string& text, double* value) {
+  if (text == "inf") {
+    *value = std::numeric_limits<double>::infinity();
+    return true;
+  }
+  if (text == "nan") {
+    *value = std::numeric_limits<double>::quiet_NaN();
+    return true;
+  }
+  char* end = nullptr;
+  errno = 0;
+  *value = std::strtod(text.c_str(), &end);
+  return !text.empty() && end && *end == '\0' && errno != ERANGE;
+}
+}  // namespace
+
+std::string sweep_csv_header(const Config& c) {
+  std::string axes;
+  for (const SweepAxis& a : c.sweep.axes)
+    axes += fmt::format("{}{}:{}", axes.empty() ? "" : " ", column_name(a.key), a.logarithmic ? "log" : "linear");
+  std::string flat = c.canonical;
+  for (char& ch : flat)
+    if (ch == '\n') ch = ' ';
+  return fmt::format(
+      "# dyra {} sweep\n# name {}\n# config {} hash {} seed {} samples {} p {} delta {} date {}\n# axes {}\n# toml "
+      "{}\n",
+      version(), c.name.empty() ? "-" : c.name, c.path, c.hash, c.monte_carlo.seed, c.monte_carlo.sample_count(),
+      c.monte_carlo.p, c.monte_carlo.delta, utc_timestamp(), axes, flat);
+}
+
+std::string sweep_csv_columns(const SweepGrid& grid) {
+  std::string line = "point";
+  for (const SweepAxis& a : grid.axes) line += fmt::format(",{}", column_name(a.key));
+  return line + "," + kResultColumns + "\n";
+}
+
+std::string sweep_csv_row(const SweepPointResult& r) {
+  std::string line = fmt::format("{}", r.index);
+  for (double v : r.coordinates) {
+    line += ',';
+    line += format_number(v);
+  }
+  const MonteCarloSummary& s = r.summary;
+  line += fmt::format(",{},{},{},{},{},{},{:.3f}\n", s.samples, format_number(s.gamma_hat), s.unstable,
+                      format_number(s.q_bound), format_number(s.peak_frequency), s.worst_index, s.seconds);
+  return line;
+}
+
+SweepCsvState read_sweep_csv(const std::string& path, const Config& config) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(fmt::format("{}: cannot open the sweep output to resume", path));
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  SweepCsvState state;
+  state.done.assign(config.sweep.size(), false);
+  const std::string columns = sweep_csv_columns(config.sweep);
+  bool hash_ok = false, columns_ok = false;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) break;  // a partial last line: dropped on resume
+    const std::string line = text.substr(pos, end - pos);
+    const std::size_t next = end + 1;
+    if (line.rfind("# config ", 0) == 0) {
+      const auto fields = split(line, ' ');
+      for (std::size_t i = 0; i + 1 < fields.size(); ++i)
+        if (fields[i] == "hash") {
+          if (fields[i + 1] != config.hash) {
+            throw ConfigError(
+                fmt::format("{}: written for config hash {}, but this config (with its --set overrides) has hash {}; "
+                            "expected the same config to resume (or write to a new file)",
+                            path, fields[i + 1], config.hash));
+          }
+          hash_ok = true;
+        }
+    } else if (line.rfind('#', 0) == 0) {
+      // other header lines
+    } else if (!columns_ok) {
+      if (line + "\n" != columns)
+        throw ConfigError(fmt::format("{}: columns '{}' differ from this sweep's '{}'", path, line,
+                                      columns.substr(0, columns.size() - 1)));
+      columns_ok = true;
+    } else {
+      const auto fields = split(line, ',');
+      const std::size_t expected = 1 + config.sweep.axes.size() + 7;
+      double index = -1;
+      if (fields.size() != expected || !parse_double(fields[0], &index) || index < 0 ||
+          index >= static_cast<double>(state.done.size())) {
+        break;  // a damaged row: resume from here
+      }
+      const auto coords = config.sweep.coordinates(static_cast<std::size_t>(index));
+      bool same = true;
+      for (std::size_t k = 0; k < coords.size(); ++k) {
+        double v = 0;
+        same = same && parse_double(fields[1 + k], &v) && v == coords[k];
+      }
+      if (!same)
+        throw ConfigError(fmt::format("{}: row for point {} has other coordinates than this grid", path, index));
+      state.done[static_cast<std::size_t>(index)] = true;
+      ++state.rows;
+    }
+    state.valid_bytes = next;
+    pos = next;
+  }
+  if (!hash_ok || !columns_ok)
+    throw ConfigError(fmt::format("{}: not a dyra sweep file (no '# config ... hash' line or column line)", path));
+  return state;
+}
+
+SweepCsvAppender::SweepCsvAppender(const std::string& path) : path_(path) {
+  fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (fd_ < 0) throw std::runtime_error(fmt::format("{}: cannot append ({})", path, std::strerror(errno)));
+}
+
+SweepCsvAppender::~SweepCsvAppender() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void SweepCsvAppender::append(const std::string& line) {
+  std::size_t written = 0;
+  while (written < line.size()) {
+    const ssize_t n = ::write(fd_, line.data() + written, line.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error(fmt::format("{}: write failed ({})", path_, std::strerror(errno)));
+    }
+    written += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd_) != 0) throw std::runtime_error(fmt::format("{}: fsync failed ({})", path_, std::strerror(errno)));
+}
+
+SweepTable read_sweep_table(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(fmt::format("{}: cannot open the sweep CSV", path));
+  SweepTable table;
+  std::string line, name = "-", config_path;
+  std::vector<std::string> header;
+  int gamma_column = -1;
+  int line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line.rfind("# name ", 0) == 0) name = line.substr(7);
+    if (line.rfind("# config ", 0) == 0) config_path = split(line, ' ').at(2);
+    if (line.rfind("# axes ", 0) == 0) {
+      for (const auto& a : split(line.substr(7), ' ')) {
+        const auto colon = a.find(':');
+        table.axis_names.push_back(a.substr(0, colon));
+        table.axis_log.push_back(colon != std::string::npos && a.substr(colon + 1) == "log");
+      }
+    }
+    if (line.empty() || line[0] == '#') continue;
+    if (header.empty()) {
+      header = split(line, ',');
+      for (std::size_t k = 0; k < header.size(); ++k)
+        if (header[k] == "gamma_hat") gamma_column = static_cast<int>(k);
+      if (gamma_column < 0 || table.axis_names.empty() || header.size() < table.axis_names.size() + 2)
+        throw ConfigError(
+            fmt::format("{}:{}: not a dyra sweep CSV (expected '# axes' and a gamma_hat column)", path, line_number));
+      continue;
+    }
+    const auto fields = split(line, ',');
+    if (fields.size() != header.size()) continue;  // a partial row of an interrupted run
+    std::vector<double> coords(table.axis_names.size());
+    bool ok = true;
+    for (std::size_t k = 0; k < coords.size(); ++k) ok = ok && parse_double(fields[1 + k], &coords[k]);
+    double gamma = 0;
+    ok = ok && parse_double(fields[gamma_column], &gamma);
+    if (!ok) throw ConfigError(fmt::format("{}:{}: a row with a field that is not a number", path, line_number));
+    table.coordinates.push_back(coords);
+    table.gamma_hat.push_back(gamma);
+  }
+  if (header.empty()) throw ConfigError(fmt::format("{}: no column line; not a dyra sweep CSV", path));
+  table.title = name == "-" ? config_path : fmt::format("{} ({})", name, config_path);
+  return table;
+}
+
+}  // namespace dyra

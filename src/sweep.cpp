@@ -1,0 +1,108 @@
+#include "dyra/sweep.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace dyra {
+
+const char* to_string(SweepKey key) {
+  switch (key) {
+    case SweepKey::kAlphaM:
+      return "uncertainty.alpha_M";
+    case SweepKey::kAlphaPsi:
+      return "uncertainty.alpha_Psi";
+    case SweepKey::kKp:
+      return "controller.Kp";
+    case SweepKey::kKd:
+      return "controller.Kd";
+  }
+  return "unknown";
+}
+
+const char* column_name(SweepKey key) {
+  switch (key) {
+    case SweepKey::kAlphaM:
+      return "alpha_M";
+    case SweepKey::kAlphaPsi:
+      return "alpha_Psi";
+    case SweepKey::kKp:
+      return "Kp";
+    case SweepKey::kKd:
+      return "Kd";
+  }
+  return "unknown";
+}
+
+bool sweep_key_from_string(const std::string& text, SweepKey* key) {
+  for (SweepKey k : {SweepKey::kAlphaM, SweepKey::kAlphaPsi, SweepKey::kKp, SweepKey::kKd}) {
+    if (text == to_string(k)) {
+      *key = k;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::size_t SweepGrid::size() const {
+  if (axes.empty()) return 0;
+  std::size_t n = 1;
+  for (const SweepAxis& a : axes) n *= a.values.size();
+  return n;
+}
+
+std::vector<double> SweepGrid::coordinates(std::size_t index) const {
+  std::vector<double> c(axes.size());
+  for (std::size_t k = axes.size(); k-- > 0;) {
+    const std::size_t n = axes[k].values.size();
+    c[k] = axes[k].values[index % n];
+    index /= n;
+  }
+  return c;
+}
+
+std::vector<double> spaced_values(double from, double to, int steps, bool logarithmic) {
+  if (steps < 1) throw std::invalid_argument(fmt::format("steps: expected an integer >= 1, got {}", steps));
+  if (!std::isfinite(from) || !std::isfinite(to))
+    throw std::invalid_argument(fmt::format("from/to: expected finite numbers, got {} and {}", from, to));
+  if (logarithmic && !(from > 0.0 && to > 0.0 && from <= to))
+    throw std::invalid_argument(
+        fmt::format("a logarithmic axis needs 0 < from <= to, got from = {}, to = {}", from, to));
+  if (!logarithmic && from > to)
+    throw std::invalid_argument(fmt::format("from = {} > to = {}: expected from <= to", from, to));
+  std::vector<double> v(static_cast<std::size_t>(steps));
+  for (int i = 0; i < steps; ++i) {
+    const double t = steps == 1 ? 0.0 : static_cast<double>(i) / (steps - 1);
+    v[i] = logarithmic ? std::exp(std::log(from) + t * (std::log(to) - std::log(from))) : from + t * (to - from);
+  }
+  v.front() = from;  // the end points exactly, whatever exp(log(x)) rounds to
+  v.back() = steps == 1 ? from : to;
+  return v;
+}
+
+bool run_sweep(const SweepGrid& grid, const SweepPointBuilder& build, const SweepOptions& options,
+               const std::vector<bool>& done, const std::function<void(const SweepPointResult&)>& on_point) {
+  const std::size_t n = grid.size();
+  std::uint64_t previous_worst = 0;
+  bool have_previous = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i < done.size() && done[i]) continue;
+    if (options.cancel && options.cancel->load()) return false;
+    SweepPointResult result;
+    result.index = i;
+    result.coordinates = grid.coordinates(i);
+    const SweepPoint point = build(result.coordinates);
+    MonteCarloOptions mc = options.monte_carlo;
+    mc.cancel = options.cancel;
+    if (options.warm_start && have_previous) mc.warm_start_indices = {previous_worst};
+    result.summary = run_monte_carlo(point.model, point.bounds, mc);
+    if (result.summary.cancelled) return false;
+    previous_worst = result.summary.worst_index;
+    have_previous = true;
+    on_point(result);
+  }
+  return true;
+}
+
+}  // namespace dyra
