@@ -335,14 +335,27 @@ bool HinfSolver::certify_below(const StateSpace& sys, double gamma) {
   if (!(gamma > 0.0)) return false;
   if (!sys.D.isZero(0.0) && !(max_singular_value(ConstMatrixRef(sys.D)) < gamma)) return false;
   build_squared_hamiltonian(sys, gamma);
-  if (!reduce_squared_hamiltonian()) return false;
-  // mu = lambda^2 carries an absolute error ~ eps ||H^2||: any mu that small is a candidate.
-  const double mu_floor = 1e3 * kEps * squared_scale_;
-  for (const Complex& mu : squared_eigenvalues_) {
-    if (std::abs(mu) <= mu_floor) return false;
-    const Complex lambda = std::sqrt(mu);
-    if (std::abs(lambda.real()) <= options_.imaginary_tolerance * std::abs(lambda)) return false;
+  bool inconclusive = !reduce_squared_hamiltonian();
+  if (!inconclusive) {
+    // mu = lambda^2 carries an absolute error ~ eps ||H^2||: any mu that small is a candidate.
+    const double mu_floor = 1e3 * kEps * squared_scale_;
+    for (const Complex& mu : squared_eigenvalues_) {
+      const Complex lambda = std::sqrt(mu);
+      if (std::abs(mu) <= mu_floor || std::abs(lambda.real()) <= options_.imaginary_tolerance * std::abs(lambda)) {
+        inconclusive = true;
+        break;
+      }
+    }
   }
+  if (!inconclusive) return true;
+  // Squaring loses the small eigenvalues of stiff systems (a pole near 0 beside a fast one). Settle
+  // those with the unsquared Hamiltonian before anyone pays for a full norm.
+  build_hamiltonian(sys, gamma);
+  hamiltonian_solver_.compute(hamiltonian_, false);
+  if (hamiltonian_solver_.info() != Eigen::Success) return false;
+  const double floor = 100.0 * kEps * hamiltonian_.cwiseAbs().rowwise().sum().maxCoeff();
+  for (const Complex& lambda : hamiltonian_solver_.eigenvalues())
+    if (std::abs(lambda.real()) <= options_.imaginary_tolerance * std::abs(lambda) + floor) return false;
   return true;
 }
 

@@ -107,6 +107,9 @@ TEST(NoAllocation, PlanarElbowStaticPd) { expect_no_allocation("elbow_aid", {});
 TEST(NoAllocation, PlanarElbowDynamicPd) { expect_no_allocation("elbow_aid_filtered", {}); }
 TEST(NoAllocation, PlanarElbowUnstableSamples) { expect_no_allocation("elbow_sid", {}); }
 TEST(NoAllocation, P560) { expect_no_allocation("p560", {}); }
+TEST(NoAllocation, StiffGainsUseTheUnsquaredFallback) {
+  expect_no_allocation("elbow_aid", {"controller.Kp=24", "controller.Kd=6000"});
+}
 
 TEST(NoAllocation, TheCounterSeesAllocations) {
 #if defined(__SANITIZE_ADDRESS__)

@@ -145,6 +145,7 @@ TEST(CertifiedEngine, EqualsTheReferenceOverManyPoints) {
       {"aid", 0.0, 30.0, 1000, 63.3},        {"aid", 0.0, 60.0, 1000, 63.3},    {"aid", 0.0, 64.0, 1000, 63.3},
       {"aid", 0.3, 40.0, 1000, 63.3},        {"aid", 0.2523, 9.092, 200, 10},   {"aid", 0.2523, 9.092, 20000, 300},
       {"aid", 0.2523, 9.092, 1000, 8},       {"aid", 0.2523, 9.092, 5000, 20},  {"aid", 0.6457, 59.37, 30000, 2000},
+      {"aid", 0.2523, 9.092, 24, 6000},  // stiff: a pole near 0 beside a fast one
       {"aid_filtered", 0.2523, 9.092, 0, 0}, {"aid_filtered", 0.6, 20.0, 0, 0},
   };
   for (const ExactnessPoint& pt : points) {
