@@ -158,9 +158,13 @@ bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma,
   // w = 0 always bounds the first interval: sigma can exceed gamma on [0, w_1) with one crossing.
   out.assign(1, 0.0);
   hamiltonian_has_zero_candidate_ = false;
+  bool structured_ok = false;
   if (options_.structured_hamiltonian) {
     build_squared_hamiltonian(sys, gamma);
-    if (!reduce_squared_hamiltonian()) return false;
+    // A QR failure on the squared matrix falls through to the general solver below.
+    structured_ok = reduce_squared_hamiltonian();
+  }
+  if (structured_ok) {
     // mu = lambda^2 carries an absolute error ~ eps ||H^2||; a mu that small is a candidate near 0.
     const double mu_floor = 1e3 * kEps * squared_scale_;
     for (const Complex& mu : squared_eigenvalues_) {
@@ -170,10 +174,10 @@ bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma,
         if (lambda.imag() == 0.0) hamiltonian_has_zero_candidate_ = true;
       }
     }
-  } else {
+  }
+  if (!options_.structured_hamiltonian || !structured_ok) {
     build_hamiltonian(sys, gamma);
-    hamiltonian_solver_.compute(hamiltonian_, false);
-    if (hamiltonian_solver_.info() != Eigen::Success) return false;
+    if (!hamiltonian_solver_.compute(hamiltonian_)) return false;
     const double scale = hamiltonian_.cwiseAbs().rowwise().sum().maxCoeff();
     const double floor = 100.0 * kEps * scale;
     const auto& ev = hamiltonian_solver_.eigenvalues();
@@ -225,8 +229,19 @@ HinfSummary HinfSolver::norm(const StateSpace& sys) {
   response_.reset(sys);
   pole_schur_.computeFromHessenberg(response_.hessenberg(), response_.orthogonal(), false);
   if (pole_schur_.info() != Eigen::Success) {
-    summary.status = HinfStatus::kFailed;
-    return summary;
+    // Eigen's QR can stall on benign matrices: take the robust solver's eigenvalues instead.
+    if (!pole_solver_.compute(sys.A)) {
+      summary.status = HinfStatus::kFailed;
+      return summary;
+    }
+    poles_ = pole_solver_.eigenvalues();
+    summary.spectral_abscissa = poles_.real().maxCoeff();
+    if (!(summary.spectral_abscissa < -options_.stability_margin * sys.A.norm())) {
+      summary.status = HinfStatus::kUnstable;
+      summary.value = kInf;
+      return summary;
+    }
+    return iterate(sys, poles_);
   }
   const Matrix& t = pole_schur_.matrixT();
   const Index n = t.rows();
@@ -351,8 +366,7 @@ bool HinfSolver::certify_below(const StateSpace& sys, double gamma) {
   // Squaring loses the small eigenvalues of stiff systems (a pole near 0 beside a fast one). Settle
   // those with the unsquared Hamiltonian before anyone pays for a full norm.
   build_hamiltonian(sys, gamma);
-  hamiltonian_solver_.compute(hamiltonian_, false);
-  if (hamiltonian_solver_.info() != Eigen::Success) return false;
+  if (!hamiltonian_solver_.compute(hamiltonian_)) return false;
   const double floor = 100.0 * kEps * hamiltonian_.cwiseAbs().rowwise().sum().maxCoeff();
   for (const Complex& lambda : hamiltonian_solver_.eigenvalues())
     if (std::abs(lambda.real()) <= options_.imaginary_tolerance * std::abs(lambda) + floor) return false;

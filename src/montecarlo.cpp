@@ -90,7 +90,8 @@ SampleWorkspace::SampleWorkspace(const DualYoulaModel& model, const HinfOptions&
       factor_matrix(model.plant().states(), model.plant().states()),
       factor_rhs(model.plant().states(), model.inputs()),
       factor_lu(model.plant().states()) {
-  Eigen::EigenSolver<Matrix> factor(model.factor_dynamics(), false);
+  EigenvalueSolver factor(model.plant().states());
+  if (!factor.compute(model.factor_dynamics())) throw std::runtime_error("eigenvalues of A_G did not converge");
   poles.tail(model.plant().states()) = factor.eigenvalues();
   solution.resize(model.loop_states(), model.inputs());
   rhs_real.resize(model.loop_states(), model.inputs());
@@ -124,9 +125,8 @@ SampleEvaluation check_sample(const DualYoulaModel& model, ConstMatrixRef delta,
     return result;
   }
   const Matrix& loop = ws.dual_youla.loop_block;
-  ws.loop_eigen.compute(loop, false);
-  const double abscissa = ws.loop_eigen.info() == Eigen::Success ? ws.loop_eigen.eigenvalues().real().maxCoeff()
-                                                                 : std::numeric_limits<double>::quiet_NaN();
+  const double abscissa = ws.loop_eigen.compute(loop) ? ws.loop_eigen.eigenvalues().real().maxCoeff()
+                                                      : std::numeric_limits<double>::quiet_NaN();
   result.hinf.spectral_abscissa = abscissa;
   if (!(abscissa < -ws.hinf.options().stability_margin * loop.norm())) {
     result.settled = true;

@@ -54,10 +54,45 @@ void StateSpace::validate() const {
   check_size("StateSpace D", C.rows(), B.cols(), D);
 }
 
+EigenvalueSolver::EigenvalueSolver(Index size)
+    : real_(size), complex_(size), transposed_(size, size), complex_matrix_(size, size), values_(size) {}
+
+bool EigenvalueSolver::compute(ConstMatrixRef a) {
+  const Index n = a.rows();
+  attempts_ = 1;
+  real_.setMaxIterations(40 * n);
+  real_.compute(a, false);
+  if (real_.info() == Eigen::Success) {
+    values_ = real_.eigenvalues();
+    return true;
+  }
+  attempts_ = 2;
+  real_.setMaxIterations(4000 * n);
+  real_.compute(a, false);
+  if (real_.info() == Eigen::Success) {
+    values_ = real_.eigenvalues();
+    return true;
+  }
+  attempts_ = 3;
+  transposed_ = a.transpose();
+  real_.compute(transposed_, false);
+  if (real_.info() == Eigen::Success) {
+    values_ = real_.eigenvalues();
+    return true;
+  }
+  attempts_ = 4;
+  complex_matrix_.real() = a;
+  complex_matrix_.imag().setZero();
+  complex_.compute(complex_matrix_, false);
+  if (complex_.info() != Eigen::Success) return false;
+  values_ = complex_.eigenvalues();
+  return true;
+}
+
 double spectral_abscissa(ConstMatrixRef a) {
   if (a.rows() == 0) return -std::numeric_limits<double>::infinity();
-  Eigen::EigenSolver<Matrix> solver(a, false);
-  if (solver.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
+  EigenvalueSolver solver(a.rows());
+  if (!solver.compute(a)) return std::numeric_limits<double>::quiet_NaN();
   return solver.eigenvalues().real().maxCoeff();
 }
 

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <random>
 
 #include "dyra/state_space.hpp"
@@ -66,6 +67,35 @@ TEST(StateSpace, HurwitzMarginIsRelative) {
   EXPECT_FALSE(is_hurwitz(a, 1e-10, &abscissa));  // -1e-13 is within rounding of the axis at this scale
   EXPECT_DOUBLE_EQ(abscissa, -1e-13);
   a(0, 0) = -1e-3;
+  EXPECT_TRUE(is_hurwitz(a, 1e-10));
+}
+
+}  // namespace
+}  // namespace dyra
+
+namespace dyra {
+namespace {
+
+TEST(EigenvalueSolver, SurvivesAMatrixEigensRealQrGivesUpOn) {
+  // A stable closed loop of the elbow (Kp = 10 840, Kd = 142.5, one AID sample): Eigen's real QR
+  // reports NoConvergence with its default iteration budget; it once made this sample "unstable".
+  Matrix a(4, 4);
+  a << 0, 0, 1, 0, 0, 0, 0, 1, -10461.909057776751, 2092.9514923239112, -138.22647801292757, 25.637571560890162,
+      1065.889375130655, -11979.978468137975, 13.888221702262781, -159.18811219596788;
+  Eigen::EigenSolver<Matrix> plain(a, false);
+  EXPECT_NE(plain.info(), Eigen::Success) << "Eigen converges now; the fallback is still right, update this note";
+  EigenvalueSolver robust(4);
+  ASSERT_TRUE(robust.compute(a));
+  EXPECT_GT(robust.attempts(), 1);
+  Eigen::ComplexEigenSolver<ComplexMatrix> reference(a.cast<Complex>(), false);
+  std::vector<double> got, want;
+  for (Index i = 0; i < 4; ++i) got.push_back(robust.eigenvalues()[i].real() * 1e3 + robust.eigenvalues()[i].imag());
+  for (Index i = 0; i < 4; ++i)
+    want.push_back(reference.eigenvalues()[i].real() * 1e3 + reference.eigenvalues()[i].imag());
+  std::sort(got.begin(), got.end());
+  std::sort(want.begin(), want.end());
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(got[i], want[i], 1e-6 * std::abs(want[i]));
+  EXPECT_LT(robust.eigenvalues().real().maxCoeff(), -60.0);
   EXPECT_TRUE(is_hurwitz(a, 1e-10));
 }
 

@@ -85,7 +85,8 @@ class HinfSolver {
 
   Eigen::RealSchur<Matrix> pole_schur_;
   ComplexVector poles_;
-  Eigen::EigenSolver<Matrix> hamiltonian_solver_;
+  EigenvalueSolver hamiltonian_solver_;
+  EigenvalueSolver pole_solver_;
   SquareReducedHamiltonian square_reduced_;
   BasicSquareReducedHamiltonian<8> reducer8_;
   BasicSquareReducedHamiltonian<10> reducer10_;

@@ -97,7 +97,7 @@ struct SampleWorkspace {
   HinfSolver hinf;
   SamplerWorkspace sampler;
   Matrix delta;
-  Eigen::EigenSolver<Matrix> loop_eigen;
+  EigenvalueSolver loop_eigen;
   ComplexVector poles;  // eig(A_bar), then the fixed eig(A_G)
 
   // sigma_max(S(jw)) through the block-triangular structure (an (2n + nK)-sized complex solve).

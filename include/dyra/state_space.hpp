@@ -26,6 +26,26 @@ struct StateSpace {
 double max_singular_value(const ComplexMatrix& m, ComplexMatrix& gram,
                           Eigen::SelfAdjointEigenSolver<ComplexMatrix>& solver);
 
+// Eigenvalues of a real square matrix that do not give up: Eigen's real QR iteration fails to
+// converge on some benign matrices (a stable 4x4 closed loop was seen), so a failure is retried with
+// 100x the iterations, then on the transpose, then with the complex Schur form. Sized once; the
+// retries allocate nothing either.
+class EigenvalueSolver {
+ public:
+  explicit EigenvalueSolver(Index size = 0);
+  bool compute(ConstMatrixRef a);  // false only when every attempt failed
+  const ComplexVector& eigenvalues() const { return values_; }
+  int attempts() const { return attempts_; }  // 1 when the first try converged
+
+ private:
+  Eigen::EigenSolver<Matrix> real_;
+  Eigen::ComplexEigenSolver<ComplexMatrix> complex_;
+  Matrix transposed_;
+  ComplexMatrix complex_matrix_;
+  ComplexVector values_;
+  int attempts_ = 0;
+};
+
 // Largest real part of the eigenvalues of a square matrix (-inf for an empty one).
 double spectral_abscissa(ConstMatrixRef a);
 
