@@ -235,30 +235,8 @@ HinfSummary HinfSolver::norm(const StateSpace& sys) {
       return summary;
     }
     poles_ = pole_solver_.eigenvalues();
-    summary.spectral_abscissa = poles_.real().maxCoeff();
-    if (!(summary.spectral_abscissa < -options_.stability_margin * sys.A.norm())) {
-      summary.status = HinfStatus::kUnstable;
-      summary.value = kInf;
-      return summary;
-    }
-    return iterate(sys, poles_);
-  }
-  const Matrix& t = pole_schur_.matrixT();
-  const Index n = t.rows();
-  poles_.resize(n);
-  for (Index i = 0; i < n;) {
-    if (i + 1 < n && t(i + 1, i) != 0.0) {
-      // 2x2 block [a b; c d] with complex pair (a + d)/2 +- sqrt(((a - d)/2)^2 + b c).
-      const double a = t(i, i), b = t(i, i + 1), c = t(i + 1, i), d = t(i + 1, i + 1);
-      const double half = 0.5 * (a - d);
-      const Complex root = std::sqrt(Complex(half * half + b * c, 0.0));
-      poles_[i] = 0.5 * (a + d) + root;
-      poles_[i + 1] = 0.5 * (a + d) - root;
-      i += 2;
-    } else {
-      poles_[i] = t(i, i);
-      i += 1;
-    }
+  } else {
+    schur_eigenvalues(pole_schur_.matrixT(), poles_);
   }
   summary.spectral_abscissa = poles_.real().maxCoeff();
   if (!(summary.spectral_abscissa < -options_.stability_margin * sys.A.norm())) {

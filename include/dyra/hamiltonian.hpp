@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include "dyra/fwd.hpp"
+#include "dyra/state_space.hpp"
 
 namespace dyra {
 
@@ -68,21 +69,7 @@ class BasicSquareReducedHamiltonian {
     if (identity_.rows() != n) identity_.setIdentity(n, n);
     schur_.computeFromHessenberg(block_, identity_, false);
     if (schur_.info() != Eigen::Success) return false;
-    const auto& t = schur_.matrixT();
-    squared_.resize(n);
-    for (Index i = 0; i < n;) {
-      if (i + 1 < n && t(i + 1, i) != 0.0) {
-        const double a = t(i, i), b = t(i, i + 1), c = t(i + 1, i), d = t(i + 1, i + 1);
-        const double half = 0.5 * (a - d);
-        const Complex root = std::sqrt(Complex(half * half + b * c, 0.0));
-        squared_[i] = 0.5 * (a + d) + root;
-        squared_[i + 1] = 0.5 * (a + d) - root;
-        i += 2;
-      } else {
-        squared_[i] = t(i, i);
-        i += 1;
-      }
-    }
+    schur_eigenvalues(schur_.matrixT(), squared_);
     return true;
   }
 
