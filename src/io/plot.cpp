@@ -71,7 +71,12 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
   for (double g : t.gamma_hat)
     if (std::isfinite(g) && g > 0) lo = std::min(lo, g), hi = std::max(hi, g);
   if (!(hi > 0)) lo = 1e-3, hi = 1.0;
-  const std::string title = options.title.empty() ? t.title : options.title;
+  // Enhanced text would read "fig8_aid" as a subscript: escape the user's and the header's text.
+  std::string title;
+  for (char ch : options.title.empty() ? t.title : options.title) {
+    if (ch == '_' || ch == '^' || ch == '{' || ch == '}' || ch == '@' || ch == '&' || ch == '~') title += "\\";
+    title += ch;
+  }
   const std::string tmp_png = png + fmt::format(".tmp.{}", ::getpid());
   std::string script = fmt::format(
       "set terminal pngcairo size {},{} enhanced font 'DejaVu Sans,12'\nset output {}\nset title {}\n"
