@@ -157,7 +157,6 @@ void HinfSolver::build_squared_hamiltonian(const StateSpace& sys, double gamma) 
 bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out) {
   // w = 0 always bounds the first interval: sigma can exceed gamma on [0, w_1) with one crossing.
   out.assign(1, 0.0);
-  hamiltonian_has_zero_candidate_ = false;
   bool structured_ok = false;
   if (options_.structured_hamiltonian) {
     build_squared_hamiltonian(sys, gamma);
@@ -171,7 +170,6 @@ bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma,
       const Complex lambda = std::sqrt(mu);
       if (std::abs(mu) <= mu_floor || std::abs(lambda.real()) <= options_.imaginary_tolerance * std::abs(lambda)) {
         out.push_back(std::abs(lambda.imag()));
-        if (lambda.imag() == 0.0) hamiltonian_has_zero_candidate_ = true;
       }
     }
   }
@@ -186,7 +184,6 @@ bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma,
       if (im < 0.0) continue;  // eigenvalues come in conjugate pairs
       if (std::abs(re) <= options_.imaginary_tolerance * std::abs(ev[i]) + floor) {
         out.push_back(im);
-        if (im == 0.0) hamiltonian_has_zero_candidate_ = true;
       }
     }
   }

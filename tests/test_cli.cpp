@@ -230,6 +230,22 @@ std::map<int, std::string> rows_of(const std::string& csv) {
   return rows;
 }
 
+// Starts `dyra sweep` (one thread, quiet) in a child process and returns its pid.
+pid_t start_sweep(const std::string& cfg, const std::string& out) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl(DYRA_CLI, DYRA_CLI, "sweep", "--config", cfg.c_str(), "--out", out.c_str(), "--quiet", "--threads", "1",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// Polls `out` for up to 12 s until it holds at least `rows` data rows.
+void wait_for_rows(const std::string& out, std::size_t rows) {
+  for (int i = 0; i < 600 && rows_of(slurp(out)).size() < rows; ++i) ::usleep(20000);
+}
+
 TEST(CliSweep, WritesTheTidySchemaAndIsIdenticalForAnyThreadCount) {
   static const auto dir = scratch_dir();
   const std::string cfg = sweep_config("sweep_a.toml", 800);
@@ -261,13 +277,8 @@ TEST(CliSweep, ResumeAfterSigkillEqualsAnUninterruptedRun) {
   std::filesystem::remove(cut);
   ASSERT_EQ(run("sweep --config " + cfg + " --out " + full + " --quiet").status, 0);
   // Start, wait for some rows, kill -9 mid-run, append a torn line as a kill mid-write would.
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::execl(DYRA_CLI, DYRA_CLI, "sweep", "--config", cfg.c_str(), "--out", cut.c_str(), "--quiet", "--threads", "1",
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  for (int i = 0; i < 600 && rows_of(slurp(cut)).size() < 2; ++i) ::usleep(20000);
+  const pid_t pid = start_sweep(cfg, cut);
+  wait_for_rows(cut, 2);
   ::kill(pid, SIGKILL);
   int status = 0;
   ::waitpid(pid, &status, 0);
@@ -285,13 +296,8 @@ TEST(CliSweep, SigintLeavesAResumableFile) {
   const std::string cfg = sweep_config("sweep_int.toml", 40000);
   const std::string out = (dir / "int.csv").string();
   std::filesystem::remove(out);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::execl(DYRA_CLI, DYRA_CLI, "sweep", "--config", cfg.c_str(), "--out", out.c_str(), "--quiet", "--threads", "1",
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  for (int i = 0; i < 600 && rows_of(slurp(out)).size() < 1; ++i) ::usleep(20000);
+  const pid_t pid = start_sweep(cfg, out);
+  wait_for_rows(out, 1);
   ::kill(pid, SIGINT);
   int status = 0;
   ::waitpid(pid, &status, 0);

@@ -97,12 +97,11 @@ class HinfSolver {
   double squared_scale_ = 0.0;
   Index squared_states_ = 0;
   Matrix hamiltonian_;
-  Matrix r_inverse_, scratch_, b_rinv_, inner_, product_;
+  Matrix r_inverse_, scratch_, b_rinv_;
   // One scratch matrix per shape, so none is ever resized (and reallocated) between uses.
   Matrix a_h_, s_g_, s_q_, dtc_, drinv_, sqc_, bc_, sgbc_, sgbcsq_, gq_, ab_, absg_, csq_, ca_, square_;
   Eigen::LDLT<Matrix> ldlt_;
   std::vector<double> candidates_;
-  bool hamiltonian_has_zero_candidate_ = false;
 };
 
 HinfSummary hinf_norm(const StateSpace& sys, const HinfOptions& options = {});
