@@ -87,6 +87,28 @@ void DualYoulaModel::build() {
   has_d31_ = !p.D31.isZero(0.0);
 }
 
+StateSpace DualYoulaModel::uncertainty_channel() const {
+  const Index nl = loop_states(), nx = plant_.states();
+  const Index nw = plant_.uncertainty_inputs(), nz = plant_.uncertainty_outputs();
+  const Index nu = inputs(), ny = outputs();
+  StateSpace t;
+  t.A = Matrix::Zero(nl + nx, nl + nx);
+  t.A.topLeftCorner(nl, nl) = nominal_loop_;
+  t.A.bottomRightCorner(nx, nx) = factor_a_;
+  t.B = Matrix::Zero(nl + nx, nw + nu);
+  t.B.topLeftCorner(nl, nw) = loop_input_;
+  t.B.bottomRightCorner(nx, nu) = plant_.B13;
+  t.C = Matrix::Zero(nz + ny, nl + nx);
+  t.C.topLeftCorner(nz, nl) = loop_output_;
+  t.C.topRightCorner(nz, nx) = factor_output_;
+  t.C.bottomLeftCorner(ny, nl) = measurement_output_;
+  t.D = Matrix::Zero(nz + ny, nw + nu);
+  t.D.topLeftCorner(nz, nw) = feedthrough_;
+  t.D.topRightCorner(nz, nu) = plant_.D13;
+  t.D.bottomLeftCorner(ny, nw) = plant_.D31;
+  return t;
+}
+
 DualYoulaWorkspace::DualYoulaWorkspace(const DualYoulaModel& model) {
   const Index nl = model.loop_states();
   const Index nx = model.plant().states();

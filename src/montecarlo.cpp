@@ -51,6 +51,7 @@ bool MonteCarloOptions::IsValid(std::string* error) const {
       return fail(fmt::format("sampling.delta: expected 0 < delta < 1, got {}", delta));
   }
   if (threads < 0) return fail(fmt::format("threads: expected >= 0, got {}", threads));
+  if (keep_best < 1 || keep_best > 1000) return fail(fmt::format("keep_best: expected 1..1000, got {}", keep_best));
   return hinf.IsValid(error);
 }
 
@@ -189,24 +190,49 @@ double dual_youla_gain(const DualYoulaModel& model, double omega, SampleWorkspac
 namespace {
 constexpr std::uint64_t kNoIndex = std::numeric_limits<std::uint64_t>::max();
 
+// The `capacity` largest values seen, largest first; ties go to the lower index, so the list is
+// independent of the order samples arrive in.
+class RankedList {
+ public:
+  explicit RankedList(std::size_t capacity = 1) : capacity_(capacity) { items_.reserve(capacity + 1); }
+
+  static bool before(const RankedSample& a, const RankedSample& b) {
+    return a.value > b.value || (a.value == b.value && a.index < b.index);
+  }
+  // Whether `value` could enter the list (cheap pre-test before building an entry).
+  bool admits(double value) const { return items_.size() < capacity_ || !(value < items_.back().value); }
+  void add(const RankedSample& sample) {
+    if (items_.size() == capacity_ && !before(sample, items_.back())) return;
+    items_.insert(std::upper_bound(items_.begin(), items_.end(), sample, before), sample);
+    if (items_.size() > capacity_) items_.pop_back();
+  }
+  bool full() const { return items_.size() == capacity_; }
+  bool empty() const { return items_.empty(); }
+  const RankedSample& front() const { return items_.front(); }
+  const RankedSample& back() const { return items_.back(); }
+  const std::vector<RankedSample>& items() const { return items_; }
+
+ private:
+  std::size_t capacity_;
+  std::vector<RankedSample> items_;
+};
+
 struct Accumulator {
-  double best = -1.0;
-  double best_frequency = std::numeric_limits<double>::quiet_NaN();
-  std::uint64_t best_index = kNoIndex;
+  explicit Accumulator(std::size_t keep = 1) : norms(keep), abscissae(keep) {}
+  RankedList norms, abscissae;
   std::uint64_t first_unstable = kNoIndex;
   std::uint64_t unstable = 0, ill_posed = 0, failed = 0, checked = 0;
   std::uint64_t norms_computed = 0, certified = 0, peak_records = 0;
 
-  // Largest norm wins; ties go to the lower index, so the result is independent of the split.
   void add_norm(std::uint64_t index, double value, double frequency) {
-    if (value > best || (value == best && index < best_index)) {
-      best = value;
-      best_index = index;
-      best_frequency = frequency;
-    }
+    if (norms.admits(value)) norms.add({index, value, frequency});
+  }
+  void add_abscissa(std::uint64_t index, double value) {
+    if (!std::isnan(value) && abscissae.admits(value)) abscissae.add({index, value, 0.0});
   }
   void merge(const Accumulator& o) {
-    if (o.best_index != kNoIndex) add_norm(o.best_index, o.best, o.best_frequency);
+    for (const RankedSample& r : o.norms.items()) norms.add(r);
+    for (const RankedSample& r : o.abscissae.items()) abscissae.add(r);
     first_unstable = std::min(first_unstable, o.first_unstable);
     unstable += o.unstable;
     ill_posed += o.ill_posed;
@@ -218,22 +244,24 @@ struct Accumulator {
   }
 };
 
-// The running maximum every thread certifies against; any value below the final maximum is a
-// valid threshold, so its timing never changes a result.
+// The threshold every thread certifies against: the keep_best-th largest norm computed so far (the
+// running maximum for keep_best = 1). Any value below the final one is a valid threshold, so its
+// timing never changes a result.
 struct SharedState {
+  explicit SharedState(std::size_t keep) : top(keep) {}
   std::atomic<double> gamma{-1.0};
   std::atomic<bool> any_unstable{false};
   std::atomic<std::uint64_t> first_unstable{kNoIndex};
   std::mutex mutex;
-  double frequency = 0.0;  // guarded by mutex
+  RankedList top;          // guarded by mutex
+  double frequency = 0.0;  // the largest norm's peak frequency; guarded by mutex
 
-  void offer(double value, double omega) {
+  void offer(std::uint64_t index, double value, double omega) {
     if (!(value > gamma.load(std::memory_order_relaxed)) || !std::isfinite(omega)) return;
     std::lock_guard<std::mutex> lock(mutex);
-    if (value > gamma.load(std::memory_order_relaxed)) {
-      frequency = omega;
-      gamma.store(value, std::memory_order_release);
-    }
+    top.add({index, value, omega});
+    frequency = top.front().frequency;
+    if (top.full()) gamma.store(top.back().value, std::memory_order_release);
   }
   void mark_unstable(std::uint64_t index) {
     any_unstable.store(true, std::memory_order_relaxed);
@@ -244,7 +272,8 @@ struct SharedState {
 };
 
 struct Worker {
-  Worker(const DualYoulaModel& model, const HinfOptions& options) : workspace(model, options) {}
+  Worker(const DualYoulaModel& model, const HinfOptions& options, std::size_t keep)
+      : workspace(model, options), accumulator(keep) {}
   SampleWorkspace workspace;
   Accumulator accumulator;
   double known_gamma = -1.0;     // the shared maximum this worker last read
@@ -260,6 +289,7 @@ void process_sample(const DualYoulaModel& model, const DeltaSampler& sampler, co
   sampler.sample(i, bounds, ws.sampler, ws.delta);
   SampleEvaluation e = check_sample(model, ws.delta, ws);
   ++acc.checked;
+  acc.add_abscissa(i, e.hinf.spectral_abscissa);
   if (!e.stable) {
     ++acc.unstable;
     if (e.assembly == AssemblyStatus::kIllPosed) ++acc.ill_posed;
@@ -292,7 +322,7 @@ void process_sample(const DualYoulaModel& model, const DeltaSampler& sampler, co
   ++acc.norms_computed;
   if (e.hinf.status == HinfStatus::kFailed) ++acc.failed;
   acc.add_norm(i, e.hinf.value, e.hinf.peak_frequency);
-  if (options.method == MonteCarloMethod::kCertified) shared.offer(e.hinf.value, e.hinf.peak_frequency);
+  if (options.method == MonteCarloMethod::kCertified) shared.offer(i, e.hinf.value, e.hinf.peak_frequency);
 }
 }  // namespace
 
@@ -312,9 +342,10 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
   summary.samples = options.sample_count();
   summary.threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
   const DeltaSampler sampler(model.uncertainty(), options.seed);
-  SharedState shared;
+  const std::size_t keep = static_cast<std::size_t>(options.keep_best);
+  SharedState shared(keep);
 
-  tbb::enumerable_thread_specific<Worker> workers([&] { return Worker(model, options.hinf); });
+  tbb::enumerable_thread_specific<Worker> workers([&] { return Worker(model, options.hinf, keep); });
   // Honour a thread count above the core count too (TBB caps workers at the cores otherwise).
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
                                   std::max<std::size_t>(summary.threads, tbb::info::default_concurrency()));
@@ -324,9 +355,9 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
     if (i < summary.samples) warm.push_back(i);
   std::sort(warm.begin(), warm.end());
   warm.erase(std::unique(warm.begin(), warm.end()), warm.end());
-  Accumulator warm_accumulator;
+  Accumulator warm_accumulator(keep);
   if (!warm.empty()) {
-    Worker seed(model, options.hinf);
+    Worker seed(model, options.hinf, keep);
     for (std::uint64_t i : warm) process_sample(model, sampler, bounds, options, i, shared, seed);
     warm_accumulator = seed.accumulator;
   }
@@ -352,6 +383,8 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
   summary.peak_records = total.peak_records;
   summary.samples_checked = summary.samples;
   summary.unstable = total.unstable;
+  summary.best_abscissae = total.abscissae.items();
+  if (total.unstable == 0) summary.best_norms = total.norms.items();
   if (total.unstable > 0) {
     summary.status = MonteCarloStatus::kUnstable;
     summary.gamma_hat = std::numeric_limits<double>::infinity();
@@ -364,12 +397,13 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
       summary.unstable = 1;
       summary.ill_posed = 0;  // recounted below for the one sample
     }
-  } else {
+  } else if (!total.norms.empty()) {
     summary.status = MonteCarloStatus::kFinite;
-    summary.gamma_hat = total.best;
-    summary.q_bound = 1.0 / total.best;
-    summary.worst_index = total.best_index;
-    summary.peak_frequency = total.best_frequency;
+    const RankedSample& best = total.norms.front();
+    summary.gamma_hat = best.value;
+    summary.q_bound = 1.0 / best.value;
+    summary.worst_index = best.index;
+    summary.peak_frequency = best.frequency;
   }
   summary.worst_delta.resize(model.uncertainty().rows(), model.uncertainty().cols());
   SamplerWorkspace scratch;

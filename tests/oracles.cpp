@@ -66,7 +66,7 @@ PlantBlocks plant_blocks(const GeneralizedPlant& p, Complex s) {
 }
 }  // namespace
 
-ComplexMatrix dual_youla_from_lft(const DualYoulaModel& model, ConstMatrixRef delta, double omega) {
+LftBlocks lft_blocks(const DualYoulaModel& model, double omega) {
   const Complex s(0.0, omega);
   const GeneralizedPlant& p = model.plant();
   const Index nu = p.controls(), ny = p.measurements();
@@ -76,13 +76,19 @@ ComplexMatrix dual_youla_from_lft(const DualYoulaModel& model, ConstMatrixRef de
   const ComplexMatrix m0 = r.topLeftCorner(nu, nu);
   const ComplexMatrix u0 = r.topRightCorner(nu, ny);
   const ComplexMatrix m0_left = l.bottomRightCorner(ny, ny);  // M~0
-  const ComplexMatrix t11 = g.zw + g.zu * u0 * m0_left * g.yw;
-  const ComplexMatrix t12 = g.zu * m0;
-  const ComplexMatrix t21 = m0_left * g.yw;
+  LftBlocks t;
+  t.t11 = g.zw + g.zu * u0 * m0_left * g.yw;
+  t.t12 = g.zu * m0;
+  t.t21 = m0_left * g.yw;
+  return t;
+}
+
+ComplexMatrix dual_youla_from_lft(const DualYoulaModel& model, ConstMatrixRef delta, double omega) {
+  const LftBlocks t = lft_blocks(model, omega);
   const ComplexMatrix d = delta.cast<Complex>();
-  const Index nz = t11.rows();
-  const ComplexMatrix inner = ComplexMatrix::Identity(nz, nz) - t11 * d;
-  return t21 * d * inner.partialPivLu().solve(t12);
+  const Index nz = t.t11.rows();
+  const ComplexMatrix inner = ComplexMatrix::Identity(nz, nz) - t.t11 * d;
+  return t.t21 * d * inner.partialPivLu().solve(t.t12);
 }
 
 ComplexMatrix uncertain_plant(const DualYoulaModel& model, ConstMatrixRef delta, double omega) {

@@ -17,6 +17,12 @@ StateSpace right_factors(const DualYoulaModel& model);
 // The left factors [V~0 -U~0; -N~0 M~0] = R^-1, as the state-space inverse of R.
 StateSpace left_factors(const DualYoulaModel& model);
 
+// T11, T12, T21 of (30) from the (B4) factors: S = T21 Delta (I - T11 Delta)^-1 T12.
+struct LftBlocks {
+  ComplexMatrix t11, t12, t21;
+};
+LftBlocks lft_blocks(const DualYoulaModel& model, double omega);
+
 // (29)-(30): S = T21 Delta (I - T11 Delta)^-1 T12 with the (B4) factors.
 ComplexMatrix dual_youla_from_lft(const DualYoulaModel& model, ConstMatrixRef delta, double omega);
 // Proposition 2 inverted: S = (V0 - G U0)^-1 (G M0 - N0), G the uncertain plant's y/u transfer.

@@ -238,5 +238,50 @@ TEST(DualYoula, StabilityIsDecidedByTheDeltaDependentBlock) {
   }
 }
 
+// T_Delta against the (B4)-factor blocks of (30), and F_u(T_Delta, Delta) against S(Delta).
+void expect_channel_matches(const DualYoulaModel& model, double alpha_m, double alpha_psi) {
+  const StateSpace t = model.uncertainty_channel();
+  const Index nz = model.plant().uncertainty_outputs(), nw = model.plant().uncertainty_inputs();
+  const Index nu = model.inputs(), ny = model.outputs();
+  ASSERT_EQ(t.states(), model.states());
+  ASSERT_EQ(t.inputs(), nw + nu);
+  ASSERT_EQ(t.outputs(), nz + ny);
+  EXPECT_TRUE(is_hurwitz(t.A, 1e-10));
+  FrequencyResponse channel(t);
+  DualYoulaWorkspace ws(model);
+  ComplexMatrix tw, sw;
+  for (double w : test_frequencies()) {
+    ASSERT_TRUE(channel.evaluate(w, tw));
+    const oracle::LftBlocks ref = oracle::lft_blocks(model, w);
+    EXPECT_TRUE(MatrixNear(tw.topLeftCorner(nz, nw), ref.t11, 1e-9)) << "T11, w = " << w;
+    EXPECT_TRUE(MatrixNear(tw.topRightCorner(nz, nu), ref.t12, 1e-9)) << "T12, w = " << w;
+    EXPECT_TRUE(MatrixNear(tw.bottomLeftCorner(ny, nw), ref.t21, 1e-9)) << "T21, w = " << w;
+    EXPECT_TRUE(tw.bottomRightCorner(ny, nu).isZero(0.0)) << "T22 = 0 exactly, w = " << w;
+    for (std::uint64_t i = 0; i < 3; ++i) {
+      const Matrix delta = random_delta(model.uncertainty(), alpha_m, alpha_psi, i);
+      ASSERT_EQ(assemble_dual_youla(model, delta, ws), AssemblyStatus::kOk);
+      FrequencyResponse s(ws.system);
+      ASSERT_TRUE(s.evaluate(w, sw));
+      const ComplexMatrix d = delta.cast<Complex>();
+      const ComplexMatrix inner = ComplexMatrix::Identity(nz, nz) - tw.topLeftCorner(nz, nw) * d;
+      const ComplexMatrix fu = tw.bottomLeftCorner(ny, nw) * d * inner.partialPivLu().solve(tw.topRightCorner(nz, nu));
+      EXPECT_TRUE(MatrixNear(fu, sw, 1e-9)) << "F_u(T, Delta), sample " << i << ", w = " << w;
+    }
+  }
+}
+
+TEST(DualYoula, UncertaintyChannelIsTheFixedLftOfS) {
+  expect_channel_matches(DualYoulaModel(make_manipulator_plant({}), make_pd(elbow_gains())), 0.6, 40.0);
+  expect_channel_matches(DualYoulaModel(make_manipulator_plant({}), make_filtered_pd(elbow_gains(), 0.002)), 0.6, 40.0);
+  GeneralizedPlant plant = make_manipulator_plant({});
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (Index i = 0; i < plant.D11.rows(); ++i)
+    for (Index j = 0; j < plant.D11.cols(); ++j) plant.D11(i, j) = 0.01 * normal(rng);
+  for (Index i = 0; i < 4; ++i)
+    for (Index j = 0; j < plant.D31.cols(); ++j) plant.D31(i, j) = 1e-4 * normal(rng);
+  expect_channel_matches(DualYoulaModel(plant, make_filtered_pd(elbow_gains(), 0.002)), 0.3, 20.0);
+}
+
 }  // namespace
 }  // namespace dyra

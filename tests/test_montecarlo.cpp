@@ -87,6 +87,42 @@ TEST(MonteCarlo, ResultsAreIdenticalForAnyThreadCountAndEqualTheSerialReference)
   }
 }
 
+TEST(MonteCarlo, KeepBestListsEqualTheSerialRankingForAnyThreadCount) {
+  const Config c = elbow("aid", {"uncertainty.alpha_M=0.6", "uncertainty.alpha_Psi=30"});
+  const DualYoulaModel model = c.make_model();
+  MonteCarloOptions o = c.monte_carlo;
+  o.samples = 1500;
+  o.seed = 5;
+  o.keep_best = 6;
+  // Serial ranking of every norm and abscissa.
+  const DeltaSampler sampler(model.uncertainty(), o.seed);
+  SampleWorkspace ws(model, o.hinf);
+  std::vector<std::pair<double, std::uint64_t>> norms, abscissae;
+  for (std::uint64_t i = 0; i < o.samples; ++i) {
+    sampler.sample(i, c.bounds, ws.sampler, ws.delta);
+    const SampleEvaluation e = evaluate_sample(model, ws.delta, ws);
+    ASSERT_TRUE(e.stable);
+    norms.push_back({-e.hinf.value, i});
+    abscissae.push_back({-e.hinf.spectral_abscissa, i});
+  }
+  std::sort(norms.begin(), norms.end());
+  std::sort(abscissae.begin(), abscissae.end());
+  for (int threads : {1, 2, 3}) {
+    o.threads = threads;
+    const MonteCarloSummary s = run_monte_carlo(model, c.bounds, o);
+    ASSERT_EQ(s.best_norms.size(), 6u);
+    ASSERT_EQ(s.best_abscissae.size(), 6u);
+    for (std::size_t k = 0; k < 6; ++k) {
+      EXPECT_EQ(s.best_norms[k].index, norms[k].second) << threads << " threads, rank " << k;
+      EXPECT_EQ(s.best_norms[k].value, -norms[k].first) << threads << " threads, rank " << k;
+      EXPECT_EQ(s.best_abscissae[k].index, abscissae[k].second) << threads << " threads, rank " << k;
+      EXPECT_EQ(s.best_abscissae[k].value, -abscissae[k].first) << threads << " threads, rank " << k;
+    }
+    EXPECT_EQ(s.worst_index, norms[0].second);
+    EXPECT_LT(s.norms_computed, o.samples / 4) << "the certificates still settle most samples";
+  }
+}
+
 TEST(MonteCarlo, WorstDeltaReproducesGammaHat) {
   const Config c = elbow("aid");
   const DualYoulaModel model = c.make_model();

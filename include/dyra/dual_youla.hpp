@@ -50,6 +50,12 @@ class DualYoulaModel {
   bool has_feedthrough() const { return has_feedthrough_; }
   bool has_measurement_feedthrough() const { return has_d31_; }
 
+  // The fixed LFT T_Delta with S(Delta) = F_u(T_Delta, Delta): inputs (w, s), outputs (z, r), states
+  // (zeta, x_a) with A = blkdiag(A_cl, A_G), so its modes are those of the nominal loop and of J:
+  //   z = C_zeta zeta + C_a x_a + M w + D13 s,   r = C_r zeta + D31 w.
+  // Stable whenever the model exists (both blocks were checked Hurwitz).
+  StateSpace uncertainty_channel() const;
+
  private:
   void build();
 

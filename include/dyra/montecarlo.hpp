@@ -40,12 +40,23 @@ struct MonteCarloOptions {
   // Samples evaluated first, serially, to seed the running maximum (a sweep passes its neighbour's
   // worst index). They are ordinary samples of this run, so no result depends on them.
   std::vector<std::uint64_t> warm_start_indices;
+  // How many of the largest norms and of the largest spectral abscissae of A_bar to report (the
+  // starts of worst-case refinement). Certificates are issued against the keep_best-th largest norm,
+  // so both lists are exact; 1 is plain Algorithm 1.
+  int keep_best = 1;
   // Checked between samples; when it becomes true the run stops and reports cancelled.
   const std::atomic<bool>* cancel = nullptr;
   HinfOptions hinf;
 
   bool IsValid(std::string* error) const;
   std::uint64_t sample_count() const { return samples > 0 ? samples : required_samples(p, delta); }
+};
+
+// A sample and its value (a norm, or a spectral abscissa), for ranked lists.
+struct RankedSample {
+  std::uint64_t index = 0;
+  double value = 0.0;
+  double frequency = 0.0;  // the norm's peak frequency; unused for abscissae
 };
 
 enum class MonteCarloStatus {
@@ -75,6 +86,10 @@ struct MonteCarloSummary {
   std::uint64_t certified = 0;
   std::uint64_t peak_records = 0;
   Matrix worst_delta;
+  // The options.keep_best largest values, largest first, ties to the lower index. Norms cover the
+  // stable samples (empty once a sample destabilizes, in the certified method); abscissae cover
+  // every checked sample. Like the results above, they do not depend on the thread count.
+  std::vector<RankedSample> best_norms, best_abscissae;
   double seconds = 0.0;
   int threads = 0;
   UncertaintyBounds bounds;
