@@ -50,6 +50,7 @@ add_library(dyra
   src/hinf.cpp
   src/sampling.cpp
   src/montecarlo.cpp
+  src/refine.cpp
   src/sweep.cpp
   src/io/config.cpp
   src/io/delta_file.cpp
@@ -65,7 +66,7 @@ if(DYRA_WITH_SUITESPARSE)
   target_link_libraries(dyra PRIVATE SuiteSparse::CHOLMOD)
 endif()
 
-add_executable(dyra_cli src/cli/main.cpp)
+add_executable(dyra_cli src/cli/main.cpp src/cli/worst_case.cpp)
 set_target_properties(dyra_cli PROPERTIES OUTPUT_NAME dyra)
 target_link_libraries(dyra_cli PRIVATE dyra CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_options(dyra_cli PRIVATE -Wall -Wextra)

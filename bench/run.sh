@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end benchmark: dyra gamma at 92 099 samples for elbow_aid, elbow_sid and p560 (2 threads),
-# dyra's H-infinity norm against SLICOT AB13DD, and the Google Benchmark micro suite.
+# dyra refine (elbow, P560) and dyra margin (elbow), dyra's H-infinity norm against SLICOT AB13DD,
+# and the Google Benchmark micro suite.
 # Writes results/bench.json (machine-readable, with the git revision) and prints a table.
 #   bench/run.sh           full run (a few minutes)
 #   bench/run.sh --quick   smoke version (well under 60 s): fewer samples and systems, no micro suite
@@ -27,6 +28,14 @@ for config in elbow_aid elbow_sid p560; do
     "$build/dyra" gamma --config "configs/$config.toml" --samples "$samples" --threads "$threads" --json \
     > "$tmp/$config.json"
 done
+# Worst-case refinement and margins (issue targets: refine elbow <= 3 s, P560 <= 30 s, margin <= 30 s).
+refine_samples=()
+((quick)) && refine_samples=(--samples "$samples")
+"$build/dyra" refine --config configs/elbow_aid.toml --threads "$threads" --json "${refine_samples[@]}" \
+  > "$tmp/refine_elbow.json"
+"$build/dyra" refine --config configs/p560.toml --threads "$threads" --json > "$tmp/refine_p560.json"
+"$build/dyra" margin --config configs/elbow_aid.toml --set uncertainty.alpha_Psi=0 --axis uncertainty.alpha_M \
+  --threads "$threads" --json > "$tmp/margin_elbow.json"
 "$build/bench/compare_slicot" --systems-per-size "$systems" --json "$tmp/slicot.json" > "$tmp/slicot.txt"
 if ((!quick)); then
   "$build/bench/dyra_micro" --benchmark_min_time=0.2 --benchmark_format=json > "$tmp/micro.json" 2>/dev/null
@@ -55,11 +64,18 @@ for config in ["elbow_aid", "elbow_sid", "p560"]:
         "peak_rss_mib": rss_kib / 1024.0, "target_seconds": targets[config] * samples / 92099,
         "version": j["version"],
     })
+worst_case = []
+for name, target in [("refine_elbow", 3.0), ("refine_p560", 30.0), ("margin_elbow", 30.0)]:
+    j = json.load(open(os.path.join(tmp, name + ".json")))
+    value = j.get("gamma_lower", j.get("upper"))
+    worst_case.append({"run": name, "seconds": j["seconds"], "target_seconds": target,
+                       "evaluations": j["evaluations"], "result": value,
+                       "destabilizing": j.get("destabilizing", None)})
 slicot = json.load(open(os.path.join(tmp, "slicot.json")))
 micro = json.load(open(os.path.join(tmp, "micro.json")))
 report = {"revision": revision, "date": datetime.datetime.utcnow().strftime("%Y-%m-%dT%H:%M:%SZ"),
           "quick": quick, "machine": os.uname().nodename, "cores": os.cpu_count(),
-          "gamma_runs": runs, "hinf_vs_slicot": slicot,
+          "gamma_runs": runs, "worst_case_runs": worst_case, "hinf_vs_slicot": slicot,
           "micro": [{"name": b["name"], "real_time_ns": b["real_time"]} for b in micro.get("benchmarks", [])]}
 tmp_out = out + ".tmp"
 json.dump(report, open(tmp_out, "w"), indent=2)
@@ -71,6 +87,10 @@ for r in runs:
     g = r["gamma_hat"] if isinstance(r["gamma_hat"], str) else f"{r['gamma_hat']:.6g}"
     print(f"{r['config']:<10} {r['seconds']:>8.3f} {r['target_seconds']:>9.2f} {r['samples_per_second']:>11.0f} "
           f"{r['records']:>8} {hit:>10} {r['peak_rss_mib']:>8.1f} {g:>14}")
+print()
+print(f"{'run':<14} {'wall s':>8} {'target s':>9} {'evaluations':>12} {'result':>22}")
+for r in worst_case:
+    print(f"{r['run']:<14} {r['seconds']:>8.3f} {r['target_seconds']:>9.1f} {r['evaluations']:>12} {str(r['result']):>22}")
 print()
 print(f"{'states':>6} {'systems':>8} {'dyra err':>10} {'AB13DD err':>11} {'dyra us':>9} {'AB13DD us':>10} {'speedup':>8}")
 for s in slicot:

@@ -190,33 +190,6 @@ double dual_youla_gain(const DualYoulaModel& model, double omega, SampleWorkspac
 namespace {
 constexpr std::uint64_t kNoIndex = std::numeric_limits<std::uint64_t>::max();
 
-// The `capacity` largest values seen, largest first; ties go to the lower index, so the list is
-// independent of the order samples arrive in.
-class RankedList {
- public:
-  explicit RankedList(std::size_t capacity = 1) : capacity_(capacity) { items_.reserve(capacity + 1); }
-
-  static bool before(const RankedSample& a, const RankedSample& b) {
-    return a.value > b.value || (a.value == b.value && a.index < b.index);
-  }
-  // Whether `value` could enter the list (cheap pre-test before building an entry).
-  bool admits(double value) const { return items_.size() < capacity_ || !(value < items_.back().value); }
-  void add(const RankedSample& sample) {
-    if (items_.size() == capacity_ && !before(sample, items_.back())) return;
-    items_.insert(std::upper_bound(items_.begin(), items_.end(), sample, before), sample);
-    if (items_.size() > capacity_) items_.pop_back();
-  }
-  bool full() const { return items_.size() == capacity_; }
-  bool empty() const { return items_.empty(); }
-  const RankedSample& front() const { return items_.front(); }
-  const RankedSample& back() const { return items_.back(); }
-  const std::vector<RankedSample>& items() const { return items_; }
-
- private:
-  std::size_t capacity_;
-  std::vector<RankedSample> items_;
-};
-
 struct Accumulator {
   explicit Accumulator(std::size_t keep = 1) : norms(keep), abscissae(keep) {}
   RankedList norms, abscissae;

@@ -96,7 +96,13 @@ bool run_sweep(const SweepGrid& grid, const SweepPointBuilder& build, const Swee
     MonteCarloOptions mc = options.monte_carlo;
     mc.cancel = options.cancel;
     if (options.warm_start && have_previous) mc.warm_start_indices = {previous_worst};
-    result.summary = run_monte_carlo(point.model, point.bounds, mc);
+    if (options.refine) {
+      result.refinement = refine_worst_case(point.model, point.bounds, mc, options.refine_options);
+      result.refined = true;
+      result.summary = result.refinement.monte_carlo;
+    } else {
+      result.summary = run_monte_carlo(point.model, point.bounds, mc);
+    }
     if (result.summary.cancelled) return false;
     previous_worst = result.summary.worst_index;
     have_previous = true;

@@ -14,6 +14,7 @@ set(DYRA_TESTS
   test_hinf
   test_sampling
   test_montecarlo
+  test_refine
   test_allocation
   test_config
   test_sweep

@@ -358,3 +358,131 @@ TEST(CliPlot, DrawsLineAndHeatmapPngs) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CliRefine, JsonContractAndTheWitnessReproducesUnderEval) {
+  const std::string delta = (scratch_dir() / "refine_delta.txt").string();
+  const CliRun r = run("refine --config " + config("elbow_aid") + " --samples 2000 --json --out-delta " + delta);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"gamma_mc", "gamma_lower", "destabilizing", "max_real_part", "peak_frequency", "delta_file",
+                          "evaluations", "seconds", "seed", "version"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  ASSERT_FALSE(j["destabilizing"].get<bool>());
+  EXPECT_GE(j["gamma_lower"].get<double>(), j["gamma_mc"].get<double>());
+  EXPECT_LT(j["max_real_part"].get<double>(), 0.0);
+  EXPECT_EQ(j["delta_file"], delta);
+  const CliRun e = run("eval --config " + config("elbow_aid") + " --delta " + delta + " --json");
+  ASSERT_EQ(e.status, 0) << e.err;
+  const auto ej = nlohmann::json::parse(e.out);
+  EXPECT_EQ(ej["hinf"], j["gamma_lower"]);  // the same computation on the same bits
+  EXPECT_TRUE(ej["within_bounds"].get<bool>());
+}
+
+TEST(CliRefine, DestabilizingWitnessIsReportedAsInfAndEvalAgrees) {
+  const std::string delta = (scratch_dir() / "refine_unstable.txt").string();
+  const std::string args =
+      " --config " + config("elbow_aid") + " --set uncertainty.alpha_M=0.9 --set uncertainty.alpha_Psi=0";
+  const CliRun r = run("refine" + args + " --samples 300 --json --out-delta " + delta);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["destabilizing"].get<bool>());
+  EXPECT_EQ(j["gamma_lower"], "inf");
+  EXPECT_EQ(j["gamma_mc"].is_number(), true) << "300 samples miss the instability";
+  EXPECT_GT(j["max_real_part"].get<double>(), 0.0);
+  const CliRun e = run("eval" + args + " --delta " + delta + " --json");
+  ASSERT_EQ(e.status, 0) << e.err;
+  const auto ej = nlohmann::json::parse(e.out);
+  EXPECT_FALSE(ej["stable"].get<bool>());
+  EXPECT_TRUE(ej["within_bounds"].get<bool>());
+}
+
+TEST(CliMargin, PlanarElbowMarginsAndTheirWitness) {
+  const std::string delta = (scratch_dir() / "margin_delta.txt").string();
+  const CliRun r = run("margin --config " + config("elbow_aid") +
+                       " --set uncertainty.alpha_Psi=0 --axis uncertainty.alpha_M --json --out-delta " + delta);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "bracketed");
+  const double lower = j["lower"].get<double>(), upper = j["upper"].get<double>();
+  EXPECT_LE(upper - lower, 1e-4 * upper);
+  EXPECT_LE(lower, 0.866192);  // the eigenvalue-disk bound 0.8661909 (tests/test_refine.cpp)
+  EXPECT_GE(upper, 0.866190);
+  const CliRun e = run("eval --config " + config("elbow_aid") + " --set uncertainty.alpha_Psi=0" +
+                       j["eval_overrides"].get<std::string>() + " --delta " + delta + " --json");
+  ASSERT_EQ(e.status, 0) << e.err;
+  const auto ej = nlohmann::json::parse(e.out);
+  EXPECT_FALSE(ej["stable"].get<bool>());
+  EXPECT_TRUE(ej["within_bounds"].get<bool>());
+
+  const CliRun psi = run("margin --config " + config("elbow_aid") +
+                         " --set uncertainty.alpha_M=0 --axis uncertainty.alpha_Psi --json");
+  ASSERT_EQ(psi.status, 0) << psi.err;
+  const auto pj = nlohmann::json::parse(psi.out);
+  EXPECT_LE(pj["lower"].get<double>(), 63.3);  // Kd: the Lyapunov bound and a diagonal witness meet
+  EXPECT_GE(pj["upper"].get<double>(), 63.3);
+}
+
+TEST(CliMargin, NothingFoundUpToTheEndIsSaidPlainly) {
+  const CliRun r = run("margin --config " + config("elbow_aid") +
+                       " --set uncertainty.alpha_Psi=0 --axis uncertainty.alpha_M --to 0.5");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("none found up to 0.5"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("not a"), std::string::npos) << r.out;
+}
+
+TEST(CliMargin, BadAxesAndRangesAreErrors) {
+  const CliRun text_key = run("margin --config " + config("elbow_aid") + " --axis model.structure");
+  EXPECT_EQ(text_key.status, 2);
+  EXPECT_NE(text_key.err.find("model.structure"), std::string::npos) << text_key.err;
+  EXPECT_NE(text_key.err.find("numeric config key"), std::string::npos) << text_key.err;
+  const CliRun unknown = run("margin --config " + config("elbow_aid") + " --axis uncertainty.alpha");
+  EXPECT_EQ(unknown.status, 2);
+  const CliRun reversed =
+      run("margin --config " + config("elbow_aid") + " --axis uncertainty.alpha_M --from 1 --to 0.5");
+  EXPECT_EQ(reversed.status, 2);
+  EXPECT_NE(reversed.err.find("to"), std::string::npos) << reversed.err;
+  const CliRun negative = run("margin --config " + config("elbow_aid") + " --axis uncertainty.alpha_M --from -1");
+  EXPECT_EQ(negative.status, 2);
+  EXPECT_NE(negative.err.find("uncertainty.alpha_M"), std::string::npos) << negative.err;
+  const CliRun gain = run("margin --config " + config("elbow_aid") + " --axis controller.Kp --from -5 --to 10");
+  EXPECT_EQ(gain.status, 2);
+}
+
+TEST(CliSweep, RefineAddsLowerBoundColumnsAndMarksMissedInstability) {
+  const std::string cfg = write("refine_sweep.toml", R"(
+[model]
+name = "refined"
+dof = 2
+[uncertainty]
+alpha_M = 0.0
+alpha_Psi = 0.0
+[controller]
+Kp = 1000.0
+Kd = 63.3
+[sampling]
+samples = 300
+[sweep]
+refine = true
+[[sweep.axis]]
+key = "uncertainty.alpha_M"
+values = [0.3, 0.9]
+)");
+  const std::string out = (scratch_dir() / "refine_sweep.csv").string();
+  std::filesystem::remove(out);
+  const CliRun r = run("sweep --config " + cfg + " --out " + out + " --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string csv = slurp(out);
+  EXPECT_NE(csv.find(",worst_index,gamma_lower,destabilizing,seconds\n"), std::string::npos) << csv;
+  const auto rows = rows_of(csv);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows.at(0).substr(rows.at(0).size() - 2), ",0") << rows.at(0);
+  EXPECT_EQ(rows.at(1).substr(rows.at(1).size() - 6), ",inf,1") << rows.at(1);
+  const std::string png = (scratch_dir() / "refine_sweep.png").string();
+  const CliRun p = run("plot " + out + " --out " + png);
+  ASSERT_EQ(p.status, 0) << p.err;
+  EXPECT_TRUE(std::filesystem::exists(png));
+}
+
+}  // namespace

@@ -1,6 +1,7 @@
 #pragma once
 // Algorithm 1: gamma_hat = max over n_S uniform samples Delta of ||S(Delta)||_inf.
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <limits>
@@ -57,6 +58,33 @@ struct RankedSample {
   std::uint64_t index = 0;
   double value = 0.0;
   double frequency = 0.0;  // the norm's peak frequency; unused for abscissae
+};
+
+// The `capacity` largest values seen, largest first; ties go to the lower index, so the list does
+// not depend on the order samples arrive in. Never allocates after construction.
+class RankedList {
+ public:
+  explicit RankedList(std::size_t capacity = 1) : capacity_(capacity) { items_.reserve(capacity + 1); }
+
+  static bool before(const RankedSample& a, const RankedSample& b) {
+    return a.value > b.value || (a.value == b.value && a.index < b.index);
+  }
+  // Whether `value` could enter the list (a cheap pre-test).
+  bool admits(double value) const { return items_.size() < capacity_ || !(value < items_.back().value); }
+  void add(const RankedSample& sample) {
+    if (items_.size() == capacity_ && !before(sample, items_.back())) return;
+    items_.insert(std::upper_bound(items_.begin(), items_.end(), sample, before), sample);
+    if (items_.size() > capacity_) items_.pop_back();
+  }
+  bool full() const { return items_.size() == capacity_; }
+  bool empty() const { return items_.empty(); }
+  const RankedSample& front() const { return items_.front(); }
+  const RankedSample& back() const { return items_.back(); }
+  const std::vector<RankedSample>& items() const { return items_; }
+
+ private:
+  std::size_t capacity_;
+  std::vector<RankedSample> items_;
 };
 
 enum class MonteCarloStatus {
@@ -135,6 +163,12 @@ SampleEvaluation evaluate_sample(const DualYoulaModel& model, ConstMatrixRef del
 
 // sigma_max(S(jw)) of the system assembled by check_sample.
 double dual_youla_gain(const DualYoulaModel& model, double omega, SampleWorkspace& workspace);
+
+// A model and its bounds: what Algorithm 1, refinement and certification run on.
+struct AnalysisPoint {
+  DualYoulaModel model;
+  UncertaintyBounds bounds;
+};
 
 MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const UncertaintyBounds& bounds,
                                   const MonteCarloOptions& options);

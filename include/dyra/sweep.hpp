@@ -9,6 +9,7 @@
 
 #include "dyra/dual_youla.hpp"
 #include "dyra/montecarlo.hpp"
+#include "dyra/refine.hpp"
 
 namespace dyra {
 
@@ -35,10 +36,7 @@ struct SweepGrid {
 // Throws std::invalid_argument naming what is wrong.
 std::vector<double> spaced_values(double from, double to, int steps, bool logarithmic);
 
-struct SweepPoint {
-  DualYoulaModel model;
-  UncertaintyBounds bounds;
-};
+using SweepPoint = AnalysisPoint;
 // Builds the model and bounds of one grid point from its coordinates (axis order).
 using SweepPointBuilder = std::function<SweepPoint(const std::vector<double>& coordinates)>;
 
@@ -48,12 +46,17 @@ struct SweepOptions {
   // sample, rescaled). It is one of this point's samples, so no result changes.
   bool warm_start = true;
   const std::atomic<bool>* cancel = nullptr;  // set (e.g. by SIGINT) to stop after the current sample
+  // Worst-case refinement at every point (refine_worst_case in place of Algorithm 1 alone).
+  bool refine = false;
+  RefineOptions refine_options;
 };
 
 struct SweepPointResult {
   std::size_t index = 0;
   std::vector<double> coordinates;
   MonteCarloSummary summary;
+  bool refined = false;
+  RefineSummary refinement;  // when refined; its monte_carlo equals `summary`
 };
 
 // Runs every point whose `done[index]` is false, in index order, calling `on_point` after each.

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "common.hpp"
 #include "dyra/dual_youla.hpp"
 #include "dyra/hinf.hpp"
 #include "dyra/io/config.hpp"
@@ -30,44 +31,7 @@
 namespace {
 
 using dyra::format_number;
-using nlohmann::json;
-
-constexpr int kExitUsage = 2;
-
-// Numbers in JSON: finite as numbers, infinities as the string "inf", NaN as null.
-json json_number(double value) {
-  if (std::isnan(value)) return nullptr;
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  return value;
-}
-
-struct CommonOptions {
-  std::string config;
-  std::vector<std::string> overrides;
-  bool json = false;
-};
-
-struct GammaOptions {
-  std::optional<std::uint64_t> samples, seed;
-  int threads = 0;
-  bool reference = false;
-  bool stop_at_first_unstable = false;
-  std::string worst_delta;
-};
-
-dyra::Config load(const CommonOptions& common, const GammaOptions* gamma) {
-  dyra::Config config = dyra::load_config(common.config, common.overrides);
-  if (gamma) {
-    if (gamma->samples) config.monte_carlo.samples = *gamma->samples;
-    if (gamma->seed) config.monte_carlo.seed = *gamma->seed;
-    config.monte_carlo.threads = gamma->threads;
-    if (gamma->reference) config.monte_carlo.method = dyra::MonteCarloMethod::kReference;
-    if (gamma->stop_at_first_unstable) config.monte_carlo.stop_at_first_unstable = true;
-  }
-  return config;
-}
-
-std::string label(const dyra::Config& config) { return config.name.empty() ? config.path : config.name; }
+using namespace dyra::cli;
 
 json gamma_json(const dyra::Config& config, const dyra::MonteCarloSummary& s) {
   json j;
@@ -251,7 +215,7 @@ int run_sweep_command(const CommonOptions& common, const GammaOptions& options, 
     throw dyra::ConfigError(
         fmt::format("--out {}: the file exists; pass --resume to continue it, or choose another", out));
   } else {
-    dyra::write_file_atomically(out, dyra::sweep_csv_header(config) + dyra::sweep_csv_columns(config.sweep));
+    dyra::write_file_atomically(out, dyra::sweep_csv_header(config) + dyra::sweep_csv_columns(config));
   }
   dyra::SweepCsvAppender appender(out);
 
@@ -267,6 +231,8 @@ int run_sweep_command(const CommonOptions& common, const GammaOptions& options, 
   dyra::SweepOptions sweep_options;
   sweep_options.monte_carlo = config.monte_carlo;
   sweep_options.warm_start = config.sweep_warm_start;
+  sweep_options.refine = config.sweep_refine;
+  sweep_options.refine_options.threads = config.monte_carlo.threads;
   sweep_options.cancel = &g_interrupted;
   const bool complete = dyra::run_sweep(
       config.sweep,
@@ -363,6 +329,36 @@ int main(int argc, char** argv) {
   sweep->add_flag("--quiet", sweep_cli.quiet, "no progress line");
   sweep->add_flag("--progress", sweep_cli.progress, "progress line even when stderr is not a terminal");
 
+  CLI::App* refine = app.add_subcommand(
+      "refine", "Algorithm 1, then L-BFGS searches for the worst ||S(Delta)||_inf and for a destabilizing Delta");
+  RefineCliOptions refine_cli;
+  add_common(refine, true);
+  add_sampling(refine);
+  refine->add_option("--starts", refine_cli.starts, "local searches from the best samples, per objective (default 8)");
+  refine->add_option("--random-starts", refine_cli.random_starts, "plus searches from fresh samples (default 4)");
+  refine->add_option("--out-delta", refine_cli.out_delta, "write the witness Delta (eval format)");
+  refine->add_flag("--json", common.json, "print one JSON object");
+
+  CLI::App* margin = app.add_subcommand(
+      "margin", "robust stability margin along one config key: the smallest value with a destabilizing Delta");
+  MarginCliOptions margin_cli;
+  add_common(margin, true);
+  margin->add_option("--axis", margin_cli.axis, "config key, e.g. uncertainty.alpha_M")->required();
+  margin->add_option("--from", margin_cli.from, "start of the search (default 0 for bounds)");
+  margin->add_option("--to", margin_cli.to, "end of the search (default: bracket by doubling)");
+  margin->add_option("--tolerance", margin_cli.tolerance, "relative width of the final bracket (default 1e-4)")
+      ->check(CLI::Range(1e-12, 0.5));
+  margin
+      ->add_option("--screening-samples", margin_cli.screening_samples,
+                   "uniform samples screened per value for search starts (default 2000)")
+      ->check(CLI::Range(0, 100000000));
+  margin->add_option("--starts", margin_cli.starts, "local searches per value (default 32)")
+      ->check(CLI::Range(1, 1000));
+  margin->add_option("--threads", gamma_options.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 4096));
+  margin->add_option("--seed", gamma_options.seed, "random seed of the screening samples");
+  margin->add_option("--out-delta", margin_cli.out_delta, "write the witness Delta at the upper end (eval format)");
+  margin->add_flag("--json", common.json, "print one JSON object");
+
   CLI::App* plot = app.add_subcommand("plot", "PNG of a sweep CSV (line plot for one axis, heatmap for two)");
   std::string plot_csv, plot_png, plot_title;
   plot->add_option("csv", plot_csv, "sweep CSV")->required();
@@ -386,6 +382,8 @@ int main(int argc, char** argv) {
     if (*table) return run_table(table_configs, common.overrides, gamma_options, table_out);
     if (*sweep) return run_sweep_command(common, gamma_options, sweep_cli);
     if (*plot) return run_plot(plot_csv, plot_png, plot_title);
+    if (*refine) return run_refine(common, gamma_options, refine_cli);
+    if (*margin) return run_margin(common, gamma_options, margin_cli);
   } catch (const dyra::ConfigError& e) {
     std::fprintf(stderr, "dyra: error: %s\n", e.what());
     return kExitUsage;

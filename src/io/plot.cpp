@@ -65,9 +65,15 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
   const auto dir = std::filesystem::temp_directory_path() / fmt::format("dyra_plot_{}", ::getpid());
   std::filesystem::create_directories(dir);
   const std::string finite_path = (dir / "finite.dat").string(), unstable_path = (dir / "unstable.dat").string();
-  std::ofstream finite(finite_path), unstable(unstable_path);
+  const std::string missed_path = (dir / "missed.dat").string(), lower_path = (dir / "lower.dat").string();
+  std::ofstream finite(finite_path), unstable(unstable_path), missed(missed_path), lower(lower_path);
   double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
-  std::size_t n_unstable = 0, n_finite = 0;
+  std::size_t n_unstable = 0, n_finite = 0, n_missed = 0, n_lower = 0;
+  // Refinement found a destabilizing Delta where every sample was stable.
+  auto missed_by_sampling = [&](std::size_t i) {
+    return !t.destabilizing.empty() && t.destabilizing[i] && std::isfinite(t.gamma_hat[i]);
+  };
+  const std::string missed_title = "destabilizing Δ found by refinement, missed by sampling";
   for (double g : t.gamma_hat)
     if (std::isfinite(g) && g > 0) lo = std::min(lo, g), hi = std::max(hi, g);
   if (!(hi > 0)) lo = 1e-3, hi = 1.0;
@@ -85,6 +91,14 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
   if (t.axis_names.size() == 1) {
     for (std::size_t i = 0; i < t.gamma_hat.size(); ++i) {
       const double x = t.coordinates[i][0], g = t.gamma_hat[i];
+      if (!t.gamma_lower.empty() && std::isfinite(t.gamma_lower[i]) && t.gamma_lower[i] > 0) {
+        lower << fmt::format("{:.17g} {:.17g}\n", x, t.gamma_lower[i]);
+        ++n_lower;
+      }
+      if (missed_by_sampling(i)) {
+        missed << fmt::format("{:.17g} {:.17g}\n", x, hi * 3.0);
+        ++n_missed;
+      }
       if (std::isfinite(g) && g > 0) {
         finite << fmt::format("{:.17g} {:.17g}\n", x, g);
         ++n_finite;
@@ -101,9 +115,15 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
     if (n_finite)
       parts.push_back(
           fmt::format("{} using 1:2 with linespoints lw 2 pt 7 ps 0.6 title {}", quote(finite_path), quote("γ̂_S")));
+    if (n_lower)
+      parts.push_back(fmt::format("{} using 1:2 with linespoints lw 2 dt 2 pt 6 ps 0.6 lc rgb '#1b9e77' title {}",
+                                  quote(lower_path), quote("γ_{lower} (refined witness)")));
     if (n_unstable)
       parts.push_back(fmt::format("{} using 1:2 with points pt 2 ps 1.5 lw 2 lc rgb 'red' title {}",
                                   quote(unstable_path), quote("unstable S (x)")));
+    if (n_missed)
+      parts.push_back(fmt::format("{} using 1:2 with points pt 9 ps 1.5 lc rgb '#7b3294' title {}", quote(missed_path),
+                                  quote(missed_title)));
     script += "plot " + fmt::format("{}", fmt::join(parts, ", ")) + "\n";
   } else {
     std::vector<double> xs, ys;
@@ -115,6 +135,10 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
       const auto [x0, x1] = ex.at(x);
       const auto [y0, y1] = ey.at(y);
       const std::string cell = fmt::format("{:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}", x, y, x0, x1, y0, y1);
+      if (missed_by_sampling(i)) {
+        missed << cell << "\n";
+        ++n_missed;
+      }
       if (std::isfinite(g)) {
         finite << cell << fmt::format(" {:.17g}\n", std::max(g, lo));
         ++n_finite;
@@ -144,10 +168,15 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
       parts.push_back(fmt::format("{} using 1:2 with points pt 2 ps 0.7 lc rgb 'black' title {}", quote(unstable_path),
                                   quote("unstable S (x)")));
     }
+    if (n_missed)
+      parts.push_back(fmt::format("{} using 1:2 with points pt 9 ps 0.9 lc rgb '#7b3294' title {}", quote(missed_path),
+                                  quote(missed_title)));
     script += "plot " + fmt::format("{}", fmt::join(parts, ", ")) + "\n";
   }
   finite.close();
   unstable.close();
+  missed.close();
+  lower.close();
   const std::string script_path = (dir / "plot.gp").string();
   std::ofstream(script_path) << script;
   const std::string command = fmt::format("gnuplot {} 2>{}", quote(script_path), quote((dir / "gnuplot.err").string()));

@@ -16,7 +16,7 @@
 namespace dyra {
 
 namespace {
-const char* kResultColumns = "samples,gamma_hat,unstable,q_bound,peak_frequency,worst_index,seconds";
+const char* kResultColumns = "samples,gamma_hat,unstable,q_bound,peak_frequency,worst_index";
 
 std::vector<std::string> split(const std::string& line, char sep) {
   std::vector<std::string> out;
@@ -57,10 +57,12 @@ std::string sweep_csv_header(const Config& c) {
       c.monte_carlo.p, c.monte_carlo.delta, utc_timestamp(), axes, flat);
 }
 
-std::string sweep_csv_columns(const SweepGrid& grid) {
+std::string sweep_csv_columns(const Config& config) {
   std::string line = "point";
-  for (const SweepAxis& a : grid.axes) line += fmt::format(",{}", column_name(a.key));
-  return line + "," + kResultColumns + "\n";
+  for (const SweepAxis& a : config.sweep.axes) line += fmt::format(",{}", column_name(a.key));
+  line += std::string(",") + kResultColumns;
+  if (config.sweep_refine) line += ",gamma_lower,destabilizing";
+  return line + ",seconds\n";  // wall time last: the one column that differs between reruns
 }
 
 std::string sweep_csv_row(const SweepPointResult& r) {
@@ -70,9 +72,11 @@ std::string sweep_csv_row(const SweepPointResult& r) {
     line += format_number(v);
   }
   const MonteCarloSummary& s = r.summary;
-  line += fmt::format(",{},{},{},{},{},{},{:.3f}\n", s.samples, format_number(s.gamma_hat), s.unstable,
-                      format_number(s.q_bound), format_number(s.peak_frequency), s.worst_index, s.seconds);
-  return line;
+  line += fmt::format(",{},{},{},{},{},{}", s.samples, format_number(s.gamma_hat), s.unstable, format_number(s.q_bound),
+                      format_number(s.peak_frequency), s.worst_index);
+  if (r.refined)
+    line += fmt::format(",{},{}", format_number(r.refinement.gamma_lower), r.refinement.destabilizing ? 1 : 0);
+  return line + fmt::format(",{:.3f}\n", r.refined ? r.refinement.seconds : s.seconds);
 }
 
 SweepCsvState read_sweep_csv(const std::string& path, const Config& config) {
@@ -83,7 +87,7 @@ SweepCsvState read_sweep_csv(const std::string& path, const Config& config) {
   const std::string text = buffer.str();
   SweepCsvState state;
   state.done.assign(config.sweep.size(), false);
-  const std::string columns = sweep_csv_columns(config.sweep);
+  const std::string columns = sweep_csv_columns(config);
   bool hash_ok = false, columns_ok = false;
   std::size_t pos = 0;
   while (pos < text.size()) {
@@ -165,7 +169,7 @@ SweepTable read_sweep_table(const std::string& path) {
   SweepTable table;
   std::string line, name = "-", config_path;
   std::vector<std::string> header;
-  int gamma_column = -1;
+  int gamma_column = -1, lower_column = -1, destabilizing_column = -1;
   int line_number = 0;
   while (std::getline(in, line)) {
     ++line_number;
@@ -181,8 +185,11 @@ SweepTable read_sweep_table(const std::string& path) {
     if (line.empty() || line[0] == '#') continue;
     if (header.empty()) {
       header = split(line, ',');
-      for (std::size_t k = 0; k < header.size(); ++k)
+      for (std::size_t k = 0; k < header.size(); ++k) {
         if (header[k] == "gamma_hat") gamma_column = static_cast<int>(k);
+        if (header[k] == "gamma_lower") lower_column = static_cast<int>(k);
+        if (header[k] == "destabilizing") destabilizing_column = static_cast<int>(k);
+      }
       if (gamma_column < 0 || table.axis_names.empty() || header.size() < table.axis_names.size() + 2)
         throw ConfigError(
             fmt::format("{}:{}: not a dyra sweep CSV (expected '# axes' and a gamma_hat column)", path, line_number));
@@ -196,6 +203,14 @@ SweepTable read_sweep_table(const std::string& path) {
     double gamma = 0;
     ok = ok && parse_double(fields[gamma_column], &gamma);
     if (!ok) throw ConfigError(fmt::format("{}:{}: a row with a field that is not a number", path, line_number));
+    double lower = 0, destabilizing = 0;
+    if (lower_column >= 0 && destabilizing_column >= 0) {
+      ok = ok && parse_double(fields[lower_column], &lower) &&
+           parse_double(fields[destabilizing_column], &destabilizing);
+      if (!ok) throw ConfigError(fmt::format("{}:{}: a row with a field that is not a number", path, line_number));
+      table.gamma_lower.push_back(lower);
+      table.destabilizing.push_back(destabilizing != 0);
+    }
     table.coordinates.push_back(coords);
     table.gamma_hat.push_back(gamma);
   }

@@ -11,9 +11,9 @@
 namespace dyra {
 
 // Header lines and the column line: point, the axis columns, samples, gamma_hat, unstable, q_bound,
-// peak_frequency, worst_index, seconds.
+// peak_frequency, worst_index, [gamma_lower, destabilizing with sweep.refine], seconds.
 std::string sweep_csv_header(const Config& config);
-std::string sweep_csv_columns(const SweepGrid& grid);
+std::string sweep_csv_columns(const Config& config);
 std::string sweep_csv_row(const SweepPointResult& result);
 
 struct SweepCsvState {
@@ -48,6 +48,10 @@ struct SweepTable {
   std::vector<bool> axis_log;
   std::vector<std::vector<double>> coordinates;  // per row
   std::vector<double> gamma_hat;                 // +inf when unstable
+  // With refinement only (else empty): the refined lower bound, and whether a destabilizing Delta
+  // was found.
+  std::vector<double> gamma_lower;
+  std::vector<bool> destabilizing;
 };
 SweepTable read_sweep_table(const std::string& path);
 

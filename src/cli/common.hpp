@@ -1,0 +1,71 @@
+#pragma once
+// What the dyra subcommands share: common options, config loading with the sampling flags, and
+// JSON number formatting.
+
+#include <cmath>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dyra/io/config.hpp"
+
+namespace dyra::cli {
+
+using nlohmann::json;
+
+inline constexpr int kExitUsage = 2;
+
+// Numbers in JSON: finite as numbers, infinities as the string "inf", NaN as null.
+inline json json_number(double value) {
+  if (std::isnan(value)) return nullptr;
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  return value;
+}
+
+struct CommonOptions {
+  std::string config;
+  std::vector<std::string> overrides;
+  bool json = false;
+};
+
+struct GammaOptions {
+  std::optional<std::uint64_t> samples, seed;
+  int threads = 0;
+  bool reference = false;
+  bool stop_at_first_unstable = false;
+  std::string worst_delta;
+};
+
+inline Config load(const CommonOptions& common, const GammaOptions* gamma) {
+  Config config = load_config(common.config, common.overrides);
+  if (gamma) {
+    if (gamma->samples) config.monte_carlo.samples = *gamma->samples;
+    if (gamma->seed) config.monte_carlo.seed = *gamma->seed;
+    config.monte_carlo.threads = gamma->threads;
+    if (gamma->reference) config.monte_carlo.method = MonteCarloMethod::kReference;
+    if (gamma->stop_at_first_unstable) config.monte_carlo.stop_at_first_unstable = true;
+  }
+  return config;
+}
+
+inline std::string label(const Config& config) { return config.name.empty() ? config.path : config.name; }
+
+struct RefineCliOptions {
+  int starts = 8, random_starts = 4;
+  std::string out_delta;
+};
+int run_refine(const CommonOptions& common, const GammaOptions& gamma, const RefineCliOptions& options);
+
+struct MarginCliOptions {
+  std::string axis;
+  std::optional<double> from, to;
+  double tolerance = 1e-4;
+  int screening_samples = 2000;
+  int starts = 32;
+  std::string out_delta;
+};
+int run_margin(const CommonOptions& common, const GammaOptions& gamma, const MarginCliOptions& options);
+
+}  // namespace dyra::cli

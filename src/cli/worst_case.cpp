@@ -1,0 +1,244 @@
+// dyra refine and dyra margin: worst-case searches with witnesses.
+
+#include <fmt/format.h>
+
+#include <array>
+#include <cmath>
+#include <iostream>
+#include <limits>
+
+#include "common.hpp"
+#include "dyra/io/csv.hpp"
+#include "dyra/io/delta_file.hpp"
+#include "dyra/refine.hpp"
+#include "dyra/version.hpp"
+
+namespace dyra::cli {
+
+namespace {
+
+json matrix_json(const Matrix& m) {
+  json rows = json::array();
+  for (Index i = 0; i < m.rows(); ++i) {
+    json row = json::array();
+    for (Index j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+void write_witness(const std::string& path, const Matrix& delta, const Config& config, const std::string& what,
+                   const std::string& sets = "") {
+  if (path.empty()) return;
+  write_delta_file(path, delta,
+                   fmt::format("dyra {} {}\nconfig {} (hash {})\ncheck: dyra eval --config {}{} --delta {}", version(),
+                               what, config.path, config.hash, config.path, sets, path));
+}
+
+RefineOptions refine_options(const RefineCliOptions& cli, const GammaOptions& gamma) {
+  RefineOptions o;
+  o.starts = cli.starts;
+  o.random_starts = cli.random_starts;
+  o.threads = gamma.threads;
+  std::string error;
+  if (!o.IsValid(&error)) throw ConfigError(fmt::format("--starts/--random-starts: {}", error));
+  return o;
+}
+
+}  // namespace
+
+int run_refine(const CommonOptions& common, const GammaOptions& gamma, const RefineCliOptions& cli) {
+  const Config config = load(common, &gamma);
+  const RefineOptions options = refine_options(cli, gamma);
+  const DualYoulaModel model = config.make_model();
+  const RefineSummary r = refine_worst_case(model, config.bounds, config.monte_carlo, options);
+  const MonteCarloSummary& mc = r.monte_carlo;
+  write_witness(cli.out_delta, r.delta, config,
+                r.destabilizing ? "refine: destabilizing Delta"
+                                : fmt::format("refine: Delta with ||S||_inf = {:.17g}", r.gamma_lower));
+  if (common.json) {
+    json j;
+    j["config"] = config.path;
+    j["config_hash"] = config.hash;
+    j["name"] = config.name;
+    j["alpha_M"] = config.bounds.alpha_M;
+    j["alpha_Psi"] = config.bounds.alpha_Psi;
+    j["seed"] = mc.options.seed;
+    j["samples"] = mc.samples;
+    j["unstable_samples"] = mc.unstable;
+    j["gamma_mc"] = json_number(r.gamma_mc);
+    j["gamma_lower"] = json_number(r.gamma_lower);
+    j["destabilizing"] = r.destabilizing;
+    j["max_real_part"] = json_number(r.max_real_part);
+    j["peak_frequency"] = json_number(r.peak_frequency);
+    j["improved"] = r.improved;
+    j["delta_file"] = cli.out_delta.empty() ? json(nullptr) : json(cli.out_delta);
+    j["delta"] = matrix_json(r.delta);
+    j["starts"] = options.starts;
+    j["random_starts"] = options.random_starts;
+    j["local_searches"] = r.local_searches;
+    j["evaluations"] = r.evaluations;
+    j["seconds"] = r.seconds;
+    j["version"] = version();
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  fmt::print("dyra refine  {}\n", label(config));
+  fmt::print("  bounds        alpha_M = {}, alpha_Psi = {}\n", config.bounds.alpha_M, config.bounds.alpha_Psi);
+  if (mc.status == MonteCarloStatus::kUnstable) {
+    fmt::print("  sampling      gamma_hat = inf: {} of {} samples destabilize (seed {})\n", mc.unstable, mc.samples,
+               mc.options.seed);
+  } else {
+    fmt::print("  sampling      gamma_hat = {:.10g} from {} samples (seed {})\n", r.gamma_mc, mc.samples,
+               mc.options.seed);
+  }
+  fmt::print("  searches      {} L-BFGS ascents from the best samples, {} evaluations\n", r.local_searches,
+             r.evaluations);
+  if (r.destabilizing) {
+    fmt::print("  result        a destabilizing Delta inside the bounds{}: gamma_S = inf, no Q is robustly\n",
+               mc.status == MonteCarloStatus::kUnstable ? " (already sampled)" : ", which sampling missed");
+    fmt::print("                stabilizing for these bounds\n");
+  } else {
+    fmt::print("  gamma_lower   {:.10g} at {:.6g} rad/s{}: gamma_S >= gamma_lower for certain (the witness\n",
+               r.gamma_lower, r.peak_frequency, r.improved ? "" : " (the best sample; no search improved it)");
+    fmt::print("                attains it), so ||Q||_inf < {:.6g} is necessary for this guarantee\n",
+               1.0 / r.gamma_lower);
+  }
+  fmt::print("  max Re(eig)   {:.6g} (largest spectral abscissa of A_bar found; > 0 is unstable)\n", r.max_real_part);
+  if (!cli.out_delta.empty()) {
+    fmt::print("  witness       {} (check: dyra eval --config {} --delta {})\n", cli.out_delta, config.path,
+               cli.out_delta);
+  } else {
+    fmt::print("  witness       pass --out-delta FILE to save it for dyra eval\n");
+  }
+  fmt::print("  time          {:.3f} s\n", r.seconds);
+  return 0;
+}
+
+namespace {
+// Config keys a margin can run along: scalar numbers whose change keeps the problem meaningful.
+// uncertainty.scale is not a config key: it multiplies both configured bounds (the margin
+// MATLAB's robstab reports).
+constexpr std::array<const char*, 7> kMarginKeys = {"uncertainty.scale", "uncertainty.alpha_M", "uncertainty.alpha_Psi",
+                                                    "controller.Kp",     "controller.Kd",       "controller.Kff",
+                                                    "controller.tau"};
+
+double current_value(const Config& c, const std::string& key) {
+  if (key == "uncertainty.scale") return 1.0;
+  if (key == "uncertainty.alpha_M") return c.bounds.alpha_M;
+  if (key == "uncertainty.alpha_Psi") return c.bounds.alpha_Psi;
+  if (key == "controller.Kp") return c.gains.Kp.size() ? c.gains.Kp.maxCoeff() : 0.0;
+  if (key == "controller.Kd") return c.gains.Kd.size() ? c.gains.Kd.maxCoeff() : 0.0;
+  if (key == "controller.Kff") return c.gains.Kff.size() ? c.gains.Kff.maxCoeff() : 0.0;
+  if (key == "controller.tau") return c.tau;
+  return std::numeric_limits<double>::quiet_NaN();
+}
+}  // namespace
+
+int run_margin(const CommonOptions& common, const GammaOptions& gamma, const MarginCliOptions& cli) {
+  bool known = false;
+  for (const char* k : kMarginKeys) known = known || cli.axis == k;
+  if (!known) {
+    std::string list;
+    for (const char* k : kMarginKeys) list += std::string(list.empty() ? "" : ", ") + k;
+    throw ConfigError(fmt::format("--axis '{}': expected a numeric config key, one of {}", cli.axis, list));
+  }
+  const Config base = load(common, &gamma);
+  const bool bound_axis = cli.axis.rfind("uncertainty.", 0) == 0;
+  const double current = current_value(base, cli.axis);
+  MarginOptions options;
+  options.from = cli.from ? *cli.from : (bound_axis ? 0.0 : current / 100.0);
+  if (cli.to) options.to = *cli.to;
+  options.relative_tolerance = cli.tolerance;
+  options.screening_samples = cli.screening_samples;
+  options.starts = cli.starts;
+  options.seed = base.monte_carlo.seed;
+  options.threads = gamma.threads;
+  if (!cli.to && current > options.from) options.initial = current;
+  std::string error;
+  if (!options.IsValid(&error)) throw ConfigError(fmt::format("dyra margin: {}", error));
+  if (bound_axis && options.from < 0.0)
+    throw ConfigError(fmt::format("--from {}: expected a bound >= 0 for {}", options.from, cli.axis));
+
+  const bool scale_axis = cli.axis == "uncertainty.scale";
+  auto overrides_at = [&](double value) {
+    std::vector<std::string> overrides = common.overrides;
+    if (scale_axis) {
+      overrides.push_back(fmt::format("uncertainty.alpha_M={:.17g}", value * base.bounds.alpha_M));
+      overrides.push_back(fmt::format("uncertainty.alpha_Psi={:.17g}", value * base.bounds.alpha_Psi));
+    } else {
+      overrides.push_back(fmt::format("{}={:.17g}", cli.axis, value));
+    }
+    return overrides;
+  };
+  auto at = [&](double value) { return load_config(common.config, overrides_at(value)); };
+  (void)at(options.from).make_model();  // a bad value fails here, with the config's own message
+  const MarginSummary m = find_stability_margin(
+      [&](double value) {
+        const Config c = at(value);
+        return AnalysisPoint{c.make_model(), c.bounds};
+      },
+      options);
+  std::string sets;  // the --set flags that reproduce the upper end
+  if (m.witness.size() > 0) {
+    const std::vector<std::string> all = overrides_at(m.upper);
+    for (std::size_t k = common.overrides.size(); k < all.size(); ++k) sets += " --set " + all[k];
+    write_witness(cli.out_delta, m.witness, at(m.upper),
+                  fmt::format("margin: destabilizing Delta at {} = {:.17g}", cli.axis, m.upper), sets);
+  }
+  if (common.json) {
+    json j;
+    j["config"] = base.path;
+    j["config_hash"] = base.hash;
+    j["axis"] = cli.axis;
+    j["from"] = options.from;
+    j["to"] = json_number(options.to);
+    j["status"] = to_string(m.status);
+    j["lower"] = json_number(m.lower);
+    j["upper"] = json_number(m.upper);
+    j["margin"] = json_number(m.status == MarginStatus::kBracketed ? m.upper : std::nan(""));
+    j["relative_tolerance"] = options.relative_tolerance;
+    j["witness_abscissa"] = json_number(m.witness_abscissa);
+    j["witness"] = m.witness.size() > 0 ? matrix_json(m.witness) : json(nullptr);
+    j["witness_bounds"] =
+        m.witness.size() > 0 ? json{m.witness_bounds.alpha_M, m.witness_bounds.alpha_Psi} : json(nullptr);
+    j["eval_overrides"] = sets;
+    j["delta_file"] = cli.out_delta.empty() || m.witness.size() == 0 ? json(nullptr) : json(cli.out_delta);
+    j["evaluations"] = m.evaluations;
+    j["searches"] = m.searches;
+    j["seconds"] = m.seconds;
+    j["seed"] = options.seed;
+    j["version"] = version();
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  fmt::print("dyra margin  {} along {}\n", label(base), cli.axis);
+  switch (m.status) {
+    case MarginStatus::kBracketed:
+      fmt::print("  margin        {} in [{:.10g}, {:.10g}] (relative width {:.1e})\n", cli.axis, m.lower, m.upper,
+                 (m.upper - m.lower) / m.upper);
+      fmt::print("  upper end     a destabilizing Delta exists at {:.10g} (witness abscissa {:.3e})\n", m.upper,
+                 m.witness_abscissa);
+      fmt::print("  lower end     no destabilizing Delta found at {:.10g} (a search result, not a proof)\n", m.lower);
+      break;
+    case MarginStatus::kUnstableAtFrom:
+      fmt::print("  margin        <= {:.10g}: a destabilizing Delta exists already at --from\n", m.upper);
+      break;
+    case MarginStatus::kNotFound:
+      fmt::print("  margin        none found up to {:.10g}: no destabilizing Delta turned up (a search result, not a\n",
+                 m.lower);
+      fmt::print("                proof of robust stability)\n");
+      break;
+    case MarginStatus::kNotRun:
+      break;
+  }
+  if (m.witness.size() > 0 && !cli.out_delta.empty()) {
+    fmt::print("  witness       {} (check: dyra eval --config {}{} --delta {})\n", cli.out_delta, base.path, sets,
+               cli.out_delta);
+  }
+  fmt::print("  searches      {} parameter values, {} abscissa evaluations\n", m.searches, m.evaluations);
+  fmt::print("  time          {:.3f} s\n", m.seconds);
+  return 0;
+}
+
+}  // namespace dyra::cli
