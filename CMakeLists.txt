@@ -51,6 +51,7 @@ add_library(dyra
   src/sampling.cpp
   src/montecarlo.cpp
   src/refine.cpp
+  src/certify.cpp
   src/sweep.cpp
   src/io/config.cpp
   src/io/delta_file.cpp
@@ -66,7 +67,7 @@ if(DYRA_WITH_SUITESPARSE)
   target_link_libraries(dyra PRIVATE SuiteSparse::CHOLMOD)
 endif()
 
-add_executable(dyra_cli src/cli/main.cpp src/cli/worst_case.cpp)
+add_executable(dyra_cli src/cli/main.cpp src/cli/worst_case.cpp src/cli/certify.cpp)
 set_target_properties(dyra_cli PROPERTIES OUTPUT_NAME dyra)
 target_link_libraries(dyra_cli PRIVATE dyra CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_options(dyra_cli PRIVATE -Wall -Wextra)

@@ -36,6 +36,11 @@ refine_samples=()
 "$build/dyra" refine --config configs/p560.toml --threads "$threads" --json > "$tmp/refine_p560.json"
 "$build/dyra" margin --config configs/elbow_aid.toml --set uncertainty.alpha_Psi=0 --axis uncertainty.alpha_M \
   --threads "$threads" --json > "$tmp/margin_elbow.json"
+# Certified upper bounds (targets: elbow <= 0.5 s, P560 <= 10 s; the P560 at 0.9 x its bounds, where a
+# certificate exists: at the paper's bounds there is none and the answer takes 0.02 s).
+"$build/dyra" certify --config configs/elbow_aid.toml --json > "$tmp/certify_elbow.json"
+"$build/dyra" certify --config configs/p560.toml --set uncertainty.alpha_M=0.30942 --set uncertainty.alpha_Psi=35.6643 \
+  --json > "$tmp/certify_p560.json"
 "$build/bench/compare_slicot" --systems-per-size "$systems" --json "$tmp/slicot.json" > "$tmp/slicot.txt"
 if ((!quick)); then
   "$build/bench/dyra_micro" --benchmark_min_time=0.2 --benchmark_format=json > "$tmp/micro.json" 2>/dev/null
@@ -65,9 +70,10 @@ for config in ["elbow_aid", "elbow_sid", "p560"]:
         "version": j["version"],
     })
 worst_case = []
-for name, target in [("refine_elbow", 3.0), ("refine_p560", 30.0), ("margin_elbow", 30.0)]:
+for name, target in [("refine_elbow", 3.0), ("refine_p560", 30.0), ("margin_elbow", 30.0),
+                     ("certify_elbow", 0.5), ("certify_p560", 10.0)]:
     j = json.load(open(os.path.join(tmp, name + ".json")))
-    value = j.get("gamma_lower", j.get("upper"))
+    value = j.get("gamma_lower", j.get("upper", j.get("gamma_upper")))
     worst_case.append({"run": name, "seconds": j["seconds"], "target_seconds": target,
                        "evaluations": j["evaluations"], "result": value,
                        "destabilizing": j.get("destabilizing", None)})

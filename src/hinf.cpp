@@ -157,6 +157,8 @@ void HinfSolver::build_squared_hamiltonian(const StateSpace& sys, double gamma) 
 bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out) {
   // w = 0 always bounds the first interval: sigma can exceed gamma on [0, w_1) with one crossing.
   out.assign(1, 0.0);
+  const double d_ratio = response_.gain_at_infinity() / gamma;
+  if (1.0 - d_ratio * d_ratio < kPencilThreshold) return pencil_axis_frequencies(sys, gamma, out);
   bool structured_ok = false;
   if (options_.structured_hamiltonian) {
     build_squared_hamiltonian(sys, gamma);
@@ -186,6 +188,41 @@ bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma,
         out.push_back(im);
       }
     }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return true;
+}
+
+bool HinfSolver::pencil_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out) {
+  // The even pencil M - s N, z = (x, y, u, v): its finite eigenvalues are those of H(gamma), with no
+  // R^-1 = (gamma^2 I - D^T D)^-1 formed.
+  const Index n = sys.states(), m = sys.inputs(), p = sys.outputs();
+  const Index size = 2 * n + m + p;
+  pencil_m_.setZero(size, size);
+  pencil_n_.setZero(size, size);
+  pencil_m_.topLeftCorner(n, n) = sys.A;
+  pencil_m_.block(0, 2 * n, n, m) = sys.B;
+  pencil_m_.block(n, n, n, n) = -sys.A.transpose();
+  pencil_m_.block(n, 2 * n + m, n, p) = -sys.C.transpose();
+  pencil_m_.block(2 * n, 0, p, n) = sys.C;
+  pencil_m_.block(2 * n, 2 * n, p, m) = sys.D;
+  pencil_m_.block(2 * n, 2 * n + m, p, p) = -gamma * Matrix::Identity(p, p);
+  pencil_m_.block(2 * n + p, n, m, n) = sys.B.transpose();
+  pencil_m_.block(2 * n + p, 2 * n, m, m) = -gamma * Matrix::Identity(m, m);
+  pencil_m_.block(2 * n + p, 2 * n + m, m, p) = sys.D.transpose();
+  pencil_n_.topLeftCorner(2 * n, 2 * n).setIdentity();
+  pencil_solver_.compute(pencil_m_, pencil_n_, false);
+  if (pencil_solver_.info() != Eigen::Success) return false;
+  const double floor = 100.0 * kEps * pencil_m_.cwiseAbs().rowwise().sum().maxCoeff();
+  const auto alphas = pencil_solver_.alphas();
+  const auto betas = pencil_solver_.betas();
+  for (Index i = 0; i < alphas.size(); ++i) {
+    if (!(std::abs(betas[i]) > kEps * std::abs(alphas[i]))) continue;  // infinite
+    const Complex lambda = alphas[i] / betas[i];
+    if (lambda.imag() < 0.0) continue;
+    if (std::abs(lambda.real()) <= options_.imaginary_tolerance * std::abs(lambda) + floor)
+      out.push_back(lambda.imag());
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
@@ -265,25 +302,21 @@ HinfSummary HinfSolver::iterate(const StateSpace& sys, const Eigen::Ref<const Co
     }
   };
   consider(0.0);
-  // Bruinsma-Steinbuch's start: the pole with the largest |Im / (Re |lambda|)| (the most resonant),
-  // else the largest |lambda|. Its damped frequency is tried too; the iteration does the rest.
-  Index pick = -1;
-  double best_score = -1.0;
-  bool any_complex = false;
-  for (Index i = 0; i < poles.size(); ++i) any_complex = any_complex || poles[i].imag() != 0.0;
+  // Every pole's natural and damped frequency, not only Bruinsma-Steinbuch's most resonant one: a
+  // start at sigma_max(D) when a finite peak exceeds it leaves R = gamma^2 I - D^T D near singular,
+  // and the Hamiltonian test at that level can then miss the peak. n cheap evaluations avoid it.
   for (Index i = 0; i < poles.size(); ++i) {
+    if (poles[i].imag() < 0.0) continue;  // its conjugate gives the same frequencies
     const double magnitude = std::abs(poles[i]);
     if (magnitude == 0.0) continue;
-    const double score = any_complex ? std::abs(poles[i].imag() / (poles[i].real() * magnitude)) : magnitude;
-    if (score > best_score) {
-      best_score = score;
-      pick = i;
-    }
+    bool repeated = false;  // a repeated pole (common in block-diagonal loops) adds nothing
+    for (Index j = 0; j < i && !repeated; ++j) repeated = std::abs(poles[j] - poles[i]) <= 1e-12 * magnitude;
+    if (repeated) continue;
+    consider(magnitude);
+    if (poles[i].imag() != 0.0 && poles[i].imag() != magnitude) consider(poles[i].imag());
   }
-  if (pick >= 0) {
-    consider(std::abs(poles[pick]));
-    if (poles[pick].imag() != 0.0) consider(std::abs(poles[pick].imag()));
-  }
+  for (double w : start_frequencies_)
+    if (w >= 0.0 && std::isfinite(w)) consider(w);
   if (gamma_lb == 0.0) {
     // sigma_max vanished at every start frequency: a zero transfer matrix unless B or C hides it.
     if (sys.B.isZero(0.0) || sys.C.isZero(0.0)) {

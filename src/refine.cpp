@@ -386,6 +386,7 @@ RefineSummary refine_worst_case(const DualYoulaModel& model, const UncertaintyBo
   summary.monte_carlo = run_monte_carlo(model, bounds, mc);
   const MonteCarloSummary& s = summary.monte_carlo;
   summary.gamma_mc = s.gamma_hat;
+  if (s.cancelled) return summary;  // status stays "not run"
   const int threads = resolved_threads(options.threads);
   const DeltaSampler sampler(model.uncertainty(), mc.seed);
   const std::uint64_t first_random = s.samples;

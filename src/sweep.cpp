@@ -104,6 +104,10 @@ bool run_sweep(const SweepGrid& grid, const SweepPointBuilder& build, const Swee
       result.summary = run_monte_carlo(point.model, point.bounds, mc);
     }
     if (result.summary.cancelled) return false;
+    if (options.certify) {
+      result.certification = certify_upper_bound(point.model, point.bounds, options.certify_options);
+      result.certified = true;
+    }
     previous_worst = result.summary.worst_index;
     have_previous = true;
     on_point(result);

@@ -15,6 +15,7 @@ set(DYRA_TESTS
   test_sampling
   test_montecarlo
   test_refine
+  test_certify
   test_allocation
   test_config
   test_sweep

@@ -486,3 +486,83 @@ values = [0.3, 0.9]
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CliCertify, JsonContractAndNoCertificateCase) {
+  const CliRun r = run("certify --config " + config("elbow_aid") + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"gamma_upper", "q_bound_certified", "scalings", "hinf_scaled", "evaluations", "seconds",
+                          "status", "version", "config_hash"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["status"], "certified");
+  EXPECT_LT(j["hinf_scaled"].get<double>(), 1.0);
+  EXPECT_NEAR(j["q_bound_certified"].get<double>() * j["gamma_upper"].get<double>(), 1.0, 1e-12);
+  EXPECT_GT(j["scalings"]["d_M"].get<double>(), 0.0);
+  const CliRun sid = run("certify --config " + config("elbow_sid") + " --json");
+  ASSERT_EQ(sid.status, 0) << sid.err;
+  const auto sj = nlohmann::json::parse(sid.out);
+  EXPECT_EQ(sj["gamma_upper"], "inf");
+  EXPECT_EQ(sj["q_bound_certified"], 0.0);
+  const CliRun human = run("certify --config " + config("elbow_sid"));
+  EXPECT_NE(human.out.find("no scaled small-gain certificate"), std::string::npos) << human.out;
+}
+
+TEST(CliBracket, OrdersTheThreeBoundsAndExplainsThem) {
+  const CliRun r = run("gamma --bracket --config " + config("elbow_aid") + " --samples 3000 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const double lower = j["gamma_lower"].get<double>(), hat = j["gamma_hat"].get<double>(),
+               upper = j["gamma_upper"].get<double>();
+  EXPECT_LE(hat, lower);
+  EXPECT_LE(lower, upper);
+  EXPECT_EQ(j["unstable"], 0);
+  EXPECT_EQ(j["unstable_fraction_ci95"][0], 0.0);
+  EXPECT_GT(j["unstable_fraction_ci95"][1].get<double>(), 0.0);
+  const CliRun human = run("gamma --bracket --config " + config("elbow_sid") + " --samples 3000");
+  ASSERT_EQ(human.status, 0) << human.err;
+  for (const char* phrase :
+       {"gamma_lower", "gamma_hat", "gamma_upper", "Clopper-Pearson", "certified", "probabilistic"})
+    EXPECT_NE(human.out.find(phrase), std::string::npos) << phrase << "\n" << human.out;
+}
+
+TEST(CliSweep, CertifyAddsTheUpperBoundColumnAndOutlinesTheCertifiedRegion) {
+  const std::string cfg = write("certify_sweep.toml", R"(
+[model]
+dof = 2
+[uncertainty]
+alpha_M = 0.0
+alpha_Psi = 0.0
+[controller]
+Kp = 1000.0
+Kd = 63.3
+[sampling]
+samples = 200
+[sweep]
+certify = true
+[[sweep.axis]]
+key = "uncertainty.alpha_M"
+values = [0.2, 0.95]
+[[sweep.axis]]
+key = "uncertainty.alpha_Psi"
+values = [5.0, 70.0]
+)");
+  const std::string out = (scratch_dir() / "certify_sweep.csv").string();
+  std::filesystem::remove(out);
+  const CliRun r = run("sweep --config " + cfg + " --out " + out + " --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string csv = slurp(out);
+  EXPECT_NE(csv.find(",worst_index,gamma_upper,seconds\n"), std::string::npos) << csv;
+  const auto rows = rows_of(csv);
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_NE(rows.at(0).substr(rows.at(0).rfind(',') + 1), "inf") << "(0.2, 5) is certified";
+  for (int point : {1, 2, 3}) EXPECT_EQ(rows.at(point).substr(rows.at(point).rfind(',') + 1), "inf") << point;
+  const std::string png = (scratch_dir() / "certify_sweep.png").string();
+  ASSERT_EQ(run("plot " + out + " --out " + png).status, 0);
+  EXPECT_TRUE(std::filesystem::exists(png));
+  // Resume accepts its own file.
+  EXPECT_EQ(run("sweep --config " + cfg + " --out " + out + " --quiet --resume").status, 0);
+}
+
+}  // namespace

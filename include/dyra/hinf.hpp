@@ -69,6 +69,11 @@ class HinfSolver {
   // confirmed by sigma_max evaluations). An unstable system exceeds every gamma.
   bool exceeds(const StateSpace& sys, double gamma);
 
+  // Extra start frequencies for the next norms (for example the peaks of a neighbouring system in an
+  // optimization): a good start saves iterations, and the result does not depend on it beyond the
+  // tolerance. Empty by default.
+  void set_start_frequencies(const std::vector<double>& frequencies) { start_frequencies_ = frequencies; }
+
  private:
   void factor_hamiltonian(const StateSpace& sys, double gamma);
   void build_hamiltonian(const StateSpace& sys, double gamma);
@@ -76,6 +81,10 @@ class HinfSolver {
   bool reduce_squared_hamiltonian();
   // Collects the frequencies w >= 0 where H(gamma) may have eigenvalues jw, sorted.
   bool imaginary_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out);
+  // The same from the (2n + m + p) even pencil, used when gamma is so close to sigma_max(D) that
+  // R = gamma^2 I - D^T D is ill-conditioned and the Hamiltonian would lose the crossings.
+  bool pencil_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out);
+  static constexpr double kPencilThreshold = 1e-3;  // on 1 - (sigma_max(D) / gamma)^2
   // Best sigma_max over the candidates and the geometric midpoints between neighbours.
   double best_over_candidates(const std::vector<double>& candidates, double* best_frequency);
 
@@ -101,7 +110,10 @@ class HinfSolver {
   // One scratch matrix per shape, so none is ever resized (and reallocated) between uses.
   Matrix a_h_, s_g_, s_q_, dtc_, drinv_, sqc_, bc_, sgbc_, sgbcsq_, gq_, ab_, absg_, csq_, ca_, square_;
   Eigen::LDLT<Matrix> ldlt_;
+  Matrix pencil_m_, pencil_n_;
+  Eigen::GeneralizedEigenSolver<Matrix> pencil_solver_;
   std::vector<double> candidates_;
+  std::vector<double> start_frequencies_;
 };
 
 HinfSummary hinf_norm(const StateSpace& sys, const HinfOptions& options = {});

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "dyra/certify.hpp"
 #include "dyra/dual_youla.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/refine.hpp"
@@ -49,6 +50,9 @@ struct SweepOptions {
   // Worst-case refinement at every point (refine_worst_case in place of Algorithm 1 alone).
   bool refine = false;
   RefineOptions refine_options;
+  // The certified upper bound at every point (certify_upper_bound).
+  bool certify = false;
+  CertifyOptions certify_options;
 };
 
 struct SweepPointResult {
@@ -57,6 +61,8 @@ struct SweepPointResult {
   MonteCarloSummary summary;
   bool refined = false;
   RefineSummary refinement;  // when refined; its monte_carlo equals `summary`
+  bool certified = false;
+  CertifySummary certification;  // when certified
 };
 
 // Runs every point whose `done[index]` is false, in index order, calling `on_point` after each.

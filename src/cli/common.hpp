@@ -52,6 +52,17 @@ inline Config load(const CommonOptions& common, const GammaOptions* gamma) {
 
 inline std::string label(const Config& config) { return config.name.empty() ? config.path : config.name; }
 
+// What every JSON output starts with: the config that produced it and its bounds.
+inline json provenance_json(const Config& config) {
+  json j;
+  j["config"] = config.path;
+  j["config_hash"] = config.hash;
+  j["name"] = config.name;
+  j["alpha_M"] = config.bounds.alpha_M;
+  j["alpha_Psi"] = config.bounds.alpha_Psi;
+  return j;
+}
+
 struct RefineCliOptions {
   int starts = 8, random_starts = 4;
   std::string out_delta;
@@ -67,5 +78,10 @@ struct MarginCliOptions {
   std::string out_delta;
 };
 int run_margin(const CommonOptions& common, const GammaOptions& gamma, const MarginCliOptions& options);
+
+int run_certify(const CommonOptions& common);
+// gamma --bracket: refinement's lower bound, Algorithm 1, the certified upper bound and the unstable
+// fraction with its Clopper-Pearson interval, together.
+int run_bracket(const CommonOptions& common, const GammaOptions& gamma);
 
 }  // namespace dyra::cli

@@ -34,12 +34,7 @@ using dyra::format_number;
 using namespace dyra::cli;
 
 json gamma_json(const dyra::Config& config, const dyra::MonteCarloSummary& s) {
-  json j;
-  j["config"] = config.path;
-  j["config_hash"] = config.hash;
-  j["name"] = config.name;
-  j["alpha_M"] = s.bounds.alpha_M;
-  j["alpha_Psi"] = s.bounds.alpha_Psi;
+  json j = provenance_json(config);
   j["p"] = s.options.p;
   j["delta"] = s.options.delta;
   j["gamma_hat"] = json_number(s.gamma_hat);
@@ -232,6 +227,7 @@ int run_sweep_command(const CommonOptions& common, const GammaOptions& options, 
   sweep_options.monte_carlo = config.monte_carlo;
   sweep_options.warm_start = config.sweep_warm_start;
   sweep_options.refine = config.sweep_refine;
+  sweep_options.certify = config.sweep_certify;
   sweep_options.refine_options.threads = config.monte_carlo.threads;
   sweep_options.cancel = &g_interrupted;
   const bool complete = dyra::run_sweep(
@@ -305,6 +301,9 @@ int main(int argc, char** argv) {
   add_sampling(gamma);
   gamma->add_flag("--json", common.json, "print one JSON object");
   gamma->add_option("--worst-delta", gamma_options.worst_delta, "write the worst sample's Delta (eval format)");
+  bool bracket = false;
+  gamma->add_flag("--bracket", bracket,
+                  "report gamma_lower (refine), gamma_hat, gamma_upper (certify) and the unstable fraction together");
 
   CLI::App* eval = app.add_subcommand("eval", "evaluate ||S(Delta)||_inf for one given Delta (witness re-check)");
   std::string delta_path;
@@ -359,6 +358,11 @@ int main(int argc, char** argv) {
   margin->add_option("--out-delta", margin_cli.out_delta, "write the witness Delta at the upper end (eval format)");
   margin->add_flag("--json", common.json, "print one JSON object");
 
+  CLI::App* certify = app.add_subcommand(
+      "certify", "deterministic upper bound gamma_upper >= ||S(Delta)||_inf for all Delta (scaled small gain)");
+  add_common(certify, true);
+  certify->add_flag("--json", common.json, "print one JSON object");
+
   CLI::App* plot = app.add_subcommand("plot", "PNG of a sweep CSV (line plot for one axis, heatmap for two)");
   std::string plot_csv, plot_png, plot_title;
   plot->add_option("csv", plot_csv, "sweep CSV")->required();
@@ -377,7 +381,8 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*gamma) return run_gamma(common, gamma_options);
+    if (*gamma) return bracket ? run_bracket(common, gamma_options) : run_gamma(common, gamma_options);
+    if (*certify) return run_certify(common);
     if (*eval) return run_eval(common, delta_path);
     if (*table) return run_table(table_configs, common.overrides, gamma_options, table_out);
     if (*sweep) return run_sweep_command(common, gamma_options, sweep_cli);

@@ -57,12 +57,7 @@ int run_refine(const CommonOptions& common, const GammaOptions& gamma, const Ref
                 r.destabilizing ? "refine: destabilizing Delta"
                                 : fmt::format("refine: Delta with ||S||_inf = {:.17g}", r.gamma_lower));
   if (common.json) {
-    json j;
-    j["config"] = config.path;
-    j["config_hash"] = config.hash;
-    j["name"] = config.name;
-    j["alpha_M"] = config.bounds.alpha_M;
-    j["alpha_Psi"] = config.bounds.alpha_Psi;
+    json j = provenance_json(config);
     j["seed"] = mc.options.seed;
     j["samples"] = mc.samples;
     j["unstable_samples"] = mc.unstable;

@@ -44,7 +44,7 @@ const std::map<std::string, std::set<std::string>>& schema() {
       {"controller", {"type", "Kp", "Kd", "Kff", "tau", "A", "B", "C", "D", "FG", "FK"}},
       {"sampling", {"p", "delta", "samples", "seed", "method", "stop_at_first_unstable"}},
       {"hinf", {"tolerance", "stability_margin"}},
-      {"sweep", {"axis", "warm_start", "refine"}},
+      {"sweep", {"axis", "warm_start", "refine", "certify"}},
   };
   return keys;
 }
@@ -352,6 +352,7 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
 
   c.sweep_warm_start = r.boolean("sweep.warm_start", true);
   c.sweep_refine = r.boolean("sweep.refine", false);
+  c.sweep_certify = r.boolean("sweep.certify", false);
   if (const toml::node* axes = r.find("sweep.axis")) {
     const toml::array* list = axes->as_array();
     if (!list || list->empty()) r.fail("sweep.axis", axes, "a non-empty array of [[sweep.axis]] tables");

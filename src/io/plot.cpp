@@ -66,7 +66,9 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
   std::filesystem::create_directories(dir);
   const std::string finite_path = (dir / "finite.dat").string(), unstable_path = (dir / "unstable.dat").string();
   const std::string missed_path = (dir / "missed.dat").string(), lower_path = (dir / "lower.dat").string();
-  std::ofstream finite(finite_path), unstable(unstable_path), missed(missed_path), lower(lower_path);
+  const std::string upper_path = (dir / "upper.dat").string();
+  std::ofstream finite(finite_path), unstable(unstable_path), missed(missed_path), lower(lower_path), upper(upper_path);
+  std::size_t n_upper = 0;
   double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
   std::size_t n_unstable = 0, n_finite = 0, n_missed = 0, n_lower = 0;
   // Refinement found a destabilizing Delta where every sample was stable.
@@ -95,6 +97,10 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
         lower << fmt::format("{:.17g} {:.17g}\n", x, t.gamma_lower[i]);
         ++n_lower;
       }
+      if (!t.gamma_upper.empty() && std::isfinite(t.gamma_upper[i]) && t.gamma_upper[i] > 0) {
+        upper << fmt::format("{:.17g} {:.17g}\n", x, t.gamma_upper[i]);
+        ++n_upper;
+      }
       if (missed_by_sampling(i)) {
         missed << fmt::format("{:.17g} {:.17g}\n", x, hi * 3.0);
         ++n_missed;
@@ -118,6 +124,9 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
     if (n_lower)
       parts.push_back(fmt::format("{} using 1:2 with linespoints lw 2 dt 2 pt 6 ps 0.6 lc rgb '#1b9e77' title {}",
                                   quote(lower_path), quote("γ_{lower} (refined witness)")));
+    if (n_upper)
+      parts.push_back(fmt::format("{} using 1:2 with linespoints lw 2 dt 4 pt 4 ps 0.6 lc rgb '#d95f02' title {}",
+                                  quote(upper_path), quote("γ_{upper} (certified, time-varying Δ too)")));
     if (n_unstable)
       parts.push_back(fmt::format("{} using 1:2 with points pt 2 ps 1.5 lw 2 lc rgb 'red' title {}",
                                   quote(unstable_path), quote("unstable S (x)")));
@@ -147,6 +156,35 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
         ++n_unstable;
       }
     }
+    // The certified region's outline: every edge between a certified cell and one that is not (or
+    // the grid's border).
+    if (!t.gamma_upper.empty()) {
+      std::map<std::pair<double, double>, bool> certified_cell;
+      for (std::size_t i = 0; i < t.gamma_upper.size(); ++i)
+        certified_cell[{t.coordinates[i][1], t.coordinates[i][0]}] = std::isfinite(t.gamma_upper[i]);
+      std::vector<double> xs_sorted, ys_sorted;
+      for (const auto& [x, edge] : ex) xs_sorted.push_back(x);
+      for (const auto& [y, edge] : ey) ys_sorted.push_back(y);
+      auto is_certified = [&](std::size_t ix, std::size_t iy) {
+        auto it = certified_cell.find({xs_sorted[ix], ys_sorted[iy]});
+        return it != certified_cell.end() && it->second;
+      };
+      for (std::size_t ix = 0; ix < xs_sorted.size(); ++ix) {
+        for (std::size_t iy = 0; iy < ys_sorted.size(); ++iy) {
+          if (!is_certified(ix, iy)) continue;
+          const auto [x0, x1] = ex.at(xs_sorted[ix]);
+          const auto [y0, y1] = ey.at(ys_sorted[iy]);
+          auto segment = [&](double ax, double ay, double bx, double by) {
+            upper << fmt::format("{:.17g} {:.17g}\n{:.17g} {:.17g}\n\n", ax, ay, bx, by);
+            ++n_upper;
+          };
+          if (ix == 0 || !is_certified(ix - 1, iy)) segment(x0, y0, x0, y1);
+          if (ix + 1 == xs_sorted.size() || !is_certified(ix + 1, iy)) segment(x1, y0, x1, y1);
+          if (iy == 0 || !is_certified(ix, iy - 1)) segment(x0, y0, x1, y0);
+          if (iy + 1 == ys_sorted.size() || !is_certified(ix, iy + 1)) segment(x0, y1, x1, y1);
+        }
+      }
+    }
     script +=
         fmt::format("set xlabel {}\nset ylabel {}\nset cblabel {}\nset logscale cb\nset palette rgb 33,13,10\n",
                     quote(axis_label(t.axis_names[1])), quote(axis_label(t.axis_names[0])), quote("γ̂_S (log scale)"));
@@ -171,12 +209,16 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
     if (n_missed)
       parts.push_back(fmt::format("{} using 1:2 with points pt 9 ps 0.9 lc rgb '#7b3294' title {}", quote(missed_path),
                                   quote(missed_title)));
+    if (n_upper)
+      parts.push_back(fmt::format("{} using 1:2 with lines lw 2.5 lc rgb '#00a0ff' title {}", quote(upper_path),
+                                  quote("certified robust (γ_{upper} < ∞)")));
     script += "plot " + fmt::format("{}", fmt::join(parts, ", ")) + "\n";
   }
   finite.close();
   unstable.close();
   missed.close();
   lower.close();
+  upper.close();
   const std::string script_path = (dir / "plot.gp").string();
   std::ofstream(script_path) << script;
   const std::string command = fmt::format("gnuplot {} 2>{}", quote(script_path), quote((dir / "gnuplot.err").string()));

@@ -62,6 +62,7 @@ std::string sweep_csv_columns(const Config& config) {
   for (const SweepAxis& a : config.sweep.axes) line += fmt::format(",{}", column_name(a.key));
   line += std::string(",") + kResultColumns;
   if (config.sweep_refine) line += ",gamma_lower,destabilizing";
+  if (config.sweep_certify) line += ",gamma_upper";
   return line + ",seconds\n";  // wall time last: the one column that differs between reruns
 }
 
@@ -76,7 +77,9 @@ std::string sweep_csv_row(const SweepPointResult& r) {
                       format_number(s.peak_frequency), s.worst_index);
   if (r.refined)
     line += fmt::format(",{},{}", format_number(r.refinement.gamma_lower), r.refinement.destabilizing ? 1 : 0);
-  return line + fmt::format(",{:.3f}\n", r.refined ? r.refinement.seconds : s.seconds);
+  if (r.certified) line += fmt::format(",{}", format_number(r.certification.gamma_upper));
+  const double seconds = (r.refined ? r.refinement.seconds : s.seconds) + (r.certified ? r.certification.seconds : 0.0);
+  return line + fmt::format(",{:.3f}\n", seconds);
 }
 
 SweepCsvState read_sweep_csv(const std::string& path, const Config& config) {
@@ -169,7 +172,7 @@ SweepTable read_sweep_table(const std::string& path) {
   SweepTable table;
   std::string line, name = "-", config_path;
   std::vector<std::string> header;
-  int gamma_column = -1, lower_column = -1, destabilizing_column = -1;
+  int gamma_column = -1, lower_column = -1, destabilizing_column = -1, upper_column = -1;
   int line_number = 0;
   while (std::getline(in, line)) {
     ++line_number;
@@ -189,6 +192,7 @@ SweepTable read_sweep_table(const std::string& path) {
         if (header[k] == "gamma_hat") gamma_column = static_cast<int>(k);
         if (header[k] == "gamma_lower") lower_column = static_cast<int>(k);
         if (header[k] == "destabilizing") destabilizing_column = static_cast<int>(k);
+        if (header[k] == "gamma_upper") upper_column = static_cast<int>(k);
       }
       if (gamma_column < 0 || table.axis_names.empty() || header.size() < table.axis_names.size() + 2)
         throw ConfigError(
@@ -210,6 +214,12 @@ SweepTable read_sweep_table(const std::string& path) {
       if (!ok) throw ConfigError(fmt::format("{}:{}: a row with a field that is not a number", path, line_number));
       table.gamma_lower.push_back(lower);
       table.destabilizing.push_back(destabilizing != 0);
+    }
+    if (upper_column >= 0) {
+      double upper = 0;
+      if (!parse_double(fields[upper_column], &upper))
+        throw ConfigError(fmt::format("{}:{}: a row with a field that is not a number", path, line_number));
+      table.gamma_upper.push_back(upper);
     }
     table.coordinates.push_back(coords);
     table.gamma_hat.push_back(gamma);

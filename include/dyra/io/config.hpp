@@ -41,6 +41,7 @@ struct Config {
   SweepGrid sweep;               // [[sweep.axis]] tables; empty when there are none
   bool sweep_warm_start = true;  // sweep.warm_start
   bool sweep_refine = false;     // sweep.refine: worst-case refinement at every point
+  bool sweep_certify = false;    // sweep.certify: the certified upper bound at every point
   std::string canonical;         // the resolved configuration as TOML, overrides applied
   std::string hash;              // FNV-1a 64 of `canonical`, hex
 

@@ -11,7 +11,8 @@
 namespace dyra {
 
 // Header lines and the column line: point, the axis columns, samples, gamma_hat, unstable, q_bound,
-// peak_frequency, worst_index, [gamma_lower, destabilizing with sweep.refine], seconds.
+// peak_frequency, worst_index, [gamma_lower, destabilizing with sweep.refine], [gamma_upper with
+// sweep.certify], seconds.
 std::string sweep_csv_header(const Config& config);
 std::string sweep_csv_columns(const Config& config);
 std::string sweep_csv_row(const SweepPointResult& result);
@@ -52,6 +53,7 @@ struct SweepTable {
   // was found.
   std::vector<double> gamma_lower;
   std::vector<bool> destabilizing;
+  std::vector<double> gamma_upper;  // with certification only (+inf: no certificate)
 };
 SweepTable read_sweep_table(const std::string& path);
 

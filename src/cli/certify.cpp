@@ -1,0 +1,158 @@
+// dyra certify and dyra gamma --bracket: the deterministic upper bound, and all bounds together.
+
+#include "dyra/certify.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <iostream>
+
+#include "common.hpp"
+#include "dyra/refine.hpp"
+#include "dyra/version.hpp"
+
+namespace dyra::cli {
+
+namespace {
+
+json scalings_json(const std::vector<double>& d) {
+  if (d.size() != 2) return nullptr;
+  return json{{"d_M", d[0]}, {"d_Psi", d[1]}};
+}
+
+json certify_json(const CertifySummary& s) {
+  json j;
+  j["status"] = to_string(s.status);
+  j["gamma_upper"] = json_number(s.gamma_upper);
+  j["q_bound_certified"] = json_number(s.q_bound);
+  j["scalings"] = scalings_json(s.scalings);
+  j["hinf_scaled"] = json_number(s.hinf_scaled);
+  j["robust_stability_value"] = json_number(s.robust_stability_value);
+  j["robust_stability_scalings"] = scalings_json(s.robust_stability_scalings);
+  j["gamma_uncertified"] = json_number(s.gamma_uncertified);
+  j["relative_tolerance"] = s.options.relative_tolerance;
+  j["evaluations"] = s.evaluations;
+  j["seconds"] = s.seconds;
+  return j;
+}
+
+void print_certificate(const CertifySummary& s) {
+  if (s.status == CertifyStatus::kCertified) {
+    fmt::print("  gamma_upper   {:.10g}: ||S(Delta)||_inf < gamma_upper for every Delta in the bounds, constant\n",
+               s.gamma_upper);
+    fmt::print("                or time-varying (scaled small gain on T_Delta; deterministic)\n");
+    if (s.scalings.size() == 2)
+      fmt::print("  certificate   d_M = {:.6g}, d_Psi = {:.6g}: ||D T D^-1||_inf = {:.10g} < 1 at gamma_upper\n",
+                 s.scalings[0], s.scalings[1], s.hinf_scaled);
+  } else {
+    fmt::print("  gamma_upper   inf: no scaled small-gain certificate exists, not even for robust stability\n");
+    fmt::print("                (min_d ||D A T11 D^-1||_inf = {:.6g} >= 1). This does not prove that a constant\n",
+               s.robust_stability_value);
+    fmt::print("                Delta destabilizes; dyra refine searches for one.\n");
+  }
+}
+
+}  // namespace
+
+int run_certify(const CommonOptions& common) {
+  const Config config = load(common, nullptr);
+  const DualYoulaModel model = config.make_model();
+  const CertifySummary s = certify_upper_bound(model, config.bounds);
+  if (common.json) {
+    json j = provenance_json(config);
+    j.update(certify_json(s));
+    j["version"] = version();
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  fmt::print("dyra certify  {}\n", label(config));
+  fmt::print("  bounds        alpha_M = {}, alpha_Psi = {}\n", config.bounds.alpha_M, config.bounds.alpha_Psi);
+  print_certificate(s);
+  if (s.status == CertifyStatus::kCertified)
+    fmt::print("  ||Q||_inf <   {:.6g} makes every K(Q) robustly stabilizing (Theorem 3 with gamma_upper; certain)\n",
+               s.q_bound);
+  else
+    fmt::print("  ||Q||_inf     no admissible bound is certified\n");
+  fmt::print("  cost          {} H-infinity norms, {} bisection steps, {:.3f} s\n", s.evaluations, s.bisection_steps,
+             s.seconds);
+  return 0;
+}
+
+int run_bracket(const CommonOptions& common, const GammaOptions& gamma) {
+  const Config config = load(common, &gamma);
+  const DualYoulaModel model = config.make_model();
+  RefineOptions refine;
+  refine.threads = gamma.threads;
+  const RefineSummary r = refine_worst_case(model, config.bounds, config.monte_carlo, refine);
+  const CertifySummary c = certify_upper_bound(model, config.bounds);
+  const MonteCarloSummary& mc = r.monte_carlo;
+  const ProportionInterval ci = clopper_pearson(mc.unstable, mc.samples_checked);
+  const double fraction = static_cast<double>(mc.unstable) / static_cast<double>(mc.samples_checked);
+  const double q_limit = r.destabilizing ? 0.0 : 1.0 / r.gamma_lower;
+  if (common.json) {
+    json j = provenance_json(config);
+    j["p"] = mc.options.p;
+    j["delta"] = mc.options.delta;
+    j["samples"] = mc.samples;
+    j["seed"] = mc.options.seed;
+    j["gamma_lower"] = json_number(r.gamma_lower);
+    j["destabilizing"] = r.destabilizing;
+    j["gamma_hat"] = json_number(mc.gamma_hat);
+    j["gamma_upper"] = json_number(c.gamma_upper);
+    j["unstable"] = mc.unstable;
+    j["unstable_fraction"] = fraction;
+    j["unstable_fraction_ci95"] = {ci.lower, ci.upper};
+    j["q_bound_certified"] = json_number(c.q_bound);
+    j["q_bound_probabilistic"] = json_number(mc.q_bound);
+    j["q_bound_limit"] = json_number(q_limit);
+    j["certify"] = certify_json(c);
+    j["refine_seconds"] = r.seconds;
+    j["version"] = version();
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  fmt::print("dyra gamma --bracket  {}\n", label(config));
+  fmt::print("  bounds        alpha_M = {}, alpha_Psi = {}\n", config.bounds.alpha_M, config.bounds.alpha_Psi);
+  if (r.destabilizing) {
+    fmt::print(
+        "  gamma_lower   inf: a destabilizing Delta inside the bounds exists (witness found{}), so gamma_S = inf\n",
+        mc.status == MonteCarloStatus::kUnstable ? " by sampling" : " by refinement; sampling missed it");
+  } else {
+    fmt::print("  gamma_lower   {:.10g}: gamma_S >= gamma_lower for certain (a witness Delta attains it)\n",
+               r.gamma_lower);
+  }
+  if (mc.status == MonteCarloStatus::kUnstable) {
+    fmt::print("  gamma_hat     inf: {} of {} samples destabilize\n", mc.unstable, mc.samples);
+  } else {
+    fmt::print("  gamma_hat     {:.10g}: Algorithm 1 with {} samples; with confidence 1 - {} the probability that\n",
+               mc.gamma_hat, mc.samples, mc.options.delta);
+    fmt::print("                a uniform Delta has ||S(Delta)||_inf <= gamma_hat is at least {}\n", mc.options.p);
+  }
+  if (c.status == CertifyStatus::kCertified) {
+    fmt::print("  gamma_upper   {:.10g}: ||S(Delta)||_inf < gamma_upper for every Delta, constant or time-varying\n",
+               c.gamma_upper);
+  } else {
+    fmt::print("  gamma_upper   inf: no scaled small-gain certificate exists for these bounds\n");
+  }
+  fmt::print("  unstable      {} of {} samples: fraction {:.4g}, 95% Clopper-Pearson interval [{:.3g}, {:.3g}]\n",
+             mc.unstable, mc.samples_checked, fraction, ci.lower, ci.upper);
+  fmt::print("  admissible ||Q||_inf (Theorem 3):\n");
+  if (c.status == CertifyStatus::kCertified)
+    fmt::print("    certified       < {:.6g} (1/gamma_upper): every such K(Q) is robustly stabilizing\n", c.q_bound);
+  else
+    fmt::print("    certified       none\n");
+  if (mc.status == MonteCarloStatus::kFinite)
+    fmt::print("    probabilistic   < {:.6g} (1/gamma_hat): holds only in the (p, delta) sense above\n", mc.q_bound);
+  else
+    fmt::print("    probabilistic   none (a sample destabilizes)\n");
+  if (r.destabilizing)
+    fmt::print("    limit           none: with a destabilizing Delta no Q is robustly stabilizing\n");
+  else
+    fmt::print("    limit           {:.6g} (1/gamma_lower): Theorem 3 can never certify more than this\n", q_limit);
+  if (!r.destabilizing && mc.status == MonteCarloStatus::kFinite && r.gamma_lower > mc.gamma_hat)
+    fmt::print("  note          the probabilistic bound exceeds the limit: sampling underestimated gamma_S\n");
+  fmt::print("  time          refine {:.3f} s, certify {:.3f} s\n", r.seconds, c.seconds);
+  return 0;
+}
+
+}  // namespace dyra::cli
