@@ -12,6 +12,9 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 option(DYRA_BUILD_TESTS "Build the unit tests" ON)
 option(DYRA_BUILD_BENCH "Build the benchmarks" ON)
 option(DYRA_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+# MPI (process-level parallelism for sweeps and gamma): on when an MPI implementation is found.
+find_package(MPI COMPONENTS C QUIET)
+option(DYRA_WITH_MPI "Build the MPI layer (mpirun -np K dyra sweep/gamma)" ${MPI_C_FOUND})
 option(DYRA_WITH_SUITESPARSE "Link SuiteSparse (no module uses it yet; see README)" OFF)
 
 if(DYRA_SANITIZE)
@@ -52,6 +55,7 @@ add_library(dyra
   src/montecarlo.cpp
   src/refine.cpp
   src/certify.cpp
+  src/distributed.cpp
   src/sweep.cpp
   src/io/config.cpp
   src/io/delta_file.cpp
@@ -65,6 +69,14 @@ target_link_libraries(dyra PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123::Rand
 target_compile_options(dyra PRIVATE -Wall -Wextra -Wpedantic)
 if(DYRA_WITH_SUITESPARSE)
   target_link_libraries(dyra PRIVATE SuiteSparse::CHOLMOD)
+endif()
+if(DYRA_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  target_link_libraries(dyra PUBLIC MPI::MPI_C)
+  target_compile_definitions(dyra PUBLIC DYRA_WITH_MPI)
+  message(STATUS "dyra: MPI layer on (${MPI_C_LIBRARIES})")
+else()
+  message(STATUS "dyra: MPI layer off")
 endif()
 
 add_executable(dyra_cli src/cli/main.cpp src/cli/worst_case.cpp src/cli/certify.cpp)

@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libnlopt-dev libnlopt-cxx-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libtbb-dev librandom123-dev libgtest-dev libgmock-dev libbenchmark-dev
   libslicot-dev liblapack-dev libblas-dev libsuitesparse-dev gnuplot-nox
+  libopenmpi-dev openmpi-bin
 )
 missing=()
 for p in "${packages[@]}"; do

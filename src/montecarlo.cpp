@@ -51,6 +51,9 @@ bool MonteCarloOptions::IsValid(std::string* error) const {
       return fail(fmt::format("sampling.delta: expected 0 < delta < 1, got {}", delta));
   }
   if (threads < 0) return fail(fmt::format("threads: expected >= 0, got {}", threads));
+  if (range_end < range_begin || (range_end > 0 && range_end > sample_count()))
+    return fail(fmt::format("range: expected 0 <= begin <= end <= {} samples, got [{}, {})", sample_count(),
+                            range_begin, range_end));
   if (keep_best < 1 || keep_best > 1000) return fail(fmt::format("keep_best: expected 1..1000, got {}", keep_best));
   return hinf.IsValid(error);
 }
@@ -323,9 +326,11 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
                                   std::max<std::size_t>(summary.threads, tbb::info::default_concurrency()));
   // Warm start: these samples first, so the threads begin with a running maximum.
+  const std::uint64_t begin = options.range_begin;
+  const std::uint64_t end = options.range_end > 0 ? options.range_end : summary.samples;
   std::vector<std::uint64_t> warm;
   for (std::uint64_t i : options.warm_start_indices)
-    if (i < summary.samples) warm.push_back(i);
+    if (i >= begin && i < end) warm.push_back(i);
   std::sort(warm.begin(), warm.end());
   warm.erase(std::unique(warm.begin(), warm.end()), warm.end());
   Accumulator warm_accumulator(keep);
@@ -338,7 +343,7 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
 
   tbb::task_arena arena(summary.threads);
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, summary.samples, 64),
+    tbb::parallel_for(tbb::blocked_range<std::uint64_t>(begin, end, 64),
                       [&](const tbb::blocked_range<std::uint64_t>& range) {
                         Worker& worker = workers.local();
                         for (std::uint64_t i = range.begin(); i != range.end(); ++i)
@@ -354,7 +359,7 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
   summary.norms_computed = total.norms_computed;
   summary.certified = total.certified;
   summary.peak_records = total.peak_records;
-  summary.samples_checked = summary.samples;
+  summary.samples_checked = end - begin;
   summary.unstable = total.unstable;
   summary.best_abscissae = total.abscissae.items();
   if (total.unstable == 0) summary.best_norms = total.norms.items();
@@ -365,10 +370,11 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
     summary.worst_index = total.first_unstable;
     if (options.stop_at_first_unstable) {
       // Every sample before the first unstable one was checked; later ones may or may not have been.
-      summary.samples_checked = total.first_unstable + 1;
-      summary.stopped_early = summary.samples_checked < summary.samples;
+      summary.samples_checked = total.first_unstable + 1 - begin;
+      summary.stopped_early = summary.samples_checked < end - begin;
       summary.unstable = 1;
-      summary.ill_posed = 0;  // recounted below for the one sample
+      summary.ill_posed = 0;           // recounted below for the one sample
+      summary.best_abscissae.clear();  // which samples were checked depends on timing
     }
   } else if (!total.norms.empty()) {
     summary.status = MonteCarloStatus::kFinite;
@@ -380,13 +386,83 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
   }
   summary.worst_delta.resize(model.uncertainty().rows(), model.uncertainty().cols());
   SamplerWorkspace scratch;
-  sampler.sample(summary.worst_index, bounds, scratch, summary.worst_delta);
+  if (summary.status != MonteCarloStatus::kNotRun)
+    sampler.sample(summary.worst_index, bounds, scratch, summary.worst_delta);
   if (options.stop_at_first_unstable && total.unstable > 0) {
     SampleWorkspace ws(model, options.hinf);
     summary.ill_posed = check_sample(model, summary.worst_delta, ws).assembly == AssemblyStatus::kIllPosed;
   }
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
+}
+
+MonteCarloSummary merge_monte_carlo(const DualYoulaModel& model, const std::vector<MonteCarloSummary>& parts) {
+  if (parts.empty()) throw std::invalid_argument("merge_monte_carlo: no parts");
+  MonteCarloSummary m = parts.front();
+  m.options.range_begin = m.options.range_end = 0;
+  const std::size_t keep = static_cast<std::size_t>(m.options.keep_best);
+  RankedList norms(keep), abscissae(keep);
+  std::uint64_t first_unstable = kNoIndex, checked = 0;
+  bool any_unstable = false, have_best = false;
+  RankedSample best;
+  m.unstable = m.ill_posed = m.failed = m.norms_computed = m.certified = m.peak_records = 0;
+  m.seconds = 0.0;
+  m.cancelled = false;
+  for (const MonteCarloSummary& p : parts) {
+    m.unstable += p.unstable;
+    m.ill_posed += p.ill_posed;
+    m.failed += p.failed;
+    m.norms_computed += p.norms_computed;
+    m.certified += p.certified;
+    m.peak_records += p.peak_records;
+    m.seconds = std::max(m.seconds, p.seconds);
+    m.cancelled = m.cancelled || p.cancelled;
+    checked += p.samples_checked;
+    for (const RankedSample& r : p.best_norms) norms.add(r);
+    for (const RankedSample& r : p.best_abscissae) abscissae.add(r);
+    if (p.status == MonteCarloStatus::kUnstable) {
+      any_unstable = true;
+      first_unstable = std::min(first_unstable, p.worst_index);
+    } else if (p.status == MonteCarloStatus::kFinite) {
+      const RankedSample candidate{p.worst_index, p.gamma_hat, p.peak_frequency};
+      if (!have_best || RankedList::before(candidate, best)) best = candidate, have_best = true;
+    }
+  }
+  m.best_abscissae = abscissae.items();
+  m.best_norms.clear();
+  m.samples_checked = checked;
+  m.stopped_early = false;
+  const UncertaintyBounds bounds = m.bounds;
+  const DeltaSampler sampler(model.uncertainty(), m.options.seed);
+  SamplerWorkspace scratch;
+  m.worst_delta.resize(model.uncertainty().rows(), model.uncertainty().cols());
+  if (any_unstable) {
+    m.status = MonteCarloStatus::kUnstable;
+    m.gamma_hat = std::numeric_limits<double>::infinity();
+    m.q_bound = 0.0;
+    m.peak_frequency = std::numeric_limits<double>::quiet_NaN();
+    m.worst_index = first_unstable;
+    sampler.sample(m.worst_index, bounds, scratch, m.worst_delta);
+    if (m.options.stop_at_first_unstable) {
+      m.samples_checked = first_unstable + 1;
+      m.stopped_early = m.samples_checked < m.samples;
+      m.unstable = 1;
+      m.best_abscissae.clear();
+      SampleWorkspace ws(model, m.options.hinf);
+      m.ill_posed = check_sample(model, m.worst_delta, ws).assembly == AssemblyStatus::kIllPosed;
+    }
+  } else if (have_best) {
+    m.status = MonteCarloStatus::kFinite;
+    m.best_norms = norms.items();
+    m.gamma_hat = best.value;
+    m.q_bound = 1.0 / best.value;
+    m.worst_index = best.index;
+    m.peak_frequency = best.frequency;
+    sampler.sample(m.worst_index, bounds, scratch, m.worst_delta);
+  } else {
+    m.status = MonteCarloStatus::kNotRun;
+  }
+  return m;
 }
 
 }  // namespace dyra

@@ -81,6 +81,31 @@ std::vector<double> spaced_values(double from, double to, int steps, bool logari
   return v;
 }
 
+bool run_sweep_point(const SweepGrid& grid, const SweepPointBuilder& build, const SweepOptions& options,
+                     std::size_t index, std::uint64_t* warm_index, SweepPointResult& result) {
+  result = SweepPointResult{};
+  result.index = index;
+  result.coordinates = grid.coordinates(index);
+  const SweepPoint point = build(result.coordinates);
+  MonteCarloOptions mc = options.monte_carlo;
+  mc.cancel = options.cancel;
+  if (options.warm_start && warm_index) mc.warm_start_indices = {*warm_index};
+  if (options.refine) {
+    result.refinement = refine_worst_case(point.model, point.bounds, mc, options.refine_options);
+    result.refined = true;
+    result.summary = result.refinement.monte_carlo;
+  } else {
+    result.summary = run_monte_carlo(point.model, point.bounds, mc);
+  }
+  if (result.summary.cancelled) return false;
+  if (options.certify) {
+    result.certification = certify_upper_bound(point.model, point.bounds, options.certify_options);
+    result.certified = true;
+  }
+  if (warm_index) *warm_index = result.summary.worst_index;
+  return true;
+}
+
 bool run_sweep(const SweepGrid& grid, const SweepPointBuilder& build, const SweepOptions& options,
                const std::vector<bool>& done, const std::function<void(const SweepPointResult&)>& on_point) {
   const std::size_t n = grid.size();
@@ -90,24 +115,7 @@ bool run_sweep(const SweepGrid& grid, const SweepPointBuilder& build, const Swee
     if (i < done.size() && done[i]) continue;
     if (options.cancel && options.cancel->load()) return false;
     SweepPointResult result;
-    result.index = i;
-    result.coordinates = grid.coordinates(i);
-    const SweepPoint point = build(result.coordinates);
-    MonteCarloOptions mc = options.monte_carlo;
-    mc.cancel = options.cancel;
-    if (options.warm_start && have_previous) mc.warm_start_indices = {previous_worst};
-    if (options.refine) {
-      result.refinement = refine_worst_case(point.model, point.bounds, mc, options.refine_options);
-      result.refined = true;
-      result.summary = result.refinement.monte_carlo;
-    } else {
-      result.summary = run_monte_carlo(point.model, point.bounds, mc);
-    }
-    if (result.summary.cancelled) return false;
-    if (options.certify) {
-      result.certification = certify_upper_bound(point.model, point.bounds, options.certify_options);
-      result.certified = true;
-    }
+    if (!run_sweep_point(grid, build, options, i, have_previous ? &previous_worst : nullptr, result)) return false;
     previous_worst = result.summary.worst_index;
     have_previous = true;
     on_point(result);

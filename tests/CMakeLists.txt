@@ -16,6 +16,7 @@ set(DYRA_TESTS
   test_montecarlo
   test_refine
   test_certify
+  test_distributed
   test_allocation
   test_config
   test_sweep

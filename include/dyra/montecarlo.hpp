@@ -45,6 +45,9 @@ struct MonteCarloOptions {
   // starts of worst-case refinement). Certificates are issued against the keep_best-th largest norm,
   // so both lists are exact; 1 is plain Algorithm 1.
   int keep_best = 1;
+  // Evaluate only the samples [range_begin, range_end) of the run (both 0: all of them), for one run
+  // split across processes; merge_monte_carlo combines the parts into the whole run's summary.
+  std::uint64_t range_begin = 0, range_end = 0;
   // Checked between samples; when it becomes true the run stops and reports cancelled.
   const std::atomic<bool>* cancel = nullptr;
   HinfOptions hinf;
@@ -116,7 +119,8 @@ struct MonteCarloSummary {
   Matrix worst_delta;
   // The options.keep_best largest values, largest first, ties to the lower index. Norms cover the
   // stable samples (empty once a sample destabilizes, in the certified method); abscissae cover
-  // every checked sample. Like the results above, they do not depend on the thread count.
+  // every sample (empty when stop_at_first_unstable stopped the run). Like the results above, they do not depend on the
+  // thread count.
   std::vector<RankedSample> best_norms, best_abscissae;
   double seconds = 0.0;
   int threads = 0;
@@ -172,5 +176,10 @@ struct AnalysisPoint {
 
 MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const UncertaintyBounds& bounds,
                                   const MonteCarloOptions& options);
+
+// The summary of the whole run from the summaries of disjoint sample ranges that cover it (in any
+// order): every result equals the single run's, exactly; seconds is the slowest part's, and the
+// engine counters are sums.
+MonteCarloSummary merge_monte_carlo(const DualYoulaModel& model, const std::vector<MonteCarloSummary>& parts);
 
 }  // namespace dyra

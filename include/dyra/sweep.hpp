@@ -65,6 +65,12 @@ struct SweepPointResult {
   CertifySummary certification;  // when certified
 };
 
+// One point: Algorithm 1 (or refinement) and certification as the options say. `warm_index`, when
+// given, is the neighbour's worst sample on entry and this point's on return. Returns false when
+// cancelled (the result is then incomplete).
+bool run_sweep_point(const SweepGrid& grid, const SweepPointBuilder& build, const SweepOptions& options,
+                     std::size_t index, std::uint64_t* warm_index, SweepPointResult& result);
+
 // Runs every point whose `done[index]` is false, in index order, calling `on_point` after each.
 // Returns false when cancelled (the interrupted point is not reported).
 bool run_sweep(const SweepGrid& grid, const SweepPointBuilder& build, const SweepOptions& options,

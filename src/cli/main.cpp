@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "dyra/distributed.hpp"
 #include "dyra/dual_youla.hpp"
 #include "dyra/hinf.hpp"
 #include "dyra/io/config.hpp"
@@ -52,7 +53,8 @@ json gamma_json(const dyra::Config& config, const dyra::MonteCarloSummary& s) {
   j["certified"] = s.certified;
   j["peak_records"] = s.peak_records;
   j["seconds"] = s.seconds;
-  j["threads"] = s.threads;
+  j["threads"] = s.threads;  // per rank
+  j["ranks"] = dyra::Cluster::size();
   j["seed"] = s.options.seed;
   j["version"] = dyra::version();
   return j;
@@ -61,7 +63,8 @@ json gamma_json(const dyra::Config& config, const dyra::MonteCarloSummary& s) {
 int run_gamma(const CommonOptions& common, const GammaOptions& options) {
   const dyra::Config config = load(common, &options);
   const dyra::DualYoulaModel model = config.make_model();
-  const dyra::MonteCarloSummary s = dyra::run_monte_carlo(model, config.bounds, config.monte_carlo);
+  const dyra::MonteCarloSummary s = dyra::run_monte_carlo_distributed(model, config.bounds, config.monte_carlo);
+  if (dyra::Cluster::rank() != 0) return 0;  // rank 0 reports the merged run
   if (!options.worst_delta.empty()) {
     dyra::write_delta_file(options.worst_delta, s.worst_delta,
                            fmt::format("dyra {} worst sample {} of {} (seed {})\nconfig {} (hash {})", dyra::version(),
@@ -197,26 +200,40 @@ int run_sweep_command(const CommonOptions& common, const GammaOptions& options, 
   if (!parent.empty() && !std::filesystem::is_directory(parent)) {
     throw dyra::ConfigError(fmt::format("--out {}: directory '{}' does not exist", out, parent.string()));
   }
-  // Validate every point's model before writing anything.
+  // Validate every point's model before writing anything (every rank: each builds its own points).
   const std::size_t n = config.sweep.size();
   for (std::size_t i = 0; i < n; ++i) (void)config.at(config.sweep.coordinates(i)).make_model();
 
+  // Rank 0 owns the file: resume state, header, rows. The others learn which points are left.
+  const bool writer = dyra::Cluster::rank() == 0;
   dyra::SweepCsvState state;
   state.done.assign(n, false);
-  if (cli.resume && std::filesystem::exists(out)) {
-    state = dyra::read_sweep_csv(out, config);
-    std::filesystem::resize_file(out, state.valid_bytes);  // drop a row cut short by a kill
-  } else if (std::filesystem::exists(out)) {
-    throw dyra::ConfigError(
-        fmt::format("--out {}: the file exists; pass --resume to continue it, or choose another", out));
-  } else {
-    dyra::write_file_atomically(out, dyra::sweep_csv_header(config) + dyra::sweep_csv_columns(config));
+  std::optional<dyra::SweepCsvAppender> appender;
+  if (writer) {
+    try {
+      if (cli.resume && std::filesystem::exists(out)) {
+        state = dyra::read_sweep_csv(out, config);
+        std::filesystem::resize_file(out, state.valid_bytes);  // drop a row cut short by a kill
+      } else if (std::filesystem::exists(out)) {
+        throw dyra::ConfigError(
+            fmt::format("--out {}: the file exists; pass --resume to continue it, or choose another", out));
+      } else {
+        dyra::write_file_atomically(out, dyra::sweep_csv_header(config) + dyra::sweep_csv_columns(config));
+      }
+      appender.emplace(out);
+    } catch (const std::exception& e) {
+      if (!dyra::Cluster::distributed()) throw;
+      dyra::Cluster::abort(fmt::format("dyra: error: {}", e.what()), kExitUsage);
+    }
   }
-  dyra::SweepCsvAppender appender(out);
+  std::string done_bits(n, '0');
+  for (std::size_t i = 0; i < n; ++i) done_bits[i] = state.done[i] ? '1' : '0';
+  dyra::Cluster::broadcast(done_bits);
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < n; ++i)
+    if (done_bits[i] == '0') todo.push_back(i);
 
-  const bool show = cli.progress || (!cli.quiet && ::isatty(STDERR_FILENO));
-  std::size_t remaining = 0;
-  for (bool d : state.done) remaining += !d;
+  const bool show = writer && (cli.progress || (!cli.quiet && ::isatty(STDERR_FILENO)));
   std::size_t finished = 0;
   std::uint64_t samples = 0;
   const auto start = std::chrono::steady_clock::now();
@@ -230,25 +247,39 @@ int run_sweep_command(const CommonOptions& common, const GammaOptions& options, 
   sweep_options.certify = config.sweep_certify;
   sweep_options.refine_options.threads = config.monte_carlo.threads;
   sweep_options.cancel = &g_interrupted;
-  const bool complete = dyra::run_sweep(
-      config.sweep,
-      [&](const std::vector<double>& coordinates) {
-        const dyra::Config point = config.at(coordinates);
-        return dyra::SweepPoint{point.make_model(), point.bounds};
+  const dyra::SweepPointBuilder build = [&](const std::vector<double>& coordinates) {
+    const dyra::Config point = config.at(coordinates);
+    return dyra::SweepPoint{point.make_model(), point.bounds};
+  };
+  // Each process computes on one thread at a time, so one warm-start index per process suffices.
+  std::uint64_t warm = 0;
+  bool have_warm = false;
+  const bool complete = dyra::run_items_distributed(
+      todo,
+      [&](std::size_t index) {
+        dyra::SweepPointResult r;
+        if (!dyra::run_sweep_point(config.sweep, build, sweep_options, index, have_warm ? &warm : nullptr, r))
+          return std::string();
+        warm = r.summary.worst_index;
+        have_warm = true;
+        // The samples checked ride along after the row, for the progress line.
+        return dyra::sweep_csv_row(r) + std::to_string(r.summary.samples_checked);
       },
-      sweep_options, state.done,
-      [&](const dyra::SweepPointResult& r) {
-        appender.append(dyra::sweep_csv_row(r));
+      [&](std::size_t, const std::string& text) {
+        const std::size_t end_of_row = text.rfind('\n') + 1;
+        appender->append(text.substr(0, end_of_row));
         ++finished;
-        samples += r.summary.samples_checked;
+        samples += std::stoull(text.substr(end_of_row));
         if (show) {
           const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-          const double eta = elapsed / finished * (remaining - finished);
-          std::fprintf(stderr, "\r  %zu/%zu points  %.0f samples/s  elapsed %s  ETA %s   ", finished, remaining,
+          const double eta = elapsed / finished * (todo.size() - finished);
+          std::fprintf(stderr, "\r  %zu/%zu points  %.0f samples/s  elapsed %s  ETA %s   ", finished, todo.size(),
                        samples / std::max(elapsed, 1e-9), duration_text(elapsed).c_str(), duration_text(eta).c_str());
           std::fflush(stderr);
         }
-      });
+      },
+      &g_interrupted);
+  if (!writer) return complete ? 0 : 130;
   if (show) std::fprintf(stderr, "\n");
   if (!complete) {
     std::fprintf(stderr,
@@ -256,7 +287,9 @@ int run_sweep_command(const CommonOptions& common, const GammaOptions& options, 
                  finished, out.c_str());
     return 130;
   }
-  if (!cli.quiet) fmt::print("dyra sweep: {} points in {} ({} new)\n", n, out, finished);
+  if (!cli.quiet)
+    fmt::print("dyra sweep: {} points in {} ({} new{})\n", n, out, finished,
+               dyra::Cluster::distributed() ? fmt::format(", {} ranks", dyra::Cluster::size()) : "");
   return 0;
 }
 
@@ -275,6 +308,10 @@ int run_plot(const std::string& csv, const std::string& png, const std::string& 
 }  // namespace
 
 int main(int argc, char** argv) {
+  dyra::Cluster::init(&argc, &argv);
+  struct Finalize {
+    ~Finalize() { dyra::Cluster::finalize(); }
+  } finalize;
   CLI::App app{"dyra: double-Youla robustness analyzer (gamma_S of the dual-Youla parameter S(Delta))"};
   app.set_version_flag("--version", std::string(dyra::version()));
   app.require_subcommand(1);
@@ -380,6 +417,11 @@ int main(int argc, char** argv) {
     return kExitUsage;
   }
 
+  // Under mpirun, gamma (without --bracket) and sweep spread their work over the ranks; every other
+  // command runs on rank 0 alone.
+  const bool spread = (*gamma && !bracket) || *sweep;
+  if (dyra::Cluster::rank() != 0 && !spread) return 0;
+  const bool report = dyra::Cluster::rank() == 0;  // one copy of each error message
   try {
     if (*gamma) return bracket ? run_bracket(common, gamma_options) : run_gamma(common, gamma_options);
     if (*certify) return run_certify(common);
@@ -390,13 +432,14 @@ int main(int argc, char** argv) {
     if (*refine) return run_refine(common, gamma_options, refine_cli);
     if (*margin) return run_margin(common, gamma_options, margin_cli);
   } catch (const dyra::ConfigError& e) {
-    std::fprintf(stderr, "dyra: error: %s\n", e.what());
+    if (report) std::fprintf(stderr, "dyra: error: %s\n", e.what());
     return kExitUsage;
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "dyra: error: %s\n", e.what());
+    if (report) std::fprintf(stderr, "dyra: error: %s\n", e.what());
     return kExitUsage;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "dyra: error: %s\n", e.what());
+    std::fprintf(stderr, "dyra: error (rank %d): %s\n", dyra::Cluster::rank(), e.what());
+    if (dyra::Cluster::distributed()) dyra::Cluster::abort("dyra: ending every rank", 1);
     return 1;
   }
   return 0;
