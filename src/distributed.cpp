@@ -200,6 +200,7 @@ constexpr int kTagRequest = 1, kTagWork = 2, kTagResult = 3;
 
 // Rank 0's bookkeeping: the next item to hand out, the results waiting for in-order delivery.
 struct Dispatcher {
+  Dispatcher(const std::vector<std::size_t>& items, const std::atomic<bool>* stop) : todo(items), cancel(stop) {}
   const std::vector<std::size_t>& todo;
   const std::atomic<bool>* cancel;
   std::mutex mutex;
@@ -270,7 +271,7 @@ bool run_items_distributed(const std::vector<std::size_t>& todo, const std::func
     }
   }
   // Rank 0: dispatch to the workers from this thread, compute in a second one, deliver in order.
-  Dispatcher d{todo, cancel};
+  Dispatcher d(todo, cancel);
   std::thread local([&] {
     for (std::uint64_t item = d.take(); item != kStop; item = d.take()) {
       d.store(static_cast<std::size_t>(item), compute(static_cast<std::size_t>(item)));
