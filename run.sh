@@ -15,7 +15,7 @@ elif [[ "$1" == "figures" ]]; then
   # The paper's Figures 6-8 at p = 0.9999, delta = 1e-4. Each sweep resumes where it stopped, so an
   # interrupted run picks up on the next call. Pass further options (e.g. --threads 8) after "figures".
   shift
-  for fig in fig6a fig6b fig7 fig8_aid fig8_sid fig8_ds; do
+  for fig in fig6a fig6b fig7 fig7_certified fig8_aid fig8_sid fig8_ds; do
     echo "== $fig"
     ./build/dyra sweep --config "configs/$fig.toml" --out "results/$fig.csv" --resume "$@"
     ./build/dyra plot "results/$fig.csv" --out "results/$fig.png"
