@@ -265,6 +265,7 @@ CertifySummary certify_upper_bound(const DualYoulaModel& model, const Uncertaint
     summary.q_bound = 0.0;
     return finish();
   }
+  if (options.robust_stability_only) return finish();  // status stays "not run" for gamma_upper
 
   // g(gamma) = min_d ||D T_gamma D^-1|| - threshold is continuous and decreasing in gamma (the r rows
   // shrink). Bracket it, then close the bracket by the Illinois variant of regula falsi in log gamma:

@@ -409,6 +409,7 @@ TEST(CliMargin, PlanarElbowMarginsAndTheirWitness) {
   EXPECT_LE(upper - lower, 1e-4 * upper);
   EXPECT_LE(lower, 0.866192);  // the eigenvalue-disk bound 0.8661909 (tests/test_refine.cpp)
   EXPECT_GE(upper, 0.866190);
+  EXPECT_TRUE(j["lower_certified"].get<bool>()) << "the lower end is proven robustly stable";
   const CliRun e = run("eval --config " + config("elbow_aid") + " --set uncertainty.alpha_Psi=0" +
                        j["eval_overrides"].get<std::string>() + " --delta " + delta + " --json");
   ASSERT_EQ(e.status, 0) << e.err;
@@ -425,11 +426,21 @@ TEST(CliMargin, PlanarElbowMarginsAndTheirWitness) {
 }
 
 TEST(CliMargin, NothingFoundUpToTheEndIsSaidPlainly) {
-  const CliRun r = run("margin --config " + config("elbow_aid") +
-                       " --set uncertainty.alpha_Psi=0 --axis uncertainty.alpha_M --to 0.5");
-  ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find("none found up to 0.5"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("not a"), std::string::npos) << r.out;
+  // Below the elbow's margin 0.866 the scaled small-gain test proves robust stability...
+  const CliRun proven = run("margin --config " + config("elbow_aid") +
+                            " --set uncertainty.alpha_Psi=0 --axis uncertainty.alpha_M --to 0.5");
+  ASSERT_EQ(proven.status, 0) << proven.err;
+  EXPECT_NE(proven.out.find("none found up to 0.5"), std::string::npos) << proven.out;
+  EXPECT_NE(proven.out.find("proven"), std::string::npos) << proven.out;
+  // ... at 2.5 times the AID bounds (margin 2.53) it cannot: then it is only a search result.
+  const CliRun searched = run("margin --config " + config("elbow_aid") + " --axis uncertainty.scale --to 2.5 --json");
+  ASSERT_EQ(searched.status, 0) << searched.err;
+  const auto j = nlohmann::json::parse(searched.out);
+  EXPECT_EQ(j["status"], "not_found");
+  EXPECT_FALSE(j["lower_certified"].get<bool>());
+  EXPECT_GE(j["lower_certificate_value"].get<double>(), 1.0);
+  const CliRun human = run("margin --config " + config("elbow_aid") + " --axis uncertainty.scale --to 2.5");
+  EXPECT_NE(human.out.find("not a proof"), std::string::npos) << human.out;
 }
 
 TEST(CliMargin, BadAxesAndRangesAreErrors) {

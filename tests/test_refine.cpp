@@ -291,6 +291,10 @@ TEST(Margin, SingleJointMarginsEqualTheCharacteristicPolynomialBounds) {
     ASSERT_EQ(m.status, MarginStatus::kBracketed);
     EXPECT_TRUE(RelativeNear(m.upper, c.expected, 1e-6)) << "along " << (c.along_m ? "alpha_M" : "alpha_Psi");
     EXPECT_LE(m.lower, c.expected * (1 + 1e-9));
+    // A real scalar's margin 1 exceeds the complex radius, so the lower end cannot be proven
+    // along alpha_M; along alpha_Psi (radius Kd, a real crossing at w = 0) it can.
+    if (c.along_m && c.other == 0.0) EXPECT_FALSE(m.lower_certified);
+    if (!c.along_m) EXPECT_TRUE(m.lower_certified);
     SampleWorkspace ws(single_joint(kp, kd), {});
     EXPECT_FALSE(check_sample(single_joint(kp, kd), m.witness, ws).stable);
   }
@@ -317,6 +321,10 @@ TEST(Margin, PlanarElbowInertiaMarginEqualsTheEigenvalueDiskBound) {
       o);
   ASSERT_EQ(m.status, MarginStatus::kBracketed);
   EXPECT_TRUE(RelativeNear(m.upper, exact, 1e-6));
+  // Complex and real 2x2 Delta_M reach the same eigenvalue disk, so the small-gain test proves the
+  // lower end: the bracket holds the margin for certain.
+  EXPECT_TRUE(m.lower_certified);
+  EXPECT_LT(m.lower_certificate_value, 1.0);
 }
 
 TEST(Margin, ReportsWhenNothingDestabilizesUpToTheEnd) {

@@ -30,6 +30,8 @@ struct CertifyOptions {
   double certificate_margin = 1e-9;
   double scaling_tolerance = 1e-10;   // NLopt xtol_rel on log d
   int max_scaling_evaluations = 500;  // per gamma
+  // Stop after the robust stability test (gamma -> inf); gamma_upper is then not computed.
+  bool robust_stability_only = false;
   HinfOptions hinf = tight_hinf();
 
   bool IsValid(std::string* error) const;

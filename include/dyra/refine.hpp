@@ -157,6 +157,9 @@ struct MarginOptions {
   std::uint64_t seed = 1;
   int threads = 0;
   LocalSearchOptions local;
+  // Try to prove the lower end robustly stable with the scaled small-gain test (certify.hpp): when
+  // it passes, no Delta in the balls destabilizes there, constant or time-varying.
+  bool certify_lower = true;
 
   bool IsValid(std::string* error) const;
 };
@@ -176,6 +179,10 @@ struct MarginSummary {
   Matrix witness;  // destabilizing at `upper`
   double witness_abscissa = std::numeric_limits<double>::quiet_NaN();
   UncertaintyBounds witness_bounds;
+  // The lower end proven robustly stable (scaled small gain; for time-varying Delta too), and the
+  // test's value min_d ||D A T11 D^-1||_inf there (< 1 proves it).
+  bool lower_certified = false;
+  double lower_certificate_value = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t evaluations = 0;  // abscissa evaluations: screening plus local searches
   int searches = 0;               // parameter values examined
   double seconds = 0.0;

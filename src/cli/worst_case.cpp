@@ -194,6 +194,8 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
     j["margin"] = json_number(m.status == MarginStatus::kBracketed ? m.upper : std::nan(""));
     j["relative_tolerance"] = options.relative_tolerance;
     j["witness_abscissa"] = json_number(m.witness_abscissa);
+    j["lower_certified"] = m.lower_certified;
+    j["lower_certificate_value"] = json_number(m.lower_certificate_value);
     j["witness"] = m.witness.size() > 0 ? matrix_json(m.witness) : json(nullptr);
     j["witness_bounds"] =
         m.witness.size() > 0 ? json{m.witness_bounds.alpha_M, m.witness_bounds.alpha_Psi} : json(nullptr);
@@ -214,15 +216,24 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
                  (m.upper - m.lower) / m.upper);
       fmt::print("  upper end     a destabilizing Delta exists at {:.10g} (witness abscissa {:.3e})\n", m.upper,
                  m.witness_abscissa);
-      fmt::print("  lower end     no destabilizing Delta found at {:.10g} (a search result, not a proof)\n", m.lower);
+      if (m.lower_certified)
+        fmt::print(
+            "  lower end     robustly stable at {:.10g}, proven: scaled small gain {:.6g} < 1 (time-varying\n"
+            "                Delta too), so the margin lies in the bracket for certain\n",
+            m.lower, m.lower_certificate_value);
+      else
+        fmt::print(
+            "  lower end     no destabilizing Delta found at {:.10g} (a search result, not a proof: the\n"
+            "                scaled small-gain test gives {:.6g} >= 1)\n",
+            m.lower, m.lower_certificate_value);
       break;
     case MarginStatus::kUnstableAtFrom:
       fmt::print("  margin        <= {:.10g}: a destabilizing Delta exists already at --from\n", m.upper);
       break;
     case MarginStatus::kNotFound:
-      fmt::print("  margin        none found up to {:.10g}: no destabilizing Delta turned up (a search result, not a\n",
-                 m.lower);
-      fmt::print("                proof of robust stability)\n");
+      fmt::print("  margin        none found up to {:.10g}: no destabilizing Delta turned up{}\n", m.lower,
+                 m.lower_certified ? "; robust stability there is proven (scaled small gain)"
+                                   : " (a search result, not a proof of robust stability)");
       break;
     case MarginStatus::kNotRun:
       break;
