@@ -302,18 +302,39 @@ HinfSummary HinfSolver::iterate(const StateSpace& sys, const Eigen::Ref<const Co
     }
   };
   consider(0.0);
-  // Every pole's natural and damped frequency, not only Bruinsma-Steinbuch's most resonant one: a
-  // start at sigma_max(D) when a finite peak exceeds it leaves R = gamma^2 I - D^T D near singular,
-  // and the Hamiltonian test at that level can then miss the peak. n cheap evaluations avoid it.
+  // Bruinsma-Steinbuch's start: the pole with the largest |Im / (Re |lambda|)| (the most resonant),
+  // else the largest |lambda|. Its damped frequency is tried too; the iteration does the rest.
+  Index pick = -1;
+  double best_score = -1.0;
+  bool any_complex = false;
+  for (Index i = 0; i < poles.size(); ++i) any_complex = any_complex || poles[i].imag() != 0.0;
   for (Index i = 0; i < poles.size(); ++i) {
-    if (poles[i].imag() < 0.0) continue;  // its conjugate gives the same frequencies
     const double magnitude = std::abs(poles[i]);
     if (magnitude == 0.0) continue;
-    bool repeated = false;  // a repeated pole (common in block-diagonal loops) adds nothing
-    for (Index j = 0; j < i && !repeated; ++j) repeated = std::abs(poles[j] - poles[i]) <= 1e-12 * magnitude;
-    if (repeated) continue;
-    consider(magnitude);
-    if (poles[i].imag() != 0.0 && poles[i].imag() != magnitude) consider(poles[i].imag());
+    const double score = any_complex ? std::abs(poles[i].imag() / (poles[i].real() * magnitude)) : magnitude;
+    if (score > best_score) {
+      best_score = score;
+      pick = i;
+    }
+  }
+  if (pick >= 0) {
+    consider(std::abs(poles[pick]));
+    if (poles[pick].imag() != 0.0) consider(std::abs(poles[pick].imag()));
+  }
+  // A start at (or just above) sigma_max(D) leaves R = gamma^2 I - D^T D near singular, and the
+  // Hamiltonian test at that level can miss a finite peak that exceeds it only slightly. Then try
+  // every pole's natural and damped frequency (n cheap evaluations) before iterating.
+  if (gamma_lb <= response_.gain_at_infinity() * (1.0 + 1e-3)) {
+    for (Index i = 0; i < poles.size(); ++i) {
+      if (poles[i].imag() < 0.0) continue;  // its conjugate gives the same frequencies
+      const double magnitude = std::abs(poles[i]);
+      if (magnitude == 0.0) continue;
+      bool repeated = false;  // a repeated pole (common in block-diagonal loops) adds nothing
+      for (Index j = 0; j < i && !repeated; ++j) repeated = std::abs(poles[j] - poles[i]) <= 1e-12 * magnitude;
+      if (repeated) continue;
+      consider(magnitude);
+      if (poles[i].imag() != 0.0 && poles[i].imag() != magnitude) consider(poles[i].imag());
+    }
   }
   for (double w : start_frequencies_)
     if (w >= 0.0 && std::isfinite(w)) consider(w);

@@ -84,7 +84,7 @@ class HinfSolver {
   // The same from the (2n + m + p) even pencil, used when gamma is so close to sigma_max(D) that
   // R = gamma^2 I - D^T D is ill-conditioned and the Hamiltonian would lose the crossings.
   bool pencil_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out);
-  static constexpr double kPencilThreshold = 1e-3;  // on 1 - (sigma_max(D) / gamma)^2
+  static constexpr double kPencilThreshold = 1e-6;  // on 1 - (sigma_max(D) / gamma)^2
   // Best sigma_max over the candidates and the geometric midpoints between neighbours.
   double best_over_candidates(const std::vector<double>& candidates, double* best_frequency);
 
