@@ -1,4 +1,4 @@
-// dyra command-line interface: gamma, eval, table.
+// dyra command-line interface: gamma (and --bracket), eval, table, sweep, plot, refine, margin, certify.
 
 #include <fmt/format.h>
 #include <unistd.h>
