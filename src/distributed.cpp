@@ -102,7 +102,7 @@ void Cluster::broadcast(std::string& bytes) {
 }
 
 void Cluster::abort(const std::string& message, int code) {
-  std::fprintf(stderr, "%s\n", message.c_str());
+  if (!message.empty()) std::fprintf(stderr, "%s\n", message.c_str());
   std::fflush(stderr);
 #ifdef DYRA_WITH_MPI
   if (g_mpi) MPI_Abort(MPI_COMM_WORLD, code);

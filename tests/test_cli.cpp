@@ -645,6 +645,16 @@ TEST(CliMpi, SweepOnTwoRanksWritesTheSameRowsAndResumes) {
   EXPECT_EQ(rows_of(slurp(parallel)), rows_of(slurp(serial)));
 }
 
+TEST(CliMpi, BadInputEndsEveryRankWithStatus2) {
+  const CliRun r = run_mpi(2, "gamma --config " + config("elbow_aid") + " --set uncertainty.alpha_M=-1");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("uncertainty.alpha_M"), std::string::npos) << r.err;
+  const CliRun sweep =
+      run_mpi(2, "sweep --config " + sweep_config("mpi_bad.toml", 100) + " --out /nonexistent/dir/x.csv");
+  EXPECT_EQ(sweep.status, 2) << sweep.err;
+  EXPECT_NE(sweep.err.find("does not exist"), std::string::npos) << sweep.err;
+}
+
 // The pid of the dyra process that is `rank` of the run writing `marker` (found through /proc).
 pid_t find_rank(int rank, const std::string& marker) {
   for (const auto& entry : std::filesystem::directory_iterator("/proc")) {

@@ -25,7 +25,7 @@ class Cluster {
   static bool compiled_with_mpi();
   // Rank 0's `bytes` on every rank (a no-op on one rank).
   static void broadcast(std::string& bytes);
-  // Ends every rank with `code` (MPI_Abort), after printing `message` on this one.
+  // Ends every rank with `code` (MPI_Abort), after printing `message` (if any) on this one.
   [[noreturn]] static void abort(const std::string& message, int code);
 };
 

@@ -432,9 +432,14 @@ int main(int argc, char** argv) {
     if (*refine) return run_refine(common, gamma_options, refine_cli);
     if (*margin) return run_margin(common, gamma_options, margin_cli);
   } catch (const dyra::ConfigError& e) {
+    // Under MPI a rank that just returned would wait in MPI_Finalize for ranks waiting for it.
+    if (dyra::Cluster::distributed())
+      dyra::Cluster::abort(report ? fmt::format("dyra: error: {}", e.what()) : std::string(), kExitUsage);
     if (report) std::fprintf(stderr, "dyra: error: %s\n", e.what());
     return kExitUsage;
   } catch (const std::invalid_argument& e) {
+    if (dyra::Cluster::distributed())
+      dyra::Cluster::abort(report ? fmt::format("dyra: error: {}", e.what()) : std::string(), kExitUsage);
     if (report) std::fprintf(stderr, "dyra: error: %s\n", e.what());
     return kExitUsage;
   } catch (const std::exception& e) {
