@@ -122,9 +122,9 @@ struct ScalingSearch {
 
 // Minimizes the scaled norm over log d of the blocks from `first_free` on (earlier ones stay at
 // `start`), by Nelder-Mead: the function is convex in log d but not smooth, and has 1 or 2
-// variables. Stops as soon as the value drops below `stop` (a certificate is all that is asked).
+// variables.
 ScalingSearch minimize_scalings(ScaledNorm& norm, double gamma, std::vector<double> start, std::size_t first_free,
-                                double stop, const CertifyOptions& options) {
+                                const CertifyOptions& options) {
   ScalingSearch best;
   best.log_d = start;
   std::vector<double> d(start.size());
@@ -157,7 +157,6 @@ ScalingSearch minimize_scalings(ScaledNorm& norm, double gamma, std::vector<doub
   opt.set_upper_bounds(kLogScalingLimit);
   opt.set_xtol_abs(options.scaling_tolerance);
   opt.set_maxeval(options.max_scaling_evaluations);
-  opt.set_stopval(stop);
   opt.set_initial_step(1.0);
   std::vector<double> y(start.begin() + static_cast<std::ptrdiff_t>(first_free), start.end());
   for (double& v : y) v = std::clamp(v, -kLogScalingLimit, kLogScalingLimit);
@@ -256,7 +255,7 @@ CertifySummary certify_upper_bound(const DualYoulaModel& model, const Uncertaint
   }
 
   // Robust stability (gamma -> inf): only ratios of the d's matter, so the first stays at 1.
-  const ScalingSearch rs = minimize_scalings(norm, kInf, std::vector<double>(blocks.size(), 0.0), 1, -1.0, options);
+  const ScalingSearch rs = minimize_scalings(norm, kInf, std::vector<double>(blocks.size(), 0.0), 1, options);
   summary.robust_stability_value = rs.value;
   summary.robust_stability_scalings = report_scalings(blocks, rs.log_d);
   if (!(rs.value < threshold)) {
@@ -274,7 +273,7 @@ CertifySummary certify_upper_bound(const DualYoulaModel& model, const Uncertaint
   ScalingSearch certificate;
   double hi = kInf, lo = 0.0, g_hi = 0.0, g_lo = 0.0;
   auto g = [&](double gamma) {
-    const ScalingSearch s = minimize_scalings(norm, gamma, warm, 0, -1.0, options);
+    const ScalingSearch s = minimize_scalings(norm, gamma, warm, 0, options);
     ++summary.bisection_steps;
     warm = s.log_d;
     if (s.value < threshold) certificate = s;

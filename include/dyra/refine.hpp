@@ -59,7 +59,7 @@ struct WorstCaseWorkspace {
   SampleWorkspace sample;
   FrequencyResponse channel;  // T_Delta, reduced to Hessenberg form once
   StateSpace channel_system;
-  ComplexMatrix t, inner, gain_rhs, s, left;
+  ComplexMatrix t, inner, gain_rhs, s;
   Eigen::JacobiSVD<ComplexMatrix> svd;
   Eigen::EigenSolver<Matrix> eigen;
   Eigen::PartialPivLU<ComplexMatrix> vectors_lu;

@@ -182,9 +182,7 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
                   fmt::format("margin: destabilizing Delta at {} = {:.17g}", cli.axis, m.upper), sets);
   }
   if (common.json) {
-    json j;
-    j["config"] = base.path;
-    j["config_hash"] = base.hash;
+    json j = provenance_json(base);
     j["axis"] = cli.axis;
     j["from"] = options.from;
     j["to"] = json_number(options.to);
