@@ -30,6 +30,10 @@ find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 find_package(TBB REQUIRED)
 find_package(Random123 REQUIRED)
+# Robot models: Orocos KDL for the rigid-body dynamics, urdfdom to read URDF. kdl_parser is not
+# used: its Debian package pulls in ROS (98 packages); the URDF-to-chain step is in robot_file.cpp.
+find_package(orocos_kdl REQUIRED)
+find_package(urdfdom REQUIRED)
 if(DYRA_WITH_SUITESPARSE)
   find_package(SuiteSparse REQUIRED)
 endif()
@@ -57,7 +61,10 @@ add_library(dyra
   src/certify.cpp
   src/distributed.cpp
   src/sweep.cpp
+  src/robot.cpp
+  src/bounds.cpp
   src/io/config.cpp
+  src/io/robot_file.cpp
   src/io/delta_file.cpp
   src/io/csv.cpp
   src/io/sweep_csv.cpp
@@ -65,7 +72,9 @@ add_library(dyra
   ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
 target_include_directories(dyra PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dyra PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123::Random123
-                      tomlplusplus::tomlplusplus fmt::fmt NLopt::nlopt)
+                      tomlplusplus::tomlplusplus fmt::fmt NLopt::nlopt ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
+                      console_bridge)
+target_include_directories(dyra PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
 target_compile_options(dyra PRIVATE -Wall -Wextra -Wpedantic)
 if(DYRA_WITH_SUITESPARSE)
   target_link_libraries(dyra PRIVATE SuiteSparse::CHOLMOD)
@@ -79,7 +88,7 @@ else()
   message(STATUS "dyra: MPI layer off")
 endif()
 
-add_executable(dyra_cli src/cli/main.cpp src/cli/worst_case.cpp src/cli/certify.cpp)
+add_executable(dyra_cli src/cli/main.cpp src/cli/worst_case.cpp src/cli/certify.cpp src/cli/bounds.cpp)
 set_target_properties(dyra_cli PROPERTIES OUTPUT_NAME dyra)
 target_link_libraries(dyra_cli PRIVATE dyra CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_options(dyra_cli PRIVATE -Wall -Wextra)

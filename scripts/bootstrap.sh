@@ -10,6 +10,7 @@ packages=(
   libtbb-dev librandom123-dev libgtest-dev libgmock-dev libbenchmark-dev
   libslicot-dev liblapack-dev libblas-dev libsuitesparse-dev gnuplot-nox
   libopenmpi-dev openmpi-bin
+  liborocos-kdl-dev liburdfdom-dev
 )
 missing=()
 for p in "${packages[@]}"; do

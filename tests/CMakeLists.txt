@@ -17,6 +17,8 @@ set(DYRA_TESTS
   test_refine
   test_certify
   test_distributed
+  test_robot
+  test_bounds
   test_allocation
   test_config
   test_sweep

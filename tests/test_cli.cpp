@@ -716,3 +716,60 @@ steps = 16
 
 }  // namespace
 #endif
+
+namespace {
+
+std::string model(const char* name) { return std::string(DYRA_SOURCE_DIR) + "/models/" + name; }
+
+TEST(CliBounds, EmittedConfigRunsAndCarriesTheBounds) {
+  const std::string emitted = write("elbow_aid_bounds.toml", "");
+  const CliRun b = run("bounds --model " + model("elbow.toml") + " --estimate AID:" + model("elbow_aid_estimate.toml") +
+                       " --points 4096 --json --emit-config " + emitted);
+  ASSERT_EQ(b.status, 0) << b.err;
+  const auto j = nlohmann::json::parse(b.out);
+  const double alpha_M = j["alpha_M"]["value"], alpha_Psi = j["alpha_Psi"];
+  EXPECT_NEAR(alpha_M, 0.2523, 0.005 * 0.2523);
+  EXPECT_EQ(j["alpha_M"]["q"].size(), 2u);
+  EXPECT_EQ(j["psi_method"], "tightest");
+  EXPECT_GT(alpha_Psi, 0.0);
+  EXPECT_LT(alpha_Psi, j["A1"]["alpha_Psi"].get<double>() * (1 + 1e-12));
+  const CliRun g = run("gamma --config " + emitted + " --samples 300 --json");
+  ASSERT_EQ(g.status, 0) << g.err;
+  const auto gj = nlohmann::json::parse(g.out);
+  EXPECT_EQ(gj["alpha_M"].get<double>(), alpha_M);  // written with round-trip precision
+  EXPECT_EQ(gj["alpha_Psi"].get<double>(), alpha_Psi);
+  std::ifstream in(emitted);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("# Rerun: dyra bounds"), std::string::npos);
+  EXPECT_NE(text.str().find("Kd = 63.2455532"), std::string::npos) << text.str();  // 2 sqrt(1000)
+}
+
+TEST(CliBounds, BadInputExitsWithTwoAndSaysWhat) {
+  struct Case {
+    std::string args, expected;
+  };
+  const std::string elbow = "--model " + model("elbow.toml");
+  const std::string broken = write("broken_robot.urdf", "<robot name='x'><link name='a'>");
+  const Case cases[] = {
+      {elbow + " --estimate AID", "AID is an explicit estimate"},
+      {elbow + " --estimate XYZ", "expected PFL, SID, DS, GC, NID"},
+      {elbow + " --estimate SID:diag=1,x", "'x': expected a number"},
+      {elbow + " --estimate payload:min=2,max=1", "payload range"},
+      {elbow + " --estimate payload:mass=2", "unknown key 'mass'"},
+      {elbow + " --estimate SID --psi-joints 3", "joint 3 outside 1..2"},
+      {elbow + " --estimate SID --vmax -1", "v_max = -1"},
+      {elbow + " --estimate SID --psi-method best", "--psi-method 'best'"},
+      {elbow + " --estimate AID:" + model("p560.toml"), "the estimate model has 6 joints, the robot 2"},
+      {"--model " + broken + " --estimate SID", "does not parse"},
+      {"--model /nonexistent.toml --estimate SID", "cannot open"},
+      {elbow + " --estimate SID --emit-config /nonexistent/dir/x.toml", "does not exist"},
+  };
+  for (const Case& c : cases) {
+    const CliRun r = run("bounds " + c.args);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << c.args << "\n" << r.err;
+  }
+}
+
+}  // namespace

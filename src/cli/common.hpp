@@ -84,4 +84,15 @@ int run_certify(const CommonOptions& common);
 // fraction with its Clopper-Pearson interval, together.
 int run_bracket(const CommonOptions& common, const GammaOptions& gamma);
 
+struct BoundsCliOptions {
+  std::string model, estimate, emit_config, name;
+  double v_max = 10.0;
+  std::string structure = "revolute", psi_method = "tightest", psi_joints, psi_velocities;
+  int points = 1 << 14, starts = 8;
+  double kp = 1000.0;
+  std::optional<double> kd;
+  bool json = false;
+};
+int run_bounds(const BoundsCliOptions& options);
+
 }  // namespace dyra::cli

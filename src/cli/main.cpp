@@ -400,6 +400,30 @@ int main(int argc, char** argv) {
   add_common(certify, true);
   certify->add_flag("--json", common.json, "print one JSON object");
 
+  CLI::App* bounds = app.add_subcommand(
+      "bounds", "robot model + the controller's estimate -> alpha_M, alpha_Psi (Assumption 1, (A1), (B3))");
+  BoundsCliOptions bounds_cli;
+  bounds->add_option("--model", bounds_cli.model, "robot model: DH table in TOML or URDF")->required();
+  bounds
+      ->add_option("--estimate", bounds_cli.estimate,
+                   "PFL | SID[:diag=..] | DS[:diag=..] | GC | NID | [AID:]FILE | payload:nominal=..,min=..,max=..")
+      ->required();
+  bounds->add_option("--vmax", bounds_cli.v_max, "joint speed bound ||q'|| <= v_max in rad/s (default 10)");
+  bounds->add_option("--psi-method", bounds_cli.psi_method,
+                     "alpha0, alpha1 for alpha_Psi: tightest (default), A1, table-c1");
+  bounds->add_option("--structure", bounds_cli.structure, "revolute (||x|| = ||q'||, default) or general");
+  bounds->add_option("--psi-joints", bounds_cli.psi_joints, "joints where w_Psi enters, e.g. 1,2,3 (default all)");
+  bounds->add_option("--psi-velocities", bounds_cli.psi_velocities, "joints whose q' is in x (default all)");
+  bounds->add_option("--points", bounds_cli.points, "Sobol points per search (default 16384)")
+      ->check(CLI::Range(16, 1 << 24));
+  bounds->add_option("--starts", bounds_cli.starts, "local refinements per search (default 8)")
+      ->check(CLI::Range(1, 1000));
+  bounds->add_option("--kp", bounds_cli.kp, "Kp of the emitted config (default 1000)");
+  bounds->add_option("--kd", bounds_cli.kd, "Kd of the emitted config (default 2 sqrt(Kp))");
+  bounds->add_option("--name", bounds_cli.name, "model name in the emitted config");
+  bounds->add_option("--emit-config", bounds_cli.emit_config, "write a dyra config with these bounds");
+  bounds->add_flag("--json", bounds_cli.json, "print one JSON object");
+
   CLI::App* plot = app.add_subcommand("plot", "PNG of a sweep CSV (line plot for one axis, heatmap for two)");
   std::string plot_csv, plot_png, plot_title;
   plot->add_option("csv", plot_csv, "sweep CSV")->required();
@@ -431,6 +455,7 @@ int main(int argc, char** argv) {
     if (*plot) return run_plot(plot_csv, plot_png, plot_title);
     if (*refine) return run_refine(common, gamma_options, refine_cli);
     if (*margin) return run_margin(common, gamma_options, margin_cli);
+    if (*bounds) return run_bounds(bounds_cli);
   } catch (const dyra::ConfigError& e) {
     // Under MPI a rank that just returned would wait in MPI_Finalize for ranks waiting for it.
     if (dyra::Cluster::distributed())

@@ -1,0 +1,128 @@
+#pragma once
+// From a robot model and the controller's estimate of it to the uncertainty bounds (alpha_M,
+// alpha_Psi) of Theorem 1: the paper's steps 2 and 3.
+//
+//   alpha_M   = max ||M^-1 M_hat - I||_2                                    (9)
+//   M_u       = max ||M^-1||_2, C_u, F_u, g_u                               (A1)
+//   ||n_tilde|| <= alpha0 + alpha1 ||x||,  n_tilde = n_hat - n              (10)
+//   alpha_Psi = ||[M_u alpha0, M_u alpha1]||                                (B3)
+//
+// over the workspace: joint limits from the model, ||q'|| <= v_max and, for a payload estimate,
+// every payload mass in its range. Each maximum is a global search (Sobol points, then NLopt
+// BOBYQA from the best of them) and comes with the configuration that attains it.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dyra/plant.hpp"
+#include "dyra/robot.hpp"
+
+namespace dyra {
+
+// The inner loops of Table C1. AID is an explicit estimate (a second model, or a payload change).
+enum class InnerLoop { kPFL, kAID, kSID, kDS, kGC, kNID };
+const char* to_string(InnerLoop loop);
+bool inner_loop_from_string(const std::string& text, InnerLoop* loop);
+
+// The true payload is anywhere in [min, max]; the controller's model carries `nominal`.
+struct PayloadRange {
+  double nominal = 1.0, min = 0.5, max = 1.5;
+  Eigen::Vector3d offset = Eigen::Vector3d(0.0, 0.0, 0.1);  // in the last link frame
+};
+
+struct Estimate {
+  InnerLoop loop = InnerLoop::kAID;
+  std::optional<RobotDescription> model;  // AID: the controller's model M_hat, n_hat
+  std::optional<PayloadRange> payload;    // AID by payload change (model unset)
+  Vector diagonal;                        // SID/DS: diag of M_hat; empty: workspace mean of diag M(q)
+  std::string spec;                       // as the user gave it, for provenance
+
+  bool IsValid(int dof, std::string* error) const;
+};
+
+// How alpha0, alpha1 of (10) are obtained.
+enum class PsiMethod {
+  kTightest,  // the affine majorant of ||n_tilde|| with the smallest ||[alpha0, alpha1]||, found directly
+  kA1,        // composed from the error constants: alpha0 = g_err + Fc_err, alpha1 = C_err v_max + F_err
+  kTableC1,   // Table C1's construction: C_err taken as max ||C_hat - C|| over ||q'|| <= v_max (a bound on
+              // the matrix, not per unit speed), so alpha1 = C_err v_max^2 + F_err
+};
+const char* to_string(PsiMethod method);
+bool psi_method_from_string(const std::string& text, PsiMethod* method);
+
+struct BoundsOptions {
+  double v_max = 10.0;                          // ||q'|| <= v_max (rad/s)
+  Structure structure = Structure::kRevolute;   // ||x|| = ||q'_sel|| (revolute) or ||(q, q'_sel)||
+  std::vector<int> psi_joints;                  // 0-based rows of n_tilde covered by w_Psi; empty: all
+  std::vector<int> psi_velocities;              // 0-based joints whose q' is in x; empty: all
+  int sobol_points = 1 << 14;                   // per search
+  int starts = 8;                               // local refinements per search
+  int max_evaluations = 400;                    // per local refinement
+  int radii = 16;                               // radii per Sobol direction for n_tilde
+  PsiMethod psi_method = PsiMethod::kTightest;  // which alpha0, alpha1 give alpha_Psi
+
+  bool IsValid(int dof, std::string* error) const;
+};
+
+// Where a bound is attained: the configuration and the bound's value there.
+struct BoundWitness {
+  double value = 0.0;
+  Vector q, qdot;
+  double payload = 0.0;  // the true payload mass (payload estimates), else 0
+};
+
+struct AffineBound {
+  double alpha0 = 0.0, alpha1 = 0.0;
+  // Tightest method: the configurations where alpha0 + alpha1 ||x|| = ||n_tilde|| (value = ||n_tilde||).
+  std::vector<BoundWitness> active;
+  double max_violation = 0.0;  // largest ||n_tilde|| - (alpha0 + alpha1 ||x||) the final search found (<= ~0)
+  int rounds = 0;              // cutting-plane rounds
+};
+
+struct BoundsSummary {
+  bool run = false;
+  BoundsOptions options;  // as used
+  // Truth constants (A1): M_l = min ||M^-1||, M_u = max ||M^-1||, C_u = max ||C(q, q')|| / ||q'||,
+  // F_u = max viscous ||f|| / ||q'||, Coulomb_u = max ||Coulomb part||, g_u = max ||g||.
+  BoundWitness M_l, M_u, C_u, g_u;
+  double F_u = 0.0, coulomb_u = 0.0;
+  BoundWitness alpha_M;
+  // Estimate errors on the rows psi_joints: g_err = max ||g_hat - g||, C_err = max ||C_hat - C|| / ||q'||,
+  // F_err = max viscous ||f_hat - f|| / ||q'||, coulomb_err = max Coulomb ||f_hat - f||.
+  BoundWitness g_err, C_err;
+  double F_err = 0.0, coulomb_err = 0.0;
+  double n_tilde_outside = 0.0;  // max ||n_tilde|| on the rows w_Psi does not cover (0 when it covers all)
+  AffineBound tightest, a1, table_c1;
+  double alpha0 = 0.0, alpha1 = 0.0;  // of options.psi_method
+  double alpha_Psi = 0.0;
+  Vector diagonal;  // SID/DS: the M_hat diagonal used
+  long evaluations = 0;
+  double seconds = 0.0;
+};
+
+BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options);
+
+// Re-evaluation of one bound's function at a witness, for checking a report:
+// "M_u", "M_l" (||M^-1||), "alpha_M", "C_u", "g_u", "g_err", "C_err", "n_tilde" (||n_tilde|| on the
+// psi rows at q, q'), "x_norm" (||x||). Throws std::invalid_argument for an unknown name.
+double evaluate_bound(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options,
+                      const std::string& name, const BoundWitness& at, const Vector& diagonal);
+
+// Sobol points in [0, 1)^dims (Joe-Kuo direction numbers, Gray-code order, the origin skipped).
+class SobolSequence {
+ public:
+  static constexpr int kMaxDimensions = 16;
+  explicit SobolSequence(int dims);  // throws std::invalid_argument beyond kMaxDimensions
+  int dims() const { return dims_; }
+  void next(double* point);
+
+ private:
+  int dims_;
+  std::uint64_t index_ = 0;
+  std::vector<std::uint32_t> state_;
+  std::vector<std::uint32_t> directions_;  // dims x 32
+};
+
+}  // namespace dyra

@@ -1,0 +1,39 @@
+#pragma once
+// Robot model files: a DH table with link inertial parameters in TOML, or a URDF.
+// Every error is a ConfigError naming the file, the link and what was expected.
+//
+// TOML (see models/*.toml for complete examples):
+//   [robot]   name, source, convention = "dh" | "mdh", gravity = [gx, gy, gz]
+//   [[link]]  name, joint, type = "revolute" | "prismatic", a, alpha, d, theta,
+//             limits = [lo, hi] (rad or m) or limits_deg, mass, com = [x, y, z],
+//             inertia = [Ixx, Iyy, Izz, Ixy, Iyz, Ixz] (about the centre of mass, link frame),
+//             rotor_inertia or motor_inertia with gear_ratio (reflected G^2 Jm),
+//             viscous / coulomb = [q' > 0, q' < 0] at the joint, or motor_viscous / motor_coulomb
+//             at the motor (scaled by G^2 and |G|)
+//   [payload] mass, offset = [x, y, z] in the last link frame (optional)
+
+#include <string>
+
+#include "dyra/io/config.hpp"
+#include "dyra/robot.hpp"
+
+namespace dyra {
+
+struct RobotFile {
+  RobotDescription robot;
+  bool has_payload = false;
+  double payload_mass = 0.0;
+  Eigen::Vector3d payload_offset = Eigen::Vector3d::Zero();
+  std::string path;
+  std::string hash;  // FNV-1a of the file's bytes, recorded in outputs
+};
+
+// By extension: .urdf (or .xml) is read as URDF, anything else as TOML.
+RobotFile load_robot_file(const std::string& path);
+RobotFile load_robot_toml(const std::string& path);
+RobotFile load_robot_urdf(const std::string& path);
+
+// The description with the file's payload (if any) added to the last link.
+RobotDescription robot_with_file_payload(const RobotFile& file);
+
+}  // namespace dyra

@@ -1,0 +1,311 @@
+// dyra bounds: robot model + the controller's estimate -> alpha_M, alpha_Psi (paper steps 2 and 3),
+// with the configuration attaining each bound, and optionally a ready-to-run dyra config.
+
+#include "dyra/bounds.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "common.hpp"
+#include "dyra/io/csv.hpp"
+#include "dyra/io/robot_file.hpp"
+#include "dyra/version.hpp"
+
+namespace dyra::cli {
+
+namespace {
+
+std::vector<std::string> split(const std::string& text, char separator) {
+  std::vector<std::string> parts;
+  std::stringstream in(text);
+  std::string part;
+  while (std::getline(in, part, separator)) parts.push_back(part);
+  return parts;
+}
+
+double parse_number(const std::string& spec, const std::string& key, const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const double value = std::stod(text, &used);
+    if (used == text.size() && std::isfinite(value)) return value;
+  } catch (const std::exception&) {
+  }
+  throw ConfigError(fmt::format("--estimate '{}': {} = '{}': expected a number", spec, key, text));
+}
+
+bool is_file_spec(const std::string& text) {
+  return text.ends_with(".toml") || text.ends_with(".urdf") || text.ends_with(".xml") ||
+         std::filesystem::is_regular_file(text);
+}
+
+// SPEC: PFL | SID[:diag=d1,d2,..] | DS[:diag=..] | GC | NID | [AID:]FILE |
+//       payload[:nominal=KG,min=KG,max=KG,offset=M]  (offset along the last link's z axis)
+Estimate parse_estimate(const std::string& spec, const RobotFile& robot) {
+  Estimate e;
+  e.spec = spec;
+  const std::size_t colon = spec.find(':');
+  const std::string head = spec.substr(0, colon);
+  const std::string rest = colon == std::string::npos ? std::string() : spec.substr(colon + 1);
+  if (head == "payload") {
+    PayloadRange range;
+    if (robot.has_payload) {
+      range.nominal = robot.payload_mass;
+      range.offset = robot.payload_offset;
+    }
+    for (const std::string& item : split(rest, ',')) {
+      if (item.empty()) continue;
+      const std::size_t eq = item.find('=');
+      if (eq == std::string::npos)
+        throw ConfigError(fmt::format("--estimate '{}': '{}': expected KEY=VALUE", spec, item));
+      const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+      if (key == "nominal")
+        range.nominal = parse_number(spec, key, value);
+      else if (key == "min")
+        range.min = parse_number(spec, key, value);
+      else if (key == "max")
+        range.max = parse_number(spec, key, value);
+      else if (key == "offset")
+        range.offset = Eigen::Vector3d(0.0, 0.0, parse_number(spec, key, value));
+      else
+        throw ConfigError(
+            fmt::format("--estimate '{}': unknown key '{}'; expected nominal, min, max or offset", spec, key));
+    }
+    e.loop = InnerLoop::kAID;
+    e.payload = range;
+  } else if (head == "AID" && !rest.empty()) {
+    e.loop = InnerLoop::kAID;
+    e.model = load_robot_file(rest).robot;
+  } else if (inner_loop_from_string(head, &e.loop)) {
+    if (e.loop == InnerLoop::kAID)
+      throw ConfigError(fmt::format(
+          "--estimate '{}': AID is an explicit estimate; give its model (AID:FILE or FILE) or payload:...", spec));
+    if (!rest.empty()) {
+      if (!rest.starts_with("diag=") || (e.loop != InnerLoop::kSID && e.loop != InnerLoop::kDS))
+        throw ConfigError(
+            fmt::format("--estimate '{}': expected {} alone{}", spec, head,
+                        e.loop == InnerLoop::kSID || e.loop == InnerLoop::kDS ? " or with diag=d1,d2,..." : ""));
+      const auto parts = split(rest.substr(5), ',');
+      e.diagonal.resize(static_cast<Index>(parts.size()));
+      for (std::size_t i = 0; i < parts.size(); ++i) e.diagonal(i) = parse_number(spec, "diag", parts[i]);
+    }
+  } else if (is_file_spec(spec)) {
+    e.loop = InnerLoop::kAID;
+    e.model = load_robot_file(spec).robot;
+  } else {
+    throw ConfigError(fmt::format(
+        "--estimate '{}': expected PFL, SID, DS, GC, NID, a model file (AID:FILE), or payload:nominal=..,min=..,max=..",
+        spec));
+  }
+  std::string error;
+  if (!e.IsValid(robot.robot.dof(), &error)) throw ConfigError(fmt::format("--estimate '{}': {}", spec, error));
+  return e;
+}
+
+std::vector<int> parse_joints(const std::string& option, const std::string& text, int dof) {
+  std::vector<int> joints;
+  if (text.empty()) return joints;
+  for (const std::string& part : split(text, ',')) {
+    int j = 0;
+    try {
+      std::size_t used = 0;
+      j = std::stoi(part, &used);
+      if (used != part.size()) throw std::invalid_argument("trailing");
+    } catch (const std::exception&) {
+      throw ConfigError(fmt::format("{} '{}': '{}' is not a joint number", option, text, part));
+    }
+    if (j < 1 || j > dof) throw ConfigError(fmt::format("{} '{}': joint {} outside 1..{}", option, text, j, dof));
+    joints.push_back(j - 1);
+  }
+  return joints;
+}
+
+json vector_json(const Vector& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+json witness_json(const BoundWitness& w, bool payload) {
+  json j;
+  j["value"] = json_number(w.value);
+  j["q"] = vector_json(w.q);
+  j["qdot"] = vector_json(w.qdot);
+  if (payload) j["payload"] = w.payload;
+  return j;
+}
+
+std::string vector_text(const Vector& v) {
+  std::vector<std::string> parts;
+  for (Index i = 0; i < v.size(); ++i) parts.push_back(fmt::format("{:.4f}", v(i)));
+  return fmt::format("[{}]", fmt::join(parts, ", "));
+}
+
+std::string joints_text(const std::vector<int>& joints) {
+  std::vector<int> one_based;
+  for (int j : joints) one_based.push_back(j + 1);
+  return fmt::format("[{}]", fmt::join(one_based, ", "));
+}
+
+std::string emitted_config(const BoundsCliOptions& cli, const RobotFile& robot, const Estimate& estimate,
+                           const BoundsSummary& s, double kp, double kd) {
+  std::string out;
+  out += fmt::format("# Written by dyra bounds {} on {}.\n", version(), utc_timestamp());
+  out += fmt::format("# model {} (fnv1a {}), estimate '{}', v_max = {} rad/s, alpha_Psi by the {} bound.\n", robot.path,
+                     robot.hash, estimate.spec, format_number(s.options.v_max), to_string(s.options.psi_method));
+  out += fmt::format("# alpha_M = {} at q = {}; M_u = {} at q = {}\n", format_number(s.alpha_M.value),
+                     vector_text(s.alpha_M.q), format_number(s.M_u.value), vector_text(s.M_u.q));
+  out += fmt::format("# alpha0 = {}, alpha1 = {}: alpha_Psi = ||[M_u alpha0, M_u alpha1]|| (B3)\n",
+                     format_number(s.alpha0), format_number(s.alpha1));
+  out += fmt::format("# Rerun: dyra bounds --model {} --estimate '{}' --vmax {} --psi-method {} --emit-config {}\n",
+                     robot.path, estimate.spec, format_number(s.options.v_max), to_string(s.options.psi_method),
+                     cli.emit_config);
+  out += "[model]\n";
+  const std::string name =
+      cli.name.empty() ? fmt::format("{} {}", robot.robot.name, to_string(estimate.loop)) : cli.name;
+  out += fmt::format("name = {}\n", json(name).dump());
+  out += fmt::format("dof = {}\n", robot.robot.dof());
+  out += fmt::format("structure = \"{}\"\n", to_string(s.options.structure));
+  if (!s.options.psi_joints.empty()) out += fmt::format("psi_joints = {}\n", joints_text(s.options.psi_joints));
+  if (!s.options.psi_velocities.empty())
+    out += fmt::format("psi_velocities = {}\n", joints_text(s.options.psi_velocities));
+  out += "\n[uncertainty]\n";
+  out += fmt::format("alpha_M = {}\n", format_number(s.alpha_M.value));
+  out += fmt::format("alpha_Psi = {}\n", format_number(s.alpha_Psi));
+  out += "\n[controller]\ntype = \"pd\"\n";
+  out += fmt::format("Kp = {}\nKd = {}\nKff = 0.0\n", format_number(kp), format_number(kd));
+  out += "\n[sampling]\np = 0.9999\ndelta = 1e-4\nseed = 1\n";
+  return out;
+}
+
+}  // namespace
+
+int run_bounds(const BoundsCliOptions& cli) {
+  const RobotFile robot = load_robot_file(cli.model);
+  const Estimate estimate = parse_estimate(cli.estimate, robot);
+  // A payload estimate varies the payload itself; every other estimate sees the file's payload as part of the robot.
+  const RobotDescription truth = estimate.payload ? robot.robot : robot_with_file_payload(robot);
+
+  BoundsOptions options;
+  options.v_max = cli.v_max;
+  if (!structure_from_string(cli.structure, &options.structure))
+    throw ConfigError(fmt::format("--structure '{}': expected revolute or general", cli.structure));
+  if (!psi_method_from_string(cli.psi_method, &options.psi_method))
+    throw ConfigError(fmt::format("--psi-method '{}': expected tightest, A1 or table-c1", cli.psi_method));
+  options.psi_joints = parse_joints("--psi-joints", cli.psi_joints, truth.dof());
+  options.psi_velocities = parse_joints("--psi-velocities", cli.psi_velocities, truth.dof());
+  options.sobol_points = cli.points;
+  options.starts = cli.starts;
+  std::string error;
+  if (!options.IsValid(truth.dof(), &error)) throw ConfigError(error);
+  if (!std::isfinite(cli.kp) || cli.kp <= 0.0) throw ConfigError(fmt::format("--kp {}: expected > 0", cli.kp));
+  const double kd = cli.kd ? *cli.kd : 2.0 * std::sqrt(cli.kp);  // critical damping of the double integrator
+  if (!std::isfinite(kd) || kd <= 0.0) throw ConfigError(fmt::format("--kd {}: expected > 0", kd));
+
+  BoundsSummary s;
+  try {
+    s = compute_bounds(truth, estimate, options);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(fmt::format("{}: {}", cli.model, e.what()));
+  }
+  const bool payload = estimate.payload.has_value();
+
+  if (!cli.emit_config.empty()) {
+    const std::filesystem::path parent = std::filesystem::path(cli.emit_config).parent_path();
+    if (!parent.empty() && !std::filesystem::is_directory(parent))
+      throw ConfigError(
+          fmt::format("--emit-config {}: directory '{}' does not exist", cli.emit_config, parent.string()));
+    write_file_atomically(cli.emit_config, emitted_config(cli, robot, estimate, s, cli.kp, kd));
+  }
+
+  if (cli.json) {
+    json j;
+    j["version"] = version();
+    j["model"] = robot.path;
+    j["model_hash"] = robot.hash;
+    j["robot"] = robot.robot.name;
+    j["dof"] = truth.dof();
+    j["estimate"] = estimate.spec;
+    j["inner_loop"] = to_string(estimate.loop);
+    j["v_max"] = options.v_max;
+    j["structure"] = to_string(options.structure);
+    j["psi_joints"] = options.psi_joints;
+    j["psi_velocities"] = options.psi_velocities;
+    j["psi_method"] = to_string(options.psi_method);
+    j["alpha_M"] = witness_json(s.alpha_M, payload);
+    j["M_u"] = witness_json(s.M_u, payload);
+    j["M_l"] = witness_json(s.M_l, payload);
+    j["C_u"] = witness_json(s.C_u, payload);
+    j["g_u"] = witness_json(s.g_u, payload);
+    j["F_u"] = s.F_u;
+    j["coulomb_u"] = s.coulomb_u;
+    j["g_err"] = witness_json(s.g_err, payload);
+    j["C_err"] = witness_json(s.C_err, payload);
+    j["F_err"] = s.F_err;
+    j["coulomb_err"] = s.coulomb_err;
+    j["n_tilde_outside_psi_rows"] = s.n_tilde_outside;
+    json tight;
+    tight["alpha0"] = s.tightest.alpha0;
+    tight["alpha1"] = s.tightest.alpha1;
+    tight["alpha_Psi"] = std::hypot(s.M_u.value * s.tightest.alpha0, s.M_u.value * s.tightest.alpha1);
+    tight["max_violation"] = s.tightest.max_violation;
+    tight["rounds"] = s.tightest.rounds;
+    tight["active"] = json::array();
+    for (const BoundWitness& w : s.tightest.active) tight["active"].push_back(witness_json(w, payload));
+    j["tightest"] = tight;
+    for (const auto& [key, bound] : {std::pair{"A1", &s.a1}, std::pair{"table_c1", &s.table_c1}}) {
+      j[key] = {{"alpha0", bound->alpha0},
+                {"alpha1", bound->alpha1},
+                {"alpha_Psi", std::hypot(s.M_u.value * bound->alpha0, s.M_u.value * bound->alpha1)}};
+    }
+    j["alpha0"] = s.alpha0;
+    j["alpha1"] = s.alpha1;
+    j["alpha_Psi"] = s.alpha_Psi;
+    if (s.diagonal.size()) j["M_hat_diagonal"] = vector_json(s.diagonal);
+    j["Kp"] = cli.kp;
+    j["Kd"] = kd;
+    j["emitted_config"] = cli.emit_config;
+    j["evaluations"] = s.evaluations;
+    j["seconds"] = s.seconds;
+    fmt::print("{}\n", j.dump(2));
+    return 0;
+  }
+
+  fmt::print("dyra bounds: {} ({} joints), estimate {} ({}), v_max = {} rad/s\n", robot.robot.name, truth.dof(),
+             estimate.spec, to_string(estimate.loop), format_number(options.v_max));
+  auto line = [&](const char* what, const BoundWitness& w, bool with_qdot) {
+    fmt::print("  {:<10} {:<14.8g} at q = {}{}{}\n", what, w.value, vector_text(w.q),
+               with_qdot ? fmt::format(", q' = {}", vector_text(w.qdot)) : std::string(),
+               payload ? fmt::format(", payload {:.4g} kg", w.payload) : std::string());
+  };
+  line("alpha_M", s.alpha_M, false);
+  line("M_u", s.M_u, false);
+  line("M_l", s.M_l, false);
+  line("C_u", s.C_u, true);
+  fmt::print("  {:<10} {:.8g}   (viscous; Coulomb part ||f_c|| <= {:.6g})\n", "F_u", s.F_u, s.coulomb_u);
+  line("g_u", s.g_u, false);
+  fmt::print("  errors of the estimate on rows {}:\n",
+             joints_text(options.psi_joints.empty() ? std::vector<int>{} : options.psi_joints));
+  line("g_err", s.g_err, false);
+  line("C_err", s.C_err, true);
+  fmt::print("  {:<10} {:.8g}   (Coulomb {:.6g})\n", "F_err", s.F_err, s.coulomb_err);
+  const double Mu = s.M_u.value;
+  fmt::print("  (10) ||n_tilde|| <= alpha0 + alpha1 ||x||:\n");
+  fmt::print("    tightest  alpha0 {:<12.8g} alpha1 {:<12.8g} -> alpha_Psi {:.8g}\n", s.tightest.alpha0,
+             s.tightest.alpha1, std::hypot(Mu * s.tightest.alpha0, Mu * s.tightest.alpha1));
+  for (const BoundWitness& w : s.tightest.active)
+    fmt::print("              touches ||n_tilde|| = {:.8g} at q = {}, q' = {}\n", w.value, vector_text(w.q),
+               vector_text(w.qdot));
+  fmt::print("    A1        alpha0 {:<12.8g} alpha1 {:<12.8g} -> alpha_Psi {:.8g}\n", s.a1.alpha0, s.a1.alpha1,
+             std::hypot(Mu * s.a1.alpha0, Mu * s.a1.alpha1));
+  fmt::print("    table-c1  alpha0 {:<12.8g} alpha1 {:<12.8g} -> alpha_Psi {:.8g}\n", s.table_c1.alpha0,
+             s.table_c1.alpha1, std::hypot(Mu * s.table_c1.alpha0, Mu * s.table_c1.alpha1));
+  if (s.n_tilde_outside > 0.0)
+    fmt::print("  note: ||n_tilde|| reaches {:.6g} on rows outside --psi-joints; those are not covered by alpha_Psi\n",
+               s.n_tilde_outside);
+  fmt::print("  => alpha_M = {:.8g}, alpha_Psi = {:.8g} ({} bound){}\n", s.alpha_M.value, s.alpha_Psi,
+             to_string(options.psi_method),
+             cli.emit_config.empty() ? std::string() : fmt::format("; config written to {}", cli.emit_config));
+  fmt::print("  {} evaluations, {:.2f} s\n", s.evaluations, s.seconds);
+  return 0;
+}
+
+}  // namespace dyra::cli

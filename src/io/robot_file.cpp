@@ -1,0 +1,458 @@
+#include "dyra/io/robot_file.hpp"
+
+#include <console_bridge/console.h>
+#include <fmt/format.h>
+#include <toml++/toml.h>
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <regex>
+#include <set>
+#include <sstream>
+
+namespace dyra {
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(fmt::format("{}: cannot open the robot model file", path));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string fnv1a_hex(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// Standard DH (Corke's convention): Rz(theta) Tz(d) Tx(a) Rx(alpha) after the joint.
+Eigen::Isometry3d dh_after(double a, double alpha, double d, double theta) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.rotate(Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()));
+  t.translate(Eigen::Vector3d(0, 0, d));
+  t.translate(Eigen::Vector3d(a, 0, 0));
+  t.rotate(Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitX()));
+  return t;
+}
+
+// ---------------------------------------------------------------- TOML
+
+class LinkReader {
+ public:
+  LinkReader(const std::string& path, const toml::table& table, std::string where)
+      : path_(path), table_(table), where_(std::move(where)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& expected) const {
+    throw ConfigError(fmt::format("{}: {}: key '{}': expected {}", path_, where_, key, expected));
+  }
+  bool has(const std::string& key) const { return table_.contains(key); }
+  double number(const std::string& key, std::optional<double> fallback) const {
+    const toml::node* node = table_.get(key);
+    if (!node) {
+      if (fallback) return *fallback;
+      fail(key, "a number (missing)");
+    }
+    const auto value = node->value<double>();
+    if (!value || !std::isfinite(*value)) fail(key, "a finite number");
+    return *value;
+  }
+  std::string text(const std::string& key, const std::string& fallback) const {
+    const toml::node* node = table_.get(key);
+    if (!node) return fallback;
+    if (!node->is_string()) fail(key, "a string");
+    return node->value<std::string>().value();
+  }
+  std::vector<double> numbers(const std::string& key, std::size_t count) const {
+    const toml::array* array = table_.get_as<toml::array>(key);
+    if (!array) fail(key, fmt::format("an array of {} numbers{}", count, has(key) ? "" : " (missing)"));
+    std::vector<double> values;
+    for (const toml::node& node : *array) {
+      const auto v = node.value<double>();
+      if (!v || !std::isfinite(*v)) fail(key, fmt::format("an array of {} finite numbers", count));
+      values.push_back(*v);
+    }
+    if (values.size() != count) fail(key, fmt::format("an array of {} numbers, got {}", count, values.size()));
+    return values;
+  }
+  void check_keys(const std::set<std::string>& allowed) const {
+    for (const auto& [key, node] : table_) {
+      if (!allowed.count(std::string(key.str())))
+        throw ConfigError(fmt::format("{}: {}: unknown key '{}'", path_, where_, key.str()));
+    }
+  }
+
+ private:
+  const std::string& path_;
+  const toml::table& table_;
+  std::string where_;
+};
+
+LinkDescription read_toml_link(const std::string& path, const toml::table& table, int index, bool modified) {
+  LinkReader in(path, table, fmt::format("[[link]] #{}", index + 1));
+  in.check_keys({"name", "joint", "type", "a", "alpha", "d", "theta", "limits", "limits_deg", "mass", "com", "inertia",
+                 "rotor_inertia", "motor_inertia", "gear_ratio", "viscous", "coulomb", "motor_viscous",
+                 "motor_coulomb"});
+  LinkDescription link;
+  link.name = in.text("name", fmt::format("link{}", index + 1));
+  LinkReader named(path, table, fmt::format("link '{}'", link.name));
+  link.joint = named.text("joint", link.name);
+  const std::string type = named.text("type", "");
+  if (type == "revolute")
+    link.type = JointType::kRevolute;
+  else if (type == "prismatic")
+    link.type = JointType::kPrismatic;
+  else
+    named.fail("type", fmt::format("\"revolute\" or \"prismatic\", got \"{}\"", type));
+  const double a = named.number("a", 0.0), alpha = named.number("alpha", 0.0), d = named.number("d", 0.0),
+               theta = named.number("theta", 0.0);
+  if (modified) {
+    // Modified DH (Craig): Rx(alpha) Tx(a) before the joint, Rz(theta) Tz(d) after it.
+    link.before_joint = Eigen::Isometry3d::Identity();
+    link.before_joint.rotate(Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitX()));
+    link.before_joint.translate(Eigen::Vector3d(a, 0, 0));
+    link.after_joint = dh_after(0.0, 0.0, d, theta);
+  } else {
+    link.after_joint = dh_after(a, alpha, d, theta);
+  }
+  if (named.has("limits") && named.has("limits_deg")) named.fail("limits_deg", "only one of limits and limits_deg");
+  if (named.has("limits_deg")) {
+    const auto l = named.numbers("limits_deg", 2);
+    link.lower = l[0] * std::numbers::pi / 180.0;
+    link.upper = l[1] * std::numbers::pi / 180.0;
+  } else if (named.has("limits")) {
+    const auto l = named.numbers("limits", 2);
+    link.lower = l[0];
+    link.upper = l[1];
+  } else if (link.type == JointType::kRevolute) {
+    link.lower = -std::numbers::pi;
+    link.upper = std::numbers::pi;
+  } else {
+    named.fail("limits", "[lower, upper] in metres for a prismatic joint (missing)");
+  }
+  if (link.lower > link.upper) named.fail("limits", "lower <= upper");
+  if (!named.has("mass") || !named.has("inertia"))
+    throw ConfigError(fmt::format(
+        "{}: link '{}': missing inertial parameters; expected mass, com = [x, y, z] and inertia = [Ixx, Iyy, Izz, "
+        "Ixy, Iyz, Ixz]",
+        path, link.name));
+  link.inertial.mass = named.number("mass", std::nullopt);
+  if (named.has("com")) {
+    const auto c = named.numbers("com", 3);
+    link.inertial.com = Eigen::Vector3d(c[0], c[1], c[2]);
+  }
+  const auto I = named.numbers("inertia", 6);
+  link.inertial.inertia << I[0], I[3], I[5], I[3], I[1], I[4], I[5], I[4], I[2];
+  const double gear = named.number("gear_ratio", 1.0);
+  if (named.has("rotor_inertia") && named.has("motor_inertia"))
+    named.fail("motor_inertia", "only one of rotor_inertia (joint side) and motor_inertia (motor side)");
+  link.rotor_inertia = named.has("motor_inertia") ? gear * gear * named.number("motor_inertia", 0.0)
+                                                  : named.number("rotor_inertia", 0.0);
+  link.viscous = named.number("viscous", 0.0) + gear * gear * named.number("motor_viscous", 0.0);
+  if (named.has("coulomb")) {
+    const auto c = named.numbers("coulomb", 2);
+    link.coulomb_positive += c[0];
+    link.coulomb_negative += c[1];
+  }
+  if (named.has("motor_coulomb")) {
+    const auto c = named.numbers("motor_coulomb", 2);
+    link.coulomb_positive += std::abs(gear) * c[0];
+    link.coulomb_negative += std::abs(gear) * c[1];
+  }
+  if (link.coulomb_positive < 0.0 || link.coulomb_negative > 0.0)
+    named.fail("coulomb", "[torque for q' > 0 (>= 0), torque for q' < 0 (<= 0)]");
+  return link;
+}
+
+void check_robot(const std::string& path, const RobotDescription& robot) {
+  std::string error;
+  if (!robot.IsValid(&error)) throw ConfigError(fmt::format("{}: {}", path, error));
+}
+
+// ---------------------------------------------------------------- URDF
+
+Eigen::Isometry3d to_eigen(const urdf::Pose& pose) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translate(Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z));
+  t.rotate(Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z).normalized());
+  return t;
+}
+
+// The link's inertial in its own frame; false when it has none.
+bool link_inertial(const urdf::Link& link, LinkInertial* out) {
+  if (!link.inertial) return false;
+  const urdf::Inertial& in = *link.inertial;
+  const Eigen::Isometry3d origin = to_eigen(in.origin);
+  Eigen::Matrix3d I;
+  I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  out->mass = in.mass;
+  out->com = origin.translation();
+  out->inertia = origin.linear() * I * origin.linear().transpose();
+  return true;
+}
+
+// `part` (in a frame placed at `pose` in the link frame) expressed in the link frame.
+LinkInertial moved(const LinkInertial& part, const Eigen::Isometry3d& pose) {
+  LinkInertial out;
+  out.mass = part.mass;
+  out.com = pose * part.com;
+  out.inertia = pose.linear() * part.inertia * pose.linear().transpose();
+  return out;
+}
+
+bool has_moving_joint(const urdf::Link& link) {
+  for (const auto& joint : link.child_joints) {
+    if (joint->type != urdf::Joint::FIXED) return true;
+    const auto& child = link.child_links;
+    for (const auto& c : child)
+      if (c->name == joint->child_link_name && has_moving_joint(*c)) return true;
+  }
+  return false;
+}
+
+urdf::LinkConstSharedPtr child_of(const urdf::Link& link, const urdf::Joint& joint) {
+  for (const auto& c : link.child_links)
+    if (c->name == joint.child_link_name) return c;
+  return nullptr;
+}
+
+// Adds every link reached from `link` through fixed joints to `inertial` (frames relative to
+// `pose`, the pose of `link` in the frame `inertial` is expressed in).
+void merge_fixed_subtree(const std::string& path, const urdf::Link& link, const Eigen::Isometry3d& pose,
+                         LinkInertial* inertial) {
+  for (const auto& joint : link.child_joints) {
+    const auto child = child_of(link, *joint);
+    if (!child) continue;
+    const Eigen::Isometry3d child_pose = pose * to_eigen(joint->parent_to_joint_origin_transform);
+    LinkInertial part;
+    if (link_inertial(*child, &part)) *inertial = combine_inertials(*inertial, moved(part, child_pose));
+    merge_fixed_subtree(path, *child, child_pose, inertial);
+  }
+}
+
+const char* urdf_type_name(int type) {
+  switch (type) {
+    case urdf::Joint::REVOLUTE:
+      return "revolute";
+    case urdf::Joint::CONTINUOUS:
+      return "continuous";
+    case urdf::Joint::PRISMATIC:
+      return "prismatic";
+    case urdf::Joint::FLOATING:
+      return "floating";
+    case urdf::Joint::PLANAR:
+      return "planar";
+    case urdf::Joint::FIXED:
+      return "fixed";
+  }
+  return "unknown";
+}
+
+// Collects urdfdom's console messages so a parse failure can quote them in one error.
+class CollectMessages : public console_bridge::OutputHandler {
+ public:
+  CollectMessages() { console_bridge::useOutputHandler(this); }
+  ~CollectMessages() override { console_bridge::restorePreviousOutputHandler(); }
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) messages_ += (messages_.empty() ? "" : "; ") + text;
+  }
+  const std::string& messages() const { return messages_; }
+
+ private:
+  std::string messages_;
+};
+
+// urdfdom rejects a joint type it does not know without saying which link; find it ourselves.
+std::string diagnose_urdf(const std::string& text, const std::string& messages) {
+  static const std::set<std::string> known = {"revolute", "continuous", "prismatic", "floating", "planar", "fixed"};
+  const std::regex joint_re(R"(<joint\b([^>]*)>([\s\S]*?)</joint>)");
+  const std::regex name_re(R"(\bname\s*=\s*["']([^"']*)["'])");
+  const std::regex type_re(R"(\btype\s*=\s*["']([^"']*)["'])");
+  const std::regex child_re(R"(<child\b[^>]*\blink\s*=\s*["']([^"']*)["'])");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), joint_re); it != std::sregex_iterator(); ++it) {
+    const std::string attributes = (*it)[1], body = (*it)[2];
+    std::smatch name, type, child;
+    std::regex_search(attributes, name, name_re);
+    if (!std::regex_search(attributes, type, type_re)) continue;
+    if (known.count(type[1])) continue;
+    std::regex_search(body, child, child_re);
+    return fmt::format(
+        "joint '{}' (link '{}') has unknown type \"{}\"; expected revolute, continuous, prismatic or "
+        "fixed",
+        name.size() > 1 ? std::string(name[1]) : "?", child.size() > 1 ? std::string(child[1]) : "?",
+        std::string(type[1]));
+  }
+  return "the URDF does not parse" + (messages.empty() ? std::string() : " (urdfdom: " + messages + ")");
+}
+
+}  // namespace
+
+RobotFile load_robot_toml(const std::string& path) {
+  const std::string text = read_text(path);
+  toml::table root;
+  try {
+    root = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("{}:{}:{}: TOML parse error: {}", path, e.source().begin.line,
+                                  e.source().begin.column, e.description()));
+  }
+  for (const auto& [key, node] : root)
+    if (key.str() != "robot" && key.str() != "link" && key.str() != "payload")
+      throw ConfigError(
+          fmt::format("{}: unknown table '{}'; expected [robot], [[link]] and [payload]", path, key.str()));
+  RobotFile file;
+  file.path = path;
+  file.hash = fnv1a_hex(text);
+  bool modified = false;
+  if (const toml::table* robot = root["robot"].as_table()) {
+    LinkReader in(path, *robot, "[robot]");
+    in.check_keys({"name", "source", "convention", "gravity"});
+    file.robot.name = in.text("name", "");
+    file.robot.source = in.text("source", "");
+    const std::string convention = in.text("convention", "dh");
+    if (convention == "mdh")
+      modified = true;
+    else if (convention != "dh")
+      in.fail("convention", fmt::format("\"dh\" (standard) or \"mdh\" (modified), got \"{}\"", convention));
+    if (in.has("gravity")) {
+      const auto g = in.numbers("gravity", 3);
+      file.robot.gravity = Eigen::Vector3d(g[0], g[1], g[2]);
+    }
+  }
+  const toml::array* links = root["link"].as_array();
+  if (!links || links->empty()) throw ConfigError(fmt::format("{}: no [[link]] tables; expected one per joint", path));
+  int index = 0;
+  for (const toml::node& node : *links) {
+    const toml::table* table = node.as_table();
+    if (!table) throw ConfigError(fmt::format("{}: [[link]] #{} is not a table", path, index + 1));
+    file.robot.links.push_back(read_toml_link(path, *table, index++, modified));
+  }
+  if (const toml::table* payload = root["payload"].as_table()) {
+    LinkReader in(path, *payload, "[payload]");
+    in.check_keys({"mass", "offset"});
+    file.has_payload = true;
+    file.payload_mass = in.number("mass", std::nullopt);
+    if (file.payload_mass < 0.0) in.fail("mass", "a mass >= 0");
+    const auto o = in.numbers("offset", 3);
+    file.payload_offset = Eigen::Vector3d(o[0], o[1], o[2]);
+  }
+  check_robot(path, file.robot);
+  return file;
+}
+
+RobotFile load_robot_urdf(const std::string& path) {
+  const std::string text = read_text(path);
+  urdf::ModelInterfaceSharedPtr model;
+  std::string messages;
+  {
+    CollectMessages collect;
+    model = urdf::parseURDF(text);
+    messages = collect.messages();
+  }
+  if (!model || !model->getRoot()) throw ConfigError(fmt::format("{}: {}", path, diagnose_urdf(text, messages)));
+  RobotFile file;
+  file.path = path;
+  file.hash = fnv1a_hex(text);
+  file.robot.name = model->getName();
+  file.robot.source = path;
+  file.robot.gravity = Eigen::Vector3d(0.0, 0.0, -9.81);  // URDF has no gravity; the usual z-up world
+
+  // Walk root -> tip. `pending` is the fixed transform from the last moving link's frame to the
+  // current link's frame.
+  urdf::LinkConstSharedPtr link = model->getRoot();
+  Eigen::Isometry3d pending = Eigen::Isometry3d::Identity();
+  while (true) {
+    urdf::JointConstSharedPtr next;
+    for (const auto& joint : link->child_joints) {
+      const auto child = child_of(*link, *joint);
+      const bool moving = joint->type != urdf::Joint::FIXED || (child && has_moving_joint(*child));
+      if (!moving) continue;
+      if (next)
+        throw ConfigError(
+            fmt::format("{}: link '{}' has two branches with moving joints ('{}', '{}'); expected a "
+                        "serial chain",
+                        path, link->name, next->name, joint->name));
+      next = joint;
+    }
+    if (!next) break;
+    const auto child = child_of(*link, *next);
+    if (!child) throw ConfigError(fmt::format("{}: joint '{}' has no child link", path, next->name));
+    const Eigen::Isometry3d origin = to_eigen(next->parent_to_joint_origin_transform);
+    if (next->type == urdf::Joint::FIXED) {
+      pending = pending * origin;
+      link = child;
+      continue;
+    }
+    if (next->type != urdf::Joint::REVOLUTE && next->type != urdf::Joint::CONTINUOUS &&
+        next->type != urdf::Joint::PRISMATIC)
+      throw ConfigError(
+          fmt::format("{}: joint '{}' (link '{}') has type {}; expected revolute, continuous, prismatic "
+                      "or fixed",
+                      path, next->name, child->name, urdf_type_name(next->type)));
+    LinkDescription out;
+    out.name = child->name;
+    out.joint = next->name;
+    out.type = next->type == urdf::Joint::PRISMATIC ? JointType::kPrismatic : JointType::kRevolute;
+    out.before_joint = pending * origin;
+    out.axis = Eigen::Vector3d(next->axis.x, next->axis.y, next->axis.z);
+    if (out.axis.norm() < 1e-12)
+      throw ConfigError(fmt::format("{}: joint '{}' (link '{}'): the axis is zero", path, next->name, child->name));
+    out.axis.normalize();
+    if (!link_inertial(*child, &out.inertial))
+      throw ConfigError(
+          fmt::format("{}: link '{}' has no <inertial> block; expected <mass> and <inertia> for every "
+                      "link moved by a joint",
+                      path, child->name));
+    // Fixed side branches (sensors, tools) ride on this link.
+    for (const auto& joint : child->child_joints) {
+      const auto grandchild = child_of(*child, *joint);
+      if (joint->type != urdf::Joint::FIXED || !grandchild || has_moving_joint(*grandchild)) continue;
+      const Eigen::Isometry3d pose = to_eigen(joint->parent_to_joint_origin_transform);
+      LinkInertial part;
+      if (link_inertial(*grandchild, &part)) out.inertial = combine_inertials(out.inertial, moved(part, pose));
+      merge_fixed_subtree(path, *grandchild, pose, &out.inertial);
+    }
+    if (next->type == urdf::Joint::CONTINUOUS || !next->limits) {
+      out.lower = -std::numbers::pi;
+      out.upper = std::numbers::pi;
+    } else {
+      out.lower = next->limits->lower;
+      out.upper = next->limits->upper;
+    }
+    if (next->dynamics) {
+      out.viscous = next->dynamics->damping;
+      out.coulomb_positive = next->dynamics->friction;
+      out.coulomb_negative = -next->dynamics->friction;
+    }
+    file.robot.links.push_back(out);
+    pending = Eigen::Isometry3d::Identity();
+    link = child;
+  }
+  if (file.robot.links.empty()) throw ConfigError(fmt::format("{}: the URDF has no moving joints", path));
+  check_robot(path, file.robot);
+  return file;
+}
+
+RobotFile load_robot_file(const std::string& path) {
+  if (ends_with(path, ".urdf") || ends_with(path, ".xml")) return load_robot_urdf(path);
+  return load_robot_toml(path);
+}
+
+RobotDescription robot_with_file_payload(const RobotFile& file) {
+  if (!file.has_payload) return file.robot;
+  return with_payload(file.robot, file.payload_mass, file.payload_offset);
+}
+
+}  // namespace dyra

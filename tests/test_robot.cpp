@@ -1,0 +1,360 @@
+// Robot models: KDL's M, C, g against the closed form of the planar elbow (paper (40a-b)), the
+// TOML and URDF readers against each other, the passivity identity M' = C + C^T on the P560, and
+// the errors for bad models.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "dyra/io/robot_file.hpp"
+#include "dyra/robot.hpp"
+#include "test_helpers.hpp"
+
+namespace dyra {
+namespace {
+
+using testing::MatrixNear;
+
+std::string model_path(const char* name) { return std::string(DYRA_SOURCE_DIR) + "/models/" + name; }
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / ("dyra_robot_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto path = dir / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+// The two-link closed form from a model's own parameters (links along x, joints about z, gravity -y).
+struct ElbowClosedForm {
+  double l1, lc1, m1, I1, J1, lc2, m2, I2, J2, g0, b1, b2;
+
+  explicit ElbowClosedForm(const RobotDescription& d) {
+    const LinkDescription& a = d.links[0];
+    const LinkDescription& b = d.links[1];
+    l1 = a.after_joint.translation().x();
+    lc1 = l1 + a.inertial.com.x();
+    m1 = a.inertial.mass;
+    I1 = a.inertial.inertia(2, 2);
+    J1 = a.rotor_inertia;
+    const double l2 = b.after_joint.translation().x();
+    lc2 = l2 + b.inertial.com.x();
+    m2 = b.inertial.mass;
+    I2 = b.inertial.inertia(2, 2);
+    J2 = b.rotor_inertia;
+    g0 = -d.gravity.y();
+    b1 = a.viscous;
+    b2 = b.viscous;
+  }
+  double beta() const { return m2 * l1 * lc2; }  // the 0.0809 of (40a)
+  Eigen::Matrix2d M(double q2) const {
+    const double c = I2 + m2 * lc2 * lc2;
+    Eigen::Matrix2d m;
+    m(0, 0) = I1 + m1 * lc1 * lc1 + m2 * l1 * l1 + c + J1 + 2.0 * beta() * std::cos(q2);
+    m(0, 1) = m(1, 0) = c + beta() * std::cos(q2);
+    m(1, 1) = c + J2;
+    return m;
+  }
+  Eigen::Matrix2d C(double q2, double v1, double v2) const {
+    const double h = beta() * std::sin(q2);
+    Eigen::Matrix2d c;
+    c << -h * v2, -h * (v1 + v2), h * v1, 0.0;  // (40a), with its q1 read as q1' (erratum)
+    return c;
+  }
+  Eigen::Vector2d g(double q1, double q2) const {
+    return {(m1 * lc1 + m2 * l1) * g0 * std::cos(q1) + m2 * lc2 * g0 * std::cos(q1 + q2),
+            m2 * lc2 * g0 * std::cos(q1 + q2)};
+  }
+};
+
+TEST(Robot, ElbowDynamicsFromKdlEqualTheClosedFormTo1e12) {
+  const RobotFile file = load_robot_file(model_path("elbow.toml"));
+  const RobotModel model(file.robot);
+  RobotWorkspace ws(model);
+  const ElbowClosedForm closed(file.robot);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), speed(-10.0, 10.0);
+  Matrix M(2, 2), C(2, 2);
+  Vector c(2), g(2), f(2);
+  for (int trial = 0; trial < 200; ++trial) {
+    Vector q(2), v(2);
+    q << angle(rng), angle(rng);
+    v << speed(rng), speed(rng);
+    mass_matrix(model, ws, q, M);
+    EXPECT_TRUE(MatrixNear(M, closed.M(q(1)), 1e-12));
+    // Coriolis terms vanish near sin q2 = 0: the floor is relative to their natural size beta ||v||^2.
+    const double floor = 1e-13 * closed.beta() * (1.0 + v.squaredNorm());
+    coriolis_matrix(model, ws, q, v, C);
+    EXPECT_TRUE(MatrixNear(C, closed.C(q(1), v(0), v(1)), 1e-12, floor));
+    coriolis_torque(model, ws, q, v, c);
+    EXPECT_TRUE(MatrixNear(c, closed.C(q(1), v(0), v(1)) * v, 1e-12, floor));
+    gravity_torque(model, ws, q, g);
+    EXPECT_TRUE(MatrixNear(g, closed.g(q(0), q(1)), 1e-12, 1e-14));
+    friction_torque(model, v, f);
+    EXPECT_TRUE(MatrixNear(f, Vector(3.0 * v), 1e-15));
+  }
+}
+
+TEST(Robot, ElbowModelsReproduceThePrintedCoefficients) {
+  // (40a-b) and Table C1 (AID) print three digits; each closed-form coefficient rounds to them.
+  struct Printed {
+    const char* file;
+    double m11, m11_cos, m12, m12_cos, m22, g1, g12, viscous;
+  };
+  for (const Printed& p : {Printed{"elbow.toml", 0.655, 0.162, 0.142, 0.0809, 0.356, 9.35, 3.60, 3.0},
+                           Printed{"elbow_aid_estimate.toml", 0.702, 0.17, 0.178, 0.0852, 0.437, 8.87, 4.07, 4.5}}) {
+    SCOPED_TRACE(p.file);
+    const ElbowClosedForm c(load_robot_file(model_path(p.file)).robot);
+    const Eigen::Matrix2d at_quarter = c.M(M_PI / 2);  // cos q2 = 0: the constant parts
+    EXPECT_NEAR(at_quarter(0, 0), p.m11, 5e-4);
+    EXPECT_NEAR(2.0 * c.beta(), p.m11_cos, p.m11_cos < 0.1 ? 5e-3 : 5e-4);
+    EXPECT_NEAR(at_quarter(0, 1), p.m12, 5e-4);
+    EXPECT_NEAR(c.beta(), p.m12_cos, 5e-5);
+    EXPECT_NEAR(at_quarter(1, 1), p.m22, 5e-4);
+    EXPECT_NEAR((c.m1 * c.lc1 + c.m2 * c.l1) * c.g0, p.g1, 5e-3);
+    EXPECT_NEAR(c.m2 * c.lc2 * c.g0, p.g12, 5e-3);
+    EXPECT_EQ(c.b1, p.viscous);
+    EXPECT_EQ(c.b2, p.viscous);
+  }
+}
+
+const char* kElbowUrdf = R"(<?xml version="1.0"?>
+<robot name="elbow_urdf">
+  <link name="base"/>
+  <joint name="shoulder" type="continuous">
+    <parent link="base"/><child link="upper_arm"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <dynamics damping="3.0" friction="0.0"/>
+  </joint>
+  <link name="upper_arm">
+    <inertial><origin xyz="LC1 0 0" rpy="0 0 0"/><mass value="M1"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="I1" iyz="0" izz="I1"/></inertial>
+  </link>
+  <joint name="elbow" type="revolute">
+    <parent link="upper_arm"/><child link="forearm"/>
+    <origin xyz="L1 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="100" velocity="10"/>
+    <dynamics damping="3.0" friction="0.0"/>
+  </joint>
+  <link name="forearm">
+    <inertial><origin xyz="LC2 0 0" rpy="0 0 0"/><mass value="M2"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="I2" iyz="0" izz="I2"/></inertial>
+  </link>
+  TOOL
+</robot>)";
+
+std::string elbow_urdf(const ElbowClosedForm& c, const std::string& tool = "") {
+  std::string text = kElbowUrdf;
+  auto replace = [&](const std::string& key, double value) {
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, "%.17g", value);
+    for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key))
+      text.replace(at, key.size(), buffer);
+  };
+  replace("LC1", c.lc1);
+  replace("LC2", c.lc2);
+  replace("M1", c.m1);
+  replace("M2", c.m2);
+  replace("I1", c.I1);
+  replace("I2", c.I2);
+  replace("L1", c.l1);
+  text.replace(text.find("TOOL"), 4, tool);
+  return text;
+}
+
+TEST(Robot, UrdfElbowEqualsTheDhElbow) {
+  RobotDescription dh = load_robot_file(model_path("elbow.toml")).robot;
+  const ElbowClosedForm c(dh);
+  RobotDescription urdf = load_robot_file(write_temp("elbow.urdf", elbow_urdf(c))).robot;
+  ASSERT_EQ(urdf.dof(), 2);
+  EXPECT_EQ(urdf.links[0].name, "upper_arm");
+  EXPECT_EQ(urdf.links[1].joint, "elbow");
+  EXPECT_DOUBLE_EQ(urdf.links[0].lower, -M_PI);  // continuous
+  // URDF has no rotor inertia and its own gravity convention: match those to the DH file.
+  urdf.gravity = dh.gravity;
+  for (int i = 0; i < 2; ++i) urdf.links[i].rotor_inertia = dh.links[i].rotor_inertia;
+  const RobotModel a(dh), b(urdf);
+  RobotWorkspace wa(a), wb(b);
+  Matrix Ma(2, 2), Mb(2, 2), Ca(2, 2), Cb(2, 2);
+  Vector ga(2), gb(2), fa(2), fb(2);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    Vector q(2), v(2);
+    q << u(rng), u(rng);
+    v << u(rng), u(rng);
+    mass_matrix(a, wa, q, Ma);
+    mass_matrix(b, wb, q, Mb);
+    EXPECT_TRUE(MatrixNear(Mb, Ma, 1e-12));
+    coriolis_matrix(a, wa, q, v, Ca);
+    coriolis_matrix(b, wb, q, v, Cb);
+    EXPECT_TRUE(MatrixNear(Cb, Ca, 1e-12, 1e-15));
+    gravity_torque(a, wa, q, ga);
+    gravity_torque(b, wb, q, gb);
+    EXPECT_TRUE(MatrixNear(gb, ga, 1e-12, 1e-14));
+    friction_torque(a, v, fa);
+    friction_torque(b, v, fb);
+    EXPECT_TRUE(MatrixNear(fb, fa, 1e-15));
+  }
+}
+
+TEST(Robot, UrdfFixedToolLinkEqualsAPayload) {
+  RobotDescription dh = load_robot_file(model_path("elbow.toml")).robot;
+  const ElbowClosedForm c(dh);
+  const std::string tool = R"(<joint name="flange" type="fixed"><parent link="forearm"/><child link="tool"/>
+    <origin xyz="0.2 0.05 0" rpy="0 0 0.3"/></joint>
+  <link name="tool"><inertial><origin xyz="0.1 0 0"/><mass value="0.7"/>
+    <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+  <joint name="marker" type="fixed"><parent link="tool"/><child link="frame_only"/></joint>
+  <link name="frame_only"/>)";
+  const RobotDescription with_tool = load_robot_file(write_temp("elbow_tool.urdf", elbow_urdf(c, tool))).robot;
+  const RobotDescription bare = load_robot_file(write_temp("elbow_bare.urdf", elbow_urdf(c))).robot;
+  ASSERT_EQ(with_tool.dof(), 2);
+  // The tool's point mass at (0.2, 0.05) + Rz(0.3) (0.1, 0) in the forearm frame.
+  const Eigen::Vector3d offset(0.2 + 0.1 * std::cos(0.3), 0.05 + 0.1 * std::sin(0.3), 0.0);
+  const RobotModel a(with_tool), b(with_payload(bare, 0.7, offset));
+  RobotWorkspace wa(a), wb(b);
+  Matrix Ma(2, 2), Mb(2, 2);
+  Vector ga(2), gb(2);
+  Vector q(2);
+  q << 0.4, -1.1;
+  mass_matrix(a, wa, q, Ma);
+  mass_matrix(b, wb, q, Mb);
+  EXPECT_TRUE(MatrixNear(Ma, Mb, 1e-12));
+  gravity_torque(a, wa, q, ga);
+  gravity_torque(b, wb, q, gb);
+  EXPECT_TRUE(MatrixNear(ga, gb, 1e-12));
+}
+
+TEST(Robot, P560SatisfiesThePassivityIdentityAndHasAPositiveDefiniteInertia) {
+  // M'(q) = C(q, q') + C(q, q')^T for the Christoffel C: an oracle independent of KDL's internals.
+  const RobotFile file = load_robot_file(model_path("p560.toml"));
+  EXPECT_TRUE(file.has_payload);
+  const RobotModel model(robot_with_file_payload(file));
+  RobotWorkspace ws(model);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  Matrix Mp(6, 6), Mm(6, 6), C(6, 6), M(6, 6);
+  for (int trial = 0; trial < 20; ++trial) {
+    Vector q(6), v(6);
+    for (int i = 0; i < 6; ++i) {
+      q(i) = u(rng);
+      v(i) = u(rng);
+    }
+    const double h = 1e-6;
+    mass_matrix(model, ws, Vector(q + h * v), Mp);
+    mass_matrix(model, ws, Vector(q - h * v), Mm);
+    const Matrix Mdot = (Mp - Mm) / (2.0 * h);
+    coriolis_matrix(model, ws, q, v, C);
+    EXPECT_TRUE(MatrixNear(Matrix(C + C.transpose()), Mdot, 1e-7, 1e-9));
+    mass_matrix(model, ws, q, M);
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix>(M).eigenvalues().minCoeff(), 0.1);  // rotor inertias
+    EXPECT_TRUE(MatrixNear(M, Matrix(M.transpose()), 1e-14));
+  }
+  // Motor-side values reflected to the joint: G^2 Jm, G^2 B, |G| Tc.
+  const LinkDescription& j1 = file.robot.links[0];
+  EXPECT_NEAR(j1.rotor_inertia, 62.6111 * 62.6111 * 200e-6, 1e-12);
+  EXPECT_NEAR(j1.viscous, 62.6111 * 62.6111 * 1.48e-3, 1e-12);
+  EXPECT_NEAR(j1.coulomb_positive, 62.6111 * 0.395, 1e-12);
+  EXPECT_NEAR(j1.coulomb_negative, -62.6111 * 0.435, 1e-12);
+}
+
+std::string expect_config_error(const std::string& path) {
+  try {
+    load_robot_file(path);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << path << " loaded without an error";
+  return "";
+}
+
+const char* kOneLinkToml = R"([robot]
+name = "one"
+[[link]]
+name = "arm"
+type = "TYPE"
+a = 0.5
+mass = 1.0
+com = [-0.25, 0.0, 0.0]
+inertia = [INERTIA]
+)";
+
+std::string one_link(const std::string& type, const std::string& inertia) {
+  std::string text = kOneLinkToml;
+  text.replace(text.find("TYPE"), 4, type);
+  text.replace(text.find("INERTIA"), 7, inertia);
+  return text;
+}
+
+TEST(Robot, BadModelsNameTheLinkAndWhatWasExpected) {
+  const std::string not_psd =
+      expect_config_error(write_temp("bad_inertia.toml", one_link("revolute", "0.1, -0.2, 0.1, 0, 0, 0")));
+  EXPECT_NE(not_psd.find("link 'arm'"), std::string::npos) << not_psd;
+  EXPECT_NE(not_psd.find("positive semi-definite"), std::string::npos) << not_psd;
+
+  const std::string bad_type =
+      expect_config_error(write_temp("bad_type.toml", one_link("spherical", "0.1, 0.1, 0.1, 0, 0, 0")));
+  EXPECT_NE(bad_type.find("link 'arm'"), std::string::npos) << bad_type;
+  EXPECT_NE(bad_type.find("\"revolute\" or \"prismatic\""), std::string::npos) << bad_type;
+
+  std::string no_inertia = one_link("revolute", "0.1, 0.1, 0.1, 0, 0, 0");
+  no_inertia.erase(no_inertia.find("inertia ="));
+  const std::string missing = expect_config_error(write_temp("no_inertia.toml", no_inertia));
+  EXPECT_NE(missing.find("link 'arm'"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("missing inertial"), std::string::npos) << missing;
+
+  const ElbowClosedForm c(load_robot_file(model_path("elbow.toml")).robot);
+  std::string urdf = elbow_urdf(c);
+  std::string unknown = urdf;
+  unknown.replace(unknown.find("type=\"revolute\""), 15, "type=\"helical\"");
+  const std::string u = expect_config_error(write_temp("unknown.urdf", unknown));
+  EXPECT_NE(u.find("link 'forearm'"), std::string::npos) << u;
+  EXPECT_NE(u.find("\"helical\""), std::string::npos) << u;
+
+  std::string floating = urdf;
+  floating.replace(floating.find("type=\"revolute\""), 15, "type=\"floating\"");
+  const std::string f = expect_config_error(write_temp("floating.urdf", floating));
+  EXPECT_NE(f.find("link 'forearm'"), std::string::npos) << f;
+  EXPECT_NE(f.find("floating"), std::string::npos) << f;
+
+  std::string no_inertial = urdf;
+  const std::size_t at = no_inertial.find("<inertial>", no_inertial.find("<link name=\"forearm\">"));
+  no_inertial.erase(at, no_inertial.find("</inertial>", at) + 11 - at);
+  const std::string n = expect_config_error(write_temp("no_inertial.urdf", no_inertial));
+  EXPECT_NE(n.find("link 'forearm'"), std::string::npos) << n;
+  EXPECT_NE(n.find("<inertial>"), std::string::npos) << n;
+
+  std::string negative = urdf;
+  negative.replace(negative.find("iyy=\""), 5, "iyy=\"-");
+  const std::string neg = expect_config_error(write_temp("negative.urdf", negative));
+  EXPECT_NE(neg.find("link 'upper_arm'"), std::string::npos) << neg;
+
+  const std::string broken = expect_config_error(write_temp("broken.urdf", "<robot name=\"x\"><link name=\"a\">"));
+  EXPECT_NE(broken.find("broken.urdf"), std::string::npos) << broken;
+  EXPECT_NE(broken.find("does not parse"), std::string::npos) << broken;
+
+  const std::string absent = expect_config_error("/nonexistent/robot.toml");
+  EXPECT_NE(absent.find("cannot open"), std::string::npos) << absent;
+}
+
+TEST(Robot, CombineInertialsIsTheParallelAxisTheorem) {
+  LinkInertial a, b;
+  a.mass = 2.0;
+  a.com = {1.0, 0.0, 0.0};
+  a.inertia = Eigen::Vector3d(0.1, 0.2, 0.3).asDiagonal();
+  b.mass = 2.0;
+  b.com = {-1.0, 0.0, 0.0};
+  b.inertia = Eigen::Vector3d(0.1, 0.2, 0.3).asDiagonal();
+  const LinkInertial s = combine_inertials(a, b);
+  EXPECT_DOUBLE_EQ(s.mass, 4.0);
+  EXPECT_TRUE(MatrixNear(s.com, Eigen::Vector3d::Zero(), 0.0, 1e-15));
+  // Two 2 kg masses 1 m from the axis add 4 kg m^2 about y and z, nothing about x.
+  EXPECT_TRUE(MatrixNear(Eigen::Vector3d(s.inertia.diagonal()), Eigen::Vector3d(0.2, 4.4, 4.6), 1e-15));
+}
+
+}  // namespace
+}  // namespace dyra
