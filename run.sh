@@ -3,6 +3,8 @@
 # p = 0.9999, delta = 1e-4 (92 099 samples each). Writes results/table_c1.csv.
 #   ./run.sh                 the Table C1 job
 #   ./run.sh figures         the paper's Figures 6-8 (results/fig*.csv and .png), resumable
+#   ./run.sh bounds          alpha_M, alpha_Psi from the robot models (Table C1, P560) and the configs
+#                            they give (results/bounds/), then gamma --bracket on each
 #   ./run.sh gamma ...       any other arguments go to the dyra binary
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -20,6 +22,8 @@ elif [[ "$1" == "figures" ]]; then
     ./build/dyra sweep --config "configs/$fig.toml" --out "results/$fig.csv" --resume "$@"
     ./build/dyra plot "results/$fig.csv" --out "results/$fig.png"
   done
+elif [[ "$1" == "bounds" ]]; then
+  scripts/bounds_pipeline.sh build results/bounds
 else
   ./build/dyra "$@"
 fi

@@ -41,6 +41,11 @@ refine_samples=()
 "$build/dyra" certify --config configs/elbow_aid.toml --json > "$tmp/certify_elbow.json"
 "$build/dyra" certify --config configs/p560.toml --set uncertainty.alpha_M=0.30942 --set uncertainty.alpha_Psi=35.6643 \
   --json > "$tmp/certify_p560.json"
+# Bounds from robot models (targets, ours: elbow <= 2 s, P560 <= 30 s; one thread).
+"$build/dyra" bounds --model models/elbow.toml --estimate AID:models/elbow_aid_estimate.toml --json \
+  > "$tmp/bounds_elbow.json"
+"$build/dyra" bounds --model models/p560.toml --estimate payload:min=0.5,max=1.5 --psi-joints 1,2,3 \
+  --psi-velocities 1,2,3 --json > "$tmp/bounds_p560.json"
 "$build/bench/compare_slicot" --systems-per-size "$systems" --json "$tmp/slicot.json" > "$tmp/slicot.txt"
 if ((!quick)); then
   "$build/bench/dyra_micro" --benchmark_min_time=0.2 --benchmark_format=json > "$tmp/micro.json" 2>/dev/null
@@ -71,9 +76,10 @@ for config in ["elbow_aid", "elbow_sid", "p560"]:
     })
 worst_case = []
 for name, target in [("refine_elbow", 3.0), ("refine_p560", 30.0), ("margin_elbow", 30.0),
-                     ("certify_elbow", 0.5), ("certify_p560", 10.0)]:
+                     ("certify_elbow", 0.5), ("certify_p560", 10.0), ("bounds_elbow", 2.0),
+                     ("bounds_p560", 30.0)]:
     j = json.load(open(os.path.join(tmp, name + ".json")))
-    value = j.get("gamma_lower", j.get("upper", j.get("gamma_upper")))
+    value = j.get("gamma_lower", j.get("upper", j.get("gamma_upper", j.get("alpha_Psi"))))
     worst_case.append({"run": name, "seconds": j["seconds"], "target_seconds": target,
                        "evaluations": j["evaluations"], "result": value,
                        "destabilizing": j.get("destabilizing", None)})

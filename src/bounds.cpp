@@ -273,9 +273,9 @@ class Evaluator {
     return 1.0 / lambda;
   }
 
+  // ||M^-1 M_hat - I|| as ||M^-1 (M_hat - M)||: exactly 0 when M_hat = M, no cancellation otherwise.
   double alpha_M() {
-    work_ = M.llt().solve(Mhat);
-    work_.diagonal().array() -= 1.0;
+    work_ = M.llt().solve(Matrix(Mhat - M));
     return max_singular_value(work_);
   }
 

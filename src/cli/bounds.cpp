@@ -173,6 +173,8 @@ std::string emitted_config(const BoundsCliOptions& cli, const RobotFile& robot, 
   out += "\n[controller]\ntype = \"pd\"\n";
   out += fmt::format("Kp = {}\nKd = {}\nKff = 0.0\n", format_number(kp), format_number(kd));
   out += "\n[sampling]\np = 0.9999\ndelta = 1e-4\nseed = 1\n";
+  out += "\n# For dyra sweep, add axes, e.g.:\n# [[sweep.axis]]\n# key = \"controller.Kp\"\n# from = 10.0\n";
+  out += "# to = 50000.0\n# steps = 40\n# scale = \"log\"\n";
   return out;
 }
 

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Model -> bounds -> config -> gamma bracket, for the planar elbow (the six inner loops of Table C1)
+# and the P560 with its uncertain payload. Writes, per case, the bounds JSON, the emitted config and
+# the bracket JSON into OUT_DIR, and results/bounds/summary.csv (tidy: one row per case).
+# Usage: scripts/bounds_pipeline.sh [BUILD_DIR] [OUT_DIR]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build="${1:-build}"
+out="${2:-results/bounds}"
+mkdir -p "$out"
+dyra="$build/dyra"
+
+run_case() {  # name, bracket samples, bounds arguments...
+  local name="$1" samples="$2"
+  shift 2
+  echo "== $name"
+  "$dyra" bounds "$@" --json --emit-config "$out/$name.toml" > "$out/$name.bounds.json"
+  "$dyra" gamma --bracket --config "$out/$name.toml" --samples "$samples" --json > "$out/$name.bracket.json"
+}
+
+for loop in PFL SID DS GC NID; do
+  run_case "elbow_$loop" 92099 --model models/elbow.toml --estimate "$loop"
+done
+run_case elbow_AID 92099 --model models/elbow.toml --estimate AID:models/elbow_aid_estimate.toml
+# Table C1's own construction of alpha_Psi (see README): v_max = 9.8 reproduces its column.
+for loop in SID DS; do
+  run_case "elbow_${loop}_table_c1" 92099 --model models/elbow.toml --estimate "$loop" --psi-method table-c1 --vmax 9.8
+done
+run_case elbow_AID_table_c1 92099 --model models/elbow.toml --estimate AID:models/elbow_aid_estimate.toml \
+  --psi-method table-c1 --vmax 9.8
+# The P560 of section 5.2: the paper's structure (w_Psi on joints 1-3, q'_1..3 in x), and all joints.
+run_case p560_paper_structure 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 \
+  --psi-joints 1,2,3 --psi-velocities 1,2,3 --kp 900 --kd 60
+run_case p560_all_joints 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 --kp 900 --kd 60
+
+python3 - "$out" <<'PY'
+import json, os, sys
+out = sys.argv[1]
+rows = []
+for name in sorted(f[:-len(".bounds.json")] for f in os.listdir(out) if f.endswith(".bounds.json")):
+    b = json.load(open(os.path.join(out, name + ".bounds.json")))
+    g = json.load(open(os.path.join(out, name + ".bracket.json")))
+    rows.append([name, b["estimate"], b["psi_method"], b["v_max"], b["alpha_M"]["value"], b["M_u"]["value"],
+                 b["alpha0"], b["alpha1"], b["alpha_Psi"], g.get("gamma_lower"), g.get("gamma_hat"),
+                 g.get("gamma_upper"), g.get("q_bound_certified"), b["version"]])
+header = ["case", "estimate", "psi_method", "v_max", "alpha_M", "M_u", "alpha0", "alpha1", "alpha_Psi",
+          "gamma_lower", "gamma_hat", "gamma_upper", "q_bound_certified", "version"]
+tmp = os.path.join(out, "summary.csv.tmp")
+with open(tmp, "w") as f:
+    f.write(",".join(header) + "\n")
+    for r in rows:
+        f.write(",".join(str(v) for v in r) + "\n")
+os.replace(tmp, os.path.join(out, "summary.csv"))
+for r in rows:
+    print(f"{r[0]:<24} alpha_M {r[4]:<10.6g} alpha_Psi {r[8]:<10.6g} gamma_upper {str(r[11]):<14} ||Q|| < {r[12]}")
+PY
