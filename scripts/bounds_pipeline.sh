@@ -32,6 +32,9 @@ run_case elbow_AID_table_c1 92099 --model models/elbow.toml --estimate AID:model
 run_case p560_paper_structure 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 \
   --psi-joints 1,2,3 --psi-velocities 1,2,3 --kp 900 --kd 60
 run_case p560_all_joints 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 --kp 900 --kd 60
+# Along the section 5.2 task trajectory only (as the paper's step 2 obtains its numbers).
+run_case p560_trajectory 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 \
+  --psi-joints 1,2,3 --psi-velocities 1,2,3 --kp 900 --kd 60 --trajectory models/p560_trajectory.toml
 
 python3 - "$out" <<'PY'
 import json, os, sys

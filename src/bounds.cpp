@@ -93,6 +93,30 @@ bool Estimate::IsValid(int dof, std::string* error) const {
   return true;
 }
 
+bool SinusoidTrajectory::IsValid(int dof, std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  for (const auto& [name, v] :
+       {std::pair{"q0", &q0}, std::pair{"amplitude", &amplitude}, std::pair{"frequency", &frequency}}) {
+    if (v->size() != dof) return fail(fmt::format("trajectory {}: {} entries, expected {}", name, v->size(), dof));
+    if (!v->allFinite()) return fail(fmt::format("trajectory {}: not finite", name));
+  }
+  if (frequency.size() && frequency.minCoeff() < 0.0) return fail("trajectory frequency: expected >= 0");
+  if (!std::isfinite(duration) || duration <= 0.0)
+    return fail(fmt::format("trajectory duration {}: expected > 0", duration));
+  return true;
+}
+
+void SinusoidTrajectory::at(double t, Vector& q, Vector& qdot) const {
+  for (Index i = 0; i < q0.size(); ++i) {
+    const double w = 2.0 * M_PI * frequency(i);
+    q(i) = q0(i) + amplitude(i) * std::sin(w * t);
+    qdot(i) = amplitude(i) * w * std::cos(w * t);
+  }
+}
+
 bool BoundsOptions::IsValid(int dof, std::string* error) const {
   auto fail = [&](const std::string& message) {
     if (error) *error = message;
@@ -106,6 +130,7 @@ bool BoundsOptions::IsValid(int dof, std::string* error) const {
   if (starts < 1) return fail(fmt::format("starts = {}: expected >= 1", starts));
   if (max_evaluations < 10) return fail(fmt::format("max_evaluations = {}: expected >= 10", max_evaluations));
   if (radii < 1) return fail(fmt::format("radii = {}: expected >= 1", radii));
+  if (trajectory && !trajectory->IsValid(dof, error)) return false;
   return true;
 }
 
@@ -388,8 +413,8 @@ double norm_of_rows(const Vector& v, const std::vector<int>& rows) {
 // Decodes a point of [0,1]^d into a configuration (q, unit direction w, payload, radius).
 class Decoder {
  public:
-  Decoder(const RobotDescription& truth, const Evaluator& eval)
-      : n_(truth.dof()), has_payload_(eval.has_payload()), lo_(n_), hi_(n_) {
+  Decoder(const RobotDescription& truth, const Evaluator& eval, const BoundsOptions& options)
+      : n_(truth.dof()), has_payload_(eval.has_payload()), lo_(n_), hi_(n_), qdot_(n_) {
     for (int i = 0; i < n_; ++i) {
       lo_(i) = truth.links[i].lower;
       hi_(i) = truth.links[i].upper;
@@ -398,17 +423,34 @@ class Decoder {
       pmin_ = eval.payload().min;
       pmax_ = eval.payload().max;
     }
+    if (options.trajectory) trajectory_ = &*options.trajectory;
+    v_max_ = options.v_max;
   }
-  int config_dims() const { return n_ + (has_payload_ ? 1 : 0); }
-  int state_dims() const { return 2 * n_ + (has_payload_ ? 1 : 0); }
+  bool on_trajectory() const { return trajectory_ != nullptr; }
+  int config_dims() const { return (trajectory_ ? 1 : n_) + (has_payload_ ? 1 : 0); }
+  int state_dims() const { return (trajectory_ ? 1 : 2 * n_) + (has_payload_ ? 1 : 0); }
+  void set_v_max(double v) { v_max_ = v; }
 
   void config(const double* u, Vector& q, double& p) const {
+    if (trajectory_) {
+      trajectory_->at(u[0] * trajectory_->duration, q, qdot_);
+      p = has_payload_ ? pmin_ + u[1] * (pmax_ - pmin_) : 0.0;
+      return;
+    }
     for (int i = 0; i < n_; ++i) q(i) = lo_(i) + u[i] * (hi_(i) - lo_(i));
     p = has_payload_ ? pmin_ + u[n_] * (pmax_ - pmin_) : 0.0;
   }
-  // State points: q, then the direction (from [-1,1]^n, normalized), then the payload.
-  // Returns false for a direction too short to normalize.
+  // State points: q, then the direction (from [-1,1]^n, normalized), then the payload; on a
+  // trajectory, the time and the payload. Returns false for a direction too short to normalize.
   bool state(const double* u, Vector& q, Vector& w, double& p) const {
+    if (trajectory_) {
+      trajectory_->at(u[0] * trajectory_->duration, q, w);
+      p = has_payload_ ? pmin_ + u[1] * (pmax_ - pmin_) : 0.0;
+      const double norm = w.norm();
+      if (norm < 1e-12) return false;
+      w /= norm;
+      return true;
+    }
     for (int i = 0; i < n_; ++i) q(i) = lo_(i) + u[i] * (hi_(i) - lo_(i));
     for (int i = 0; i < n_; ++i) w(i) = 2.0 * u[n_ + i] - 1.0;
     const double norm = w.norm();
@@ -417,12 +459,21 @@ class Decoder {
     p = has_payload_ ? pmin_ + u[2 * n_] * (pmax_ - pmin_) : 0.0;
     return true;
   }
+  // On a trajectory the speed is fixed by the time: ||q'(t)|| / v_max.
+  double speed_fraction(const double* u) const {
+    Vector q(n_);
+    trajectory_->at(u[0] * trajectory_->duration, q, qdot_);
+    return qdot_.norm() / v_max_;
+  }
 
  private:
   int n_;
   bool has_payload_;
   Vector lo_, hi_;
+  mutable Vector qdot_;
   double pmin_ = 0.0, pmax_ = 0.0;
+  const SinusoidTrajectory* trajectory_ = nullptr;
+  double v_max_ = 1.0;
 };
 
 struct Found {
@@ -637,10 +688,20 @@ Vector mean_diagonal(Evaluator& eval, const Decoder& decoder, const BoundsOption
 BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   Evaluator eval(truth, estimate, options);
-  const Decoder decoder(truth, eval);
+  Decoder decoder(truth, eval, options);
   const int n = eval.dof();
   BoundsSummary s;
   s.options = options;
+  if (options.trajectory) {
+    // The trajectory's top speed is its v_max.
+    Vector tq(n), tv(n);
+    const Found top = maximize(1, options, [&](const double* u) {
+      options.trajectory->at(u[0] * options.trajectory->duration, tq, tv);
+      return tv.norm();
+    });
+    s.options.v_max = std::max(top.value, 1e-300);
+    decoder.set_v_max(s.options.v_max);
+  }
   eval.diagonal = estimate.diagonal;
   if ((estimate.loop == InnerLoop::kSID || estimate.loop == InnerLoop::kDS) && eval.diagonal.size() == 0)
     eval.diagonal = mean_diagonal(eval, decoder, options);
@@ -730,7 +791,7 @@ BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& esti
     s.coulomb_err = std::sqrt(coulomb_err2);
   }
   // (10) composed from the error constants.
-  const double vmax = options.v_max;
+  const double vmax = s.options.v_max;
   s.a1.alpha0 = s.g_err.value + s.coulomb_err;
   s.a1.alpha1 = s.C_err.value * vmax + s.F_err;
   s.table_c1.alpha0 = s.a1.alpha0;
@@ -738,7 +799,7 @@ BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& esti
 
   // (10) directly: the tightest affine majorant, by cutting planes.
   {
-    NTilde ntilde(eval, options);
+    NTilde ntilde(eval, s.options);
     std::vector<std::vector<double>> states;
     std::vector<Point> points;
     SobolSequence sobol(sdims);
@@ -749,7 +810,8 @@ BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& esti
       if (!decoder.state(u.data(), q, w, p)) continue;
       states.push_back(u);
       for (int k = 0; k <= K; ++k) {
-        const double rho = static_cast<double>(k) / K;
+        if (decoder.on_trajectory() && k > 0) break;
+        const double rho = decoder.on_trajectory() ? decoder.speed_fraction(u.data()) : static_cast<double>(k) / K;
         const StateValue v = ntilde.at(q, w, p, rho);
         s.n_tilde_outside = std::max(s.n_tilde_outside, v.outside);
         points.push_back({v.x, v.h, static_cast<int>(states.size()) - 1, rho});
@@ -781,12 +843,13 @@ BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& esti
       double largest = -std::numeric_limits<double>::infinity();
       for (const auto& [rho0, index] : by_state) {
         std::vector<double> x = states[index];
-        x.push_back(rho0);
-        const int dims = sdims + 1;
+        const bool traj = decoder.on_trajectory();
+        if (!traj) x.push_back(rho0);
+        const int dims = traj ? sdims : sdims + 1;
         std::function<double(const double*)> violation = [&](const double* xx) {
           double pp = 0.0;
           if (!decoder.state(xx, q, w, pp)) return -1e300;
-          const StateValue v = ntilde.at(q, w, pp, xx[sdims]);
+          const StateValue v = ntilde.at(q, w, pp, traj ? decoder.speed_fraction(xx) : xx[sdims]);
           return v.h - a0 - a1 * v.x;
         };
         nlopt::opt local(nlopt::LN_BOBYQA, static_cast<unsigned>(dims));
@@ -811,10 +874,11 @@ BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& esti
         largest = std::max(largest, value);
         double pp = 0.0;
         if (decoder.state(x.data(), q, w, pp)) {
-          const StateValue v = ntilde.at(q, w, pp, x[sdims]);
+          const double rho = traj ? decoder.speed_fraction(x.data()) : x[sdims];
+          const StateValue v = ntilde.at(q, w, pp, rho);
           s.n_tilde_outside = std::max(s.n_tilde_outside, v.outside);
           states.emplace_back(x.begin(), x.begin() + sdims);
-          points.push_back({v.x, v.h, static_cast<int>(states.size()) - 1, x[sdims]});
+          points.push_back({v.x, v.h, static_cast<int>(states.size()) - 1, rho});
         }
       }
       s.tightest.max_violation = largest;

@@ -258,6 +258,42 @@ TEST(Bounds, BadEstimatesAndOptionsAreRejected) {
   }
 }
 
+TEST(Bounds, AlongATrajectoryTheBoundsAreThoseOfItsStates) {
+  // Pendulum on q(t) = 0.3 + 0.5 sin(2 pi 0.5 t): top speed 0.5 pi; |cos q| peaks at q = 0 (t with
+  // sin = -0.6), so g_u = m g l; NID's n_tilde = -(m g l cos q + b q').
+  const double m = 2.0, l = 0.5, J = 0.3, b = 0.8, g0 = 9.81;
+  const RobotDescription robot = pendulum(m, l, J, b);
+  BoundsOptions options = small_options();
+  SinusoidTrajectory t;
+  t.q0 = Vector::Constant(1, 0.3);
+  t.amplitude = Vector::Constant(1, 0.5);
+  t.frequency = Vector::Constant(1, 0.5);
+  t.duration = 2.0;
+  options.trajectory = t;
+  Estimate nid;
+  nid.loop = InnerLoop::kNID;
+  const BoundsSummary s = compute_bounds(robot, nid, options);
+  EXPECT_TRUE(RelativeNear(s.options.v_max, 0.5 * M_PI, 1e-9));
+  EXPECT_TRUE(RelativeNear(s.g_u.value, m * g0 * l, 1e-9));
+  // The majorant holds at every state of the trajectory and touches ||n_tilde|| at an active one.
+  double worst = -1e300;
+  Vector q(1), v(1);
+  for (int i = 0; i <= 20000; ++i) {
+    t.at(t.duration * i / 20000.0, q, v);
+    const double h = std::abs(m * g0 * l * std::cos(q(0)) + b * v(0));
+    worst = std::max(worst, h - s.tightest.alpha0 - s.tightest.alpha1 * std::abs(v(0)));
+  }
+  EXPECT_LE(worst, 1e-9 * (s.tightest.alpha0 + s.tightest.alpha1 * s.options.v_max));
+  EXPECT_GT(worst, -1e-6);
+  ASSERT_FALSE(s.tightest.active.empty());
+  for (const BoundWitness& w : s.tightest.active)
+    EXPECT_TRUE(RelativeNear(evaluate_bound(robot, nid, s.options, "n_tilde", w, s.diagonal), w.value, 1e-12));
+  SinusoidTrajectory bad = t;
+  bad.q0 = Vector::Zero(2);
+  options.trajectory = bad;
+  EXPECT_THROW(compute_bounds(robot, nid, options), std::invalid_argument);
+}
+
 TEST(Bounds, SameInputsGiveBitIdenticalBounds) {
   const RobotDescription elbow = load_robot_file(model_path("elbow.toml")).robot;
   const BoundsSummary a = compute_bounds(elbow, estimate_for("AID"), small_options());

@@ -764,6 +764,8 @@ TEST(CliBounds, BadInputExitsWithTwoAndSaysWhat) {
       {"--model " + broken + " --estimate SID", "does not parse"},
       {"--model /nonexistent.toml --estimate SID", "cannot open"},
       {elbow + " --estimate SID --emit-config /nonexistent/dir/x.toml", "does not exist"},
+      {elbow + " --estimate SID --vmax 5 --trajectory " + model("p560_trajectory.toml"), "give one"},
+      {elbow + " --estimate SID --trajectory " + model("p560_trajectory.toml"), "expected an array of 2 numbers"},
   };
   for (const Case& c : cases) {
     const CliRun r = run("bounds " + c.args);

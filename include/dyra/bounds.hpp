@@ -52,16 +52,28 @@ enum class PsiMethod {
 const char* to_string(PsiMethod method);
 bool psi_method_from_string(const std::string& text, PsiMethod* method);
 
+// q(t) = q0 + amplitude sin(2 pi frequency t) for t in [0, duration]: bounds along one task
+// trajectory (the paper's section 5.2 takes them from a simulation) instead of the whole workspace.
+// Valid only while the arm stays on it.
+struct SinusoidTrajectory {
+  Vector q0, amplitude, frequency;  // rad, rad, Hz
+  double duration = 10.0;           // s
+
+  bool IsValid(int dof, std::string* error) const;
+  void at(double t, Vector& q, Vector& qdot) const;
+};
+
 struct BoundsOptions {
-  double v_max = 10.0;                          // ||q'|| <= v_max (rad/s)
-  Structure structure = Structure::kRevolute;   // ||x|| = ||q'_sel|| (revolute) or ||(q, q'_sel)||
-  std::vector<int> psi_joints;                  // 0-based rows of n_tilde covered by w_Psi; empty: all
-  std::vector<int> psi_velocities;              // 0-based joints whose q' is in x; empty: all
-  int sobol_points = 1 << 14;                   // per search
-  int starts = 8;                               // local refinements per search
-  int max_evaluations = 400;                    // per local refinement
-  int radii = 16;                               // radii per Sobol direction for n_tilde
-  PsiMethod psi_method = PsiMethod::kTightest;  // which alpha0, alpha1 give alpha_Psi
+  double v_max = 10.0;                           // ||q'|| <= v_max (rad/s)
+  Structure structure = Structure::kRevolute;    // ||x|| = ||q'_sel|| (revolute) or ||(q, q'_sel)||
+  std::vector<int> psi_joints;                   // 0-based rows of n_tilde covered by w_Psi; empty: all
+  std::vector<int> psi_velocities;               // 0-based joints whose q' is in x; empty: all
+  int sobol_points = 1 << 14;                    // per search
+  int starts = 8;                                // local refinements per search
+  int max_evaluations = 400;                     // per local refinement
+  int radii = 16;                                // radii per Sobol direction for n_tilde
+  PsiMethod psi_method = PsiMethod::kTightest;   // which alpha0, alpha1 give alpha_Psi
+  std::optional<SinusoidTrajectory> trajectory;  // set: search along it; v_max becomes its top speed
 
   bool IsValid(int dof, std::string* error) const;
 };

@@ -155,9 +155,11 @@ std::string emitted_config(const BoundsCliOptions& cli, const RobotFile& robot, 
                      vector_text(s.alpha_M.q), format_number(s.M_u.value), vector_text(s.M_u.q));
   out += fmt::format("# alpha0 = {}, alpha1 = {}: alpha_Psi = ||[M_u alpha0, M_u alpha1]|| (B3)\n",
                      format_number(s.alpha0), format_number(s.alpha1));
-  out += fmt::format("# Rerun: dyra bounds --model {} --estimate '{}' --vmax {} --psi-method {} --emit-config {}\n",
-                     robot.path, estimate.spec, format_number(s.options.v_max), to_string(s.options.psi_method),
-                     cli.emit_config);
+  const std::string workspace = cli.trajectory.empty() ? fmt::format("--vmax {}", format_number(s.options.v_max))
+                                                       : fmt::format("--trajectory {}", cli.trajectory);
+  out += fmt::format("# Rerun: dyra bounds --model {} --estimate '{}' {} --psi-method {} --emit-config {}\n",
+                     robot.path, estimate.spec, workspace, to_string(s.options.psi_method), cli.emit_config);
+  if (!cli.trajectory.empty()) out += "# Bounds along the trajectory only: valid while the arm stays on it.\n";
   out += "[model]\n";
   const std::string name =
       cli.name.empty() ? fmt::format("{} {}", robot.robot.name, to_string(estimate.loop)) : cli.name;
@@ -187,7 +189,11 @@ int run_bounds(const BoundsCliOptions& cli) {
   const RobotDescription truth = estimate.payload ? robot.robot : robot_with_file_payload(robot);
 
   BoundsOptions options;
-  options.v_max = cli.v_max;
+  if (!cli.trajectory.empty()) {
+    if (cli.v_max) throw ConfigError("--vmax and --trajectory: give one (a trajectory sets its own top speed)");
+    options.trajectory = load_trajectory_toml(cli.trajectory, truth.dof());
+  }
+  options.v_max = cli.v_max.value_or(10.0);
   if (!structure_from_string(cli.structure, &options.structure))
     throw ConfigError(fmt::format("--structure '{}': expected revolute or general", cli.structure));
   if (!psi_method_from_string(cli.psi_method, &options.psi_method))
@@ -227,7 +233,8 @@ int run_bounds(const BoundsCliOptions& cli) {
     j["dof"] = truth.dof();
     j["estimate"] = estimate.spec;
     j["inner_loop"] = to_string(estimate.loop);
-    j["v_max"] = options.v_max;
+    j["v_max"] = s.options.v_max;
+    j["trajectory"] = cli.trajectory;
     j["structure"] = to_string(options.structure);
     j["psi_joints"] = options.psi_joints;
     j["psi_velocities"] = options.psi_velocities;
@@ -271,8 +278,9 @@ int run_bounds(const BoundsCliOptions& cli) {
     return 0;
   }
 
-  fmt::print("dyra bounds: {} ({} joints), estimate {} ({}), v_max = {} rad/s\n", robot.robot.name, truth.dof(),
-             estimate.spec, to_string(estimate.loop), format_number(options.v_max));
+  fmt::print("dyra bounds: {} ({} joints), estimate {} ({}), v_max = {} rad/s{}\n", robot.robot.name, truth.dof(),
+             estimate.spec, to_string(estimate.loop), format_number(s.options.v_max),
+             cli.trajectory.empty() ? std::string() : fmt::format(" (top speed along {})", cli.trajectory));
   auto line = [&](const char* what, const BoundWitness& w, bool with_qdot) {
     fmt::print("  {:<10} {:<14.8g} at q = {}{}{}\n", what, w.value, vector_text(w.q),
                with_qdot ? fmt::format(", q' = {}", vector_text(w.qdot)) : std::string(),

@@ -86,7 +86,8 @@ int run_bracket(const CommonOptions& common, const GammaOptions& gamma);
 
 struct BoundsCliOptions {
   std::string model, estimate, emit_config, name;
-  double v_max = 10.0;
+  std::optional<double> v_max;
+  std::string trajectory;
   std::string structure = "revolute", psi_method = "tightest", psi_joints, psi_velocities;
   int points = 1 << 14, starts = 8;
   double kp = 1000.0;

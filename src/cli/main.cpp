@@ -409,6 +409,8 @@ int main(int argc, char** argv) {
                    "PFL | SID[:diag=..] | DS[:diag=..] | GC | NID | [AID:]FILE | payload:nominal=..,min=..,max=..")
       ->required();
   bounds->add_option("--vmax", bounds_cli.v_max, "joint speed bound ||q'|| <= v_max in rad/s (default 10)");
+  bounds->add_option("--trajectory", bounds_cli.trajectory,
+                     "bounds along a sinusoidal task trajectory (TOML [trajectory]) instead of the workspace");
   bounds->add_option("--psi-method", bounds_cli.psi_method,
                      "alpha0, alpha1 for alpha_Psi: tightest (default), A1, table-c1");
   bounds->add_option("--structure", bounds_cli.structure, "revolute (||x|| = ||q'||, default) or general");

@@ -450,6 +450,39 @@ RobotFile load_robot_file(const std::string& path) {
   return load_robot_toml(path);
 }
 
+SinusoidTrajectory load_trajectory_toml(const std::string& path, int dof) {
+  const std::string text = read_text(path);
+  toml::table root;
+  try {
+    root = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("{}:{}:{}: TOML parse error: {}", path, e.source().begin.line,
+                                  e.source().begin.column, e.description()));
+  }
+  const toml::table* table = root["trajectory"].as_table();
+  if (!table) throw ConfigError(fmt::format("{}: no [trajectory] table", path));
+  LinkReader in(path, *table, "[trajectory]");
+  in.check_keys({"q0", "q0_deg", "amplitude", "amplitude_deg", "frequency_hz", "duration"});
+  auto vector = [&](const std::string& key) -> Vector {
+    const bool deg = in.has(key + "_deg");
+    if (deg && in.has(key)) in.fail(key + "_deg", fmt::format("only one of {} and {}_deg", key, key));
+    if (!deg && !in.has(key)) in.fail(key, fmt::format("an array of {} numbers (missing)", dof));
+    const auto values = in.numbers(deg ? key + "_deg" : key, static_cast<std::size_t>(dof));
+    Vector v(dof);
+    for (int i = 0; i < dof; ++i) v(i) = deg ? values[i] * std::numbers::pi / 180.0 : values[i];
+    return v;
+  };
+  SinusoidTrajectory t;
+  t.q0 = vector("q0");
+  t.amplitude = vector("amplitude");
+  const auto f = in.numbers("frequency_hz", static_cast<std::size_t>(dof));
+  t.frequency = Eigen::Map<const Vector>(f.data(), dof);
+  t.duration = in.number("duration", 10.0);
+  std::string error;
+  if (!t.IsValid(dof, &error)) throw ConfigError(fmt::format("{}: {}", path, error));
+  return t;
+}
+
 RobotDescription robot_with_file_payload(const RobotFile& file) {
   if (!file.has_payload) return file.robot;
   return with_payload(file.robot, file.payload_mass, file.payload_offset);

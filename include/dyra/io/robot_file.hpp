@@ -14,6 +14,7 @@
 
 #include <string>
 
+#include "dyra/bounds.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/robot.hpp"
 
@@ -32,6 +33,11 @@ struct RobotFile {
 RobotFile load_robot_file(const std::string& path);
 RobotFile load_robot_toml(const std::string& path);
 RobotFile load_robot_urdf(const std::string& path);
+
+// A task trajectory for `dyra bounds --trajectory`:
+//   [trajectory] q0 = [..] (rad) or q0_deg, amplitude = [..] (rad) or amplitude_deg,
+//                frequency_hz = [..], duration = T (s, default 10)
+SinusoidTrajectory load_trajectory_toml(const std::string& path, int dof);
 
 // The description with the file's payload (if any) added to the last link.
 RobotDescription robot_with_file_payload(const RobotFile& file);
