@@ -751,6 +751,20 @@ TEST(CliBounds, BadInputExitsWithTwoAndSaysWhat) {
   };
   const std::string elbow = "--model " + model("elbow.toml");
   const std::string broken = write("broken_robot.urdf", "<robot name='x'><link name='a'>");
+  const std::string helical = write("helical.urdf", R"(<robot name="h"><link name="base"/>
+    <joint name="screw" type="helical"><parent link="base"/><child link="nut"/></joint>
+    <link name="nut"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>
+    </inertial></link></robot>)");
+  const std::string not_psd = write("not_psd.toml", R"([robot]
+name = "bad"
+[[link]]
+name = "arm"
+type = "revolute"
+a = 0.5
+mass = 1.0
+com = [0.0, 0.0, 0.0]
+inertia = [0.1, 0.1, -0.1, 0.0, 0.0, 0.0]
+)");
   const Case cases[] = {
       {elbow + " --estimate AID", "AID is an explicit estimate"},
       {elbow + " --estimate XYZ", "expected PFL, SID, DS, GC, NID"},
@@ -763,6 +777,9 @@ TEST(CliBounds, BadInputExitsWithTwoAndSaysWhat) {
       {elbow + " --estimate AID:" + model("p560.toml"), "the estimate model has 6 joints, the robot 2"},
       {"--model " + broken + " --estimate SID", "does not parse"},
       {"--model /nonexistent.toml --estimate SID", "cannot open"},
+      {"--model " + helical + " --estimate SID", "joint 'screw' (link 'nut') has unknown type \"helical\""},
+      {"--model " + not_psd + " --estimate SID",
+       "link 'arm': the rotational inertia about the centre of mass is not positive semi-definite"},
       {elbow + " --estimate SID --emit-config /nonexistent/dir/x.toml", "does not exist"},
       {elbow + " --estimate SID --vmax 5 --trajectory " + model("p560_trajectory.toml"), "give one"},
       {elbow + " --estimate SID --trajectory " + model("p560_trajectory.toml"), "expected an array of 2 numbers"},
