@@ -2,6 +2,7 @@
 // TOML and URDF readers against each other, the passivity identity M' = C + C^T on the P560, and
 // the errors for bad models.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -198,6 +199,45 @@ TEST(Robot, UrdfElbowEqualsTheDhElbow) {
     friction_torque(a, v, fa);
     friction_torque(b, v, fb);
     EXPECT_TRUE(MatrixNear(fb, fa, 1e-15));
+  }
+}
+
+TEST(Robot, ModifiedDhElbowEqualsTheStandardDhElbow) {
+  // Modified DH puts each frame at its joint: link 2 is a = l1 away, the centres of mass are at +lc.
+  const RobotDescription dh = load_robot_file(model_path("elbow.toml")).robot;
+  const ElbowClosedForm c(dh);
+  const std::string text = fmt::format(R"([robot]
+name = "elbow mdh"
+convention = "mdh"
+gravity = [0.0, -9.81, 0.0]
+[[link]]
+name = "upper_arm"
+type = "revolute"
+a = 0.0
+mass = {}
+com = [{}, 0.0, 0.0]
+inertia = [0.001, {}, {}, 0.0, 0.0, 0.0]
+rotor_inertia = {}
+[[link]]
+name = "forearm"
+type = "revolute"
+a = {}
+mass = {}
+com = [{}, 0.0, 0.0]
+inertia = [0.001, {}, {}, 0.0, 0.0, 0.0]
+rotor_inertia = {}
+)",
+                                       c.m1, c.lc1, c.I1, c.I1, c.J1, c.l1, c.m2, c.lc2, c.I2, c.I2, c.J2);
+  const RobotModel model(load_robot_file(write_temp("elbow_mdh.toml", text)).robot);
+  RobotWorkspace ws(model);
+  Matrix M(2, 2);
+  Vector g(2), q(2);
+  for (double q2 : {-2.0, 0.0, 0.7, 3.0}) {
+    q << 0.3, q2;
+    mass_matrix(model, ws, q, M);
+    EXPECT_TRUE(MatrixNear(M, c.M(q2), 1e-12));
+    gravity_torque(model, ws, q, g);
+    EXPECT_TRUE(MatrixNear(g, c.g(0.3, q2), 1e-12, 1e-14));
   }
 }
 
