@@ -22,6 +22,12 @@ for loop in PFL SID DS GC NID; do
   run_case "elbow_$loop" 92099 --model models/elbow.toml --estimate "$loop"
 done
 run_case elbow_AID 92099 --model models/elbow.toml --estimate AID:models/elbow_aid_estimate.toml
+# alpha_Psi from ||M^-1 n_tilde|| itself (no M_u step).
+for loop in SID DS; do
+  run_case "elbow_${loop}_minv" 92099 --model models/elbow.toml --estimate "$loop" --psi-method tightest-minv
+done
+run_case elbow_AID_minv 92099 --model models/elbow.toml --estimate AID:models/elbow_aid_estimate.toml \
+  --psi-method tightest-minv
 # Table C1's own construction of alpha_Psi (see README): v_max = 9.8 reproduces its column.
 for loop in SID DS; do
   run_case "elbow_${loop}_table_c1" 92099 --model models/elbow.toml --estimate "$loop" --psi-method table-c1 --vmax 9.8
@@ -32,6 +38,8 @@ run_case elbow_AID_table_c1 92099 --model models/elbow.toml --estimate AID:model
 run_case p560_paper_structure 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 \
   --psi-joints 1,2,3 --psi-velocities 1,2,3 --kp 900 --kd 60
 run_case p560_all_joints 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 --kp 900 --kd 60
+run_case p560_all_joints_minv 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 --kp 900 --kd 60 \
+  --psi-method tightest-minv
 # Along the section 5.2 task trajectory only (as the paper's step 2 obtains its numbers).
 run_case p560_trajectory 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 \
   --psi-joints 1,2,3 --psi-velocities 1,2,3 --kp 900 --kd 60 --trajectory models/p560_trajectory.toml

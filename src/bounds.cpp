@@ -48,6 +48,8 @@ const char* to_string(PsiMethod method) {
   switch (method) {
     case PsiMethod::kTightest:
       return "tightest";
+    case PsiMethod::kTightestMinv:
+      return "tightest-minv";
     case PsiMethod::kA1:
       return "A1";
     case PsiMethod::kTableC1:
@@ -57,7 +59,7 @@ const char* to_string(PsiMethod method) {
 }
 
 bool psi_method_from_string(const std::string& text, PsiMethod* method) {
-  for (PsiMethod m : {PsiMethod::kTightest, PsiMethod::kA1, PsiMethod::kTableC1}) {
+  for (PsiMethod m : {PsiMethod::kTightest, PsiMethod::kTightestMinv, PsiMethod::kA1, PsiMethod::kTableC1}) {
     if (text == to_string(m)) {
       *method = m;
       return true;
@@ -616,8 +618,14 @@ struct StateValue {
 // ||n_tilde|| on the psi rows and ||x|| at q, q' = rho v_max w.
 class NTilde {
  public:
-  NTilde(Evaluator& eval, const BoundsOptions& options)
-      : eval_(eval), options_(options), n_(eval.dof()), qdot_(n_), friction_(n_), value_(n_) {}
+  NTilde(Evaluator& eval, const BoundsOptions& options, bool through_inverse = false)
+      : eval_(eval),
+        options_(options),
+        through_inverse_(through_inverse),
+        n_(eval.dof()),
+        qdot_(n_),
+        friction_(n_),
+        value_(n_) {}
 
   StateValue at(const Vector& q, const Vector& w, double p, double rho) {
     const double r = rho * options_.v_max;
@@ -628,6 +636,10 @@ class NTilde {
       eval_.coriolis(q, qdot_, p);
       eval_.friction_error(qdot_, friction_);
       value_ += eval_.chat - eval_.c + friction_;
+    }
+    if (through_inverse_) {
+      eval_.masses(q, p);
+      value_ = eval_.M.llt().solve(value_);  // w_Psi = M^-1 n_tilde itself
     }
     StateValue s;
     s.h = norm_of_rows(value_, eval_.rows());
@@ -642,6 +654,7 @@ class NTilde {
  private:
   Evaluator& eval_;
   const BoundsOptions& options_;
+  bool through_inverse_;
   int n_;
   Vector qdot_, friction_, value_;
 };
@@ -681,6 +694,119 @@ Vector mean_diagonal(Evaluator& eval, const Decoder& decoder, const BoundsOption
     sum += eval.M.diagonal();
   }
   return sum / count;
+}
+
+// The tightest affine majorant of ||n_tilde|| (or of ||M^-1 n_tilde|| when `through_inverse`) by
+// cutting planes: solve the min-norm majorant of the points so far, search for the state that
+// violates it most, add that state, repeat.
+AffineBound tightest_affine(Evaluator& eval, const Decoder& decoder, const BoundsOptions& used, bool through_inverse,
+                            double* outside) {
+  const int n = eval.dof();
+  const int sdims = decoder.state_dims();
+  const double vmax = used.v_max;
+  Vector q(n), w(n);
+  double p = 0.0;
+  AffineBound bound;
+  NTilde ntilde(eval, used, through_inverse);
+  std::vector<std::vector<double>> states;
+  std::vector<Point> points;
+  SobolSequence sobol(sdims);
+  std::vector<double> u(sdims);
+  const int K = used.radii;
+  for (int i = 0; i < used.sobol_points; ++i) {
+    sobol.next(u.data());
+    if (!decoder.state(u.data(), q, w, p)) continue;
+    states.push_back(u);
+    for (int k = 0; k <= K; ++k) {
+      if (decoder.on_trajectory() && k > 0) break;
+      const double rho = decoder.on_trajectory() ? decoder.speed_fraction(u.data()) : static_cast<double>(k) / K;
+      const StateValue v = ntilde.at(q, w, p, rho);
+      *outside = std::max(*outside, v.outside);
+      points.push_back({v.x, v.h, static_cast<int>(states.size()) - 1, rho});
+    }
+  }
+  auto [a0, a1] = min_norm_affine(points);
+  for (int round = 0; round < 30; ++round) {
+    bound.rounds = round + 1;
+    // The worst violators among the points so far, one per state, seed local searches.
+    std::vector<std::pair<double, int>> by_state;
+    {
+      std::vector<double> worst(states.size(), -std::numeric_limits<double>::infinity());
+      std::vector<double> worst_rho(states.size(), 0.0);
+      for (const Point& pt : points) {
+        const double v = pt.h - a0 - a1 * pt.x;
+        if (v > worst[pt.state]) {
+          worst[pt.state] = v;
+          worst_rho[pt.state] = pt.rho;
+        }
+      }
+      for (std::size_t i = 0; i < states.size(); ++i) by_state.emplace_back(worst[i], static_cast<int>(i));
+      const std::size_t keep = std::min<std::size_t>(used.starts, by_state.size());
+      std::partial_sort(by_state.begin(), by_state.begin() + keep, by_state.end(), [](const auto& a, const auto& b) {
+        return a.first > b.first || (a.first == b.first && a.second < b.second);
+      });
+      by_state.resize(keep);
+      for (auto& [v, i] : by_state) v = worst_rho[i];  // reuse: the radius to start from
+    }
+    double largest = -std::numeric_limits<double>::infinity();
+    for (const auto& [rho0, index] : by_state) {
+      std::vector<double> x = states[index];
+      const bool traj = decoder.on_trajectory();
+      if (!traj) x.push_back(rho0);
+      const int dims = traj ? sdims : sdims + 1;
+      std::function<double(const double*)> violation = [&](const double* xx) {
+        double pp = 0.0;
+        if (!decoder.state(xx, q, w, pp)) return -1e300;
+        const StateValue v = ntilde.at(q, w, pp, traj ? decoder.speed_fraction(xx) : xx[sdims]);
+        return v.h - a0 - a1 * v.x;
+      };
+      nlopt::opt local(nlopt::LN_BOBYQA, static_cast<unsigned>(dims));
+      local.set_lower_bounds(std::vector<double>(dims, 0.0));
+      local.set_upper_bounds(std::vector<double>(dims, 1.0));
+      local.set_maxeval(used.max_evaluations);
+      local.set_xtol_rel(1e-12);
+      local.set_initial_step(std::vector<double>(dims, 1.0 / 64.0));
+      local.set_max_objective([](unsigned, const double* xx, double*,
+                                 void* raw) { return (*static_cast<std::function<double(const double*)>*>(raw))(xx); },
+                              &violation);
+      double value = violation(x.data());
+      try {
+        local.optimize(x, value);
+      } catch (const nlopt::roundoff_limited&) {
+      } catch (const std::runtime_error& e) {
+        if (std::string(e.what()) != "nlopt failure") throw;
+      }
+      value = violation(x.data());
+      largest = std::max(largest, value);
+      double pp = 0.0;
+      if (decoder.state(x.data(), q, w, pp)) {
+        const double rho = traj ? decoder.speed_fraction(x.data()) : x[sdims];
+        const StateValue v = ntilde.at(q, w, pp, rho);
+        *outside = std::max(*outside, v.outside);
+        states.emplace_back(x.begin(), x.begin() + sdims);
+        points.push_back({v.x, v.h, static_cast<int>(states.size()) - 1, rho});
+      }
+    }
+    bound.max_violation = largest;
+    const double scale = std::max(1e-300, a0 + a1 * vmax);
+    if (largest <= 1e-10 * scale) break;
+    std::tie(a0, a1) = min_norm_affine(points);
+  }
+  bound.alpha0 = a0;
+  bound.alpha1 = a1;
+  // The active points: where the bound touches ||n_tilde||.
+  const double tol = 1e-9 * std::max(1.0, a0 + a1 * vmax);
+  std::vector<const Point*> active;
+  for (const Point& pt : points)
+    if (pt.h - a0 - a1 * pt.x >= -tol) active.push_back(&pt);
+  std::sort(active.begin(), active.end(), [](const Point* a, const Point* b) { return a->x < b->x; });
+  // Keep the extremes in ||x|| (at most two: the optimum is fixed by at most two constraints).
+  std::vector<const Point*> keep;
+  if (!active.empty()) keep.push_back(active.front());
+  if (active.size() > 1 && active.back()->x > active.front()->x + tol) keep.push_back(active.back());
+  for (const Point* pt : keep)
+    bound.active.push_back(witness_state(decoder, n, states[pt->state].data(), pt->rho * vmax, pt->h));
+  return bound;
 }
 
 }  // namespace
@@ -797,117 +923,20 @@ BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& esti
   s.table_c1.alpha0 = s.a1.alpha0;
   s.table_c1.alpha1 = s.C_err.value * vmax * vmax + s.F_err;
 
-  // (10) directly: the tightest affine majorant, by cutting planes.
-  {
-    NTilde ntilde(eval, s.options);
-    std::vector<std::vector<double>> states;
-    std::vector<Point> points;
-    SobolSequence sobol(sdims);
-    std::vector<double> u(sdims);
-    const int K = options.radii;
-    for (int i = 0; i < options.sobol_points; ++i) {
-      sobol.next(u.data());
-      if (!decoder.state(u.data(), q, w, p)) continue;
-      states.push_back(u);
-      for (int k = 0; k <= K; ++k) {
-        if (decoder.on_trajectory() && k > 0) break;
-        const double rho = decoder.on_trajectory() ? decoder.speed_fraction(u.data()) : static_cast<double>(k) / K;
-        const StateValue v = ntilde.at(q, w, p, rho);
-        s.n_tilde_outside = std::max(s.n_tilde_outside, v.outside);
-        points.push_back({v.x, v.h, static_cast<int>(states.size()) - 1, rho});
-      }
-    }
-    auto [a0, a1] = min_norm_affine(points);
-    for (int round = 0; round < 30; ++round) {
-      s.tightest.rounds = round + 1;
-      // The worst violators among the points so far, one per state, seed local searches.
-      std::vector<std::pair<double, int>> by_state;
-      {
-        std::vector<double> worst(states.size(), -std::numeric_limits<double>::infinity());
-        std::vector<double> worst_rho(states.size(), 0.0);
-        for (const Point& pt : points) {
-          const double v = pt.h - a0 - a1 * pt.x;
-          if (v > worst[pt.state]) {
-            worst[pt.state] = v;
-            worst_rho[pt.state] = pt.rho;
-          }
-        }
-        for (std::size_t i = 0; i < states.size(); ++i) by_state.emplace_back(worst[i], static_cast<int>(i));
-        const std::size_t keep = std::min<std::size_t>(options.starts, by_state.size());
-        std::partial_sort(by_state.begin(), by_state.begin() + keep, by_state.end(), [](const auto& a, const auto& b) {
-          return a.first > b.first || (a.first == b.first && a.second < b.second);
-        });
-        by_state.resize(keep);
-        for (auto& [v, i] : by_state) v = worst_rho[i];  // reuse: the radius to start from
-      }
-      double largest = -std::numeric_limits<double>::infinity();
-      for (const auto& [rho0, index] : by_state) {
-        std::vector<double> x = states[index];
-        const bool traj = decoder.on_trajectory();
-        if (!traj) x.push_back(rho0);
-        const int dims = traj ? sdims : sdims + 1;
-        std::function<double(const double*)> violation = [&](const double* xx) {
-          double pp = 0.0;
-          if (!decoder.state(xx, q, w, pp)) return -1e300;
-          const StateValue v = ntilde.at(q, w, pp, traj ? decoder.speed_fraction(xx) : xx[sdims]);
-          return v.h - a0 - a1 * v.x;
-        };
-        nlopt::opt local(nlopt::LN_BOBYQA, static_cast<unsigned>(dims));
-        local.set_lower_bounds(std::vector<double>(dims, 0.0));
-        local.set_upper_bounds(std::vector<double>(dims, 1.0));
-        local.set_maxeval(options.max_evaluations);
-        local.set_xtol_rel(1e-12);
-        local.set_initial_step(std::vector<double>(dims, 1.0 / 64.0));
-        local.set_max_objective(
-            [](unsigned, const double* xx, double*, void* raw) {
-              return (*static_cast<std::function<double(const double*)>*>(raw))(xx);
-            },
-            &violation);
-        double value = violation(x.data());
-        try {
-          local.optimize(x, value);
-        } catch (const nlopt::roundoff_limited&) {
-        } catch (const std::runtime_error& e) {
-          if (std::string(e.what()) != "nlopt failure") throw;
-        }
-        value = violation(x.data());
-        largest = std::max(largest, value);
-        double pp = 0.0;
-        if (decoder.state(x.data(), q, w, pp)) {
-          const double rho = traj ? decoder.speed_fraction(x.data()) : x[sdims];
-          const StateValue v = ntilde.at(q, w, pp, rho);
-          s.n_tilde_outside = std::max(s.n_tilde_outside, v.outside);
-          states.emplace_back(x.begin(), x.begin() + sdims);
-          points.push_back({v.x, v.h, static_cast<int>(states.size()) - 1, rho});
-        }
-      }
-      s.tightest.max_violation = largest;
-      const double scale = std::max(1e-300, a0 + a1 * vmax);
-      if (largest <= 1e-10 * scale) break;
-      std::tie(a0, a1) = min_norm_affine(points);
-    }
-    s.tightest.alpha0 = a0;
-    s.tightest.alpha1 = a1;
-    // The active points: where the bound touches ||n_tilde||.
-    const double tol = 1e-9 * std::max(1.0, a0 + a1 * vmax);
-    std::vector<const Point*> active;
-    for (const Point& pt : points)
-      if (pt.h - a0 - a1 * pt.x >= -tol) active.push_back(&pt);
-    std::sort(active.begin(), active.end(), [](const Point* a, const Point* b) { return a->x < b->x; });
-    // Keep the extremes in ||x|| (at most two: the optimum is fixed by at most two constraints).
-    std::vector<const Point*> keep;
-    if (!active.empty()) keep.push_back(active.front());
-    if (active.size() > 1 && active.back()->x > active.front()->x + tol) keep.push_back(active.back());
-    for (const Point* pt : keep)
-      s.tightest.active.push_back(witness_state(decoder, n, states[pt->state].data(), pt->rho * vmax, pt->h));
-  }
+  // (10) directly: the tightest affine majorants, by cutting planes.
+  s.tightest = tightest_affine(eval, decoder, s.options, false, &s.n_tilde_outside);
+  double outside_minv = 0.0;
+  s.tightest_minv = tightest_affine(eval, decoder, s.options, true, &outside_minv);
 
-  const AffineBound& chosen = options.psi_method == PsiMethod::kTightest ? s.tightest
-                              : options.psi_method == PsiMethod::kA1     ? s.a1
-                                                                         : s.table_c1;
+  const AffineBound& chosen = options.psi_method == PsiMethod::kTightest       ? s.tightest
+                              : options.psi_method == PsiMethod::kTightestMinv ? s.tightest_minv
+                              : options.psi_method == PsiMethod::kA1           ? s.a1
+                                                                               : s.table_c1;
   s.alpha0 = chosen.alpha0;
   s.alpha1 = chosen.alpha1;
-  s.alpha_Psi = std::hypot(s.M_u.value * s.alpha0, s.M_u.value * s.alpha1);
+  // tightest-minv bounds ||M^-1 n_tilde|| directly: no M_u factor.
+  const double scale = options.psi_method == PsiMethod::kTightestMinv ? 1.0 : s.M_u.value;
+  s.alpha_Psi = std::hypot(scale * s.alpha0, scale * s.alpha1);
   s.evaluations = eval.evaluations;
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   s.run = true;
@@ -940,12 +969,12 @@ double evaluate_bound(const RobotDescription& truth, const Estimate& estimate, c
       rows.row(i) = eval.Chat.row(eval.rows()[i]) - eval.C.row(eval.rows()[i]);
     return max_singular_value(rows);
   }
-  if (name == "n_tilde" || name == "x_norm") {
-    NTilde ntilde(eval, options);
+  if (name == "n_tilde" || name == "minv_n_tilde" || name == "x_norm") {
+    NTilde ntilde(eval, options, name == "minv_n_tilde");
     const double speed = at.qdot.norm();
     const Vector w = speed > 0.0 ? Vector(at.qdot / speed) : Vector(Vector::Zero(n));
     const StateValue v = ntilde.at(at.q, w, at.payload, speed / options.v_max);
-    return name == "n_tilde" ? v.h : v.x;
+    return name == "x_norm" ? v.x : v.h;
   }
   throw std::invalid_argument(fmt::format("evaluate_bound: unknown bound '{}'", name));
 }

@@ -100,6 +100,9 @@ TEST(Bounds, OneJointClosedForms) {
   EXPECT_TRUE(RelativeNear(s.alpha_Psi, std::hypot(m * g0 * l, b) / M, 1e-7));
   EXPECT_DOUBLE_EQ(s.F_u, b);
   EXPECT_EQ(s.C_u.value, 0.0);  // one revolute joint has no Coriolis terms
+  // M is constant: the bound on ||M^-1 n_tilde|| is the bound on ||n_tilde|| divided by M.
+  EXPECT_TRUE(RelativeNear(s.tightest_minv.alpha0, s.tightest.alpha0 / M, 1e-8));
+  EXPECT_TRUE(RelativeNear(s.tightest_minv.alpha1, s.tightest.alpha1 / M, 1e-7));
 
   // SID with a given diagonal: alpha_M = |d / M - 1| everywhere; n_tilde = -b q' -> (0, b).
   Estimate sid;
@@ -171,6 +174,8 @@ TEST(Bounds, PlanarElbowReproducesTableC1) {
     const double Mu = s.M_u.value;
     const double tight = std::hypot(Mu * s.tightest.alpha0, Mu * s.tightest.alpha1);
     EXPECT_LE(tight, std::hypot(Mu * s.a1.alpha0, Mu * s.a1.alpha1) * (1 + 1e-9));
+    // ||M^-1 n_tilde|| <= M_u ||n_tilde|| pointwise, so bounding it directly is no looser.
+    EXPECT_LE(std::hypot(s.tightest_minv.alpha0, s.tightest_minv.alpha1), tight * (1 + 1e-9));
     EXPECT_LE(std::hypot(s.a1.alpha0, s.a1.alpha1), std::hypot(s.table_c1.alpha0, s.table_c1.alpha1) + 1e-12);
   }
   // (41): C_u per unit speed is 0.1330 for (40a), not 1.289; g_u = 13.44, F_u = 3.
@@ -197,6 +202,12 @@ TEST(Bounds, EveryWitnessReevaluatesToItsValue) {
     check("g_err", s.g_err);
     check("C_u", s.C_u);
     check("C_err", s.C_err);
+    ASSERT_FALSE(s.tightest_minv.active.empty());
+    for (const BoundWitness& w : s.tightest_minv.active) {
+      check("minv_n_tilde", w);
+      const double x = evaluate_bound(elbow, e, options, "x_norm", w, s.diagonal);
+      EXPECT_NEAR(s.tightest_minv.alpha0 + s.tightest_minv.alpha1 * x, w.value, 1e-8 * (1 + w.value));
+    }
     ASSERT_FALSE(s.tightest.active.empty());
     for (const BoundWitness& w : s.tightest.active) {
       check("n_tilde", w);

@@ -44,10 +44,11 @@ struct Estimate {
 
 // How alpha0, alpha1 of (10) are obtained.
 enum class PsiMethod {
-  kTightest,  // the affine majorant of ||n_tilde|| with the smallest ||[alpha0, alpha1]||, found directly
-  kA1,        // composed from the error constants: alpha0 = g_err + Fc_err, alpha1 = C_err v_max + F_err
-  kTableC1,   // Table C1's construction: C_err taken as max ||C_hat - C|| over ||q'|| <= v_max (a bound on
-              // the matrix, not per unit speed), so alpha1 = C_err v_max^2 + F_err
+  kTightest,      // the affine majorant of ||n_tilde|| with the smallest ||[alpha0, alpha1]||, found directly
+  kTightestMinv,  // the same for ||M^-1 n_tilde|| = ||w_Psi|| itself; alpha_Psi = ||[alpha0, alpha1]|| without M_u
+  kA1,            // composed from the error constants: alpha0 = g_err + Fc_err, alpha1 = C_err v_max + F_err
+  kTableC1,       // Table C1's construction: C_err taken as max ||C_hat - C|| over ||q'|| <= v_max (a bound on
+                  // the matrix, not per unit speed), so alpha1 = C_err v_max^2 + F_err
 };
 const char* to_string(PsiMethod method);
 bool psi_method_from_string(const std::string& text, PsiMethod* method);
@@ -106,7 +107,7 @@ struct BoundsSummary {
   BoundWitness g_err, C_err;
   double F_err = 0.0, coulomb_err = 0.0;
   double n_tilde_outside = 0.0;  // max ||n_tilde|| on the rows w_Psi does not cover (0 when it covers all)
-  AffineBound tightest, a1, table_c1;
+  AffineBound tightest, tightest_minv, a1, table_c1;
   double alpha0 = 0.0, alpha1 = 0.0;  // of options.psi_method
   double alpha_Psi = 0.0;
   Vector diagonal;  // SID/DS: the M_hat diagonal used
@@ -118,7 +119,8 @@ BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& esti
 
 // Re-evaluation of one bound's function at a witness, for checking a report:
 // "M_u", "M_l" (||M^-1||), "alpha_M", "C_u", "g_u", "g_err", "C_err", "n_tilde" (||n_tilde|| on the
-// psi rows at q, q'), "x_norm" (||x||). Throws std::invalid_argument for an unknown name.
+// psi rows at q, q'), "minv_n_tilde" (||M^-1 n_tilde|| on them), "x_norm" (||x||). Throws std::invalid_argument for an
+// unknown name.
 double evaluate_bound(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options,
                       const std::string& name, const BoundWitness& at, const Vector& diagonal);
 

@@ -153,8 +153,10 @@ std::string emitted_config(const BoundsCliOptions& cli, const RobotFile& robot, 
                      robot.hash, estimate.spec, format_number(s.options.v_max), to_string(s.options.psi_method));
   out += fmt::format("# alpha_M = {} at q = {}; M_u = {} at q = {}\n", format_number(s.alpha_M.value),
                      vector_text(s.alpha_M.q), format_number(s.M_u.value), vector_text(s.M_u.q));
-  out += fmt::format("# alpha0 = {}, alpha1 = {}: alpha_Psi = ||[M_u alpha0, M_u alpha1]|| (B3)\n",
-                     format_number(s.alpha0), format_number(s.alpha1));
+  out +=
+      fmt::format("# alpha0 = {}, alpha1 = {}: alpha_Psi = {}\n", format_number(s.alpha0), format_number(s.alpha1),
+                  s.options.psi_method == PsiMethod::kTightestMinv ? "||[alpha0, alpha1]|| (bound on ||M^-1 n_tilde||)"
+                                                                   : "||[M_u alpha0, M_u alpha1]|| (B3)");
   const std::string workspace = cli.trajectory.empty() ? fmt::format("--vmax {}", format_number(s.options.v_max))
                                                        : fmt::format("--trajectory {}", cli.trajectory);
   out += fmt::format("# Rerun: dyra bounds --model {} --estimate '{}' {} --psi-method {} --emit-config {}\n",
@@ -197,7 +199,8 @@ int run_bounds(const BoundsCliOptions& cli) {
   if (!structure_from_string(cli.structure, &options.structure))
     throw ConfigError(fmt::format("--structure '{}': expected revolute or general", cli.structure));
   if (!psi_method_from_string(cli.psi_method, &options.psi_method))
-    throw ConfigError(fmt::format("--psi-method '{}': expected tightest, A1 or table-c1", cli.psi_method));
+    throw ConfigError(
+        fmt::format("--psi-method '{}': expected tightest, tightest-minv, A1 or table-c1", cli.psi_method));
   options.psi_joints = parse_joints("--psi-joints", cli.psi_joints, truth.dof());
   options.psi_velocities = parse_joints("--psi-velocities", cli.psi_velocities, truth.dof());
   options.sobol_points = cli.points;
@@ -260,6 +263,14 @@ int run_bounds(const BoundsCliOptions& cli) {
     tight["active"] = json::array();
     for (const BoundWitness& w : s.tightest.active) tight["active"].push_back(witness_json(w, payload));
     j["tightest"] = tight;
+    json minv;
+    minv["alpha0"] = s.tightest_minv.alpha0;
+    minv["alpha1"] = s.tightest_minv.alpha1;
+    minv["alpha_Psi"] = std::hypot(s.tightest_minv.alpha0, s.tightest_minv.alpha1);
+    minv["max_violation"] = s.tightest_minv.max_violation;
+    minv["active"] = json::array();
+    for (const BoundWitness& w : s.tightest_minv.active) minv["active"].push_back(witness_json(w, payload));
+    j["tightest_minv"] = minv;
     for (const auto& [key, bound] : {std::pair{"A1", &s.a1}, std::pair{"table_c1", &s.table_c1}}) {
       j[key] = {{"alpha0", bound->alpha0},
                 {"alpha1", bound->alpha1},
@@ -304,6 +315,9 @@ int run_bounds(const BoundsCliOptions& cli) {
   for (const BoundWitness& w : s.tightest.active)
     fmt::print("              touches ||n_tilde|| = {:.8g} at q = {}, q' = {}\n", w.value, vector_text(w.q),
                vector_text(w.qdot));
+  fmt::print("    tightest-minv (||M^-1 n_tilde|| directly) alpha0 {:.8g} alpha1 {:.8g} -> alpha_Psi {:.8g}\n",
+             s.tightest_minv.alpha0, s.tightest_minv.alpha1,
+             std::hypot(s.tightest_minv.alpha0, s.tightest_minv.alpha1));
   fmt::print("    A1        alpha0 {:<12.8g} alpha1 {:<12.8g} -> alpha_Psi {:.8g}\n", s.a1.alpha0, s.a1.alpha1,
              std::hypot(Mu * s.a1.alpha0, Mu * s.a1.alpha1));
   fmt::print("    table-c1  alpha0 {:<12.8g} alpha1 {:<12.8g} -> alpha_Psi {:.8g}\n", s.table_c1.alpha0,

@@ -412,7 +412,7 @@ int main(int argc, char** argv) {
   bounds->add_option("--trajectory", bounds_cli.trajectory,
                      "bounds along a sinusoidal task trajectory (TOML [trajectory]) instead of the workspace");
   bounds->add_option("--psi-method", bounds_cli.psi_method,
-                     "alpha0, alpha1 for alpha_Psi: tightest (default), A1, table-c1");
+                     "alpha0, alpha1 for alpha_Psi: tightest (default), tightest-minv, A1, table-c1");
   bounds->add_option("--structure", bounds_cli.structure, "revolute (||x|| = ||q'||, default) or general");
   bounds->add_option("--psi-joints", bounds_cli.psi_joints, "joints where w_Psi enters, e.g. 1,2,3 (default all)");
   bounds->add_option("--psi-velocities", bounds_cli.psi_velocities, "joints whose q' is in x (default all)");
