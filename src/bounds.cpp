@@ -729,30 +729,27 @@ AffineBound tightest_affine(Evaluator& eval, const Decoder& decoder, const Bound
   for (int round = 0; round < 30; ++round) {
     bound.rounds = round + 1;
     // The worst violators among the points so far, one per state, seed local searches.
-    std::vector<std::pair<double, int>> by_state;
-    {
-      std::vector<double> worst(states.size(), -std::numeric_limits<double>::infinity());
-      std::vector<double> worst_rho(states.size(), 0.0);
-      for (const Point& pt : points) {
-        const double v = pt.h - a0 - a1 * pt.x;
-        if (v > worst[pt.state]) {
-          worst[pt.state] = v;
-          worst_rho[pt.state] = pt.rho;
-        }
-      }
-      for (std::size_t i = 0; i < states.size(); ++i) by_state.emplace_back(worst[i], static_cast<int>(i));
-      const std::size_t keep = std::min<std::size_t>(used.starts, by_state.size());
-      std::partial_sort(by_state.begin(), by_state.begin() + keep, by_state.end(), [](const auto& a, const auto& b) {
-        return a.first > b.first || (a.first == b.first && a.second < b.second);
-      });
-      by_state.resize(keep);
-      for (auto& [v, i] : by_state) v = worst_rho[i];  // reuse: the radius to start from
+    struct Seed {
+      double violation;
+      int state;
+      double rho;
+    };
+    std::vector<Seed> seeds(states.size(), Seed{-std::numeric_limits<double>::infinity(), 0, 0.0});
+    for (std::size_t i = 0; i < states.size(); ++i) seeds[i].state = static_cast<int>(i);
+    for (const Point& pt : points) {
+      const double v = pt.h - a0 - a1 * pt.x;
+      if (v > seeds[pt.state].violation) seeds[pt.state] = Seed{v, pt.state, pt.rho};
     }
+    const std::size_t keep = std::min<std::size_t>(used.starts, seeds.size());
+    std::partial_sort(seeds.begin(), seeds.begin() + keep, seeds.end(), [](const Seed& a, const Seed& b) {
+      return a.violation > b.violation || (a.violation == b.violation && a.state < b.state);
+    });
+    seeds.resize(keep);
     double largest = -std::numeric_limits<double>::infinity();
-    for (const auto& [rho0, index] : by_state) {
-      std::vector<double> x = states[index];
+    for (const Seed& seed : seeds) {
+      std::vector<double> x = states[seed.state];
       const bool traj = decoder.on_trajectory();
-      if (!traj) x.push_back(rho0);
+      if (!traj) x.push_back(seed.rho);
       const int dims = traj ? sdims : sdims + 1;
       std::function<double(const double*)> violation = [&](const double* xx) {
         double pp = 0.0;
@@ -789,8 +786,11 @@ AffineBound tightest_affine(Evaluator& eval, const Decoder& decoder, const Bound
     }
     bound.max_violation = largest;
     const double scale = std::max(1e-300, a0 + a1 * vmax);
-    if (largest <= 1e-10 * scale) break;
-    std::tie(a0, a1) = min_norm_affine(points);
+    if (largest <= 1e-10 * scale) {
+      bound.converged = true;
+      break;
+    }
+    std::tie(a0, a1) = min_norm_affine(points);  // valid on every state found so far
   }
   bound.alpha0 = a0;
   bound.alpha1 = a1;

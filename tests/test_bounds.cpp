@@ -202,6 +202,8 @@ TEST(Bounds, EveryWitnessReevaluatesToItsValue) {
     check("g_err", s.g_err);
     check("C_u", s.C_u);
     check("C_err", s.C_err);
+    EXPECT_TRUE(s.tightest.converged);
+    EXPECT_TRUE(s.tightest_minv.converged);
     ASSERT_FALSE(s.tightest_minv.active.empty());
     for (const BoundWitness& w : s.tightest_minv.active) {
       check("minv_n_tilde", w);

@@ -92,6 +92,7 @@ struct AffineBound {
   std::vector<BoundWitness> active;
   double max_violation = 0.0;  // largest ||n_tilde|| - (alpha0 + alpha1 ||x||) the final search found (<= ~0)
   int rounds = 0;              // cutting-plane rounds
+  bool converged = false;      // the last search found no violation above 1e-10 relative
 };
 
 struct BoundsSummary {

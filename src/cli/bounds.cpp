@@ -260,6 +260,7 @@ int run_bounds(const BoundsCliOptions& cli) {
     tight["alpha_Psi"] = std::hypot(s.M_u.value * s.tightest.alpha0, s.M_u.value * s.tightest.alpha1);
     tight["max_violation"] = s.tightest.max_violation;
     tight["rounds"] = s.tightest.rounds;
+    tight["converged"] = s.tightest.converged;
     tight["active"] = json::array();
     for (const BoundWitness& w : s.tightest.active) tight["active"].push_back(witness_json(w, payload));
     j["tightest"] = tight;
@@ -268,6 +269,7 @@ int run_bounds(const BoundsCliOptions& cli) {
     minv["alpha1"] = s.tightest_minv.alpha1;
     minv["alpha_Psi"] = std::hypot(s.tightest_minv.alpha0, s.tightest_minv.alpha1);
     minv["max_violation"] = s.tightest_minv.max_violation;
+    minv["converged"] = s.tightest_minv.converged;
     minv["active"] = json::array();
     for (const BoundWitness& w : s.tightest_minv.active) minv["active"].push_back(witness_json(w, payload));
     j["tightest_minv"] = minv;
@@ -322,6 +324,10 @@ int run_bounds(const BoundsCliOptions& cli) {
              std::hypot(Mu * s.a1.alpha0, Mu * s.a1.alpha1));
   fmt::print("    table-c1  alpha0 {:<12.8g} alpha1 {:<12.8g} -> alpha_Psi {:.8g}\n", s.table_c1.alpha0,
              s.table_c1.alpha1, std::hypot(Mu * s.table_c1.alpha0, Mu * s.table_c1.alpha1));
+  for (const AffineBound* bound : {&s.tightest, &s.tightest_minv})
+    if (!bound->converged)
+      fmt::print("  warning: a tightest search stopped after {} rounds with a violation of {:.3g}; try more --points\n",
+                 bound->rounds, bound->max_violation);
   if (s.n_tilde_outside > 0.0)
     fmt::print("  note: ||n_tilde|| reaches {:.6g} on rows outside --psi-joints; those are not covered by alpha_Psi\n",
                s.n_tilde_outside);
