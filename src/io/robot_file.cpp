@@ -297,17 +297,20 @@ std::string diagnose_urdf(const std::string& text, const std::string& messages) 
   return "the URDF does not parse" + (messages.empty() ? std::string() : " (urdfdom: " + messages + ")");
 }
 
-}  // namespace
-
-RobotFile load_robot_toml(const std::string& path) {
-  const std::string text = read_text(path);
-  toml::table root;
+toml::table parse_toml(const std::string& path, const std::string& text) {
   try {
-    root = toml::parse(text, path);
+    return toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     throw ConfigError(fmt::format("{}:{}:{}: TOML parse error: {}", path, e.source().begin.line,
                                   e.source().begin.column, e.description()));
   }
+}
+
+}  // namespace
+
+RobotFile load_robot_toml(const std::string& path) {
+  const std::string text = read_text(path);
+  toml::table root = parse_toml(path, text);
   for (const auto& [key, node] : root)
     if (key.str() != "robot" && key.str() != "link" && key.str() != "payload")
       throw ConfigError(
@@ -452,13 +455,7 @@ RobotFile load_robot_file(const std::string& path) {
 
 SinusoidTrajectory load_trajectory_toml(const std::string& path, int dof) {
   const std::string text = read_text(path);
-  toml::table root;
-  try {
-    root = toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("{}:{}:{}: TOML parse error: {}", path, e.source().begin.line,
-                                  e.source().begin.column, e.description()));
-  }
+  toml::table root = parse_toml(path, text);
   const toml::table* table = root["trajectory"].as_table();
   if (!table) throw ConfigError(fmt::format("{}: no [trajectory] table", path));
   LinkReader in(path, *table, "[trajectory]");
