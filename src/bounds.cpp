@@ -794,6 +794,18 @@ AffineBound tightest_affine(Evaluator& eval, const Decoder& decoder, const Bound
   }
   bound.alpha0 = a0;
   bound.alpha1 = a1;
+  {
+    double x_max = 0.0;
+    for (const Point& pt : points) x_max = std::max(x_max, pt.x);
+    constexpr int kBins = 200;
+    std::vector<std::pair<double, double>> bins(kBins, {0.0, -1.0});
+    for (const Point& pt : points) {
+      const int b = x_max > 0.0 ? std::min(kBins - 1, static_cast<int>(pt.x / x_max * kBins)) : 0;
+      if (pt.h > bins[b].second) bins[b] = {pt.x, pt.h};
+    }
+    for (const auto& bin : bins)
+      if (bin.second >= 0.0) bound.envelope.push_back(bin);
+  }
   // The active points: where the bound touches ||n_tilde||.
   const double tol = 1e-9 * std::max(1.0, a0 + a1 * vmax);
   std::vector<const Point*> active;

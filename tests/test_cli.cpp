@@ -745,6 +745,20 @@ TEST(CliBounds, EmittedConfigRunsAndCarriesTheBounds) {
   EXPECT_NE(text.str().find("Kd = 63.2455532"), std::string::npos) << text.str();  // 2 sqrt(1000)
 }
 
+TEST(CliBounds, PlotWritesAPngAndItsDataWithProvenance) {
+  const std::string png = write("sid_bound.png", "");
+  std::filesystem::remove(png);
+  const CliRun r = run("bounds --model " + model("elbow.toml") + " --estimate SID --points 1024 --plot " + png);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_GT(std::filesystem::file_size(png), 1000u);
+  std::ifstream in(std::filesystem::path(png).replace_extension(".csv"));
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("# dyra bounds "), std::string::npos);
+  EXPECT_NE(text.str().find("estimate 'SID'"), std::string::npos);
+  EXPECT_NE(text.str().find("quantity,x_norm,largest_value\nn_tilde,0,0\n"), std::string::npos) << text.str();
+}
+
 TEST(CliBounds, BadInputExitsWithTwoAndSaysWhat) {
   struct Case {
     std::string args, expected;

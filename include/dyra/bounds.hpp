@@ -93,6 +93,8 @@ struct AffineBound {
   double max_violation = 0.0;  // largest ||n_tilde|| - (alpha0 + alpha1 ||x||) the final search found (<= ~0)
   int rounds = 0;              // cutting-plane rounds
   bool converged = false;      // the last search found no violation above 1e-10 relative
+  // The largest ||n_tilde|| found in each of 200 bins of ||x|| (for plots): (bin's x, value).
+  std::vector<std::pair<double, double>> envelope;
 };
 
 struct BoundsSummary {

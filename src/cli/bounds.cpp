@@ -11,6 +11,7 @@
 
 #include "common.hpp"
 #include "dyra/io/csv.hpp"
+#include "dyra/io/plot.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/version.hpp"
 
@@ -182,6 +183,36 @@ std::string emitted_config(const BoundsCliOptions& cli, const RobotFile& robot, 
   return out;
 }
 
+// --plot: the PNG, and beside it a tidy CSV (x_norm, largest value, which quantity) with provenance.
+void write_bound_plot(const BoundsCliOptions& cli, const RobotFile& robot, const Estimate& estimate,
+                      const BoundsSummary& s) {
+  const std::filesystem::path png(cli.plot);
+  if (!png.parent_path().empty() && !std::filesystem::is_directory(png.parent_path()))
+    throw ConfigError(fmt::format("--plot {}: directory '{}' does not exist", cli.plot, png.parent_path().string()));
+  const bool minv = s.options.psi_method == PsiMethod::kTightestMinv;
+  const AffineBound& tight = minv ? s.tightest_minv : s.tightest;
+  const std::string quantity = minv ? "minv_n_tilde" : "n_tilde";
+  std::string csv = fmt::format("# dyra bounds {} on {}\n# model {} (fnv1a {}), estimate '{}', v_max {}\n", version(),
+                                utc_timestamp(), robot.path, robot.hash, estimate.spec, format_number(s.options.v_max));
+  csv += "quantity,x_norm,largest_value\n";
+  for (const auto& [x, h] : tight.envelope)
+    csv += fmt::format("{},{},{}\n", quantity, format_number(x), format_number(h));
+  std::filesystem::path csv_path = png;
+  csv_path.replace_extension(".csv");
+  write_file_atomically(csv_path.string(), csv);
+  AffineBoundPlot plot;
+  plot.title = fmt::format("{} — {} — v_max {} rad/s", robot.robot.name, estimate.spec, format_number(s.options.v_max));
+  plot.x_label = s.options.structure == Structure::kGeneral ? "||x|| = ||(q, q'_{sel})||" : "||x|| = ||q'_{sel}||";
+  plot.y_label = minv ? "||M^{-1} ñ||" : "||ñ|| = ||n̂ - n||";
+  plot.envelope = tight.envelope;
+  plot.lines.push_back({tight.alpha0, tight.alpha1, minv ? "tightest on ||M^{-1}ñ||" : "tightest"});
+  if (!minv) {
+    plot.lines.push_back({s.a1.alpha0, s.a1.alpha1, "A1: g_{err} + (C_{err} v_{max} + F_{err}) ||x||"});
+    plot.lines.push_back({s.table_c1.alpha0, s.table_c1.alpha1, "Table C1's construction"});
+  }
+  plot_affine_bound(plot, cli.plot);
+}
+
 }  // namespace
 
 int run_bounds(const BoundsCliOptions& cli) {
@@ -226,6 +257,8 @@ int run_bounds(const BoundsCliOptions& cli) {
           fmt::format("--emit-config {}: directory '{}' does not exist", cli.emit_config, parent.string()));
     write_file_atomically(cli.emit_config, emitted_config(cli, robot, estimate, s, cli.kp, kd));
   }
+
+  if (!cli.plot.empty()) write_bound_plot(cli, robot, estimate, s);
 
   if (cli.json) {
     json j;

@@ -85,7 +85,7 @@ int run_certify(const CommonOptions& common);
 int run_bracket(const CommonOptions& common, const GammaOptions& gamma);
 
 struct BoundsCliOptions {
-  std::string model, estimate, emit_config, name;
+  std::string model, estimate, emit_config, name, plot;
   std::optional<double> v_max;
   std::string trajectory;
   std::string structure = "revolute", psi_method = "tightest", psi_joints, psi_velocities;

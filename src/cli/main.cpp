@@ -424,6 +424,8 @@ int main(int argc, char** argv) {
   bounds->add_option("--kd", bounds_cli.kd, "Kd of the emitted config (default 2 sqrt(Kp))");
   bounds->add_option("--name", bounds_cli.name, "model name in the emitted config");
   bounds->add_option("--emit-config", bounds_cli.emit_config, "write a dyra config with these bounds");
+  bounds->add_option("--plot", bounds_cli.plot,
+                     "PNG of ||n_tilde|| against ||x|| with the affine bounds (and its data as a CSV beside it)");
   bounds->add_flag("--json", bounds_cli.json, "print one JSON object");
 
   CLI::App* plot = app.add_subcommand("plot", "PNG of a sweep CSV (line plot for one axis, heatmap for two)");

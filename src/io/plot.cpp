@@ -56,6 +56,37 @@ std::string quote(const std::string& s) {
   }
   return out + "\"";
 }
+// Enhanced text would read "fig8_aid" as a subscript: escape the user's text.
+std::string escape_enhanced(const std::string& text) {
+  std::string out;
+  for (char ch : text) {
+    if (ch == '_' || ch == '^' || ch == '{' || ch == '}' || ch == '@' || ch == '&' || ch == '~') out += "\\";
+    out += ch;
+  }
+  return out;
+}
+
+// Runs `script` (which writes tmp_png), removes the scratch `dir`, renames tmp_png onto png.
+void run_gnuplot(const std::string& script, const std::filesystem::path& dir, const std::string& tmp_png,
+                 const std::string& png) {
+  const std::string script_path = (dir / "plot.gp").string();
+  std::ofstream(script_path) << script;
+  const std::string command = fmt::format("gnuplot {} 2>{}", quote(script_path), quote((dir / "gnuplot.err").string()));
+  const int status = std::system(command.c_str());
+  std::string err;
+  {
+    std::ifstream e(dir / "gnuplot.err");
+    std::getline(e, err, '\0');
+  }
+  std::filesystem::remove_all(dir);
+  if (status != 0 || !std::filesystem::exists(tmp_png)) {
+    std::filesystem::remove(tmp_png);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
+      throw std::runtime_error("plot: gnuplot not found; install gnuplot-nox (./run.sh does)");
+    throw std::runtime_error(fmt::format("plot: gnuplot failed: {}", err));
+  }
+  std::filesystem::rename(tmp_png, png);
+}
 }  // namespace
 
 void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& options) {
@@ -79,12 +110,7 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
   for (double g : t.gamma_hat)
     if (std::isfinite(g) && g > 0) lo = std::min(lo, g), hi = std::max(hi, g);
   if (!(hi > 0)) lo = 1e-3, hi = 1.0;
-  // Enhanced text would read "fig8_aid" as a subscript: escape the user's and the header's text.
-  std::string title;
-  for (char ch : options.title.empty() ? t.title : options.title) {
-    if (ch == '_' || ch == '^' || ch == '{' || ch == '}' || ch == '@' || ch == '&' || ch == '~') title += "\\";
-    title += ch;
-  }
+  const std::string title = escape_enhanced(options.title.empty() ? t.title : options.title);
   const std::string tmp_png = png + fmt::format(".tmp.{}", ::getpid());
   std::string script = fmt::format(
       "set terminal pngcairo size {},{} enhanced font 'DejaVu Sans,12'\nset output {}\nset title {}\n"
@@ -219,23 +245,36 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
   missed.close();
   lower.close();
   upper.close();
-  const std::string script_path = (dir / "plot.gp").string();
-  std::ofstream(script_path) << script;
-  const std::string command = fmt::format("gnuplot {} 2>{}", quote(script_path), quote((dir / "gnuplot.err").string()));
-  const int status = std::system(command.c_str());
-  std::string err;
+  run_gnuplot(script, dir, tmp_png, png);
+}
+
+void plot_affine_bound(const AffineBoundPlot& data, const std::string& png) {
+  if (data.envelope.empty()) throw ConfigError("plot: no points to draw");
+  const auto dir = std::filesystem::temp_directory_path() / fmt::format("dyra_bound_plot_{}", ::getpid());
+  std::filesystem::create_directories(dir);
+  const std::string points_path = (dir / "envelope.dat").string();
   {
-    std::ifstream e(dir / "gnuplot.err");
-    std::getline(e, err, '\0');
+    std::ofstream points(points_path);
+    for (const auto& [x, h] : data.envelope) points << fmt::format("{:.17g} {:.17g}\n", x, h);
   }
-  std::filesystem::remove_all(dir);
-  if (status != 0 || !std::filesystem::exists(tmp_png)) {
-    std::filesystem::remove(tmp_png);
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
-      throw std::runtime_error("plot: gnuplot not found; install gnuplot-nox (./run.sh does)");
-    throw std::runtime_error(fmt::format("plot: gnuplot failed: {}", err));
+  double x_max = 0.0;
+  for (const auto& [x, h] : data.envelope) x_max = std::max(x_max, x);
+  const std::string tmp_png = png + ".tmp.png";
+  std::string script = fmt::format(
+      "set terminal pngcairo size 1000,700 enhanced font 'Sans,11'\nset output {}\nset title {}\n"
+      "set xlabel {}\nset ylabel {}\nset key top left\nset grid\nset xrange [0:{:.17g}]\nset yrange [0:*]\n",
+      quote(tmp_png), quote(escape_enhanced(data.title)), quote(data.x_label), quote(data.y_label), x_max * 1.02);
+  std::vector<std::string> parts;
+  parts.push_back(fmt::format("{} using 1:2 with points pt 7 ps 0.5 lc rgb '#404040' title {}", quote(points_path),
+                              quote("largest value found per ||x|| bin")));
+  const char* colours[] = {"#d7191c", "#2c7bb6", "#fdae61", "#1a9641"};
+  for (std::size_t i = 0; i < data.lines.size(); ++i) {
+    const AffineBoundPlot::Line& line = data.lines[i];
+    parts.push_back(fmt::format("{:.17g} + {:.17g} * x with lines lw 2 lc rgb '{}' title {}", line.alpha0, line.alpha1,
+                                colours[i % 4], quote(line.label)));
   }
-  std::filesystem::rename(tmp_png, png);
+  script += "plot " + fmt::format("{}", fmt::join(parts, ", ")) + "\n";
+  run_gnuplot(script, dir, tmp_png, png);
 }
 
 }  // namespace dyra
