@@ -742,6 +742,8 @@ TEST(CliBounds, EmittedConfigRunsAndCarriesTheBounds) {
   std::stringstream text;
   text << in.rdbuf();
   EXPECT_NE(text.str().find("# Rerun: dyra bounds"), std::string::npos);
+  EXPECT_NE(text.str().find("--points 4096 --starts 8"), std::string::npos) << text.str();
+  EXPECT_EQ(j["command"].get<std::string>().find("dyra bounds --model"), 0u);
   EXPECT_NE(text.str().find("Kd = 63.2455532"), std::string::npos) << text.str();  // 2 sqrt(1000)
 }
 

@@ -146,6 +146,23 @@ std::string joints_text(const std::vector<int>& joints) {
   return fmt::format("[{}]", fmt::join(one_based, ", "));
 }
 
+// The dyra bounds command line that reproduces `s` (every option that changes the result).
+std::string rerun_command(const BoundsCliOptions& cli, const BoundsSummary& s, double kp, double kd) {
+  std::string command = fmt::format("dyra bounds --model {} --estimate '{}'", cli.model, cli.estimate);
+  if (cli.trajectory.empty())
+    command += fmt::format(" --vmax {}", format_number(s.options.v_max));
+  else
+    command += fmt::format(" --trajectory {}", cli.trajectory);
+  command +=
+      fmt::format(" --psi-method {} --structure {}", to_string(s.options.psi_method), to_string(s.options.structure));
+  if (!cli.psi_joints.empty()) command += fmt::format(" --psi-joints {}", cli.psi_joints);
+  if (!cli.psi_velocities.empty()) command += fmt::format(" --psi-velocities {}", cli.psi_velocities);
+  command += fmt::format(" --points {} --starts {} --kp {} --kd {}", cli.points, cli.starts, format_number(kp),
+                         format_number(kd));
+  if (!cli.emit_config.empty()) command += fmt::format(" --emit-config {}", cli.emit_config);
+  return command;
+}
+
 std::string emitted_config(const BoundsCliOptions& cli, const RobotFile& robot, const Estimate& estimate,
                            const BoundsSummary& s, double kp, double kd) {
   std::string out;
@@ -158,10 +175,7 @@ std::string emitted_config(const BoundsCliOptions& cli, const RobotFile& robot, 
       fmt::format("# alpha0 = {}, alpha1 = {}: alpha_Psi = {}\n", format_number(s.alpha0), format_number(s.alpha1),
                   s.options.psi_method == PsiMethod::kTightestMinv ? "||[alpha0, alpha1]|| (bound on ||M^-1 n_tilde||)"
                                                                    : "||[M_u alpha0, M_u alpha1]|| (B3)");
-  const std::string workspace = cli.trajectory.empty() ? fmt::format("--vmax {}", format_number(s.options.v_max))
-                                                       : fmt::format("--trajectory {}", cli.trajectory);
-  out += fmt::format("# Rerun: dyra bounds --model {} --estimate '{}' {} --psi-method {} --emit-config {}\n",
-                     robot.path, estimate.spec, workspace, to_string(s.options.psi_method), cli.emit_config);
+  out += fmt::format("# Rerun: {}\n", rerun_command(cli, s, kp, kd));
   if (!cli.trajectory.empty()) out += "# Bounds along the trajectory only: valid while the arm stays on it.\n";
   out += "[model]\n";
   const std::string name =
@@ -318,6 +332,7 @@ int run_bounds(const BoundsCliOptions& cli) {
     j["Kp"] = cli.kp;
     j["Kd"] = kd;
     j["emitted_config"] = cli.emit_config;
+    j["command"] = rerun_command(cli, s, cli.kp, kd);
     j["evaluations"] = s.evaluations;
     j["seconds"] = s.seconds;
     fmt::print("{}\n", j.dump(2));
