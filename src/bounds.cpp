@@ -224,7 +224,6 @@ class Evaluator {
  public:
   Evaluator(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options)
       : estimate_(estimate),
-        options_(options),
         n_(truth.dof()),
         rows_(all_or(options.psi_joints, n_)),
         velocities_(all_or(options.psi_velocities, n_)),
@@ -254,7 +253,6 @@ class Evaluator {
   int dof() const { return n_; }
   bool has_payload() const { return unit_.has_value(); }
   const PayloadRange& payload() const { return *estimate_.payload; }
-  const RobotModel& truth() const { return truth_; }
   const std::vector<int>& rows() const { return rows_; }
   const std::vector<int>& velocities() const { return velocities_; }
   const std::vector<int>& outside() const { return outside_; }
@@ -383,14 +381,12 @@ class Evaluator {
     }
   }
 
-  const Estimate& estimate() const { return estimate_; }
   const RobotModel* estimate_model() const { return model_ ? &*model_ : nullptr; }
 
   Matrix M, Mhat, C, Chat;
 
  private:
   const Estimate& estimate_;
-  const BoundsOptions& options_;
   int n_;
   std::vector<int> rows_, velocities_, outside_;
   RobotModel truth_;
