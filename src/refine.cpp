@@ -704,15 +704,6 @@ MarginSummary find_stability_margin(const MarginProblemBuilder& build, const Mar
     summary.witness_bounds = upper_witness->bounds;
     summary.witness_abscissa = upper_witness->abscissa;
   }
-  summary.lower = summary.status == MarginStatus::kUnstableAtFrom ? std::numeric_limits<double>::quiet_NaN() : lower;
-  if (options.certify_lower && std::isfinite(summary.lower)) {
-    const AnalysisPoint point = build(summary.lower);
-    CertifyOptions certify;
-    certify.robust_stability_only = true;
-    const CertifySummary c = certify_upper_bound(point.model, point.bounds, certify);
-    summary.lower_certificate_value = c.robust_stability_value;
-    summary.lower_certified = c.robust_stability_value < 1.0 - certify.certificate_margin;
-  }
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
   return summary;
 }
