@@ -63,12 +63,26 @@ add_library(dyra
   src/sweep.cpp
   src/robot.cpp
   src/bounds.cpp
+  src/discrete.cpp
+  src/youla_controller.cpp
+  src/integrator.cpp
+  src/inner_loop.cpp
+  src/simulation.cpp
+  src/robot_plant.cpp
+  src/robot_simulation.cpp
+  src/random_system.cpp
+  src/q_study.cpp
   src/io/config.cpp
   src/io/robot_file.cpp
   src/io/delta_file.cpp
   src/io/csv.cpp
   src/io/sweep_csv.cpp
   src/io/plot.cpp
+  src/io/input_file.cpp
+  src/io/toml_reader.cpp
+  src/io/q_file.cpp
+  src/io/estimate_spec.cpp
+  src/io/study_file.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
 target_include_directories(dyra PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dyra PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123::Random123
@@ -88,7 +102,8 @@ else()
   message(STATUS "dyra: MPI layer off")
 endif()
 
-add_executable(dyra_cli src/cli/main.cpp src/cli/worst_case.cpp src/cli/certify.cpp src/cli/bounds.cpp)
+add_executable(dyra_cli src/cli/main.cpp src/cli/worst_case.cpp src/cli/certify.cpp src/cli/bounds.cpp
+               src/cli/controller.cpp src/cli/simulate.cpp src/cli/qstudy.cpp)
 set_target_properties(dyra_cli PROPERTIES OUTPUT_NAME dyra)
 target_link_libraries(dyra_cli PRIVATE dyra CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_options(dyra_cli PRIVATE -Wall -Wextra)

@@ -119,6 +119,14 @@ void SinusoidTrajectory::at(double t, Vector& q, Vector& qdot) const {
   }
 }
 
+void SinusoidTrajectory::at(double t, Vector& q, Vector& qdot, Vector& qddot) const {
+  at(t, q, qdot);
+  for (Index i = 0; i < q0.size(); ++i) {
+    const double w = 2.0 * M_PI * frequency(i);
+    qddot(i) = -amplitude(i) * w * w * std::sin(w * t);
+  }
+}
+
 bool BoundsOptions::IsValid(int dof, std::string* error) const {
   auto fail = [&](const std::string& message) {
     if (error) *error = message;
@@ -818,6 +826,12 @@ AffineBound tightest_affine(Evaluator& eval, const Decoder& decoder, const Bound
 }
 
 }  // namespace
+
+Vector workspace_mean_diagonal(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options) {
+  Evaluator eval(truth, estimate, options);
+  Decoder decoder(truth, eval, options);
+  return mean_diagonal(eval, decoder, options);
+}
 
 BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options) {
   const auto start = std::chrono::steady_clock::now();

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <kdl/chain.hpp>
 #include <kdl/chaindynparam.hpp>
+#include <kdl/chainfdsolver_recursive_newton_euler.hpp>
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <kdl/frames.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/jntspaceinertiamatrix.hpp>
@@ -98,6 +100,9 @@ RobotDescription with_payload(const RobotDescription& description, double mass, 
 
 struct RobotModel::Impl {
   KDL::Chain chain;
+  // The same chain with the rotor inertias as KDL joint inertias (which KDL's mass matrix and
+  // Newton-Euler solvers add on the diagonal), for forward and inverse dynamics.
+  KDL::Chain rotor_chain;
   Vector rotor;
   KDL::Vector gravity;
 };
@@ -118,6 +123,11 @@ RobotModel::RobotModel(RobotDescription description) : description_(std::move(de
     // KDL's tip frame is parent * joint(q) * f_tip with the joint placed in the parent frame, so
     // f_tip carries both fixed transforms: before_joint * J(q) * after_joint.
     impl->chain.addSegment(KDL::Segment(link.name, joint, to_kdl(link.before_joint * link.after_joint), inertia));
+    const KDL::Joint rotor_joint(link.joint, to_kdl(link.before_joint.translation()), to_kdl(axis_in_parent),
+                                 link.type == JointType::kRevolute ? KDL::Joint::RotAxis : KDL::Joint::TransAxis,
+                                 /*scale=*/1.0, /*offset=*/0.0, link.rotor_inertia);
+    impl->rotor_chain.addSegment(
+        KDL::Segment(link.name, rotor_joint, to_kdl(link.before_joint * link.after_joint), inertia));
     impl->rotor(i) = link.rotor_inertia;
   }
   impl->gravity = to_kdl(description_.gravity);
@@ -127,16 +137,24 @@ RobotModel::RobotModel(RobotDescription description) : description_(std::move(de
 struct RobotWorkspace::Scratch {
   std::shared_ptr<const RobotModel::Impl> owner;
   KDL::ChainDynParam dynamics;
-  KDL::JntArray q, qdot, out;
+  KDL::ChainIdSolver_RNE inverse;
+  KDL::ChainFdSolver_RNE forward;
+  KDL::JntArray q, qdot, qddot, in, out;
+  KDL::Wrenches no_wrenches;
   KDL::JntSpaceInertiaMatrix mass;
   Vector plus, minus, shifted;
 
   Scratch(const RobotModel& model, std::shared_ptr<const RobotModel::Impl> impl)
       : owner(std::move(impl)),
         dynamics(owner->chain, owner->gravity),
+        inverse(owner->rotor_chain, owner->gravity),
+        forward(owner->rotor_chain, owner->gravity),
         q(model.dof()),
         qdot(model.dof()),
+        qddot(model.dof()),
+        in(model.dof()),
         out(model.dof()),
+        no_wrenches(owner->rotor_chain.getNrOfSegments(), KDL::Wrench::Zero()),
         mass(model.dof()),
         plus(model.dof()),
         minus(model.dof()),
@@ -226,6 +244,52 @@ void friction_torque(const RobotModel& model, ConstVectorRef qdot, VectorRef f, 
     if (qdot(i) > 0.0) f(i) += link.coulomb_positive;
     if (qdot(i) < 0.0) f(i) += link.coulomb_negative;
   }
+}
+
+void smooth_friction_torque(const RobotModel& model, ConstVectorRef qdot, double smoothing, VectorRef f) {
+  if (!(smoothing > 0.0)) {
+    friction_torque(model, qdot, f);
+    return;
+  }
+  check_dof("friction_torque qdot", model, qdot.size());
+  check_dof("friction_torque f", model, f.size());
+  for (int i = 0; i < model.dof(); ++i) {
+    const LinkDescription& link = model.description().links[i];
+    const double weight = std::tanh(std::abs(qdot(i)) / smoothing);
+    f(i) = link.viscous * qdot(i);
+    if (qdot(i) > 0.0) f(i) += weight * link.coulomb_positive;
+    if (qdot(i) < 0.0) f(i) += weight * link.coulomb_negative;
+  }
+}
+
+void inverse_dynamics(const RobotModel& model, RobotWorkspace& workspace, ConstVectorRef q, ConstVectorRef qdot,
+                      ConstVectorRef qddot, VectorRef tau) {
+  check_dof("inverse_dynamics q", model, q.size());
+  check_dof("inverse_dynamics qdot", model, qdot.size());
+  check_dof("inverse_dynamics qddot", model, qddot.size());
+  check_dof("inverse_dynamics tau", model, tau.size());
+  RobotWorkspace::Scratch& s = workspace.scratch();
+  load(s.q, q);
+  load(s.qdot, qdot);
+  load(s.qddot, qddot);
+  if (s.inverse.CartToJnt(s.q, s.qdot, s.qddot, s.no_wrenches, s.out) < 0)
+    throw std::runtime_error("KDL: ChainIdSolver_RNE failed");
+  for (int i = 0; i < model.dof(); ++i) tau(i) = s.out(i);
+}
+
+void forward_dynamics(const RobotModel& model, RobotWorkspace& workspace, ConstVectorRef q, ConstVectorRef qdot,
+                      ConstVectorRef tau, VectorRef qddot) {
+  check_dof("forward_dynamics q", model, q.size());
+  check_dof("forward_dynamics qdot", model, qdot.size());
+  check_dof("forward_dynamics tau", model, tau.size());
+  check_dof("forward_dynamics qddot", model, qddot.size());
+  RobotWorkspace::Scratch& s = workspace.scratch();
+  load(s.q, q);
+  load(s.qdot, qdot);
+  load(s.in, tau);
+  if (s.forward.CartToJnt(s.q, s.qdot, s.in, s.no_wrenches, s.qddot) < 0)
+    throw std::runtime_error("KDL: ChainFdSolver_RNE failed");
+  for (int i = 0; i < model.dof(); ++i) qddot(i) = s.qddot(i);
 }
 
 }  // namespace dyra

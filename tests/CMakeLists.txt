@@ -18,11 +18,16 @@ set(DYRA_TESTS
   test_certify
   test_distributed
   test_robot
+  test_discrete
+  test_youla_controller
+  test_simulation
+  test_q_study
   test_bounds
   test_allocation
   test_config
   test_sweep
-  test_cli)
+  test_cli
+  test_cli_simulate)
 foreach(name ${DYRA_TESTS})
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE dyra_test_support GTest::gtest_main fmt::fmt)
@@ -31,5 +36,7 @@ foreach(name ${DYRA_TESTS})
     DYRA_CLI="$<TARGET_FILE:dyra_cli>")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
-target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
-add_dependencies(test_cli dyra_cli)
+foreach(name test_cli test_cli_simulate)
+  target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json)
+  add_dependencies(${name} dyra_cli)
+endforeach()

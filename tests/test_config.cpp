@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "dyra/io/config.hpp"
+#include "dyra/io/study_file.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {
@@ -44,6 +45,12 @@ TEST(Config, ShippedConfigsLoadAndBuild) {
   int count = 0;
   for (const auto& entry : std::filesystem::directory_iterator(std::string(DYRA_SOURCE_DIR) + "/configs")) {
     if (entry.path().extension() != ".toml") continue;
+    if (entry.path().filename().string().rfind("fig9", 0) == 0) {
+      // A dyra qstudy config: it parses, and its run config builds.
+      const StudyFile study = load_study_file(entry.path().string());
+      EXPECT_NO_THROW(load_config(std::string(DYRA_SOURCE_DIR) + "/" + study.config_path).make_model()) << entry.path();
+      continue;
+    }
     const Config c = load_config(entry.path().string());
     EXPECT_NO_THROW(c.make_model()) << entry.path();
     ++count;

@@ -330,6 +330,52 @@ std::string one_link(const std::string& type, const std::string& inertia) {
   return text;
 }
 
+// KDL's Newton-Euler inverse dynamics (rotor inertias as joint inertias) and its forward dynamics
+// against the pieces: tau = M q'' + C q' + g, q'' = M^-1 (tau - C q' - g - f), with M from
+// ChainDynParam plus the rotors and C q', g from their own KDL routines.
+TEST(Robot, InverseAndForwardDynamicsEqualTheirPieces) {
+  for (const char* name : {"p560.toml", "elbow.toml"}) {
+    const RobotFile file = load_robot_file(model_path(name));
+    const RobotModel model(robot_with_file_payload(file));
+    RobotWorkspace ws(model);
+    const int n = model.dof();
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-2.0, 2.0);
+    Vector q(n), qd(n), qdd(n), tau(n), c(n), g(n), f(n), back(n);
+    Matrix M(n, n);
+    for (int trial = 0; trial < 50; ++trial) {
+      for (int i = 0; i < n; ++i) q(i) = u(rng), qd(i) = u(rng), qdd(i) = 5 * u(rng);
+      inverse_dynamics(model, ws, q, qd, qdd, tau);
+      mass_matrix(model, ws, q, M);
+      coriolis_torque(model, ws, q, qd, c);
+      gravity_torque(model, ws, q, g);
+      EXPECT_TRUE(MatrixNear(tau, Vector(M * qdd + c + g), 1e-12)) << name;
+      friction_torque(model, qd, f);
+      forward_dynamics(model, ws, q, qd, Vector(tau - f), back);
+      const Vector expected = M.llt().solve(Vector(tau - f - c - g));
+      EXPECT_TRUE(MatrixNear(back, expected, 1e-10)) << name;
+    }
+  }
+}
+
+TEST(Robot, SmoothFrictionMatchesTheDiscontinuousLawAwayFromRest) {
+  const RobotModel model(load_robot_file(model_path("p560.toml")).robot);
+  const int n = model.dof();
+  Vector qd(n), exact(n), smooth(n);
+  qd << 0.5, -0.3, 0.021, -0.021, 1.0, -2.0;
+  friction_torque(model, qd, exact);
+  smooth_friction_torque(model, qd, 1e-3, smooth);
+  EXPECT_TRUE(MatrixNear(smooth, exact, 1e-15));
+  qd.setZero();
+  smooth_friction_torque(model, qd, 1e-3, smooth);
+  EXPECT_EQ(smooth.cwiseAbs().maxCoeff(), 0.0);
+  qd(0) = 1e-3;  // tanh(1) of the Coulomb torque
+  smooth_friction_torque(model, qd, 1e-3, smooth);
+  friction_torque(model, qd, exact);
+  const double viscous = model.description().links[0].viscous * 1e-3;
+  EXPECT_NEAR(smooth(0) - viscous, std::tanh(1.0) * (exact(0) - viscous), 1e-12);
+}
+
 TEST(Robot, BadModelsNameTheLinkAndWhatWasExpected) {
   const std::string not_psd =
       expect_config_error(write_temp("bad_inertia.toml", one_link("revolute", "0.1, -0.2, 0.1, 0, 0, 0")));

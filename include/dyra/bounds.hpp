@@ -62,6 +62,7 @@ struct SinusoidTrajectory {
 
   bool IsValid(int dof, std::string* error) const;
   void at(double t, Vector& q, Vector& qdot) const;
+  void at(double t, Vector& q, Vector& qdot, Vector& qddot) const;  // with the acceleration
 };
 
 struct BoundsOptions {
@@ -119,6 +120,10 @@ struct BoundsSummary {
 };
 
 BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options);
+
+// The diagonal M_hat of SID and DS when none is given: the mean of diag M(q) over options.sobol_points
+// Sobol points of the workspace (the same as compute_bounds uses).
+Vector workspace_mean_diagonal(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options);
 
 // Re-evaluation of one bound's function at a witness, for checking a report:
 // "M_u", "M_l" (||M^-1||), "alpha_M", "C_u", "g_u", "g_err", "C_err", "n_tilde" (||n_tilde|| on the

@@ -109,5 +109,18 @@ void coriolis_matrix(const RobotModel& model, RobotWorkspace& workspace, ConstVe
 void gravity_torque(const RobotModel& model, RobotWorkspace& workspace, ConstVectorRef q, VectorRef g);
 // f(q') = viscous q' + Coulomb (zero at q'_i = 0); `viscous_only` leaves the Coulomb part out.
 void friction_torque(const RobotModel& model, ConstVectorRef qdot, VectorRef f, bool viscous_only = false);
+// The same law with each Coulomb torque scaled by tanh(|q'_i| / smoothing): continuous through
+// q' = 0, equal to friction_torque to rounding once |q'_i| > 20 smoothing; smoothing = 0 is
+// friction_torque itself.
+void smooth_friction_torque(const RobotModel& model, ConstVectorRef qdot, double smoothing, VectorRef f);
+
+// Rigid-body inverse dynamics tau = M(q) q'' + C(q, q') q' + g(q) (rotor inertias included, no
+// friction), one recursive Newton-Euler pass of KDL.
+void inverse_dynamics(const RobotModel& model, RobotWorkspace& workspace, ConstVectorRef q, ConstVectorRef qdot,
+                      ConstVectorRef qddot, VectorRef tau);
+// Forward dynamics q'' = M(q)^-1 (tau - C(q, q') q' - g(q)) by KDL's ChainFdSolver_RNE, the rotor
+// inertias carried as joint inertias. Friction is the caller's: pass tau - f.
+void forward_dynamics(const RobotModel& model, RobotWorkspace& workspace, ConstVectorRef q, ConstVectorRef qdot,
+                      ConstVectorRef tau, VectorRef qddot);
 
 }  // namespace dyra

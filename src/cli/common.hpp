@@ -97,3 +97,38 @@ struct BoundsCliOptions {
 int run_bounds(const BoundsCliOptions& options);
 
 }  // namespace dyra::cli
+
+namespace dyra::cli {
+
+inline json matrix_json(const Matrix& m) {
+  json rows = json::array();
+  for (Index i = 0; i < m.rows(); ++i) {
+    json row = json::array();
+    for (Index j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+struct ControllerCliOptions {
+  std::string q;
+  std::optional<double> ts;
+};
+int run_controller(const CommonOptions& common, const GammaOptions& gamma, const ControllerCliOptions& options);
+
+struct SimulateCliOptions {
+  std::string model, estimate, trajectory, q, out, plot, q0;
+  std::optional<double> payload, duration;
+  double ts = 0.005, speed_limit = 50.0, rtol = 1e-6, atol = 1e-8, coulomb_smoothing = 1e-3;
+  bool continuous = false, no_joint_limits = false, force = false;
+};
+int run_simulate(const CommonOptions& common, const SimulateCliOptions& options);
+
+struct StudyCliOptions {
+  std::string config, out, plot, best_q;
+  int threads = 0;
+  bool force = false, quiet = false, progress = false, json = false;
+};
+int run_study(const StudyCliOptions& options);
+
+}  // namespace dyra::cli

@@ -428,6 +428,59 @@ int main(int argc, char** argv) {
                      "PNG of ||n_tilde|| against ||x|| with the affine bounds (and its data as a CSV beside it)");
   bounds->add_flag("--json", bounds_cli.json, "print one JSON object");
 
+  CLI::App* controller = app.add_subcommand(
+      "controller", "K(Q) = F_l(J, Q) from a Q file, ||Q||_inf, and whether K(Q) is in the certified set K_R");
+  ControllerCliOptions controller_cli;
+  add_common(controller, true);
+  add_sampling(controller);
+  controller->add_option("--q", controller_cli.q, "Q file (TOML [q] with A, B, C, D; ts for a discrete Q)")->required();
+  controller->add_option("--ts", controller_cli.ts, "also give the discrete implementation at this sampling time (s)");
+  controller->add_flag("--json", common.json, "print one JSON object (with the realizations)");
+
+  CLI::App* simulate = app.add_subcommand(
+      "simulate", "nonlinear closed loop: the robot model under its inner loop and K(Q) (K0 without --q)");
+  SimulateCliOptions simulate_cli;
+  add_common(simulate, true);
+  simulate->add_option("--model", simulate_cli.model, "the true robot: DH table in TOML or URDF")->required();
+  simulate
+      ->add_option("--estimate", simulate_cli.estimate,
+                   "the inner loop: PFL | SID[:diag=..] | DS[:diag=..] | GC | NID | [AID:]FILE | payload:...")
+      ->required();
+  simulate->add_option("--trajectory", simulate_cli.trajectory, "reference trajectory (TOML [trajectory])")->required();
+  simulate->add_option("--q", simulate_cli.q, "Q file (default: Q = 0, the nominal K0)");
+  simulate->add_option("--payload", simulate_cli.payload, "true payload mass in kg (default: the estimate's nominal)");
+  simulate->add_option("--ts", simulate_cli.ts, "sampling time of the controller and of the output (s, default 0.005)");
+  simulate->add_option("--duration", simulate_cli.duration, "simulated time T (s, default: the trajectory's)");
+  simulate->add_option("--q0", simulate_cli.q0,
+                       "initial joint positions q1,q2,.. in rad (default: the trajectory's q0)");
+  simulate->add_flag("--continuous-controller", simulate_cli.continuous,
+                     "integrate K(Q) with the robot instead of sampling it (Theorem 3's continuous setting)");
+  simulate->add_option("--speed-limit", simulate_cli.speed_limit,
+                       "|q'_i| above this is divergence (rad/s, default 50)");
+  simulate->add_flag("--no-joint-limits", simulate_cli.no_joint_limits, "do not stop when a joint leaves its range");
+  simulate->add_option("--rtol", simulate_cli.rtol, "integrator relative tolerance (default 1e-6)");
+  simulate->add_option("--atol", simulate_cli.atol, "integrator absolute tolerance (default 1e-8)");
+  simulate->add_option("--coulomb-smoothing", simulate_cli.coulomb_smoothing,
+                       "Coulomb friction as tanh(|q'|/v) with this v in rad/s (default 1e-3; 0: discontinuous)");
+  simulate->add_option("--out", simulate_cli.out, "tidy CSV time series (t, joint, q, qdot, q_d, error, tau)");
+  simulate->add_option("--plot", simulate_cli.plot, "PNG of the errors and torques");
+  simulate->add_flag("--force", simulate_cli.force, "replace existing output files");
+  simulate->add_flag("--json", common.json, "print one JSON object");
+
+  CLI::App* qstudy =
+      app.add_subcommand("qstudy", "Figure 9: closed-loop simulations with random stable Q over loop-norm thresholds");
+  StudyCliOptions study_cli;
+  qstudy->add_option("--config", study_cli.config, "study TOML ([study], [scenario]; e.g. configs/fig9.toml)")
+      ->required();
+  qstudy->add_option("--out", study_cli.out, "tidy CSV, one row per run");
+  qstudy->add_option("--plot", study_cli.plot, "PNG: error norm against loop norm, and the magnified panel");
+  qstudy->add_option("--best-q", study_cli.best_q, "write the best Q inside K_R as a Q file");
+  qstudy->add_option("--threads", study_cli.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 4096));
+  qstudy->add_flag("--force", study_cli.force, "replace existing output files");
+  qstudy->add_flag("--quiet", study_cli.quiet, "no progress line");
+  qstudy->add_flag("--progress", study_cli.progress, "progress line even when stderr is not a terminal");
+  qstudy->add_flag("--json", study_cli.json, "print the facts as one JSON object");
+
   CLI::App* plot = app.add_subcommand("plot", "PNG of a sweep CSV (line plot for one axis, heatmap for two)");
   std::string plot_csv, plot_png, plot_title;
   plot->add_option("csv", plot_csv, "sweep CSV")->required();
@@ -460,6 +513,9 @@ int main(int argc, char** argv) {
     if (*refine) return run_refine(common, gamma_options, refine_cli);
     if (*margin) return run_margin(common, gamma_options, margin_cli);
     if (*bounds) return run_bounds(bounds_cli);
+    if (*controller) return run_controller(common, gamma_options, controller_cli);
+    if (*simulate) return run_simulate(common, simulate_cli);
+    if (*qstudy) return run_study(study_cli);
   } catch (const dyra::ConfigError& e) {
     // Under MPI a rank that just returned would wait in MPI_Finalize for ranks waiting for it.
     if (dyra::Cluster::distributed())

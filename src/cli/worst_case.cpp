@@ -17,16 +17,6 @@ namespace dyra::cli {
 
 namespace {
 
-json matrix_json(const Matrix& m) {
-  json rows = json::array();
-  for (Index i = 0; i < m.rows(); ++i) {
-    json row = json::array();
-    for (Index j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 void write_witness(const std::string& path, const Matrix& delta, const Config& config, const std::string& what,
                    const std::string& sets = "") {
   if (path.empty()) return;

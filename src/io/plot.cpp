@@ -277,4 +277,120 @@ void plot_affine_bound(const AffineBoundPlot& data, const std::string& png) {
   run_gnuplot(script, dir, tmp_png, png);
 }
 
+void plot_simulation(const SimulationPlot& data, const std::string& png) {
+  const Matrix& m = data.series;
+  const int n = data.dof;
+  if (m.rows() < 2 || m.cols() != 1 + 5 * n) throw ConfigError("plot: the simulation has fewer than two samples");
+  const auto dir = std::filesystem::temp_directory_path() / fmt::format("dyra_sim_plot_{}", ::getpid());
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "series.dat").string();
+  {
+    std::ofstream out(path);
+    for (Index i = 0; i < m.rows(); ++i) {
+      for (Index j = 0; j < m.cols(); ++j) out << fmt::format("{:.10g} ", m(i, j));
+      out << "\n";
+    }
+  }
+  const std::string tmp_png = png + fmt::format(".tmp.{}.png", ::getpid());
+  std::string script = fmt::format(
+      "set terminal pngcairo size 1100,900 enhanced font 'Sans,11'\nset output {}\nset encoding utf8\n"
+      "set multiplot layout 2,1 title {}\nset grid\nset key outside right\nset xlabel 't (s)'\n",
+      quote(tmp_png), quote(escape_enhanced(data.title)));
+  auto panel = [&](const char* ylabel, int first_column) {
+    std::vector<std::string> parts;
+    for (int j = 0; j < n; ++j)
+      parts.push_back(
+          fmt::format("{} using 1:{} with lines lw 1.5 title 'joint {}'", quote(path), first_column + j + 1, j + 1));
+    return fmt::format("set ylabel {}\nplot {}\n", quote(ylabel), fmt::join(parts, ", "));
+  };
+  script += panel("tracking error q_d - q (rad)", 1 + 3 * n);
+  script += panel("inner-loop torque {/Symbol t} (N m)", 1 + 4 * n);
+  script += "unset multiplot\n";
+  run_gnuplot(script, dir, tmp_png, png);
+}
+
+void plot_q_study(const QStudyPlot& data, const std::string& png) {
+  if (data.points.empty()) throw ConfigError("plot: the study has no runs");
+  const auto dir = std::filesystem::temp_directory_path() / fmt::format("dyra_study_plot_{}", ::getpid());
+  std::filesystem::create_directories(dir);
+  double x_min = std::numeric_limits<double>::infinity(), x_max = 0.0, y_min = x_min, y_max = 0.0;
+  for (const auto& p : data.points) {
+    x_min = std::min(x_min, p.loop_norm);
+    x_max = std::max(x_max, p.loop_norm);
+    if (p.stable && std::isfinite(p.error_l2) && p.error_l2 > 0) {
+      y_min = std::min(y_min, p.error_l2);
+      y_max = std::max(y_max, p.error_l2);
+    }
+  }
+  if (!(y_max > 0)) y_min = data.nominal_error / 2, y_max = data.nominal_error * 2;
+  y_min = std::min(y_min, data.nominal_error);
+  y_max = std::max(y_max, data.nominal_error);
+  const double top = y_max * 3.0;  // unstable runs are drawn on this edge
+  const std::string inside_path = (dir / "inside.dat").string(), outside_path = (dir / "outside.dat").string();
+  const std::string unstable_path = (dir / "unstable.dat").string(), relative_path = (dir / "relative.dat").string();
+  std::size_t n_inside = 0, n_outside = 0, n_unstable = 0, n_relative = 0;
+  double r_min = 1.0, r_max = 1.0;
+  {
+    std::ofstream inside(inside_path), outside(outside_path), unstable(unstable_path), relative(relative_path);
+    for (const auto& p : data.points) {
+      if (!p.stable) {
+        unstable << fmt::format("{:.10g} {:.10g}\n", p.loop_norm, top), ++n_unstable;
+        continue;
+      }
+      (p.loop_norm < 1.0 ? inside : outside) << fmt::format("{:.10g} {:.10g}\n", p.loop_norm, p.error_l2);
+      ++(p.loop_norm < 1.0 ? n_inside : n_outside);
+      if (p.loop_norm <= data.magnify_loop_norm && std::isfinite(p.relative)) {
+        relative << fmt::format("{:.10g} {:.10g} {}\n", p.loop_norm, p.relative, p.loop_norm < 1.0 ? 1 : 2);
+        ++n_relative;
+        r_min = std::min(r_min, p.relative);
+        r_max = std::max(r_max, p.relative);
+      }
+    }
+  }
+  r_max = std::min(r_max, 3.0);
+  const std::string tmp_png = png + fmt::format(".tmp.{}.png", ::getpid());
+  std::string script = fmt::format(
+      "set terminal pngcairo size 1500,650 enhanced font 'Sans,11'\nset output {}\nset encoding utf8\n"
+      "set multiplot layout 1,2 title {}\nset grid\nset logscale xy\nset key top left box opaque\n"
+      "set xlabel {}\n",
+      quote(tmp_png), quote(escape_enhanced(data.title)), quote("loop norm ||Q||_∞ · " + data.gamma_label));
+  script += fmt::format(
+      "set title 'A: every run'\nset ylabel 'tracking error ||e||_{{L2}} (rad s^{{1/2}})'\n"
+      "set xrange [{:.10g}:{:.10g}]\nset yrange [{:.10g}:{:.10g}]\n",
+      x_min / 1.5, x_max * 1.5, y_min / 1.5, top * 1.5);
+  script += fmt::format(
+      "set arrow 1 from 1,graph 0 to 1,graph 1 nohead dt 2 lw 2 lc rgb '#808080'\n"
+      "set label 1 'K_R border' at 1,graph 0.95 right offset -0.5,0 tc rgb '#606060'\n");
+  std::vector<std::string> parts;
+  parts.push_back(fmt::format("{:.10g} with lines dt 2 lw 2 lc rgb '#000000' title 'K(Q = 0), nominal payload'",
+                              data.nominal_error));
+  if (n_inside)
+    parts.push_back(fmt::format("{} using 1:2 with points pt 7 ps 0.6 lc rgb '#2c7bb6' title 'stable, in K_R'",
+                                quote(inside_path)));
+  if (n_outside)
+    parts.push_back(fmt::format("{} using 1:2 with points pt 7 ps 0.6 lc rgb '#fdae61' title 'stable, outside K_R'",
+                                quote(outside_path)));
+  if (n_unstable)
+    parts.push_back(fmt::format("{} using 1:2 with points pt 2 ps 1.0 lc rgb '#d7191c' title 'unstable (x, top edge)'",
+                                quote(unstable_path)));
+  script += "plot " + fmt::format("{}", fmt::join(parts, ", ")) + "\n";
+  script += "unset arrow 1\nunset label 1\nunset logscale y\n";
+  script += fmt::format(
+      "set title 'B: loop norm <= {}, error relative to K0 at the same payload'\n"
+      "set ylabel '||e||_{{L2}} / ||e_{{Q=0}}||_{{L2}}'\nset xrange [{:.10g}:{:.10g}]\n"
+      "set yrange [{:.10g}:{:.10g}]\n",
+      data.magnify_loop_norm, x_min / 1.5, data.magnify_loop_norm * 1.2, std::max(0.0, r_min - 0.02), r_max + 0.02);
+  script += "set arrow 1 from 1,graph 0 to 1,graph 1 nohead dt 2 lw 2 lc rgb '#808080'\n";
+  parts.clear();
+  parts.push_back("1 with lines dt 2 lw 2 lc rgb '#000000' title 'K(Q = 0)'");
+  if (n_relative)
+    parts.push_back(
+        fmt::format("{} using 1:2:($3 == 1 ? 0x2c7bb6 : 0xfdae61) with points pt 7 ps 0.6 lc rgb variable "
+                    "title 'stable runs (blue: in K_R)'",
+                    quote(relative_path)));
+  script += "plot " + fmt::format("{}", fmt::join(parts, ", ")) + "\n";
+  script += "unset multiplot\n";
+  run_gnuplot(script, dir, tmp_png, png);
+}
+
 }  // namespace dyra

@@ -13,26 +13,13 @@
 #include <set>
 #include <sstream>
 
+#include "dyra/io/input_file.hpp"
+
 namespace dyra {
 
 namespace {
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(fmt::format("{}: cannot open the robot model file", path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-std::string fnv1a_hex(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return fmt::format("{:016x}", h);
-}
+std::string read_text(const std::string& path) { return read_input_file(path, "robot model or trajectory file"); }
 
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;

@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "dyra/fwd.hpp"
 #include "dyra/io/sweep_csv.hpp"
 
 namespace dyra {
@@ -31,6 +32,29 @@ struct AffineBoundPlot {
   std::vector<Line> lines;
 };
 void plot_affine_bound(const AffineBoundPlot& data, const std::string& png);
+
+// dyra simulate --plot: the joint errors and the inner-loop torques against time, one line per joint.
+struct SimulationPlot {
+  std::string title;
+  Matrix series;  // SimulationSummary::series
+  int dof = 0;
+};
+void plot_simulation(const SimulationPlot& data, const std::string& png);
+
+// The Figure 9 study: (A) the error norm of every run against its loop norm ||Q||_inf gamma, log-log,
+// with the K_R border (loop norm 1), the Q = 0 error and unstable runs as x on the top edge;
+// (B) the lower-left region magnified, as the error relative to K0 at the same payload.
+struct QStudyPlot {
+  std::string title, gamma_label;
+  struct Point {
+    double loop_norm, error_l2, relative;
+    bool stable;
+  };
+  std::vector<Point> points;
+  double nominal_error = 0.0;
+  double magnify_loop_norm = 5.0;  // panel B: loop norms up to this
+};
+void plot_q_study(const QStudyPlot& data, const std::string& png);
 
 // "alpha_M" -> a gnuplot axis label with symbol and units.
 std::string axis_label(const std::string& column);

@@ -1,0 +1,18 @@
+#pragma once
+// The controller's estimate of the robot, from the --estimate text that dyra bounds and dyra simulate
+// share:
+//   PFL | SID[:diag=d1,d2,..] | DS[:diag=..] | GC | NID | [AID:]FILE |
+//   payload[:nominal=KG,min=KG,max=KG,offset=M]  (offset along the last link's z axis; defaults from
+//   the model file's [payload])
+
+#include <string>
+
+#include "dyra/bounds.hpp"
+#include "dyra/io/robot_file.hpp"
+
+namespace dyra {
+
+// Throws ConfigError naming the spec and what was expected.
+Estimate parse_estimate(const std::string& spec, const RobotFile& robot);
+
+}  // namespace dyra

@@ -1,0 +1,26 @@
+#pragma once
+// Reading and writing users' files safely: inputs must be regular files of bounded size; outputs never
+// replace an existing file unless asked, and never one of the command's own inputs.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace dyra {
+
+inline constexpr std::uintmax_t kMaxInputBytes = 64u << 20;  // 64 MiB
+
+// The whole content of `path`. Throws ConfigError naming `what` and the path when it is missing, not
+// a regular file (a directory, a FIFO, a device) or larger than kMaxInputBytes.
+std::string read_input_file(const std::string& path, const std::string& what);
+
+// FNV-1a 64 of `text`, as 16 hex digits (recorded in outputs).
+std::string fnv1a_hex(const std::string& text);
+
+// Checks, before anything is computed, that `path` may be written by option `option`: its directory
+// exists; it is not one of `inputs` (the same file, even with --force); and it does not exist unless
+// `force`. Throws ConfigError saying which.
+void check_output_path(const std::string& option, const std::string& path, bool force,
+                       const std::vector<std::string>& inputs);
+
+}  // namespace dyra

@@ -1,0 +1,63 @@
+#include "dyra/io/input_file.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+
+#include "dyra/io/config.hpp"
+
+namespace dyra {
+
+namespace fs = std::filesystem;
+
+std::string read_input_file(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) throw ConfigError(fmt::format("{}: cannot open the {}: no such file", path, what));
+  if (!fs::is_regular_file(status))
+    throw ConfigError(
+        fmt::format("{}: the {} is not a regular file (a directory, FIFO or device); expected a file", path, what));
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec || size > kMaxInputBytes)
+    throw ConfigError(fmt::format("{}: the {} has {} bytes; expected at most {}", path, what, size, kMaxInputBytes));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(fmt::format("{}: cannot open the {}", path, what));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string fnv1a_hex(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+void check_output_path(const std::string& option, const std::string& path, bool force,
+                       const std::vector<std::string>& inputs) {
+  if (path.empty()) return;
+  const fs::path p(path);
+  const fs::path parent = p.parent_path();
+  if (!parent.empty() && !fs::is_directory(parent))
+    throw ConfigError(fmt::format("{} {}: directory '{}' does not exist", option, path, parent.string()));
+  std::error_code ec;
+  for (const std::string& input : inputs) {
+    if (input.empty()) continue;
+    if (fs::exists(p, ec) && fs::equivalent(p, input, ec))
+      throw ConfigError(
+          fmt::format("{} {}: that is an input of this command ({}); choose another output", option, path, input));
+    if (fs::weakly_canonical(p, ec) == fs::weakly_canonical(input, ec))
+      throw ConfigError(fmt::format("{} {}: that is an input of this command; choose another output", option, path));
+  }
+  if (fs::exists(p, ec) && !force)
+    throw ConfigError(
+        fmt::format("{} {}: the file exists; pass --force to replace it, or choose another path", option, path));
+}
+
+}  // namespace dyra

@@ -1,0 +1,177 @@
+// End-to-end checks of step 5's commands: dyra controller, dyra simulate and dyra qstudy (exit codes,
+// messages, the JSON and CSV contracts, nothing written on bad input, a study's witness Q rerun).
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_fixture.hpp"
+
+namespace {
+
+const std::string kElbow = " --model " + source_path("models/elbow.toml") +
+                           " --estimate AID:" + source_path("models/elbow_aid_estimate.toml") + " --trajectory " +
+                           source_path("models/elbow_trajectory.toml");
+
+std::string elbow_config() { return source_path("configs/elbow_aid.toml"); }
+
+// A first-order Q on r_fb of the planar elbow: s = c / (s + 2) (q1 - x_a,1), scaled by `gain`.
+std::string write_q(const std::string& name, double gain, double pole = -2.0) {
+  return write(name, "[q]\ninputs = \"feedback\"\nA = [[" + std::to_string(pole) + "]]\nB = [[1, 0, 0, 0]]\nC = [[" +
+                         std::to_string(gain) + "], [0]]\n");
+}
+
+TEST(CliController, CertifiesASmallQAndNotALargeOne) {
+  const CliRun small =
+      run("controller --config " + elbow_config() + " --q " + write_q("small.toml", 10.0) + " --samples 2000 --json");
+  ASSERT_EQ(small.status, 0) << small.err;
+  const auto j = nlohmann::json::parse(small.out);
+  EXPECT_NEAR(j["q_norm"].get<double>(), 5.0, 1e-8);  // 10 / 2 at w = 0
+  EXPECT_EQ(j["order"], 4 + 1);                       // x_a (2n) and Q
+  EXPECT_EQ(j["realization"]["A"].size(), 5u);
+  EXPECT_EQ(j["realization"]["B"][0].size(), 10u);
+  EXPECT_TRUE(j["certified"].get<bool>());
+  EXPECT_NEAR(j["loop_norm_upper"].get<double>(), 5.0 * j["gamma_upper"].get<double>(), 1e-9);
+  for (const char* key : {"gamma_hat", "loop_norm_hat", "q_hash", "config_hash", "version"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  const CliRun large =
+      run("controller --config " + elbow_config() + " --q " + write_q("large.toml", 1000.0) + " --samples 2000 --json");
+  ASSERT_EQ(large.status, 0) << large.err;
+  EXPECT_FALSE(nlohmann::json::parse(large.out)["certified"].get<bool>());
+}
+
+TEST(CliController, BadQFilesExitWithTwoAndNameTheFile) {
+  const std::string unstable = write_q("unstable.toml", 1.0, 3.0);
+  CliRun r = run("controller --config " + elbow_config() + " --q " + unstable);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(unstable + ": Q is not stable"), std::string::npos) << r.err;
+  const std::string wrong = write("wrong.toml", "[q]\nA = [[-1]]\nB = [[1, 0, 0]]\nC = [[1], [0]]\n");
+  r = run("controller --config " + elbow_config() + " --q " + wrong);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("q.B"), std::string::npos) << r.err;
+  const std::string nan = write("nan.toml", "[q]\ninputs = \"feedback\"\nD = [[nan, 0, 0, 0], [0, 0, 0, 0]]\n");
+  r = run("controller --config " + elbow_config() + " --q " + nan);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("not a finite number"), std::string::npos) << r.err;
+  r = run("controller --config " + elbow_config() + " --q " + scratch_dir().string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
+}
+
+TEST(CliSimulate, WritesATidyCsvWithProvenanceAndTheJsonContract) {
+  const std::string out = (scratch_dir() / "sim.csv").string();
+  std::filesystem::remove(out);
+  const CliRun r = run("simulate --config " + elbow_config() + kElbow + " --q " + write_q("q.toml", 10.0) +
+                       " --duration 2 --out " + out + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["verdict"], "stable");
+  EXPECT_GT(j["error_l2"].get<double>(), 0.0);
+  EXPECT_EQ(j["controller_mode"], "discrete");
+  for (const char* key : {"model_hash", "trajectory_hash", "q_hash", "config_hash", "version", "steps"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  const std::string csv = read_text(out);
+  EXPECT_NE(csv.find("# dyra "), std::string::npos);
+  EXPECT_NE(csv.find("\nt,joint,q,qdot,q_d,error,tau\n"), std::string::npos);
+  std::size_t rows = 0;
+  for (char c : csv) rows += c == '\n';
+  EXPECT_GT(rows, 2 * 401u);  // 401 samples x 2 joints, plus the header
+  // An existing output is not replaced without --force; with it, it is.
+  const CliRun again = run("simulate --config " + elbow_config() + kElbow + " --duration 2 --out " + out);
+  EXPECT_EQ(again.status, 2);
+  EXPECT_NE(again.err.find("exists; pass --force"), std::string::npos) << again.err;
+  EXPECT_EQ(read_text(out), csv);
+  EXPECT_EQ(run("simulate --config " + elbow_config() + kElbow + " --duration 2 --force --out " + out).status, 0);
+}
+
+TEST(CliSimulate, BadInputExitsWithTwoAndWritesNothing) {
+  const std::string out = (scratch_dir() / "never.csv").string();
+  std::filesystem::remove(out);
+  const std::string base = "simulate --config " + elbow_config() + kElbow + " --out " + out;
+  const std::string bad_trajectory =
+      write("bad_trajectory.toml", "[trajectory]\nq0 = [0]\namplitude = [1]\nfrequency_hz = [1]\n");
+  const std::string p560 = " --config " + source_path("configs/p560.toml") + " --model " +
+                           source_path("models/p560.toml") + " --estimate payload:min=0.5,max=1.5 --trajectory " +
+                           source_path("models/p560_trajectory.toml");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {base + " --ts 0", "ts = 0"},
+      {base + " --ts -0.001", "ts = -0.001"},
+      {base + " --duration 0", "duration T = 0"},
+      {base + " --q " + write_q("unstable2.toml", 1.0, 3.0), "Q is not stable"},
+      {"simulate --config " + elbow_config() + " --model " + source_path("models/elbow.toml") +
+           " --estimate PFL --trajectory " + bad_trajectory + " --out " + out,
+       "bad_trajectory.toml"},
+      {"simulate" + p560 + " --payload 2.0 --out " + out, "outside the estimate's range [0.5, 1.5]"},
+      {base + " --q0 1,2,3", "--q0"},
+      {"simulate --config " + elbow_config() + kElbow + " --out " + elbow_config() + " --force",
+       "input of this command"},
+  };
+  for (const auto& [args, message] : cases) {
+    const CliRun r = run(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << args << "\n" << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << args;
+  }
+}
+
+std::string study_config(const std::string& name) {
+  return write(name, "[study]\nname = \"test\"\nconfig = \"" + elbow_config() +
+                         "\"\ngamma = 0.0071657\nthresholds = [0.5, 1.0, 1000.0]\nruns_per_threshold = 3\n"
+                         "[scenario]\nmodel = \"" +
+                         source_path("models/elbow.toml") +
+                         "\"\nestimate = \"AID:" + source_path("models/elbow_aid_estimate.toml") +
+                         "\"\ntrajectory = \"" + source_path("models/elbow_trajectory.toml") + "\"\nduration = 2.0\n");
+}
+
+TEST(CliQStudy, SameCsvForAnyThreadCountAndTheBestQReruns) {
+  const std::string cfg = study_config("study.toml");
+  const auto dir = scratch_dir();
+  const std::string one = (dir / "s1.csv").string(), two = (dir / "s2.csv").string();
+  const std::string best = (dir / "best_q.toml").string();
+  for (const auto& p : {one, two, best}) std::filesystem::remove(p);
+  const CliRun a = run("qstudy --config " + cfg + " --threads 1 --quiet --out " + one + " --best-q " + best);
+  ASSERT_EQ(a.status, 0) << a.err;
+  const CliRun b = run("qstudy --config " + cfg + " --threads 2 --quiet --json --out " + two);
+  ASSERT_EQ(b.status, 0) << b.err;
+  auto body = [](const std::string& text) { return text.substr(text.find("\nrun,")); };  // without the dated header
+  EXPECT_EQ(body(read_text(one)), body(read_text(two)));
+  const auto j = nlohmann::json::parse(b.out);
+  EXPECT_EQ(j["runs"], 9);
+  EXPECT_EQ(j["inside"], 6);
+  EXPECT_EQ(j["inside_unstable"], 0);
+  // The witness: dyra simulate with the written Q gives the study's own error for that run.
+  const std::size_t run_index = j["best_inside_run"].get<std::size_t>();
+  const std::string csv = read_text(one);
+  std::istringstream lines(csv.substr(csv.find("\nrun,") + 1));
+  std::string line;
+  std::getline(lines, line);  // columns
+  double study_error = -1.0;
+  while (std::getline(lines, line)) {
+    if (std::stoul(line.substr(0, line.find(','))) != run_index) continue;
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
+    study_error = std::stod(fields[9]);  // error_l2
+  }
+  const CliRun sim = run("simulate --config " + elbow_config() + kElbow + " --duration 2 --q " + best + " --json");
+  ASSERT_EQ(sim.status, 0) << sim.err;
+  EXPECT_NEAR(nlohmann::json::parse(sim.out)["error_l2"].get<double>(), study_error, 1e-12 * study_error);
+}
+
+TEST(CliQStudy, BadStudyConfigsExitWithTwo) {
+  const std::string bad =
+      write("bad_study.toml", "[study]\nconfig = \"" + elbow_config() +
+                                  "\"\nthresholds = [1.0, 0.5]\ngamma = 0.01\n[scenario]\n"
+                                  "model = \"" +
+                                  source_path("models/elbow.toml") + "\"\nestimate = \"PFL\"\ntrajectory = \"" +
+                                  source_path("models/elbow_trajectory.toml") + "\"\n");
+  CliRun r = run("qstudy --config " + bad);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("increasing"), std::string::npos) << r.err;
+  const std::string unknown = write("unknown_study.toml", "[study]\nconfig = \"x\"\nspeed = 1\n");
+  r = run("qstudy --config " + unknown);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("unknown key 'study.speed'"), std::string::npos) << r.err;
+}
+
+}  // namespace
