@@ -2,7 +2,7 @@
 # Installs, builds and runs dyra's main job: gamma_hat for the six Table C1 inner loops at gains (43),
 # p = 0.9999, delta = 1e-4 (92 099 samples each). Writes results/table_c1.csv.
 #   ./run.sh                 the Table C1 job
-#   ./run.sh figures         the paper's Figures 6-8 (results/fig*.csv and .png), resumable
+#   ./run.sh figures         the paper's Figures 6-9 (results/fig*.csv and .png), resumable
 #   ./run.sh bounds          alpha_M, alpha_Psi from the robot models (Table C1, P560) and the configs
 #                            they give (results/bounds/), then gamma --bracket on each
 #   ./run.sh gamma ...       any other arguments go to the dyra binary
@@ -20,7 +20,16 @@ elif [[ "$1" == "figures" ]]; then
   for fig in fig6a fig6b fig7 fig7_certified fig8_aid fig8_sid fig8_ds; do
     echo "== $fig"
     ./build/dyra sweep --config "configs/$fig.toml" --out "results/$fig.csv" --resume "$@"
-    ./build/dyra plot "results/$fig.csv" --out "results/$fig.png"
+    ./build/dyra plot "results/$fig.csv" --out "results/$fig.png" --force
+  done
+  # Figure 9: closed-loop simulations of K(Q) with random Q (P560: the paper's gamma_hat, dyra's
+  # certified gamma for the paper's structure and for the tightest-minv bounds; the planar elbow).
+  # A finished study is kept; delete its CSV to rerun it.
+  for study in fig9 fig9_certified fig9_certified_minv fig9_elbow; do
+    echo "== $study"
+    if [[ -f "results/$study.csv" ]]; then echo "results/$study.csv exists; kept"; continue; fi
+    ./build/dyra qstudy --config "configs/$study.toml" --out "results/$study.csv" --plot "results/$study.png" \
+      --best-q "results/${study}_best_q.toml" --json --force "$@" > "results/$study.json"
   done
 elif [[ "$1" == "bounds" ]]; then
   scripts/bounds_pipeline.sh build results/bounds

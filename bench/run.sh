@@ -46,6 +46,18 @@ refine_samples=()
   > "$tmp/bounds_elbow.json"
 "$build/dyra" bounds --model models/p560.toml --estimate payload:min=0.5,max=1.5 --psi-joints 1,2,3 \
   --psi-velocities 1,2,3 --json > "$tmp/bounds_p560.json"
+# Step 5 (targets: one P560 10-s simulation <= 0.2 s on one core; the 1 000-run Figure 9 <= 3 min on
+# 2 cores; peak memory <= 200 MiB). The quick run simulates 2 runs per threshold instead of 50.
+/usr/bin/time -f '%M' -o "$tmp/simulate_p560.rss" \
+  "$build/dyra" simulate --config configs/p560.toml --model models/p560.toml --estimate payload:min=0.5,max=1.5 \
+  --trajectory models/p560_trajectory.toml --json > "$tmp/simulate_p560.json"
+study=configs/fig9.toml
+if ((quick)); then
+  sed 's/^runs_per_threshold = 50/runs_per_threshold = 2/' configs/fig9.toml > "$tmp/fig9_quick.toml"
+  study="$tmp/fig9_quick.toml"
+fi
+/usr/bin/time -f '%M' -o "$tmp/qstudy_fig9.rss" \
+  "$build/dyra" qstudy --config "$study" --threads "$threads" --quiet --json > "$tmp/qstudy_fig9.json"
 "$build/bench/compare_slicot" --systems-per-size "$systems" --json "$tmp/slicot.json" > "$tmp/slicot.txt"
 if ((!quick)); then
   "$build/bench/dyra_micro" --benchmark_min_time=0.2 --benchmark_format=json > "$tmp/micro.json" 2>/dev/null
@@ -83,11 +95,18 @@ for name, target in [("refine_elbow", 3.0), ("refine_p560", 30.0), ("margin_elbo
     worst_case.append({"run": name, "seconds": j["seconds"], "target_seconds": target,
                        "evaluations": j["evaluations"], "result": value,
                        "destabilizing": j.get("destabilizing", None)})
+simulation = []
+for name, target, key in [("simulate_p560", 0.2, "error_l2"), ("qstudy_fig9", 180.0 if not quick else 180.0 * 40 / 1000, "runs")]:
+    j = json.load(open(os.path.join(tmp, name + ".json")))
+    rss_kib = int(open(os.path.join(tmp, name + ".rss")).read().split()[-1])
+    simulation.append({"run": name, "seconds": j["seconds"], "target_seconds": target, "result": j[key],
+                       "peak_rss_mib": rss_kib / 1024.0, "target_peak_rss_mib": 200.0,
+                       "threads": j.get("threads", 1)})
 slicot = json.load(open(os.path.join(tmp, "slicot.json")))
 micro = json.load(open(os.path.join(tmp, "micro.json")))
 report = {"revision": revision, "date": datetime.datetime.utcnow().strftime("%Y-%m-%dT%H:%M:%SZ"),
           "quick": quick, "machine": os.uname().nodename, "cores": os.cpu_count(),
-          "gamma_runs": runs, "worst_case_runs": worst_case, "hinf_vs_slicot": slicot,
+          "gamma_runs": runs, "worst_case_runs": worst_case, "simulation_runs": simulation, "hinf_vs_slicot": slicot,
           "micro": [{"name": b["name"], "real_time_ns": b["real_time"]} for b in micro.get("benchmarks", [])]}
 tmp_out = out + ".tmp"
 json.dump(report, open(tmp_out, "w"), indent=2)
@@ -103,6 +122,10 @@ print()
 print(f"{'run':<14} {'wall s':>8} {'target s':>9} {'evaluations':>12} {'result':>22}")
 for r in worst_case:
     print(f"{r['run']:<14} {r['seconds']:>8.3f} {r['target_seconds']:>9.1f} {r['evaluations']:>12} {str(r['result']):>22}")
+print()
+print(f"{'run':<14} {'wall s':>8} {'target s':>9} {'RSS MiB':>8} {'result':>22}")
+for r in simulation:
+    print(f"{r['run']:<14} {r['seconds']:>8.3f} {r['target_seconds']:>9.1f} {r['peak_rss_mib']:>8.1f} {str(r['result']):>22}")
 print()
 print(f"{'states':>6} {'systems':>8} {'dyra err':>10} {'AB13DD err':>11} {'dyra us':>9} {'AB13DD us':>10} {'speedup':>8}")
 for s in slicot:

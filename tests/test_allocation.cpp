@@ -5,8 +5,12 @@
 
 #include <cstdlib>
 
+#include "dyra/inner_loop.hpp"
 #include "dyra/io/config.hpp"
+#include "dyra/io/robot_file.hpp"
 #include "dyra/montecarlo.hpp"
+#include "dyra/robot_plant.hpp"
+#include "dyra/youla_controller.hpp"
 
 #if !defined(__SANITIZE_ADDRESS__)
 extern "C" void* __libc_malloc(std::size_t);
@@ -109,6 +113,50 @@ TEST(NoAllocation, PlanarElbowUnstableSamples) { expect_no_allocation("elbow_sid
 TEST(NoAllocation, P560) { expect_no_allocation("p560", {}); }
 TEST(NoAllocation, StiffGainsUseTheUnsquaredFallback) {
   expect_no_allocation("elbow_aid", {"controller.Kp=24", "controller.Kd=6000"});
+}
+
+// The closed-loop simulation's step loop (inner loop, KDL forward dynamics, Bogacki-Shampine, the
+// discrete K(Q)) allocates nothing once its workspace is warm, with the time series off.
+TEST(NoAllocation, P560ClosedLoopSimulation) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "malloc is ASan's under the sanitizer build";
+#else
+  const Config c = load_config(std::string(DYRA_SOURCE_DIR) + "/configs/p560.toml");
+  const DualYoulaModel model = c.make_model();
+  const RobotFile file = load_robot_file(std::string(DYRA_SOURCE_DIR) + "/models/p560.toml");
+  const RobotModel truth(with_payload(file.robot, 0.8, file.payload_offset));
+  Estimate estimate;
+  estimate.loop = InnerLoop::kAID;
+  estimate.payload = PayloadRange{};
+  const InverseDynamicsLaw law(truth.description(), file.robot, estimate, Vector(), 1e-3);
+  RobotPlant plant(truth, law, 1e-3);
+  const SinusoidTrajectory reference =
+      load_trajectory_toml(std::string(DYRA_SOURCE_DIR) + "/models/p560_trajectory.toml", 6);
+  YoulaParameter q = zero_parameter(model);
+  q.system.A = -Matrix::Identity(2, 2);
+  q.system.B = Matrix::Zero(2, 30);
+  q.system.B(0, 0) = q.system.B(1, 7) = 1.0;
+  q.system.C = Matrix::Zero(6, 2);
+  q.system.C(0, 0) = q.system.C(1, 1) = 0.5;
+  Vector x0 = Vector::Zero(12);
+  x0.head(6) = reference.q0;
+  SimulationOptions options;
+  options.duration = 0.5;
+  options.record = false;
+  for (bool continuous : {false, true}) {
+    options.continuous_controller = continuous;
+    const StateSpace k = implemented_controller(model, q, continuous, options.ts);
+    SimulationWorkspace ws;
+    (void)simulate(plant, k, reference, x0, options, ws);  // warm
+    g_allocations = 0;
+    g_armed = true;
+    const SimulationSummary s = simulate(plant, k, reference, x0, options, ws);
+    g_armed = false;
+    EXPECT_TRUE(s.stable()) << s.reason;
+    EXPECT_GT(s.integrator.steps, 100);
+    EXPECT_EQ(g_allocations, 0) << (continuous ? "continuous" : "discrete");
+  }
+#endif
 }
 
 TEST(NoAllocation, TheCounterSeesAllocations) {

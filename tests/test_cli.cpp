@@ -312,11 +312,22 @@ TEST(CliPlot, DrawsLineAndHeatmapPngs) {
   ASSERT_EQ(run("sweep --config " + one_axis + " --out " + csv1 + " --quiet").status, 0);
   for (const auto& csv : {csv1, csv2}) {
     const std::string png = csv + ".png";
+    std::filesystem::remove(png);
     const CliRun r = run("plot " + csv + " --out " + png);
     ASSERT_EQ(r.status, 0) << r.err;
     const std::string bytes = slurp(png);
     ASSERT_GE(bytes.size(), 1000u);
     EXPECT_EQ(bytes.substr(1, 3), "PNG");
+    // An existing PNG stays unless --force; the plot never replaces its own CSV.
+    const CliRun again = run("plot " + csv + " --out " + png);
+    EXPECT_EQ(again.status, 2);
+    EXPECT_NE(again.err.find("pass --force"), std::string::npos) << again.err;
+    EXPECT_EQ(run("plot " + csv + " --out " + png + " --force").status, 0);
+    const std::string before = slurp(csv);
+    const CliRun onto_input = run("plot " + csv + " --out " + csv + " --force");
+    EXPECT_EQ(onto_input.status, 2);
+    EXPECT_NE(onto_input.err.find("input of this command"), std::string::npos) << onto_input.err;
+    EXPECT_EQ(slurp(csv), before);
   }
   EXPECT_EQ(run("plot /nonexistent.csv --out " + (dir / "x.png").string()).status, 2);
 }

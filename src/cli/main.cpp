@@ -24,6 +24,7 @@
 #include "dyra/io/config.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/delta_file.hpp"
+#include "dyra/io/input_file.hpp"
 #include "dyra/io/plot.hpp"
 #include "dyra/io/sweep_csv.hpp"
 #include "dyra/montecarlo.hpp"
@@ -293,10 +294,8 @@ int run_sweep_command(const CommonOptions& common, const GammaOptions& options, 
   return 0;
 }
 
-int run_plot(const std::string& csv, const std::string& png, const std::string& title) {
-  const auto parent = std::filesystem::path(png).parent_path();
-  if (!parent.empty() && !std::filesystem::is_directory(parent))
-    throw dyra::ConfigError(fmt::format("--out {}: directory '{}' does not exist", png, parent.string()));
+int run_plot(const std::string& csv, const std::string& png, const std::string& title, bool force) {
+  dyra::check_output_path("--out", png, force, {csv});
   const dyra::SweepTable table = dyra::read_sweep_table(csv);
   dyra::PlotOptions options;
   options.title = title;
@@ -486,6 +485,8 @@ int main(int argc, char** argv) {
   plot->add_option("csv", plot_csv, "sweep CSV")->required();
   plot->add_option("--out", plot_png, "PNG output")->required();
   plot->add_option("--title", plot_title, "title (default: from the CSV header)");
+  bool plot_force = false;
+  plot->add_flag("--force", plot_force, "replace an existing PNG");
 
   try {
     app.parse(argc, argv);
@@ -509,7 +510,7 @@ int main(int argc, char** argv) {
     if (*eval) return run_eval(common, delta_path);
     if (*table) return run_table(table_configs, common.overrides, gamma_options, table_out);
     if (*sweep) return run_sweep_command(common, gamma_options, sweep_cli);
-    if (*plot) return run_plot(plot_csv, plot_png, plot_title);
+    if (*plot) return run_plot(plot_csv, plot_png, plot_title, plot_force);
     if (*refine) return run_refine(common, gamma_options, refine_cli);
     if (*margin) return run_margin(common, gamma_options, margin_cli);
     if (*bounds) return run_bounds(bounds_cli);

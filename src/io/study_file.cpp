@@ -34,6 +34,7 @@ StudyFile load_study_file(const std::string& path) {
                 "scenario.ts",
                 "scenario.continuous_controller",
                 "scenario.speed_limit",
+                "scenario.joint_limits",
                 "scenario.coulomb_smoothing",
                 "scenario.rtol",
                 "scenario.atol"});
@@ -77,6 +78,7 @@ StudyFile load_study_file(const std::string& path) {
   s.ts = r.number("scenario.ts", 0.005);
   s.continuous_controller = r.boolean("scenario.continuous_controller", false);
   s.speed_limit = r.number("scenario.speed_limit", 50.0);
+  s.check_joint_limits = r.boolean("scenario.joint_limits", true);
   s.integrator.relative_tolerance = r.number("scenario.rtol", 1e-6);
   s.integrator.absolute_tolerance = r.number("scenario.atol", 1e-8);
   f.coulomb_smoothing = r.number("scenario.coulomb_smoothing", 1e-3);

@@ -7,7 +7,8 @@
 //               runs_per_threshold (50), order = [min, max] ([1, 10]), payload = [min, max] kg, v_max (10)
 //   [scenario]  model, estimate (as dyra simulate's --estimate), trajectory, q0 or q0_deg (default:
 //               the trajectory's q0), duration (default: the trajectory's), ts (0.005),
-//               continuous_controller (false), speed_limit (50), coulomb_smoothing (1e-3),
+//               continuous_controller (false), speed_limit (50), joint_limits (true: leaving the model's
+//               joint range ends a run), coulomb_smoothing (1e-3),
 //               rtol (1e-6), atol (1e-8)
 
 #include <optional>
