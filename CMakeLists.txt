@@ -83,6 +83,7 @@ add_library(dyra
   src/io/q_file.cpp
   src/io/estimate_spec.cpp
   src/io/study_file.cpp
+  src/io/q_study_csv.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
 target_include_directories(dyra PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dyra PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123::Random123

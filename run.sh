@@ -24,12 +24,12 @@ elif [[ "$1" == "figures" ]]; then
   done
   # Figure 9: closed-loop simulations of K(Q) with random Q (P560: the paper's gamma_hat, dyra's
   # certified gamma for the paper's structure and for the tightest-minv bounds; the planar elbow).
-  # A finished study is kept; delete its CSV to rerun it.
+  # A finished study is kept (delete its CSV to rerun it); an interrupted one resumes from its .partial.
   for study in fig9 fig9_certified fig9_certified_minv fig9_elbow; do
     echo "== $study"
     if [[ -f "results/$study.csv" ]]; then echo "results/$study.csv exists; kept"; continue; fi
     ./build/dyra qstudy --config "configs/$study.toml" --out "results/$study.csv" --plot "results/$study.png" \
-      --best-q "results/${study}_best_q.toml" --json --force "$@" > "results/$study.json"
+      --best-q "results/${study}_best_q.toml" --json --force --resume "$@" > "results/$study.json"
   done
 elif [[ "$1" == "bounds" ]]; then
   scripts/bounds_pipeline.sh build results/bounds

@@ -102,7 +102,8 @@ QStudyFacts count_facts(const std::vector<QStudyRun>& runs, double v_max) {
   return f;
 }
 
-QStudySummary run_q_study(const DualYoulaModel& model, const RobotScenario& scenario, const QStudyOptions& options) {
+QStudySummary run_q_study(const DualYoulaModel& model, const RobotScenario& scenario, const QStudyOptions& options,
+                          const std::vector<QStudyRun>& completed) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("study: " + error);
   for (double p : {options.payload_min, options.payload_max}) {
@@ -129,46 +130,56 @@ QStudySummary run_q_study(const DualYoulaModel& model, const RobotScenario& scen
   const std::size_t total = options.runs();
   summary.runs.resize(total);
   std::vector<char> done(total, 0);
-  std::atomic<std::size_t> finished{0};
+  for (const QStudyRun& r : completed) {
+    if (r.run >= total || done[r.run])
+      throw std::invalid_argument(fmt::format("study: completed run {} is out of range or repeated", r.run));
+    summary.runs[r.run] = r;
+    done[r.run] = 1;
+  }
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < total; ++i)
+    if (!done[i]) todo.push_back(i);
+  std::atomic<std::size_t> finished{completed.size()};
   std::mutex progress_mutex;
   const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
   summary.threads = threads;
   tbb::task_arena arena(threads);
   tbb::enumerable_thread_specific<SimulationWorkspace> workspaces;
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, total, 1), [&](const tbb::blocked_range<std::size_t>& range) {
-      for (std::size_t i = range.begin(); i != range.end(); ++i) {
-        if (options.cancel && options.cancel->load()) return;
-        QStudyRun& r = summary.runs[i];
-        r.run = i;
-        r.group = static_cast<int>(i / static_cast<std::size_t>(options.runs_per_threshold));
-        r.threshold = options.thresholds[static_cast<std::size_t>(r.group)];
-        const YoulaParameter q = study_parameter(model, options, i, &r.loop_norm);
-        r.order = static_cast<int>(q.order());
-        r.q_norm = r.loop_norm / options.gamma;
-        RandomStream payload_stream(options.seed, i, kPayloadStream);
-        RobotScenario run = scenario;
-        run.payload = options.payload_min + (options.payload_max - options.payload_min) * payload_stream.uniform();
-        r.payload = run.payload;
-        SimulationWorkspace& ws = workspaces.local();
-        const SimulationSummary with_q =
-            simulate_robot(run, implemented_controller(model, q, continuous, sim.ts), sim, ws);
-        r.verdict = with_q.verdict;
-        r.error_l2 = with_q.error_l2;
-        r.error_peak = with_q.error_peak;
-        r.end_time = with_q.end_time;
-        r.max_speed = with_q.max_speed;
-        const SimulationSummary without = simulate_robot(run, k0, sim, ws);
-        r.verdict_q0 = without.verdict;
-        r.error_l2_q0 = without.error_l2;
-        done[i] = 1;
-        const std::size_t count = ++finished;
-        if (options.progress) {
-          std::lock_guard<std::mutex> lock(progress_mutex);
-          options.progress(count, total);
-        }
-      }
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, todo.size(), 1), [&](const tbb::blocked_range<std::size_t>& range) {
+          for (std::size_t k = range.begin(); k != range.end(); ++k) {
+            const std::size_t i = todo[k];
+            if (options.cancel && options.cancel->load()) return;
+            QStudyRun& r = summary.runs[i];
+            r.run = i;
+            r.group = static_cast<int>(i / static_cast<std::size_t>(options.runs_per_threshold));
+            r.threshold = options.thresholds[static_cast<std::size_t>(r.group)];
+            const YoulaParameter q = study_parameter(model, options, i, &r.loop_norm);
+            r.order = static_cast<int>(q.order());
+            r.q_norm = r.loop_norm / options.gamma;
+            RandomStream payload_stream(options.seed, i, kPayloadStream);
+            RobotScenario run = scenario;
+            run.payload = options.payload_min + (options.payload_max - options.payload_min) * payload_stream.uniform();
+            r.payload = run.payload;
+            SimulationWorkspace& ws = workspaces.local();
+            const SimulationSummary with_q =
+                simulate_robot(run, implemented_controller(model, q, continuous, sim.ts), sim, ws);
+            r.verdict = with_q.verdict;
+            r.error_l2 = with_q.error_l2;
+            r.error_peak = with_q.error_peak;
+            r.end_time = with_q.end_time;
+            r.max_speed = with_q.max_speed;
+            const SimulationSummary without = simulate_robot(run, k0, sim, ws);
+            r.verdict_q0 = without.verdict;
+            r.error_l2_q0 = without.error_l2;
+            done[i] = 1;
+            const std::size_t count = ++finished;
+            std::lock_guard<std::mutex> lock(progress_mutex);
+            if (options.on_run) options.on_run(r);
+            if (options.progress) options.progress(count, total);
+          }
+        });
   });
   std::size_t kept = 0;
   for (std::size_t i = 0; i < total; ++i)

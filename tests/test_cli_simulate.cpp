@@ -2,6 +2,7 @@
 // messages, the JSON and CSV contracts, nothing written on bad input, a study's witness Q rerun).
 
 #include <gtest/gtest.h>
+#include <signal.h>
 
 #include <nlohmann/json.hpp>
 
@@ -156,6 +157,52 @@ TEST(CliQStudy, SameCsvForAnyThreadCountAndTheBestQReruns) {
   const CliRun sim = run("simulate --config " + elbow_config() + kElbow + " --duration 2 --q " + best + " --json");
   ASSERT_EQ(sim.status, 0) << sim.err;
   EXPECT_NEAR(nlohmann::json::parse(sim.out)["error_l2"].get<double>(), study_error, 1e-12 * study_error);
+}
+
+// A study killed mid-run (SIGKILL, with a row torn mid-write) resumes from OUT.partial to the CSV of
+// an uninterrupted run; a partial file of another study is refused.
+TEST(CliQStudy, ResumeAfterSigkillEqualsAnUninterruptedRun) {
+  const auto dir = scratch_dir();
+  const std::string cfg = write("study_kill.toml", read_text(study_config("study_kill_base.toml")));
+  std::string slow = read_text(cfg);
+  slow.replace(slow.find("duration = 2.0"), 14, "duration = 8.0\nrtol = 1e-8");
+  slow.replace(slow.find("runs_per_threshold = 3"), 22, "runs_per_threshold = 30");
+  const std::string slow_cfg = write("study_slow.toml", slow);
+  const std::string full = (dir / "study_full.csv").string(), cut = (dir / "study_cut.csv").string();
+  for (const auto& p : {full, cut, cut + ".partial"}) std::filesystem::remove(p);
+  ASSERT_EQ(run("qstudy --config " + slow_cfg + " --threads 2 --quiet --out " + full).status, 0);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl(DYRA_CLI, DYRA_CLI, "qstudy", "--config", slow_cfg.c_str(), "--out", cut.c_str(), "--quiet", "--threads",
+            "1", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  auto rows = [&](const std::string& path) {
+    const std::string text = read_text(path);
+    std::size_t n = 0;
+    for (char c : text) n += c == '\n';
+    return n >= 2 ? n - 2 : 0;  // signature and column lines
+  };
+  for (int i = 0; i < 600 && rows(cut + ".partial") < 3; ++i) ::usleep(20000);
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  const std::size_t before = rows(cut + ".partial");
+  ASSERT_GE(before, 3u);
+  ASSERT_LT(before, 90u) << "the study finished before the kill; make it slower";
+  EXPECT_FALSE(std::filesystem::exists(cut));
+  std::ofstream(cut + ".partial", std::ios::app) << "7,3,1000,4,0,1";  // torn row, no newline
+  const CliRun no_flag = run("qstudy --config " + slow_cfg + " --quiet --out " + cut);
+  EXPECT_EQ(no_flag.status, 2);
+  EXPECT_NE(no_flag.err.find("pass --resume"), std::string::npos) << no_flag.err;
+  const CliRun other = run("qstudy --config " + cfg + " --quiet --resume --out " + cut);
+  EXPECT_EQ(other.status, 2);
+  EXPECT_NE(other.err.find("written for another study run"), std::string::npos) << other.err;
+  const CliRun resumed = run("qstudy --config " + slow_cfg + " --threads 2 --quiet --resume --out " + cut);
+  ASSERT_EQ(resumed.status, 0) << resumed.err;
+  auto body = [](const std::string& text) { return text.substr(text.find("\nrun,")); };
+  EXPECT_EQ(body(read_text(cut)), body(read_text(full)));
+  EXPECT_FALSE(std::filesystem::exists(cut + ".partial"));
 }
 
 TEST(CliQStudy, BadStudyConfigsExitWithTwo) {

@@ -23,6 +23,8 @@
 
 namespace dyra {
 
+struct QStudyRun;
+
 struct QStudyOptions {
   std::vector<double> thresholds;  // increasing loop-norm thresholds ||Q||_inf gamma
   int runs_per_threshold = 50;
@@ -34,7 +36,8 @@ struct QStudyOptions {
   int threads = 0;  // 0: every hardware thread
   SimulationOptions simulation;
   const std::atomic<bool>* cancel = nullptr;
-  std::function<void(std::size_t done, std::size_t total)> progress;  // called from the calling thread's tasks
+  std::function<void(std::size_t done, std::size_t total)> progress;  // serialized; from worker threads
+  std::function<void(const QStudyRun& run)> on_run;                   // each new run as it finishes (serialized)
 
   bool IsValid(std::string* error) const;
   std::size_t runs() const { return thresholds.size() * static_cast<std::size_t>(runs_per_threshold); }
@@ -83,8 +86,10 @@ YoulaParameter study_parameter(const DualYoulaModel& model, const QStudyOptions&
                                double* loop_norm = nullptr);
 
 // `model` gives K0 and the sizes; `scenario` the robot, the estimate and the task (its payload is
-// replaced per run).
-QStudySummary run_q_study(const DualYoulaModel& model, const RobotScenario& scenario, const QStudyOptions& options);
+// replaced per run). `completed` are runs of an interrupted study with the same inputs: they are kept
+// as they are and not simulated again (a resumed study equals an uninterrupted one).
+QStudySummary run_q_study(const DualYoulaModel& model, const RobotScenario& scenario, const QStudyOptions& options,
+                          const std::vector<QStudyRun>& completed = {});
 
 QStudyFacts count_facts(const std::vector<QStudyRun>& runs, double v_max);
 

@@ -127,7 +127,7 @@ int run_simulate(const CommonOptions& common, const SimulateCliOptions& options)
 struct StudyCliOptions {
   std::string config, out, plot, best_q;
   int threads = 0;
-  bool force = false, quiet = false, progress = false, json = false;
+  bool force = false, quiet = false, progress = false, json = false, resume = false;
 };
 int run_study(const StudyCliOptions& options);
 

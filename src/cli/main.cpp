@@ -476,6 +476,7 @@ int main(int argc, char** argv) {
   qstudy->add_option("--best-q", study_cli.best_q, "write the best Q inside K_R as a Q file");
   qstudy->add_option("--threads", study_cli.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 4096));
   qstudy->add_flag("--force", study_cli.force, "replace existing output files");
+  qstudy->add_flag("--resume", study_cli.resume, "continue an interrupted study from its --out file's .partial");
   qstudy->add_flag("--quiet", study_cli.quiet, "no progress line");
   qstudy->add_flag("--progress", study_cli.progress, "progress line even when stderr is not a terminal");
   qstudy->add_flag("--json", study_cli.json, "print the facts as one JSON object");

@@ -17,8 +17,10 @@
 #include "dyra/io/input_file.hpp"
 #include "dyra/io/plot.hpp"
 #include "dyra/io/q_file.hpp"
+#include "dyra/io/q_study_csv.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/io/study_file.hpp"
+#include "dyra/io/sweep_csv.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/q_study.hpp"
 #include "dyra/version.hpp"
@@ -29,8 +31,6 @@ namespace {
 
 std::atomic<bool> g_study_interrupted{false};
 extern "C" void on_study_signal(int) { g_study_interrupted.store(true); }
-
-std::string verdict_text(const QStudyRun& r) { return to_string(r.verdict); }
 
 }  // namespace
 
@@ -100,11 +100,40 @@ int run_study(const StudyCliOptions& cli) {
   study.options.cancel = &g_study_interrupted;
   std::signal(SIGINT, on_study_signal);
   std::signal(SIGTERM, on_study_signal);
-  const QStudySummary s = run_q_study(model, scenario, study.options);
+  // Checkpoint: with --out, every finished run goes to OUT.partial at once (one write and fsync), so
+  // an interrupted study resumes (--resume) where it stopped and ends with the same CSV.
+  const std::string partial = cli.out.empty() ? std::string() : cli.out + ".partial";
+  const std::string signature =
+      fmt::format("# dyra qstudy partial: study {} config {} gamma {} seed {} runs {} version {}", study.hash,
+                  config.hash, format_number(study.gamma), study.options.seed, study.options.runs(), version());
+  std::vector<QStudyRun> completed;
+  std::optional<SweepCsvAppender> appender;
+  if (!partial.empty()) {
+    if (std::filesystem::exists(partial)) {
+      if (!cli.resume)
+        throw ConfigError(fmt::format(
+            "{}: an interrupted study's runs; pass --resume to continue it, or delete the file to start over",
+            partial));
+      const QStudyPartial previous = read_q_study_partial(partial, signature);
+      completed = previous.runs;
+      std::filesystem::resize_file(partial, previous.valid_bytes);  // drop a row torn by a kill
+    } else {
+      write_file_atomically(partial, signature + "\n" + q_study_columns());
+    }
+    appender.emplace(partial);
+    study.options.on_run = [&](const QStudyRun& r) { appender->append(q_study_row(r, study.options.v_max)); };
+  }
+  const QStudySummary s = run_q_study(model, scenario, study.options, completed);
   if (show) std::fprintf(stderr, "\n");
   if (!s.complete) {
-    std::fprintf(stderr, "dyra qstudy: interrupted after %zu of %zu runs; nothing written (rerun to redo)\n",
-                 s.runs.size(), study.options.runs());
+    if (partial.empty())
+      std::fprintf(stderr,
+                   "dyra qstudy: interrupted after %zu of %zu runs; nothing written (without --out there is "
+                   "no checkpoint)\n",
+                   s.runs.size(), study.options.runs());
+    else
+      std::fprintf(stderr, "dyra qstudy: interrupted after %zu of %zu runs, kept in %s; continue with --resume\n",
+                   s.runs.size(), study.options.runs(), partial.c_str());
     return 130;
   }
   const QStudyFacts& f = s.facts;
@@ -128,18 +157,13 @@ int run_study(const StudyCliOptions& cli) {
       "better {}); first unstable loop norm {}\n",
       f.inside, f.inside_unstable, f.inside_worse, format_number(f.inside_best_improvement), f.outside,
       f.outside_unstable, f.outside_better, format_number(f.first_unstable_loop_norm));
-  std::string csv = header;
-  csv +=
-      "run,group,threshold,order,payload,q_norm,loop_norm,in_KR,verdict,error_l2,error_peak,end_time,max_speed,"
-      "above_v_max,verdict_q0,error_l2_q0,improvement\n";
-  for (const QStudyRun& r : s.runs)
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.run, r.group + 1,
-                       format_number(r.threshold), r.order, format_number(r.payload), format_number(r.q_norm),
-                       format_number(r.loop_norm), r.inside() ? 1 : 0, verdict_text(r), format_number(r.error_l2),
-                       format_number(r.error_peak), format_number(r.end_time), format_number(r.max_speed),
-                       r.max_speed > study.options.v_max ? 1 : 0, to_string(r.verdict_q0), format_number(r.error_l2_q0),
-                       r.stable() ? format_number(r.improvement()) : "nan");
-  if (!cli.out.empty()) write_file_atomically(cli.out, csv);
+  std::string csv = header + q_study_columns();
+  for (const QStudyRun& r : s.runs) csv += q_study_row(r, study.options.v_max);
+  if (!cli.out.empty()) {
+    write_file_atomically(cli.out, csv);
+    appender.reset();
+    std::filesystem::remove(partial);
+  }
   if (!cli.best_q.empty() && f.inside > f.inside_unstable) {
     const YoulaParameter q = study_parameter(model, study.options, f.best_inside_run);
     write_file_atomically(

@@ -1,0 +1,159 @@
+#include "dyra/io/q_study_csv.hpp"
+
+#include <fmt/format.h>
+
+#include <functional>
+#include <sstream>
+
+#include "dyra/io/config.hpp"
+#include "dyra/io/csv.hpp"
+#include "dyra/io/input_file.hpp"
+
+namespace dyra {
+
+namespace {
+
+bool parse_double(const std::string& text, double* out) {
+  if (text == "inf") return *out = std::numeric_limits<double>::infinity(), true;
+  if (text == "-inf") return *out = -std::numeric_limits<double>::infinity(), true;
+  if (text == "nan") return *out = std::numeric_limits<double>::quiet_NaN(), true;
+  try {
+    std::size_t used = 0;
+    *out = std::stod(text, &used);
+    return used == text.size();
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+bool parse_verdict(const std::string& text, SimulationVerdict* out) {
+  for (SimulationVerdict v : {SimulationVerdict::kStable, SimulationVerdict::kDiverged,
+                              SimulationVerdict::kLeftJointLimits, SimulationVerdict::kIntegrationFailed})
+    if (text == to_string(v)) return *out = v, true;
+  return false;
+}
+
+struct Field {
+  const char* name;
+  std::function<std::string(const QStudyRun&, double v_max)> write;
+  std::function<bool(const std::string&, QStudyRun&)> read;  // empty: derived, not read back
+};
+
+template <typename T>
+Field integer_field(const char* name, T QStudyRun::*member, long offset = 0) {
+  return {name, [=](const QStudyRun& r, double) { return std::to_string(static_cast<long>(r.*member) + offset); },
+          [=](const std::string& text, QStudyRun& r) {
+            try {
+              std::size_t used = 0;
+              const long v = std::stol(text, &used);
+              if (used != text.size() || v - offset < 0) return false;
+              r.*member = static_cast<T>(v - offset);
+              return true;
+            } catch (const std::exception&) {
+              return false;
+            }
+          }};
+}
+
+Field real_field(const char* name, double QStudyRun::*member) {
+  return {name, [=](const QStudyRun& r, double) { return format_number(r.*member); },
+          [=](const std::string& text, QStudyRun& r) { return parse_double(text, &(r.*member)); }};
+}
+
+Field verdict_field(const char* name, SimulationVerdict QStudyRun::*member) {
+  return {name, [=](const QStudyRun& r, double) { return std::string(to_string(r.*member)); },
+          [=](const std::string& text, QStudyRun& r) { return parse_verdict(text, &(r.*member)); }};
+}
+
+const std::vector<Field>& fields() {
+  static const std::vector<Field> list = {
+      integer_field("run", &QStudyRun::run),
+      integer_field("group", &QStudyRun::group, 1),  // 1-based in the file
+      real_field("threshold", &QStudyRun::threshold),
+      integer_field("order", &QStudyRun::order),
+      real_field("payload", &QStudyRun::payload),
+      real_field("q_norm", &QStudyRun::q_norm),
+      real_field("loop_norm", &QStudyRun::loop_norm),
+      {"in_KR", [](const QStudyRun& r, double) { return std::string(r.inside() ? "1" : "0"); }, {}},
+      verdict_field("verdict", &QStudyRun::verdict),
+      real_field("error_l2", &QStudyRun::error_l2),
+      real_field("error_peak", &QStudyRun::error_peak),
+      real_field("end_time", &QStudyRun::end_time),
+      real_field("max_speed", &QStudyRun::max_speed),
+      {"above_v_max",
+       [](const QStudyRun& r, double v_max) { return std::string(r.max_speed > v_max ? "1" : "0"); },
+       {}},
+      verdict_field("verdict_q0", &QStudyRun::verdict_q0),
+      real_field("error_l2_q0", &QStudyRun::error_l2_q0),
+      {"improvement",
+       [](const QStudyRun& r, double) { return r.stable() ? format_number(r.improvement()) : std::string("nan"); },
+       {}},
+  };
+  return list;
+}
+
+}  // namespace
+
+std::string q_study_columns() {
+  std::string out;
+  for (const Field& f : fields()) {
+    if (!out.empty()) out += ',';
+    out += f.name;
+  }
+  out += '\n';
+  return out;
+}
+
+std::string q_study_row(const QStudyRun& run, double v_max) {
+  std::string out;
+  for (const Field& f : fields()) {
+    if (!out.empty()) out += ',';
+    out += f.write(run, v_max);
+  }
+  out += '\n';
+  return out;
+}
+
+bool parse_q_study_row(const std::string& line, QStudyRun* run) {
+  std::vector<std::string> parts;
+  std::stringstream in(line);
+  for (std::string part; std::getline(in, part, ',');) parts.push_back(part);
+  if (!line.empty() && line.back() == ',') parts.emplace_back();
+  if (parts.size() != fields().size()) return false;
+  QStudyRun r;
+  for (std::size_t i = 0; i < parts.size(); ++i)
+    if (fields()[i].read && !fields()[i].read(parts[i], r)) return false;
+  *run = r;
+  return true;
+}
+
+QStudyPartial read_q_study_partial(const std::string& path, const std::string& signature) {
+  const std::string text = read_input_file(path, "partial qstudy file");
+  QStudyPartial p;
+  std::size_t at = 0;
+  auto next_line = [&](std::string* line) {
+    const std::size_t end = text.find('\n', at);
+    if (end == std::string::npos) return false;  // a torn last line (no newline) is not a line
+    *line = text.substr(at, end - at);
+    at = end + 1;
+    return true;
+  };
+  std::string line;
+  if (!next_line(&line) || line.rfind("# dyra qstudy partial", 0) != 0)
+    throw ConfigError(fmt::format("{}: not a dyra qstudy partial file; expected its signature line", path));
+  if (line != signature)
+    throw ConfigError(fmt::format("{}: written for another study run ({}), not this one ({}); delete it to start over",
+                                  path, line.substr(2), signature.substr(2)));
+  if (!next_line(&line) || line + "\n" != q_study_columns())
+    throw ConfigError(fmt::format("{}: its column line is not qstudy's; delete it to start over", path));
+  p.valid_bytes = at;
+  while (next_line(&line)) {
+    QStudyRun r;
+    if (!parse_q_study_row(line, &r)) break;  // a torn row: everything from it on is dropped
+    p.runs.push_back(r);
+    p.valid_bytes = at;
+  }
+  return p;
+}
+
+}  // namespace dyra
