@@ -20,18 +20,10 @@ namespace dyra::cli {
 
 namespace {
 
-std::vector<std::string> split(const std::string& text, char separator) {
-  std::vector<std::string> parts;
-  std::stringstream in(text);
-  std::string part;
-  while (std::getline(in, part, separator)) parts.push_back(part);
-  return parts;
-}
-
 std::vector<int> parse_joints(const std::string& option, const std::string& text, int dof) {
   std::vector<int> joints;
   if (text.empty()) return joints;
-  for (const std::string& part : split(text, ',')) {
+  for (const std::string& part : split_text(text, ',')) {
     int j = 0;
     try {
       std::size_t used = 0;

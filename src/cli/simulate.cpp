@@ -24,9 +24,7 @@ namespace {
 
 Vector parse_list(const std::string& option, const std::string& text, int size) {
   std::vector<double> values;
-  std::stringstream in(text);
-  std::string part;
-  while (std::getline(in, part, ',')) {
+  for (const std::string& part : split_text(text, ',')) {
     try {
       std::size_t used = 0;
       values.push_back(std::stod(part, &used));

@@ -6,17 +6,11 @@
 #include <filesystem>
 #include <sstream>
 
+#include "dyra/io/csv.hpp"
+
 namespace dyra {
 
 namespace {
-
-std::vector<std::string> split(const std::string& text, char separator) {
-  std::vector<std::string> parts;
-  std::stringstream in(text);
-  std::string part;
-  while (std::getline(in, part, separator)) parts.push_back(part);
-  return parts;
-}
 
 double parse_number(const std::string& spec, const std::string& key, const std::string& text) {
   try {
@@ -49,7 +43,7 @@ Estimate parse_estimate(const std::string& spec, const RobotFile& robot) {
       range.nominal = robot.payload_mass;
       range.offset = robot.payload_offset;
     }
-    for (const std::string& item : split(rest, ',')) {
+    for (const std::string& item : split_text(rest, ',')) {
       if (item.empty()) continue;
       const std::size_t eq = item.find('=');
       if (eq == std::string::npos)
@@ -81,7 +75,7 @@ Estimate parse_estimate(const std::string& spec, const RobotFile& robot) {
         throw ConfigError(
             fmt::format("--estimate '{}': expected {} alone{}", spec, head,
                         e.loop == InnerLoop::kSID || e.loop == InnerLoop::kDS ? " or with diag=d1,d2,..." : ""));
-      const auto parts = split(rest.substr(5), ',');
+      const auto parts = split_text(rest.substr(5), ',');
       e.diagonal.resize(static_cast<Index>(parts.size()));
       for (std::size_t i = 0; i < parts.size(); ++i) e.diagonal(i) = parse_number(spec, "diag", parts[i]);
     }
