@@ -11,7 +11,7 @@ cd "$(dirname "$0")"
 scripts/bootstrap.sh build
 mkdir -p results
 if (($# == 0)); then
-  ./build/dyra table configs/elbow_{pfl,aid,sid,ds,gc,nid}.toml --out results/table_c1.csv
+  ./build/dyra table configs/elbow_{pfl,aid,sid,ds,gc,nid}.toml --out results/table_c1.csv --force
   echo "wrote results/table_c1.csv"
 elif [[ "$1" == "figures" ]]; then
   # The paper's Figures 6-8 at p = 0.9999, delta = 1e-4. Each sweep resumes where it stopped, so an

@@ -14,7 +14,7 @@ run_case() {  # name, bracket samples, bounds arguments...
   local name="$1" samples="$2"
   shift 2
   echo "== $name"
-  "$dyra" bounds "$@" --json --emit-config "$out/$name.toml" --plot "$out/$name.png" > "$out/$name.bounds.json"
+  "$dyra" bounds "$@" --json --force --emit-config "$out/$name.toml" --plot "$out/$name.png" > "$out/$name.bounds.json"
   "$dyra" gamma --bracket --config "$out/$name.toml" --samples "$samples" --json > "$out/$name.bracket.json"
 }
 

@@ -105,7 +105,12 @@ void Cluster::abort(const std::string& message, int code) {
   if (!message.empty()) std::fprintf(stderr, "%s\n", message.c_str());
   std::fflush(stderr);
 #ifdef DYRA_WITH_MPI
-  if (g_mpi) MPI_Abort(MPI_COMM_WORLD, code);
+  if (g_mpi) {
+    // A rank without the message waits first, so that rank 0 (which reports) is not killed by this
+    // abort before its message is out; an error of this rank alone still ends the run.
+    if (message.empty() && rank() != 0) std::this_thread::sleep_for(std::chrono::seconds(2));
+    MPI_Abort(MPI_COMM_WORLD, code);
+  }
 #endif
   std::exit(code);
 }

@@ -27,7 +27,8 @@ set(DYRA_TESTS
   test_config
   test_sweep
   test_cli
-  test_cli_simulate)
+  test_cli_simulate
+  test_cli_files)
 foreach(name ${DYRA_TESTS})
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE dyra_test_support GTest::gtest_main fmt::fmt)
@@ -36,7 +37,7 @@ foreach(name ${DYRA_TESTS})
     DYRA_CLI="$<TARGET_FILE:dyra_cli>")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
-foreach(name test_cli test_cli_simulate)
+foreach(name test_cli test_cli_simulate test_cli_files)
   target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(${name} dyra_cli)
 endforeach()

@@ -697,7 +697,8 @@ namespace {
 std::string model(const char* name) { return std::string(DYRA_SOURCE_DIR) + "/models/" + name; }
 
 TEST(CliBounds, EmittedConfigRunsAndCarriesTheBounds) {
-  const std::string emitted = write("elbow_aid_bounds.toml", "");
+  const std::string emitted = (scratch_dir() / "elbow_aid_bounds.toml").string();
+  std::filesystem::remove(emitted);
   const CliRun b = run("bounds --model " + model("elbow.toml") + " --estimate AID:" + model("elbow_aid_estimate.toml") +
                        " --points 4096 --json --emit-config " + emitted);
   ASSERT_EQ(b.status, 0) << b.err;

@@ -12,6 +12,7 @@
 #include "common.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/estimate_spec.hpp"
+#include "dyra/io/input_file.hpp"
 #include "dyra/io/plot.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/version.hpp"
@@ -145,6 +146,14 @@ void write_bound_plot(const BoundsCliOptions& cli, const RobotFile& robot, const
 }  // namespace
 
 int run_bounds(const BoundsCliOptions& cli) {
+  std::vector<std::string> inputs = {cli.model, cli.trajectory};
+  if (cli.estimate.rfind("AID:", 0) == 0) inputs.push_back(cli.estimate.substr(4));
+  if (std::filesystem::is_regular_file(cli.estimate)) inputs.push_back(cli.estimate);
+  check_output_path("--emit-config", cli.emit_config, cli.force, inputs);
+  check_output_path("--plot", cli.plot, cli.force, inputs);
+  if (!cli.plot.empty())
+    check_output_path("--plot (its CSV)", std::filesystem::path(cli.plot).replace_extension(".csv").string(), cli.force,
+                      inputs);
   const RobotFile robot = load_robot_file(cli.model);
   const Estimate estimate = parse_estimate(cli.estimate, robot);
   // A payload estimate varies the payload itself; every other estimate sees the file's payload as part of the robot.

@@ -28,6 +28,7 @@ struct CommonOptions {
   std::string config;
   std::vector<std::string> overrides;
   bool json = false;
+  bool force = false;  // replace existing output files (never the command's inputs)
 };
 
 struct GammaOptions {
@@ -92,7 +93,7 @@ struct BoundsCliOptions {
   int points = 1 << 14, starts = 8;
   double kp = 1000.0;
   std::optional<double> kd;
-  bool json = false;
+  bool json = false, force = false;
 };
 int run_bounds(const BoundsCliOptions& options);
 

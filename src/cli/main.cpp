@@ -62,6 +62,7 @@ json gamma_json(const dyra::Config& config, const dyra::MonteCarloSummary& s) {
 }
 
 int run_gamma(const CommonOptions& common, const GammaOptions& options) {
+  dyra::check_output_path("--worst-delta", options.worst_delta, common.force, {common.config});
   const dyra::Config config = load(common, &options);
   const dyra::DualYoulaModel model = config.make_model();
   const dyra::MonteCarloSummary s = dyra::run_monte_carlo_distributed(model, config.bounds, config.monte_carlo);
@@ -142,7 +143,8 @@ int run_eval(const CommonOptions& common, const std::string& delta_path) {
 }
 
 int run_table(const std::vector<std::string>& configs, const std::vector<std::string>& overrides,
-              const GammaOptions& options, const std::string& out) {
+              const GammaOptions& options, const std::string& out, bool force) {
+  dyra::check_output_path("--out", out, force, configs);
   std::string csv;
   csv += fmt::format("# dyra {} table, written {}\n", dyra::version(), dyra::utc_timestamp());
   std::vector<std::string> rows;
@@ -197,10 +199,8 @@ int run_sweep_command(const CommonOptions& common, const GammaOptions& options, 
     throw dyra::ConfigError(fmt::format("{}: no [[sweep.axis]] tables; expected at least one axis", config.path));
   }
   const std::string out = cli.out.empty() ? "sweep.csv" : cli.out;
-  const auto parent = std::filesystem::path(out).parent_path();
-  if (!parent.empty() && !std::filesystem::is_directory(parent)) {
-    throw dyra::ConfigError(fmt::format("--out {}: directory '{}' does not exist", out, parent.string()));
-  }
+  // The directory and "never onto an input" only: an existing output is --resume's to decide.
+  dyra::check_output_path("--out", out, /*force=*/true, {common.config});
   // Validate every point's model before writing anything (every rank: each builds its own points).
   const std::size_t n = config.sweep.size();
   for (std::size_t i = 0; i < n; ++i) (void)config.at(config.sweep.coordinates(i)).make_model();
@@ -337,6 +337,7 @@ int main(int argc, char** argv) {
   add_sampling(gamma);
   gamma->add_flag("--json", common.json, "print one JSON object");
   gamma->add_option("--worst-delta", gamma_options.worst_delta, "write the worst sample's Delta (eval format)");
+  gamma->add_flag("--force", common.force, "replace an existing --worst-delta file");
   bool bracket = false;
   gamma->add_flag("--bracket", bracket,
                   "report gamma_lower (refine), gamma_hat, gamma_upper (certify) and the unstable fraction together");
@@ -354,6 +355,7 @@ int main(int argc, char** argv) {
   add_common(table, false);
   add_sampling(table);
   table->add_option("--out", table_out, "CSV output file");
+  table->add_flag("--force", common.force, "replace an existing --out file");
 
   CLI::App* sweep = app.add_subcommand("sweep", "gamma over the [[sweep.axis]] grid of the config, as a tidy CSV");
   SweepCliOptions sweep_cli;
@@ -372,6 +374,7 @@ int main(int argc, char** argv) {
   refine->add_option("--starts", refine_cli.starts, "local searches from the best samples, per objective (default 8)");
   refine->add_option("--random-starts", refine_cli.random_starts, "plus searches from fresh samples (default 4)");
   refine->add_option("--out-delta", refine_cli.out_delta, "write the witness Delta (eval format)");
+  refine->add_flag("--force", common.force, "replace an existing --out-delta file");
   refine->add_flag("--json", common.json, "print one JSON object");
 
   CLI::App* margin = app.add_subcommand(
@@ -392,6 +395,7 @@ int main(int argc, char** argv) {
   margin->add_option("--threads", gamma_options.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 4096));
   margin->add_option("--seed", gamma_options.seed, "random seed of the screening samples");
   margin->add_option("--out-delta", margin_cli.out_delta, "write the witness Delta at the upper end (eval format)");
+  margin->add_flag("--force", common.force, "replace an existing --out-delta file");
   margin->add_flag("--json", common.json, "print one JSON object");
 
   CLI::App* certify = app.add_subcommand(
@@ -426,6 +430,7 @@ int main(int argc, char** argv) {
   bounds->add_option("--plot", bounds_cli.plot,
                      "PNG of ||n_tilde|| against ||x|| with the affine bounds (and its data as a CSV beside it)");
   bounds->add_flag("--json", bounds_cli.json, "print one JSON object");
+  bounds->add_flag("--force", bounds_cli.force, "replace existing --emit-config and --plot files");
 
   CLI::App* controller = app.add_subcommand(
       "controller", "K(Q) = F_l(J, Q) from a Q file, ||Q||_inf, and whether K(Q) is in the certified set K_R");
@@ -505,19 +510,29 @@ int main(int argc, char** argv) {
   const bool spread = (*gamma && !bracket) || *sweep;
   if (dyra::Cluster::rank() != 0 && !spread) return 0;
   const bool report = dyra::Cluster::rank() == 0;  // one copy of each error message
+  // A command's report is only delivered once its stream is flushed: a full disk or a closed pipe on
+  // stdout is a failure (exit 1), not a silent success.
+  const auto delivered = [](int status) {
+    std::cout.flush();
+    if (std::fflush(stdout) != 0 || std::ferror(stdout) || !std::cout) {
+      std::fprintf(stderr, "dyra: error: writing the standard output failed\n");
+      return 1;
+    }
+    return status;
+  };
   try {
-    if (*gamma) return bracket ? run_bracket(common, gamma_options) : run_gamma(common, gamma_options);
-    if (*certify) return run_certify(common);
-    if (*eval) return run_eval(common, delta_path);
-    if (*table) return run_table(table_configs, common.overrides, gamma_options, table_out);
-    if (*sweep) return run_sweep_command(common, gamma_options, sweep_cli);
-    if (*plot) return run_plot(plot_csv, plot_png, plot_title, plot_force);
-    if (*refine) return run_refine(common, gamma_options, refine_cli);
-    if (*margin) return run_margin(common, gamma_options, margin_cli);
-    if (*bounds) return run_bounds(bounds_cli);
-    if (*controller) return run_controller(common, gamma_options, controller_cli);
-    if (*simulate) return run_simulate(common, simulate_cli);
-    if (*qstudy) return run_study(study_cli);
+    if (*gamma) return delivered(bracket ? run_bracket(common, gamma_options) : run_gamma(common, gamma_options));
+    if (*certify) return delivered(run_certify(common));
+    if (*eval) return delivered(run_eval(common, delta_path));
+    if (*table) return delivered(run_table(table_configs, common.overrides, gamma_options, table_out, common.force));
+    if (*sweep) return delivered(run_sweep_command(common, gamma_options, sweep_cli));
+    if (*plot) return delivered(run_plot(plot_csv, plot_png, plot_title, plot_force));
+    if (*refine) return delivered(run_refine(common, gamma_options, refine_cli));
+    if (*margin) return delivered(run_margin(common, gamma_options, margin_cli));
+    if (*bounds) return delivered(run_bounds(bounds_cli));
+    if (*controller) return delivered(run_controller(common, gamma_options, controller_cli));
+    if (*simulate) return delivered(run_simulate(common, simulate_cli));
+    if (*qstudy) return delivered(run_study(study_cli));
   } catch (const dyra::ConfigError& e) {
     // Under MPI a rank that just returned would wait in MPI_Finalize for ranks waiting for it.
     if (dyra::Cluster::distributed())

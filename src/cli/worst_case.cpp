@@ -10,6 +10,7 @@
 #include "common.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/delta_file.hpp"
+#include "dyra/io/input_file.hpp"
 #include "dyra/refine.hpp"
 #include "dyra/version.hpp"
 
@@ -38,6 +39,7 @@ RefineOptions refine_options(const RefineCliOptions& cli, const GammaOptions& ga
 }  // namespace
 
 int run_refine(const CommonOptions& common, const GammaOptions& gamma, const RefineCliOptions& cli) {
+  check_output_path("--out-delta", cli.out_delta, common.force, {common.config});
   const Config config = load(common, &gamma);
   const RefineOptions options = refine_options(cli, gamma);
   const DualYoulaModel model = config.make_model();
@@ -128,6 +130,7 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
     for (const char* k : kMarginKeys) list += std::string(list.empty() ? "" : ", ") + k;
     throw ConfigError(fmt::format("--axis '{}': expected a numeric config key, one of {}", cli.axis, list));
   }
+  check_output_path("--out-delta", cli.out_delta, common.force, {common.config});
   const Config base = load(common, &gamma);
   const bool bound_axis = cli.axis.rfind("uncertainty.", 0) == 0;
   const double current = current_value(base, cli.axis);

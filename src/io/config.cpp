@@ -9,6 +9,8 @@
 #include <set>
 #include <sstream>
 
+#include "dyra/io/input_file.hpp"
+
 namespace dyra {
 
 const char* to_string(ControllerType type) {
@@ -498,11 +500,7 @@ Config parse_config(const std::string& text, const std::string& origin, const st
 }
 
 Config load_config(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(fmt::format("{}: cannot open the config file", path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_config(text.str(), path, overrides);
+  return parse_config(read_input_file(path, "config file"), path, overrides);
 }
 
 }  // namespace dyra

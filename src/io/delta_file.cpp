@@ -11,12 +11,12 @@
 
 #include "dyra/io/config.hpp"
 #include "dyra/io/csv.hpp"
+#include "dyra/io/input_file.hpp"
 
 namespace dyra {
 
 Matrix read_delta_file(const std::string& path, const UncertaintyStructure& structure) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(fmt::format("{}: cannot open the Delta file", path));
+  std::istringstream in(read_input_file(path, "Delta file"));
   std::vector<std::vector<double>> rows;
   std::string line;
   int line_number = 0;

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "dyra/io/csv.hpp"
+#include "dyra/io/input_file.hpp"
 #include "dyra/version.hpp"
 
 namespace dyra {
@@ -83,11 +84,7 @@ std::string sweep_csv_row(const SweepPointResult& r) {
 }
 
 SweepCsvState read_sweep_csv(const std::string& path, const Config& config) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(fmt::format("{}: cannot open the sweep output to resume", path));
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  const std::string text = read_input_file(path, "sweep output to resume");
   SweepCsvState state;
   state.done.assign(config.sweep.size(), false);
   const std::string columns = sweep_csv_columns(config);
@@ -167,8 +164,7 @@ void SweepCsvAppender::append(const std::string& line) {
 }
 
 SweepTable read_sweep_table(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(fmt::format("{}: cannot open the sweep CSV", path));
+  std::istringstream in(read_input_file(path, "sweep CSV"));
   SweepTable table;
   std::string line, name = "-", config_path;
   std::vector<std::string> header;
