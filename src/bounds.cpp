@@ -132,7 +132,9 @@ bool BoundsOptions::IsValid(int dof, std::string* error) const {
     if (error) *error = message;
     return false;
   };
-  if (!std::isfinite(v_max) || v_max <= 0.0) return fail(fmt::format("v_max = {}: expected a number > 0", v_max));
+  // The cap keeps every product in the searches (speeds squared times inertias) far from overflow.
+  if (!std::isfinite(v_max) || v_max <= 0.0 || v_max > 1e6)
+    return fail(fmt::format("v_max = {}: expected a speed > 0 and at most 1e6 rad/s", v_max));
   for (const auto* list : {&psi_joints, &psi_velocities})
     for (int j : *list)
       if (j < 0 || j >= dof) return fail(fmt::format("joint index {} outside 1..{}", j + 1, dof));

@@ -341,15 +341,24 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
   }
   auto is_warm = [&](std::uint64_t i) { return !warm.empty() && std::binary_search(warm.begin(), warm.end(), i); };
 
+  // Windows of samples in index order: a run that stops (the first unstable sample with
+  // stop_at_first_unstable, or a cancel) ends after the window it is in instead of visiting every
+  // remaining index. Within a window nothing changes, so the results are the same.
+  constexpr std::uint64_t kWindow = 1 << 16;
   tbb::task_arena arena(summary.threads);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::uint64_t>(begin, end, 64),
-                      [&](const tbb::blocked_range<std::uint64_t>& range) {
-                        Worker& worker = workers.local();
-                        for (std::uint64_t i = range.begin(); i != range.end(); ++i)
-                          if (!is_warm(i)) process_sample(model, sampler, bounds, options, i, shared, worker);
-                      });
-  });
+  for (std::uint64_t lo = begin; lo < end; lo += kWindow) {
+    const std::uint64_t hi = std::min(end, lo + kWindow);
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<std::uint64_t>(lo, hi, 64),
+                        [&](const tbb::blocked_range<std::uint64_t>& range) {
+                          Worker& worker = workers.local();
+                          for (std::uint64_t i = range.begin(); i != range.end(); ++i)
+                            if (!is_warm(i)) process_sample(model, sampler, bounds, options, i, shared, worker);
+                        });
+    });
+    if (options.stop_at_first_unstable && shared.first_unstable.load() < hi) break;
+    if (options.cancel && options.cancel->load()) break;
+  }
   Accumulator total = warm_accumulator;
   for (const Worker& w : workers) total.merge(w.accumulator);
   if (options.cancel && options.cancel->load()) summary.cancelled = true;

@@ -255,6 +255,22 @@ TEST(CliSweep, ResumeAfterSigkillEqualsAnUninterruptedRun) {
   EXPECT_EQ(rows_of(slurp(cut)), rows_of(slurp(full)));
 }
 
+// Two sweeps never write one file: the second waits for nobody and stops with the lock's message.
+TEST(CliSweep, ASecondWriterOnTheSameOutputIsRefused) {
+  static const auto dir = scratch_dir();
+  const std::string cfg = sweep_config("sweep_lock.toml", 40000);
+  const std::string out = (dir / "locked.csv").string();
+  std::filesystem::remove(out);
+  const pid_t pid = start_sweep(cfg, out);
+  wait_for_rows(out, 1);
+  const CliRun second = run("sweep --config " + cfg + " --out " + out + " --resume --quiet");
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  EXPECT_EQ(second.status, 2) << second.err;
+  EXPECT_NE(second.err.find("another process is writing this file"), std::string::npos) << second.err;
+}
+
 TEST(CliSweep, SigintLeavesAResumableFile) {
   static const auto dir = scratch_dir();
   const std::string cfg = sweep_config("sweep_int.toml", 40000);

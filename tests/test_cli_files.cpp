@@ -100,3 +100,122 @@ TEST(CliFiles, AReportThatCannotBeWrittenIsAFailure) {
 }
 
 }  // namespace
+
+namespace {
+
+const char* kResumeSweep = R"([model]
+name = "resume"
+dof = 2
+[uncertainty]
+alpha_M = 0.2
+alpha_Psi = 5.0
+[controller]
+type = "pd"
+Kp = 1000.0
+Kd = 63.3
+[sampling]
+samples = 100
+seed = 1
+[[sweep.axis]]
+key = "uncertainty.alpha_M"
+values = [0.1, 0.2, 0.3, 0.4]
+)";
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const auto& l : lines) out += l + "\n";
+  return out;
+}
+
+// Resume continues only the same run, and only past a row torn at the very end.
+TEST(CliHardening, SweepResumeRefusesOtherRunsAndDamagedRows) {
+  const std::string cfg = write("resume_sweep.toml", kResumeSweep);
+  const std::string out = (scratch_dir() / "resume_sweep.csv").string();
+  std::filesystem::remove(out);
+  ASSERT_EQ(run("sweep --config " + cfg + " --out " + out + " --quiet").status, 0);
+  const std::string good = read_text(out);
+  CliRun r = run("sweep --config " + cfg + " --out " + out + " --resume --quiet --seed 2");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("seed 1 and 100 samples"), std::string::npos) << r.err;
+  r = run("sweep --config " + cfg + " --out " + out + " --resume --quiet --samples 101");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(read_text(out), good);
+  // A damaged row in the middle, a duplicate and garbage are errors naming the line; the file stays.
+  auto lines = lines_of(good);
+  const std::size_t first_row = lines.size() - 4;
+  const std::vector<std::pair<std::string, std::string>> damages = {
+      {"1,0.2,100,abc,0,inf,nan,5,0.001", "is not a number"},
+      {lines[first_row], "appears twice"},
+      {"garbage", "fields, expected"},
+  };
+  for (const auto& [row, message] : damages) {
+    auto damaged = lines;
+    damaged[first_row + 1] = row;
+    const std::string text = joined(damaged);
+    std::ofstream(out, std::ios::trunc) << text;
+    r = run("sweep --config " + cfg + " --out " + out + " --resume --quiet");
+    EXPECT_EQ(r.status, 2) << row;
+    EXPECT_NE(r.err.find("line " + std::to_string(first_row + 2)), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_EQ(read_text(out), text);
+  }
+  // A torn last row is dropped and recomputed.
+  auto torn = lines;
+  torn.pop_back();
+  std::ofstream(out, std::ios::trunc) << joined(torn) << "3,0.4,10";
+  r = run("sweep --config " + cfg + " --out " + out + " --resume --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(lines_of(read_text(out)).size(), lines.size());
+}
+
+// With refine and certify columns a resume keeps its rows (it once recomputed them all).
+TEST(CliHardening, SweepResumeKeepsRowsWithRefineAndCertifyColumns) {
+  std::string text = kResumeSweep;
+  text.insert(text.find("[[sweep.axis]]"), "[sweep]\nrefine = true\ncertify = true\n");
+  text.replace(text.find("values = [0.1, 0.2, 0.3, 0.4]"), 29, "values = [0.1, 0.2, 0.3]");
+  const std::string cfg = write("resume_refine.toml", text);
+  const std::string out = (scratch_dir() / "resume_refine.csv").string();
+  std::filesystem::remove(out);
+  ASSERT_EQ(run("sweep --config " + cfg + " --out " + out).status, 0);
+  auto lines = lines_of(read_text(out));
+  lines.pop_back();
+  std::ofstream(out, std::ios::trunc) << joined(lines);
+  const CliRun r = run("sweep --config " + cfg + " --out " + out + " --resume");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("3 points in " + out + " (1 new)"), std::string::npos) << r.out;
+}
+
+TEST(CliHardening, StopAtFirstUnstableStopsWhateverTheSampleCount) {
+  const CliRun r =
+      run("--version > /dev/null; timeout 60 " + std::string(DYRA_CLI) + " gamma --config " +
+          source_path("configs/elbow_sid.toml") + " --stop-at-first-unstable --samples 1000000000000 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("\"stopped_early\":true"), std::string::npos) << r.out;
+}
+
+// A thread pool that cannot be created (address space limited) is a message and exit 1, not SIGABRT.
+TEST(CliHardening, AnExceptionOutsideTheCommandsIsAMessageAndExitOne) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "ASan needs more address space than the limit leaves";
+#else
+  const CliRun r = run("--version > /dev/null; ulimit -v 300000; " + std::string(DYRA_CLI) + " gamma --config " +
+                       source_path("configs/p560.toml") + " --threads 200 --samples 2000");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("dyra: "), std::string::npos) << r.err;
+#endif
+}
+
+TEST(CliHardening, HugeSpeedBoundsAreRefused) {
+  const CliRun r = run("bounds --model " + source_path("models/elbow.toml") + " --estimate SID --vmax 1e300");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("at most 1e6 rad/s"), std::string::npos) << r.err;
+}
+
+}  // namespace

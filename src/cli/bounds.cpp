@@ -187,6 +187,15 @@ int run_bounds(const BoundsCliOptions& cli) {
     throw ConfigError(fmt::format("{}: {}", cli.model, e.what()));
   }
   const bool payload = estimate.payload.has_value();
+  // A bound that is not a finite number is never reported as a result or written into a config.
+  for (const auto& [name, value] :
+       {std::pair{"alpha_M", s.alpha_M.value}, std::pair{"alpha_Psi", s.alpha_Psi}, std::pair{"M_u", s.M_u.value},
+        std::pair{"alpha0", s.alpha0}, std::pair{"alpha1", s.alpha1}})
+    if (!std::isfinite(value))
+      throw std::runtime_error(fmt::format(
+          "{}: {} came out as {} (the model or the options drive the searches out of floating-point range); "
+          "nothing was written",
+          cli.model, name, value));
 
   if (!cli.emit_config.empty()) {
     const std::filesystem::path parent = std::filesystem::path(cli.emit_config).parent_path();

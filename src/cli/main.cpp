@@ -9,6 +9,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -307,6 +308,22 @@ int run_plot(const std::string& csv, const std::string& png, const std::string& 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // An exception that escapes a thread or a noexcept boundary ends here, with a message and exit 1,
+  // not with std::terminate's SIGABRT.
+  std::set_terminate([] {
+    std::string what = "unknown error";
+    if (const std::exception_ptr e = std::current_exception()) {
+      try {
+        std::rethrow_exception(e);
+      } catch (const std::exception& x) {
+        what = x.what();
+      } catch (...) {
+      }
+    }
+    std::fprintf(stderr, "dyra: fatal error: %s\n", what.c_str());
+    std::fflush(stderr);
+    std::_Exit(1);
+  });
   dyra::Cluster::init(&argc, &argv);
   struct Finalize {
     ~Finalize() { dyra::Cluster::finalize(); }

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -10,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "dyra/io/config.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/input_file.hpp"
 #include "dyra/version.hpp"
@@ -88,27 +90,47 @@ SweepCsvState read_sweep_csv(const std::string& path, const Config& config) {
   SweepCsvState state;
   state.done.assign(config.sweep.size(), false);
   const std::string columns = sweep_csv_columns(config);
+  const std::size_t expected = split(columns.substr(0, columns.size() - 1), ',').size();
   bool hash_ok = false, columns_ok = false;
   std::size_t pos = 0;
+  int line_number = 0;
+  auto damaged = [&](const std::string& what) {
+    return ConfigError(fmt::format(
+        "{}: line {}: {}; only a row cut short at the end of the file (a killed run) is dropped on resume, so "
+        "this file was changed by hand or by another program: repair it or write to a new file",
+        path, line_number, what));
+  };
   while (pos < text.size()) {
     const std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) break;  // a partial last line: dropped on resume
+    if (end == std::string::npos) break;  // a torn last row (no newline): dropped, reported by valid_bytes
     const std::string line = text.substr(pos, end - pos);
+    ++line_number;
     const std::size_t next = end + 1;
+    if (line.find('\0') != std::string::npos) throw damaged("a NUL byte");
     if (line.rfind("# config ", 0) == 0) {
+      // "# config PATH hash H seed S samples N p P delta D date T": every run parameter must match.
       const auto fields = split(line, ' ');
-      for (std::size_t i = 0; i + 1 < fields.size(); ++i)
-        if (fields[i] == "hash") {
-          if (fields[i + 1] != config.hash) {
-            throw ConfigError(
-                fmt::format("{}: written for config hash {}, but this config (with its --set overrides) has hash {}; "
-                            "expected the same config to resume (or write to a new file)",
-                            path, fields[i + 1], config.hash));
-          }
-          hash_ok = true;
-        }
+      auto value_of = [&](const std::string& key) -> std::string {
+        for (std::size_t i = 0; i + 1 < fields.size(); ++i)
+          if (fields[i] == key) return fields[i + 1];
+        return std::string();
+      };
+      const std::string hash = value_of("hash");
+      if (hash != config.hash)
+        throw ConfigError(
+            fmt::format("{}: written for config hash {}, but this config (with its --set overrides) has hash {}; "
+                        "expected the same config to resume (or write to a new file)",
+                        path, hash.empty() ? "(none)" : hash, config.hash));
+      const std::string seed = std::to_string(config.monte_carlo.seed);
+      const std::string samples = std::to_string(config.monte_carlo.sample_count());
+      if (value_of("seed") != seed || value_of("samples") != samples)
+        throw ConfigError(fmt::format(
+            "{}: written with seed {} and {} samples per point, but this run has seed {} and {} samples (--seed, "
+            "--samples); expected the same to resume (or write to a new file)",
+            path, value_of("seed"), value_of("samples"), seed, samples));
+      hash_ok = true;
     } else if (line.rfind('#', 0) == 0) {
-      // other header lines
+      if (columns_ok) throw damaged("a header line after the rows");
     } else if (!columns_ok) {
       if (line + "\n" != columns)
         throw ConfigError(fmt::format("{}: columns '{}' differ from this sweep's '{}'", path, line,
@@ -116,21 +138,25 @@ SweepCsvState read_sweep_csv(const std::string& path, const Config& config) {
       columns_ok = true;
     } else {
       const auto fields = split(line, ',');
-      const std::size_t expected = 1 + config.sweep.axes.size() + 7;
-      double index = -1;
-      if (fields.size() != expected || !parse_double(fields[0], &index) || index < 0 ||
-          index >= static_cast<double>(state.done.size())) {
-        break;  // a damaged row: resume from here
-      }
-      const auto coords = config.sweep.coordinates(static_cast<std::size_t>(index));
-      bool same = true;
-      for (std::size_t k = 0; k < coords.size(); ++k) {
-        double v = 0;
-        same = same && parse_double(fields[1 + k], &v) && v == coords[k];
-      }
-      if (!same)
-        throw ConfigError(fmt::format("{}: row for point {} has other coordinates than this grid", path, index));
-      state.done[static_cast<std::size_t>(index)] = true;
+      if (fields.size() != expected)
+        throw damaged(fmt::format("{} fields, expected {} ('{}')", fields.size(), expected, line.substr(0, 80)));
+      std::vector<double> values(fields.size());
+      for (std::size_t k = 0; k < fields.size(); ++k)
+        if (!parse_double(fields[k], &values[k]))
+          throw damaged(fmt::format("field {} = '{}' is not a number", k + 1, fields[k]));
+      const double index = values[0];
+      if (!(index >= 0 && index < static_cast<double>(state.done.size()) && index == std::floor(index)))
+        throw damaged(fmt::format("point {} is not a point of this grid (0..{})", fields[0], state.done.size() - 1));
+      const std::size_t point = static_cast<std::size_t>(index);
+      if (state.done[point]) throw damaged(fmt::format("point {} appears twice", point));
+      const auto coords = config.sweep.coordinates(point);
+      for (std::size_t k = 0; k < coords.size(); ++k)
+        if (values[1 + k] != coords[k])
+          throw ConfigError(fmt::format("{}: row for point {} has other coordinates than this grid", path, point));
+      if (values[1 + coords.size()] != static_cast<double>(config.monte_carlo.sample_count()))
+        throw damaged(fmt::format("point {} has {} samples, expected {}", point, fields[1 + coords.size()],
+                                  config.monte_carlo.sample_count()));
+      state.done[point] = true;
       ++state.rows;
     }
     state.valid_bytes = next;
@@ -144,6 +170,15 @@ SweepCsvState read_sweep_csv(const std::string& path, const Config& config) {
 SweepCsvAppender::SweepCsvAppender(const std::string& path) : path_(path) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
   if (fd_ < 0) throw std::runtime_error(fmt::format("{}: cannot append ({})", path, std::strerror(errno)));
+  // One writer per file for the whole run: a second dyra on the same output would interleave rows.
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    fd_ = -1;
+    throw ConfigError(
+        fmt::format("{}: another process is writing this file (it holds its lock); wait for it or "
+                    "choose another output",
+                    path));
+  }
 }
 
 SweepCsvAppender::~SweepCsvAppender() {
