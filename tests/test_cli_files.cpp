@@ -192,6 +192,16 @@ TEST(CliHardening, SweepResumeKeepsRowsWithRefineAndCertifyColumns) {
   EXPECT_NE(r.out.find("3 points in " + out + " (1 new)"), std::string::npos) << r.out;
 }
 
+TEST(CliHardening, TableQuotesNamesWithCommasAndQuotes) {
+  std::string text = read_text(elbow());
+  text.replace(text.find("name = \"AID\""), 12, "name = 'AID, \"tuned\"'");
+  const std::string cfg = write("quoted_name.toml", text);
+  const std::string out = (scratch_dir() / "quoted.csv").string();
+  std::filesystem::remove(out);
+  ASSERT_EQ(run("table " + cfg + " --samples 100 --out " + out).status, 0);
+  EXPECT_NE(read_text(out).find("\n\"AID, \"\"tuned\"\"\",0.2523,"), std::string::npos) << read_text(out);
+}
+
 TEST(CliHardening, StopAtFirstUnstableStopsWhateverTheSampleCount) {
   const CliRun r =
       run("--version > /dev/null; timeout 60 " + std::string(DYRA_CLI) + " gamma --config " +

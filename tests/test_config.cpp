@@ -86,6 +86,9 @@ TEST(Config, OverridesApplyAndChangeTheHash) {
 }
 
 TEST(Config, BadInputNamesFileKeyValueAndExpectation) {
+  std::string forged = kElbow;
+  forged.replace(forged.find("name = \"AID\""), 12, "name = \"AID\\n1,0.1,100,0.5\"");
+  expect_error(forged, {"model.name", "without control characters"});
   expect_error(std::string(kElbow) + "[extra]\nx = 1\n", {"unknown table or key 'extra'"});
   expect_error(std::string(kElbow) + "[sampling]\nseeds = 3\n", {"unknown key 'sampling.seeds'", "seed"});
   expect_error(R"([model]

@@ -143,6 +143,14 @@ int run_eval(const CommonOptions& common, const std::string& delta_path) {
   return 0;
 }
 
+// A CSV field per RFC 4180: quoted (with doubled quotes) when it holds a comma, a quote or a line break.
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char ch : text) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return out + "\"";
+}
+
 int run_table(const std::vector<std::string>& configs, const std::vector<std::string>& overrides,
               const GammaOptions& options, const std::string& out, bool force) {
   dyra::check_output_path("--out", out, force, configs);
@@ -167,10 +175,10 @@ int run_table(const std::vector<std::string>& configs, const std::vector<std::st
     for (char& ch : flat)
       if (ch == '\n') ch = ' ';
     csv += fmt::format("#   {}\n", flat);
-    rows.push_back(fmt::format("{},{},{},{},{},{},{},{},{},{},{}", label(config), format_number(s.bounds.alpha_M),
-                               format_number(s.bounds.alpha_Psi), format_number(s.gamma_hat), s.samples, s.unstable,
-                               format_number(s.q_bound), format_number(s.peak_frequency), s.worst_index, s.options.seed,
-                               fmt::format("{:.3f}", s.seconds)));
+    rows.push_back(fmt::format(
+        "{},{},{},{},{},{},{},{},{},{},{}", csv_field(label(config)), format_number(s.bounds.alpha_M),
+        format_number(s.bounds.alpha_Psi), format_number(s.gamma_hat), s.samples, s.unstable, format_number(s.q_bound),
+        format_number(s.peak_frequency), s.worst_index, s.options.seed, fmt::format("{:.3f}", s.seconds)));
   }
   csv += "controller,alpha_M,alpha_Psi,gamma_hat,samples,unstable,q_bound,peak_frequency,worst_index,seed,seconds\n";
   for (const auto& r : rows) csv += r + "\n";

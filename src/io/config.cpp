@@ -265,6 +265,9 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
   Config c;
   c.path = origin;
   c.name = r.string("model.name", "");
+  // The name goes into CSV headers and tables: a control character could forge a line there.
+  for (unsigned char ch : c.name)
+    if (ch < 0x20 || ch == 0x7f) r.fail("model.name", nullptr, "a name without control characters (newline, tab, ...)");
   const std::int64_t dof = r.integer("model.dof", std::nullopt, "an integer 1..64");
   if (dof < 1 || dof > 64) r.fail("model.dof", r.find("model.dof"), "an integer 1..64");
   c.plant.dof = static_cast<int>(dof);
