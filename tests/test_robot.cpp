@@ -10,6 +10,7 @@
 #include <fstream>
 #include <random>
 
+#include "dyra/io/config.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/robot.hpp"
 #include "test_helpers.hpp"
@@ -425,6 +426,60 @@ TEST(Robot, BadModelsNameTheLinkAndWhatWasExpected) {
 
   const std::string absent = expect_config_error("/nonexistent/robot.toml");
   EXPECT_NE(absent.find("cannot open"), std::string::npos) << absent;
+}
+
+// URDF graphs: not a tree, or too large, is an error naming the link or joint, found without
+// recursion and quickly (a cycle once looped forever; a long chain overflowed the stack).
+std::string urdf_link(const std::string& name) {
+  return "<link name=\"" + name +
+         "\"><inertial><mass value=\"1\"/><inertia ixx=\"0.1\" iyy=\"0.1\" izz=\"0.1\" ixy=\"0\" ixz=\"0\" "
+         "iyz=\"0\"/></inertial></link>\n";
+}
+std::string urdf_joint(const std::string& name, const std::string& parent, const std::string& child, bool fixed) {
+  return "<joint name=\"" + name + "\" type=\"" + (fixed ? "fixed" : "revolute") + "\"><parent link=\"" + parent +
+         "\"/><child link=\"" + child + "\"/><axis xyz=\"0 0 1\"/>" +
+         (fixed ? "" : "<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>") + "</joint>\n";
+}
+std::string urdf_robot(const std::string& body) {
+  return "<?xml version=\"1.0\"?>\n<robot name=\"r\">\n" + body + "</robot>\n";
+}
+
+TEST(Robot, UrdfGraphsMustBeBoundedTrees) {
+  auto message = [](const std::string& name, const std::string& text) {
+    try {
+      load_robot_urdf(write_temp(name, text));
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string abc = urdf_link("a") + urdf_link("b") + urdf_link("c");
+  EXPECT_NE(
+      message("two_parents.urdf", urdf_robot(abc + urdf_joint("j1", "a", "b", false) +
+                                             urdf_joint("j2", "b", "c", false) + urdf_joint("j3", "a", "c", false)))
+          .find("link 'c' has two parent joints"),
+      std::string::npos);
+  EXPECT_NE(message("self.urdf", urdf_robot(urdf_link("a") + urdf_link("b") + urdf_joint("j1", "a", "b", false) +
+                                            urdf_joint("j2", "b", "b", true)))
+                .find("joint 'j2' has link 'b' as both its parent and its child"),
+            std::string::npos);
+  EXPECT_NE(message("fixed_cycle.urdf", urdf_robot(abc + urdf_joint("j1", "a", "b", false) +
+                                                   urdf_joint("j2", "b", "c", true) + urdf_joint("j3", "c", "b", true)))
+                .find("two parent joints"),
+            std::string::npos);
+  std::string chain = urdf_link("base") + urdf_link("l0") + urdf_joint("m", "base", "l0", false);
+  for (int i = 1; i < 200000; ++i)
+    chain += urdf_link("l" + std::to_string(i)) +
+             urdf_joint("f" + std::to_string(i), "l" + std::to_string(i - 1), "l" + std::to_string(i), true);
+  EXPECT_NE(message("long.urdf", urdf_robot(chain)).find("at most 10000 links"), std::string::npos);
+  // A long fixed chain within the limit loads: its links are merged into the one moving link.
+  std::string shorter = urdf_link("base") + urdf_link("l0") + urdf_joint("m", "base", "l0", false);
+  for (int i = 1; i < 5000; ++i)
+    shorter += urdf_link("l" + std::to_string(i)) +
+               urdf_joint("f" + std::to_string(i), "l" + std::to_string(i - 1), "l" + std::to_string(i), true);
+  const RobotFile file = load_robot_urdf(write_temp("long5k.urdf", urdf_robot(shorter)));
+  ASSERT_EQ(file.robot.dof(), 1);
+  EXPECT_NEAR(file.robot.links[0].inertial.mass, 5000.0, 1e-9);
 }
 
 TEST(Robot, CombineInertialsIsTheParallelAxisTheorem) {

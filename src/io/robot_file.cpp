@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <regex>
 #include <set>
@@ -199,12 +200,15 @@ LinkInertial moved(const LinkInertial& part, const Eigen::Isometry3d& pose) {
   return out;
 }
 
+// Whether a moving joint lies below `link` (iterative: a validated tree of bounded size).
 bool has_moving_joint(const urdf::Link& link) {
-  for (const auto& joint : link.child_joints) {
-    if (joint->type != urdf::Joint::FIXED) return true;
-    const auto& child = link.child_links;
-    for (const auto& c : child)
-      if (c->name == joint->child_link_name && has_moving_joint(*c)) return true;
+  std::vector<const urdf::Link*> stack = {&link};
+  while (!stack.empty()) {
+    const urdf::Link* l = stack.back();
+    stack.pop_back();
+    for (const auto& joint : l->child_joints)
+      if (joint->type != urdf::Joint::FIXED) return true;
+    for (const auto& c : l->child_links) stack.push_back(c.get());
   }
   return false;
 }
@@ -216,16 +220,73 @@ urdf::LinkConstSharedPtr child_of(const urdf::Link& link, const urdf::Joint& joi
 }
 
 // Adds every link reached from `link` through fixed joints to `inertial` (frames relative to
-// `pose`, the pose of `link` in the frame `inertial` is expressed in).
+// `pose`, the pose of `link` in the frame `inertial` is expressed in). Iterative.
 void merge_fixed_subtree(const std::string& path, const urdf::Link& link, const Eigen::Isometry3d& pose,
                          LinkInertial* inertial) {
-  for (const auto& joint : link.child_joints) {
-    const auto child = child_of(link, *joint);
-    if (!child) continue;
-    const Eigen::Isometry3d child_pose = pose * to_eigen(joint->parent_to_joint_origin_transform);
-    LinkInertial part;
-    if (link_inertial(*child, &part)) *inertial = combine_inertials(*inertial, moved(part, child_pose));
-    merge_fixed_subtree(path, *child, child_pose, inertial);
+  (void)path;
+  std::vector<std::pair<const urdf::Link*, Eigen::Isometry3d>> stack = {{&link, pose}};
+  while (!stack.empty()) {
+    const auto [l, l_pose] = stack.back();
+    stack.pop_back();
+    for (const auto& joint : l->child_joints) {
+      const auto child = child_of(*l, *joint);
+      if (!child) continue;
+      const Eigen::Isometry3d child_pose = l_pose * to_eigen(joint->parent_to_joint_origin_transform);
+      LinkInertial part;
+      if (link_inertial(*child, &part)) *inertial = combine_inertials(*inertial, moved(part, child_pose));
+      stack.emplace_back(child.get(), child_pose);
+    }
+  }
+}
+
+// The URDF must be one tree of bounded size: one root, one parent joint per link, no joint that is its
+// own parent, every link reachable from the root (a cycle is not). Checked without recursion, before
+// anything walks it.
+constexpr std::size_t kMaxUrdfLinks = 10000;
+void validate_urdf_graph(const std::string& path, const urdf::ModelInterface& model) {
+  if (model.links_.size() > kMaxUrdfLinks)
+    throw ConfigError(
+        fmt::format("{}: {} links; dyra reads URDFs of at most {} links", path, model.links_.size(), kMaxUrdfLinks));
+  std::map<std::string, std::string> parent_joint;           // child link -> its joint
+  std::map<std::string, std::vector<std::string>> children;  // parent link -> child links
+  for (const auto& [name, joint] : model.joints_) {
+    if (!joint) continue;
+    const std::string& parent = joint->parent_link_name;
+    const std::string& child = joint->child_link_name;
+    if (parent == child)
+      throw ConfigError(
+          fmt::format("{}: joint '{}' has link '{}' as both its parent and its child", path, name, parent));
+    for (const std::string* l : {&parent, &child})
+      if (!model.links_.count(*l))
+        throw ConfigError(fmt::format("{}: joint '{}' names link '{}', which does not exist", path, name, *l));
+    const auto [it, inserted] = parent_joint.emplace(child, name);
+    if (!inserted)
+      throw ConfigError(fmt::format("{}: link '{}' has two parent joints ('{}', '{}'); expected a tree", path, child,
+                                    it->second, name));
+    children[parent].push_back(child);
+  }
+  std::vector<std::string> roots;
+  for (const auto& [name, link] : model.links_)
+    if (!parent_joint.count(name)) roots.push_back(name);
+  if (roots.size() != 1)
+    throw ConfigError(fmt::format(
+        "{}: {} root links ({}); expected exactly one link without a parent joint", path, roots.size(),
+        roots.empty() ? std::string("every link has a parent: a cycle") : fmt::format("{}", fmt::join(roots, ", "))));
+  std::set<std::string> seen = {roots[0]};
+  std::vector<std::string> stack = {roots[0]};
+  while (!stack.empty()) {
+    const std::string l = stack.back();
+    stack.pop_back();
+    for (const std::string& c : children[l])
+      if (seen.insert(c).second) stack.push_back(c);
+  }
+  if (seen.size() != model.links_.size()) {
+    std::vector<std::string> lost;
+    for (const auto& [name, link] : model.links_)
+      if (!seen.count(name) && lost.size() < 5) lost.push_back(name);
+    throw ConfigError(
+        fmt::format("{}: links {} cannot be reached from the root '{}' (a cycle of joints); expected a tree", path,
+                    fmt::join(lost, ", "), roots[0]));
   }
 }
 
@@ -344,6 +405,12 @@ RobotFile load_robot_toml(const std::string& path) {
 
 RobotFile load_robot_urdf(const std::string& path) {
   const std::string text = read_text(path);
+  // urdfdom builds (and frees) the link tree recursively: bound its size before it sees the text.
+  std::size_t link_elements = 0;
+  for (std::size_t at = text.find("<link"); at != std::string::npos; at = text.find("<link", at + 5)) ++link_elements;
+  if (link_elements > kMaxUrdfLinks)
+    throw ConfigError(fmt::format("{}: {} <link> elements; dyra reads URDFs of at most {} links", path, link_elements,
+                                  kMaxUrdfLinks));
   urdf::ModelInterfaceSharedPtr model;
   std::string messages;
   {
@@ -352,6 +419,7 @@ RobotFile load_robot_urdf(const std::string& path) {
     messages = collect.messages();
   }
   if (!model || !model->getRoot()) throw ConfigError(fmt::format("{}: {}", path, diagnose_urdf(text, messages)));
+  validate_urdf_graph(path, *model);
   RobotFile file;
   file.path = path;
   file.hash = fnv1a_hex(text);
