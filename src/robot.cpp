@@ -2,11 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <kdl/chain.hpp>
 #include <kdl/chaindynparam.hpp>
-#include <kdl/chainfdsolver_recursive_newton_euler.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <kdl/frames.hpp>
 #include <kdl/jntarray.hpp>
@@ -137,18 +137,26 @@ RobotModel::RobotModel(RobotDescription description) : description_(std::move(de
 struct RobotWorkspace::Scratch {
   std::shared_ptr<const RobotModel::Impl> owner;
   KDL::ChainDynParam dynamics;
+  // Forward dynamics from KDL's pieces on the rotor chain: the joint-space inertia (composite rigid
+  // body, rotor inertias on the diagonal) and the Newton-Euler bias C q' + g at q'' = 0, solved here.
+  // (KDL's ChainFdSolver_RNE does the same, but it keeps Eigen members that its header-inline
+  // destructor frees with this build's Eigen allocator while the library allocated them with its
+  // own: a heap mismatch under the sanitizer build.)
+  KDL::ChainDynParam rotor_dynamics;
   KDL::ChainIdSolver_RNE inverse;
-  KDL::ChainFdSolver_RNE forward;
   KDL::JntArray q, qdot, qddot, in, out;
   KDL::Wrenches no_wrenches;
-  KDL::JntSpaceInertiaMatrix mass;
+  KDL::JntSpaceInertiaMatrix mass, rotor_mass;
+  Matrix forward_mass;
+  Vector forward_rhs;
+  Eigen::LLT<Matrix> forward_factor;
   Vector plus, minus, shifted;
 
   Scratch(const RobotModel& model, std::shared_ptr<const RobotModel::Impl> impl)
       : owner(std::move(impl)),
         dynamics(owner->chain, owner->gravity),
+        rotor_dynamics(owner->rotor_chain, owner->gravity),
         inverse(owner->rotor_chain, owner->gravity),
-        forward(owner->rotor_chain, owner->gravity),
         q(model.dof()),
         qdot(model.dof()),
         qddot(model.dof()),
@@ -156,6 +164,10 @@ struct RobotWorkspace::Scratch {
         out(model.dof()),
         no_wrenches(owner->rotor_chain.getNrOfSegments(), KDL::Wrench::Zero()),
         mass(model.dof()),
+        rotor_mass(model.dof()),
+        forward_mass(model.dof(), model.dof()),
+        forward_rhs(model.dof()),
+        forward_factor(model.dof()),
         plus(model.dof()),
         minus(model.dof()),
         shifted(model.dof()) {}
@@ -284,12 +296,22 @@ void forward_dynamics(const RobotModel& model, RobotWorkspace& workspace, ConstV
   check_dof("forward_dynamics tau", model, tau.size());
   check_dof("forward_dynamics qddot", model, qddot.size());
   RobotWorkspace::Scratch& s = workspace.scratch();
+  const int n = model.dof();
   load(s.q, q);
   load(s.qdot, qdot);
-  load(s.in, tau);
-  if (s.forward.CartToJnt(s.q, s.qdot, s.in, s.no_wrenches, s.qddot) < 0)
-    throw std::runtime_error("KDL: ChainFdSolver_RNE failed");
-  for (int i = 0; i < model.dof(); ++i) qddot(i) = s.qddot(i);
+  for (int i = 0; i < n; ++i) s.qddot(i) = 0.0;
+  if (s.rotor_dynamics.JntToMass(s.q, s.rotor_mass) < 0) throw std::runtime_error("KDL: JntToMass failed");
+  if (s.inverse.CartToJnt(s.q, s.qdot, s.qddot, s.no_wrenches, s.out) < 0)
+    throw std::runtime_error("KDL: ChainIdSolver_RNE failed");
+  for (int i = 0; i < n; ++i) {
+    s.forward_rhs(i) = tau(i) - s.out(i);
+    for (int j = 0; j < n; ++j) s.forward_mass(i, j) = s.rotor_mass(i, j);
+  }
+  s.forward_factor.compute(s.forward_mass);
+  if (s.forward_factor.info() != Eigen::Success)
+    throw std::runtime_error("forward dynamics: M(q) is not positive definite");
+  s.forward_factor.solveInPlace(s.forward_rhs);
+  qddot = s.forward_rhs;
 }
 
 }  // namespace dyra

@@ -118,8 +118,9 @@ void smooth_friction_torque(const RobotModel& model, ConstVectorRef qdot, double
 // friction), one recursive Newton-Euler pass of KDL.
 void inverse_dynamics(const RobotModel& model, RobotWorkspace& workspace, ConstVectorRef q, ConstVectorRef qdot,
                       ConstVectorRef qddot, VectorRef tau);
-// Forward dynamics q'' = M(q)^-1 (tau - C(q, q') q' - g(q)) by KDL's ChainFdSolver_RNE, the rotor
-// inertias carried as joint inertias. Friction is the caller's: pass tau - f.
+// Forward dynamics q'' = M(q)^-1 (tau - C(q, q') q' - g(q)) from KDL: its joint-space inertia and
+// Newton-Euler bias with the rotor inertias as joint inertias, solved by Cholesky (what KDL's
+// ChainFdSolver_RNE does). Friction is the caller's: pass tau - f.
 void forward_dynamics(const RobotModel& model, RobotWorkspace& workspace, ConstVectorRef q, ConstVectorRef qdot,
                       ConstVectorRef tau, VectorRef qddot);
 

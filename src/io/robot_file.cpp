@@ -419,7 +419,14 @@ RobotFile load_robot_urdf(const std::string& path) {
     messages = collect.messages();
   }
   if (!model || !model->getRoot()) throw ConfigError(fmt::format("{}: {}", path, diagnose_urdf(text, messages)));
-  validate_urdf_graph(path, *model);
+  try {
+    validate_urdf_graph(path, *model);
+  } catch (const ConfigError&) {
+    // urdfdom links children by shared_ptr: a cycle in a rejected graph would keep its links alive.
+    for (auto& [name, link] : model->links_)
+      if (link) link->child_links.clear(), link->child_joints.clear();
+    throw;
+  }
   RobotFile file;
   file.path = path;
   file.hash = fnv1a_hex(text);
