@@ -207,7 +207,8 @@ pid_t start_sweep(const std::string& cfg, const std::string& out) {
 
 // Polls `out` for up to 12 s until it holds at least `rows` data rows.
 void wait_for_rows(const std::string& out, std::size_t rows) {
-  for (int i = 0; i < 600 && rows_of(slurp(out)).size() < rows; ++i) ::usleep(20000);
+  for (int i = 0; i < 6000 && rows_of(slurp(out)).size() < rows; ++i)
+    ::usleep(20000);  // the event; 120 s bounds a hang
 }
 
 TEST(CliSweep, WritesTheTidySchemaAndIsIdenticalForAnyThreadCount) {

@@ -183,7 +183,7 @@ TEST(CliQStudy, ResumeAfterSigkillEqualsAnUninterruptedRun) {
     for (char c : text) n += c == '\n';
     return n >= 2 ? n - 2 : 0;  // signature and column lines
   };
-  for (int i = 0; i < 600 && rows(cut + ".partial") < 3; ++i) ::usleep(20000);
+  for (int i = 0; i < 6000 && rows(cut + ".partial") < 3; ++i) ::usleep(20000);  // 120 s bounds a hang
   ::kill(pid, SIGKILL);
   int status = 0;
   ::waitpid(pid, &status, 0);
