@@ -116,9 +116,7 @@ std::string emitted_config(const BoundsCliOptions& cli, const RobotFile& robot, 
 // --plot: the PNG, and beside it a tidy CSV (x_norm, largest value, which quantity) with provenance.
 void write_bound_plot(const BoundsCliOptions& cli, const RobotFile& robot, const Estimate& estimate,
                       const BoundsSummary& s) {
-  const std::filesystem::path png(cli.plot);
-  if (!png.parent_path().empty() && !std::filesystem::is_directory(png.parent_path()))
-    throw ConfigError(fmt::format("--plot {}: directory '{}' does not exist", cli.plot, png.parent_path().string()));
+  const std::filesystem::path png(cli.plot);  // its directory was checked before the searches
   const bool minv = s.options.psi_method == PsiMethod::kTightestMinv;
   const AffineBound& tight = minv ? s.tightest_minv : s.tightest;
   const std::string quantity = minv ? "minv_n_tilde" : "n_tilde";
@@ -198,10 +196,6 @@ int run_bounds(const BoundsCliOptions& cli) {
           cli.model, name, value));
 
   if (!cli.emit_config.empty()) {
-    const std::filesystem::path parent = std::filesystem::path(cli.emit_config).parent_path();
-    if (!parent.empty() && !std::filesystem::is_directory(parent))
-      throw ConfigError(
-          fmt::format("--emit-config {}: directory '{}' does not exist", cli.emit_config, parent.string()));
     write_file_atomically(cli.emit_config, emitted_config(cli, robot, estimate, s, cli.kp, kd));
   }
 
