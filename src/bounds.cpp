@@ -135,9 +135,11 @@ bool BoundsOptions::IsValid(int dof, std::string* error) const {
   // The cap keeps every product in the searches (speeds squared times inertias) far from overflow.
   if (!std::isfinite(v_max) || v_max <= 0.0 || v_max > 1e6)
     return fail(fmt::format("v_max = {}: expected a speed > 0 and at most 1e6 rad/s", v_max));
-  for (const auto* list : {&psi_joints, &psi_velocities})
-    for (int j : *list)
-      if (j < 0 || j >= dof) return fail(fmt::format("joint index {} outside 1..{}", j + 1, dof));
+  for (const auto& [name, list] : {std::pair{"psi_joints", &psi_joints}, std::pair{"psi_velocities", &psi_velocities}})
+    for (auto j = list->begin(); j != list->end(); ++j) {
+      if (*j < 0 || *j >= dof) return fail(fmt::format("{}: joint {} outside 1..{}", name, *j + 1, dof));
+      if (std::find(list->begin(), j, *j) != j) return fail(fmt::format("{}: joint {} listed twice", name, *j + 1));
+    }
   if (sobol_points < 16) return fail(fmt::format("sobol_points = {}: expected >= 16", sobol_points));
   if (starts < 1) return fail(fmt::format("starts = {}: expected >= 1", starts));
   if (max_evaluations < 10) return fail(fmt::format("max_evaluations = {}: expected >= 10", max_evaluations));
@@ -272,6 +274,7 @@ class Evaluator {
   // M (truth at payload p) and M_hat.
   void masses(const Vector& q, double p) {
     ++evaluations;
+    payload_at_ = p;
     mass_matrix(truth_, truth_ws_, q, M);
     if (unit_) {
       mass_matrix(*unit_, *unit_ws_, q, Munit_);
@@ -300,11 +303,19 @@ class Evaluator {
   // ||M^-1||_2 = 1 / lambda_min(M); throws if M is not positive definite.
   double inverse_norm(const Vector& q) {
     const double lambda = Eigen::SelfAdjointEigenSolver<Matrix>(M, Eigen::EigenvaluesOnly).eigenvalues()(0);
-    if (!(lambda > 0.0))
+    if (!(lambda > 0.0)) {
+      if (unit_)
+        throw std::invalid_argument(fmt::format(
+            "robot '{}' with a payload of {:.6g} kg: M(q) is not positive definite at q = [{}] (smallest eigenvalue "
+            "{:.6g}); the payload range [{:.6g}, {:.6g}] kg of the estimate is out of scale for this robot, or a "
+            "link mass, inertia or rotor inertia is missing or wrong",
+            truth_.description().name, payload_at_, fmt::join(q.data(), q.data() + q.size(), ", "), lambda,
+            payload().min, payload().max));
       throw std::invalid_argument(fmt::format(
           "robot '{}': M(q) is not positive definite at q = [{}] (smallest eigenvalue {:.6g}); a link mass, inertia "
           "or rotor inertia is missing or wrong",
           truth_.description().name, fmt::join(q.data(), q.data() + q.size(), ", "), lambda));
+    }
     return 1.0 / lambda;
   }
 
@@ -404,6 +415,7 @@ class Evaluator {
   std::optional<RobotModel> unit_, model_;
   std::optional<RobotWorkspace> unit_ws_, model_ws_;
   Matrix Munit_, work_;
+  double payload_at_ = 0.0;  // the payload of the last masses() call, for messages
 
  public:
   Vector g, ghat, c, chat;
@@ -840,6 +852,14 @@ BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& esti
   Evaluator eval(truth, estimate, options);
   Decoder decoder(truth, eval, options);
   const int n = eval.dof();
+  const int searched = (options.trajectory ? 1 : 2 * n) + (eval.has_payload() ? 1 : 0);
+  if (searched > SobolSequence::kMaxDimensions)
+    throw std::invalid_argument(fmt::format(
+        "the robot has {} joints: over the whole workspace the bound searches cover q and q' ({} values{}), and "
+        "dyra bounds handles at most {}; expected at most {} joints{}, or a task trajectory (--trajectory)",
+        n, 2 * n, eval.has_payload() ? " and the payload" : "", SobolSequence::kMaxDimensions,
+        (SobolSequence::kMaxDimensions - (eval.has_payload() ? 1 : 0)) / 2,
+        eval.has_payload() ? " with a payload range" : ""));
   BoundsSummary s;
   s.options = options;
   if (options.trajectory) {

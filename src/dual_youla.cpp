@@ -48,25 +48,21 @@ void DualYoulaModel::build() {
 
   double abscissa = 0.0;
   if (!is_hurwitz(nominal_loop_, kNominalStabilityMargin, &abscissa)) {
-    throw std::invalid_argument(
-        fmt::format("controller: K0 does not stabilize the nominal loop (closed-loop spectral abscissa {:.6g}; "
-                    "expected < 0)",
-                    abscissa));
+    throw std::invalid_argument(fmt::format("controller: K0 does not stabilize the nominal loop (closed loop: {})",
+                                            hurwitz_failure(nominal_loop_, kNominalStabilityMargin, abscissa)));
   }
   factor_a_ = p.A11 + p.B13 * gains_.FG;
   if (!is_hurwitz(factor_a_, kNominalStabilityMargin, &abscissa)) {
     throw std::invalid_argument(
-        fmt::format("controller.FG: A11 + B13 F_G is not stable (spectral abscissa {:.6g}); expected a "
-                    "stabilizing state feedback",
-                    abscissa));
+        fmt::format("controller.FG: A11 + B13 F_G is not stable ({}); expected a stabilizing state feedback",
+                    hurwitz_failure(factor_a_, kNominalStabilityMargin, abscissa)));
   }
   if (nk > 0) {
     const Matrix controller_factor = k.A + k.B * gains_.FK;
     if (!is_hurwitz(controller_factor, kNominalStabilityMargin, &abscissa)) {
       throw std::invalid_argument(
-          fmt::format("controller.FK: A_K + B_K F_K is not stable (spectral abscissa {:.6g}); expected a "
-                      "stabilizing feedback",
-                      abscissa));
+          fmt::format("controller.FK: A_K + B_K F_K is not stable ({}); expected a stabilizing feedback",
+                      hurwitz_failure(controller_factor, kNominalStabilityMargin, abscissa)));
     }
   }
 

@@ -129,9 +129,18 @@ SampleEvaluation check_sample(const DualYoulaModel& model, ConstMatrixRef delta,
     return result;
   }
   const Matrix& loop = ws.dual_youla.loop_block;
-  const double abscissa = ws.loop_eigen.compute(loop) ? ws.loop_eigen.eigenvalues().real().maxCoeff()
-                                                      : std::numeric_limits<double>::quiet_NaN();
+  const double abscissa = loop.allFinite() && ws.loop_eigen.compute(loop)
+                              ? ws.loop_eigen.eigenvalues().real().maxCoeff()
+                              : std::numeric_limits<double>::quiet_NaN();
   result.hinf.spectral_abscissa = abscissa;
+  if (std::isnan(abscissa)) {
+    // A_bar overflowed or its eigenvalues did not converge: stability is undecided. Not stable (the
+    // safe side for gamma_hat), but reported as a failure, not as a proof of instability.
+    result.settled = true;
+    result.hinf.status = HinfStatus::kFailed;
+    result.hinf.value = std::numeric_limits<double>::quiet_NaN();
+    return result;
+  }
   if (!(abscissa < -ws.hinf.options().stability_margin * loop.norm())) {
     result.settled = true;
     result.hinf.status = HinfStatus::kUnstable;
@@ -267,6 +276,7 @@ void process_sample(const DualYoulaModel& model, const DeltaSampler& sampler, co
   ++acc.checked;
   acc.add_abscissa(i, e.hinf.spectral_abscissa);
   if (!e.stable) {
+    if (e.hinf.status == HinfStatus::kFailed) ++acc.failed;
     ++acc.unstable;
     if (e.assembly == AssemblyStatus::kIllPosed) ++acc.ill_posed;
     acc.first_unstable = std::min(acc.first_unstable, i);

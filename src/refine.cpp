@@ -471,16 +471,16 @@ bool MarginOptions::IsValid(std::string* error) const {
     return false;
   };
   if (!std::isfinite(from)) return fail(fmt::format("from: expected a finite number, got {}", from));
-  if (!std::isnan(to) && !(to > from && std::isfinite(to)))
-    return fail(fmt::format("to: expected a finite number > from = {}, got {}", from, to));
+  if (to && !(*to > from && std::isfinite(*to)))
+    return fail(fmt::format("to: expected a finite number > from = {}, got {}", from, *to));
   if (!(relative_tolerance > 0.0 && relative_tolerance < 1.0))
     return fail(fmt::format("relative_tolerance: expected in (0, 1), got {}", relative_tolerance));
   if (screening_samples < 0) return fail(fmt::format("screening_samples: expected >= 0, got {}", screening_samples));
   if (starts < 1) return fail(fmt::format("starts: expected >= 1, got {}", starts));
   if (max_doublings < 1) return fail(fmt::format("max_doublings: expected >= 1, got {}", max_doublings));
   if (threads < 0) return fail(fmt::format("threads: expected >= 0, got {}", threads));
-  if (!std::isnan(initial) && !std::isfinite(initial))
-    return fail(fmt::format("initial: expected a finite number, got {}", initial));
+  if (initial && !std::isfinite(*initial))
+    return fail(fmt::format("initial: expected a finite number, got {}", *initial));
   return local.IsValid(error);
 }
 
@@ -641,14 +641,14 @@ MarginSummary find_stability_margin(const MarginProblemBuilder& build, const Mar
   } else {
     safe.push_back(lower);
     double upper = std::numeric_limits<double>::quiet_NaN();
-    if (!std::isnan(options.to)) {
-      if (examine(options.to)) {
-        upper = options.to;
+    if (options.to) {
+      if (examine(*options.to)) {
+        upper = *options.to;
       } else {
-        lower = options.to;
+        lower = *options.to;
       }
     } else {
-      double guess = options.initial > lower ? options.initial : (lower > 0.0 ? 2.0 * lower : 1.0);
+      double guess = options.initial && *options.initial > lower ? *options.initial : (lower > 0.0 ? 2.0 * lower : 1.0);
       for (int k = 0; k < options.max_doublings; ++k, guess *= 2.0) {
         if (examine(guess)) {
           upper = guess;

@@ -36,10 +36,29 @@ double gram_max_singular_value(const M& m) {
   Eigen::SelfAdjointEigenSolver<Gram> solver(gram, Eigen::EigenvaluesOnly);
   return std::sqrt(std::max(0.0, solver.eigenvalues().maxCoeff()));
 }
+
+// The Gram matrix squares the entries, so sigma_max outside about [1e-150, 1e150] over- or underflows
+// there: such a matrix is scaled by its largest entry first (a rare path, which may allocate).
+template <typename M, typename Unscaled>
+double range_safe(const M& m, double value, Unscaled unscaled) {
+  if (value >= 1e-150 && value <= 1e150) return value;
+  if (m.hasNaN()) return std::numeric_limits<double>::quiet_NaN();
+  const double scale = m.cwiseAbs().maxCoeff();
+  if (scale == 0.0 || std::isinf(scale)) return scale;
+  using Plain = typename M::PlainObject;
+  const Plain scaled = m / scale;
+  return scale * unscaled(scaled);
+}
 }  // namespace
 
-double max_singular_value(const Eigen::Ref<const ComplexMatrix>& m) { return gram_max_singular_value(m); }
-double max_singular_value(ConstMatrixRef m) { return gram_max_singular_value(m); }
+double max_singular_value(const Eigen::Ref<const ComplexMatrix>& m) {
+  auto unscaled = [](const auto& x) { return gram_max_singular_value(x); };
+  return range_safe(m, unscaled(m), unscaled);
+}
+double max_singular_value(ConstMatrixRef m) {
+  auto unscaled = [](const auto& x) { return gram_max_singular_value(x); };
+  return range_safe(m, unscaled(m), unscaled);
+}
 
 StateSpace::StateSpace(Matrix a, Matrix b, Matrix c, Matrix d)
     : A(std::move(a)), B(std::move(b)), C(std::move(c)), D(std::move(d)) {
@@ -123,8 +142,9 @@ void FrequencyResponse::reset(const StateSpace& sys) {
   gain_at_infinity_ = sys.D.isZero(0.0) ? 0.0 : dyra::max_singular_value(d_, gram_, gram_solver_);
 }
 
-double max_singular_value(const ComplexMatrix& m, ComplexMatrix& gram,
-                          Eigen::SelfAdjointEigenSolver<ComplexMatrix>& solver) {
+namespace {
+double unscaled_max_singular_value(const ComplexMatrix& m, ComplexMatrix& gram,
+                                   Eigen::SelfAdjointEigenSolver<ComplexMatrix>& solver) {
   if (m.size() == 0) return 0.0;
   if (m.cols() == 1) return m.col(0).norm();
   if (m.rows() == 1) return m.row(0).norm();
@@ -151,6 +171,13 @@ double max_singular_value(const ComplexMatrix& m, ComplexMatrix& gram,
   }
   solver.compute(gram, Eigen::EigenvaluesOnly);
   return std::sqrt(std::max(0.0, solver.eigenvalues().maxCoeff()));
+}
+}  // namespace
+
+double max_singular_value(const ComplexMatrix& m, ComplexMatrix& gram,
+                          Eigen::SelfAdjointEigenSolver<ComplexMatrix>& solver) {
+  return range_safe(m, unscaled_max_singular_value(m, gram, solver),
+                    [&](const ComplexMatrix& x) { return unscaled_max_singular_value(x, gram, solver); });
 }
 
 bool FrequencyResponse::evaluate(double omega, ComplexMatrix& out) {
@@ -207,5 +234,11 @@ bool is_hurwitz(ConstMatrixRef a, double relative_margin, double* abscissa) {
   if (abscissa) *abscissa = value;
   if (a.rows() == 0) return true;
   return value < -relative_margin * a.norm();
+}
+
+std::string hurwitz_failure(ConstMatrixRef a, double relative_margin, double abscissa) {
+  if (std::isnan(abscissa)) return "eigenvalues not computable (non-finite entries or no convergence)";
+  return fmt::format("spectral abscissa {:.6g}; expected < -{:g} ||A||_F = {:.6g}", abscissa, relative_margin,
+                     -relative_margin * a.norm());
 }
 }  // namespace dyra

@@ -87,8 +87,8 @@ bool YoulaParameter::IsValid(const DualYoulaModel& model, std::string* error) co
   } else {
     double abscissa = 0.0;
     if (!is_hurwitz(system.A, kNominalStabilityMargin, &abscissa))
-      return fail(
-          fmt::format("Q is not stable: spectral abscissa of A is {:.10g}; expected < 0 (continuous)", abscissa));
+      return fail(fmt::format("Q is not stable (continuous): {}",
+                              hurwitz_failure(system.A, kNominalStabilityMargin, abscissa)));
   }
   return true;
 }

@@ -25,6 +25,7 @@ set(DYRA_TESTS
   test_bounds
   test_allocation
   test_config
+  test_io_text
   test_sweep
   test_cli
   test_cli_simulate

@@ -262,6 +262,31 @@ TEST(Bounds, BadEstimatesAndOptionsAreRejected) {
   options = small_options();
   options.psi_joints = {5};
   EXPECT_THROW(compute_bounds(elbow, estimate_for("SID"), options), std::invalid_argument);
+  options.psi_joints = {0, 0};  // a joint listed twice would count its row twice
+  std::string error;
+  EXPECT_FALSE(options.IsValid(2, &error));
+  EXPECT_NE(error.find("psi_joints: joint 1 listed twice"), std::string::npos) << error;
+  // A payload range out of scale for the robot is named as such, with the payload it failed at.
+  Estimate heavy;
+  heavy.payload = PayloadRange{1.0, 0.0, 1e300};
+  try {
+    compute_bounds(elbow, heavy, small_options());
+    ADD_FAILURE() << "no error for a 1e300 kg payload";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("the payload range [0, 1e+300] kg of the estimate is out of scale"),
+              std::string::npos)
+        << e.what();
+  }
+  // Too many joints for the workspace searches: said in joints, not in Sobol dimensions.
+  RobotDescription nine = elbow;
+  while (nine.dof() < 9) nine.links.push_back(elbow.links[1]);
+  try {
+    compute_bounds(nine, estimate_for("SID"), small_options());
+    ADD_FAILURE() << "no error for 9 joints";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("the robot has 9 joints"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("at most 8 joints"), std::string::npos) << e.what();
+  }
   // A massless arm without rotor inertia has a singular M: named, not a silent infinity.
   try {
     compute_bounds(pendulum(0.0, 1.0, 0.0, 0.0), estimate_for("NID"), small_options());

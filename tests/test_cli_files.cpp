@@ -3,10 +3,14 @@
 // regular files (a directory, a FIFO or a device is refused at once, not read); a report that cannot
 // be written to stdout is a failure.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli_fixture.hpp"
 
@@ -226,6 +230,74 @@ TEST(CliHardening, HugeSpeedBoundsAreRefused) {
   const CliRun r = run("bounds --model " + source_path("models/elbow.toml") + " --estimate SID --vmax 1e300");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("at most 1e6 rad/s"), std::string::npos) << r.err;
+}
+
+TEST(CliHardening, InputsThatWouldBeSilentlyWrongAreErrors) {
+  const CliRun unknown = run("gama --config " + elbow());
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_NE(unknown.err.find("unknown command 'gama'; expected one of gamma, eval"), std::string::npos) << unknown.err;
+  const CliRun to_nan = run("margin --config " + elbow() + " --axis uncertainty.alpha_M --to nan");
+  EXPECT_EQ(to_nan.status, 2);
+  EXPECT_NE(to_nan.err.find("to: expected a finite number"), std::string::npos) << to_nan.err;
+  const CliRun twice =
+      run("bounds --model " + source_path("models/elbow.toml") + " --estimate SID --psi-joints 1,1 --points 16");
+  EXPECT_EQ(twice.status, 2);
+  EXPECT_NE(twice.err.find("joint 1 listed twice"), std::string::npos) << twice.err;
+  const CliRun newline =
+      run("gamma --config " + elbow() + " --samples 10 --set \"$(printf 'uncertainty.alpha_M=0.1\\nx=1')\"");
+  EXPECT_EQ(newline.status, 2);
+  EXPECT_NE(newline.err.find("control character"), std::string::npos) << newline.err;
+}
+
+TEST(CliHardening, AnOverflowingDeltaIsAFailureNotAVerdict) {
+  // The witness of a short run, scaled until A_bar overflows: undecided, so exit 1 and no "unstable".
+  const std::string witness = (scratch_dir() / "witness.txt").string();
+  std::filesystem::remove(witness);
+  ASSERT_EQ(run("gamma --config " + elbow() + " --samples 50 --worst-delta " + witness).status, 0);
+  std::ifstream in(witness);
+  std::string line, scaled;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream fields(line);
+    for (std::string field; std::getline(fields, field, ',');)
+      scaled += fmt::format("{:.17g} ", std::stod(field) * 1e307);
+    scaled += "\n";
+  }
+  const std::string huge = write("huge_delta.txt", scaled);
+  const CliRun r = run("eval --config " + elbow() + " --delta " + huge + " --json");
+  EXPECT_EQ(r.status, 1) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "failed");
+  EXPECT_TRUE(j["block_norms"][0].is_number()) << r.out;  // finite norms although their squares overflow
+  EXPECT_NE(r.err.find("could not be evaluated"), std::string::npos) << r.err;
+}
+
+TEST(CliHardening, AHeatmapOfOneFiniteValueIsDrawn) {
+  const std::string cfg = write("one_cell.toml", R"([model]
+name = "AID"
+dof = 2
+[uncertainty]
+alpha_M = 0.2523
+alpha_Psi = 9.092
+[controller]
+Kp = 1000.0
+Kd = 63.3
+[sampling]
+samples = 200
+[[sweep.axis]]
+key = "uncertainty.alpha_M"
+values = [0.1]
+[[sweep.axis]]
+key = "uncertainty.alpha_Psi"
+values = [5.0]
+)");
+  const std::string csv = (scratch_dir() / "one_cell.csv").string(), png = csv + ".png";
+  std::filesystem::remove(csv);
+  std::filesystem::remove(png);
+  ASSERT_EQ(run("sweep --config " + cfg + " --out " + csv + " --quiet").status, 0);
+  const CliRun r = run("plot " + csv + " --out " + png);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(png));
 }
 
 }  // namespace

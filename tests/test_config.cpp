@@ -128,6 +128,9 @@ TEST(Config, BadOverrideSyntaxIsAnError) {
   EXPECT_NE(error_of(kElbow, {"alpha_M=1"}).find("TABLE.KEY"), std::string::npos);
   EXPECT_NE(error_of(kElbow, {"uncertainty.alpha_M"}).find("KEY=VALUE"), std::string::npos);
   EXPECT_NE(error_of(kElbow, {"uncertainty.alpha=1"}).find("unknown key"), std::string::npos);
+  // A value is one line: a newline would smuggle in (or silently drop) a second assignment.
+  EXPECT_NE(error_of(kElbow, {"uncertainty.alpha_M=0.1\nalpha_Psi=99"}).find("control character"), std::string::npos);
+  EXPECT_NE(error_of(kElbow, {"controller.Kp=1\t"}).find("control character"), std::string::npos);
 }
 
 TEST(Config, DestabilizingControllerIsAConfigErrorOnBuild) {

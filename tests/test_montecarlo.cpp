@@ -139,6 +139,29 @@ TEST(MonteCarlo, WorstDeltaReproducesGammaHat) {
   EXPECT_LE(norms.psi, c.bounds.alpha_Psi * (1 + 1e-14));
 }
 
+TEST(MonteCarlo, AnOverflowingLoopIsAFailureNotAnInstability) {
+  const Config c = elbow("aid");
+  const DualYoulaModel model = c.make_model();
+  MonteCarloOptions o = c.monte_carlo;
+  o.samples = 200;
+  const MonteCarloSummary s = run_monte_carlo(model, c.bounds, o);
+  SampleWorkspace ws(model, o.hinf);
+  for (double scale : {1e300, 1e307}) {
+    const Matrix huge = s.worst_delta * scale;
+    const SampleEvaluation e = evaluate_sample(model, huge, ws);
+    EXPECT_FALSE(e.stable);
+    EXPECT_TRUE(e.settled);
+    if (ws.dual_youla.loop_block.allFinite()) {
+      EXPECT_EQ(e.hinf.status, HinfStatus::kUnstable) << scale;  // a finite A_bar with Re(lambda) ~ 1e301
+      EXPECT_GT(e.hinf.spectral_abscissa, 0.0);
+    } else {
+      EXPECT_EQ(e.hinf.status, HinfStatus::kFailed) << scale;
+      EXPECT_TRUE(std::isnan(e.hinf.spectral_abscissa));
+    }
+  }
+  EXPECT_FALSE(ws.dual_youla.loop_block.allFinite());  // 1e307 overflows: the case under test happened
+}
+
 TEST(MonteCarlo, GammaGrowsWithTheBoundsUnderCommonRandomNumbers) {
   // Same unit samples scaled up: the AID estimate at doubled bounds cannot be smaller on this grid.
   const Config small = elbow("aid");

@@ -482,6 +482,59 @@ TEST(Robot, UrdfGraphsMustBeBoundedTrees) {
   EXPECT_NEAR(file.robot.links[0].inertial.mass, 5000.0, 1e-9);
 }
 
+TEST(Robot, UrdfInertialsThatUrdfdomCouldNotReadAreErrorsNotZeros) {
+  // urdfdom logs these and carries on with a zero mass or inertia; dyra must not.
+  auto message = [](const std::string& inertial) {
+    const std::string text = urdf_robot("<link name=\"base\"/>\n<link name=\"arm\">" + inertial + "</link>\n" +
+                                        urdf_joint("j", "base", "arm", false));
+    try {
+      parse_robot_urdf(text, "mem.urdf");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string inertia = R"(<inertia ixx="0.1" iyy="0.2" izz="0.3" ixy="0" ixz="0" iyz="0"/>)";
+  ASSERT_EQ(message("<inertial><mass value=\"2\"/>" + inertia + "</inertial>"), "no error");
+  for (const auto& [inertial, expected] : std::vector<std::pair<std::string, std::string>>{
+           {R"(<inertial><mass value="2"/><inertia ixx="nan" iyy="0.2" izz="0.3" ixy="0" ixz="0" iyz="0"/></inertial>)",
+            "ixx is not a valid double"},
+           {R"(<inertial><mass value="2"/><inertia ixx="abc" iyy="0.2" izz="0.3" ixy="0" ixz="0" iyz="0"/></inertial>)",
+            "ixx is not a valid double"},
+           {R"(<inertial><mass value="2"/><inertia iyy="0.2" izz="0.3" ixy="0" ixz="0" iyz="0"/></inertial>)",
+            "missing ixx"},
+           {R"(<inertial><mass value="2"/></inertial>)", "must have inertia element"},
+           {"<inertial>" + inertia + "</inertial>", "must have a mass element"},
+           {"<inertial><mass value=\"nan\"/>" + inertia + "</inertial>", "mass [nan] is not a float"},
+           {"<inertial><origin xyz=\"abc 0 0\"/><mass value=\"2\"/>" + inertia + "</inertial>", "[abc]"}}) {
+    const std::string m = message(inertial);
+    EXPECT_NE(m.find("mem.urdf: the URDF has errors"), std::string::npos) << inertial << "\n" << m;
+    EXPECT_NE(m.find(expected), std::string::npos) << inertial << "\n" << m;
+  }
+}
+
+TEST(Robot, UrdfEntitiesAndXacroAreNamed) {
+  const std::string plain = urdf_robot(urdf_link("a") + urdf_link("b") + urdf_joint("j", "a", "b", false));
+  std::string entities = plain;
+  entities.insert(entities.find("<robot"), "<!DOCTYPE robot [ <!ENTITY m \"1\"> ]>\n");
+  try {
+    parse_robot_urdf(entities, "e.urdf");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("<!ENTITY> declaration"), std::string::npos) << e.what();
+  }
+  std::string xacro = plain;
+  xacro.replace(xacro.find("<robot name=\"r\">"), 16,
+                "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">");
+  xacro.replace(xacro.find("<mass value=\"1\"/>"), 18, "<mass value=\"${m}\"/>");
+  try {
+    parse_robot_urdf(xacro, "x.urdf");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("xacro file"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Robot, CombineInertialsIsTheParallelAxisTheorem) {
   LinkInertial a, b;
   a.mass = 2.0;

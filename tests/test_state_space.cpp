@@ -2,6 +2,7 @@
 
 #include <Eigen/SVD>
 #include <algorithm>
+#include <limits>
 #include <random>
 
 #include "dyra/state_space.hpp"
@@ -57,6 +58,41 @@ TEST(StateSpace, MaxSingularValueMatchesSvd) {
       Eigen::JacobiSVD<ComplexMatrix> svd(m);
       EXPECT_TRUE(testing::RelativeNear(max_singular_value(m), svd.singularValues()(0), 1e-13));
     }
+}
+
+TEST(StateSpace, MaxSingularValueSurvivesEntriesWhoseSquaresOverflowOrUnderflow) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal;
+  for (Index r : {1, 2, 3, 6})
+    for (Index c : {2, 3, 5}) {
+      Matrix m(r, c);
+      for (Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
+      const double unit = Eigen::JacobiSVD<Matrix>(m).singularValues()(0);
+      for (double scale : {1e-200, 1e-160, 1e160, 1e200, 1e300}) {
+        const Matrix scaled = m * scale;
+        EXPECT_TRUE(testing::RelativeNear(max_singular_value(scaled), unit * scale, 1e-13)) << r << "x" << c << scale;
+        const ComplexMatrix complex = scaled.cast<Complex>();
+        ComplexMatrix gram;
+        Eigen::SelfAdjointEigenSolver<ComplexMatrix> solver;
+        EXPECT_TRUE(testing::RelativeNear(max_singular_value(complex, gram, solver), unit * scale, 1e-13));
+      }
+    }
+  Matrix bad = Matrix::Ones(3, 3);
+  bad(1, 1) = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(std::isinf(max_singular_value(bad)));
+  bad(1, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(std::isnan(max_singular_value(bad)));
+  EXPECT_EQ(max_singular_value(Matrix(Matrix::Zero(3, 3))), 0.0);
+}
+
+TEST(StateSpace, HurwitzFailureStatesTheRelativeBar) {
+  Matrix a = Matrix::Zero(2, 2);
+  a(0, 0) = -31.65;
+  a(1, 1) = -1e14;
+  double abscissa = 0.0;
+  ASSERT_FALSE(is_hurwitz(a, 1e-10, &abscissa));
+  const std::string message = hurwitz_failure(a, 1e-10, abscissa);
+  EXPECT_NE(message.find("-31.65; expected < -1e-10 ||A||_F = -10000"), std::string::npos) << message;
 }
 
 TEST(StateSpace, HurwitzMarginIsRelative) {

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -148,11 +149,11 @@ using MarginProblemBuilder = std::function<AnalysisPoint(double value)>;
 
 struct MarginOptions {
   double from = 0.0;
-  double to = std::numeric_limits<double>::quiet_NaN();       // NaN: bracket by doubling
-  double initial = std::numeric_limits<double>::quiet_NaN();  // first value doubled (NaN: 2 from, or 1)
-  double relative_tolerance = 1e-4;                           // stop when upper - lower <= relative_tolerance * upper
-  int screening_samples = 2000;  // uniform samples whose largest abscissae start each search
-  int starts = 32;               // 6 missed the P560 worst case for some seeds; 32 found it for all
+  std::optional<double> to;          // unset: bracket by doubling
+  std::optional<double> initial;     // first value doubled (unset: 2 from, or 1)
+  double relative_tolerance = 1e-4;  // stop when upper - lower <= relative_tolerance * upper
+  int screening_samples = 2000;      // uniform samples whose largest abscissae start each search
+  int starts = 32;                   // 6 missed the P560 worst case for some seeds; 32 found it for all
   int max_doublings = 40;
   std::uint64_t seed = 1;
   int threads = 0;

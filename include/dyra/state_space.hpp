@@ -2,6 +2,7 @@
 // Continuous-time state-space systems G(s) = C (sI - A)^-1 B + D and their frequency response.
 
 #include <Eigen/Eigenvalues>
+#include <string>
 
 #include "dyra/fwd.hpp"
 
@@ -111,4 +112,7 @@ namespace dyra {
 // Hurwitz test with a relative margin: every eigenvalue has Re(lambda) < -margin * ||A||_F.
 // The margin keeps poles that rounding could move across the axis out of the "stable" set.
 bool is_hurwitz(ConstMatrixRef a, double relative_margin, double* abscissa = nullptr);
+// What a failed is_hurwitz test found and required, for messages: "spectral abscissa X; expected
+// < -margin ||A||_F = T" (T, not 0, is the bar: a loop with ||A|| = 1e12 needs Re(lambda) < -100).
+std::string hurwitz_failure(ConstMatrixRef a, double relative_margin, double abscissa);
 }  // namespace dyra

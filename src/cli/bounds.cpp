@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -34,6 +35,8 @@ std::vector<int> parse_joints(const std::string& option, const std::string& text
       throw ConfigError(fmt::format("{} '{}': '{}' is not a joint number", option, text, part));
     }
     if (j < 1 || j > dof) throw ConfigError(fmt::format("{} '{}': joint {} outside 1..{}", option, text, j, dof));
+    if (std::find(joints.begin(), joints.end(), j - 1) != joints.end())
+      throw ConfigError(fmt::format("{} '{}': joint {} listed twice", option, text, j));
     joints.push_back(j - 1);
   }
   return joints;
@@ -182,7 +185,7 @@ int run_bounds(const BoundsCliOptions& cli) {
   try {
     s = compute_bounds(truth, estimate, options);
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(fmt::format("{}: {}", cli.model, e.what()));
+    throw ConfigError(fmt::format("{} (--estimate '{}'): {}", cli.model, estimate.spec, e.what()));
   }
   const bool payload = estimate.payload.has_value();
   // A bound that is not a finite number is never reported as a result or written into a config.

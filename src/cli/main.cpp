@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -96,7 +97,11 @@ int run_gamma(const CommonOptions& common, const GammaOptions& options) {
         "1 - delta)\n",
         s.q_bound);
   }
-  if (s.failed > 0) fmt::print("  warning       {} norms did not converge; their lower bounds were used\n", s.failed);
+  if (s.failed > 0)
+    fmt::print(
+        "  warning       {} samples not fully evaluated (a norm that did not converge: its lower bound was used; "
+        "or A_bar not finite: stability undecided, counted unstable)\n",
+        s.failed);
   fmt::print("  time          {:.3f} s\n", s.seconds);
   return 0;
 }
@@ -112,12 +117,13 @@ int run_eval(const CommonOptions& common, const std::string& delta_path) {
   const double slack = 1e-12;
   const bool within =
       norms.m <= config.bounds.alpha_M * (1 + slack) && norms.psi <= config.bounds.alpha_Psi * (1 + slack);
+  const bool undecided = e.hinf.status == dyra::HinfStatus::kFailed;  // a failure, not a verdict (exit 1)
   if (common.json) {
     json j;
     j["config"] = config.path;
     j["config_hash"] = config.hash;
     j["delta_file"] = delta_path;
-    j["hinf"] = json_number(e.stable ? e.hinf.value : std::numeric_limits<double>::infinity());
+    j["hinf"] = json_number(e.stable || undecided ? e.hinf.value : std::numeric_limits<double>::infinity());
     j["peak_frequency"] = json_number(e.stable ? e.hinf.peak_frequency : std::nan(""));
     j["stable"] = e.stable;
     j["well_posed"] = e.assembly == dyra::AssemblyStatus::kOk;
@@ -131,7 +137,9 @@ int run_eval(const CommonOptions& common, const std::string& delta_path) {
     fmt::print("dyra eval  {}  Delta from {}\n", label(config), delta_path);
     fmt::print("  block norms   ||Delta_M|| = {:.10g} (bound {}), ||Delta_Psi|| = {:.10g} (bound {}){}\n", norms.m,
                config.bounds.alpha_M, norms.psi, config.bounds.alpha_Psi, within ? "" : "  OUTSIDE the bounds");
-    if (!e.stable) {
+    if (undecided) {
+      fmt::print("  S(Delta)      not evaluated: A_bar is not finite (overflow) or its eigenvalues did not converge\n");
+    } else if (!e.stable) {
       fmt::print("  S(Delta)      unstable{} (spectral abscissa {})\n",
                  e.assembly == dyra::AssemblyStatus::kIllPosed ? ", loop not well posed" : "",
                  format_number(e.hinf.spectral_abscissa));
@@ -140,6 +148,10 @@ int run_eval(const CommonOptions& common, const std::string& delta_path) {
     }
   }
   if (!within) std::fprintf(stderr, "dyra eval: warning: %s lies outside the configured bounds\n", delta_path.c_str());
+  if (undecided) {
+    std::fprintf(stderr, "dyra eval: error: S(Delta) could not be evaluated for %s\n", delta_path.c_str());
+    return 1;
+  }
   return 0;
 }
 
@@ -519,6 +531,16 @@ int main(int argc, char** argv) {
   bool plot_force = false;
   plot->add_flag("--force", plot_force, "replace an existing PNG");
 
+  // CLI11 reports a misspelt command as a missing one; name it and the commands that exist.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+      std::fprintf(stderr, "dyra: error: unknown command '%s'; expected one of %s\n", argv[1],
+                   fmt::format("{}", fmt::join(names, ", ")).c_str());
+      return kExitUsage;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

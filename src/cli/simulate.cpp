@@ -25,13 +25,10 @@ namespace {
 Vector parse_list(const std::string& option, const std::string& text, int size) {
   std::vector<double> values;
   for (const std::string& part : split_text(text, ',')) {
-    try {
-      std::size_t used = 0;
-      values.push_back(std::stod(part, &used));
-      if (used != part.size() || !std::isfinite(values.back())) throw std::invalid_argument("bad");
-    } catch (const std::exception&) {
+    double v = 0.0;
+    if (!parse_number(part, &v) || !std::isfinite(v))
       throw ConfigError(fmt::format("{} '{}': '{}' is not a finite number", option, text, part));
-    }
+    values.push_back(v);
   }
   if (static_cast<int>(values.size()) != size)
     throw ConfigError(

@@ -178,7 +178,7 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
     json j = provenance_json(base);
     j["axis"] = cli.axis;
     j["from"] = options.from;
-    j["to"] = json_number(options.to);
+    j["to"] = options.to ? json(*options.to) : json(nullptr);
     j["status"] = to_string(m.status);
     j["lower"] = json_number(m.lower);
     j["upper"] = json_number(m.upper);

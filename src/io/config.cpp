@@ -230,6 +230,10 @@ std::uint64_t fnv1a(const std::string& text) {
 
 void apply_override(toml::table& root, const std::string& assignment, const std::string& origin,
                     std::set<std::string>& overridden) {
+  for (const char ch : assignment)
+    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f)
+      throw ConfigError(fmt::format("--set '{}': a control character (code {}); expected one line KEY=VALUE",
+                                    printable(assignment), static_cast<int>(static_cast<unsigned char>(ch))));
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw ConfigError(fmt::format("--set '{}': expected KEY=VALUE, e.g. uncertainty.alpha_M=0.5", assignment));
@@ -245,6 +249,7 @@ void apply_override(toml::table& root, const std::string& assignment, const std:
   toml::table parsed;
   try {
     parsed = toml::parse("value = " + text);
+    if (parsed.size() != 1) throw ConfigError(fmt::format("--set '{}': expected one value after '='", assignment));
   } catch (const toml::parse_error&) {
     parsed = toml::table{};
     parsed.insert("value", text);  // a bare word: the string itself
@@ -503,7 +508,7 @@ Config parse_config(const std::string& text, const std::string& origin, const st
 }
 
 Config load_config(const std::string& path, const std::vector<std::string>& overrides) {
-  return parse_config(read_input_file(path, "config file"), path, overrides);
+  return parse_config(read_text_file(path, "config file"), path, overrides);
 }
 
 }  // namespace dyra

@@ -5,11 +5,13 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 namespace dyra {
@@ -48,6 +50,22 @@ std::string format_number(double value) {
   if (std::isnan(value)) return "nan";
   if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
   return fmt::format("{}", value);
+}
+
+bool parse_number(std::string_view text, double* value) {
+  if (text == "inf") return *value = std::numeric_limits<double>::infinity(), true;
+  if (text == "-inf") return *value = -std::numeric_limits<double>::infinity(), true;
+  if (text == "nan") return *value = std::numeric_limits<double>::quiet_NaN(), true;
+  if (text.empty() || std::isspace(static_cast<unsigned char>(text.front()))) return false;
+  const std::string copy(text);  // strtod needs the terminating NUL; an embedded one fails the end check
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(copy.c_str(), &end);
+  if (end != copy.c_str() + copy.size()) return false;
+  if (std::isnan(v) || std::isinf(v)) return false;  // "nan(...)", "infinity", 1e400: not written by dyra
+  if (errno == ERANGE && std::abs(v) > std::numeric_limits<double>::min()) return false;
+  *value = v;  // ERANGE below DBL_MIN is an underflow to a subnormal or zero, a number all the same
+  return true;
 }
 
 std::vector<std::string> split_text(const std::string& text, char separator) {

@@ -15,8 +15,9 @@
 
 namespace dyra {
 
-Matrix read_delta_file(const std::string& path, const UncertaintyStructure& structure) {
-  std::istringstream in(read_input_file(path, "Delta file"));
+Matrix parse_delta_text(const std::string& text, const std::string& origin, const UncertaintyStructure& structure) {
+  if (text.find('\0') != std::string::npos) throw ConfigError(fmt::format("{}: a NUL byte; expected text", origin));
+  std::istringstream in(text);
   std::vector<std::vector<double>> rows;
   std::string line;
   int line_number = 0;
@@ -29,23 +30,20 @@ Matrix read_delta_file(const std::string& path, const UncertaintyStructure& stru
     std::vector<double> row;
     std::string token;
     while (fields >> token) {
-      errno = 0;
-      char* end = nullptr;
-      const double v = std::strtod(token.c_str(), &end);
-      if (end == token.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
-        throw ConfigError(fmt::format("{}:{}: '{}' is not a finite number", path, line_number, token));
-      }
+      double v = 0.0;
+      if (!parse_number(token, &v) || !std::isfinite(v))
+        throw ConfigError(fmt::format("{}:{}: '{}' is not a finite number", origin, line_number, printable(token)));
       row.push_back(v);
     }
     if (row.empty()) continue;
     if (static_cast<Index>(row.size()) != structure.cols()) {
-      throw ConfigError(fmt::format("{}:{}: expected {} numbers per row (u 1..n, z_f, [q], selected q'), got {}", path,
-                                    line_number, structure.cols(), row.size()));
+      throw ConfigError(fmt::format("{}:{}: expected {} numbers per row (u 1..n, z_f, [q], selected q'), got {}",
+                                    origin, line_number, structure.cols(), row.size()));
     }
     rows.push_back(std::move(row));
   }
   if (static_cast<Index>(rows.size()) != structure.rows()) {
-    throw ConfigError(fmt::format("{}: expected {} rows (w_M 1..n, then w_Psi per selected joint), got {}", path,
+    throw ConfigError(fmt::format("{}: expected {} rows (w_M 1..n, then w_Psi per selected joint), got {}", origin,
                                   structure.rows(), rows.size()));
   }
   Matrix delta(structure.rows(), structure.cols());
@@ -54,9 +52,13 @@ Matrix read_delta_file(const std::string& path, const UncertaintyStructure& stru
   try {
     check_block_diagonal(structure, delta);
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(fmt::format("{}: {}", path, e.what()));
+    throw ConfigError(fmt::format("{}: {}", origin, e.what()));
   }
   return delta;
+}
+
+Matrix read_delta_file(const std::string& path, const UncertaintyStructure& structure) {
+  return parse_delta_text(read_text_file(path, "Delta file"), path, structure);
 }
 
 void write_delta_file(const std::string& path, ConstMatrixRef delta, const std::string& comment) {

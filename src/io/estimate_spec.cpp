@@ -12,13 +12,9 @@ namespace dyra {
 
 namespace {
 
-double parse_number(const std::string& spec, const std::string& key, const std::string& text) {
-  try {
-    std::size_t used = 0;
-    const double value = std::stod(text, &used);
-    if (used == text.size() && std::isfinite(value)) return value;
-  } catch (const std::exception&) {
-  }
+double spec_number(const std::string& spec, const std::string& key, const std::string& text) {
+  double value = 0.0;
+  if (dyra::parse_number(text, &value) && std::isfinite(value)) return value;
   throw ConfigError(fmt::format("--estimate '{}': {} = '{}': expected a number", spec, key, text));
 }
 
@@ -50,13 +46,13 @@ Estimate parse_estimate(const std::string& spec, const RobotFile& robot) {
         throw ConfigError(fmt::format("--estimate '{}': '{}': expected KEY=VALUE", spec, item));
       const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
       if (key == "nominal")
-        range.nominal = parse_number(spec, key, value);
+        range.nominal = spec_number(spec, key, value);
       else if (key == "min")
-        range.min = parse_number(spec, key, value);
+        range.min = spec_number(spec, key, value);
       else if (key == "max")
-        range.max = parse_number(spec, key, value);
+        range.max = spec_number(spec, key, value);
       else if (key == "offset")
-        range.offset = Eigen::Vector3d(0.0, 0.0, parse_number(spec, key, value));
+        range.offset = Eigen::Vector3d(0.0, 0.0, spec_number(spec, key, value));
       else
         throw ConfigError(
             fmt::format("--estimate '{}': unknown key '{}'; expected nominal, min, max or offset", spec, key));
@@ -77,7 +73,7 @@ Estimate parse_estimate(const std::string& spec, const RobotFile& robot) {
                         e.loop == InnerLoop::kSID || e.loop == InnerLoop::kDS ? " or with diag=d1,d2,..." : ""));
       const auto parts = split_text(rest.substr(5), ',');
       e.diagonal.resize(static_cast<Index>(parts.size()));
-      for (std::size_t i = 0; i < parts.size(); ++i) e.diagonal(i) = parse_number(spec, "diag", parts[i]);
+      for (std::size_t i = 0; i < parts.size(); ++i) e.diagonal(i) = spec_number(spec, "diag", parts[i]);
     }
   } else if (is_file_spec(spec)) {
     e.loop = InnerLoop::kAID;

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -83,7 +84,13 @@ void run_gnuplot(const std::string& script, const std::filesystem::path& dir, co
     std::filesystem::remove(tmp_png);
     if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
       throw std::runtime_error("plot: gnuplot not found; install gnuplot-nox (./run.sh does)");
-    throw std::runtime_error(fmt::format("plot: gnuplot failed: {}", err));
+    while (!err.empty() && std::isspace(static_cast<unsigned char>(err.back()))) err.pop_back();
+    const std::string how = WIFEXITED(status)     ? fmt::format("exit status {}", WEXITSTATUS(status))
+                            : WIFSIGNALED(status) ? fmt::format("killed by signal {}", WTERMSIG(status))
+                                                  : fmt::format("status {}", status);
+    throw std::runtime_error(fmt::format("plot: gnuplot failed ({}{}): {}", how,
+                                         status == 0 ? ", but wrote no PNG" : "",
+                                         err.empty() ? std::string("no message on its standard error") : err));
   }
   std::filesystem::rename(tmp_png, png);
 }
@@ -110,6 +117,7 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
   for (double g : t.gamma_hat)
     if (std::isfinite(g) && g > 0) lo = std::min(lo, g), hi = std::max(hi, g);
   if (!(hi > 0)) lo = 1e-3, hi = 1.0;
+  if (!(hi > lo)) lo /= 2.0, hi *= 2.0;  // one finite value: gnuplot refuses an empty colour range
   const std::string title = escape_enhanced(options.title.empty() ? t.title : options.title);
   const std::string tmp_png = png + fmt::format(".tmp.{}", ::getpid());
   std::string script = fmt::format(

@@ -48,7 +48,7 @@ QFile parse_q_file(const std::string& text, const std::string& origin, const Dua
 }
 
 QFile load_q_file(const std::string& path, const DualYoulaModel& model) {
-  return parse_q_file(read_input_file(path, "Q file"), path, model);
+  return parse_q_file(read_text_file(path, "Q file"), path, model);
 }
 
 namespace {

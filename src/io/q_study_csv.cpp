@@ -13,19 +13,6 @@ namespace dyra {
 
 namespace {
 
-bool parse_double(const std::string& text, double* out) {
-  if (text == "inf") return *out = std::numeric_limits<double>::infinity(), true;
-  if (text == "-inf") return *out = -std::numeric_limits<double>::infinity(), true;
-  if (text == "nan") return *out = std::numeric_limits<double>::quiet_NaN(), true;
-  try {
-    std::size_t used = 0;
-    *out = std::stod(text, &used);
-    return used == text.size();
-  } catch (const std::exception&) {
-    return false;
-  }
-}
-
 bool parse_verdict(const std::string& text, SimulationVerdict* out) {
   for (SimulationVerdict v : {SimulationVerdict::kStable, SimulationVerdict::kDiverged,
                               SimulationVerdict::kLeftJointLimits, SimulationVerdict::kIntegrationFailed})
@@ -57,7 +44,7 @@ Field integer_field(const char* name, T QStudyRun::*member, long offset = 0) {
 
 Field real_field(const char* name, double QStudyRun::*member) {
   return {name, [=](const QStudyRun& r, double) { return format_number(r.*member); },
-          [=](const std::string& text, QStudyRun& r) { return parse_double(text, &(r.*member)); }};
+          [=](const std::string& text, QStudyRun& r) { return parse_number(text, &(r.*member)); }};
 }
 
 Field verdict_field(const char* name, SimulationVerdict QStudyRun::*member) {

@@ -20,7 +20,7 @@ namespace dyra {
 
 namespace {
 
-std::string read_text(const std::string& path) { return read_input_file(path, "robot model or trajectory file"); }
+std::string read_text(const std::string& path) { return read_text_file(path, "robot model or trajectory file"); }
 
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
@@ -324,6 +324,11 @@ class CollectMessages : public console_bridge::OutputHandler {
 
 // urdfdom rejects a joint type it does not know without saying which link; find it ourselves.
 std::string diagnose_urdf(const std::string& text, const std::string& messages) {
+  if (text.find("<!ENTITY") != std::string::npos || text.find("<!DOCTYPE") != std::string::npos)
+    return "the URDF has a <!DOCTYPE> or <!ENTITY> declaration, which URDF readers do not expand; expected plain "
+           "XML (expand the entities first)";
+  if (text.find("xmlns:xacro") != std::string::npos || text.find("<xacro:") != std::string::npos)
+    return "this is a xacro file, not a URDF; expected its expansion (xacro FILE > robot.urdf)";
   static const std::set<std::string> known = {"revolute", "continuous", "prismatic", "floating", "planar", "fixed"};
   const std::regex joint_re(R"(<joint\b([^>]*)>([\s\S]*?)</joint>)");
   const std::regex name_re(R"(\bname\s*=\s*["']([^"']*)["'])");
@@ -356,8 +361,9 @@ toml::table parse_toml(const std::string& path, const std::string& text) {
 
 }  // namespace
 
-RobotFile load_robot_toml(const std::string& path) {
-  const std::string text = read_text(path);
+RobotFile load_robot_toml(const std::string& path) { return parse_robot_toml(read_text(path), path); }
+
+RobotFile parse_robot_toml(const std::string& text, const std::string& path) {
   toml::table root = parse_toml(path, text);
   for (const auto& [key, node] : root)
     if (key.str() != "robot" && key.str() != "link" && key.str() != "payload")
@@ -403,8 +409,9 @@ RobotFile load_robot_toml(const std::string& path) {
   return file;
 }
 
-RobotFile load_robot_urdf(const std::string& path) {
-  const std::string text = read_text(path);
+RobotFile load_robot_urdf(const std::string& path) { return parse_robot_urdf(read_text(path), path); }
+
+RobotFile parse_robot_urdf(const std::string& text, const std::string& path) {
   // urdfdom builds (and frees) the link tree recursively: bound its size before it sees the text.
   std::size_t link_elements = 0;
   for (std::size_t at = text.find("<link"); at != std::string::npos; at = text.find("<link", at + 5)) ++link_elements;
@@ -420,6 +427,13 @@ RobotFile load_robot_urdf(const std::string& path) {
   }
   if (!model || !model->getRoot()) throw ConfigError(fmt::format("{}: {}", path, diagnose_urdf(text, messages)));
   try {
+    // urdfdom logs some errors and carries on: a bad <inertia> value or a missing <mass> becomes 0.
+    if (!messages.empty()) {
+      const bool xacro = text.find("xmlns:xacro") != std::string::npos || text.find("<xacro:") != std::string::npos;
+      throw ConfigError(fmt::format(
+          "{}: {}", path,
+          xacro ? diagnose_urdf(text, messages) : fmt::format("the URDF has errors (urdfdom: {})", messages)));
+    }
     validate_urdf_graph(path, *model);
   } catch (const ConfigError&) {
     // urdfdom links children by shared_ptr: a cycle in a rejected graph would keep its links alive.
@@ -516,7 +530,10 @@ RobotFile load_robot_file(const std::string& path) {
 }
 
 SinusoidTrajectory load_trajectory_toml(const std::string& path, int dof) {
-  const std::string text = read_text(path);
+  return parse_trajectory_toml(read_text(path), path, dof);
+}
+
+SinusoidTrajectory parse_trajectory_toml(const std::string& text, const std::string& path, int dof) {
   toml::table root = parse_toml(path, text);
   const toml::table* table = root["trajectory"].as_table();
   if (!table) throw ConfigError(fmt::format("{}: no [trajectory] table", path));

@@ -13,7 +13,7 @@ namespace dyra {
 
 StudyFile load_study_file(const std::string& path) {
   StudyFile f;
-  f.text = read_input_file(path, "study config");
+  f.text = read_text_file(path, "study config");
   f.hash = fnv1a_hex(f.text);
   TomlReader r(f.text, path);
   r.check_keys({"study.name",

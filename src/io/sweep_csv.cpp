@@ -30,20 +30,6 @@ std::vector<std::string> split(const std::string& line, char sep) {
   return out;
 }
 
-bool parse_double(const std::string& text, double* value) {
-  if (text == "inf") {
-    *value = std::numeric_limits<double>::infinity();
-    return true;
-  }
-  if (text == "nan") {
-    *value = std::numeric_limits<double>::quiet_NaN();
-    return true;
-  }
-  char* end = nullptr;
-  errno = 0;
-  *value = std::strtod(text.c_str(), &end);
-  return !text.empty() && end && *end == '\0' && errno != ERANGE;
-}
 }  // namespace
 
 std::string sweep_csv_header(const Config& c) {
@@ -142,7 +128,7 @@ SweepCsvState read_sweep_csv(const std::string& path, const Config& config) {
         throw damaged(fmt::format("{} fields, expected {} ('{}')", fields.size(), expected, line.substr(0, 80)));
       std::vector<double> values(fields.size());
       for (std::size_t k = 0; k < fields.size(); ++k)
-        if (!parse_double(fields[k], &values[k]))
+        if (!parse_number(fields[k], &values[k]))
           throw damaged(fmt::format("field {} = '{}' is not a number", k + 1, fields[k]));
       const double index = values[0];
       if (!(index >= 0 && index < static_cast<double>(state.done.size()) && index == std::floor(index)))
@@ -234,21 +220,21 @@ SweepTable read_sweep_table(const std::string& path) {
     if (fields.size() != header.size()) continue;  // a partial row of an interrupted run
     std::vector<double> coords(table.axis_names.size());
     bool ok = true;
-    for (std::size_t k = 0; k < coords.size(); ++k) ok = ok && parse_double(fields[1 + k], &coords[k]);
+    for (std::size_t k = 0; k < coords.size(); ++k) ok = ok && parse_number(fields[1 + k], &coords[k]);
     double gamma = 0;
-    ok = ok && parse_double(fields[gamma_column], &gamma);
+    ok = ok && parse_number(fields[gamma_column], &gamma);
     if (!ok) throw ConfigError(fmt::format("{}:{}: a row with a field that is not a number", path, line_number));
     double lower = 0, destabilizing = 0;
     if (lower_column >= 0 && destabilizing_column >= 0) {
-      ok = ok && parse_double(fields[lower_column], &lower) &&
-           parse_double(fields[destabilizing_column], &destabilizing);
+      ok = ok && parse_number(fields[lower_column], &lower) &&
+           parse_number(fields[destabilizing_column], &destabilizing);
       if (!ok) throw ConfigError(fmt::format("{}:{}: a row with a field that is not a number", path, line_number));
       table.gamma_lower.push_back(lower);
       table.destabilizing.push_back(destabilizing != 0);
     }
     if (upper_column >= 0) {
       double upper = 0;
-      if (!parse_double(fields[upper_column], &upper))
+      if (!parse_number(fields[upper_column], &upper))
         throw ConfigError(fmt::format("{}:{}: a row with a field that is not a number", path, line_number));
       table.gamma_upper.push_back(upper);
     }

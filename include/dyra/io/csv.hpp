@@ -2,6 +2,7 @@
 // Output files: atomic writes and number formatting shared by CSV and JSON outputs.
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace dyra {
@@ -13,6 +14,11 @@ void write_file_atomically(const std::string& path, const std::string& content);
 
 // Shortest text that reads back to the same double; "inf", "-inf" and "nan" for the others.
 std::string format_number(double value);
+
+// Reads what format_number writes, and any decimal number: the whole of `text` (no blanks, no
+// trailing characters, no NUL), "inf", "-inf", "nan"; subnormals such as 1e-310 are numbers, a value
+// beyond the double range (1e400) is not. Returns false when `text` is not such a number.
+bool parse_number(std::string_view text, double* value);
 
 // The pieces of `text` between separators ("a,,b" gives "a", "", "b"; "" gives none).
 std::vector<std::string> split_text(const std::string& text, char separator);

@@ -12,6 +12,8 @@ namespace dyra {
 
 // Throws ConfigError naming the file, line and what was expected (shape, numbers, off-block zeros).
 Matrix read_delta_file(const std::string& path, const UncertaintyStructure& structure);
+// The same from text already in memory; `origin` names it in messages.
+Matrix parse_delta_text(const std::string& text, const std::string& origin, const UncertaintyStructure& structure);
 
 // Writes `delta` with 17 significant digits (round-trips exactly), atomically.
 void write_delta_file(const std::string& path, ConstMatrixRef delta, const std::string& comment);

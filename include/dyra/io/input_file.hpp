@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace dyra {
@@ -13,6 +14,13 @@ inline constexpr std::uintmax_t kMaxInputBytes = 64u << 20;  // 64 MiB
 // The whole content of `path`. Throws ConfigError naming `what` and the path when it is missing, not
 // a regular file (a directory, a FIFO, a device) or larger than kMaxInputBytes.
 std::string read_input_file(const std::string& path, const std::string& what);
+
+// read_input_file for a text format (configs, models, Delta, Q and study files): a NUL byte is an
+// error naming its line, since the C-string parsers underneath would stop there without a word.
+std::string read_text_file(const std::string& path, const std::string& what);
+
+// `text` with control characters escaped (\n, \t, \xHH), for quoting user input in a message.
+std::string printable(std::string_view text);
 
 // FNV-1a 64 of `text`, as 16 hex digits (recorded in outputs).
 std::string fnv1a_hex(const std::string& text);

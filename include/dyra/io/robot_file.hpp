@@ -33,11 +33,15 @@ struct RobotFile {
 RobotFile load_robot_file(const std::string& path);
 RobotFile load_robot_toml(const std::string& path);
 RobotFile load_robot_urdf(const std::string& path);
+// The same from text already in memory; `origin` names it in messages and in RobotFile::path.
+RobotFile parse_robot_toml(const std::string& text, const std::string& origin);
+RobotFile parse_robot_urdf(const std::string& text, const std::string& origin);
 
 // A task trajectory for `dyra bounds --trajectory`:
 //   [trajectory] q0 = [..] (rad) or q0_deg, amplitude = [..] (rad) or amplitude_deg,
 //                frequency_hz = [..], duration = T (s, default 10)
 SinusoidTrajectory load_trajectory_toml(const std::string& path, int dof);
+SinusoidTrajectory parse_trajectory_toml(const std::string& text, const std::string& origin, int dof);
 
 // The description with the file's payload (if any) added to the last link.
 RobotDescription robot_with_file_payload(const RobotFile& file);
