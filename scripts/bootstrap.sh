@@ -12,6 +12,9 @@ packages=(
   libopenmpi-dev openmpi-bin
   liborocos-kdl-dev liburdfdom-dev
 )
+# Extra packages for one job (scripts/fuzz.sh asks for clang and its libFuzzer runtime).
+read -r -a extra <<<"${DYRA_EXTRA_PACKAGES:-}"
+packages+=("${extra[@]}")
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

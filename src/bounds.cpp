@@ -769,11 +769,11 @@ AffineBound tightest_affine(Evaluator& eval, const Decoder& decoder, const Bound
       const bool traj = decoder.on_trajectory();
       if (!traj) x.push_back(seed.rho);
       const int dims = traj ? sdims : sdims + 1;
-      std::function<double(const double*)> violation = [&](const double* xx) {
+      std::function<double(const double*)> violation = [&, b0 = a0, b1 = a1](const double* xx) {
         double pp = 0.0;
         if (!decoder.state(xx, q, w, pp)) return -1e300;
         const StateValue v = ntilde.at(q, w, pp, traj ? decoder.speed_fraction(xx) : xx[sdims]);
-        return v.h - a0 - a1 * v.x;
+        return v.h - b0 - b1 * v.x;
       };
       nlopt::opt local(nlopt::LN_BOBYQA, static_cast<unsigned>(dims));
       local.set_lower_bounds(std::vector<double>(dims, 0.0));

@@ -12,8 +12,12 @@
 namespace dyra {
 
 StudyFile load_study_file(const std::string& path) {
+  return parse_study_file(read_text_file(path, "study config"), path);
+}
+
+StudyFile parse_study_file(const std::string& text, const std::string& path) {
   StudyFile f;
-  f.text = read_text_file(path, "study config");
+  f.text = text;
   f.hash = fnv1a_hex(f.text);
   TomlReader r(f.text, path);
   r.check_keys({"study.name",

@@ -72,7 +72,10 @@ std::string sweep_csv_row(const SweepPointResult& r) {
 }
 
 SweepCsvState read_sweep_csv(const std::string& path, const Config& config) {
-  const std::string text = read_input_file(path, "sweep output to resume");
+  return parse_sweep_csv(read_input_file(path, "sweep output to resume"), path, config);
+}
+
+SweepCsvState parse_sweep_csv(const std::string& text, const std::string& path, const Config& config) {
   SweepCsvState state;
   state.done.assign(config.sweep.size(), false);
   const std::string columns = sweep_csv_columns(config);
@@ -185,7 +188,11 @@ void SweepCsvAppender::append(const std::string& line) {
 }
 
 SweepTable read_sweep_table(const std::string& path) {
-  std::istringstream in(read_input_file(path, "sweep CSV"));
+  return parse_sweep_table(read_input_file(path, "sweep CSV"), path);
+}
+
+SweepTable parse_sweep_table(const std::string& text, const std::string& path) {
+  std::istringstream in(text);
   SweepTable table;
   std::string line, name = "-", config_path;
   std::vector<std::string> header;
@@ -193,8 +200,13 @@ SweepTable read_sweep_table(const std::string& path) {
   int line_number = 0;
   while (std::getline(in, line)) {
     ++line_number;
+    if (!header.empty() && !line.empty() && line[0] == '#')
+      throw ConfigError(fmt::format("{}:{}: a header line after the rows; expected rows only", path, line_number));
     if (line.rfind("# name ", 0) == 0) name = line.substr(7);
-    if (line.rfind("# config ", 0) == 0) config_path = split(line, ' ').at(2);
+    if (line.rfind("# config ", 0) == 0) {
+      const auto words = split(line, ' ');
+      config_path = words.size() > 2 ? words[2] : std::string("?");
+    }
     if (line.rfind("# axes ", 0) == 0) {
       for (const auto& a : split(line.substr(7), ' ')) {
         const auto colon = a.find(':');
@@ -217,7 +229,12 @@ SweepTable read_sweep_table(const std::string& path) {
       continue;
     }
     const auto fields = split(line, ',');
-    if (fields.size() != header.size()) continue;  // a partial row of an interrupted run
+    if (fields.size() != header.size()) {
+      // Only the last row of a run killed mid-write may be cut short (no newline after it).
+      if (in.eof() && !text.ends_with('\n')) break;
+      throw ConfigError(fmt::format("{}:{}: {} fields, expected {}; the file was changed by hand or by another program",
+                                    path, line_number, fields.size(), header.size()));
+    }
     std::vector<double> coords(table.axis_names.size());
     bool ok = true;
     for (std::size_t k = 0; k < coords.size(); ++k) ok = ok && parse_number(fields[1 + k], &coords[k]);

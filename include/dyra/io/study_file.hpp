@@ -29,5 +29,6 @@ struct StudyFile {
 
 // Throws ConfigError naming the file, the key and what was expected.
 StudyFile load_study_file(const std::string& path);
+StudyFile parse_study_file(const std::string& text, const std::string& origin);
 
 }  // namespace dyra

@@ -27,6 +27,8 @@ struct SweepCsvState {
 // config (hash), another grid (columns or point coordinates) or is not a dyra sweep file. A trailing
 // partial row (a run killed mid-write) is reported through valid_bytes, not as an error.
 SweepCsvState read_sweep_csv(const std::string& path, const Config& config);
+// The same from text in memory; `origin` names it in messages.
+SweepCsvState parse_sweep_csv(const std::string& text, const std::string& origin, const Config& config);
 
 // Appends rows durably: each row is one write() of a whole line, followed by fsync.
 class SweepCsvAppender {
@@ -55,6 +57,8 @@ struct SweepTable {
   std::vector<bool> destabilizing;
   std::vector<double> gamma_upper;  // with certification only (+inf: no certificate)
 };
+// Throws ConfigError naming the line when a row other than a torn final one is damaged.
 SweepTable read_sweep_table(const std::string& path);
+SweepTable parse_sweep_table(const std::string& text, const std::string& origin);
 
 }  // namespace dyra
