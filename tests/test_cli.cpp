@@ -1,7 +1,9 @@
 // End-to-end checks of the dyra binary: exit codes, messages and the JSON contract.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -270,6 +272,30 @@ TEST(CliSweep, ASecondWriterOnTheSameOutputIsRefused) {
   ::waitpid(pid, &status, 0);
   EXPECT_EQ(second.status, 2) << second.err;
   EXPECT_NE(second.err.find("another process is writing this file"), std::string::npos) << second.err;
+}
+
+TEST(CliSweep, AResumeThatCannotLockTheFileLeavesItUntouched) {
+  // A torn last row is cut only under the lock: a run refused the lock must not cut the row of the
+  // run that holds it (which would be mid-write).
+  static const auto dir = scratch_dir();
+  const std::string cfg = sweep_config("sweep_torn_locked.toml", 200);
+  const std::string out = (dir / "torn_locked.csv").string();
+  std::filesystem::remove(out);
+  ASSERT_EQ(run("sweep --config " + cfg + " --out " + out + " --quiet").status, 0);
+  std::string torn = slurp(out);
+  torn.resize(torn.size() - 5);
+  { std::ofstream(out, std::ios::binary | std::ios::trunc) << torn; }
+  const int fd = ::open(out.c_str(), O_RDONLY);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  const CliRun refused = run("sweep --config " + cfg + " --out " + out + " --resume --quiet");
+  ::close(fd);
+  EXPECT_EQ(refused.status, 2) << refused.err;
+  EXPECT_NE(refused.err.find("another process is writing this file"), std::string::npos) << refused.err;
+  EXPECT_EQ(slurp(out), torn);
+  const CliRun resumed = run("sweep --config " + cfg + " --out " + out + " --resume --quiet");
+  EXPECT_EQ(resumed.status, 0) << resumed.err;
+  EXPECT_EQ(slurp(out).substr(0, torn.rfind('\n') + 1), torn.substr(0, torn.rfind('\n') + 1));
 }
 
 TEST(CliSweep, SigintLeavesAResumableFile) {

@@ -247,6 +247,17 @@ TEST(CliHardening, InputsThatWouldBeSilentlyWrongAreErrors) {
       run("gamma --config " + elbow() + " --samples 10 --set \"$(printf 'uncertainty.alpha_M=0.1\\nx=1')\"");
   EXPECT_EQ(newline.status, 2);
   EXPECT_NE(newline.err.find("control character"), std::string::npos) << newline.err;
+  // A path or name with a newline would forge a line in the headers of every output.
+  const CliRun path = run("gamma --config " + elbow() + " --samples 10 --worst-delta \"$(printf 'w\\nx.txt')\"");
+  EXPECT_EQ(path.status, 2);
+  EXPECT_NE(path.err.find("has a control character (code 10)"), std::string::npos) << path.err;
+  const std::string named =
+      write("newline_name.toml", "[robot]\nname = \"arm\\n# forged\"\n" +
+                                     read_text(source_path("models/elbow.toml"))
+                                         .substr(read_text(source_path("models/elbow.toml")).find("[[link]]")));
+  const CliRun robot = run("bounds --model " + named + " --estimate SID --points 16");
+  EXPECT_EQ(robot.status, 2);
+  EXPECT_NE(robot.err.find("robot name 'arm\\n# forged' has a control character"), std::string::npos) << robot.err;
 }
 
 TEST(CliHardening, AnOverflowingDeltaIsAFailureNotAVerdict) {

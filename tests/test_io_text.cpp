@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <string>
 
@@ -64,6 +65,18 @@ TEST(InputText, ANulByteInATextFileIsAnErrorNamingItsLine) {
   }
   EXPECT_THROW(load_config(path), ConfigError);
   EXPECT_EQ(read_input_file(path, "sweep CSV"), content);  // binary-safe for the readers that check it
+}
+
+TEST(OutputFiles, ANewFileIsNeverWrittenOverAnExistingOne) {
+  const auto path = std::filesystem::temp_directory_path() / "dyra_io_text_new.csv";
+  std::filesystem::remove(path);
+  ASSERT_TRUE(write_new_file_atomically(path.string(), "first\n"));
+  EXPECT_FALSE(write_new_file_atomically(path.string(), "second\n"));
+  std::ifstream in(path);
+  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(content, "first\n");
+  for (const auto& entry : std::filesystem::directory_iterator(path.parent_path()))
+    EXPECT_EQ(entry.path().string().find(path.string() + ".tmp."), std::string::npos) << entry.path();
 }
 
 TEST(DeltaText, NumbersAreWholeTokensAndSubnormalsAreNumbers) {

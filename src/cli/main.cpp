@@ -233,16 +233,22 @@ int run_sweep_command(const CommonOptions& common, const GammaOptions& options, 
   std::optional<dyra::SweepCsvAppender> appender;
   if (writer) {
     try {
-      if (cli.resume && std::filesystem::exists(out)) {
-        state = dyra::read_sweep_csv(out, config);
-        std::filesystem::resize_file(out, state.valid_bytes);  // drop a row cut short by a kill
-      } else if (std::filesystem::exists(out)) {
-        throw dyra::ConfigError(
+      // The lock comes first: a second dyra resuming a file this one writes must not read or cut it.
+      const auto exists_error = [&] {
+        return dyra::ConfigError(
             fmt::format("--out {}: the file exists; pass --resume to continue it, or choose another", out));
+      };
+      if (cli.resume && std::filesystem::exists(out)) {
+        appender.emplace(out);
+        state = dyra::read_sweep_csv(out, config);
+        appender->truncate(state.valid_bytes);  // drop a row cut short by a kill
+      } else if (std::filesystem::exists(out)) {
+        throw exists_error();
       } else {
-        dyra::write_file_atomically(out, dyra::sweep_csv_header(config) + dyra::sweep_csv_columns(config));
+        if (!dyra::write_new_file_atomically(out, dyra::sweep_csv_header(config) + dyra::sweep_csv_columns(config)))
+          throw exists_error();  // another process created it since the check
+        appender.emplace(out);
       }
-      appender.emplace(out);
     } catch (const std::exception& e) {
       if (!dyra::Cluster::distributed()) throw;
       dyra::Cluster::abort(fmt::format("dyra: error: {}", e.what()), kExitUsage);
@@ -531,6 +537,13 @@ int main(int argc, char** argv) {
   bool plot_force = false;
   plot->add_flag("--force", plot_force, "replace an existing PNG");
 
+  // Paths, names and specs go into output headers, where a newline could forge a line.
+  for (int i = 1; i < argc; ++i)
+    if (const int ch = dyra::first_control_character(argv[i]); ch >= 0) {
+      std::fprintf(stderr, "dyra: error: argument %d '%s' has a control character (code %d); expected one line\n", i,
+                   dyra::printable(argv[i]).c_str(), ch);
+      return kExitUsage;
+    }
   // CLI11 reports a misspelt command as a missing one; name it and the commands that exist.
   if (argc > 1 && argv[1][0] != '-') {
     std::vector<std::string> names;

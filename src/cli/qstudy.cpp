@@ -114,13 +114,15 @@ int run_study(const StudyCliOptions& cli) {
         throw ConfigError(fmt::format(
             "{}: an interrupted study's runs; pass --resume to continue it, or delete the file to start over",
             partial));
+      appender.emplace(partial);  // the lock first: never read or cut a file another run writes
       const QStudyPartial previous = read_q_study_partial(partial, signature);
       completed = previous.runs;
-      std::filesystem::resize_file(partial, previous.valid_bytes);  // drop a row torn by a kill
+      appender->truncate(previous.valid_bytes);  // drop a row torn by a kill
     } else {
-      write_file_atomically(partial, signature + "\n" + q_study_columns());
+      if (!write_new_file_atomically(partial, signature + "\n" + q_study_columns()))
+        throw ConfigError(fmt::format("{}: another run created it a moment ago; wait for it or use --resume", partial));
+      appender.emplace(partial);
     }
-    appender.emplace(partial);
     study.options.on_run = [&](const QStudyRun& r) { appender->append(q_study_row(r, study.options.v_max)); };
   }
   const QStudySummary s = run_q_study(model, scenario, study.options, completed);

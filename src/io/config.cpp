@@ -230,10 +230,9 @@ std::uint64_t fnv1a(const std::string& text) {
 
 void apply_override(toml::table& root, const std::string& assignment, const std::string& origin,
                     std::set<std::string>& overridden) {
-  for (const char ch : assignment)
-    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f)
-      throw ConfigError(fmt::format("--set '{}': a control character (code {}); expected one line KEY=VALUE",
-                                    printable(assignment), static_cast<int>(static_cast<unsigned char>(ch))));
+  if (const int ch = first_control_character(assignment); ch >= 0)
+    throw ConfigError(fmt::format("--set '{}': a control character (code {}); expected one line KEY=VALUE",
+                                  printable(assignment), ch));
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw ConfigError(fmt::format("--set '{}': expected KEY=VALUE, e.g. uncertainty.alpha_M=0.5", assignment));
@@ -271,8 +270,8 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
   c.path = origin;
   c.name = r.string("model.name", "");
   // The name goes into CSV headers and tables: a control character could forge a line there.
-  for (unsigned char ch : c.name)
-    if (ch < 0x20 || ch == 0x7f) r.fail("model.name", nullptr, "a name without control characters (newline, tab, ...)");
+  if (first_control_character(c.name) >= 0)
+    r.fail("model.name", nullptr, "a name without control characters (newline, tab, ...)");
   const std::int64_t dof = r.integer("model.dof", std::nullopt, "an integer 1..64");
   if (dof < 1 || dof > 64) r.fail("model.dof", r.find("model.dof"), "an integer 1..64");
   c.plant.dof = static_cast<int>(dof);

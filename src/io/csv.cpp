@@ -16,7 +16,9 @@
 
 namespace dyra {
 
-void write_file_atomically(const std::string& path, const std::string& content) {
+namespace {
+// Writes and flushes `content` to a temporary file beside `path`; returns its name.
+std::string write_temporary(const std::string& path, const std::string& content) {
   const std::string temporary = fmt::format("{}.tmp.{}", path, static_cast<long>(::getpid()));
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
@@ -39,11 +41,27 @@ void write_file_atomically(const std::string& path, const std::string& content) 
     ::unlink(temporary.c_str());
     throw std::runtime_error(fmt::format("{}: flushing the output failed ({})", path, std::strerror(errno)));
   }
+  return temporary;
+}
+}  // namespace
+
+void write_file_atomically(const std::string& path, const std::string& content) {
+  const std::string temporary = write_temporary(path, content);
   if (std::rename(temporary.c_str(), path.c_str()) != 0) {
     const int err = errno;
     ::unlink(temporary.c_str());
     throw std::runtime_error(fmt::format("{}: rename failed ({})", path, std::strerror(err)));
   }
+}
+
+bool write_new_file_atomically(const std::string& path, const std::string& content) {
+  const std::string temporary = write_temporary(path, content);
+  const int linked = ::link(temporary.c_str(), path.c_str());
+  const int err = errno;
+  ::unlink(temporary.c_str());
+  if (linked == 0) return true;
+  if (err == EEXIST) return false;
+  throw std::runtime_error(fmt::format("{}: creating the output failed ({})", path, std::strerror(err)));
 }
 
 std::string format_number(double value) {

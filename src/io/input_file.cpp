@@ -56,6 +56,14 @@ std::string printable(std::string_view text) {
   return out;
 }
 
+int first_control_character(std::string_view text) {
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c == 0x7f) return c;
+  }
+  return -1;
+}
+
 std::string fnv1a_hex(const std::string& text) {
   std::uint64_t h = 1469598103934665603ull;
   for (unsigned char c : text) {

@@ -165,6 +165,9 @@ LinkDescription read_toml_link(const std::string& path, const toml::table& table
 }
 
 void check_robot(const std::string& path, const RobotDescription& robot) {
+  if (const int ch = first_control_character(robot.name); ch >= 0)
+    throw ConfigError(fmt::format("{}: robot name '{}' has a control character (code {}); expected one line", path,
+                                  printable(robot.name), ch));
   std::string error;
   if (!robot.IsValid(&error)) throw ConfigError(fmt::format("{}: {}", path, error));
 }

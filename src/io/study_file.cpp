@@ -43,6 +43,9 @@ StudyFile parse_study_file(const std::string& text, const std::string& path) {
                 "scenario.rtol",
                 "scenario.atol"});
   f.name = r.string("study.name", path);
+  if (const int ch = first_control_character(f.name); ch >= 0)
+    throw ConfigError(fmt::format("{}: study.name '{}': a control character (code {}); expected one line", path,
+                                  printable(f.name), ch));
   f.config_path = r.string("study.config");
   if (r.has("study.gamma")) {
     try {

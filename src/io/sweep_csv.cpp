@@ -174,6 +174,11 @@ SweepCsvAppender::~SweepCsvAppender() {
   if (fd_ >= 0) ::close(fd_);
 }
 
+void SweepCsvAppender::truncate(std::size_t bytes) {
+  if (::ftruncate(fd_, static_cast<off_t>(bytes)) != 0 || ::fsync(fd_) != 0)
+    throw std::runtime_error(fmt::format("{}: truncating the torn last row failed ({})", path_, std::strerror(errno)));
+}
+
 void SweepCsvAppender::append(const std::string& line) {
   std::size_t written = 0;
   while (written < line.size()) {

@@ -12,6 +12,11 @@ namespace dyra {
 // Throws std::runtime_error naming the path when the directory is missing or unwritable.
 void write_file_atomically(const std::string& path, const std::string& content);
 
+// Like write_file_atomically, but never replaces a file: the complete temporary file is linked to
+// `path` only if nothing is there (link(2) is atomic). Returns false, writing nothing, when `path`
+// exists, even if it appeared a moment ago through another process.
+bool write_new_file_atomically(const std::string& path, const std::string& content);
+
 // Shortest text that reads back to the same double; "inf", "-inf" and "nan" for the others.
 std::string format_number(double value);
 

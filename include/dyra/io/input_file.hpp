@@ -22,6 +22,10 @@ std::string read_text_file(const std::string& path, const std::string& what);
 // `text` with control characters escaped (\n, \t, \xHH), for quoting user input in a message.
 std::string printable(std::string_view text);
 
+// The first control character (newline, tab, ...) in `text`, or -1. Names and paths go into CSV and
+// config header lines, where a newline could forge a line: they must be one line of text.
+int first_control_character(std::string_view text);
+
 // FNV-1a 64 of `text`, as 16 hex digits (recorded in outputs).
 std::string fnv1a_hex(const std::string& text);
 

@@ -30,7 +30,8 @@ SweepCsvState read_sweep_csv(const std::string& path, const Config& config);
 // The same from text in memory; `origin` names it in messages.
 SweepCsvState parse_sweep_csv(const std::string& text, const std::string& origin, const Config& config);
 
-// Appends rows durably: each row is one write() of a whole line, followed by fsync.
+// Appends rows durably: each row is one write() of a whole line, followed by fsync. Holds an
+// exclusive flock on the file from construction on: open it before reading the file to resume it.
 class SweepCsvAppender {
  public:
   explicit SweepCsvAppender(const std::string& path);
@@ -38,6 +39,8 @@ class SweepCsvAppender {
   SweepCsvAppender(const SweepCsvAppender&) = delete;
   SweepCsvAppender& operator=(const SweepCsvAppender&) = delete;
   void append(const std::string& line);
+  // Cuts the file to `bytes` (a torn last row), under the lock this appender holds.
+  void truncate(std::size_t bytes);
 
  private:
   std::string path_;
