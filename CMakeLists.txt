@@ -48,15 +48,13 @@ if(DYRA_WITH_SUITESPARSE)
   find_package(SuiteSparse REQUIRED)
 endif()
 
-# Version string recorded in every output: project version plus git revision.
-execute_process(COMMAND git describe --always --dirty --abbrev=12
-                WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-                OUTPUT_VARIABLE DYRA_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT DYRA_GIT_REVISION)
-  set(DYRA_GIT_REVISION "unknown")
-endif()
-configure_file(cmake/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp @ONLY)
+# Version string recorded in every output: project version plus git revision, refreshed at every build.
+set(DYRA_VERSION_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
+add_custom_target(dyra_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/cmake/version.cpp.in
+          -DOUT=${DYRA_VERSION_CPP} -DPROJECT_VERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${DYRA_VERSION_CPP}
+  COMMENT "dyra: version string")
 
 add_library(dyra
   src/state_space.cpp
@@ -94,7 +92,8 @@ add_library(dyra
   src/io/estimate_spec.cpp
   src/io/study_file.cpp
   src/io/q_study_csv.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
+  ${DYRA_VERSION_CPP})
+add_dependencies(dyra dyra_version)
 target_include_directories(dyra PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dyra PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123::Random123
                       tomlplusplus::tomlplusplus fmt::fmt NLopt::nlopt ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
