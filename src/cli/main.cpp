@@ -561,7 +561,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    std::fprintf(stderr, "dyra: error: %s\nRun with --help for more information.\n", e.what());
     return kExitUsage;
   }
 
