@@ -11,6 +11,10 @@ namespace dyra {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kEps = std::numeric_limits<double>::epsilon();
+// Poles with |Re| <= kLightDamping |lambda| (damping ratio below 1e-3) get a direct peak search.
+constexpr double kLightDamping = 1e-3;
+// Squared-Hamiltonian eigenvalues with |Re| <= kNearAxis |lambda| are probed as crossings.
+constexpr double kNearAxis = 1e-3;
 }  // namespace
 
 const char* to_string(HinfStatus status) {
@@ -40,6 +44,19 @@ bool HinfOptions::IsValid(std::string* error) const {
     return fail(fmt::format("hinf.imaginary_tolerance: expected 0 < value < 1e-2, got {}", imaginary_tolerance));
   if (max_iterations < 1) return fail(fmt::format("hinf.max_iterations: expected >= 1, got {}", max_iterations));
   return true;
+}
+
+bool HinfSolver::near_axis(const Complex& mu, double mu_floor) const {
+  // mu = lambda^2 carries an absolute error ~ eps ||H^2|| = mu_floor. Two imaginary eigenvalues
+  // closer than ~sqrt(mu_floor) (the two crossings of a level just below a peak) can merge under
+  // that error into a complex quadruple with |Re lambda| ~ half their distance: seen at 1.3e-4 on a
+  // peak at 0.677 rad/s of a strongly non-normal A. So an eigenvalue within that distance of the
+  // axis is a candidate too; a false candidate costs a gain evaluation, a missed one accuracy.
+  if (std::abs(mu) <= mu_floor) return true;
+  const Complex lambda = std::sqrt(mu);
+  const double magnitude = std::abs(lambda);
+  return std::abs(lambda.real()) <=
+         std::max(options_.imaginary_tolerance, kNearAxis) * magnitude + std::sqrt(mu_floor) + mu_floor / magnitude;
 }
 
 HinfSolver::HinfSolver(HinfOptions options) : options_(options) {
@@ -166,13 +183,16 @@ bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma,
     structured_ok = reduce_squared_hamiltonian();
   }
   if (structured_ok) {
-    // mu = lambda^2 carries an absolute error ~ eps ||H^2||; a mu that small is a candidate near 0.
+    // mu = lambda^2 carries an absolute error ~ eps ||H^2||, so lambda one of ~eps ||H^2|| / |lambda|:
+    // a small eigenvalue of a stiff or strongly non-normal H can sit that far off the axis. Such an
+    // eigenvalue is a candidate (a false one costs a gain evaluation; a missed one, accuracy).
     const double mu_floor = 1e3 * kEps * squared_scale_;
     for (const Complex& mu : squared_eigenvalues_) {
-      const Complex lambda = std::sqrt(mu);
-      if (std::abs(mu) <= mu_floor || std::abs(lambda.real()) <= options_.imaginary_tolerance * std::abs(lambda)) {
-        out.push_back(std::abs(lambda.imag()));
-      }
+      if (!near_axis(mu, mu_floor)) continue;
+      out.push_back(std::abs(std::sqrt(mu).imag()));
+      // A candidate whose mu is known to worse than 1e-4 relative (a small eigenvalue beside a large
+      // ||H||: stiff or strongly non-normal) has no reliable frequency: take the unsquared eigenvalues.
+      if (std::abs(mu) < 1e4 * mu_floor) structured_ok = false;
     }
   }
   if (!options_.structured_hamiltonian || !structured_ok) {
@@ -246,6 +266,43 @@ double HinfSolver::best_over_candidates(const std::vector<double>& c, double* be
     }
   }
   return best;
+}
+
+double HinfSolver::golden_section_peak(double lo, double hi, double* at) {
+  constexpr double r = 0.6180339887498949;  // (sqrt 5 - 1) / 2
+  double x1 = hi - r * (hi - lo), x2 = lo + r * (hi - lo);
+  double f1 = response_.max_singular_value(x1), f2 = response_.max_singular_value(x2);
+  for (int k = 0; k < 120 && hi - lo > 4.0 * kEps * hi; ++k) {
+    if (f1 < f2) {
+      lo = x1, x1 = x2, f1 = f2, x2 = lo + r * (hi - lo), f2 = response_.max_singular_value(x2);
+    } else {
+      hi = x2, x2 = x1, f2 = f1, x1 = hi - r * (hi - lo), f1 = response_.max_singular_value(x1);
+    }
+  }
+  *at = f1 >= f2 ? x1 : x2;
+  return std::max(f1, f2);
+}
+
+bool HinfSolver::polish_lightly_damped(const Eigen::Ref<const ComplexVector>& poles, double* gamma, double* peak) {
+  // Near a resonance of damping zeta the two level-set crossings at (1 + tol) gamma lie
+  // ~zeta w sqrt(2 tol') apart: for zeta << 1 the Hamiltonian's pair of imaginary eigenvalues is
+  // nearly double, rounding pushes it off the axis, and the level-set test can stop below the peak
+  // (seen 1e-6..2e-5 low for zeta = 1e-6..1e-4). The peak is within a few zeta w of the damped
+  // frequency, where sigma_max is unimodal: search there directly.
+  bool raised = false;
+  for (Index i = 0; i < poles.size(); ++i) {
+    const Complex l = poles[i];
+    if (!(l.imag() > 0.0) || std::abs(l.real()) > kLightDamping * std::abs(l)) continue;
+    const double half = 20.0 * std::abs(l.real()) + 1e-12 * l.imag();
+    for (const double centre : {l.imag(), *peak}) {
+      if (!(std::abs(centre - l.imag()) <= half)) continue;  // the peak only when it is this resonance
+      double at = centre;
+      const double g = golden_section_peak(std::max(0.0, centre - half), centre + half, &at);
+      if (g > *gamma) *gamma = g, *peak = at, raised = true;
+      if (centre == *peak) break;
+    }
+  }
+  return raised;
 }
 
 HinfSummary HinfSolver::norm(const StateSpace& sys) {
@@ -349,6 +406,7 @@ HinfSummary HinfSolver::iterate(const StateSpace& sys, const Eigen::Ref<const Co
     gamma_lb = std::numeric_limits<double>::min();
   }
 
+  int polishes = 0;
   for (int iteration = 1; iteration <= options_.max_iterations; ++iteration) {
     summary.iterations = iteration;
     const double gamma = (1.0 + options_.tolerance) * gamma_lb;
@@ -361,6 +419,12 @@ HinfSummary HinfSolver::iterate(const StateSpace& sys, const Eigen::Ref<const Co
     double frequency = peak;
     const double best = candidates_.size() <= 1 ? -kInf : best_over_candidates(candidates_, &frequency);
     if (!(best > gamma)) {
+      // Converged by the level-set test; a lightly damped peak can still hide above it. A polish that
+      // gains more than the tolerance re-enters the iteration at the new level.
+      const double before = gamma_lb;
+      if (polishes++ < 2 && polish_lightly_damped(poles, &gamma_lb, &peak) &&
+          gamma_lb > (1.0 + options_.tolerance) * before)
+        continue;
       summary.status = HinfStatus::kStable;
       summary.value = gamma_lb;
       summary.peak_frequency = peak;
@@ -381,15 +445,12 @@ bool HinfSolver::certify_below(const StateSpace& sys, double gamma) {
   build_squared_hamiltonian(sys, gamma);
   bool inconclusive = !reduce_squared_hamiltonian();
   if (!inconclusive) {
-    // mu = lambda^2 carries an absolute error ~ eps ||H^2||: any mu that small is a candidate.
     const double mu_floor = 1e3 * kEps * squared_scale_;
-    for (const Complex& mu : squared_eigenvalues_) {
-      const Complex lambda = std::sqrt(mu);
-      if (std::abs(mu) <= mu_floor || std::abs(lambda.real()) <= options_.imaginary_tolerance * std::abs(lambda)) {
+    for (const Complex& mu : squared_eigenvalues_)
+      if (near_axis(mu, mu_floor)) {
         inconclusive = true;
         break;
       }
-    }
   }
   if (!inconclusive) return true;
   // Squaring loses the small eigenvalues of stiff systems (a pole near 0 beside a fast one). Settle

@@ -8,6 +8,12 @@
 
 namespace dyra {
 
+namespace {
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// A pivot below this fraction of the matrix scale triggers iterative refinement of G(jw).
+constexpr double kRefinePivot = 1e-6;
+}  // namespace
+
 void check_size(const char* what, Index expected_rows, Index expected_cols, Index rows, Index cols) {
   if (rows != expected_rows || cols != expected_cols) {
     throw std::invalid_argument(
@@ -138,6 +144,12 @@ void FrequencyResponse::reset(const StateSpace& sys) {
   d_ = sys.D.cast<Complex>();
   lu_.resize(n, n);
   rhs_.resize(n, sys.inputs());
+  a_ = sys.A;
+  b_ = sys.B;
+  swapped_.assign(static_cast<std::size_t>(n), 0);
+  x_.resize(n, sys.inputs());
+  residual_.resize(n, sys.inputs());
+  correction_.resize(n, sys.inputs());
   response_.resize(sys.outputs(), sys.inputs());
   gain_at_infinity_ = sys.D.isZero(0.0) ? 0.0 : dyra::max_singular_value(d_, gram_, gram_solver_);
 }
@@ -194,31 +206,63 @@ bool FrequencyResponse::evaluate(double omega, ComplexMatrix& out) {
     for (Index i = 0; i <= last; ++i) lu_(i, j) = Complex(-hessenberg_(i, j), 0.0);
     lu_(j, j) += Complex(0.0, omega);
   }
-  rhs_.real() = b_tilde_;
-  rhs_.imag().setZero();
-  // Gaussian elimination with partial pivoting; only the subdiagonal needs eliminating.
+  // Gaussian elimination with partial pivoting; only the subdiagonal needs eliminating. The
+  // multipliers stay in the subdiagonal and the swaps in swapped_, for the refinement below.
   for (Index k = 0; k + 1 < n; ++k) {
-    if (std::abs(lu_(k + 1, k)) > std::abs(lu_(k, k))) {
+    swapped_[k] = std::abs(lu_(k + 1, k)) > std::abs(lu_(k, k));
+    if (swapped_[k])
       for (Index j = k; j < n; ++j) std::swap(lu_(k, j), lu_(k + 1, j));
-      rhs_.row(k).swap(rhs_.row(k + 1));
-    }
     if (lu_(k, k) == Complex(0.0, 0.0)) return false;
     const Complex factor = lu_(k + 1, k) * (1.0 / lu_(k, k));
-    lu_(k + 1, k) = 0.0;
+    lu_(k + 1, k) = factor;
     for (Index j = k + 1; j < n; ++j) lu_(k + 1, j) -= factor * lu_(k, j);
-    rhs_.row(k + 1) -= factor * rhs_.row(k);
   }
   // Singular to working precision: a pivot negligible against the matrix scale.
   const double scale = std::max(std::abs(omega), hessenberg_.cwiseAbs().maxCoeff());
-  for (Index k = 0; k < n; ++k)
-    if (std::abs(lu_(k, k)) <= std::numeric_limits<double>::epsilon() * scale * 1e-3) return false;
-  for (Index k = n - 1; k >= 0; --k) {
-    for (Index j = k + 1; j < n; ++j) rhs_.row(k) -= lu_(k, j) * rhs_.row(j);
-    rhs_.row(k) *= 1.0 / lu_(k, k);
+  double smallest = kInfinity;
+  for (Index k = 0; k < n; ++k) smallest = std::min(smallest, std::abs(lu_(k, k)));
+  if (smallest <= std::numeric_limits<double>::epsilon() * scale * 1e-3) return false;
+  rhs_.real() = b_tilde_;
+  rhs_.imag().setZero();
+  hessenberg_solve(rhs_);
+  // Near a lightly damped pole the solve's error eps ||A|| ||(jw I - A)^-1|| can reach 1e-5 relative
+  // on a non-normal A (and the Hessenberg form itself is exact only to eps ||A||). When a pivot says
+  // the system is that ill-conditioned, refine against the original A with residuals in long double.
+  if (smallest < kRefinePivot * scale) {
+    for (int step = 0; step < 2; ++step) {
+      x_.noalias() = q_ * rhs_;  // X = Q Y in the original coordinates
+      for (Index i = 0; i < n; ++i)
+        for (Index c = 0; c < m; ++c) {
+          // r = B - (jw I - A) X = B - jw X + A X.
+          long double re = static_cast<long double>(b_(i, c)) + static_cast<long double>(omega) * x_(i, c).imag();
+          long double im = -static_cast<long double>(omega) * x_(i, c).real();
+          for (Index k = 0; k < n; ++k) {
+            const long double a = a_(i, k);
+            re += a * x_(k, c).real();
+            im += a * x_(k, c).imag();
+          }
+          residual_(i, c) = Complex(static_cast<double>(re), static_cast<double>(im));
+        }
+      correction_.noalias() = q_.transpose() * residual_;
+      hessenberg_solve(correction_);
+      rhs_ += correction_;
+    }
   }
   out.noalias() = c_tilde_ * rhs_;
   out += d_;
   return true;
+}
+
+void FrequencyResponse::hessenberg_solve(ComplexMatrix& y) const {
+  const Index n = hessenberg_.rows();
+  for (Index k = 0; k + 1 < n; ++k) {
+    if (swapped_[k]) y.row(k).swap(y.row(k + 1));
+    y.row(k + 1) -= lu_(k + 1, k) * y.row(k);
+  }
+  for (Index k = n - 1; k >= 0; --k) {
+    for (Index j = k + 1; j < n; ++j) y.row(k) -= lu_(k, j) * y.row(j);
+    y.row(k) *= 1.0 / lu_(k, k);
+  }
 }
 
 double FrequencyResponse::max_singular_value(double omega) {

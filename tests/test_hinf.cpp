@@ -119,6 +119,30 @@ TEST(Hinf, AgreesWithSlicotAb13ddOnAThousandRandomSystems) {
   std::printf("max relative difference to AB13DD over %d systems: %.3g\n", compared, worst);
 }
 
+TEST(Hinf, LightlyDampedNonNormalSystemsReachTheOraclesPeak) {
+  // The hard regime (damping to 1e-6, non-normal, near-unobservable outputs; bench/hinf_hard runs
+  // 2 000): within 1e-6 of the best gain the long-double oracle attains, never less accurate than
+  // AB13DD at tolerance 1e-10, and the reported value is the oracle's gain at the reported frequency.
+  std::mt19937_64 rng(19);
+  HinfSolver solver;
+  int compared = 0;
+  for (int k = 0; k < 120; ++k) {
+    const StateSpace sys = oracle::lightly_damped_system(rng, k);
+    const HinfSummary ours = solver.norm(sys);
+    if (ours.status == HinfStatus::kUnstable) continue;
+    ASSERT_EQ(ours.status, HinfStatus::kStable) << k;
+    const auto theirs = oracle::slicot_hinf_norm(sys, 1e-10);
+    ASSERT_EQ(theirs.info, 0) << k;
+    const double best = oracle::best_attained_gain(sys, {ours.peak_frequency, theirs.frequency});
+    const double ours_error = std::abs(best - ours.value) / best, theirs_error = std::abs(best - theirs.value) / best;
+    EXPECT_LE(ours_error, 1e-6) << "system " << k;
+    EXPECT_LE(ours_error, std::max(theirs_error, 1e-7)) << "system " << k;
+    EXPECT_LE(std::abs(ours.value - oracle::accurate_gain(sys, ours.peak_frequency)), 1e-6 * best) << k;
+    ++compared;
+  }
+  EXPECT_GE(compared, 100);
+}
+
 TEST(Hinf, ExceedsIsConsistentWithTheNorm) {
   std::mt19937_64 rng(99);
   std::uniform_int_distribution<int> states(2, 24), ports(1, 3);

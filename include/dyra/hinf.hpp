@@ -87,6 +87,12 @@ class HinfSolver {
   static constexpr double kPencilThreshold = 1e-6;  // on 1 - (sigma_max(D) / gamma)^2
   // Best sigma_max over the candidates and the geometric midpoints between neighbours.
   double best_over_candidates(const std::vector<double>& candidates, double* best_frequency);
+  // Golden-section maximization of sigma_max around every lightly damped pole (and the peak, when a
+  // lightly damped pole is near it); raises *gamma and moves *peak when it attains more. Returns
+  // whether it did.
+  bool polish_lightly_damped(const Eigen::Ref<const ComplexVector>& poles, double* gamma, double* peak);
+  double golden_section_peak(double lo, double hi, double* at);
+  bool near_axis(const Complex& mu, double mu_floor) const;  // a squared eigenvalue to probe
 
   HinfOptions options_;
   FrequencyResponse response_;

@@ -3,6 +3,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <string>
+#include <vector>
 
 #include "dyra/fwd.hpp"
 
@@ -96,8 +97,12 @@ class FrequencyResponse {
   const Matrix& orthogonal() const { return q_; }
 
  private:
+  void hessenberg_solve(ComplexMatrix& y) const;  // (jw I - H)^-1 y with the last factorization
+
   Matrix hessenberg_;
-  Matrix q_, b_tilde_;
+  Matrix q_, b_tilde_, a_, b_;  // a_, b_: the original A, B (refinement residuals)
+  std::vector<char> swapped_;
+  ComplexMatrix x_, residual_, correction_;
   Vector q_workspace_;
   ComplexMatrix c_tilde_, d_;
   ComplexMatrix lu_, rhs_, response_, gram_;
