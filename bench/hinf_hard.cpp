@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
   }
   std::mt19937_64 rng(seed);
   dyra::HinfSolver solver;
-  int below_dyra = 0, below_slicot = 0, worse_than_slicot = 0, unstable = 0, failed = 0, slicot_failed = 0;
+  int below_dyra = 0, below_slicot = 0, worse_than_slicot = 0, unstable = 0, marginal = 0, failed = 0,
+      slicot_failed = 0;
   double worst_dyra = 0.0, worst_slicot = 0.0, dyra_seconds = 0.0, honest_dyra = 0.0;
   nlohmann::json cases = nlohmann::json::array();
   for (int k = 0; k < count; ++k) {
@@ -46,8 +47,8 @@ int main(int argc, char** argv) {
     dyra_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto theirs = dyra::oracle::slicot_hinf_norm(sys, 1e-10);
     if (theirs.info != 0) ++slicot_failed;
-    if (ours.status == dyra::HinfStatus::kUnstable) {
-      ++unstable;
+    if (ours.status == dyra::HinfStatus::kUnstable || ours.status == dyra::HinfStatus::kMarginal) {
+      ++(ours.status == dyra::HinfStatus::kMarginal ? marginal : unstable);
       continue;
     }
     if (ours.status == dyra::HinfStatus::kFailed) ++failed;
@@ -72,8 +73,8 @@ int main(int argc, char** argv) {
                        {"ab13dd_frequency", theirs.frequency}});
     }
   }
-  fmt::print("{} systems (seed {}): dyra unstable {}, failed {}; AB13DD failed {}\n", count, seed, unstable, failed,
-             slicot_failed);
+  fmt::print("{} systems (seed {}): dyra unstable {}, marginal {}, failed {}; AB13DD failed {}\n", count, seed,
+             unstable, marginal, failed, slicot_failed);
   fmt::print("  more than 1e-6 from the best gain the oracle attains: dyra {}, AB13DD (tol 1e-10) {}\n", below_dyra,
              below_slicot);
   fmt::print("  worst relative shortfall: dyra {:.3g}, AB13DD {:.3g}\n", worst_dyra, worst_slicot);

@@ -121,7 +121,7 @@ std::vector<std::uint64_t> pack_summary(const MonteCarloSummary& s) {
   put(w, s.gamma_hat);
   put(w, s.q_bound);
   put(w, s.peak_frequency);
-  for (std::uint64_t v : {s.samples, s.unstable, s.ill_posed, s.failed, s.worst_index, s.samples_checked,
+  for (std::uint64_t v : {s.samples, s.unstable, s.ill_posed, s.failed, s.marginal, s.worst_index, s.samples_checked,
                           static_cast<std::uint64_t>(s.stopped_early), static_cast<std::uint64_t>(s.cancelled),
                           s.norms_computed, s.certified, s.peak_records})
     w.push_back(v);
@@ -139,7 +139,8 @@ MonteCarloSummary unpack_summary(const std::vector<std::uint64_t>& w, const Mont
   s.gamma_hat = take_double(w, k);
   s.q_bound = take_double(w, k);
   s.peak_frequency = take_double(w, k);
-  for (std::uint64_t* v : {&s.samples, &s.unstable, &s.ill_posed, &s.failed, &s.worst_index, &s.samples_checked})
+  for (std::uint64_t* v :
+       {&s.samples, &s.unstable, &s.ill_posed, &s.failed, &s.marginal, &s.worst_index, &s.samples_checked})
     *v = w.at(k++);
   s.stopped_early = w.at(k++) != 0;
   s.cancelled = w.at(k++) != 0;

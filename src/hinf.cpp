@@ -27,6 +27,8 @@ const char* to_string(HinfStatus status) {
       return "unstable";
     case HinfStatus::kFailed:
       return "failed";
+    case HinfStatus::kMarginal:
+      return "marginal";
   }
   return "unknown";
 }
@@ -331,7 +333,9 @@ HinfSummary HinfSolver::norm(const StateSpace& sys) {
   }
   summary.spectral_abscissa = poles_.real().maxCoeff();
   if (!(summary.spectral_abscissa < -options_.stability_margin * sys.A.norm())) {
-    summary.status = HinfStatus::kUnstable;
+    summary.status = std::abs(summary.spectral_abscissa) < options_.stability_margin * sys.A.norm()
+                         ? HinfStatus::kMarginal
+                         : HinfStatus::kUnstable;
     summary.value = kInf;
     return summary;
   }

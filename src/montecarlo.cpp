@@ -141,9 +141,10 @@ SampleEvaluation check_sample(const DualYoulaModel& model, ConstMatrixRef delta,
     result.hinf.value = std::numeric_limits<double>::quiet_NaN();
     return result;
   }
-  if (!(abscissa < -ws.hinf.options().stability_margin * loop.norm())) {
+  const double margin = ws.hinf.options().stability_margin * loop.norm();
+  if (!(abscissa < -margin)) {
     result.settled = true;
-    result.hinf.status = HinfStatus::kUnstable;
+    result.hinf.status = std::abs(abscissa) < margin ? HinfStatus::kMarginal : HinfStatus::kUnstable;
     result.hinf.value = kInf;
     return result;
   }
@@ -206,7 +207,7 @@ struct Accumulator {
   explicit Accumulator(std::size_t keep = 1) : norms(keep), abscissae(keep) {}
   RankedList norms, abscissae;
   std::uint64_t first_unstable = kNoIndex;
-  std::uint64_t unstable = 0, ill_posed = 0, failed = 0, checked = 0;
+  std::uint64_t unstable = 0, ill_posed = 0, failed = 0, marginal = 0, checked = 0;
   std::uint64_t norms_computed = 0, certified = 0, peak_records = 0;
 
   void add_norm(std::uint64_t index, double value, double frequency) {
@@ -222,6 +223,7 @@ struct Accumulator {
     unstable += o.unstable;
     ill_posed += o.ill_posed;
     failed += o.failed;
+    marginal += o.marginal;
     checked += o.checked;
     norms_computed += o.norms_computed;
     certified += o.certified;
@@ -277,6 +279,7 @@ void process_sample(const DualYoulaModel& model, const DeltaSampler& sampler, co
   acc.add_abscissa(i, e.hinf.spectral_abscissa);
   if (!e.stable) {
     if (e.hinf.status == HinfStatus::kFailed) ++acc.failed;
+    if (e.hinf.status == HinfStatus::kMarginal) ++acc.marginal;
     ++acc.unstable;
     if (e.assembly == AssemblyStatus::kIllPosed) ++acc.ill_posed;
     acc.first_unstable = std::min(acc.first_unstable, i);
@@ -375,6 +378,7 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
 
   summary.ill_posed = total.ill_posed;
   summary.failed = total.failed;
+  summary.marginal = total.marginal;
   summary.norms_computed = total.norms_computed;
   summary.certified = total.certified;
   summary.peak_records = total.peak_records;
@@ -392,8 +396,8 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
       summary.samples_checked = total.first_unstable + 1 - begin;
       summary.stopped_early = summary.samples_checked < end - begin;
       summary.unstable = 1;
-      summary.ill_posed = 0;           // recounted below for the one sample
-      summary.best_abscissae.clear();  // which samples were checked depends on timing
+      summary.ill_posed = summary.marginal = 0;  // recounted below for the one sample
+      summary.best_abscissae.clear();            // which samples were checked depends on timing
     }
   } else if (!total.norms.empty()) {
     summary.status = MonteCarloStatus::kFinite;
@@ -409,7 +413,9 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
     sampler.sample(summary.worst_index, bounds, scratch, summary.worst_delta);
   if (options.stop_at_first_unstable && total.unstable > 0) {
     SampleWorkspace ws(model, options.hinf);
-    summary.ill_posed = check_sample(model, summary.worst_delta, ws).assembly == AssemblyStatus::kIllPosed;
+    const SampleEvaluation first = check_sample(model, summary.worst_delta, ws);
+    summary.ill_posed = first.assembly == AssemblyStatus::kIllPosed;
+    summary.marginal = first.hinf.status == HinfStatus::kMarginal;
   }
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
@@ -424,13 +430,14 @@ MonteCarloSummary merge_monte_carlo(const DualYoulaModel& model, const std::vect
   std::uint64_t first_unstable = kNoIndex, checked = 0;
   bool any_unstable = false, have_best = false;
   RankedSample best;
-  m.unstable = m.ill_posed = m.failed = m.norms_computed = m.certified = m.peak_records = 0;
+  m.unstable = m.ill_posed = m.failed = m.marginal = m.norms_computed = m.certified = m.peak_records = 0;
   m.seconds = 0.0;
   m.cancelled = false;
   for (const MonteCarloSummary& p : parts) {
     m.unstable += p.unstable;
     m.ill_posed += p.ill_posed;
     m.failed += p.failed;
+    m.marginal += p.marginal;
     m.norms_computed += p.norms_computed;
     m.certified += p.certified;
     m.peak_records += p.peak_records;
@@ -468,7 +475,9 @@ MonteCarloSummary merge_monte_carlo(const DualYoulaModel& model, const std::vect
       m.unstable = 1;
       m.best_abscissae.clear();
       SampleWorkspace ws(model, m.options.hinf);
-      m.ill_posed = check_sample(model, m.worst_delta, ws).assembly == AssemblyStatus::kIllPosed;
+      const SampleEvaluation first = check_sample(model, m.worst_delta, ws);
+      m.ill_posed = first.assembly == AssemblyStatus::kIllPosed;
+      m.marginal = first.hinf.status == HinfStatus::kMarginal;
     }
   } else if (have_best) {
     m.status = MonteCarloStatus::kFinite;

@@ -16,6 +16,7 @@ void expect_same_results(const MonteCarloSummary& a, const MonteCarloSummary& b)
   EXPECT_EQ(a.worst_index, b.worst_index);
   EXPECT_EQ(a.unstable, b.unstable);
   EXPECT_EQ(a.ill_posed, b.ill_posed);
+  EXPECT_EQ(a.marginal, b.marginal);
   EXPECT_EQ(a.samples, b.samples);
   EXPECT_EQ(a.samples_checked, b.samples_checked);
   EXPECT_EQ(a.stopped_early, b.stopped_early);

@@ -92,9 +92,28 @@ TEST(Hinf, UnstableSystemsReportUnstable) {
   HinfSummary h = hinf_norm(siso(1.0, 1.0, 1.0, 0.0));
   EXPECT_EQ(h.status, HinfStatus::kUnstable);
   EXPECT_TRUE(std::isinf(h.value));
-  h = hinf_norm(resonance(2.0, 0.0));  // poles on the axis
-  EXPECT_EQ(h.status, HinfStatus::kUnstable);
+  h = hinf_norm(resonance(2.0, 0.0));  // poles on the axis: on the boundary, not proven unstable
+  EXPECT_EQ(h.status, HinfStatus::kMarginal);
+  EXPECT_TRUE(std::isinf(h.value));
   EXPECT_TRUE(exceeds(siso(0.5, 1.0, 1.0, 0.0), 1e9));
+}
+
+TEST(Hinf, PolesWithinTheMarginOfTheAxisAreMarginalNotUnstable) {
+  // Every pole at Re = -1e-7 against ||A||_F ~ 1e5 (issue 19's 64 cases): undecidable at the
+  // relative margin 1e-10, so "marginal"; Re = +1e-3 is proven unstable; Re = -1e-3 is stable.
+  for (const auto& [re, expected] : {std::pair{-1e-7, HinfStatus::kMarginal}, std::pair{1e-3, HinfStatus::kUnstable},
+                                     std::pair{-1e-3, HinfStatus::kStable}}) {
+    Matrix a = Matrix::Zero(4, 4);
+    for (Index i = 0; i < 4; i += 2) {
+      const double w = i == 0 ? 3e4 : 5e4;
+      a(i, i) = a(i + 1, i + 1) = re;
+      a(i, i + 1) = w;
+      a(i + 1, i) = -w;
+    }
+    const HinfSummary h = hinf_norm(StateSpace(a, Matrix::Ones(4, 1), Matrix::Ones(1, 4), Matrix::Zero(1, 1)));
+    EXPECT_EQ(h.status, expected) << re;
+    EXPECT_EQ(std::isinf(h.value), expected != HinfStatus::kStable) << re;
+  }
 }
 
 TEST(Hinf, AgreesWithSlicotAb13ddOnAThousandRandomSystems) {
@@ -129,7 +148,7 @@ TEST(Hinf, LightlyDampedNonNormalSystemsReachTheOraclesPeak) {
   for (int k = 0; k < 120; ++k) {
     const StateSpace sys = oracle::lightly_damped_system(rng, k);
     const HinfSummary ours = solver.norm(sys);
-    if (ours.status == HinfStatus::kUnstable) continue;
+    if (ours.status == HinfStatus::kUnstable || ours.status == HinfStatus::kMarginal) continue;
     ASSERT_EQ(ours.status, HinfStatus::kStable) << k;
     const auto theirs = oracle::slicot_hinf_norm(sys, 1e-10);
     ASSERT_EQ(theirs.info, 0) << k;

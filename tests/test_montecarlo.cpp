@@ -152,7 +152,9 @@ TEST(MonteCarlo, AnOverflowingLoopIsAFailureNotAnInstability) {
     EXPECT_FALSE(e.stable);
     EXPECT_TRUE(e.settled);
     if (ws.dual_youla.loop_block.allFinite()) {
-      EXPECT_EQ(e.hinf.status, HinfStatus::kUnstable) << scale;  // a finite A_bar with Re(lambda) ~ 1e301
+      // A finite A_bar with Re(lambda) ~ 1e301: within the relative margin of ||A_bar|| ~ 1e311, so
+      // marginal by the rule; either way not stable and not a failure.
+      EXPECT_TRUE(e.hinf.status == HinfStatus::kUnstable || e.hinf.status == HinfStatus::kMarginal) << scale;
       EXPECT_GT(e.hinf.spectral_abscissa, 0.0);
     } else {
       EXPECT_EQ(e.hinf.status, HinfStatus::kFailed) << scale;

@@ -17,6 +17,9 @@ enum class HinfStatus {
   kStable,    // value is the norm, to the relative tolerance
   kUnstable,  // the norm is infinite; value is +inf
   kFailed,    // no convergence; value is a lower bound
+  // A pole within the stability margin of the axis (|Re lambda| < margin ||A||_F): stability cannot
+  // be decided at this precision. value is +inf (not robustly stable), but instability is not proven.
+  kMarginal,
 };
 const char* to_string(HinfStatus status);
 

@@ -105,6 +105,7 @@ struct MonteCarloSummary {
   std::uint64_t samples = 0;
   std::uint64_t unstable = 0;         // samples with unstable S(Delta), ill-posed ones included
   std::uint64_t ill_posed = 0;        // samples where I - Delta M is singular
+  std::uint64_t marginal = 0;         // unstable ones with a pole within the stability margin of the axis
   std::uint64_t failed = 0;           // norms that did not converge (their lower bound is used), and samples
                                       // whose stability is undecided (A_bar not finite; counted unstable)
   std::uint64_t worst_index = 0;      // the largest norm's sample, or the first unstable one

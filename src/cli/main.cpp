@@ -45,6 +45,7 @@ json gamma_json(const dyra::Config& config, const dyra::MonteCarloSummary& s) {
   j["samples"] = s.samples;
   j["unstable"] = s.unstable;
   j["ill_posed"] = s.ill_posed;
+  j["marginal"] = s.marginal;
   j["failed"] = s.failed;
   j["peak_frequency"] = json_number(s.peak_frequency);
   j["q_bound"] = json_number(s.q_bound);
@@ -87,7 +88,10 @@ int run_gamma(const CommonOptions& common, const GammaOptions& options) {
                s.options.delta, s.options.seed, s.threads);
   }
   if (s.status == dyra::MonteCarloStatus::kUnstable) {
-    fmt::print("  gamma_hat     inf: {} of {} samples destabilize the loop (first: sample {})\n", s.unstable, s.samples,
+    fmt::print("  gamma_hat     inf: {} of {} samples destabilize the loop{} (first: sample {})\n", s.unstable,
+               s.samples,
+               s.marginal ? fmt::format(", {} of them with a pole within the stability margin of the axis", s.marginal)
+                          : std::string(),
                s.worst_index);
     fmt::print("  ||Q||_inf <   0 (no robustly stabilizing Q is certified)\n");
   } else {
@@ -139,6 +143,11 @@ int run_eval(const CommonOptions& common, const std::string& delta_path) {
                config.bounds.alpha_M, norms.psi, config.bounds.alpha_Psi, within ? "" : "  OUTSIDE the bounds");
     if (undecided) {
       fmt::print("  S(Delta)      not evaluated: A_bar is not finite (overflow) or its eigenvalues did not converge\n");
+    } else if (e.hinf.status == dyra::HinfStatus::kMarginal) {
+      fmt::print(
+          "  S(Delta)      marginal: a pole within the stability margin of the axis (spectral abscissa {}); not "
+          "robustly stable, not proven unstable\n",
+          format_number(e.hinf.spectral_abscissa));
     } else if (!e.stable) {
       fmt::print("  S(Delta)      unstable{} (spectral abscissa {})\n",
                  e.assembly == dyra::AssemblyStatus::kIllPosed ? ", loop not well posed" : "",
