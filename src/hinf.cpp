@@ -15,6 +15,21 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kLightDamping = 1e-3;
 // Squared-Hamiltonian eigenvalues with |Re| <= kNearAxis |lambda| are probed as crossings.
 constexpr double kNearAxis = 1e-3;
+
+// Whether eigenvalue i of a Hamiltonian matrix or pencil may be imaginary (a crossing). Its spectrum
+// is symmetric about the axis: an eigenvalue off it has a mirror partner -conj(lambda). So besides
+// those within the tolerance, an eigenvalue with no other eigenvalue nearer its mirror image than
+// itself is imaginary, moved off the axis by rounding: ill-conditioned crossings of stiff systems
+// sit there at |Re| ~ 30x the rounding floor. A false candidate costs one gain evaluation.
+bool maybe_imaginary(const Eigen::Ref<const ComplexVector>& eigenvalues, Index i, double tolerance, double floor) {
+  const Complex lambda = eigenvalues[i];
+  const double distance_to_mirror = 2.0 * std::abs(lambda.real());
+  if (distance_to_mirror <= 2.0 * (tolerance * std::abs(lambda) + floor)) return true;
+  const Complex mirror(-lambda.real(), lambda.imag());
+  for (Index j = 0; j < eigenvalues.size(); ++j)
+    if (j != i && std::abs(eigenvalues[j] - mirror) < distance_to_mirror) return false;
+  return true;
+}
 }  // namespace
 
 const char* to_string(HinfStatus status) {
@@ -199,16 +214,14 @@ bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma,
   }
   if (!options_.structured_hamiltonian || !structured_ok) {
     build_hamiltonian(sys, gamma);
+    balance(hamiltonian_);  // 1/gamma scales B B^T and C^T C: unbalanced, crossings came out 1e-5 off
     if (!hamiltonian_solver_.compute(hamiltonian_)) return false;
     const double scale = hamiltonian_.cwiseAbs().rowwise().sum().maxCoeff();
     const double floor = 100.0 * kEps * scale;
-    const auto& ev = hamiltonian_solver_.eigenvalues();
+    const ComplexVector& ev = hamiltonian_solver_.eigenvalues();
     for (Index i = 0; i < ev.size(); ++i) {
-      const double re = ev[i].real(), im = ev[i].imag();
-      if (im < 0.0) continue;  // eigenvalues come in conjugate pairs
-      if (std::abs(re) <= options_.imaginary_tolerance * std::abs(ev[i]) + floor) {
-        out.push_back(im);
-      }
+      if (ev[i].imag() < 0.0) continue;  // eigenvalues come in conjugate pairs
+      if (maybe_imaginary(ev, i, options_.imaginary_tolerance, floor)) out.push_back(ev[i].imag());
     }
   }
   std::sort(out.begin(), out.end());
@@ -239,12 +252,15 @@ bool HinfSolver::pencil_axis_frequencies(const StateSpace& sys, double gamma, st
   const double floor = 100.0 * kEps * pencil_m_.cwiseAbs().rowwise().sum().maxCoeff();
   const auto alphas = pencil_solver_.alphas();
   const auto betas = pencil_solver_.betas();
-  for (Index i = 0; i < alphas.size(); ++i) {
-    if (!(std::abs(betas[i]) > kEps * std::abs(alphas[i]))) continue;  // infinite
-    const Complex lambda = alphas[i] / betas[i];
-    if (lambda.imag() < 0.0) continue;
-    if (std::abs(lambda.real()) <= options_.imaginary_tolerance * std::abs(lambda) + floor)
-      out.push_back(lambda.imag());
+  pencil_eigenvalues_.resize(alphas.size());
+  Index finite = 0;
+  for (Index i = 0; i < alphas.size(); ++i)
+    if (std::abs(betas[i]) > kEps * std::abs(alphas[i])) pencil_eigenvalues_[finite++] = alphas[i] / betas[i];
+  const auto finite_eigenvalues = pencil_eigenvalues_.head(finite);
+  for (Index i = 0; i < finite; ++i) {
+    if (finite_eigenvalues[i].imag() < 0.0) continue;
+    if (maybe_imaginary(finite_eigenvalues, i, options_.imaginary_tolerance, floor))
+      out.push_back(finite_eigenvalues[i].imag());
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
@@ -460,10 +476,15 @@ bool HinfSolver::certify_below(const StateSpace& sys, double gamma) {
   // Squaring loses the small eigenvalues of stiff systems (a pole near 0 beside a fast one). Settle
   // those with the unsquared Hamiltonian before anyone pays for a full norm.
   build_hamiltonian(sys, gamma);
+  balance(hamiltonian_);
   if (!hamiltonian_solver_.compute(hamiltonian_)) return false;
   const double floor = 100.0 * kEps * hamiltonian_.cwiseAbs().rowwise().sum().maxCoeff();
-  for (const Complex& lambda : hamiltonian_solver_.eigenvalues())
-    if (std::abs(lambda.real()) <= options_.imaginary_tolerance * std::abs(lambda) + floor) return false;
+  // The squared test's band: near a peak two crossings of an ill-conditioned H are a rounding error
+  // apart and pass for a mirror pair, so only an eigenvalue clearly off the axis certifies.
+  const ComplexVector& ev = hamiltonian_solver_.eigenvalues();
+  const double band = std::max(options_.imaginary_tolerance, kNearAxis);
+  for (Index i = 0; i < ev.size(); ++i)
+    if (maybe_imaginary(ev, i, band, floor)) return false;
   return true;
 }
 

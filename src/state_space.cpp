@@ -114,6 +114,41 @@ bool EigenvalueSolver::compute(ConstMatrixRef a) {
   return true;
 }
 
+void balance(MatrixRef a) {
+  constexpr double kRadix = 2.0;
+  const double small = std::numeric_limits<double>::min() / std::numeric_limits<double>::epsilon();
+  const double large = 1.0 / small;
+  const Index n = a.rows();
+  bool changed = true;
+  for (int sweep = 0; changed && sweep < 100; ++sweep) {
+    changed = false;
+    for (Index i = 0; i < n; ++i) {
+      double c = 0.0, r = 0.0;
+      for (Index k = 0; k < n; ++k)
+        if (k != i) c += a(k, i) * a(k, i), r += a(i, k) * a(i, k);
+      c = std::sqrt(c);
+      r = std::sqrt(r);
+      if (c == 0.0 || r == 0.0 || !std::isfinite(c + r)) continue;
+      const double before = c + r;
+      double f = 1.0;
+      while (c < r / kRadix && std::max(f, c) < large / kRadix && r > small * kRadix) {
+        f *= kRadix;
+        c *= kRadix;
+        r /= kRadix;
+      }
+      while (c / kRadix >= r && r < large / kRadix && std::min(f, c) > small * kRadix) {
+        f /= kRadix;
+        c /= kRadix;
+        r *= kRadix;
+      }
+      if (c + r >= 0.95 * before) continue;
+      changed = true;
+      a.row(i) /= f;
+      a.col(i) *= f;
+    }
+  }
+}
+
 double spectral_abscissa(ConstMatrixRef a) {
   if (a.rows() == 0) return -std::numeric_limits<double>::infinity();
   EigenvalueSolver solver(a.rows());

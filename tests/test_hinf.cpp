@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/QR>
+#include <complex>
+#include <optional>
 #include <random>
 
 #include "dyra/hinf.hpp"
@@ -160,6 +162,96 @@ TEST(Hinf, LightlyDampedNonNormalSystemsReachTheOraclesPeak) {
     ++compared;
   }
   EXPECT_GE(compared, 100);
+}
+
+// u -> first -> second.
+StateSpace series(const StateSpace& first, const StateSpace& second) {
+  const Index n1 = first.states(), n2 = second.states();
+  Matrix a = Matrix::Zero(n1 + n2, n1 + n2), b(n1 + n2, first.inputs()), c(second.outputs(), n1 + n2);
+  a.topLeftCorner(n1, n1) = first.A;
+  a.bottomLeftCorner(n2, n1) = second.B * first.C;
+  a.bottomRightCorner(n2, n2) = second.A;
+  b << first.B, second.B * first.D;
+  c << second.D * first.C, second.C;
+  return StateSpace(a, b, c, second.D * first.D);
+}
+
+// (s^2 + b1 s + b0) / (s^2 + a1 s + a0) with `proper`, else 1 / (s^2 + a1 s + a0).
+StateSpace second_order_section(std::complex<double> pole, std::optional<std::complex<double>> zero) {
+  const double a1 = -2.0 * pole.real(), a0 = std::norm(pole);
+  Matrix a(2, 2), b(2, 1), c(1, 2);
+  a << 0.0, 1.0, -a0, -a1;
+  b << 0.0, 1.0;
+  if (!zero) {
+    c << 1.0, 0.0;
+    return StateSpace(a, b, c, Matrix::Zero(1, 1));
+  }
+  const double b1 = -2.0 * zero->real(), b0 = std::norm(*zero);
+  c << b0 - a0, b1 - a1;
+  return StateSpace(a, b, c, Matrix::Ones(1, 1));
+}
+
+// (s - zero) / (s - pole), or 1 / (s - pole).
+StateSpace first_order_section(double pole, std::optional<double> zero) {
+  return zero ? siso(pole, 1.0, pole - *zero, 1.0) : siso(pole, 1.0, 1.0, 0.0);
+}
+
+TEST(Hinf, ControlSystemsJlIssue1014SensitivityAgreesWithAb13ddAndTheOracle) {
+  // ControlSystems.jl issue #1014: S = 1 / (1 + P C), P a 12-pole zpk plant, C = 0.6 (s + 0.5) / s,
+  // where ControlSystems' hinfnorm did not converge. P as a cascade of real sections.
+  using C = std::complex<double>;
+  StateSpace p =
+      second_order_section(C(-5.297845964509693, 6.146324852257861), C(-7.282563985219324, 7.114985406231401));
+  p = series(
+      p, second_order_section(C(-1.4795349979133343, 1.2376578249023653), C(-1.5268748507837735, 1.2594070637611725)));
+  const double zeros[] = {-101.47795511977208, -48.91219110762173, -7.96322290641594, -0.7114937019357614};
+  const double poles[] = {-101.32273797977184, -49.510558929948274, -20.0, -11.82446898287247, -10.604444850836952,
+                          -0.6235091399063754, -0.2743617810110765};
+  for (int k = 0; k < 7; ++k)
+    p = series(p, first_order_section(poles[k], k < 4 ? std::optional(zeros[k]) : std::nullopt));
+  ASSERT_EQ(p.states(), 11);
+  p.C *= 704.6392766532747;
+  p.D *= 704.6392766532747;
+  const StateSpace loop = series(siso(0.0, 1.0, 0.3, 0.6), p);  // 0.6 (s + 0.5) / s, then P
+  ASSERT_EQ(loop.D(0, 0), 0.0);
+  const StateSpace sensitivity(loop.A - loop.B * loop.C, loop.B, -loop.C, Matrix::Ones(1, 1));
+
+  const HinfSummary ours = HinfSolver().norm(sensitivity);
+  ASSERT_EQ(ours.status, HinfStatus::kStable);
+  const auto theirs = oracle::slicot_hinf_norm(sensitivity, 1e-10);
+  ASSERT_EQ(theirs.info, 0);
+  const double best = oracle::best_attained_gain(sensitivity, {ours.peak_frequency, theirs.frequency});
+  EXPECT_NEAR(ours.value, 1.3056105481066, 1e-12);  // AB13DD and a 200 000-point sweep
+  EXPECT_TRUE(RelativeNear(ours.value, theirs.value, 1e-10));
+  EXPECT_TRUE(RelativeNear(ours.value, best, 1e-10));
+  EXPECT_NEAR(ours.peak_frequency, theirs.frequency, 1e-4 * theirs.frequency);
+}
+
+TEST(Hinf, RandomFourStateSystemsWithAPoleNearTheAxis) {
+  // ControlSystems.jl issue #584: ssrand(1, 1, 4) made hinfnorm fail in 0.5 % of cases. Here the
+  // rightmost pole is moved 1e-4 .. 1e-1 from the axis, where such failures live.
+  std::mt19937_64 rng(584);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> exponent(-4.0, -1.0);
+  HinfSolver solver;
+  double worst = 0.0;
+  for (int k = 0; k < 500; ++k) {
+    Matrix a(4, 4), b(4, 1), c(1, 4), d(1, 1);
+    for (Matrix* m : {&a, &b, &c, &d})
+      for (Index i = 0; i < m->size(); ++i) m->data()[i] = normal(rng);
+    a.diagonal().array() -= spectral_abscissa(a) + std::pow(10.0, exponent(rng));
+    const StateSpace sys(a, b, c, d);
+    const HinfSummary ours = solver.norm(sys);
+    ASSERT_EQ(ours.status, HinfStatus::kStable) << k;
+    const auto theirs = oracle::slicot_hinf_norm(sys, 1e-10);
+    ASSERT_EQ(theirs.info, 0) << k;
+    const double best = oracle::best_attained_gain(sys, {ours.peak_frequency, theirs.frequency});
+    const double error = std::abs(ours.value - best) / best;
+    worst = std::max(worst, error);
+    EXPECT_LE(error, 1e-8) << "system " << k << ": dyra " << ours.value << ", oracle " << best;
+    EXPECT_LE(std::abs(ours.value - oracle::accurate_gain(sys, ours.peak_frequency)), 1e-8 * best) << k;
+  }
+  std::printf("worst relative error against the oracle over 500 systems: %.3g\n", worst);
 }
 
 TEST(Hinf, ExceedsIsConsistentWithTheNorm) {

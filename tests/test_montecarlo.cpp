@@ -3,6 +3,8 @@
 
 #include "dyra/io/config.hpp"
 #include "dyra/montecarlo.hpp"
+#include "random_systems.hpp"
+#include "slicot_oracle.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {
@@ -252,6 +254,38 @@ TEST(CertifiedEngine, EqualsTheReferenceOnTheP560) {
   EXPECT_EQ(fast.gamma_hat, ref.gamma_hat);
   EXPECT_EQ(fast.worst_index, ref.worst_index);
   EXPECT_EQ(fast.unstable, ref.unstable);
+}
+
+TEST(MonteCarlo, StiffFigure8CornerSamplesReachTheOraclesPeak) {
+  // Fig. 8's corner Kp = 10, Kd = 10 000: S(Delta) has poles at 1e-3 and 1e4 rad/s and peaks near
+  // 1e-3, where the unbalanced Hamiltonian (||H|| ~ 1e6..4e8) put the crossings 1e-8..7e-5 off the
+  // axis: the norm came out up to 3e-5 low and the certificate claimed levels the norm exceeds. The
+  // worst samples of AID (76702) and SID/DS (8221; 75319 was reported before) against AB13DD and
+  // the long-double oracle.
+  const std::pair<const char*, std::uint64_t> cases[] = {
+      {"aid", 76702}, {"sid", 8221}, {"sid", 75319}, {"ds", 8221}, {"ds", 75319}};
+  for (const auto& [name, index] : cases) {
+    const Config c = load_config(std::string(DYRA_SOURCE_DIR) + "/configs/fig8_" + name + ".toml",
+                                 {"controller.Kp=10", "controller.Kd=10000"});
+    const DualYoulaModel model = c.make_model();
+    SampleWorkspace ws(model, c.monte_carlo.hinf);
+    const DeltaSampler sampler(model.uncertainty(), c.monte_carlo.seed);
+    sampler.sample(index, c.bounds, ws.sampler, ws.delta);
+    const SampleEvaluation e = evaluate_sample(model, ws.delta, ws);
+    const std::string where = fmt::format("{} sample {}", name, index);
+    ASSERT_TRUE(e.stable) << where;
+    const StateSpace& sys = ws.dual_youla.system;
+    const auto slicot = oracle::slicot_hinf_norm(sys, 1e-10);
+    ASSERT_EQ(slicot.info, 0) << where;
+    const double best = oracle::best_attained_gain(sys, {e.hinf.peak_frequency, slicot.frequency});
+    EXPECT_LE(std::abs(e.hinf.value - best), 1e-8 * best) << where << ": dyra " << e.hinf.value << ", oracle " << best;
+    EXPECT_LE(std::abs(e.hinf.value - best), std::max(std::abs(slicot.value - best), 1e-7 * best))
+        << where << ": dyra " << e.hinf.value << ", AB13DD " << slicot.value << ", oracle " << best;
+    // The certificate must not claim a level the norm exceeds (it did, at 3e-5 below, on DS 8221).
+    HinfSolver certifier(c.monte_carlo.hinf);
+    EXPECT_FALSE(certifier.certify_below(sys, best * (1.0 - 1e-6))) << where;
+    std::printf("%s: dyra %.12g  AB13DD %.12g  oracle %.12g\n", where.c_str(), e.hinf.value, slicot.value, best);
+  }
 }
 
 TEST(CertifiedEngine, StopAtFirstUnstableIsDeterministic) {

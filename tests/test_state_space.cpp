@@ -112,6 +112,48 @@ TEST(StateSpace, HurwitzMarginIsRelative) {
 namespace dyra {
 namespace {
 
+TEST(Balance, IsAnExactPowerOfTwoSimilarityThatEqualizesRowsAndColumns) {
+  // A = T M T^-1 with T = diag(10^k) spreads the entries over 1e-8 .. 1e8; balancing undoes it up to
+  // powers of 2 and leaves the eigenvalues where they were (to the accuracy of the balanced problem).
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal;
+  const Index n = 8;
+  Matrix m(n, n);
+  for (Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
+  Vector t(n);
+  for (Index i = 0; i < n; ++i) t[i] = std::pow(10.0, static_cast<double>(i) - 4.0);
+  const Matrix a = t.asDiagonal() * m * t.cwiseInverse().asDiagonal();
+  Matrix b = a;
+  balance(b);
+  // Exact: b = D^-1 a D with D a diagonal of powers of 2, recovered entry by entry.
+  for (Index i = 0; i < n; ++i)
+    for (Index j = 0; j < n; ++j) {
+      const double ratio = b(i, j) / a(i, j);
+      int exponent = 0;
+      EXPECT_EQ(std::frexp(ratio, &exponent), 0.5) << i << "," << j;
+    }
+  const auto spread = [](const Matrix& x) { return x.cwiseAbs().maxCoeff() / x.cwiseAbs().minCoeff(); };
+  EXPECT_GT(spread(a), 1e12);
+  EXPECT_LT(spread(b), 1e4);
+  EigenvalueSolver ea, eb, em;
+  ASSERT_TRUE(ea.compute(a) && eb.compute(b) && em.compute(m));
+  const auto sorted = [](ComplexVector v) {
+    std::sort(v.begin(), v.end(), [](Complex x, Complex y) {
+      return x.real() < y.real() || (x.real() == y.real() && x.imag() < y.imag());
+    });
+    return v;
+  };
+  const ComplexVector exact = sorted(em.eigenvalues()), balanced = sorted(eb.eigenvalues()),
+                      raw = sorted(ea.eigenvalues());
+  const double balanced_error = (balanced - exact).cwiseAbs().maxCoeff(),
+               raw_error = (raw - exact).cwiseAbs().maxCoeff();
+  EXPECT_LT(balanced_error, 1e-12 * m.norm());
+  EXPECT_LT(balanced_error, raw_error);
+  Matrix zero = Matrix::Zero(3, 3);
+  balance(zero);  // rows and columns without off-diagonal entries are left alone
+  EXPECT_TRUE(zero.isZero(0.0));
+}
+
 TEST(EigenvalueSolver, SurvivesAMatrixEigensRealQrGivesUpOn) {
   // A stable closed loop of the elbow (Kp = 10 840, Kd = 142.5, one AID sample): Eigen's real QR
   // reports NoConvergence with its default iteration budget; it once made this sample "unstable".

@@ -112,6 +112,7 @@ class HinfSolver {
   BasicSquareReducedHamiltonian<30> reducer30_;
   Matrix squared_;
   ComplexVector squared_eigenvalues_;
+  ComplexVector pencil_eigenvalues_;  // the finite ones first
   double squared_scale_ = 0.0;
   Index squared_states_ = 0;
   Matrix hamiltonian_;

@@ -48,6 +48,12 @@ class EigenvalueSolver {
   int attempts_ = 0;
 };
 
+// Scales the rows and columns of a square matrix by powers of 2 (a diagonal similarity, exact in
+// floating point) until each row and column have comparable norms: LAPACK's gebal, without the
+// permutations. The eigenvalues are unchanged, and computed to an error of eps times the balanced
+// norm instead of the original one. In place, no allocation.
+void balance(MatrixRef a);
+
 // The eigenvalues of a real quasi-triangular Schur form T (1x1 and 2x2 diagonal blocks).
 template <typename Schur, typename Values>
 void schur_eigenvalues(const Schur& t, Values& out) {
