@@ -12,6 +12,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <type_traits>
 
 #ifdef DYRA_WITH_MPI
 // The C API only: the deprecated C++ bindings would need libmpi_cxx.
@@ -34,25 +35,51 @@ bool launched_by_mpi() {
   return false;
 }
 
-void put(std::vector<std::uint64_t>& w, double v) { w.push_back(std::bit_cast<std::uint64_t>(v)); }
-double take_double(const std::vector<std::uint64_t>& w, std::size_t& k) { return std::bit_cast<double>(w.at(k++)); }
-
-void put_ranked(std::vector<std::uint64_t>& w, const std::vector<RankedSample>& list) {
-  w.push_back(list.size());
-  for (const RankedSample& r : list) {
-    w.push_back(r.index);
-    put(w, r.value);
-    put(w, r.frequency);
+// One 64-bit word per scalar (doubles by their bits), a length before each list.
+template <class T>
+void put_value(std::vector<std::uint64_t>& w, const T& v) {
+  if constexpr (std::is_same_v<T, double>) {
+    w.push_back(std::bit_cast<std::uint64_t>(v));
+  } else if constexpr (std::is_same_v<T, std::vector<RankedSample>>) {
+    w.push_back(v.size());
+    for (const RankedSample& r : v) {
+      put_value(w, r.index);
+      put_value(w, r.value);
+      put_value(w, r.frequency);
+    }
+  } else if constexpr (DenseMatrix<T>) {
+    w.push_back(static_cast<std::uint64_t>(v.rows()));
+    w.push_back(static_cast<std::uint64_t>(v.cols()));
+    for (Index i = 0; i < v.size(); ++i) put_value(w, v.data()[i]);
+  } else {
+    static_assert(std::is_integral_v<T> || std::is_enum_v<T>, "no packing for this field type");
+    w.push_back(static_cast<std::uint64_t>(v));
   }
 }
-std::vector<RankedSample> take_ranked(const std::vector<std::uint64_t>& w, std::size_t& k) {
-  std::vector<RankedSample> list(w.at(k++));
-  for (RankedSample& r : list) {
-    r.index = w.at(k++);
-    r.value = take_double(w, k);
-    r.frequency = take_double(w, k);
+
+template <class T>
+void take_value(const std::vector<std::uint64_t>& w, std::size_t& k, T& v) {
+  if constexpr (std::is_same_v<T, double>) {
+    v = std::bit_cast<double>(w.at(k++));
+  } else if constexpr (std::is_same_v<T, std::vector<RankedSample>>) {
+    v.resize(w.at(k++));
+    for (RankedSample& r : v) {
+      take_value(w, k, r.index);
+      take_value(w, k, r.value);
+      take_value(w, k, r.frequency);
+    }
+  } else if constexpr (DenseMatrix<T>) {
+    const auto rows = static_cast<Index>(w.at(k++));
+    const auto cols = static_cast<Index>(w.at(k++));
+    if (rows < 0 || cols < 0 || static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(cols) > w.size() - k)
+      throw std::out_of_range("unpack_summary: a matrix longer than the message");
+    v.resize(rows, cols);
+    for (Index i = 0; i < v.size(); ++i) take_value(w, k, v.data()[i]);
+  } else if constexpr (std::is_same_v<T, bool>) {
+    v = w.at(k++) != 0;
+  } else {
+    v = static_cast<T>(w.at(k++));
   }
-  return list;
 }
 }  // namespace
 
@@ -117,38 +144,18 @@ void Cluster::abort(const std::string& message, int code) {
 
 std::vector<std::uint64_t> pack_summary(const MonteCarloSummary& s) {
   std::vector<std::uint64_t> w;
-  w.push_back(static_cast<std::uint64_t>(s.status));
-  put(w, s.gamma_hat);
-  put(w, s.q_bound);
-  put(w, s.peak_frequency);
-  for (std::uint64_t v : {s.samples, s.unstable, s.ill_posed, s.failed, s.marginal, s.worst_index, s.samples_checked,
-                          static_cast<std::uint64_t>(s.stopped_early), static_cast<std::uint64_t>(s.cancelled),
-                          s.norms_computed, s.certified, s.peak_records})
-    w.push_back(v);
-  put(w, s.seconds);
-  w.push_back(static_cast<std::uint64_t>(s.threads));
-  put_ranked(w, s.best_norms);
-  put_ranked(w, s.best_abscissae);
+  for_each_field<MonteCarloSummary>([&](const auto& f) {
+    if (f.roles & kPacked) put_value(w, s.*f.member);
+  });
   return w;
 }
 
 MonteCarloSummary unpack_summary(const std::vector<std::uint64_t>& w, const MonteCarloSummary& shape) {
   MonteCarloSummary s = shape;
   std::size_t k = 0;
-  s.status = static_cast<MonteCarloStatus>(w.at(k++));
-  s.gamma_hat = take_double(w, k);
-  s.q_bound = take_double(w, k);
-  s.peak_frequency = take_double(w, k);
-  for (std::uint64_t* v :
-       {&s.samples, &s.unstable, &s.ill_posed, &s.failed, &s.marginal, &s.worst_index, &s.samples_checked})
-    *v = w.at(k++);
-  s.stopped_early = w.at(k++) != 0;
-  s.cancelled = w.at(k++) != 0;
-  for (std::uint64_t* v : {&s.norms_computed, &s.certified, &s.peak_records}) *v = w.at(k++);
-  s.seconds = take_double(w, k);
-  s.threads = static_cast<int>(w.at(k++));
-  s.best_norms = take_ranked(w, k);
-  s.best_abscissae = take_ranked(w, k);
+  for_each_field<MonteCarloSummary>([&](const auto& f) {
+    if (f.roles & kPacked) take_value(w, k, s.*f.member);
+  });
   if (k != w.size()) throw std::runtime_error("unpack_summary: trailing words");
   return s;
 }

@@ -427,23 +427,15 @@ MonteCarloSummary merge_monte_carlo(const DualYoulaModel& model, const std::vect
   m.options.range_begin = m.options.range_end = 0;
   const std::size_t keep = static_cast<std::size_t>(m.options.keep_best);
   RankedList norms(keep), abscissae(keep);
-  std::uint64_t first_unstable = kNoIndex, checked = 0;
+  std::uint64_t first_unstable = kNoIndex;
   bool any_unstable = false, have_best = false;
   RankedSample best;
-  m.unstable = m.ill_posed = m.failed = m.marginal = m.norms_computed = m.certified = m.peak_records = 0;
+  sum_counters(parts, m);
   m.seconds = 0.0;
   m.cancelled = false;
   for (const MonteCarloSummary& p : parts) {
-    m.unstable += p.unstable;
-    m.ill_posed += p.ill_posed;
-    m.failed += p.failed;
-    m.marginal += p.marginal;
-    m.norms_computed += p.norms_computed;
-    m.certified += p.certified;
-    m.peak_records += p.peak_records;
     m.seconds = std::max(m.seconds, p.seconds);
     m.cancelled = m.cancelled || p.cancelled;
-    checked += p.samples_checked;
     for (const RankedSample& r : p.best_norms) norms.add(r);
     for (const RankedSample& r : p.best_abscissae) abscissae.add(r);
     if (p.status == MonteCarloStatus::kUnstable) {
@@ -456,7 +448,6 @@ MonteCarloSummary merge_monte_carlo(const DualYoulaModel& model, const std::vect
   }
   m.best_abscissae = abscissae.items();
   m.best_norms.clear();
-  m.samples_checked = checked;
   m.stopped_early = false;
   const UncertaintyBounds bounds = m.bounds;
   const DeltaSampler sampler(model.uncertainty(), m.options.seed);

@@ -17,6 +17,7 @@ set(DYRA_TESTS
   test_refine
   test_certify
   test_distributed
+  test_fields
   test_robot
   test_discrete
   test_youla_controller

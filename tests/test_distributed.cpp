@@ -11,28 +11,7 @@ Config elbow(const std::string& name, std::vector<std::string> overrides = {}) {
 }
 
 void expect_same_results(const MonteCarloSummary& a, const MonteCarloSummary& b) {
-  EXPECT_EQ(a.status, b.status);
-  EXPECT_EQ(a.gamma_hat, b.gamma_hat);
-  EXPECT_EQ(a.worst_index, b.worst_index);
-  EXPECT_EQ(a.unstable, b.unstable);
-  EXPECT_EQ(a.ill_posed, b.ill_posed);
-  EXPECT_EQ(a.marginal, b.marginal);
-  EXPECT_EQ(a.samples, b.samples);
-  EXPECT_EQ(a.samples_checked, b.samples_checked);
-  EXPECT_EQ(a.stopped_early, b.stopped_early);
-  EXPECT_EQ(a.q_bound, b.q_bound);
-  if (std::isfinite(a.peak_frequency) || std::isfinite(b.peak_frequency)) EXPECT_EQ(a.peak_frequency, b.peak_frequency);
-  EXPECT_TRUE(a.worst_delta == b.worst_delta);
-  ASSERT_EQ(a.best_norms.size(), b.best_norms.size());
-  for (std::size_t k = 0; k < a.best_norms.size(); ++k) {
-    EXPECT_EQ(a.best_norms[k].index, b.best_norms[k].index);
-    EXPECT_EQ(a.best_norms[k].value, b.best_norms[k].value);
-  }
-  ASSERT_EQ(a.best_abscissae.size(), b.best_abscissae.size());
-  for (std::size_t k = 0; k < a.best_abscissae.size(); ++k) {
-    EXPECT_EQ(a.best_abscissae[k].index, b.best_abscissae[k].index);
-    EXPECT_EQ(a.best_abscissae[k].value, b.best_abscissae[k].value);
-  }
+  EXPECT_EQ(first_difference(a, b), "") << "gamma_hat " << a.gamma_hat << " vs " << b.gamma_hat;
 }
 
 // The reduction the MPI layer performs, without MPI: parts of a run over disjoint ranges, packed
@@ -72,10 +51,22 @@ TEST(Distributed, PackRoundTripsEveryField) {
   o.samples = 500;
   o.keep_best = 3;
   const MonteCarloSummary s = run_monte_carlo(config.make_model(), config.bounds, o);
-  const MonteCarloSummary back = unpack_summary(pack_summary(s), s);
+  ASSERT_GT(s.best_norms.size(), 0u);
+  // Into a default summary: every packed field arrives, whatever the receiver held.
+  const MonteCarloSummary back = unpack_summary(pack_summary(s), MonteCarloSummary{});
+  int packed = 0;
+  for_each_field<MonteCarloSummary>([&](const auto& f) {
+    if (!(f.roles & kPacked)) return;
+    ++packed;
+    EXPECT_TRUE(same_value(back.*f.member, s.*f.member)) << f.name;
+  });
+  EXPECT_GE(packed, 19);
   EXPECT_EQ(pack_summary(back), pack_summary(s));
-  EXPECT_EQ(back.seconds, s.seconds);
-  EXPECT_EQ(back.norms_computed, s.norms_computed);
+  std::vector<std::uint64_t> longer = pack_summary(s);
+  longer.push_back(0);
+  EXPECT_THROW(unpack_summary(longer, s), std::runtime_error);
+  longer.resize(longer.size() - 2);
+  EXPECT_THROW(unpack_summary(longer, s), std::out_of_range);
 }
 
 TEST(Distributed, OneProcessIsOneRankAndRunsItemsInOrder) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dyra/dual_youla.hpp"
+#include "dyra/fields.hpp"
 #include "dyra/hinf.hpp"
 #include "dyra/sampling.hpp"
 
@@ -61,6 +62,7 @@ struct RankedSample {
   std::uint64_t index = 0;
   double value = 0.0;
   double frequency = 0.0;  // the norm's peak frequency; unused for abscissae
+  friend bool operator==(const RankedSample&, const RankedSample&) = default;
 };
 
 // The `capacity` largest values seen, largest first; ties go to the lower index, so the list does
@@ -128,6 +130,28 @@ struct MonteCarloSummary {
   int threads = 0;
   UncertaintyBounds bounds;
   MonteCarloOptions options;  // the options actually used
+};
+
+// MonteCarloSummary's fields, once: JSON report, MPI packing, merging and result equality.
+// worst_delta is rebuilt from worst_index after a merge, bounds and options come from the caller.
+template <>
+struct FieldTable<MonteCarloSummary> {
+  using S = MonteCarloSummary;
+  static constexpr unsigned kResult = kCompared | kPacked | kReported;
+  static constexpr unsigned kCounter = kCompared | kSummed | kPacked | kReported;
+  static constexpr unsigned kWork = kSummed | kPacked | kReported;  // depends on thread timing
+  static constexpr auto fields = std::make_tuple(
+      field("status", &S::status, kResult), field("gamma_hat", &S::gamma_hat, kResult),
+      field("q_bound", &S::q_bound, kResult), field("peak_frequency", &S::peak_frequency, kResult),
+      field("samples", &S::samples, kResult), field("unstable", &S::unstable, kCounter),
+      field("ill_posed", &S::ill_posed, kCounter), field("marginal", &S::marginal, kCounter),
+      field("failed", &S::failed, kCounter), field("worst_index", &S::worst_index, kResult),
+      field("samples_checked", &S::samples_checked, kCounter), field("stopped_early", &S::stopped_early, kResult),
+      field("cancelled", &S::cancelled, kPacked), field("norms_computed", &S::norms_computed, kWork),
+      field("certified", &S::certified, kWork), field("peak_records", &S::peak_records, kWork),
+      field("worst_delta", &S::worst_delta, kCompared), field("best_norms", &S::best_norms, kCompared | kPacked),
+      field("best_abscissae", &S::best_abscissae, kCompared | kPacked),
+      field("seconds", &S::seconds, kPacked | kReported), field("threads", &S::threads, kPacked | kReported));
 };
 
 // What one Delta does: stability first (on A_bar alone), then the norm.

@@ -7,9 +7,11 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "dyra/io/config.hpp"
+#include "dyra/montecarlo.hpp"
 
 namespace dyra::cli {
 
@@ -22,6 +24,32 @@ inline json json_number(double value) {
   if (std::isnan(value)) return nullptr;
   if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
   return value;
+}
+
+// A described field's JSON value: numbers (inf and NaN as json_number writes them), counts, flags,
+// enums by name.
+template <class T>
+json json_value(const T& value) {
+  if constexpr (std::is_floating_point_v<T>) {
+    return json_number(value);
+  } else if constexpr (std::is_enum_v<T>) {
+    return dyra::to_string(value);
+  } else if constexpr (std::is_same_v<T, dyra::Matrix>) {
+    json rows = json::array();
+    for (dyra::Index i = 0; i < value.rows(); ++i) {
+      json row = json::array();
+      for (dyra::Index k = 0; k < value.cols(); ++k) row.push_back(json_number(value(i, k)));
+      rows.push_back(row);
+    }
+    return rows;
+  } else if constexpr (std::is_same_v<T, std::vector<dyra::RankedSample>>) {
+    json list = json::array();
+    for (const dyra::RankedSample& r : value)
+      list.push_back({{"index", r.index}, {"value", json_number(r.value)}, {"frequency", json_number(r.frequency)}});
+    return list;
+  } else {
+    return value;
+  }
 }
 
 struct CommonOptions {

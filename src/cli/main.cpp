@@ -41,23 +41,10 @@ json gamma_json(const dyra::Config& config, const dyra::MonteCarloSummary& s) {
   json j = provenance_json(config);
   j["p"] = s.options.p;
   j["delta"] = s.options.delta;
-  j["gamma_hat"] = json_number(s.gamma_hat);
-  j["samples"] = s.samples;
-  j["unstable"] = s.unstable;
-  j["ill_posed"] = s.ill_posed;
-  j["marginal"] = s.marginal;
-  j["failed"] = s.failed;
-  j["peak_frequency"] = json_number(s.peak_frequency);
-  j["q_bound"] = json_number(s.q_bound);
-  j["worst_index"] = s.worst_index;
-  j["samples_checked"] = s.samples_checked;
-  j["stopped_early"] = s.stopped_early;
+  dyra::for_each_field<dyra::MonteCarloSummary>([&](const auto& f) {
+    if (f.roles & dyra::kReported) j[std::string(f.name)] = json_value(s.*f.member);
+  });  // threads: per rank
   j["method"] = dyra::to_string(s.options.method);
-  j["norms_computed"] = s.norms_computed;
-  j["certified"] = s.certified;
-  j["peak_records"] = s.peak_records;
-  j["seconds"] = s.seconds;
-  j["threads"] = s.threads;  // per rank
   j["ranks"] = dyra::Cluster::size();
   j["seed"] = s.options.seed;
   j["version"] = dyra::version();

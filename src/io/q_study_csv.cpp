@@ -20,14 +20,14 @@ bool parse_verdict(const std::string& text, SimulationVerdict* out) {
   return false;
 }
 
-struct Field {
+struct CsvColumn {
   const char* name;
   std::function<std::string(const QStudyRun&, double v_max)> write;
   std::function<bool(const std::string&, QStudyRun&)> read;  // empty: derived, not read back
 };
 
 template <typename T>
-Field integer_field(const char* name, T QStudyRun::*member, long offset = 0) {
+CsvColumn integer_field(const char* name, T QStudyRun::*member, long offset = 0) {
   return {name, [=](const QStudyRun& r, double) { return std::to_string(static_cast<long>(r.*member) + offset); },
           [=](const std::string& text, QStudyRun& r) {
             try {
@@ -42,18 +42,18 @@ Field integer_field(const char* name, T QStudyRun::*member, long offset = 0) {
           }};
 }
 
-Field real_field(const char* name, double QStudyRun::*member) {
+CsvColumn real_field(const char* name, double QStudyRun::*member) {
   return {name, [=](const QStudyRun& r, double) { return format_number(r.*member); },
           [=](const std::string& text, QStudyRun& r) { return parse_number(text, &(r.*member)); }};
 }
 
-Field verdict_field(const char* name, SimulationVerdict QStudyRun::*member) {
+CsvColumn verdict_field(const char* name, SimulationVerdict QStudyRun::*member) {
   return {name, [=](const QStudyRun& r, double) { return std::string(to_string(r.*member)); },
           [=](const std::string& text, QStudyRun& r) { return parse_verdict(text, &(r.*member)); }};
 }
 
-const std::vector<Field>& fields() {
-  static const std::vector<Field> list = {
+const std::vector<CsvColumn>& fields() {
+  static const std::vector<CsvColumn> list = {
       integer_field("run", &QStudyRun::run),
       integer_field("group", &QStudyRun::group, 1),  // 1-based in the file
       real_field("threshold", &QStudyRun::threshold),
@@ -83,7 +83,7 @@ const std::vector<Field>& fields() {
 
 std::string q_study_columns() {
   std::string out;
-  for (const Field& f : fields()) {
+  for (const CsvColumn& f : fields()) {
     if (!out.empty()) out += ',';
     out += f.name;
   }
@@ -93,7 +93,7 @@ std::string q_study_columns() {
 
 std::string q_study_row(const QStudyRun& run, double v_max) {
   std::string out;
-  for (const Field& f : fields()) {
+  for (const CsvColumn& f : fields()) {
     if (!out.empty()) out += ',';
     out += f.write(run, v_max);
   }

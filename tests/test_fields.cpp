@@ -1,0 +1,95 @@
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "dyra/fields.hpp"
+#include "dyra/montecarlo.hpp"
+
+namespace dyra {
+namespace {
+
+MonteCarloSummary example() {
+  MonteCarloSummary s;
+  s.status = MonteCarloStatus::kFinite;
+  s.gamma_hat = 0.25;
+  s.q_bound = 4.0;
+  s.peak_frequency = 2.0;
+  s.samples = 100;
+  s.unstable = 3;
+  s.marginal = 1;
+  s.norms_computed = 7;
+  s.seconds = 1.5;
+  s.worst_delta = Matrix::Identity(2, 2);
+  s.best_norms = {{5, 0.25, 2.0}, {9, 0.2, 1.0}};
+  return s;
+}
+
+TEST(Fields, FirstDifferenceNamesTheComparedFieldThatDiffers) {
+  const MonteCarloSummary a = example();
+  EXPECT_EQ(first_difference(a, a), "");
+  // Every compared field is seen: change each in turn.
+  for_each_field<MonteCarloSummary>([&](const auto& f) {
+    if (!(f.roles & kCompared)) return;
+    MonteCarloSummary b = a;
+    using T = typename std::decay_t<decltype(f)>::Type;
+    if constexpr (std::is_same_v<T, Matrix>) {
+      b.*f.member = Matrix::Zero(3, 2);  // a different size is a difference, not an Eigen assertion
+    } else if constexpr (std::is_same_v<T, std::vector<RankedSample>>) {
+      (b.*f.member).push_back({1, 0.1, 0.5});
+    } else if constexpr (std::is_same_v<T, bool>) {
+      b.*f.member = !(a.*f.member);
+    } else if constexpr (std::is_enum_v<T>) {
+      b.*f.member = a.*f.member == MonteCarloStatus::kFinite ? MonteCarloStatus::kUnstable : MonteCarloStatus::kFinite;
+    } else {
+      b.*f.member = a.*f.member + 1;
+    }
+    EXPECT_EQ(first_difference(a, b), f.name);
+  });
+  // Work and timing statistics are not results.
+  MonteCarloSummary b = a;
+  b.norms_computed += 5;
+  b.seconds *= 2.0;
+  b.threads = 7;
+  EXPECT_EQ(first_difference(a, b), "");
+  // An undefined peak frequency is the same result on both sides.
+  MonteCarloSummary c = a;
+  b = a;
+  b.peak_frequency = c.peak_frequency = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(first_difference(c, b), "");
+}
+
+TEST(Fields, SumCountersAddsTheSummedFieldsOnly) {
+  MonteCarloSummary x = example(), y = example();
+  y.unstable = 10;
+  y.norms_computed = 1;
+  y.samples_checked = 40;
+  x.samples_checked = 60;
+  MonteCarloSummary total = example();
+  total.gamma_hat = 0.5;
+  sum_counters(std::vector<MonteCarloSummary>{x, y}, total);
+  EXPECT_EQ(total.unstable, 13u);
+  EXPECT_EQ(total.norms_computed, 8u);
+  EXPECT_EQ(total.marginal, 2u);
+  EXPECT_EQ(total.samples_checked, 100u);
+  EXPECT_EQ(total.samples, 100u);   // a result, not a counter
+  EXPECT_EQ(total.gamma_hat, 0.5);  // untouched
+  EXPECT_EQ(total.seconds, 1.5);    // timing is not summed
+}
+
+TEST(Fields, NamesAreUniqueAndReportedOnesAreScalars) {
+  std::vector<std::string> names;
+  for_each_field<MonteCarloSummary>([&](const auto& f) {
+    names.emplace_back(f.name);
+    using T = typename std::decay_t<decltype(f)>::Type;
+    if (f.roles & kReported) EXPECT_TRUE(std::is_arithmetic_v<T> || std::is_enum_v<T>) << f.name;
+  });
+  std::vector<std::string> sorted = names;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end());
+  EXPECT_EQ(names.size(), 21u);
+}
+
+}  // namespace
+}  // namespace dyra
