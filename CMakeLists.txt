@@ -58,6 +58,7 @@ add_custom_target(dyra_version
 
 add_library(dyra
   src/state_space.cpp
+  src/enum_names.cpp
   src/plant.cpp
   src/controller.cpp
   src/dual_youla.cpp

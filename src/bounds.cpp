@@ -15,59 +15,6 @@
 
 namespace dyra {
 
-const char* to_string(InnerLoop loop) {
-  switch (loop) {
-    case InnerLoop::kPFL:
-      return "PFL";
-    case InnerLoop::kAID:
-      return "AID";
-    case InnerLoop::kSID:
-      return "SID";
-    case InnerLoop::kDS:
-      return "DS";
-    case InnerLoop::kGC:
-      return "GC";
-    case InnerLoop::kNID:
-      return "NID";
-  }
-  return "unknown";
-}
-
-bool inner_loop_from_string(const std::string& text, InnerLoop* loop) {
-  for (InnerLoop l :
-       {InnerLoop::kPFL, InnerLoop::kAID, InnerLoop::kSID, InnerLoop::kDS, InnerLoop::kGC, InnerLoop::kNID}) {
-    if (text == to_string(l)) {
-      *loop = l;
-      return true;
-    }
-  }
-  return false;
-}
-
-const char* to_string(PsiMethod method) {
-  switch (method) {
-    case PsiMethod::kTightest:
-      return "tightest";
-    case PsiMethod::kTightestMinv:
-      return "tightest-minv";
-    case PsiMethod::kA1:
-      return "A1";
-    case PsiMethod::kTableC1:
-      return "table-c1";
-  }
-  return "unknown";
-}
-
-bool psi_method_from_string(const std::string& text, PsiMethod* method) {
-  for (PsiMethod m : {PsiMethod::kTightest, PsiMethod::kTightestMinv, PsiMethod::kA1, PsiMethod::kTableC1}) {
-    if (text == to_string(m)) {
-      *method = m;
-      return true;
-    }
-  }
-  return false;
-}
-
 bool Estimate::IsValid(int dof, std::string* error) const {
   auto fail = [&](const std::string& message) {
     if (error) *error = message;

@@ -196,18 +196,6 @@ bool CertifyOptions::IsValid(std::string* error) const {
   return hinf.IsValid(error);
 }
 
-const char* to_string(CertifyStatus status) {
-  switch (status) {
-    case CertifyStatus::kNotRun:
-      return "not_run";
-    case CertifyStatus::kCertified:
-      return "certified";
-    case CertifyStatus::kNoCertificate:
-      return "no_certificate";
-  }
-  return "unknown";
-}
-
 StateSpace scaled_channel(const DualYoulaModel& model, const UncertaintyBounds& bounds, double gamma,
                           const std::vector<double>& scalings) {
   check_bounds(bounds);

@@ -6,16 +6,6 @@
 
 namespace dyra {
 
-const char* to_string(AssemblyStatus status) {
-  switch (status) {
-    case AssemblyStatus::kOk:
-      return "ok";
-    case AssemblyStatus::kIllPosed:
-      return "ill_posed";
-  }
-  return "unknown";
-}
-
 DualYoulaModel::DualYoulaModel(GeneralizedPlant plant, Controller controller)
     : plant_(std::move(plant)), controller_(std::move(controller)) {
   plant_.validate();

@@ -32,22 +32,6 @@ bool maybe_imaginary(const Eigen::Ref<const ComplexVector>& eigenvalues, Index i
 }
 }  // namespace
 
-const char* to_string(HinfStatus status) {
-  switch (status) {
-    case HinfStatus::kNotRun:
-      return "not_run";
-    case HinfStatus::kStable:
-      return "stable";
-    case HinfStatus::kUnstable:
-      return "unstable";
-    case HinfStatus::kFailed:
-      return "failed";
-    case HinfStatus::kMarginal:
-      return "marginal";
-  }
-  return "unknown";
-}
-
 bool HinfOptions::IsValid(std::string* error) const {
   auto fail = [&](std::string message) {
     if (error) *error = std::move(message);

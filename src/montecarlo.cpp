@@ -28,18 +28,6 @@ std::uint64_t required_samples(double p, double delta) {
   return static_cast<std::uint64_t>(std::ceil(ratio));
 }
 
-const char* to_string(MonteCarloStatus status) {
-  switch (status) {
-    case MonteCarloStatus::kNotRun:
-      return "not_run";
-    case MonteCarloStatus::kFinite:
-      return "finite";
-    case MonteCarloStatus::kUnstable:
-      return "unstable";
-  }
-  return "unknown";
-}
-
 bool MonteCarloOptions::IsValid(std::string* error) const {
   auto fail = [&](std::string message) {
     if (error) *error = std::move(message);
@@ -56,27 +44,6 @@ bool MonteCarloOptions::IsValid(std::string* error) const {
                             range_begin, range_end));
   if (keep_best < 1 || keep_best > 1000) return fail(fmt::format("keep_best: expected 1..1000, got {}", keep_best));
   return hinf.IsValid(error);
-}
-
-const char* to_string(MonteCarloMethod method) {
-  switch (method) {
-    case MonteCarloMethod::kCertified:
-      return "certified";
-    case MonteCarloMethod::kReference:
-      return "reference";
-  }
-  return "unknown";
-}
-
-bool method_from_string(const std::string& text, MonteCarloMethod* method) {
-  if (text == "certified") {
-    *method = MonteCarloMethod::kCertified;
-  } else if (text == "reference") {
-    *method = MonteCarloMethod::kReference;
-  } else {
-    return false;
-  }
-  return true;
 }
 
 SampleWorkspace::SampleWorkspace(const DualYoulaModel& model, const HinfOptions& options)

@@ -10,27 +10,6 @@
 
 namespace dyra {
 
-const char* to_string(Structure structure) {
-  switch (structure) {
-    case Structure::kRevolute:
-      return "revolute";
-    case Structure::kGeneral:
-      return "general";
-  }
-  return "unknown";
-}
-
-bool structure_from_string(const std::string& text, Structure* structure) {
-  if (text == "revolute") {
-    *structure = Structure::kRevolute;
-  } else if (text == "general") {
-    *structure = Structure::kGeneral;
-  } else {
-    return false;
-  }
-  return true;
-}
-
 namespace {
 bool valid_joint_list(const std::vector<int>& joints, int dof, const char* name, std::string* error) {
   std::set<int> seen;

@@ -194,10 +194,6 @@ ObjectiveValue abscissa_objective(const DualYoulaModel& model, ConstMatrixRef de
   return result;
 }
 
-const char* to_string(RefineObjective objective) {
-  return objective == RefineObjective::kHinfNorm ? "hinf_norm" : "spectral_abscissa";
-}
-
 bool LocalSearchOptions::IsValid(std::string* error) const {
   if (max_evaluations < 1) {
     if (error) *error = fmt::format("max_evaluations: expected >= 1, got {}", max_evaluations);
@@ -309,18 +305,6 @@ bool RefineOptions::IsValid(std::string* error) const {
     return false;
   }
   return local.IsValid(error);
-}
-
-const char* to_string(RefineStatus status) {
-  switch (status) {
-    case RefineStatus::kNotRun:
-      return "not_run";
-    case RefineStatus::kFinite:
-      return "finite";
-    case RefineStatus::kDestabilizing:
-      return "destabilizing";
-  }
-  return "unknown";
 }
 
 namespace {
@@ -482,20 +466,6 @@ bool MarginOptions::IsValid(std::string* error) const {
   if (initial && !std::isfinite(*initial))
     return fail(fmt::format("initial: expected a finite number, got {}", *initial));
   return local.IsValid(error);
-}
-
-const char* to_string(MarginStatus status) {
-  switch (status) {
-    case MarginStatus::kNotRun:
-      return "not_run";
-    case MarginStatus::kBracketed:
-      return "bracketed";
-    case MarginStatus::kUnstableAtFrom:
-      return "unstable_at_from";
-    case MarginStatus::kNotFound:
-      return "not_found";
-  }
-  return "unknown";
 }
 
 namespace {

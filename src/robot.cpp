@@ -15,8 +15,6 @@
 
 namespace dyra {
 
-const char* to_string(JointType type) { return type == JointType::kRevolute ? "revolute" : "prismatic"; }
-
 namespace {
 
 bool finite(const Eigen::Isometry3d& t) { return t.matrix().allFinite(); }

@@ -8,20 +8,6 @@
 
 namespace dyra {
 
-const char* to_string(SimulationVerdict verdict) {
-  switch (verdict) {
-    case SimulationVerdict::kStable:
-      return "stable";
-    case SimulationVerdict::kDiverged:
-      return "diverged";
-    case SimulationVerdict::kLeftJointLimits:
-      return "left_joint_limits";
-    case SimulationVerdict::kIntegrationFailed:
-      return "integration_failed";
-  }
-  return "unknown";
-}
-
 LinearUncertainPlant::LinearUncertainPlant(const GeneralizedPlant& plant, ConstMatrixRef delta) : plant_(plant) {
   plant_.validate();
   check_block_diagonal(plant_.uncertainty, delta);

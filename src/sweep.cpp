@@ -7,20 +7,6 @@
 
 namespace dyra {
 
-const char* to_string(SweepKey key) {
-  switch (key) {
-    case SweepKey::kAlphaM:
-      return "uncertainty.alpha_M";
-    case SweepKey::kAlphaPsi:
-      return "uncertainty.alpha_Psi";
-    case SweepKey::kKp:
-      return "controller.Kp";
-    case SweepKey::kKd:
-      return "controller.Kd";
-  }
-  return "unknown";
-}
-
 const char* column_name(SweepKey key) {
   switch (key) {
     case SweepKey::kAlphaM:
@@ -33,16 +19,6 @@ const char* column_name(SweepKey key) {
       return "Kd";
   }
   return "unknown";
-}
-
-bool sweep_key_from_string(const std::string& text, SweepKey* key) {
-  for (SweepKey k : {SweepKey::kAlphaM, SweepKey::kAlphaPsi, SweepKey::kKp, SweepKey::kKd}) {
-    if (text == to_string(k)) {
-      *key = k;
-      return true;
-    }
-  }
-  return false;
 }
 
 std::size_t SweepGrid::size() const {

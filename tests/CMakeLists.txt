@@ -18,6 +18,7 @@ set(DYRA_TESTS
   test_certify
   test_distributed
   test_fields
+  test_enum_names
   test_robot
   test_discrete
   test_youla_controller

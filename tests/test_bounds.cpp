@@ -144,7 +144,7 @@ Estimate estimate_for(const std::string& spec) {
     e.loop = InnerLoop::kAID;
     e.model = load_robot_file(model_path("elbow_aid_estimate.toml")).robot;
   } else {
-    EXPECT_TRUE(inner_loop_from_string(spec, &e.loop));
+    EXPECT_TRUE(from_string(spec, &e.loop));
   }
   return e;
 }

@@ -86,11 +86,11 @@ TEST(Plant, BlockChecks) {
 TEST(Plant, StructureNamesRoundTrip) {
   for (Structure s : {Structure::kRevolute, Structure::kGeneral}) {
     Structure back;
-    ASSERT_TRUE(structure_from_string(to_string(s), &back));
+    ASSERT_TRUE(from_string(to_string(s), &back));
     EXPECT_EQ(back, s);
   }
   Structure unused;
-  EXPECT_FALSE(structure_from_string("prismatic", &unused));
+  EXPECT_FALSE(from_string("prismatic", &unused));
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dyra/plant.hpp"
@@ -24,7 +25,8 @@ namespace dyra {
 // The inner loops of Table C1. AID is an explicit estimate (a second model, or a payload change).
 enum class InnerLoop { kPFL, kAID, kSID, kDS, kGC, kNID };
 const char* to_string(InnerLoop loop);
-bool inner_loop_from_string(const std::string& text, InnerLoop* loop);
+bool from_string(std::string_view text, InnerLoop* loop);  // false for an unknown name
+std::string name_list(InnerLoop);                          // the names, for messages
 
 // The true payload is anywhere in [min, max]; the controller's model carries `nominal`.
 struct PayloadRange {
@@ -51,7 +53,8 @@ enum class PsiMethod {
                   // the matrix, not per unit speed), so alpha1 = C_err v_max^2 + F_err
 };
 const char* to_string(PsiMethod method);
-bool psi_method_from_string(const std::string& text, PsiMethod* method);
+bool from_string(std::string_view text, PsiMethod* method);  // false for an unknown name
+std::string name_list(PsiMethod);                            // the names, for messages
 
 // q(t) = q0 + amplitude sin(2 pi frequency t) for t in [0, duration]: bounds along one task
 // trajectory (the paper's section 5.2 takes them from a simulation) instead of the whole workspace.

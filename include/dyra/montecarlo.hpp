@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dyra/dual_youla.hpp"
@@ -24,7 +25,8 @@ enum class MonteCarloMethod {
   kReference,  // a full norm for every sample (the exactness reference)
 };
 const char* to_string(MonteCarloMethod method);
-bool method_from_string(const std::string& text, MonteCarloMethod* method);
+bool from_string(std::string_view text, MonteCarloMethod* method);  // false for an unknown name
+std::string name_list(MonteCarloMethod);                            // the names, for messages
 
 struct MonteCarloOptions {
   double p = 0.9999;          // probability level

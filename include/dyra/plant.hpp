@@ -6,6 +6,7 @@
 //   y  = C31 x + D31 w                y = col(q, q', q_d, q'_d, q''_d)
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dyra/fwd.hpp"
@@ -17,7 +18,8 @@ enum class Structure {
   kGeneral,   // z_Psi = col(z_f, q, q'_sel): Theorem 1's general structure
 };
 const char* to_string(Structure structure);
-bool structure_from_string(const std::string& text, Structure* structure);
+bool from_string(std::string_view text, Structure* structure);  // false for an unknown name
+std::string name_list(Structure);                               // the names, for messages
 
 struct PlantOptions {
   int dof = 2;

@@ -15,6 +15,7 @@
 //   integration_failed  the integrator's step fell below its minimum (the error test cannot be met)
 
 #include <string>
+#include <string_view>
 
 #include "dyra/bounds.hpp"
 #include "dyra/integrator.hpp"
@@ -58,6 +59,8 @@ class LinearUncertainPlant final : public SimulatedPlant {
 
 enum class SimulationVerdict { kStable, kDiverged, kLeftJointLimits, kIntegrationFailed };
 const char* to_string(SimulationVerdict verdict);
+bool from_string(std::string_view text, SimulationVerdict* verdict);
+std::string name_list(SimulationVerdict);
 
 struct SimulationOptions {
   double duration = 10.0;  // T (s)

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dyra/certify.hpp"
@@ -15,9 +16,10 @@
 namespace dyra {
 
 enum class SweepKey { kAlphaM, kAlphaPsi, kKp, kKd };
-const char* to_string(SweepKey key);    // the config key, e.g. "uncertainty.alpha_M"
-const char* column_name(SweepKey key);  // the CSV column, e.g. "alpha_M"
-bool sweep_key_from_string(const std::string& text, SweepKey* key);
+const char* to_string(SweepKey key);                     // the config key, e.g. "uncertainty.alpha_M"
+const char* column_name(SweepKey key);                   // the CSV column, e.g. "alpha_M"
+bool from_string(std::string_view text, SweepKey* key);  // false for an unknown name
+std::string name_list(SweepKey);                         // the names, for messages
 
 struct SweepAxis {
   SweepKey key = SweepKey::kAlphaM;

@@ -166,11 +166,10 @@ int run_bounds(const BoundsCliOptions& cli) {
     options.trajectory = load_trajectory_toml(cli.trajectory, truth.dof());
   }
   options.v_max = cli.v_max.value_or(10.0);
-  if (!structure_from_string(cli.structure, &options.structure))
-    throw ConfigError(fmt::format("--structure '{}': expected revolute or general", cli.structure));
-  if (!psi_method_from_string(cli.psi_method, &options.psi_method))
-    throw ConfigError(
-        fmt::format("--psi-method '{}': expected tightest, tightest-minv, A1 or table-c1", cli.psi_method));
+  if (!from_string(cli.structure, &options.structure))
+    throw ConfigError(fmt::format("--structure '{}': expected {}", cli.structure, name_list(Structure{})));
+  if (!from_string(cli.psi_method, &options.psi_method))
+    throw ConfigError(fmt::format("--psi-method '{}': expected {}", cli.psi_method, name_list(PsiMethod{})));
   options.psi_joints = parse_joints("--psi-joints", cli.psi_joints, truth.dof());
   options.psi_velocities = parse_joints("--psi-velocities", cli.psi_velocities, truth.dof());
   options.sobol_points = cli.points;

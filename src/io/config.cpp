@@ -13,30 +13,6 @@
 
 namespace dyra {
 
-const char* to_string(ControllerType type) {
-  switch (type) {
-    case ControllerType::kPd:
-      return "pd";
-    case ControllerType::kPdFiltered:
-      return "pd_filtered";
-    case ControllerType::kStateSpace:
-      return "state_space";
-  }
-  return "unknown";
-}
-
-bool controller_type_from_string(const std::string& text, ControllerType* type) {
-  if (text == "pd")
-    *type = ControllerType::kPd;
-  else if (text == "pd_filtered")
-    *type = ControllerType::kPdFiltered;
-  else if (text == "state_space")
-    *type = ControllerType::kStateSpace;
-  else
-    return false;
-  return true;
-}
-
 namespace {
 
 const std::map<std::string, std::set<std::string>>& schema() {
@@ -276,8 +252,8 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
   if (dof < 1 || dof > 64) r.fail("model.dof", r.find("model.dof"), "an integer 1..64");
   c.plant.dof = static_cast<int>(dof);
   const std::string structure = r.string("model.structure", "revolute");
-  if (!structure_from_string(structure, &c.plant.structure))
-    r.fail("model.structure", r.find("model.structure"), "\"revolute\" or \"general\"");
+  if (!from_string(structure, &c.plant.structure))
+    r.fail("model.structure", r.find("model.structure"), name_list(Structure{}));
   c.plant.psi_joints = r.joints("model.psi_joints", c.plant.dof);
   c.plant.psi_velocities = r.joints("model.psi_velocities", c.plant.dof);
 
@@ -289,8 +265,8 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
   const int n = c.plant.dof;
   const Index ny = 5 * n;
   const std::string type = r.string("controller.type", "pd");
-  if (!controller_type_from_string(type, &c.controller_type))
-    r.fail("controller.type", r.find("controller.type"), "\"pd\", \"pd_filtered\" or \"state_space\"");
+  if (!from_string(type, &c.controller_type))
+    r.fail("controller.type", r.find("controller.type"), name_list(ControllerType{}));
   const char* pd_only[] = {"controller.Kp", "controller.Kd", "controller.Kff", "controller.tau"};
   const char* ss_only[] = {"controller.A", "controller.B", "controller.C", "controller.D"};
   if (c.controller_type == ControllerType::kStateSpace) {
@@ -351,8 +327,8 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
   if (seed < 0) r.fail("sampling.seed", r.find("sampling.seed"), "an integer >= 0");
   c.monte_carlo.seed = static_cast<std::uint64_t>(seed);
   const std::string method = r.string("sampling.method", "certified");
-  if (!method_from_string(method, &c.monte_carlo.method))
-    r.fail("sampling.method", r.find("sampling.method"), "\"certified\" or \"reference\"");
+  if (!from_string(method, &c.monte_carlo.method))
+    r.fail("sampling.method", r.find("sampling.method"), name_list(MonteCarloMethod{}));
   c.monte_carlo.stop_at_first_unstable = r.boolean("sampling.stop_at_first_unstable", false);
   c.monte_carlo.hinf.tolerance = r.number("hinf.tolerance", 1e-8, "a number 0 < tolerance < 0.1");
   c.monte_carlo.hinf.stability_margin = r.number("hinf.stability_margin", 1e-10, "a number 0 <= margin < 1e-2");
@@ -379,9 +355,8 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
       auto sub = [&](const char* name) { return t->get(name); };
       const toml::node* key_node = sub("key");
       SweepAxis axis;
-      const char* key_help =
-          "one of \"uncertainty.alpha_M\", \"uncertainty.alpha_Psi\", \"controller.Kp\", \"controller.Kd\"";
-      if (!key_node || !key_node->as_string() || !sweep_key_from_string(key_node->as_string()->get(), &axis.key))
+      const std::string key_help = "one of " + name_list(SweepKey{});
+      if (!key_node || !key_node->as_string() || !from_string(key_node->as_string()->get(), &axis.key))
         r.fail(prefix + ".key", key_node, key_help);
       if (!seen.insert(to_string(axis.key)).second) r.fail(prefix + ".key", key_node, "each key on one axis only");
       if ((axis.key == SweepKey::kKp || axis.key == SweepKey::kKd) && c.controller_type == ControllerType::kStateSpace)

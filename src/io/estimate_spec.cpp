@@ -62,7 +62,7 @@ Estimate parse_estimate(const std::string& spec, const RobotFile& robot) {
   } else if (head == "AID" && !rest.empty()) {
     e.loop = InnerLoop::kAID;
     e.model = load_robot_file(rest).robot;
-  } else if (inner_loop_from_string(head, &e.loop)) {
+  } else if (from_string(head, &e.loop)) {
     if (e.loop == InnerLoop::kAID)
       throw ConfigError(fmt::format(
           "--estimate '{}': AID is an explicit estimate; give its model (AID:FILE or FILE) or payload:...", spec));

@@ -13,13 +13,6 @@ namespace dyra {
 
 namespace {
 
-bool parse_verdict(const std::string& text, SimulationVerdict* out) {
-  for (SimulationVerdict v : {SimulationVerdict::kStable, SimulationVerdict::kDiverged,
-                              SimulationVerdict::kLeftJointLimits, SimulationVerdict::kIntegrationFailed})
-    if (text == to_string(v)) return *out = v, true;
-  return false;
-}
-
 struct CsvColumn {
   const char* name;
   std::function<std::string(const QStudyRun&, double v_max)> write;
@@ -49,7 +42,7 @@ CsvColumn real_field(const char* name, double QStudyRun::*member) {
 
 CsvColumn verdict_field(const char* name, SimulationVerdict QStudyRun::*member) {
   return {name, [=](const QStudyRun& r, double) { return std::string(to_string(r.*member)); },
-          [=](const std::string& text, QStudyRun& r) { return parse_verdict(text, &(r.*member)); }};
+          [=](const std::string& text, QStudyRun& r) { return from_string(text, &(r.*member)); }};
 }
 
 const std::vector<CsvColumn>& fields() {

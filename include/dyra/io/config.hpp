@@ -5,6 +5,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dyra/controller.hpp"
@@ -25,7 +26,8 @@ class ConfigError : public std::runtime_error {
 
 enum class ControllerType { kPd, kPdFiltered, kStateSpace };
 const char* to_string(ControllerType type);
-bool controller_type_from_string(const std::string& text, ControllerType* type);
+bool from_string(std::string_view text, ControllerType* type);  // false for an unknown name
+std::string name_list(ControllerType);                          // the names, for messages
 
 struct Config {
   std::string path;  // where it was read from
