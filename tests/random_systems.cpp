@@ -140,15 +140,19 @@ double best_attained_gain(const StateSpace& sys, const std::vector<double>& hint
   auto offer = [&](double g, double w) {
     if (g > best) best = g, best_w = w;
   };
+  // refine_peak writes its argmax: called before offer reads it (argument order is unspecified).
+  auto offer_peak = [&](double lo, double hi) {
+    double at = 0.0;
+    const double g = refine_peak(sys, lo, hi, &at);
+    offer(g, at);
+  };
   offer(dense_gain(sys, 0.0), 0.0);
   std::vector<double> grid;
   for (int k = 0; k <= 4000; ++k) grid.push_back(std::pow(10.0, -3.0 + 8.0 * k / 4000.0));
   std::vector<double> gains(grid.size());
   for (std::size_t k = 0; k < grid.size(); ++k) offer(gains[k] = dense_gain(sys, grid[k]), grid[k]);
-  double at = 0.0;
   for (std::size_t k = 1; k + 1 < grid.size(); ++k)
-    if (gains[k] >= gains[k - 1] && gains[k] >= gains[k + 1])
-      offer(refine_peak(sys, grid[k - 1], grid[k + 1], &at), at);
+    if (gains[k] >= gains[k - 1] && gains[k] >= gains[k + 1]) offer_peak(grid[k - 1], grid[k + 1]);
   Eigen::EigenSolver<Matrix> poles(sys.A, false);
   std::vector<double> centres = hints;
   for (Index i = 0; i < poles.eigenvalues().size(); ++i) {
@@ -156,12 +160,12 @@ double best_attained_gain(const StateSpace& sys, const std::vector<double>& hint
     if (l.imag() <= 0.0) continue;
     centres.push_back(l.imag());
     const double width = 50.0 * std::abs(l.real()) + 1e-9 * l.imag();
-    offer(refine_peak(sys, std::max(0.0, l.imag() - width), l.imag() + width, &at), at);
+    offer_peak(std::max(0.0, l.imag() - width), l.imag() + width);
   }
   for (double w : hints) {
     if (!(w > 0.0) || !std::isfinite(w)) continue;
     offer(dense_gain(sys, w), w);
-    offer(refine_peak(sys, w * (1.0 - 1e-6), w * (1.0 + 1e-6), &at), at);
+    offer_peak(w * (1.0 - 1e-6), w * (1.0 + 1e-6));
   }
   if (frequency) *frequency = best_w;
   return best;

@@ -220,7 +220,9 @@ TEST(Hinf, ControlSystemsJlIssue1014SensitivityAgreesWithAb13ddAndTheOracle) {
   ASSERT_EQ(ours.status, HinfStatus::kStable);
   const auto theirs = oracle::slicot_hinf_norm(sensitivity, 1e-10);
   ASSERT_EQ(theirs.info, 0);
-  const double best = oracle::best_attained_gain(sensitivity, {ours.peak_frequency, theirs.frequency});
+  double at = 0.0;
+  const double best = oracle::best_attained_gain(sensitivity, {ours.peak_frequency, theirs.frequency}, &at);
+  EXPECT_EQ(oracle::accurate_gain(sensitivity, at), best);  // the oracle reports its own argmax
   EXPECT_NEAR(ours.value, 1.3056105481066, 1e-12);  // AB13DD and a 200 000-point sweep
   EXPECT_TRUE(RelativeNear(ours.value, theirs.value, 1e-10));
   EXPECT_TRUE(RelativeNear(ours.value, best, 1e-10));
