@@ -1,6 +1,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include "dyra/io/config.hpp"
 #include "dyra/montecarlo.hpp"
 #include "random_systems.hpp"
@@ -164,6 +166,39 @@ TEST(MonteCarlo, AnOverflowingLoopIsAFailureNotAnInstability) {
     }
   }
   EXPECT_FALSE(ws.dual_youla.loop_block.allFinite());  // 1e307 overflows: the case under test happened
+}
+
+TEST(MonteCarlo, PolesWithinTheMarginAreCountedMarginalAndAgainstStability) {
+  // Gravity compensation destabilizes many samples; with a 5e-3 relative margin, those with a pole
+  // within 5e-3 ||A_bar||_F of the axis (either side) are marginal. The engine's counts equal an
+  // independent count on A_bar's eigenvalues, for any thread count and both engines.
+  const Config c = elbow("gc", {"hinf.stability_margin=5e-3"});
+  const DualYoulaModel model = c.make_model();
+  MonteCarloOptions o = c.monte_carlo;
+  o.samples = 2000;
+  const DeltaSampler sampler(model.uncertainty(), o.seed);
+  SampleWorkspace ws(model, o.hinf);
+  std::uint64_t unstable = 0, marginal = 0;
+  for (std::uint64_t i = 0; i < o.samples; ++i) {
+    sampler.sample(i, c.bounds, ws.sampler, ws.delta);
+    check_sample(model, ws.delta, ws);
+    const Matrix& a = ws.dual_youla.loop_block;
+    const double abscissa = Eigen::EigenSolver<Matrix>(a, false).eigenvalues().real().maxCoeff();
+    const double margin = 5e-3 * a.norm();
+    if (!(abscissa < -margin)) ++unstable;
+    if (std::abs(abscissa) < margin) ++marginal;
+  }
+  ASSERT_GT(marginal, 0u);
+  ASSERT_LT(marginal, unstable);  // both kinds occur
+  for (MonteCarloMethod method : {MonteCarloMethod::kCertified, MonteCarloMethod::kReference})
+    for (int threads : {1, 2}) {
+      o.method = method;
+      o.threads = threads;
+      const MonteCarloSummary s = run_monte_carlo(model, c.bounds, o);
+      EXPECT_EQ(s.status, MonteCarloStatus::kUnstable);
+      EXPECT_EQ(s.unstable, unstable) << threads;
+      EXPECT_EQ(s.marginal, marginal) << threads;
+    }
 }
 
 TEST(MonteCarlo, GammaGrowsWithTheBoundsUnderCommonRandomNumbers) {
