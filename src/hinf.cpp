@@ -20,7 +20,8 @@ constexpr double kNearAxis = 1e-3;
 // is symmetric about the axis: an eigenvalue off it has a mirror partner -conj(lambda). So besides
 // those within the tolerance, an eigenvalue with no other eigenvalue nearer its mirror image than
 // itself is imaginary, moved off the axis by rounding: ill-conditioned crossings of stiff systems
-// sit there at |Re| ~ 30x the rounding floor. A false candidate costs one gain evaluation.
+// can sit well beyond the rounding floor (27x on Fig. 8's stiff corner, unbalanced). A false
+// candidate costs one gain evaluation.
 bool maybe_imaginary(const Eigen::Ref<const ComplexVector>& eigenvalues, Index i, double tolerance, double floor) {
   const Complex lambda = eigenvalues[i];
   const double distance_to_mirror = 2.0 * std::abs(lambda.real());
@@ -198,7 +199,9 @@ bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma,
   }
   if (!options_.structured_hamiltonian || !structured_ok) {
     build_hamiltonian(sys, gamma);
-    balance(hamiltonian_);  // 1/gamma scales B B^T and C^T C: unbalanced, crossings came out 1e-5 off
+    // B B^T / gamma at small gamma leaves H badly scaled: unbalanced, crossings of stiff systems came
+    // out 1e-8 .. 7e-5 off the axis.
+    balance(hamiltonian_);
     if (!hamiltonian_solver_.compute(hamiltonian_)) return false;
     const double scale = hamiltonian_.cwiseAbs().rowwise().sum().maxCoeff();
     const double floor = 100.0 * kEps * scale;
