@@ -9,13 +9,18 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
+include(GNUInstallDirs)
 option(DYRA_BUILD_TESTS "Build the unit tests" ON)
-option(DYRA_BUILD_BENCH "Build the benchmarks" ON)
+# Benchmarks are built on request (bench/run.sh; ./test.sh and ./run.sh bench turn them on).
+option(DYRA_BUILD_BENCH "Build the benchmarks" OFF)
+# Static by default: built as shared, position-independent libraries the H-infinity norm is 20-30 %
+# slower (bench/dyra_micro BM_HinfNorm). The installed package finds a static module's private
+# dependencies for the program that links it.
+option(BUILD_SHARED_LIBS "Build the dyra modules as shared libraries" OFF)
 option(DYRA_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 # MPI (process-level parallelism for sweeps and gamma): on when an MPI implementation is found.
 find_package(MPI COMPONENTS C QUIET)
 option(DYRA_WITH_MPI "Build the MPI layer (mpirun -np K dyra sweep/gamma)" ${MPI_C_FOUND})
-option(DYRA_WITH_SUITESPARSE "Link SuiteSparse (no module uses it yet; see README)" OFF)
 
 option(DYRA_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments the library with ASan/UBSan)" OFF)
 
@@ -44,9 +49,6 @@ find_package(Random123 REQUIRED)
 # used: its Debian package pulls in ROS (98 packages); the URDF-to-chain step is in robot_file.cpp.
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
-if(DYRA_WITH_SUITESPARSE)
-  find_package(SuiteSparse REQUIRED)
-endif()
 
 # Version string recorded in every output: project version plus git revision, refreshed at every build.
 set(DYRA_VERSION_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
@@ -56,69 +58,107 @@ add_custom_target(dyra_version
   BYPRODUCTS ${DYRA_VERSION_CPP}
   COMMENT "dyra: version string")
 
-add_library(dyra
-  src/state_space.cpp
-  src/enum_names.cpp
-  src/plant.cpp
-  src/controller.cpp
-  src/dual_youla.cpp
-  src/hamiltonian.cpp
-  src/hinf.cpp
-  src/sampling.cpp
-  src/montecarlo.cpp
-  src/refine.cpp
-  src/certify.cpp
-  src/distributed.cpp
-  src/sweep.cpp
-  src/robot.cpp
-  src/bounds.cpp
-  src/discrete.cpp
-  src/youla_controller.cpp
-  src/integrator.cpp
-  src/inner_loop.cpp
-  src/simulation.cpp
-  src/robot_plant.cpp
-  src/robot_simulation.cpp
-  src/random_system.cpp
-  src/q_study.cpp
-  src/io/config.cpp
-  src/io/robot_file.cpp
-  src/io/delta_file.cpp
-  src/io/csv.cpp
-  src/io/sweep_csv.cpp
-  src/io/plot.cpp
-  src/io/input_file.cpp
-  src/io/toml_reader.cpp
-  src/io/q_file.cpp
-  src/io/estimate_spec.cpp
-  src/io/study_file.cpp
-  src/io/q_study_csv.cpp
+# The library, in modules that a program links one by one (README, "Layout"):
+#   dyra_core    S(Delta), H-infinity, the sampler, Monte Carlo, simulation, K(Q)   Eigen, TBB, Random123
+#   dyra_search  refine, certify, margin, sweep                                    + NLopt
+#   dyra_robot   rigid-body models, bounds from them, the inner loops, Q studies    + KDL, NLopt
+#   dyra_io      configs, model and result files, CSV, plots                       + toml++, urdfdom
+#   dyra_mpi     process-level parallelism                                          + MPI (when on)
+# fmt is a private dependency of every module (error messages); consumers need only Eigen.
+set(DYRA_MODULES core search robot io mpi)
+set(DYRA_CORE_SOURCES
+  src/state_space.cpp src/enum_names.cpp src/plant.cpp src/controller.cpp src/dual_youla.cpp
+  src/hamiltonian.cpp src/hinf.cpp src/sampling.cpp src/montecarlo.cpp src/discrete.cpp
+  src/youla_controller.cpp src/integrator.cpp src/simulation.cpp src/trajectory.cpp src/random_system.cpp
   ${DYRA_VERSION_CPP})
-add_dependencies(dyra dyra_version)
-target_include_directories(dyra PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(dyra PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123::Random123
-                      tomlplusplus::tomlplusplus fmt::fmt NLopt::nlopt ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
-                      console_bridge)
-target_include_directories(dyra PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
-target_compile_options(dyra PRIVATE -Wall -Wextra -Wpedantic)
-if(DYRA_WITH_SUITESPARSE)
-  target_link_libraries(dyra PRIVATE SuiteSparse::CHOLMOD)
-endif()
+set(DYRA_SEARCH_SOURCES src/refine.cpp src/certify.cpp src/bracket.cpp src/sweep.cpp)
+set(DYRA_ROBOT_SOURCES src/robot.cpp src/bounds.cpp src/inner_loop.cpp src/robot_plant.cpp
+  src/robot_simulation.cpp src/q_study.cpp)
+set(DYRA_IO_SOURCES
+  src/io/config.cpp src/io/robot_file.cpp src/io/delta_file.cpp src/io/csv.cpp src/io/sweep_csv.cpp
+  src/io/plot.cpp src/io/input_file.cpp src/io/toml_reader.cpp src/io/q_file.cpp src/io/estimate_spec.cpp
+  src/io/study_file.cpp src/io/q_study_csv.cpp)
+set(DYRA_MPI_SOURCES src/distributed.cpp)
+
+foreach(module ${DYRA_MODULES})
+  string(TOUPPER ${module} upper)
+  add_library(dyra_${module} ${DYRA_${upper}_SOURCES})
+  add_library(dyra::${module} ALIAS dyra_${module})
+  set_target_properties(dyra_${module} PROPERTIES EXPORT_NAME ${module} VERSION ${PROJECT_VERSION}
+                        SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+  target_include_directories(dyra_${module} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(dyra_${module} PRIVATE fmt::fmt)
+  target_compile_options(dyra_${module} PRIVATE -Wall -Wextra -Wpedantic)
+  # -fPIC would otherwise let GCC assume any exported function may be replaced at load time, and stop
+  # inlining calls between them within a file (the H-infinity and Monte Carlo loops).
+  if(BUILD_SHARED_LIBS AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(dyra_${module} PRIVATE -fno-semantic-interposition)
+  endif()
+endforeach()
+add_dependencies(dyra_core dyra_version)
+target_link_libraries(dyra_core PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123::Random123)
+target_link_libraries(dyra_search PUBLIC dyra_core PRIVATE TBB::tbb NLopt::nlopt)
+target_link_libraries(dyra_robot PUBLIC dyra_core PRIVATE TBB::tbb NLopt::nlopt ${orocos_kdl_LIBRARIES})
+target_include_directories(dyra_robot PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(dyra_io PUBLIC dyra_core dyra_search dyra_robot
+                      PRIVATE tomlplusplus::tomlplusplus ${urdfdom_LIBRARIES} console_bridge)
+target_include_directories(dyra_io PRIVATE ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(dyra_mpi PUBLIC dyra_core)
 if(DYRA_WITH_MPI)
   find_package(MPI REQUIRED COMPONENTS C)
-  target_link_libraries(dyra PUBLIC MPI::MPI_C)
-  target_compile_definitions(dyra PUBLIC DYRA_WITH_MPI)
+  target_link_libraries(dyra_mpi PRIVATE MPI::MPI_C)
+  target_compile_definitions(dyra_mpi PRIVATE DYRA_WITH_MPI)
   message(STATUS "dyra: MPI layer on (${MPI_C_LIBRARIES})")
 else()
   message(STATUS "dyra: MPI layer off")
 endif()
+# Every module at once, for the CLI, the tests and programs that want all of dyra.
+add_library(dyra INTERFACE)
+add_library(dyra::dyra ALIAS dyra)
+set_target_properties(dyra PROPERTIES EXPORT_NAME dyra)
+target_link_libraries(dyra INTERFACE dyra_core dyra_search dyra_robot dyra_io dyra_mpi)
 
 add_executable(dyra_cli src/cli/main.cpp src/cli/worst_case.cpp src/cli/certify.cpp src/cli/bounds.cpp
                src/cli/controller.cpp src/cli/simulate.cpp src/cli/qstudy.cpp)
 set_target_properties(dyra_cli PROPERTIES OUTPUT_NAME dyra)
 target_link_libraries(dyra_cli PRIVATE dyra CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_options(dyra_cli PRIVATE -Wall -Wextra)
+set_target_properties(dyra_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
+# cmake --install: headers, the modules, the dyra program and a CMake package (find_package(dyra
+# COMPONENTS core ...) gives dyra::core, dyra::search, dyra::robot, dyra::io, dyra::mpi, dyra::dyra).
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/dyra DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS dyra_core dyra_search dyra_robot dyra_io dyra_mpi dyra EXPORT dyraTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS dyra_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set(DYRA_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/dyra)
+install(EXPORT dyraTargets NAMESPACE dyra:: DESTINATION ${DYRA_CMAKE_DIR})
+configure_package_config_file(cmake/dyraConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/dyraConfig.cmake
+                              INSTALL_DESTINATION ${DYRA_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/dyraConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/dyraConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/dyraConfigVersion.cmake
+              cmake/FindRandom123.cmake DESTINATION ${DYRA_CMAKE_DIR})
+
+# cpack -G DEB: a Debian package of the above; its dependencies come from dpkg-shlibdeps.
+set(CPACK_PACKAGE_NAME dyra)
+set(CPACK_PACKAGE_VENDOR "dyra developers")
+set(CPACK_PACKAGE_CONTACT "dyra developers <dyra@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "double-Youla robustness analyzer for manipulator control loops")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libeigen3-dev")
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+include(CPack)
+
+# SLICOT's AB13DD is the tests' and benchmarks' reference H-infinity norm (optional).
+if(DYRA_BUILD_TESTS OR DYRA_BUILD_BENCH)
+  find_package(SLICOT)
+endif()
 if(DYRA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Installs, builds and runs dyra's main job: gamma_hat for the six Table C1 inner loops at gains (43),
-# p = 0.9999, delta = 1e-4 (92 099 samples each). Writes results/table_c1.csv.
+# Installs, builds and runs dyra's main job: the six Table C1 inner loops at gains (43), p = 0.9999,
+# delta = 1e-4 (92 099 samples each): gamma_hat with the bracket around it (gamma_lower, gamma_upper,
+# the certified ||Q|| bound). Writes results/table_c1.csv. Builds only the dyra program; ./test.sh
+# builds the rest.
 #   ./run.sh                 the Table C1 job
 #   ./run.sh figures         the paper's Figures 6-9 (results/fig*.csv and .png), resumable
 #   ./run.sh bounds          alpha_M, alpha_Psi from the robot models (Table C1, P560) and the configs
@@ -8,10 +10,10 @@
 #   ./run.sh gamma ...       any other arguments go to the dyra binary
 set -euo pipefail
 cd "$(dirname "$0")"
-scripts/bootstrap.sh build
+DYRA_BUILD_TARGETS=dyra_cli scripts/bootstrap.sh build
 mkdir -p results
 if (($# == 0)); then
-  ./build/dyra table configs/elbow_{pfl,aid,sid,ds,gc,nid}.toml --out results/table_c1.csv --force
+  ./build/dyra table configs/elbow_{pfl,aid,sid,ds,gc,nid}.toml --bracket --out results/table_c1.csv --force
   echo "wrote results/table_c1.csv"
 elif [[ "$1" == "figures" ]]; then
   # The paper's Figures 6-8 at p = 0.9999, delta = 1e-4. Each sweep resumes where it stopped, so an

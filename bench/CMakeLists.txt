@@ -7,6 +7,8 @@ target_compile_definitions(dyra_micro PRIVATE DYRA_SOURCE_DIR="${PROJECT_SOURCE_
 if(TARGET dyra_test_support)
   target_link_libraries(dyra_micro PRIVATE dyra_test_support)
   target_compile_definitions(dyra_micro PRIVATE DYRA_HAVE_TEST_SUPPORT=1)
+endif()
+if(TARGET dyra_test_support AND SLICOT_FOUND)
   add_executable(compare_slicot compare_slicot.cpp)
   target_link_libraries(compare_slicot PRIVATE dyra dyra_test_support fmt::fmt nlohmann_json::nlohmann_json)
   add_executable(hinf_hard hinf_hard.cpp)

@@ -12,7 +12,7 @@ build=${DYRA_BUILD_DIR:-build}
 quick=0
 [[ "${1:-}" == "--quick" ]] && quick=1
 for exe in "$build/dyra" "$build/bench/compare_slicot" "$build/bench/dyra_micro"; do
-  [[ -x "$exe" ]] || { echo "bench/run.sh: $exe not found; build first (./run.sh)" >&2; exit 2; }
+  [[ -x "$exe" ]] || { echo "bench/run.sh: $exe not found; build first (./test.sh builds them)" >&2; exit 2; }
 done
 samples=92099
 systems=2500

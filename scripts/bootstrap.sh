@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages dyra needs (only the missing ones) and builds into $1 (default build/).
 # Usage: scripts/bootstrap.sh [BUILD_DIR] [extra cmake args...]
+# DYRA_BUILD_TARGETS="t1 t2" builds only those targets (./run.sh builds only the dyra program).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -8,7 +9,7 @@ packages=(
   build-essential cmake git pkg-config gfortran
   libeigen3-dev libnlopt-dev libnlopt-cxx-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libtbb-dev librandom123-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libslicot-dev liblapack-dev libblas-dev libsuitesparse-dev gnuplot-nox
+  libslicot-dev liblapack-dev libblas-dev gnuplot-nox
   libopenmpi-dev openmpi-bin
   liborocos-kdl-dev liburdfdom-dev
 )
@@ -30,4 +31,9 @@ fi
 build_dir="${1:-build}"
 shift || true
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DDYRA_BUILD_TESTS=ON -DDYRA_BUILD_BENCH=ON "$@" >/dev/null
-cmake --build "$build_dir" -j"$(nproc)"
+read -r -a targets <<<"${DYRA_BUILD_TARGETS:-}"
+if ((${#targets[@]})); then
+  cmake --build "$build_dir" -j"$(nproc)" --target "${targets[@]}"
+else
+  cmake --build "$build_dir" -j"$(nproc)"
+fi

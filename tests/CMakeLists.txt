@@ -1,9 +1,14 @@
 find_package(GTest REQUIRED)
-find_package(SLICOT REQUIRED)
-
 add_library(dyra_test_support STATIC oracles.cpp slicot_oracle.cpp random_systems.cpp)
 target_include_directories(dyra_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dyra_test_support PUBLIC dyra GTest::gtest SLICOT::SLICOT)
+target_link_libraries(dyra_test_support PUBLIC dyra GTest::gtest)
+if(SLICOT_FOUND)
+  target_link_libraries(dyra_test_support PUBLIC SLICOT::SLICOT)
+  target_compile_definitions(dyra_test_support PRIVATE DYRA_HAVE_SLICOT)
+else()
+  message(STATUS "dyra: SLICOT not found: the tests that compare with AB13DD are skipped, and the "
+                 "SLICOT benchmarks are not built (Debian: libslicot-dev)")
+endif()
 
 set(DYRA_TESTS
   test_state_space
@@ -16,6 +21,7 @@ set(DYRA_TESTS
   test_montecarlo
   test_refine
   test_certify
+  test_bracket
   test_distributed
   test_fields
   test_enum_names
@@ -40,7 +46,31 @@ foreach(name ${DYRA_TESTS})
     DYRA_CLI="$<TARGET_FILE:dyra_cli>")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
+if(DYRA_WITH_MPI)
+  target_compile_definitions(test_cli PRIVATE DYRA_WITH_MPI)
+endif()
 foreach(name test_cli test_cli_simulate test_cli_files)
   target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(${name} dyra_cli)
 endforeach()
+
+# The package: the core's dependency boundary, the installed package used by examples/consumer, and
+# the Debian package. Not in sanitizer or fuzz builds, whose libraries are not for installing.
+if(NOT DYRA_SANITIZE AND NOT DYRA_FUZZ)
+  get_target_property(eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+  list(TRANSFORM DYRA_CORE_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ REGEX "^src/" OUTPUT_VARIABLE core_sources)
+  # The headers of the other modules, by the names of their sources.
+  set(other_headers)
+  foreach(source ${DYRA_SEARCH_SOURCES} ${DYRA_ROBOT_SOURCES} ${DYRA_IO_SOURCES} ${DYRA_MPI_SOURCES})
+    string(REGEX REPLACE "^src/(.*)\\.cpp$" "\\1" stem ${source})
+    list(APPEND other_headers ${stem})
+  endforeach()
+  list(JOIN other_headers "|" other_headers)
+  add_test(NAME core_boundary COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/core_boundary.sh ${CMAKE_CXX_COMPILER}
+           $<TARGET_FILE:dyra_core> ${PROJECT_SOURCE_DIR} ${eigen_include} "include/dyra/(${other_headers})\\.hpp"
+           ${core_sources})
+  add_test(NAME package_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/consumer.sh ${PROJECT_BINARY_DIR}
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/package_consumer)
+  add_test(NAME package_deb COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/deb.sh ${PROJECT_BINARY_DIR}
+           ${CMAKE_CURRENT_BINARY_DIR}/package_deb)
+endif()

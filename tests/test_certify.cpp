@@ -129,6 +129,7 @@ TEST(Certify, UpperBoundDominatesEverySampleOnRandomPoints) {
 }
 
 TEST(Certify, CertificateIsReverifiedBySlicot) {
+  DYRA_SKIP_WITHOUT_SLICOT();
   for (const auto& overrides : std::vector<std::vector<std::string>>{
            {}, {"uncertainty.alpha_M=0", "uncertainty.alpha_Psi=30"}, {"uncertainty.alpha_Psi=0"}}) {
     const Config c = elbow(overrides);

@@ -556,6 +556,48 @@ TEST(CliBracket, OrdersTheThreeBoundsAndExplainsThem) {
     EXPECT_NE(human.out.find(phrase), std::string::npos) << phrase << "\n" << human.out;
 }
 
+std::vector<std::vector<std::string>> csv_rows(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+TEST(CliBracket, TableAddsTheBracketAndKeepsAlgorithm1sColumns) {
+  static const auto dir = scratch_dir();
+  const std::string plain = (dir / "table_plain.csv").string(), bracketed = (dir / "table_bracket.csv").string();
+  const std::string configs = config("elbow_pfl") + " " + config("elbow_aid") + " " + config("elbow_sid");
+  ASSERT_EQ(run("table " + configs + " --samples 3000 --out " + plain).status, 0);
+  const CliRun r = run("table " + configs + " --samples 3000 --bracket --out " + bracketed);
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* column : {"gamma_lower", "gamma_hat", "gamma_upper", "||Q||< cert"})
+    EXPECT_NE(r.out.find(column), std::string::npos) << column << "\n" << r.out;
+  const auto a = csv_rows(plain), b = csv_rows(bracketed);
+  ASSERT_EQ(a.size(), 4u);
+  ASSERT_EQ(b.size(), 4u);
+  ASSERT_EQ(b[0].size(), a[0].size() + 3);
+  EXPECT_EQ(b[0][a[0].size()], "gamma_lower");
+  EXPECT_EQ(b[0][a[0].size() + 1], "gamma_upper");
+  EXPECT_EQ(b[0][a[0].size() + 2], "q_bound_certified");
+  const std::size_t seconds = a[0].size() - 1;
+  for (std::size_t row = 0; row < a.size(); ++row)
+    for (std::size_t k = 0; k < seconds; ++k) EXPECT_EQ(a[row][k], b[row][k]) << a[0][k] << " row " << row;
+  // The AID row's bounds are gamma --bracket's, to the last bit.
+  const auto j =
+      nlohmann::json::parse(run("gamma --bracket --config " + config("elbow_aid") + " --samples 3000 --json").out);
+  EXPECT_EQ(std::stod(b[2][a[0].size()]), j["gamma_lower"].get<double>());
+  EXPECT_EQ(std::stod(b[2][a[0].size() + 1]), j["gamma_upper"].get<double>());
+  EXPECT_EQ(std::stod(b[2][a[0].size() + 2]), j["q_bound_certified"].get<double>());
+  EXPECT_EQ(b[3][a[0].size()], "inf");  // SID: a destabilizing Delta
+  EXPECT_EQ(b[3][a[0].size() + 2], "0");
+}
+
 TEST(CliSweep, CertifyAddsTheUpperBoundColumnAndOutlinesTheCertifiedRegion) {
   const std::string cfg = write("certify_sweep.toml", R"(
 [model]

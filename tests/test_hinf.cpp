@@ -119,6 +119,7 @@ TEST(Hinf, PolesWithinTheMarginOfTheAxisAreMarginalNotUnstable) {
 }
 
 TEST(Hinf, AgreesWithSlicotAb13ddOnAThousandRandomSystems) {
+  DYRA_SKIP_WITHOUT_SLICOT();
   std::mt19937_64 rng(2024);
   std::uniform_int_distribution<int> states(4, 40), ports(1, 4);
   HinfSolver solver;
@@ -141,6 +142,7 @@ TEST(Hinf, AgreesWithSlicotAb13ddOnAThousandRandomSystems) {
 }
 
 TEST(Hinf, LightlyDampedNonNormalSystemsReachTheOraclesPeak) {
+  DYRA_SKIP_WITHOUT_SLICOT();
   // The hard regime (damping to 1e-6, non-normal, near-unobservable outputs; bench/hinf_hard runs
   // 2 000): within 1e-6 of the best gain the long-double oracle attains, never less accurate than
   // AB13DD at tolerance 1e-10, and the reported value is the oracle's gain at the reported frequency.
@@ -197,6 +199,7 @@ StateSpace first_order_section(double pole, std::optional<double> zero) {
 }
 
 TEST(Hinf, ControlSystemsJlIssue1014SensitivityAgreesWithAb13ddAndTheOracle) {
+  DYRA_SKIP_WITHOUT_SLICOT();
   // ControlSystems.jl issue #1014: S = 1 / (1 + P C), P a 12-pole zpk plant, C = 0.6 (s + 0.5) / s,
   // where ControlSystems' hinfnorm did not converge. P as a cascade of real sections.
   using C = std::complex<double>;
@@ -223,13 +226,14 @@ TEST(Hinf, ControlSystemsJlIssue1014SensitivityAgreesWithAb13ddAndTheOracle) {
   double at = 0.0;
   const double best = oracle::best_attained_gain(sensitivity, {ours.peak_frequency, theirs.frequency}, &at);
   EXPECT_EQ(oracle::accurate_gain(sensitivity, at), best);  // the oracle reports its own argmax
-  EXPECT_NEAR(ours.value, 1.3056105481066, 1e-12);  // AB13DD and a 200 000-point sweep
+  EXPECT_NEAR(ours.value, 1.3056105481066, 1e-12);          // AB13DD and a 200 000-point sweep
   EXPECT_TRUE(RelativeNear(ours.value, theirs.value, 1e-10));
   EXPECT_TRUE(RelativeNear(ours.value, best, 1e-10));
   EXPECT_NEAR(ours.peak_frequency, theirs.frequency, 1e-4 * theirs.frequency);
 }
 
 TEST(Hinf, RandomFourStateSystemsWithAPoleNearTheAxis) {
+  DYRA_SKIP_WITHOUT_SLICOT();
   // ControlSystems.jl issue #584: ssrand(1, 1, 4) made hinfnorm fail in 0.5 % of cases. Here the
   // rightmost pole is moved 1e-4 .. 1e-1 from the axis, where such failures live.
   std::mt19937_64 rng(584);

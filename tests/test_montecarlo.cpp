@@ -292,6 +292,7 @@ TEST(CertifiedEngine, EqualsTheReferenceOnTheP560) {
 }
 
 TEST(MonteCarlo, StiffFigure8CornerSamplesReachTheOraclesPeak) {
+  DYRA_SKIP_WITHOUT_SLICOT();
   // Fig. 8's corner Kp = 10, Kd = 10 000: S(Delta) has poles at 1e-3 and 1e4 rad/s and peaks near
   // 1e-3, where the unbalanced Hamiltonian (||H|| ~ 1e6..4e8) put the crossings 1e-8..7e-5 off the
   // axis: the norm came out up to 3e-5 low and the certificate claimed levels the norm exceeds. The

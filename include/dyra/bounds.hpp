@@ -19,6 +19,7 @@
 
 #include "dyra/plant.hpp"
 #include "dyra/robot.hpp"
+#include "dyra/trajectory.hpp"
 
 namespace dyra {
 
@@ -55,18 +56,6 @@ enum class PsiMethod {
 const char* to_string(PsiMethod method);
 bool from_string(std::string_view text, PsiMethod* method);  // false for an unknown name
 std::string name_list(PsiMethod);                            // the names, for messages
-
-// q(t) = q0 + amplitude sin(2 pi frequency t) for t in [0, duration]: bounds along one task
-// trajectory (the paper's section 5.2 takes them from a simulation) instead of the whole workspace.
-// Valid only while the arm stays on it.
-struct SinusoidTrajectory {
-  Vector q0, amplitude, frequency;  // rad, rad, Hz
-  double duration = 10.0;           // s
-
-  bool IsValid(int dof, std::string* error) const;
-  void at(double t, Vector& q, Vector& qdot) const;
-  void at(double t, Vector& q, Vector& qdot, Vector& qddot) const;  // with the acceleration
-};
 
 struct BoundsOptions {
   double v_max = 10.0;                           // ||q'|| <= v_max (rad/s)

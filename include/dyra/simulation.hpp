@@ -17,10 +17,10 @@
 #include <string>
 #include <string_view>
 
-#include "dyra/bounds.hpp"
 #include "dyra/integrator.hpp"
 #include "dyra/plant.hpp"
 #include "dyra/state_space.hpp"
+#include "dyra/trajectory.hpp"
 
 namespace dyra {
 

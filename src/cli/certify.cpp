@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "common.hpp"
+#include "dyra/bracket.hpp"
 #include "dyra/refine.hpp"
 #include "dyra/version.hpp"
 
@@ -81,30 +82,20 @@ int run_certify(const CommonOptions& common) {
 int run_bracket(const CommonOptions& common, const GammaOptions& gamma) {
   const Config config = load(common, &gamma);
   const DualYoulaModel model = config.make_model();
-  RefineOptions refine;
-  refine.threads = gamma.threads;
-  const RefineSummary r = refine_worst_case(model, config.bounds, config.monte_carlo, refine);
-  const CertifySummary c = certify_upper_bound(model, config.bounds);
+  BracketOptions options;
+  options.monte_carlo = config.monte_carlo;
+  options.refine.threads = gamma.threads;
+  const BracketSummary b = bracket_gamma(model, config.bounds, options);
+  const RefineSummary& r = b.refine;
+  const CertifySummary& c = b.certify;
   const MonteCarloSummary& mc = r.monte_carlo;
-  const ProportionInterval ci = clopper_pearson(mc.unstable, mc.samples_checked);
-  const double fraction = static_cast<double>(mc.unstable) / static_cast<double>(mc.samples_checked);
-  const double q_limit = r.destabilizing ? 0.0 : 1.0 / r.gamma_lower;
   if (common.json) {
     json j = provenance_json(config);
     j["p"] = mc.options.p;
     j["delta"] = mc.options.delta;
     j["samples"] = mc.samples;
     j["seed"] = mc.options.seed;
-    j["gamma_lower"] = json_number(r.gamma_lower);
-    j["destabilizing"] = r.destabilizing;
-    j["gamma_hat"] = json_number(mc.gamma_hat);
-    j["gamma_upper"] = json_number(c.gamma_upper);
-    j["unstable"] = mc.unstable;
-    j["unstable_fraction"] = fraction;
-    j["unstable_fraction_ci95"] = {ci.lower, ci.upper};
-    j["q_bound_certified"] = json_number(c.q_bound);
-    j["q_bound_probabilistic"] = json_number(mc.q_bound);
-    j["q_bound_limit"] = json_number(q_limit);
+    add_reported_fields(j, b);
     j["certify"] = certify_json(c);
     j["refine_seconds"] = r.seconds;
     j["version"] = version();
@@ -135,7 +126,8 @@ int run_bracket(const CommonOptions& common, const GammaOptions& gamma) {
     fmt::print("  gamma_upper   inf: no scaled small-gain certificate exists for these bounds\n");
   }
   fmt::print("  unstable      {} of {} samples: fraction {:.4g}, 95% Clopper-Pearson interval [{:.3g}, {:.3g}]\n",
-             mc.unstable, mc.samples_checked, fraction, ci.lower, ci.upper);
+             b.unstable, b.samples_checked, b.unstable_fraction, b.unstable_fraction_ci95[0],
+             b.unstable_fraction_ci95[1]);
   fmt::print("  admissible ||Q||_inf (Theorem 3):\n");
   if (c.status == CertifyStatus::kCertified)
     fmt::print("    certified       < {:.6g} (1/gamma_upper): every such K(Q) is robustly stabilizing\n", c.q_bound);
@@ -148,8 +140,9 @@ int run_bracket(const CommonOptions& common, const GammaOptions& gamma) {
   if (r.destabilizing)
     fmt::print("    limit           none: with a destabilizing Delta no Q is robustly stabilizing\n");
   else
-    fmt::print("    limit           {:.6g} (1/gamma_lower): Theorem 3 can never certify more than this\n", q_limit);
-  if (!r.destabilizing && mc.status == MonteCarloStatus::kFinite && r.gamma_lower > mc.gamma_hat)
+    fmt::print("    limit           {:.6g} (1/gamma_lower): Theorem 3 can never certify more than this\n",
+               b.q_bound_limit);
+  if (b.sampling_underestimates)
     fmt::print("  note          the probabilistic bound exceeds the limit: sampling underestimated gamma_S\n");
   fmt::print("  time          refine {:.3f} s, certify {:.3f} s\n", r.seconds, c.seconds);
   return 0;

@@ -52,6 +52,14 @@ json json_value(const T& value) {
   }
 }
 
+// Writes every reported field of `s` (its FieldTable) into `j` under its name.
+template <class S>
+void add_reported_fields(json& j, const S& s) {
+  dyra::for_each_field<S>([&](const auto& f) {
+    if (f.roles & dyra::kReported) j[std::string(f.name)] = json_value(s.*f.member);
+  });
+}
+
 struct CommonOptions {
   std::string config;
   std::vector<std::string> overrides;

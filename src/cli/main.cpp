@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "dyra/bracket.hpp"
 #include "dyra/distributed.hpp"
 #include "dyra/dual_youla.hpp"
 #include "dyra/hinf.hpp"
@@ -41,9 +42,7 @@ json gamma_json(const dyra::Config& config, const dyra::MonteCarloSummary& s) {
   json j = provenance_json(config);
   j["p"] = s.options.p;
   j["delta"] = s.options.delta;
-  dyra::for_each_field<dyra::MonteCarloSummary>([&](const auto& f) {
-    if (f.roles & dyra::kReported) j[std::string(f.name)] = json_value(s.*f.member);
-  });  // threads: per rank
+  add_reported_fields(j, s);  // threads: per rank
   j["method"] = dyra::to_string(s.options.method);
   j["ranks"] = dyra::Cluster::size();
   j["seed"] = s.options.seed;
@@ -159,23 +158,46 @@ std::string csv_field(const std::string& text) {
   return out + "\"";
 }
 
+// One row per config: Algorithm 1, and with `bracket` also gamma_lower, gamma_upper and the certified
+// ||Q|| bound (dyra::bracket_gamma). Algorithm 1's columns are the same either way.
 int run_table(const std::vector<std::string>& configs, const std::vector<std::string>& overrides,
-              const GammaOptions& options, const std::string& out, bool force) {
+              const GammaOptions& options, bool bracket, const std::string& out, bool force) {
   dyra::check_output_path("--out", out, force, configs);
   std::string csv;
   csv += fmt::format("# dyra {} table, written {}\n", dyra::version(), dyra::utc_timestamp());
   std::vector<std::string> rows;
-  fmt::print("{:<6} {:>8} {:>8} {:>14} {:>9} {:>14} {:>8}\n", "inner", "alpha_M", "alpha_Psi", "gamma_hat", "unstable",
-             "||Q||_inf <", "seconds");
+  auto gamma_text = [](double g) { return std::isinf(g) ? std::string("inf") : fmt::format("{:.6g}", g); };
+  if (bracket)
+    fmt::print("{:<6} {:>8} {:>8} {:>12} {:>12} {:>12} {:>9} {:>12} {:>12} {:>8}\n", "inner", "alpha_M", "alpha_Psi",
+               "gamma_lower", "gamma_hat", "gamma_upper", "unstable", "||Q||< cert", "||Q||< p,d", "seconds");
+  else
+    fmt::print("{:<6} {:>8} {:>8} {:>14} {:>9} {:>14} {:>8}\n", "inner", "alpha_M", "alpha_Psi", "gamma_hat",
+               "unstable", "||Q||_inf <", "seconds");
   std::fflush(stdout);
   for (const std::string& path : configs) {
     CommonOptions common{path, overrides, false};
     const dyra::Config config = load(common, &options);
     const dyra::DualYoulaModel model = config.make_model();
-    const dyra::MonteCarloSummary s = dyra::run_monte_carlo(model, config.bounds, config.monte_carlo);
-    fmt::print("{:<6} {:>8} {:>8} {:>14} {:>9} {:>14} {:>8.2f}\n", label(config), s.bounds.alpha_M, s.bounds.alpha_Psi,
-               s.status == dyra::MonteCarloStatus::kUnstable ? "inf" : fmt::format("{:.6g}", s.gamma_hat), s.unstable,
-               fmt::format("{:.6g}", s.q_bound), s.seconds);
+    dyra::BracketSummary b;
+    dyra::MonteCarloSummary s;
+    double seconds = 0.0;
+    if (bracket) {
+      dyra::BracketOptions bracket_options;
+      bracket_options.monte_carlo = config.monte_carlo;
+      bracket_options.refine.threads = options.threads;
+      b = dyra::bracket_gamma(model, config.bounds, bracket_options);
+      s = b.refine.monte_carlo;
+      seconds = b.seconds;
+      fmt::print("{:<6} {:>8} {:>8} {:>12} {:>12} {:>12} {:>9} {:>12} {:>12} {:>8.2f}\n", label(config),
+                 s.bounds.alpha_M, s.bounds.alpha_Psi, gamma_text(b.gamma_lower), gamma_text(s.gamma_hat),
+                 gamma_text(b.gamma_upper), s.unstable, fmt::format("{:.6g}", b.q_bound_certified),
+                 fmt::format("{:.6g}", s.q_bound), seconds);
+    } else {
+      s = dyra::run_monte_carlo(model, config.bounds, config.monte_carlo);
+      seconds = s.seconds;
+      fmt::print("{:<6} {:>8} {:>8} {:>14} {:>9} {:>14} {:>8.2f}\n", label(config), s.bounds.alpha_M,
+                 s.bounds.alpha_Psi, gamma_text(s.gamma_hat), s.unstable, fmt::format("{:.6g}", s.q_bound), seconds);
+    }
     std::fflush(stdout);
     csv += fmt::format("# config {} hash {} seed {} samples {} p {} delta {}\n", path, config.hash, s.options.seed,
                        s.samples, s.options.p, s.options.delta);
@@ -183,12 +205,17 @@ int run_table(const std::vector<std::string>& configs, const std::vector<std::st
     for (char& ch : flat)
       if (ch == '\n') ch = ' ';
     csv += fmt::format("#   {}\n", flat);
-    rows.push_back(fmt::format(
+    std::string row = fmt::format(
         "{},{},{},{},{},{},{},{},{},{},{}", csv_field(label(config)), format_number(s.bounds.alpha_M),
         format_number(s.bounds.alpha_Psi), format_number(s.gamma_hat), s.samples, s.unstable, format_number(s.q_bound),
-        format_number(s.peak_frequency), s.worst_index, s.options.seed, fmt::format("{:.3f}", s.seconds)));
+        format_number(s.peak_frequency), s.worst_index, s.options.seed, fmt::format("{:.3f}", seconds));
+    if (bracket)
+      row += fmt::format(",{},{},{}", format_number(b.gamma_lower), format_number(b.gamma_upper),
+                         format_number(b.q_bound_certified));
+    rows.push_back(std::move(row));
   }
-  csv += "controller,alpha_M,alpha_Psi,gamma_hat,samples,unstable,q_bound,peak_frequency,worst_index,seed,seconds\n";
+  csv += "controller,alpha_M,alpha_Psi,gamma_hat,samples,unstable,q_bound,peak_frequency,worst_index,seed,seconds";
+  csv += bracket ? ",gamma_lower,gamma_upper,q_bound_certified\n" : "\n";
   for (const auto& r : rows) csv += r + "\n";
   if (!out.empty()) dyra::write_file_atomically(out, csv);
   return 0;
@@ -395,6 +422,9 @@ int main(int argc, char** argv) {
   add_sampling(table);
   table->add_option("--out", table_out, "CSV output file");
   table->add_flag("--force", common.force, "replace an existing --out file");
+  bool table_bracket = false;
+  table->add_flag("--bracket", table_bracket,
+                  "also refine and certify each config: gamma_lower, gamma_upper and the certified ||Q|| bound");
 
   CLI::App* sweep = app.add_subcommand("sweep", "gamma over the [[sweep.axis]] grid of the config, as a tidy CSV");
   SweepCliOptions sweep_cli;
@@ -580,7 +610,9 @@ int main(int argc, char** argv) {
     if (*gamma) return delivered(bracket ? run_bracket(common, gamma_options) : run_gamma(common, gamma_options));
     if (*certify) return delivered(run_certify(common));
     if (*eval) return delivered(run_eval(common, delta_path));
-    if (*table) return delivered(run_table(table_configs, common.overrides, gamma_options, table_out, common.force));
+    if (*table)
+      return delivered(
+          run_table(table_configs, common.overrides, gamma_options, table_bracket, table_out, common.force));
     if (*sweep) return delivered(run_sweep_command(common, gamma_options, sweep_cli));
     if (*plot) return delivered(run_plot(plot_csv, plot_png, plot_title, plot_force));
     if (*refine) return delivered(run_refine(common, gamma_options, refine_cli));

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Installs the build tree into a scratch prefix, builds examples/consumer against the installed
+# package (dyra::core only) and checks that it gives the installed dyra program's gamma_hat, bit for
+# bit, and that both load the installed libraries, not the build tree's.
+#   consumer.sh BUILD_DIR SOURCE_DIR SCRATCH_DIR
+set -euo pipefail
+build=$1 source=$2 scratch=$3
+fail() { echo "consumer.sh: $*" >&2; exit 1; }
+rm -rf "$scratch"
+mkdir -p "$scratch"
+prefix=$scratch/prefix
+cmake --install "$build" --prefix "$prefix" >"$scratch/install.log"
+for f in include/dyra/montecarlo.hpp bin/dyra; do [[ -e "$prefix/$f" ]] || fail "install did not write $f"; done
+ls "$prefix"/lib*/cmake/dyra/dyraConfig.cmake >/dev/null || fail "install did not write dyraConfig.cmake"
+
+cmake -S "$source/examples/consumer" -B "$scratch/consumer" -DCMAKE_PREFIX_PATH="$prefix" \
+  -DCMAKE_BUILD_TYPE=Release >"$scratch/configure.log" || { cat "$scratch/configure.log"; fail "configure failed"; }
+cmake --build "$scratch/consumer" >"$scratch/build.log" 2>&1 || { cat "$scratch/build.log"; fail "build failed"; }
+
+# The consumer compiled against the installed headers, not the source tree's.
+cmake --build "$scratch/consumer" --target clean >/dev/null
+cmake --build "$scratch/consumer" -v 2>&1 | grep -E '(c\+\+|g\+\+).* -c ' >"$scratch/compile.txt"
+grep -q -- "$prefix/include" "$scratch/compile.txt" || fail "the consumer did not compile against $prefix/include"
+if grep -q -- "$source/include" "$scratch/compile.txt"; then fail "the consumer compiled against the source tree"; fi
+# Shared modules: both programs load the installed ones, and the consumer the core alone. (A static
+# core links alone or not at all: the link above is that check.)
+if ls "$prefix"/lib*/libdyra_core.so >/dev/null 2>&1; then
+  for exe in "$scratch/consumer/elbow_gamma" "$prefix/bin/dyra"; do
+    libs=$(ldd "$exe" | grep libdyra_ || true)
+    [[ -n "$libs" ]] || fail "$exe links no dyra library"
+    if grep -v -F "$prefix/" <<<"$libs"; then fail "$exe loads dyra libraries from outside $prefix"; fi
+  done
+  if ldd "$scratch/consumer/elbow_gamma" | grep -E 'libdyra_(search|robot|io|mpi)'; then
+    fail "the consumer pulled in more than dyra::core"
+  fi
+fi
+
+samples=3000
+ours=$("$scratch/consumer/elbow_gamma" $samples | awk '$1 == "gamma_hat" {print $2}')
+json=$("$prefix/bin/dyra" gamma --config "$source/configs/elbow_aid.toml" --samples $samples --json)
+theirs=$(sed -n 's/.*"gamma_hat": *\([^,}]*\).*/\1/p' <<<"$json")
+[[ -n "$ours" && -n "$theirs" ]] || fail "no gamma_hat (consumer: '$ours', dyra: '$theirs')"
+awk -v a="$ours" -v b="$theirs" 'BEGIN { exit !(a + 0 == b + 0) }' ||
+  fail "gamma_hat differs: consumer $ours, dyra gamma $theirs"
+echo "consumer.sh: installed package OK, gamma_hat $ours from both"
