@@ -62,7 +62,7 @@ add_custom_target(dyra_version
 #   dyra_core    S(Delta), H-infinity, the sampler, Monte Carlo, simulation, K(Q)   Eigen, TBB, Random123
 #   dyra_search  refine, certify, margin, sweep                                    + NLopt
 #   dyra_robot   rigid-body models, bounds from them, the inner loops, Q studies    + KDL, NLopt
-#   dyra_io      configs, model and result files, CSV, plots                       + toml++, urdfdom
+#   dyra_io      configs, model and result files, CSV, plots, the sweep into a file + toml++, urdfdom
 #   dyra_mpi     process-level parallelism                                          + MPI (when on)
 # fmt is a private dependency of every module (error messages); consumers need only Eigen.
 set(DYRA_MODULES core search robot io mpi)
@@ -77,7 +77,7 @@ set(DYRA_ROBOT_SOURCES src/robot.cpp src/bounds.cpp src/inner_loop.cpp src/robot
 set(DYRA_IO_SOURCES
   src/io/config.cpp src/io/robot_file.cpp src/io/delta_file.cpp src/io/csv.cpp src/io/sweep_csv.cpp
   src/io/plot.cpp src/io/input_file.cpp src/io/toml_reader.cpp src/io/q_file.cpp src/io/estimate_spec.cpp
-  src/io/study_file.cpp src/io/q_study_csv.cpp)
+  src/io/study_file.cpp src/io/q_study_csv.cpp src/io/sweep_file.cpp)
 set(DYRA_MPI_SOURCES src/distributed.cpp)
 
 foreach(module ${DYRA_MODULES})
@@ -101,7 +101,7 @@ target_link_libraries(dyra_core PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123:
 target_link_libraries(dyra_search PUBLIC dyra_core PRIVATE TBB::tbb NLopt::nlopt)
 target_link_libraries(dyra_robot PUBLIC dyra_core PRIVATE TBB::tbb NLopt::nlopt ${orocos_kdl_LIBRARIES})
 target_include_directories(dyra_robot PRIVATE ${orocos_kdl_INCLUDE_DIRS})
-target_link_libraries(dyra_io PUBLIC dyra_core dyra_search dyra_robot
+target_link_libraries(dyra_io PUBLIC dyra_core dyra_search dyra_robot dyra_mpi
                       PRIVATE tomlplusplus::tomlplusplus ${urdfdom_LIBRARIES} console_bridge)
 target_include_directories(dyra_io PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(dyra_mpi PUBLIC dyra_core)

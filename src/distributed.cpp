@@ -14,6 +14,8 @@
 #include <thread>
 #include <type_traits>
 
+#include "dyra/packing.hpp"
+
 #ifdef DYRA_WITH_MPI
 // The C API only: the deprecated C++ bindings would need libmpi_cxx.
 #define OMPI_SKIP_MPICXX 1
@@ -35,52 +37,6 @@ bool launched_by_mpi() {
   return false;
 }
 
-// One 64-bit word per scalar (doubles by their bits), a length before each list.
-template <class T>
-void put_value(std::vector<std::uint64_t>& w, const T& v) {
-  if constexpr (std::is_same_v<T, double>) {
-    w.push_back(std::bit_cast<std::uint64_t>(v));
-  } else if constexpr (std::is_same_v<T, std::vector<RankedSample>>) {
-    w.push_back(v.size());
-    for (const RankedSample& r : v) {
-      put_value(w, r.index);
-      put_value(w, r.value);
-      put_value(w, r.frequency);
-    }
-  } else if constexpr (DenseMatrix<T>) {
-    w.push_back(static_cast<std::uint64_t>(v.rows()));
-    w.push_back(static_cast<std::uint64_t>(v.cols()));
-    for (Index i = 0; i < v.size(); ++i) put_value(w, v.data()[i]);
-  } else {
-    static_assert(std::is_integral_v<T> || std::is_enum_v<T>, "no packing for this field type");
-    w.push_back(static_cast<std::uint64_t>(v));
-  }
-}
-
-template <class T>
-void take_value(const std::vector<std::uint64_t>& w, std::size_t& k, T& v) {
-  if constexpr (std::is_same_v<T, double>) {
-    v = std::bit_cast<double>(w.at(k++));
-  } else if constexpr (std::is_same_v<T, std::vector<RankedSample>>) {
-    v.resize(w.at(k++));
-    for (RankedSample& r : v) {
-      take_value(w, k, r.index);
-      take_value(w, k, r.value);
-      take_value(w, k, r.frequency);
-    }
-  } else if constexpr (DenseMatrix<T>) {
-    const auto rows = static_cast<Index>(w.at(k++));
-    const auto cols = static_cast<Index>(w.at(k++));
-    if (rows < 0 || cols < 0 || static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(cols) > w.size() - k)
-      throw std::out_of_range("unpack_summary: a matrix longer than the message");
-    v.resize(rows, cols);
-    for (Index i = 0; i < v.size(); ++i) take_value(w, k, v.data()[i]);
-  } else if constexpr (std::is_same_v<T, bool>) {
-    v = w.at(k++) != 0;
-  } else {
-    v = static_cast<T>(w.at(k++));
-  }
-}
 }  // namespace
 
 void Cluster::init(int* argc, char*** argv) {
@@ -144,18 +100,14 @@ void Cluster::abort(const std::string& message, int code) {
 
 std::vector<std::uint64_t> pack_summary(const MonteCarloSummary& s) {
   std::vector<std::uint64_t> w;
-  for_each_field<MonteCarloSummary>([&](const auto& f) {
-    if (f.roles & kPacked) put_value(w, s.*f.member);
-  });
+  pack_fields(w, s);
   return w;
 }
 
 MonteCarloSummary unpack_summary(const std::vector<std::uint64_t>& w, const MonteCarloSummary& shape) {
   MonteCarloSummary s = shape;
   std::size_t k = 0;
-  for_each_field<MonteCarloSummary>([&](const auto& f) {
-    if (f.roles & kPacked) take_value(w, k, s.*f.member);
-  });
+  unpack_fields(w, k, s);
   if (k != w.size()) throw std::runtime_error("unpack_summary: trailing words");
   return s;
 }

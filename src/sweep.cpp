@@ -82,21 +82,4 @@ bool run_sweep_point(const SweepGrid& grid, const SweepPointBuilder& build, cons
   return true;
 }
 
-bool run_sweep(const SweepGrid& grid, const SweepPointBuilder& build, const SweepOptions& options,
-               const std::vector<bool>& done, const std::function<void(const SweepPointResult&)>& on_point) {
-  const std::size_t n = grid.size();
-  std::uint64_t previous_worst = 0;
-  bool have_previous = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (i < done.size() && done[i]) continue;
-    if (options.cancel && options.cancel->load()) return false;
-    SweepPointResult result;
-    if (!run_sweep_point(grid, build, options, i, have_previous ? &previous_worst : nullptr, result)) return false;
-    previous_worst = result.summary.worst_index;
-    have_previous = true;
-    on_point(result);
-  }
-  return true;
-}
-
 }  // namespace dyra

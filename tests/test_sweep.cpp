@@ -1,6 +1,13 @@
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
 
 #include "dyra/io/config.hpp"
+#include "dyra/io/sweep_csv.hpp"
+#include "dyra/io/sweep_file.hpp"
 #include "dyra/sweep.hpp"
 #include "test_helpers.hpp"
 
@@ -105,20 +112,26 @@ values = [20, 63.3]
   }
 }
 
-std::vector<MonteCarloSummary> sweep_all(const Config& c, bool warm, int threads) {
-  SweepOptions o;
-  o.monte_carlo = c.monte_carlo;
-  o.monte_carlo.threads = threads;
-  o.warm_start = warm;
-  std::vector<MonteCarloSummary> out;
-  run_sweep(
-      c.sweep,
-      [&](const std::vector<double>& x) {
-        const Config p = c.at(x);
-        return SweepPoint{p.make_model(), p.bounds};
-      },
-      o, {}, [&](const SweepPointResult& r) { out.push_back(r.summary); });
-  return out;
+// The sweep through the library's one call, into a fresh CSV; the points as the writer saw them.
+std::vector<MonteCarloSummary> sweep_all(Config c, bool warm, int threads) {
+  c.monte_carlo.threads = threads;
+  c.sweep_warm_start = warm;
+  static int run = 0;
+  const auto out = std::filesystem::temp_directory_path() / fmt::format("dyra_test_sweep_{}_{}.csv", ::getpid(), run++);
+  std::filesystem::remove(out);
+  SweepFileOptions options;
+  options.out = out.string();
+  std::vector<MonteCarloSummary> points;
+  options.on_point = [&](const SweepPointResult& r, const SweepProgress& p) {
+    EXPECT_EQ(p.finished, points.size() + 1);
+    EXPECT_EQ(r.index, points.size());
+    points.push_back(r.summary);
+  };
+  const SweepFileSummary s = run_sweep_file(c, options);
+  EXPECT_TRUE(s.complete);
+  EXPECT_EQ(s.new_points, points.size());
+  std::filesystem::remove(out);
+  return points;
 }
 
 TEST(Sweep, WarmStartAndThreadCountChangeNothing) {
@@ -153,19 +166,75 @@ TEST(Sweep, CancelStopsWithoutReportingThePoint) {
   const Config c = parse_config(
       std::string(kBase) + "[[sweep.axis]]\nkey = \"uncertainty.alpha_M\"\nvalues = [0.1, 0.2]\n", "cancel.toml");
   std::atomic<bool> cancel{true};
+  const auto out = std::filesystem::temp_directory_path() / fmt::format("dyra_test_cancel_{}.csv", ::getpid());
+  std::filesystem::remove(out);
+  SweepFileOptions options;
+  options.out = out.string();
+  options.cancel = &cancel;
+  int reported = 0;
+  options.on_point = [&](const SweepPointResult&, const SweepProgress&) { ++reported; };
+  const SweepFileSummary s = run_sweep_file(c, options);
+  EXPECT_FALSE(s.complete);
+  EXPECT_EQ(reported, 0);
+  EXPECT_EQ(s.new_points, 0u);
+  // The file holds the header and no row; a resume finishes it.
+  cancel = false;
+  options.resume = true;
+  const SweepFileSummary resumed = run_sweep_file(c, options);
+  EXPECT_TRUE(resumed.complete);
+  EXPECT_EQ(resumed.already_done, 0u);
+  EXPECT_EQ(resumed.new_points, 2u);
+  EXPECT_EQ(reported, 2);
+  const SweepFileSummary again = run_sweep_file(c, options);
+  EXPECT_EQ(again.already_done, 2u);
+  EXPECT_EQ(again.new_points, 0u);
+  options.resume = false;
+  EXPECT_THROW(run_sweep_file(c, options), ConfigError);  // never overwrites a finished sweep
+  std::filesystem::remove(out);
+}
+
+TEST(Sweep, PointResultsPackBitExactWithRefinementAndCertificate) {
+  const Config c = parse_config(std::string(kBase) + R"(
+[sweep]
+refine = true
+certify = true
+[[sweep.axis]]
+key = "uncertainty.alpha_M"
+values = [0.2, 0.95]
+)",
+                                "packed.toml");
   SweepOptions o;
   o.monte_carlo = c.monte_carlo;
-  o.cancel = &cancel;
-  int reported = 0;
-  const bool complete = run_sweep(
-      c.sweep,
-      [&](const std::vector<double>& x) {
-        const Config p = c.at(x);
-        return SweepPoint{p.make_model(), p.bounds};
-      },
-      o, {}, [&](const SweepPointResult&) { ++reported; });
-  EXPECT_FALSE(complete);
-  EXPECT_EQ(reported, 0);
+  o.refine = o.certify = true;
+  const SweepPointBuilder build = [&](const std::vector<double>& x) {
+    const Config p = c.at(x);
+    return SweepPoint{p.make_model(), p.bounds};
+  };
+  for (std::size_t i = 0; i < c.sweep.size(); ++i) {
+    SweepPointResult r;
+    ASSERT_TRUE(run_sweep_point(c.sweep, build, o, i, nullptr, r));
+    const std::vector<std::uint64_t> words = pack_sweep_point(r);
+    const SweepPointResult back = unpack_sweep_point(words);
+    EXPECT_EQ(pack_sweep_point(back), words);
+    EXPECT_EQ(sweep_csv_row(back), sweep_csv_row(r));
+    // Every compared field crosses, recursively, except the samples' worst_delta, which is not sent
+    // (a receiver rebuilds it from worst_index when it needs it).
+    SweepPointResult expected = r;
+    expected.summary.worst_delta = back.summary.worst_delta;
+    expected.refinement.monte_carlo.worst_delta = back.refinement.monte_carlo.worst_delta;
+    EXPECT_EQ(first_difference(back, expected), "") << "point " << i;
+    EXPECT_TRUE(back.refined && back.certified);
+    EXPECT_EQ(back.refinement.delta, r.refinement.delta);
+    EXPECT_EQ(back.index, i);
+    // A message cut anywhere is refused, never read past its end.
+    for (std::size_t cut : {std::size_t{0}, std::size_t{1}, words.size() / 2, words.size() - 1}) {
+      const std::vector<std::uint64_t> torn(words.begin(), words.begin() + static_cast<std::ptrdiff_t>(cut));
+      EXPECT_ANY_THROW(unpack_sweep_point(torn)) << "cut at " << cut;
+    }
+    std::vector<std::uint64_t> longer = words;
+    longer.push_back(0);
+    EXPECT_ANY_THROW(unpack_sweep_point(longer));
+  }
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "dyra/dual_youla.hpp"
+#include "dyra/fields.hpp"
 #include "dyra/hinf.hpp"
 #include "dyra/sampling.hpp"
 
@@ -68,6 +69,20 @@ struct CertifySummary {
   int bisection_steps = 0;
   double seconds = 0.0;
   CertifyOptions options;
+};
+
+template <>
+struct FieldTable<CertifySummary> {
+  using S = CertifySummary;
+  static constexpr unsigned kResult = kCompared | kPacked;
+  static constexpr auto fields = std::make_tuple(
+      field("status", &S::status, kResult), field("gamma_upper", &S::gamma_upper, kResult),
+      field("q_bound", &S::q_bound, kResult), field("gamma_uncertified", &S::gamma_uncertified, kResult),
+      field("robust_stability_value", &S::robust_stability_value, kResult),
+      field("robust_stability_scalings", &S::robust_stability_scalings, kResult),
+      field("scalings", &S::scalings, kResult), field("hinf_scaled", &S::hinf_scaled, kResult),
+      field("evaluations", &S::evaluations, kResult), field("bisection_steps", &S::bisection_steps, kResult),
+      field("seconds", &S::seconds, kPacked));
 };
 
 // The scaled system D_out T_gamma D_in^-1 (gamma = inf drops the r rows and s columns: the robust

@@ -37,8 +37,8 @@ MonteCarloSummary run_monte_carlo_distributed(const DualYoulaModel& model, const
 
 // Work items handed out dynamically. Every rank calls it with the same `todo` list (ascending).
 //  - compute(item) runs on some rank (rank 0 included, in a thread beside the dispatcher) and returns
-//    the item's result as text; an empty text means "cancelled".
-//  - deliver(item, text) runs on rank 0 only, in ascending item order.
+//    the item's result as bytes (any, NULs included); an empty result means "cancelled".
+//  - deliver(item, bytes) runs on rank 0 only, in ascending item order.
 // Returns false when `cancel` fired (the items delivered so far are complete and in order).
 bool run_items_distributed(const std::vector<std::size_t>& todo, const std::function<std::string(std::size_t)>& compute,
                            const std::function<void(std::size_t, const std::string&)>& deliver,

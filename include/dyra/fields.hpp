@@ -47,6 +47,9 @@ concept DenseMatrix = requires(const T& m) {
   m.array();
 };
 
+template <class S>
+std::string_view first_difference(const S& a, const S& b);
+
 // NaN equals NaN here: an undefined peak frequency is the same result on both sides.
 template <class T>
 bool same_value(const T& a, const T& b) {
@@ -54,6 +57,8 @@ bool same_value(const T& a, const T& b) {
     return a == b || (std::isnan(a) && std::isnan(b));
   } else if constexpr (DenseMatrix<T>) {
     return a.rows() == b.rows() && a.cols() == b.cols() && (a.size() == 0 || (a.array() == b.array()).all());
+  } else if constexpr (requires { FieldTable<T>::fields; }) {
+    return first_difference(a, b).empty();  // a nested described result: its compared fields
   } else {
     return a == b;
   }

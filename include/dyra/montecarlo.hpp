@@ -67,6 +67,14 @@ struct RankedSample {
   friend bool operator==(const RankedSample&, const RankedSample&) = default;
 };
 
+template <>
+struct FieldTable<RankedSample> {
+  using S = RankedSample;
+  static constexpr auto fields =
+      std::make_tuple(field("index", &S::index, kCompared | kPacked), field("value", &S::value, kCompared | kPacked),
+                      field("frequency", &S::frequency, kCompared | kPacked));
+};
+
 // The `capacity` largest values seen, largest first; ties go to the lower index, so the list does
 // not depend on the order samples arrive in. Never allocates after construction.
 class RankedList {

@@ -67,15 +67,23 @@ struct SweepPointResult {
   CertifySummary certification;  // when certified
 };
 
+template <>
+struct FieldTable<SweepPointResult> {
+  using S = SweepPointResult;
+  static constexpr unsigned kResult = kCompared | kPacked;
+  static constexpr auto fields =
+      std::make_tuple(field("index", &S::index, kResult), field("coordinates", &S::coordinates, kResult),
+                      field("summary", &S::summary, kResult), field("refined", &S::refined, kResult),
+                      field("refinement", &S::refinement, kResult), field("certified", &S::certified, kResult),
+                      field("certification", &S::certification, kResult));
+};
+
 // One point: Algorithm 1 (or refinement) and certification as the options say. `warm_index`, when
 // given, is the neighbour's worst sample on entry and this point's on return. Returns false when
 // cancelled (the result is then incomplete).
 bool run_sweep_point(const SweepGrid& grid, const SweepPointBuilder& build, const SweepOptions& options,
                      std::size_t index, std::uint64_t* warm_index, SweepPointResult& result);
 
-// Runs every point whose `done[index]` is false, in index order, calling `on_point` after each.
-// Returns false when cancelled (the interrupted point is not reported).
-bool run_sweep(const SweepGrid& grid, const SweepPointBuilder& build, const SweepOptions& options,
-               const std::vector<bool>& done, const std::function<void(const SweepPointResult&)>& on_point);
+// The whole resumable, distributed sweep of a config into a CSV is run_sweep_file (io/sweep_file.hpp).
 
 }  // namespace dyra

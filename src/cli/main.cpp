@@ -30,6 +30,7 @@
 #include "dyra/io/input_file.hpp"
 #include "dyra/io/plot.hpp"
 #include "dyra/io/sweep_csv.hpp"
+#include "dyra/io/sweep_file.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/version.hpp"
 
@@ -239,108 +240,35 @@ std::string duration_text(double seconds) {
 
 int run_sweep_command(const CommonOptions& common, const GammaOptions& options, const SweepCliOptions& cli) {
   const dyra::Config config = load(common, &options);
-  if (config.sweep.axes.empty()) {
-    throw dyra::ConfigError(fmt::format("{}: no [[sweep.axis]] tables; expected at least one axis", config.path));
-  }
-  const std::string out = cli.out.empty() ? "sweep.csv" : cli.out;
+  dyra::SweepFileOptions sweep;
+  sweep.out = cli.out.empty() ? "sweep.csv" : cli.out;
+  sweep.resume = cli.resume;
+  sweep.cancel = &g_interrupted;
   // The directory and "never onto an input" only: an existing output is --resume's to decide.
-  dyra::check_output_path("--out", out, /*force=*/true, {common.config});
-  // Validate every point's model before writing anything (every rank: each builds its own points).
-  const std::size_t n = config.sweep.size();
-  for (std::size_t i = 0; i < n; ++i) (void)config.at(config.sweep.coordinates(i)).make_model();
-
-  // Rank 0 owns the file: resume state, header, rows. The others learn which points are left.
-  const bool writer = dyra::Cluster::rank() == 0;
-  dyra::SweepCsvState state;
-  state.done.assign(n, false);
-  std::optional<dyra::SweepCsvAppender> appender;
-  if (writer) {
-    try {
-      // The lock comes first: a second dyra resuming a file this one writes must not read or cut it.
-      const auto exists_error = [&] {
-        return dyra::ConfigError(
-            fmt::format("--out {}: the file exists; pass --resume to continue it, or choose another", out));
-      };
-      if (cli.resume && std::filesystem::exists(out)) {
-        appender.emplace(out);
-        state = dyra::read_sweep_csv(out, config);
-        appender->truncate(state.valid_bytes);  // drop a row cut short by a kill
-      } else if (std::filesystem::exists(out)) {
-        throw exists_error();
-      } else {
-        if (!dyra::write_new_file_atomically(out, dyra::sweep_csv_header(config) + dyra::sweep_csv_columns(config)))
-          throw exists_error();  // another process created it since the check
-        appender.emplace(out);
-      }
-    } catch (const std::exception& e) {
-      if (!dyra::Cluster::distributed()) throw;
-      dyra::Cluster::abort(fmt::format("dyra: error: {}", e.what()), kExitUsage);
-    }
-  }
-  std::string done_bits(n, '0');
-  for (std::size_t i = 0; i < n; ++i) done_bits[i] = state.done[i] ? '1' : '0';
-  dyra::Cluster::broadcast(done_bits);
-  std::vector<std::size_t> todo;
-  for (std::size_t i = 0; i < n; ++i)
-    if (done_bits[i] == '0') todo.push_back(i);
-
-  const bool show = writer && (cli.progress || (!cli.quiet && ::isatty(STDERR_FILENO)));
-  std::size_t finished = 0;
-  std::uint64_t samples = 0;
-  const auto start = std::chrono::steady_clock::now();
+  dyra::check_output_path("--out", sweep.out, /*force=*/true, {common.config});
+  const bool show = dyra::Cluster::rank() == 0 && (cli.progress || (!cli.quiet && ::isatty(STDERR_FILENO)));
+  if (show)
+    sweep.on_point = [](const dyra::SweepPointResult&, const dyra::SweepProgress& p) {
+      const double eta = p.elapsed_seconds / p.finished * (p.todo - p.finished);
+      std::fprintf(stderr, "\r  %zu/%zu points  %.0f samples/s  elapsed %s  ETA %s   ", p.finished, p.todo,
+                   p.samples / std::max(p.elapsed_seconds, 1e-9), duration_text(p.elapsed_seconds).c_str(),
+                   duration_text(eta).c_str());
+      std::fflush(stderr);
+    };
   std::signal(SIGINT, on_sigint);
   std::signal(SIGTERM, on_sigint);
-
-  dyra::SweepOptions sweep_options;
-  sweep_options.monte_carlo = config.monte_carlo;
-  sweep_options.warm_start = config.sweep_warm_start;
-  sweep_options.refine = config.sweep_refine;
-  sweep_options.certify = config.sweep_certify;
-  sweep_options.refine_options.threads = config.monte_carlo.threads;
-  sweep_options.cancel = &g_interrupted;
-  const dyra::SweepPointBuilder build = [&](const std::vector<double>& coordinates) {
-    const dyra::Config point = config.at(coordinates);
-    return dyra::SweepPoint{point.make_model(), point.bounds};
-  };
-  // Each process computes on one thread at a time, so one warm-start index per process suffices.
-  std::uint64_t warm = 0;
-  bool have_warm = false;
-  const bool complete = dyra::run_items_distributed(
-      todo,
-      [&](std::size_t index) {
-        dyra::SweepPointResult r;
-        if (!dyra::run_sweep_point(config.sweep, build, sweep_options, index, have_warm ? &warm : nullptr, r))
-          return std::string();
-        warm = r.summary.worst_index;
-        have_warm = true;
-        // The samples checked ride along after the row, for the progress line.
-        return dyra::sweep_csv_row(r) + std::to_string(r.summary.samples_checked);
-      },
-      [&](std::size_t, const std::string& text) {
-        const std::size_t end_of_row = text.rfind('\n') + 1;
-        appender->append(text.substr(0, end_of_row));
-        ++finished;
-        samples += std::stoull(text.substr(end_of_row));
-        if (show) {
-          const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-          const double eta = elapsed / finished * (todo.size() - finished);
-          std::fprintf(stderr, "\r  %zu/%zu points  %.0f samples/s  elapsed %s  ETA %s   ", finished, todo.size(),
-                       samples / std::max(elapsed, 1e-9), duration_text(elapsed).c_str(), duration_text(eta).c_str());
-          std::fflush(stderr);
-        }
-      },
-      &g_interrupted);
-  if (!writer) return complete ? 0 : 130;
+  const dyra::SweepFileSummary s = dyra::run_sweep_file(config, sweep);
+  if (dyra::Cluster::rank() != 0) return s.complete ? 0 : 130;
   if (show) std::fprintf(stderr, "\n");
-  if (!complete) {
+  if (!s.complete) {
     std::fprintf(stderr,
                  "dyra sweep: interrupted after %zu new points; %s is complete up to them. Resume with --resume.\n",
-                 finished, out.c_str());
+                 s.new_points, sweep.out.c_str());
     return 130;
   }
   if (!cli.quiet)
-    fmt::print("dyra sweep: {} points in {} ({} new{})\n", n, out, finished,
-               dyra::Cluster::distributed() ? fmt::format(", {} ranks", dyra::Cluster::size()) : "");
+    fmt::print("dyra sweep: {} points in {} ({} new{})\n", s.points, sweep.out, s.new_points,
+               s.ranks > 1 ? fmt::format(", {} ranks", s.ranks) : "");
   return 0;
 }
 
