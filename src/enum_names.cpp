@@ -97,10 +97,11 @@ constexpr Named<SimulationVerdict> kSimulationVerdict[] = {
     {SimulationVerdict::kDiverged, "diverged"},
     {SimulationVerdict::kLeftJointLimits, "left_joint_limits"},
     {SimulationVerdict::kIntegrationFailed, "integration_failed"}};
-constexpr Named<SweepKey> kSweepKey[] = {{SweepKey::kAlphaM, "uncertainty.alpha_M"},
-                                         {SweepKey::kAlphaPsi, "uncertainty.alpha_Psi"},
-                                         {SweepKey::kKp, "controller.Kp"},
-                                         {SweepKey::kKd, "controller.Kd"}};
+constexpr Named<ParameterKey> kParameterKey[] = {
+    {ParameterKey::kAlphaM, "uncertainty.alpha_M"}, {ParameterKey::kAlphaPsi, "uncertainty.alpha_Psi"},
+    {ParameterKey::kKp, "controller.Kp"},           {ParameterKey::kKd, "controller.Kd"},
+    {ParameterKey::kKff, "controller.Kff"},         {ParameterKey::kTau, "controller.tau"},
+    {ParameterKey::kScale, "uncertainty.scale"}};
 constexpr Named<ControllerType> kControllerType[] = {{ControllerType::kPd, "pd"},
                                                      {ControllerType::kPdFiltered, "pd_filtered"},
                                                      {ControllerType::kStateSpace, "state_space"}};
@@ -121,7 +122,7 @@ const char* to_string(RefineStatus v) { return name_in(kRefineStatus, v); }
 const char* to_string(MarginStatus v) { return name_in(kMarginStatus, v); }
 const char* to_string(JointType v) { return name_in(kJointType, v); }
 const char* to_string(SimulationVerdict v) { return name_in(kSimulationVerdict, v); }
-const char* to_string(SweepKey v) { return name_in(kSweepKey, v); }
+const char* to_string(ParameterKey v) { return name_in(kParameterKey, v); }
 const char* to_string(ControllerType v) { return name_in(kControllerType, v); }
 
 bool from_string(std::string_view text, InnerLoop* v) { return parse_in(kInnerLoop, text, v); }
@@ -129,14 +130,14 @@ bool from_string(std::string_view text, PsiMethod* v) { return parse_in(kPsiMeth
 bool from_string(std::string_view text, MonteCarloMethod* v) { return parse_in(kMonteCarloMethod, text, v); }
 bool from_string(std::string_view text, Structure* v) { return parse_in(kStructure, text, v); }
 bool from_string(std::string_view text, SimulationVerdict* v) { return parse_in(kSimulationVerdict, text, v); }
-bool from_string(std::string_view text, SweepKey* v) { return parse_in(kSweepKey, text, v); }
+bool from_string(std::string_view text, ParameterKey* v) { return parse_in(kParameterKey, text, v); }
 bool from_string(std::string_view text, ControllerType* v) { return parse_in(kControllerType, text, v); }
 
 std::string name_list(InnerLoop) { return list_in(kInnerLoop); }
 std::string name_list(PsiMethod) { return list_in(kPsiMethod); }
 std::string name_list(MonteCarloMethod) { return list_in(kMonteCarloMethod); }
 std::string name_list(Structure) { return list_in(kStructure); }
-std::string name_list(SweepKey) { return list_in(kSweepKey); }
+std::string name_list(ParameterKey) { return list_in(kParameterKey); }
 std::string name_list(ControllerType) { return list_in(kControllerType); }
 std::string name_list(SimulationVerdict) { return list_in(kSimulationVerdict); }
 

@@ -7,19 +7,31 @@
 
 namespace dyra {
 
-const char* column_name(SweepKey key) {
+const char* column_name(ParameterKey key) {
   switch (key) {
-    case SweepKey::kAlphaM:
+    case ParameterKey::kAlphaM:
       return "alpha_M";
-    case SweepKey::kAlphaPsi:
+    case ParameterKey::kAlphaPsi:
       return "alpha_Psi";
-    case SweepKey::kKp:
+    case ParameterKey::kKp:
       return "Kp";
-    case SweepKey::kKd:
+    case ParameterKey::kKd:
       return "Kd";
+    case ParameterKey::kKff:
+      return "Kff";
+    case ParameterKey::kTau:
+      return "tau";
+    case ParameterKey::kScale:
+      return "scale";
   }
   return "unknown";
 }
+
+bool is_gain(ParameterKey key) {
+  return key == ParameterKey::kKp || key == ParameterKey::kKd || key == ParameterKey::kKff || key == ParameterKey::kTau;
+}
+
+bool is_bound(ParameterKey key) { return !is_gain(key); }
 
 std::size_t SweepGrid::size() const {
   if (axes.empty()) return 0;

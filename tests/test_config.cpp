@@ -157,5 +157,86 @@ TEST(Config, StateSpaceControllerNeedsConsistentMatrices) {
   EXPECT_NE(error_of(head + "Kp = 3\nD = [[-100, 0, 100, 0, 0]]\n").find("controller.Kp"), std::string::npos);
 }
 
+// Config::with changes a parameter in memory; the oracle is the file re-read with the same --set.
+TEST(Config, WithEqualsReadingTheFileWithTheOverride) {
+  const std::string filtered = std::string(kElbow) + "tau = 0.002\n";
+  const std::string filtered_text = [&] {
+    std::string t = filtered;
+    t.replace(t.find("type = \"pd\""), 11, "type = \"pd_filtered\"");
+    return t;
+  }();
+  struct Case {
+    const std::string* text;
+    ParameterKey key;
+    double value;
+    std::vector<std::string> overrides;
+  };
+  const std::string elbow = kElbow;
+  const Case cases[] = {
+      {&elbow, ParameterKey::kAlphaM, 0.7, {"uncertainty.alpha_M=0.69999999999999996"}},
+      {&elbow, ParameterKey::kAlphaPsi, 30.25, {"uncertainty.alpha_Psi=30.25"}},
+      {&elbow, ParameterKey::kKp, 2500.0, {"controller.Kp=2500.0"}},
+      {&elbow, ParameterKey::kKd, 12.5, {"controller.Kd=12.5"}},
+      {&elbow, ParameterKey::kKff, 1.0, {"controller.Kff=1.0"}},
+      {&filtered_text, ParameterKey::kTau, 0.01, {"controller.tau=0.01"}},
+      {&elbow,
+       ParameterKey::kScale,
+       2.0,
+       {"uncertainty.alpha_M=0.50460000000000005", "uncertainty.alpha_Psi=18.184000000000001"}},
+  };
+  for (const Case& k : cases) {
+    const Config base = parse_config(*k.text, "base.toml");
+    const Config in_memory = base.with(k.key, k.value);
+    const Config reread = parse_config(*k.text, "base.toml", k.overrides);
+    EXPECT_EQ(in_memory.bounds.alpha_M, reread.bounds.alpha_M) << to_string(k.key);
+    EXPECT_EQ(in_memory.bounds.alpha_Psi, reread.bounds.alpha_Psi) << to_string(k.key);
+    for (const auto& [a, b] : {std::pair{&in_memory.controller.A, &reread.controller.A},
+                               std::pair{&in_memory.controller.B, &reread.controller.B},
+                               std::pair{&in_memory.controller.C, &reread.controller.C},
+                               std::pair{&in_memory.controller.D, &reread.controller.D}}) {
+      ASSERT_EQ(a->rows(), b->rows()) << to_string(k.key);
+      ASSERT_EQ(a->cols(), b->cols()) << to_string(k.key);
+      EXPECT_TRUE(*a == *b) << to_string(k.key);
+    }
+    EXPECT_EQ(in_memory.value(k.key == ParameterKey::kScale ? ParameterKey::kAlphaM : k.key),
+              reread.value(k.key == ParameterKey::kScale ? ParameterKey::kAlphaM : k.key));
+    EXPECT_EQ(in_memory.hash, base.hash) << "the base's provenance is kept";
+  }
+}
+
+TEST(Config, WithRefusesValuesTheKeyDoesNotTake) {
+  const Config base = parse_config(kElbow, "base.toml");
+  auto message = [&](ParameterKey key, double value) {
+    try {
+      (void)base.with(key, value);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message(ParameterKey::kAlphaM, -0.1).find("uncertainty.alpha_M = -0.1: expected a bound >= 0"),
+            std::string::npos);
+  EXPECT_NE(message(ParameterKey::kScale, -1.0).find("expected a bound >= 0"), std::string::npos);
+  EXPECT_NE(message(ParameterKey::kKp, 0.0).find("controller.Kp = 0: expected a gain > 0"), std::string::npos);
+  EXPECT_NE(message(ParameterKey::kKd, std::nan("")).find("a finite number"), std::string::npos);
+  EXPECT_NE(message(ParameterKey::kTau, 0.01).find("pd_filtered"), std::string::npos);
+  EXPECT_NE(message(ParameterKey::kKff, 1e300 * 1e300).find("base.toml: controller.Kff"), std::string::npos);
+  EXPECT_EQ(message(ParameterKey::kKff, -2.0), "");  // a feed-forward gain may have either sign
+}
+
+TEST(Config, ScaleAxesDoNotMixWithBoundAxes) {
+  const std::string text =
+      std::string(kElbow) +
+      "[sampling]\nsamples = 10\n[[sweep.axis]]\nkey = \"uncertainty.scale\"\nvalues = [0.5, 1.0]\n";
+  const Config c = parse_config(text, "scale.toml");
+  ASSERT_EQ(c.sweep.size(), 2u);
+  EXPECT_EQ(c.at({0.5}).bounds.alpha_M, 0.5 * 0.2523);
+  EXPECT_EQ(c.at({0.5}).bounds.alpha_Psi, 0.5 * 9.092);
+  const std::string mixed = text + "[[sweep.axis]]\nkey = \"uncertainty.alpha_M\"\nvalues = [0.1]\n";
+  EXPECT_NE(error_of(mixed).find("cannot be combined"), std::string::npos) << error_of(mixed);
+  const std::string tau = std::string(kElbow) + "[[sweep.axis]]\nkey = \"controller.tau\"\nvalues = [0.01]\n";
+  EXPECT_NE(error_of(tau).find("pd_filtered"), std::string::npos) << error_of(tau);
+}
+
 }  // namespace
 }  // namespace dyra

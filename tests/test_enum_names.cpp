@@ -38,7 +38,8 @@ TEST(EnumNames, EveryNameParsesBackAndIsListed) {
   expect_round_trip({PsiMethod::kTightest, PsiMethod::kTightestMinv, PsiMethod::kA1, PsiMethod::kTableC1});
   expect_round_trip({MonteCarloMethod::kCertified, MonteCarloMethod::kReference});
   expect_round_trip({Structure::kRevolute, Structure::kGeneral});
-  expect_round_trip({SweepKey::kAlphaM, SweepKey::kAlphaPsi, SweepKey::kKp, SweepKey::kKd});
+  expect_round_trip({ParameterKey::kAlphaM, ParameterKey::kAlphaPsi, ParameterKey::kKp, ParameterKey::kKd,
+                     ParameterKey::kKff, ParameterKey::kTau, ParameterKey::kScale});
   expect_round_trip({ControllerType::kPd, ControllerType::kPdFiltered, ControllerType::kStateSpace});
   expect_round_trip({SimulationVerdict::kStable, SimulationVerdict::kDiverged, SimulationVerdict::kLeftJointLimits,
                      SimulationVerdict::kIntegrationFailed});

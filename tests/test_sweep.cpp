@@ -56,7 +56,7 @@ TEST(SpacedValues, LinearAndLogarithmicWithExactEnds) {
 
 TEST(SweepGrid, LastAxisRunsFastest) {
   SweepGrid g;
-  g.axes = {{SweepKey::kAlphaM, {1, 2}, false}, {SweepKey::kKd, {10, 20, 30}, false}};
+  g.axes = {{ParameterKey::kAlphaM, {1, 2}, false}, {ParameterKey::kKd, {10, 20, 30}, false}};
   ASSERT_EQ(g.size(), 6u);
   EXPECT_EQ(g.coordinates(0), (std::vector<double>{1, 10}));
   EXPECT_EQ(g.coordinates(2), (std::vector<double>{1, 30}));

@@ -15,14 +15,19 @@
 
 namespace dyra {
 
-enum class SweepKey { kAlphaM, kAlphaPsi, kKp, kKd };
-const char* to_string(SweepKey key);                     // the config key, e.g. "uncertainty.alpha_M"
-const char* column_name(SweepKey key);                   // the CSV column, e.g. "alpha_M"
-bool from_string(std::string_view text, SweepKey* key);  // false for an unknown name
-std::string name_list(SweepKey);                         // the names, for messages
+// A numeric parameter of an analysis: what a sweep axis or a margin runs along. kScale is not a
+// config key: it multiplies both configured bounds (the margin MATLAB's robstab reports).
+enum class ParameterKey { kAlphaM, kAlphaPsi, kKp, kKd, kKff, kTau, kScale };
+const char* to_string(ParameterKey key);                     // the config key, e.g. "uncertainty.alpha_M"
+const char* column_name(ParameterKey key);                   // the CSV column, e.g. "alpha_M"
+bool from_string(std::string_view text, ParameterKey* key);  // false for an unknown name
+std::string name_list(ParameterKey);                         // the names, for messages
+
+bool is_gain(ParameterKey key);   // Kp, Kd, Kff, tau: the controller's (needs a PD controller)
+bool is_bound(ParameterKey key);  // alpha_M, alpha_Psi, scale: the uncertainty's
 
 struct SweepAxis {
-  SweepKey key = SweepKey::kAlphaM;
+  ParameterKey key = ParameterKey::kAlphaM;
   std::vector<double> values;
   bool logarithmic = false;  // how the values were spaced (plots use it)
 };

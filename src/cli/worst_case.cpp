@@ -102,38 +102,15 @@ int run_refine(const CommonOptions& common, const GammaOptions& gamma, const Ref
   return 0;
 }
 
-namespace {
-// Config keys a margin can run along: scalar numbers whose change keeps the problem meaningful.
-// uncertainty.scale is not a config key: it multiplies both configured bounds (the margin
-// MATLAB's robstab reports).
-constexpr std::array<const char*, 7> kMarginKeys = {"uncertainty.scale", "uncertainty.alpha_M", "uncertainty.alpha_Psi",
-                                                    "controller.Kp",     "controller.Kd",       "controller.Kff",
-                                                    "controller.tau"};
-
-double current_value(const Config& c, const std::string& key) {
-  if (key == "uncertainty.scale") return 1.0;
-  if (key == "uncertainty.alpha_M") return c.bounds.alpha_M;
-  if (key == "uncertainty.alpha_Psi") return c.bounds.alpha_Psi;
-  if (key == "controller.Kp") return c.gains.Kp.size() ? c.gains.Kp.maxCoeff() : 0.0;
-  if (key == "controller.Kd") return c.gains.Kd.size() ? c.gains.Kd.maxCoeff() : 0.0;
-  if (key == "controller.Kff") return c.gains.Kff.size() ? c.gains.Kff.maxCoeff() : 0.0;
-  if (key == "controller.tau") return c.tau;
-  return std::numeric_limits<double>::quiet_NaN();
-}
-}  // namespace
-
 int run_margin(const CommonOptions& common, const GammaOptions& gamma, const MarginCliOptions& cli) {
-  bool known = false;
-  for (const char* k : kMarginKeys) known = known || cli.axis == k;
-  if (!known) {
-    std::string list;
-    for (const char* k : kMarginKeys) list += std::string(list.empty() ? "" : ", ") + k;
-    throw ConfigError(fmt::format("--axis '{}': expected a numeric config key, one of {}", cli.axis, list));
-  }
+  ParameterKey key{};
+  if (!from_string(cli.axis, &key))
+    throw ConfigError(
+        fmt::format("--axis '{}': expected a numeric config key, one of {}", cli.axis, name_list(ParameterKey{})));
   check_output_path("--out-delta", cli.out_delta, common.force, {common.config});
   const Config base = load(common, &gamma);
-  const bool bound_axis = cli.axis.rfind("uncertainty.", 0) == 0;
-  const double current = current_value(base, cli.axis);
+  const bool bound_axis = is_bound(key);
+  const double current = base.value(key);
   MarginOptions options;
   options.from = cli.from ? *cli.from : (bound_axis ? 0.0 : current / 100.0);
   if (cli.to) options.to = *cli.to;
@@ -148,10 +125,19 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
   if (bound_axis && options.from < 0.0)
     throw ConfigError(fmt::format("--from {}: expected a bound >= 0 for {}", options.from, cli.axis));
 
-  const bool scale_axis = cli.axis == "uncertainty.scale";
+  // Every value is the base config changed in memory; the file is read once.
+  auto at = [&](double value) { return base.with(key, value); };
+  (void)at(options.from).make_model();  // a bad value fails here, with its key and what it takes
+  const MarginSummary m = find_stability_margin(
+      [&](double value) {
+        const Config c = at(value);
+        return AnalysisPoint{c.make_model(), c.bounds};
+      },
+      options);
+  // The --set flags that reproduce a value, for the witness file and eval.
   auto overrides_at = [&](double value) {
-    std::vector<std::string> overrides = common.overrides;
-    if (scale_axis) {
+    std::vector<std::string> overrides;
+    if (key == ParameterKey::kScale) {
       overrides.push_back(fmt::format("uncertainty.alpha_M={:.17g}", value * base.bounds.alpha_M));
       overrides.push_back(fmt::format("uncertainty.alpha_Psi={:.17g}", value * base.bounds.alpha_Psi));
     } else {
@@ -159,19 +145,15 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
     }
     return overrides;
   };
-  auto at = [&](double value) { return load_config(common.config, overrides_at(value)); };
-  (void)at(options.from).make_model();  // a bad value fails here, with the config's own message
-  const MarginSummary m = find_stability_margin(
-      [&](double value) {
-        const Config c = at(value);
-        return AnalysisPoint{c.make_model(), c.bounds};
-      },
-      options);
   std::string sets;  // the --set flags that reproduce the upper end
   if (m.witness.size() > 0) {
-    const std::vector<std::string> all = overrides_at(m.upper);
-    for (std::size_t k = common.overrides.size(); k < all.size(); ++k) sets += " --set " + all[k];
-    write_witness(cli.out_delta, m.witness, at(m.upper),
+    std::vector<std::string> all = common.overrides;
+    for (const std::string& o : overrides_at(m.upper)) {
+      all.push_back(o);
+      sets += " --set " + o;
+    }
+    // The witness records the config it holds for, so that one is read with its overrides.
+    write_witness(cli.out_delta, m.witness, load_config(common.config, all),
                   fmt::format("margin: destabilizing Delta at {} = {:.17g}", cli.axis, m.upper), sets);
   }
   if (common.json) {

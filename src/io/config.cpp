@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -355,13 +356,15 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
       auto sub = [&](const char* name) { return t->get(name); };
       const toml::node* key_node = sub("key");
       SweepAxis axis;
-      const std::string key_help = "one of " + name_list(SweepKey{});
+      const std::string key_help = "one of " + name_list(ParameterKey{});
       if (!key_node || !key_node->as_string() || !from_string(key_node->as_string()->get(), &axis.key))
         r.fail(prefix + ".key", key_node, key_help);
       if (!seen.insert(to_string(axis.key)).second) r.fail(prefix + ".key", key_node, "each key on one axis only");
-      if ((axis.key == SweepKey::kKp || axis.key == SweepKey::kKd) && c.controller_type == ControllerType::kStateSpace)
+      if (is_gain(axis.key) && c.controller_type == ControllerType::kStateSpace)
         r.fail(prefix + ".key", key_node,
-               "an uncertainty key: Kp and Kd axes need controller.type \"pd\" or \"pd_filtered\"");
+               "an uncertainty key: controller axes need controller.type \"pd\" or \"pd_filtered\"");
+      if (axis.key == ParameterKey::kTau && c.controller_type != ControllerType::kPdFiltered)
+        r.fail(prefix + ".key", key_node, "a tau axis needs controller.type \"pd_filtered\"");
       const std::string scale = sub("scale") && sub("scale")->as_string() ? sub("scale")->as_string()->get()
                                                                           : std::string(sub("scale") ? "?" : "linear");
       if (scale != "linear" && scale != "log") r.fail(prefix + ".scale", sub("scale"), "\"linear\" or \"log\"");
@@ -396,14 +399,24 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
         }
       }
       for (double v : axis.values) {
-        const bool gain = axis.key == SweepKey::kKp || axis.key == SweepKey::kKd;
-        if (gain ? !(v > 0.0) : !(v >= 0.0))
+        const bool positive = is_gain(axis.key) && axis.key != ParameterKey::kKff;
+        if (positive ? !(v > 0.0) : (is_bound(axis.key) && !(v >= 0.0)))
           r.fail(prefix, sub("values") ? sub("values") : sub("from"),
-                 gain ? "gains > 0 on the axis" : "bounds >= 0 on the axis");
+                 positive ? "gains > 0 on the axis" : "bounds >= 0 on the axis");
         if (axis.logarithmic && !(v > 0.0)) r.fail(prefix, sub("values"), "values > 0 on a log axis");
       }
       c.sweep.axes.push_back(std::move(axis));
     }
+    bool scale = false, alpha = false;
+    for (const SweepAxis& a : c.sweep.axes) {
+      scale = scale || a.key == ParameterKey::kScale;
+      alpha = alpha || a.key == ParameterKey::kAlphaM || a.key == ParameterKey::kAlphaPsi;
+    }
+    if (scale && alpha)
+      throw ConfigError(
+          fmt::format("{}: sweep.axis: an uncertainty.scale axis scales both bounds, so it cannot be "
+                      "combined with an alpha_M or alpha_Psi axis",
+                      origin));
   }
 
   std::ostringstream canonical;
@@ -434,38 +447,81 @@ DualYoulaModel Config::make_model() const {
   }
 }
 
+double Config::value(ParameterKey key) const {
+  auto top = [](const Vector& v) { return v.size() ? v.maxCoeff() : 0.0; };
+  switch (key) {
+    case ParameterKey::kAlphaM:
+      return bounds.alpha_M;
+    case ParameterKey::kAlphaPsi:
+      return bounds.alpha_Psi;
+    case ParameterKey::kKp:
+      return top(gains.Kp);
+    case ParameterKey::kKd:
+      return top(gains.Kd);
+    case ParameterKey::kKff:
+      return top(gains.Kff);
+    case ParameterKey::kTau:
+      return tau;
+    case ParameterKey::kScale:
+      return 1.0;
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+Config Config::with(ParameterKey key, double v) const {
+  auto refuse = [&](const char* expected) {
+    return ConfigError(fmt::format("{}: {} = {}: expected {}", path, to_string(key), v, expected));
+  };
+  if (!std::isfinite(v)) throw refuse("a finite number");
+  if (is_bound(key) && !(v >= 0.0)) throw refuse("a bound >= 0");
+  if (is_gain(key) && controller_type == ControllerType::kStateSpace)
+    throw refuse("a PD controller (controller.type \"pd\" or \"pd_filtered\"), not a state-space one");
+  if ((key == ParameterKey::kKp || key == ParameterKey::kKd || key == ParameterKey::kTau) && !(v > 0.0))
+    throw refuse(key == ParameterKey::kTau ? "a time constant > 0 in seconds" : "a gain > 0");
+  if (key == ParameterKey::kTau && controller_type != ControllerType::kPdFiltered)
+    throw refuse("controller.type \"pd_filtered\" (tau is its filter's time constant)");
+  Config c = *this;
+  switch (key) {
+    case ParameterKey::kAlphaM:
+      c.bounds.alpha_M = v;
+      break;
+    case ParameterKey::kAlphaPsi:
+      c.bounds.alpha_Psi = v;
+      break;
+    case ParameterKey::kScale:
+      c.bounds.alpha_M = v * bounds.alpha_M;
+      c.bounds.alpha_Psi = v * bounds.alpha_Psi;
+      break;
+    case ParameterKey::kKp:
+      c.gains.Kp.setConstant(v);
+      break;
+    case ParameterKey::kKd:
+      c.gains.Kd.setConstant(v);
+      break;
+    case ParameterKey::kKff:
+      c.gains.Kff.setConstant(v);
+      break;
+    case ParameterKey::kTau:
+      c.tau = v;
+      break;
+  }
+  if (is_gain(key))
+    c.controller =
+        c.controller_type == ControllerType::kPdFiltered ? make_filtered_pd(c.gains, c.tau) : make_pd(c.gains);
+  return c;
+}
+
 Config Config::at(const std::vector<double>& coordinates) const {
   if (coordinates.size() != sweep.axes.size())
     throw ConfigError(
         fmt::format("{}: expected {} sweep coordinates, got {}", path, sweep.axes.size(), coordinates.size()));
   Config c = *this;
-  bool gains_changed = false;
   for (std::size_t k = 0; k < coordinates.size(); ++k) {
-    const double v = coordinates[k];
-    switch (sweep.axes[k].key) {
-      case SweepKey::kAlphaM:
-        c.bounds.alpha_M = v;
-        break;
-      case SweepKey::kAlphaPsi:
-        c.bounds.alpha_Psi = v;
-        break;
-      case SweepKey::kKp:
-        c.gains.Kp.setConstant(v);
-        gains_changed = true;
-        break;
-      case SweepKey::kKd:
-        c.gains.Kd.setConstant(v);
-        gains_changed = true;
-        break;
-    }
-  }
-  if (gains_changed) {
-    c.controller =
-        c.controller_type == ControllerType::kPdFiltered ? make_filtered_pd(c.gains, c.tau) : make_pd(c.gains);
     // A custom F_G was designed for the base gains; the defaults follow the gains.
-    if (FG)
-      throw ConfigError(
-          fmt::format("{}: controller.FG is fixed, so Kp/Kd cannot be swept; drop FG to use the default F_G", path));
+    if (is_gain(sweep.axes[k].key) && FG)
+      throw ConfigError(fmt::format(
+          "{}: controller.FG is fixed, so the controller cannot be swept; drop FG to use the default F_G", path));
+    c = c.with(sweep.axes[k].key, coordinates[k]);
   }
   return c;
 }

@@ -52,6 +52,12 @@ struct Config {
 
   // This config with the sweep coordinates (axis order of `sweep`) applied. Throws ConfigError.
   Config at(const std::vector<double>& coordinates) const;
+  // This config with one parameter set in memory, as --set KEY=value would (Kp, Kd, Kff set every
+  // joint; scale multiplies both bounds). `canonical` and `hash` stay the base's. Throws ConfigError
+  // for a value the key does not take.
+  Config with(ParameterKey key, double value) const;
+  // The parameter's current value (the largest joint's for per-joint gains; 1 for scale).
+  double value(ParameterKey key) const;
 };
 
 // Reads `path` and applies each "table.key=value" override (value in TOML syntax; a bare word is
