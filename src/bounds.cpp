@@ -887,19 +887,36 @@ BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& esti
   double outside_minv = 0.0;
   s.tightest_minv = tightest_affine(eval, decoder, s.options, true, &outside_minv);
 
-  const AffineBound& chosen = options.psi_method == PsiMethod::kTightest       ? s.tightest
-                              : options.psi_method == PsiMethod::kTightestMinv ? s.tightest_minv
-                              : options.psi_method == PsiMethod::kA1           ? s.a1
-                                                                               : s.table_c1;
+  const AffineBound& chosen = s.majorant(options.psi_method);
   s.alpha0 = chosen.alpha0;
   s.alpha1 = chosen.alpha1;
-  // tightest-minv bounds ||M^-1 n_tilde|| directly: no M_u factor.
-  const double scale = options.psi_method == PsiMethod::kTightestMinv ? 1.0 : s.M_u.value;
-  s.alpha_Psi = std::hypot(scale * s.alpha0, scale * s.alpha1);
+  s.alpha_Psi = s.alpha_psi(options.psi_method);
   s.evaluations = eval.evaluations;
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   s.run = true;
   return s;
+}
+
+double alpha_psi_b3(double m_u, double alpha0, double alpha1) { return std::hypot(m_u * alpha0, m_u * alpha1); }
+
+const AffineBound& BoundsSummary::majorant(PsiMethod method) const {
+  switch (method) {
+    case PsiMethod::kTightest:
+      return tightest;
+    case PsiMethod::kTightestMinv:
+      return tightest_minv;
+    case PsiMethod::kA1:
+      return a1;
+    case PsiMethod::kTableC1:
+      return table_c1;
+  }
+  throw std::invalid_argument("BoundsSummary::majorant: unknown method");
+}
+
+double BoundsSummary::alpha_psi(PsiMethod method) const {
+  const AffineBound& m = majorant(method);
+  // tightest-minv bounds ||M^-1 n_tilde|| directly: no M_u factor.
+  return alpha_psi_b3(method == PsiMethod::kTightestMinv ? 1.0 : M_u.value, m.alpha0, m.alpha1);
 }
 
 double evaluate_bound(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options,

@@ -177,7 +177,13 @@ TEST(Bounds, PlanarElbowReproducesTableC1) {
     // ||M^-1 n_tilde|| <= M_u ||n_tilde|| pointwise, so bounding it directly is no looser.
     EXPECT_LE(std::hypot(s.tightest_minv.alpha0, s.tightest_minv.alpha1), tight * (1 + 1e-9));
     EXPECT_LE(std::hypot(s.a1.alpha0, s.a1.alpha1), std::hypot(s.table_c1.alpha0, s.table_c1.alpha1) + 1e-12);
+    // (B3) in one place: each method's alpha_Psi, and the chosen one is the summary's.
+    EXPECT_EQ(s.alpha_psi(PsiMethod::kTightest), tight);
+    EXPECT_EQ(s.alpha_psi(PsiMethod::kTightestMinv), std::hypot(s.tightest_minv.alpha0, s.tightest_minv.alpha1));
+    EXPECT_EQ(s.alpha_psi(PsiMethod::kA1), std::hypot(Mu * s.a1.alpha0, Mu * s.a1.alpha1));
+    EXPECT_EQ(s.alpha_psi(PsiMethod::kTableC1), s.alpha_Psi);
   }
+  EXPECT_EQ(alpha_psi_b3(2.0, 3.0, 4.0), 10.0);  // ||[6, 8]||
   // (41): C_u per unit speed is 0.1330 for (40a), not 1.289; g_u = 13.44, F_u = 3.
   const BoundsSummary s = compute_bounds(elbow, estimate_for("SID"), small_options());
   EXPECT_NEAR(s.C_u.value, 0.0809 * 1.6444905, 1e-5);

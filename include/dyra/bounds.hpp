@@ -109,7 +109,15 @@ struct BoundsSummary {
   Vector diagonal;  // SID/DS: the M_hat diagonal used
   long evaluations = 0;
   double seconds = 0.0;
+
+  // The majorant of `method` (tightest, tightest_minv, a1 or table_c1), and the alpha_Psi it gives.
+  const AffineBound& majorant(PsiMethod method) const;
+  double alpha_psi(PsiMethod method) const;
 };
+
+// (B3): alpha_Psi = ||[M_u alpha0, M_u alpha1]|| for ||n_tilde|| <= alpha0 + alpha1 ||x||. For a
+// majorant of ||M^-1 n_tilde|| itself (tightest-minv) pass m_u = 1.
+double alpha_psi_b3(double m_u, double alpha0, double alpha1);
 
 BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options);
 

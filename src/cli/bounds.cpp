@@ -233,7 +233,7 @@ int run_bounds(const BoundsCliOptions& cli) {
     json tight;
     tight["alpha0"] = s.tightest.alpha0;
     tight["alpha1"] = s.tightest.alpha1;
-    tight["alpha_Psi"] = std::hypot(s.M_u.value * s.tightest.alpha0, s.M_u.value * s.tightest.alpha1);
+    tight["alpha_Psi"] = s.alpha_psi(PsiMethod::kTightest);
     tight["max_violation"] = s.tightest.max_violation;
     tight["rounds"] = s.tightest.rounds;
     tight["converged"] = s.tightest.converged;
@@ -243,16 +243,16 @@ int run_bounds(const BoundsCliOptions& cli) {
     json minv;
     minv["alpha0"] = s.tightest_minv.alpha0;
     minv["alpha1"] = s.tightest_minv.alpha1;
-    minv["alpha_Psi"] = std::hypot(s.tightest_minv.alpha0, s.tightest_minv.alpha1);
+    minv["alpha_Psi"] = s.alpha_psi(PsiMethod::kTightestMinv);
     minv["max_violation"] = s.tightest_minv.max_violation;
     minv["converged"] = s.tightest_minv.converged;
     minv["active"] = json::array();
     for (const BoundWitness& w : s.tightest_minv.active) minv["active"].push_back(witness_json(w, payload));
     j["tightest_minv"] = minv;
-    for (const auto& [key, bound] : {std::pair{"A1", &s.a1}, std::pair{"table_c1", &s.table_c1}}) {
-      j[key] = {{"alpha0", bound->alpha0},
-                {"alpha1", bound->alpha1},
-                {"alpha_Psi", std::hypot(s.M_u.value * bound->alpha0, s.M_u.value * bound->alpha1)}};
+    for (const auto& [key, method] : {std::pair{"A1", PsiMethod::kA1}, std::pair{"table_c1", PsiMethod::kTableC1}}) {
+      j[key] = {{"alpha0", s.majorant(method).alpha0},
+                {"alpha1", s.majorant(method).alpha1},
+                {"alpha_Psi", s.alpha_psi(method)}};
     }
     j["alpha0"] = s.alpha0;
     j["alpha1"] = s.alpha1;
@@ -287,20 +287,18 @@ int run_bounds(const BoundsCliOptions& cli) {
   line("g_err", s.g_err, false);
   line("C_err", s.C_err, true);
   fmt::print("  {:<10} {:.8g}   (Coulomb {:.6g})\n", "F_err", s.F_err, s.coulomb_err);
-  const double Mu = s.M_u.value;
   fmt::print("  (10) ||n_tilde|| <= alpha0 + alpha1 ||x||:\n");
   fmt::print("    tightest  alpha0 {:<12.8g} alpha1 {:<12.8g} -> alpha_Psi {:.8g}\n", s.tightest.alpha0,
-             s.tightest.alpha1, std::hypot(Mu * s.tightest.alpha0, Mu * s.tightest.alpha1));
+             s.tightest.alpha1, s.alpha_psi(PsiMethod::kTightest));
   for (const BoundWitness& w : s.tightest.active)
     fmt::print("              touches ||n_tilde|| = {:.8g} at q = {}, q' = {}\n", w.value, vector_text(w.q),
                vector_text(w.qdot));
   fmt::print("    tightest-minv (||M^-1 n_tilde|| directly) alpha0 {:.8g} alpha1 {:.8g} -> alpha_Psi {:.8g}\n",
-             s.tightest_minv.alpha0, s.tightest_minv.alpha1,
-             std::hypot(s.tightest_minv.alpha0, s.tightest_minv.alpha1));
+             s.tightest_minv.alpha0, s.tightest_minv.alpha1, s.alpha_psi(PsiMethod::kTightestMinv));
   fmt::print("    A1        alpha0 {:<12.8g} alpha1 {:<12.8g} -> alpha_Psi {:.8g}\n", s.a1.alpha0, s.a1.alpha1,
-             std::hypot(Mu * s.a1.alpha0, Mu * s.a1.alpha1));
+             s.alpha_psi(PsiMethod::kA1));
   fmt::print("    table-c1  alpha0 {:<12.8g} alpha1 {:<12.8g} -> alpha_Psi {:.8g}\n", s.table_c1.alpha0,
-             s.table_c1.alpha1, std::hypot(Mu * s.table_c1.alpha0, Mu * s.table_c1.alpha1));
+             s.table_c1.alpha1, s.alpha_psi(PsiMethod::kTableC1));
   for (const AffineBound* bound : {&s.tightest, &s.tightest_minv})
     if (!bound->converged)
       fmt::print("  warning: a tightest search stopped after {} rounds with a violation of {:.3g}; try more --points\n",
