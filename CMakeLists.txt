@@ -69,10 +69,10 @@ set(DYRA_MODULES core search robot io mpi)
 set(DYRA_CORE_SOURCES
   src/state_space.cpp src/enum_names.cpp src/plant.cpp src/controller.cpp src/dual_youla.cpp
   src/hamiltonian.cpp src/hinf.cpp src/sampling.cpp src/montecarlo.cpp src/discrete.cpp
-  src/youla_controller.cpp src/integrator.cpp src/simulation.cpp src/trajectory.cpp src/random_system.cpp
+  src/youla_controller.cpp src/integrator.cpp src/simulation.cpp src/trajectory.cpp src/random_system.cpp src/sobol.cpp
   ${DYRA_VERSION_CPP})
 set(DYRA_SEARCH_SOURCES src/refine.cpp src/certify.cpp src/bracket.cpp src/sweep.cpp)
-set(DYRA_ROBOT_SOURCES src/robot.cpp src/bounds.cpp src/inner_loop.cpp src/robot_plant.cpp
+set(DYRA_ROBOT_SOURCES src/robot.cpp src/bounds.cpp src/bounds/global_search.cpp src/bounds/affine_majorant.cpp src/inner_loop.cpp src/robot_plant.cpp
   src/robot_simulation.cpp src/q_study.cpp)
 set(DYRA_IO_SOURCES
   src/io/config.cpp src/io/robot_file.cpp src/io/delta_file.cpp src/io/csv.cpp src/io/sweep_csv.cpp

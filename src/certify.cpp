@@ -4,8 +4,9 @@
 
 #include <chrono>
 #include <cmath>
-#include <nlopt.hpp>
 #include <stdexcept>
+
+#include "local_search.hpp"
 
 namespace dyra {
 
@@ -145,14 +146,12 @@ ScalingSearch minimize_scalings(ScaledNorm& norm, double gamma, std::vector<doub
     std::size_t first;
   } data{&evaluate, &start, first_free};
   nlopt::opt opt(nlopt::LN_NELDERMEAD, static_cast<unsigned>(free));
-  opt.set_min_objective(
-      [](unsigned n, const double* y, double*, void* raw) {
-        Data& dd = *static_cast<Data*>(raw);
-        std::vector<double> x = *dd.x;
-        for (unsigned i = 0; i < n; ++i) x[dd.first + i] = y[i];
-        return (*dd.f)(x);
-      },
-      &data);
+  const nlopt::func objective = [](unsigned n, const double* y, double*, void* raw) {
+    Data& dd = *static_cast<Data*>(raw);
+    std::vector<double> x = *dd.x;
+    for (unsigned i = 0; i < n; ++i) x[dd.first + i] = y[i];
+    return (*dd.f)(x);
+  };
   opt.set_lower_bounds(-kLogScalingLimit);
   opt.set_upper_bounds(kLogScalingLimit);
   opt.set_xtol_abs(options.scaling_tolerance);
@@ -161,12 +160,8 @@ ScalingSearch minimize_scalings(ScaledNorm& norm, double gamma, std::vector<doub
   std::vector<double> y(start.begin() + static_cast<std::ptrdiff_t>(first_free), start.end());
   for (double& v : y) v = std::clamp(v, -kLogScalingLimit, kLogScalingLimit);
   double value = 0.0;
-  try {
-    opt.optimize(y, value);
-  } catch (const nlopt::roundoff_limited&) {
-  } catch (const std::runtime_error& e) {
-    if (std::string(e.what()) != "nlopt failure") throw;
-  }
+  // `evaluate` records the best scalings seen, whichever way the search ends.
+  (void)detail::run_local_search(opt, /*maximize=*/false, objective, &data, y, value);
   return best;
 }
 

@@ -10,10 +10,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <nlopt.hpp>
 #include <stdexcept>
 
 #include "dyra/certify.hpp"
+#include "local_search.hpp"
 
 namespace dyra {
 
@@ -275,19 +275,12 @@ LocalSearchResult maximize_locally(const DualYoulaModel& model, const Uncertaint
     return result;
   }
   nlopt::opt opt(nlopt::LD_LBFGS, static_cast<unsigned>(parameters.size()));
-  opt.set_max_objective(search_objective, &state);
   opt.set_maxeval(options.max_evaluations);
   opt.set_ftol_rel(options.relative_tolerance);
   opt.set_xtol_rel(options.relative_tolerance);
   double value = 0.0;
-  try {
-    opt.optimize(y, value);
-  } catch (const nlopt::forced_stop&) {
-  } catch (const nlopt::roundoff_limited&) {
-    // The line search ran into rounding (typical at a nonsmooth maximum); the best point stands.
-  } catch (const std::runtime_error& e) {
-    if (std::string(e.what()) != "nlopt failure") throw;
-  }
+  // Every ending keeps the best point the objective recorded (a stop means a destabilizing Delta).
+  (void)detail::run_local_search(opt, /*maximize=*/true, search_objective, &state, y, value);
   if (result.delta.size() == 0) result.delta = start;
   clip_to_bounds(model.uncertainty(), bounds, result.delta);
   return result;

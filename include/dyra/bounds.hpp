@@ -19,6 +19,7 @@
 
 #include "dyra/plant.hpp"
 #include "dyra/robot.hpp"
+#include "dyra/sobol.hpp"
 #include "dyra/trajectory.hpp"
 
 namespace dyra {
@@ -131,20 +132,5 @@ Vector workspace_mean_diagonal(const RobotDescription& truth, const Estimate& es
 // unknown name.
 double evaluate_bound(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options,
                       const std::string& name, const BoundWitness& at, const Vector& diagonal);
-
-// Sobol points in [0, 1)^dims (Joe-Kuo direction numbers, Gray-code order, the origin skipped).
-class SobolSequence {
- public:
-  static constexpr int kMaxDimensions = 16;
-  explicit SobolSequence(int dims);  // throws std::invalid_argument beyond kMaxDimensions
-  int dims() const { return dims_; }
-  void next(double* point);
-
- private:
-  int dims_;
-  std::uint64_t index_ = 0;
-  std::vector<std::uint32_t> state_;
-  std::vector<std::uint32_t> directions_;  // dims x 32
-};
 
 }  // namespace dyra
