@@ -22,6 +22,7 @@ set(DYRA_TESTS
   test_refine
   test_certify
   test_bracket
+  test_local_search
   test_distributed
   test_fields
   test_enum_names
@@ -46,6 +47,9 @@ foreach(name ${DYRA_TESTS})
     DYRA_CLI="$<TARGET_FILE:dyra_cli>")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
+# The NLopt wrapper is internal to the library (src/), and NLopt a private dependency.
+target_include_directories(test_local_search PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(test_local_search PRIVATE NLopt::nlopt)
 if(DYRA_WITH_MPI)
   target_compile_definitions(test_cli PRIVATE DYRA_WITH_MPI)
 endif()
