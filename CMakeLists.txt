@@ -119,7 +119,8 @@ add_library(dyra::dyra ALIAS dyra)
 set_target_properties(dyra PROPERTIES EXPORT_NAME dyra)
 target_link_libraries(dyra INTERFACE dyra_core dyra_search dyra_robot dyra_io dyra_mpi)
 
-add_executable(dyra_cli src/cli/main.cpp src/cli/worst_case.cpp src/cli/certify.cpp src/cli/bounds.cpp
+add_executable(dyra_cli src/cli/main.cpp src/cli/gamma.cpp src/cli/table.cpp src/cli/sweep.cpp src/cli/plot.cpp
+               src/cli/refine.cpp src/cli/margin.cpp src/cli/certify.cpp src/cli/bounds.cpp
                src/cli/controller.cpp src/cli/simulate.cpp src/cli/qstudy.cpp)
 set_target_properties(dyra_cli PROPERTIES OUTPUT_NAME dyra)
 target_link_libraries(dyra_cli PRIVATE dyra CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)

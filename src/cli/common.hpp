@@ -2,6 +2,8 @@
 // What the dyra subcommands share: common options, config loading with the sampling flags, and
 // JSON number formatting.
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -11,7 +13,9 @@
 #include <vector>
 
 #include "dyra/io/config.hpp"
+#include "dyra/io/delta_file.hpp"
 #include "dyra/montecarlo.hpp"
+#include "dyra/version.hpp"
 
 namespace dyra::cli {
 
@@ -98,6 +102,29 @@ inline json provenance_json(const Config& config) {
   j["alpha_M"] = config.bounds.alpha_M;
   j["alpha_Psi"] = config.bounds.alpha_Psi;
   return j;
+}
+
+int run_gamma(const CommonOptions& common, const GammaOptions& options);
+int run_eval(const CommonOptions& common, const std::string& delta_path);
+// One row per config: Algorithm 1, and with `bracket` the bracket too.
+int run_table(const std::vector<std::string>& configs, const std::vector<std::string>& overrides,
+              const GammaOptions& options, bool bracket, const std::string& out, bool force);
+
+struct SweepCliOptions {
+  std::string out;
+  bool resume = false, quiet = false, progress = false;
+};
+
+int run_sweep(const CommonOptions& common, const GammaOptions& options, const SweepCliOptions& cli);
+int run_plot(const std::string& csv, const std::string& png, const std::string& title, bool force);
+
+// A witness Delta file (refine, margin) with the command that re-checks it.
+inline void write_witness(const std::string& path, const Matrix& delta, const Config& config, const std::string& what,
+                          const std::string& sets = "") {
+  if (path.empty()) return;
+  write_delta_file(path, delta,
+                   fmt::format("dyra {} {}\nconfig {} (hash {})\ncheck: dyra eval --config {}{} --delta {}", version(),
+                               what, config.path, config.hash, config.path, sets, path));
 }
 
 struct RefineCliOptions {
