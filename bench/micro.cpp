@@ -67,7 +67,7 @@ void BM_GeneralHamiltonianEigenvalues(benchmark::State& state) {
 BENCHMARK(BM_GeneralHamiltonianEigenvalues)->Apply(states_4_to_48);
 
 void BM_Sampler(benchmark::State& state) {
-  const UncertaintyStructure s{0, state.range(0), state.range(1)};
+  const UncertaintyStructure s{{{"X", state.range(0), state.range(1)}}};
   const DeltaSampler sampler(s, 1);
   SamplerWorkspace ws;
   Matrix delta(s.rows(), s.cols());

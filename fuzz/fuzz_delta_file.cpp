@@ -7,7 +7,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const int n = 1 + data[0] % 3;
   const bool general = (data[0] / 3) % 2 == 1;
   const dyra::Index psi_rows = (data[0] / 6) % 2 == 0 ? n : 1;
-  const dyra::UncertaintyStructure structure{n, psi_rows, general ? 2 * n + 1 : n + 1};
+  const dyra::UncertaintyStructure structure = dyra::manipulator_uncertainty(n, psi_rows, general ? 2 * n + 1 : n + 1);
   const std::string text = dyra::fuzz::text_of(data + 1, size - 1);
   dyra::fuzz::expect_clear_outcome([&] {
     const dyra::Matrix delta = dyra::parse_delta_text(text, "fuzz.delta", structure);

@@ -16,24 +16,22 @@ constexpr double kLogScalingLimit = 60.0;  // |log d| <= 60: beyond it a block i
 
 // An uncertainty block with a non-zero bound: its w columns and z rows in T_Delta.
 struct ActiveBlock {
-  int which = 0;  // 0: Delta_M, 1: Delta_Psi
+  std::size_t which = 0;  // its index in the structure
   Index w0 = 0, nw = 0, z0 = 0, nz = 0;
   double alpha = 0.0;
 };
 
 std::vector<ActiveBlock> active_blocks(const UncertaintyStructure& s, const UncertaintyBounds& bounds) {
   std::vector<ActiveBlock> blocks;
-  if (s.m_size > 0 && bounds.alpha_M > 0.0) blocks.push_back({0, 0, s.m_size, 0, s.m_size, bounds.alpha_M});
-  if (s.psi_rows > 0 && s.psi_cols > 0 && bounds.alpha_Psi > 0.0)
-    blocks.push_back({1, s.m_size, s.psi_rows, s.m_size, s.psi_cols, bounds.alpha_Psi});
+  Index w0 = 0, z0 = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const UncertaintyBlock& b = s.blocks[k];
+    if (b.rows > 0 && b.cols > 0 && bounds.radius[k] > 0.0)
+      blocks.push_back({k, w0, b.rows, z0, b.cols, bounds.radius[k]});
+    w0 += b.rows;
+    z0 += b.cols;
+  }
   return blocks;
-}
-
-void check_bounds(const UncertaintyBounds& bounds) {
-  if (!(bounds.alpha_M >= 0.0 && std::isfinite(bounds.alpha_M)))
-    throw std::invalid_argument(fmt::format("alpha_M: expected a finite value >= 0, got {}", bounds.alpha_M));
-  if (!(bounds.alpha_Psi >= 0.0 && std::isfinite(bounds.alpha_Psi)))
-    throw std::invalid_argument(fmt::format("alpha_Psi: expected a finite value >= 0, got {}", bounds.alpha_Psi));
 }
 
 // Writes D_out T_gamma D_in^-1 for the active blocks with scalings d (one per active block).
@@ -165,9 +163,10 @@ ScalingSearch minimize_scalings(ScaledNorm& norm, double gamma, std::vector<doub
   return best;
 }
 
-std::vector<double> report_scalings(const std::vector<ActiveBlock>& blocks, const std::vector<double>& log_d) {
-  std::vector<double> out(2, 0.0);
-  for (std::size_t k = 0; k < blocks.size(); ++k) out[static_cast<std::size_t>(blocks[k].which)] = std::exp(log_d[k]);
+std::vector<double> report_scalings(const std::vector<ActiveBlock>& blocks, const std::vector<double>& log_d,
+                                    std::size_t structure_size) {
+  std::vector<double> out(structure_size, 0.0);
+  for (std::size_t k = 0; k < blocks.size(); ++k) out[blocks[k].which] = std::exp(log_d[k]);
   return out;
 }
 }  // namespace
@@ -193,12 +192,14 @@ bool CertifyOptions::IsValid(std::string* error) const {
 
 StateSpace scaled_channel(const DualYoulaModel& model, const UncertaintyBounds& bounds, double gamma,
                           const std::vector<double>& scalings) {
-  check_bounds(bounds);
-  if (scalings.size() != 2) throw std::invalid_argument("scalings: expected (d_M, d_Psi)");
+  check_bounds(model.uncertainty(), bounds);
+  if (scalings.size() != model.uncertainty().size())
+    throw std::invalid_argument(fmt::format("scalings: expected {}, one per uncertainty block, got {}",
+                                            model.uncertainty().size(), scalings.size()));
   const std::vector<ActiveBlock> blocks = active_blocks(model.uncertainty(), bounds);
   std::vector<double> d;
   for (const ActiveBlock& b : blocks) {
-    const double v = scalings[static_cast<std::size_t>(b.which)];
+    const double v = scalings[b.which];
     if (!(v > 0.0 && std::isfinite(v)))
       throw std::invalid_argument(fmt::format("scalings: expected positive numbers, got {}", v));
     d.push_back(v);
@@ -214,7 +215,7 @@ CertifySummary certify_upper_bound(const DualYoulaModel& model, const Uncertaint
                                    const CertifyOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("CertifyOptions: " + error);
-  check_bounds(bounds);
+  check_bounds(model.uncertainty(), bounds);
   const auto start_time = std::chrono::steady_clock::now();
   CertifySummary summary;
   summary.options = options;
@@ -240,7 +241,7 @@ CertifySummary certify_upper_bound(const DualYoulaModel& model, const Uncertaint
   // Robust stability (gamma -> inf): only ratios of the d's matter, so the first stays at 1.
   const ScalingSearch rs = minimize_scalings(norm, kInf, std::vector<double>(blocks.size(), 0.0), 1, options);
   summary.robust_stability_value = rs.value;
-  summary.robust_stability_scalings = report_scalings(blocks, rs.log_d);
+  summary.robust_stability_scalings = report_scalings(blocks, rs.log_d, model.uncertainty().size());
   if (!(rs.value < threshold)) {
     summary.status = CertifyStatus::kNoCertificate;
     summary.gamma_upper = kInf;
@@ -323,7 +324,7 @@ CertifySummary certify_upper_bound(const DualYoulaModel& model, const Uncertaint
   summary.gamma_upper = hi;
   summary.q_bound = 1.0 / hi;
   summary.gamma_uncertified = lo;
-  summary.scalings = report_scalings(blocks, certificate.log_d);
+  summary.scalings = report_scalings(blocks, certificate.log_d, model.uncertainty().size());
   summary.hinf_scaled = certificate.value;
   return finish();
 }

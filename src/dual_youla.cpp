@@ -117,6 +117,20 @@ DualYoulaWorkspace::DualYoulaWorkspace(const DualYoulaModel& model) {
   system.D = Matrix::Zero(ny, nu);
 }
 
+std::optional<IllPosedBlock> find_ill_posed_block(const DualYoulaModel& model, const UncertaintyBounds& bounds) {
+  const UncertaintyStructure& s = model.uncertainty();
+  check_bounds(s, bounds);
+  if (!model.has_feedthrough()) return std::nullopt;
+  const Matrix& m = model.feedthrough();  // z x w
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const UncertaintyBlock& b = s.blocks[k];
+    const double gain = bounds.radius[k] *
+                        max_singular_value(ConstMatrixRef(m.block(s.col_offset(k), s.row_offset(k), b.cols, b.rows)));
+    if (gain >= 1.0) return IllPosedBlock{k, gain};
+  }
+  return std::nullopt;
+}
+
 namespace {
 // Relative reciprocal condition below which I - Delta M counts as singular.
 constexpr double kIllPosedRcond = 1e-13;

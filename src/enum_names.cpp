@@ -102,6 +102,8 @@ constexpr Named<ParameterKey> kParameterKey[] = {
     {ParameterKey::kKp, "controller.Kp"},           {ParameterKey::kKd, "controller.Kd"},
     {ParameterKey::kKff, "controller.Kff"},         {ParameterKey::kTau, "controller.tau"},
     {ParameterKey::kScale, "uncertainty.scale"}};
+constexpr Named<ModelType> kModelType[] = {{ModelType::kManipulator, "manipulator"},
+                                           {ModelType::kGeneralizedPlant, "generalized_plant"}};
 constexpr Named<ControllerType> kControllerType[] = {{ControllerType::kPd, "pd"},
                                                      {ControllerType::kPdFiltered, "pd_filtered"},
                                                      {ControllerType::kStateSpace, "state_space"}};
@@ -124,6 +126,7 @@ const char* to_string(JointType v) { return name_in(kJointType, v); }
 const char* to_string(SimulationVerdict v) { return name_in(kSimulationVerdict, v); }
 const char* to_string(ParameterKey v) { return name_in(kParameterKey, v); }
 const char* to_string(ControllerType v) { return name_in(kControllerType, v); }
+const char* to_string(ModelType v) { return name_in(kModelType, v); }
 
 bool from_string(std::string_view text, InnerLoop* v) { return parse_in(kInnerLoop, text, v); }
 bool from_string(std::string_view text, PsiMethod* v) { return parse_in(kPsiMethod, text, v); }
@@ -132,6 +135,7 @@ bool from_string(std::string_view text, Structure* v) { return parse_in(kStructu
 bool from_string(std::string_view text, SimulationVerdict* v) { return parse_in(kSimulationVerdict, text, v); }
 bool from_string(std::string_view text, ParameterKey* v) { return parse_in(kParameterKey, text, v); }
 bool from_string(std::string_view text, ControllerType* v) { return parse_in(kControllerType, text, v); }
+bool from_string(std::string_view text, ModelType* v) { return parse_in(kModelType, text, v); }
 
 std::string name_list(InnerLoop) { return list_in(kInnerLoop); }
 std::string name_list(PsiMethod) { return list_in(kPsiMethod); }
@@ -139,6 +143,7 @@ std::string name_list(MonteCarloMethod) { return list_in(kMonteCarloMethod); }
 std::string name_list(Structure) { return list_in(kStructure); }
 std::string name_list(ParameterKey) { return list_in(kParameterKey); }
 std::string name_list(ControllerType) { return list_in(kControllerType); }
+std::string name_list(ModelType) { return list_in(kModelType); }
 std::string name_list(SimulationVerdict) { return list_in(kSimulationVerdict); }
 
 }  // namespace dyra

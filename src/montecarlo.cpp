@@ -286,10 +286,7 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
                                   const MonteCarloOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("MonteCarloOptions: " + error);
-  if (!(bounds.alpha_M >= 0.0 && std::isfinite(bounds.alpha_M)))
-    throw std::invalid_argument(fmt::format("alpha_M: expected a finite value >= 0, got {}", bounds.alpha_M));
-  if (!(bounds.alpha_Psi >= 0.0 && std::isfinite(bounds.alpha_Psi)))
-    throw std::invalid_argument(fmt::format("alpha_Psi: expected a finite value >= 0, got {}", bounds.alpha_Psi));
+  check_bounds(model.uncertainty(), bounds);
 
   const auto start = std::chrono::steady_clock::now();
   MonteCarloSummary summary;

@@ -43,33 +43,6 @@ bool PlantOptions::IsValid(std::string* error) const {
          valid_joint_list(psi_velocities, dof, "psi_velocities", error);
 }
 
-BlockNorms block_norms(const UncertaintyStructure& s, ConstMatrixRef delta) {
-  check_size("Delta", s.rows(), s.cols(), delta);
-  BlockNorms norms;
-  norms.m = max_singular_value(ConstMatrixRef(delta.topLeftCorner(s.m_size, s.m_size)));
-  norms.psi = max_singular_value(ConstMatrixRef(delta.bottomRightCorner(s.psi_rows, s.psi_cols)));
-  return norms;
-}
-
-void check_block_diagonal(const UncertaintyStructure& s, ConstMatrixRef delta) {
-  check_size("Delta", s.rows(), s.cols(), delta);
-  for (Index i = 0; i < delta.rows(); ++i) {
-    for (Index j = 0; j < delta.cols(); ++j) {
-      if (!std::isfinite(delta(i, j))) {
-        throw std::invalid_argument(fmt::format("Delta({}, {}) is not finite", i + 1, j + 1));
-      }
-      const bool in_m = i < s.m_size && j < s.m_size;
-      const bool in_psi = i >= s.m_size && j >= s.m_size;
-      if (!in_m && !in_psi && delta(i, j) != 0.0) {
-        throw std::invalid_argument(
-            fmt::format("Delta({}, {}) = {} lies outside the blocks Delta_M ({}x{}) and Delta_Psi ({}x{}); "
-                        "expected 0",
-                        i + 1, j + 1, delta(i, j), s.m_size, s.m_size, s.psi_rows, s.psi_cols));
-      }
-    }
-  }
-}
-
 void GeneralizedPlant::validate() const {
   const Index nx = A11.rows();
   const Index nw = B11.cols();
@@ -99,9 +72,7 @@ GeneralizedPlant make_manipulator_plant(const PlantOptions& options) {
 
   GeneralizedPlant p;
   p.dof = n;
-  p.uncertainty.m_size = n;
-  p.uncertainty.psi_rows = n_psi;
-  p.uncertainty.psi_cols = 1 + n_pos + n_vel;
+  p.uncertainty = manipulator_uncertainty(n, n_psi, 1 + n_pos + n_vel);
   const Index nw = p.uncertainty.rows();
   const Index nz = p.uncertainty.cols();
 

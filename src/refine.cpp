@@ -27,10 +27,15 @@ double sinc_derivative_over_s(double s) {
   if (std::abs(s) < 1e-2) return -1.0 / 3.0 + s2 / 30.0 - s2 * s2 / 840.0;
   return (s * std::cos(s) - std::sin(s)) / (s2 * s);
 }
-// Keeps only the entries of the two blocks: Delta has no others to move.
+// Keeps only the entries of the blocks: Delta has no others to move.
 void keep_block_entries(const UncertaintyStructure& s, Matrix& gradient) {
-  gradient.topRightCorner(s.m_size, s.psi_cols).setZero();
-  gradient.bottomLeftCorner(s.psi_rows, s.m_size).setZero();
+  Index r = 0, c = 0;
+  for (const UncertaintyBlock& b : s.blocks) {
+    gradient.block(r, 0, b.rows, c).setZero();
+    gradient.block(r, c + b.cols, b.rows, gradient.cols() - c - b.cols).setZero();
+    r += b.rows;
+    c += b.cols;
+  }
 }
 }  // namespace
 
@@ -41,8 +46,10 @@ BallParameterization::BallParameterization(const UncertaintyStructure& structure
     blocks_.push_back({row, col, rows, cols, size_, alpha});
     size_ += rows * cols;
   };
-  add(0, 0, structure.m_size, structure.m_size, bounds.alpha_M);
-  add(structure.m_size, structure.m_size, structure.psi_rows, structure.psi_cols, bounds.alpha_Psi);
+  check_bounds(structure, bounds);
+  for (std::size_t k = 0; k < structure.size(); ++k)
+    add(structure.row_offset(k), structure.col_offset(k), structure.blocks[k].rows, structure.blocks[k].cols,
+        bounds.radius[k]);
 }
 
 void BallParameterization::decompose(const Block& b, const double* y) {
@@ -215,8 +222,8 @@ void clip_to_bounds(const UncertaintyStructure& s, const UncertaintyBounds& boun
     const double norm = max_singular_value(Matrix(block));
     if (norm > alpha) block *= alpha > 0.0 ? alpha / norm : 0.0;
   };
-  clip(delta.topLeftCorner(s.m_size, s.m_size), bounds.alpha_M);
-  clip(delta.block(s.m_size, s.m_size, s.psi_rows, s.psi_cols), bounds.alpha_Psi);
+  for (std::size_t k = 0; k < s.size(); ++k)
+    clip(delta.block(s.row_offset(k), s.col_offset(k), s.blocks[k].rows, s.blocks[k].cols), bounds.radius[k]);
 }
 
 struct SearchState {
@@ -475,8 +482,9 @@ Matrix rescale(const UncertaintyStructure& s, Matrix delta, const UncertaintyBou
   auto scale = [](auto block, double a, double b) {
     if (block.size() > 0) block *= a > 0.0 ? b / a : 0.0;
   };
-  scale(delta.topLeftCorner(s.m_size, s.m_size), from.alpha_M, to.alpha_M);
-  scale(delta.block(s.m_size, s.m_size, s.psi_rows, s.psi_cols), from.alpha_Psi, to.alpha_Psi);
+  for (std::size_t k = 0; k < s.size(); ++k)
+    scale(delta.block(s.row_offset(k), s.col_offset(k), s.blocks[k].rows, s.blocks[k].cols), from.radius[k],
+          to.radius[k]);
   clip_to_bounds(s, to, delta);
   return delta;
 }

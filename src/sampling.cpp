@@ -92,23 +92,27 @@ DeltaSampler::DeltaSampler(const UncertaintyStructure& structure, std::uint64_t 
 void DeltaSampler::sample_unit(std::uint64_t index, SamplerWorkspace& ws, MatrixRef delta) const {
   check_size("Delta", structure_.rows(), structure_.cols(), delta);
   delta.setZero();
-  const Index nm = structure_.m_size;
-  {
-    RandomStream stream(seed_, index, 0u);
-    sample_unit_spectral_ball(stream, ws.m_block, delta.topLeftCorner(nm, nm));
-  }
-  {
-    RandomStream stream(seed_, index, 1u);
-    sample_unit_spectral_ball(stream, ws.psi_block, delta.bottomRightCorner(structure_.psi_rows, structure_.psi_cols));
+  if (ws.blocks.size() < structure_.size()) ws.blocks.resize(structure_.size());
+  Index r = 0, c = 0;
+  for (std::size_t k = 0; k < structure_.size(); ++k) {
+    const UncertaintyBlock& b = structure_.blocks[k];
+    RandomStream stream(seed_, index, static_cast<std::uint32_t>(k));
+    sample_unit_spectral_ball(stream, ws.blocks[k], delta.block(r, c, b.rows, b.cols));
+    r += b.rows;
+    c += b.cols;
   }
 }
 
 void DeltaSampler::sample(std::uint64_t index, const UncertaintyBounds& bounds, SamplerWorkspace& ws,
                           MatrixRef delta) const {
   sample_unit(index, ws, delta);
-  const Index nm = structure_.m_size;
-  delta.topLeftCorner(nm, nm) *= bounds.alpha_M;
-  delta.bottomRightCorner(structure_.psi_rows, structure_.psi_cols) *= bounds.alpha_Psi;
+  Index r = 0, c = 0;
+  for (std::size_t k = 0; k < structure_.size(); ++k) {
+    const UncertaintyBlock& b = structure_.blocks[k];
+    delta.block(r, c, b.rows, b.cols) *= bounds.radius[k];
+    r += b.rows;
+    c += b.cols;
+  }
 }
 
 }  // namespace dyra

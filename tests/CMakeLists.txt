@@ -34,11 +34,13 @@ set(DYRA_TESTS
   test_bounds
   test_allocation
   test_config
+  test_generalized_plant
   test_io_text
   test_sweep
   test_cli
   test_cli_simulate
-  test_cli_files)
+  test_cli_files
+  test_cli_plant)
 foreach(name ${DYRA_TESTS})
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE dyra_test_support GTest::gtest_main fmt::fmt)
@@ -53,7 +55,7 @@ target_link_libraries(test_local_search PRIVATE NLopt::nlopt)
 if(DYRA_WITH_MPI)
   target_compile_definitions(test_cli PRIVATE DYRA_WITH_MPI)
 endif()
-foreach(name test_cli test_cli_simulate test_cli_files)
+foreach(name test_cli test_cli_simulate test_cli_files test_cli_plant)
   target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(${name} dyra_cli)
 endforeach()

@@ -76,7 +76,7 @@ TEST(Config, OverridesApplyAndChangeTheHash) {
   const Config c = parse_config(kElbow, "elbow",
                                 {"uncertainty.alpha_M=0.5", "controller.Kd=[40, 50]", "model.structure=general",
                                  "sampling.samples=10", "model.psi_velocities=[2]"});
-  EXPECT_EQ(c.bounds.alpha_M, 0.5);
+  EXPECT_EQ(c.bounds.alpha_M(), 0.5);
   EXPECT_EQ(c.gains.Kd(1), 50.0);
   EXPECT_EQ(c.plant.structure, Structure::kGeneral);
   EXPECT_EQ(c.monte_carlo.samples, 10u);
@@ -188,8 +188,8 @@ TEST(Config, WithEqualsReadingTheFileWithTheOverride) {
     const Config base = parse_config(*k.text, "base.toml");
     const Config in_memory = base.with(k.key, k.value);
     const Config reread = parse_config(*k.text, "base.toml", k.overrides);
-    EXPECT_EQ(in_memory.bounds.alpha_M, reread.bounds.alpha_M) << to_string(k.key);
-    EXPECT_EQ(in_memory.bounds.alpha_Psi, reread.bounds.alpha_Psi) << to_string(k.key);
+    EXPECT_EQ(in_memory.bounds.alpha_M(), reread.bounds.alpha_M()) << to_string(k.key);
+    EXPECT_EQ(in_memory.bounds.alpha_Psi(), reread.bounds.alpha_Psi()) << to_string(k.key);
     for (const auto& [a, b] : {std::pair{&in_memory.controller.A, &reread.controller.A},
                                std::pair{&in_memory.controller.B, &reread.controller.B},
                                std::pair{&in_memory.controller.C, &reread.controller.C},
@@ -230,8 +230,8 @@ TEST(Config, ScaleAxesDoNotMixWithBoundAxes) {
       "[sampling]\nsamples = 10\n[[sweep.axis]]\nkey = \"uncertainty.scale\"\nvalues = [0.5, 1.0]\n";
   const Config c = parse_config(text, "scale.toml");
   ASSERT_EQ(c.sweep.size(), 2u);
-  EXPECT_EQ(c.at({0.5}).bounds.alpha_M, 0.5 * 0.2523);
-  EXPECT_EQ(c.at({0.5}).bounds.alpha_Psi, 0.5 * 9.092);
+  EXPECT_EQ(c.at({0.5}).bounds.alpha_M(), 0.5 * 0.2523);
+  EXPECT_EQ(c.at({0.5}).bounds.alpha_Psi(), 0.5 * 9.092);
   const std::string mixed = text + "[[sweep.axis]]\nkey = \"uncertainty.alpha_M\"\nvalues = [0.1]\n";
   EXPECT_NE(error_of(mixed).find("cannot be combined"), std::string::npos) << error_of(mixed);
   const std::string tau = std::string(kElbow) + "[[sweep.axis]]\nkey = \"controller.tau\"\nvalues = [0.01]\n";

@@ -119,8 +119,8 @@ TEST(DualYoula, GeneralStructureAndP560SelectionsMatchOracles) {
   general.psi_velocities = {1};
   PdGains g3{Vector::Constant(3, 900.0), Vector::Constant(3, 60.0), Vector::Zero(3)};
   DualYoulaModel model(make_manipulator_plant(general), make_pd(g3));
-  EXPECT_EQ(model.uncertainty().psi_rows, 2);
-  EXPECT_EQ(model.uncertainty().psi_cols, 1 + 3 + 1);
+  EXPECT_EQ(model.uncertainty().blocks[1].rows, 2);
+  EXPECT_EQ(model.uncertainty().blocks[1].cols, 1 + 3 + 1);
   for (std::uint64_t i = 0; i < 3; ++i) expect_matches_oracles(model, random_delta(model.uncertainty(), 0.4, 30.0, i));
 
   PlantOptions p560;
@@ -129,8 +129,8 @@ TEST(DualYoula, GeneralStructureAndP560SelectionsMatchOracles) {
   p560.psi_velocities = {0, 1, 2};
   PdGains g6{Vector::Constant(6, 900.0), Vector::Constant(6, 60.0), Vector::Zero(6)};
   DualYoulaModel big(make_manipulator_plant(p560), make_pd(g6));
-  EXPECT_EQ(big.uncertainty().psi_rows, 3);
-  EXPECT_EQ(big.uncertainty().psi_cols, 4);
+  EXPECT_EQ(big.uncertainty().blocks[1].rows, 3);
+  EXPECT_EQ(big.uncertainty().blocks[1].cols, 4);
   EXPECT_EQ(big.states(), 24);
   for (std::uint64_t i = 0; i < 3; ++i) expect_matches_oracles(big, random_delta(big.uncertainty(), 0.3438, 39.627, i));
 }

@@ -41,6 +41,7 @@ TEST(EnumNames, EveryNameParsesBackAndIsListed) {
   expect_round_trip({ParameterKey::kAlphaM, ParameterKey::kAlphaPsi, ParameterKey::kKp, ParameterKey::kKd,
                      ParameterKey::kKff, ParameterKey::kTau, ParameterKey::kScale});
   expect_round_trip({ControllerType::kPd, ControllerType::kPdFiltered, ControllerType::kStateSpace});
+  expect_round_trip({ModelType::kManipulator, ModelType::kGeneralizedPlant});
   expect_round_trip({SimulationVerdict::kStable, SimulationVerdict::kDiverged, SimulationVerdict::kLeftJointLimits,
                      SimulationVerdict::kIntegrationFailed});
 }

@@ -80,7 +80,7 @@ TEST(OutputFiles, ANewFileIsNeverWrittenOverAnExistingOne) {
 }
 
 TEST(DeltaText, NumbersAreWholeTokensAndSubnormalsAreNumbers) {
-  const UncertaintyStructure s{1, 1, 2};
+  const UncertaintyStructure s = manipulator_uncertainty(1, 1, 2);
   EXPECT_EQ(parse_delta_text("0.5, 0, 0\n0, 1e-310, -0.25\n", "mem", s)(1, 1), 1e-310);
   for (const std::string& text : {"0.5, 0, 0\n0, 1.5"s + '\0' + "7, 0\n", "0.5, 0, 0\n0, 1e400, 0\n"s,
                                   "0.5, 0, 0\n0, nan, 0\n"s, "0.5 0\n0 1 0\n"s}) {

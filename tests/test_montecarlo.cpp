@@ -138,9 +138,9 @@ TEST(MonteCarlo, WorstDeltaReproducesGammaHat) {
   const SampleEvaluation e = evaluate_sample(model, s.worst_delta, ws);
   EXPECT_EQ(e.hinf.value, s.gamma_hat);
   EXPECT_EQ(e.hinf.peak_frequency, s.peak_frequency);
-  const BlockNorms norms = block_norms(model.uncertainty(), s.worst_delta);
-  EXPECT_LE(norms.m, c.bounds.alpha_M * (1 + 1e-14));
-  EXPECT_LE(norms.psi, c.bounds.alpha_Psi * (1 + 1e-14));
+  const std::vector<double> norms = block_norms(model.uncertainty(), s.worst_delta);
+  EXPECT_LE(norms[0], c.bounds.alpha_M() * (1 + 1e-14));
+  EXPECT_LE(norms[1], c.bounds.alpha_Psi() * (1 + 1e-14));
 }
 
 TEST(MonteCarlo, AnOverflowingLoopIsAFailureNotAnInstability) {

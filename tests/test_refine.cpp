@@ -54,7 +54,7 @@ Matrix random_matrix(Index rows, Index cols, std::mt19937_64& rng, double scale 
 TEST(BallParameterization, StaysInsideTheBallsAndInvertsOnIt) {
   std::mt19937_64 rng(3);
   for (auto [m, pr, pc] : {std::tuple<Index, Index, Index>{2, 2, 3}, {6, 3, 4}, {1, 1, 2}, {3, 2, 5}}) {
-    const UncertaintyStructure s{m, pr, pc};
+    const UncertaintyStructure s = manipulator_uncertainty(m, pr, pc);
     const UncertaintyBounds bounds{0.7, 40.0};
     BallParameterization p(s, bounds);
     ASSERT_EQ(p.size(), m * m + pr * pc);
@@ -62,9 +62,9 @@ TEST(BallParameterization, StaysInsideTheBallsAndInvertsOnIt) {
       const Vector y = random_matrix(p.size(), 1, rng, trial < 10 ? 0.5 : 5.0);
       Matrix delta(s.rows(), s.cols());
       p.to_delta(y.data(), delta);
-      const BlockNorms norms = block_norms(s, delta);
-      EXPECT_LE(norms.m, bounds.alpha_M * (1 + 1e-14));
-      EXPECT_LE(norms.psi, bounds.alpha_Psi * (1 + 1e-14));
+      const std::vector<double> norms = block_norms(s, delta);
+      EXPECT_LE(norms[0], bounds.alpha_M() * (1 + 1e-14));
+      EXPECT_LE(norms[1], bounds.alpha_Psi() * (1 + 1e-14));
       check_block_diagonal(s, delta);
       // from_delta finds a preimage: Delta(from_delta(Delta)) = Delta.
       Vector back(p.size());
@@ -75,7 +75,7 @@ TEST(BallParameterization, StaysInsideTheBallsAndInvertsOnIt) {
     }
     // The sphere itself has a finite preimage: Delta = alpha * (orthogonal part).
     Matrix boundary = Matrix::Zero(s.rows(), s.cols());
-    boundary.topLeftCorner(m, m) = bounds.alpha_M * Matrix::Identity(m, m);
+    boundary.topLeftCorner(m, m) = bounds.alpha_M() * Matrix::Identity(m, m);
     Vector y(p.size());
     p.from_delta(boundary, y.data());
     EXPECT_TRUE(y.allFinite());
@@ -87,7 +87,7 @@ TEST(BallParameterization, StaysInsideTheBallsAndInvertsOnIt) {
 
 TEST(BallParameterization, PullBackMatchesFiniteDifferences) {
   std::mt19937_64 rng(5);
-  const UncertaintyStructure s{3, 2, 4};
+  const UncertaintyStructure s = manipulator_uncertainty(3, 2, 4);
   BallParameterization p(s, {0.5, 20.0});
   for (int trial = 0; trial < 12; ++trial) {
     Vector y = random_matrix(p.size(), 1, rng, trial < 6 ? 0.8 : 2.0);
@@ -132,8 +132,8 @@ Matrix finite_difference_gradient(const UncertaintyStructure& s, const Matrix& d
       }
     }
   };
-  visit(0, 0, s.m_size, s.m_size);
-  visit(s.m_size, s.m_size, s.psi_rows, s.psi_cols);
+  for (std::size_t k = 0; k < s.size(); ++k)
+    visit(s.row_offset(k), s.col_offset(k), s.blocks[k].rows, s.blocks[k].cols);
   return fd;
 }
 
@@ -223,9 +223,9 @@ TEST(Refine, LowerBoundBeatsSamplingAndItsWitnessReproducesIt) {
     mc.seed = 100 + point;
     const RefineSummary r = refine_worst_case(model, c.bounds, mc, {});
     ASSERT_NE(r.status, RefineStatus::kNotRun);
-    const BlockNorms norms = block_norms(model.uncertainty(), r.delta);
-    EXPECT_LE(norms.m, c.bounds.alpha_M * (1 + 1e-12)) << "point " << point;
-    EXPECT_LE(norms.psi, c.bounds.alpha_Psi * (1 + 1e-12)) << "point " << point;
+    const std::vector<double> norms = block_norms(model.uncertainty(), r.delta);
+    EXPECT_LE(norms[0], c.bounds.alpha_M() * (1 + 1e-12)) << "point " << point;
+    EXPECT_LE(norms[1], c.bounds.alpha_Psi() * (1 + 1e-12)) << "point " << point;
     SampleWorkspace ws(model, c.monte_carlo.hinf);
     const SampleEvaluation e = evaluate_sample(model, r.delta, ws);
     if (r.destabilizing) {
@@ -251,7 +251,7 @@ TEST(Refine, FindsTheDestabilizingDeltaThatSamplingMisses) {
   EXPECT_GT(r.max_real_part, 0.0);
   SampleWorkspace ws(model, {});
   EXPECT_FALSE(check_sample(model, r.delta, ws).stable);
-  EXPECT_LE(block_norms(model.uncertainty(), r.delta).m, 0.9 * (1 + 1e-12));
+  EXPECT_LE(block_norms(model.uncertainty(), r.delta)[0], 0.9 * (1 + 1e-12));
 }
 
 TEST(Refine, ResultsDoNotDependOnTheThreadCount) {

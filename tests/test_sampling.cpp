@@ -66,7 +66,7 @@ class SpectralBall : public ::testing::TestWithParam<std::pair<int, int>> {};
 
 TEST_P(SpectralBall, IsExactlyUniform) {
   const auto [n, m] = GetParam();
-  const UncertaintyStructure structure{0, n, m};  // one block, for the statistics
+  const UncertaintyStructure structure{{{"X", n, m}}};  // one block, for the statistics
   const DeltaSampler sampler(structure, 12345);
   SamplerWorkspace ws;
   const Moments s = collect(n, m, [&](int k, Matrix& x) {
@@ -107,7 +107,7 @@ TEST(SpectralBall, ARadiusOnlySamplerFailsTheFrobeniusTest) {
 }
 
 TEST(DeltaSampler, IsBlockDiagonalScaledAndInsideTheBalls) {
-  const UncertaintyStructure s{6, 3, 4};
+  const UncertaintyStructure s = manipulator_uncertainty(6, 3, 4);
   const DeltaSampler sampler(s, 7);
   SamplerWorkspace ws;
   Matrix unit(s.rows(), s.cols()), scaled(s.rows(), s.cols());
@@ -116,15 +116,15 @@ TEST(DeltaSampler, IsBlockDiagonalScaledAndInsideTheBalls) {
     sampler.sample(i, {0.3438, 39.627}, ws, scaled);
     EXPECT_TRUE(unit.topRightCorner(6, 4).isZero(0.0));
     EXPECT_TRUE(unit.bottomLeftCorner(3, 6).isZero(0.0));
-    const BlockNorms norms = block_norms(s, scaled);
-    EXPECT_LE(norms.m, 0.3438 * (1 + 1e-14));
-    EXPECT_LE(norms.psi, 39.627 * (1 + 1e-14));
+    const std::vector<double> norms = block_norms(s, scaled);
+    EXPECT_LE(norms[0], 0.3438 * (1 + 1e-14));
+    EXPECT_LE(norms[1], 39.627 * (1 + 1e-14));
     EXPECT_EQ(scaled.topLeftCorner(6, 6), Matrix(0.3438 * unit.topLeftCorner(6, 6)));
   }
 }
 
 TEST(DeltaSampler, SampleDependsOnlyOnSeedAndIndex) {
-  const UncertaintyStructure s{2, 2, 3};
+  const UncertaintyStructure s = manipulator_uncertainty(2, 2, 3);
   const DeltaSampler a(s, 11), b(s, 11), c(s, 12);
   SamplerWorkspace wa, wb;
   Matrix x(s.rows(), s.cols()), y(s.rows(), s.cols()), z(s.rows(), s.cols());

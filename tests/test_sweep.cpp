@@ -78,7 +78,7 @@ values = [20, 63.3]
   ASSERT_EQ(c.sweep.axes.size(), 2u);
   EXPECT_EQ(c.sweep.size(), 10u);
   const Config p = c.at({0.3, 20.0});
-  EXPECT_EQ(p.bounds.alpha_M, 0.3);
+  EXPECT_EQ(p.bounds.alpha_M(), 0.3);
   EXPECT_EQ(p.gains.Kd(0), 20.0);
   EXPECT_EQ(p.controller.D(0, 2), -20.0);  // the controller follows the gains
 

@@ -23,8 +23,8 @@ int main(int argc, char** argv) {
     const dyra::DualYoulaModel model(dyra::make_manipulator_plant(plant), dyra::make_pd(gains));
 
     dyra::UncertaintyBounds bounds;
-    bounds.alpha_M = 0.2523;
-    bounds.alpha_Psi = 9.092;
+    bounds.alpha_M() = 0.2523;
+    bounds.alpha_Psi() = 9.092;
     dyra::MonteCarloOptions options;
     options.seed = 1;
     if (argc > 1) options.samples = std::strtoull(argv[1], nullptr, 10);

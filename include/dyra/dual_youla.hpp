@@ -12,6 +12,7 @@
 // digits to cancellation.
 
 #include <Eigen/LU>
+#include <optional>
 
 #include "dyra/controller.hpp"
 #include "dyra/fwd.hpp"
@@ -67,6 +68,16 @@ class DualYoulaModel {
   bool has_feedthrough_ = false;
   bool has_d31_ = false;
 };
+
+// Robust well-posedness of w = Delta z: I - Delta M must stay invertible for every Delta in the
+// balls. Block k alone breaks it when radius_k sigma_max(M_kk) >= 1: the rank-one
+// Delta_k = v u^T / sigma (M_kk v = sigma u) has norm 1 / sigma and makes I - Delta_k M_kk singular.
+// Returns the first such block; none does for certain when max_k radius_k * ||M|| < 1.
+struct IllPosedBlock {
+  std::size_t block = 0;
+  double gain = 0.0;  // radius_k sigma_max(M_kk), >= 1
+};
+std::optional<IllPosedBlock> find_ill_posed_block(const DualYoulaModel& model, const UncertaintyBounds& bounds);
 
 enum class AssemblyStatus {
   kOk,

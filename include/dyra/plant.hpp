@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "dyra/fwd.hpp"
+#include "dyra/uncertainty.hpp"
 
 namespace dyra {
 
@@ -29,26 +30,6 @@ struct PlantOptions {
 
   bool IsValid(std::string* error) const;
 };
-
-// Delta = blkdiag(Delta_M, Delta_Psi): Delta_M is dof x dof, Delta_Psi is psi_rows x psi_cols.
-struct UncertaintyStructure {
-  Index m_size = 0;
-  Index psi_rows = 0;
-  Index psi_cols = 0;
-
-  Index rows() const { return m_size + psi_rows; }
-  Index cols() const { return m_size + psi_cols; }
-};
-
-// The two spectral norms ||Delta_M||_2, ||Delta_Psi||_2 of a block-diagonal Delta.
-struct BlockNorms {
-  double m = 0.0;
-  double psi = 0.0;
-};
-BlockNorms block_norms(const UncertaintyStructure& structure, ConstMatrixRef delta);
-
-// Throws std::invalid_argument when delta has the wrong shape or a non-zero entry off the blocks.
-void check_block_diagonal(const UncertaintyStructure& structure, ConstMatrixRef delta);
 
 struct GeneralizedPlant {
   int dof = 0;

@@ -4,16 +4,12 @@
 
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include "dyra/fwd.hpp"
-#include "dyra/plant.hpp"
+#include "dyra/uncertainty.hpp"
 
 namespace dyra {
-
-struct UncertaintyBounds {
-  double alpha_M = 0.0;    // ||Delta_M||_2 <= alpha_M
-  double alpha_Psi = 0.0;  // ||Delta_Psi||_2 <= alpha_Psi
-};
 
 // Philox4x32-10 keyed by the seed, counting over (sample, stream, block): independent streams for
 // every (sample, stream) pair with no state shared between threads.
@@ -47,9 +43,9 @@ struct BallSamplerWorkspace {
 // truncated-Haar construction: the top n x m block of a Haar-distributed O(n + m + 1) matrix.
 void sample_unit_spectral_ball(RandomStream& stream, BallSamplerWorkspace& workspace, MatrixRef out);
 
-// One thread's scratch for Delta: one ball workspace per block.
+// One thread's scratch for Delta: one ball workspace per block, sized on first use.
 struct SamplerWorkspace {
-  BallSamplerWorkspace m_block, psi_block;
+  std::vector<BallSamplerWorkspace> blocks;
 };
 
 class DeltaSampler {
@@ -59,8 +55,8 @@ class DeltaSampler {
   const UncertaintyStructure& structure() const { return structure_; }
   std::uint64_t seed() const { return seed_; }
 
-  // Sample `index` on the unit balls (both blocks at radius 1); off-block entries are zero.
-  // Common random numbers: every bound pair scales these same unit samples.
+  // Sample `index` on the unit balls (every block at radius 1; block k draws from stream k); off-block entries are
+  // zero. Common random numbers: every bound pair scales these same unit samples.
   void sample_unit(std::uint64_t index, SamplerWorkspace& workspace, MatrixRef delta) const;
 
   // Sample `index` scaled to the bounds.

@@ -16,20 +16,23 @@ namespace dyra::cli {
 
 namespace {
 
-json scalings_json(const std::vector<double>& d) {
-  if (d.size() != 2) return nullptr;
-  return json{{"d_M", d[0]}, {"d_Psi", d[1]}};
+// {"d_M": ..., "d_Psi": ...}: one scaling per block, named after it.
+json scalings_json(const UncertaintyStructure& blocks, const std::vector<double>& d) {
+  if (d.size() != blocks.size()) return nullptr;
+  json j = json::object();
+  for (std::size_t k = 0; k < d.size(); ++k) j["d_" + blocks.blocks[k].name] = d[k];
+  return j;
 }
 
-json certify_json(const CertifySummary& s) {
+json certify_json(const UncertaintyStructure& blocks, const CertifySummary& s) {
   json j;
   j["status"] = to_string(s.status);
   j["gamma_upper"] = json_number(s.gamma_upper);
   j["q_bound_certified"] = json_number(s.q_bound);
-  j["scalings"] = scalings_json(s.scalings);
+  j["scalings"] = scalings_json(blocks, s.scalings);
   j["hinf_scaled"] = json_number(s.hinf_scaled);
   j["robust_stability_value"] = json_number(s.robust_stability_value);
-  j["robust_stability_scalings"] = scalings_json(s.robust_stability_scalings);
+  j["robust_stability_scalings"] = scalings_json(blocks, s.robust_stability_scalings);
   j["gamma_uncertified"] = json_number(s.gamma_uncertified);
   j["relative_tolerance"] = s.options.relative_tolerance;
   j["evaluations"] = s.evaluations;
@@ -37,14 +40,17 @@ json certify_json(const CertifySummary& s) {
   return j;
 }
 
-void print_certificate(const CertifySummary& s) {
+void print_certificate(const UncertaintyStructure& blocks, const CertifySummary& s) {
   if (s.status == CertifyStatus::kCertified) {
     fmt::print("  gamma_upper   {:.10g}: ||S(Delta)||_inf < gamma_upper for every Delta in the bounds, constant\n",
                s.gamma_upper);
     fmt::print("                or time-varying (scaled small gain on T_Delta; deterministic)\n");
-    if (s.scalings.size() == 2)
-      fmt::print("  certificate   d_M = {:.6g}, d_Psi = {:.6g}: ||D T D^-1||_inf = {:.10g} < 1 at gamma_upper\n",
-                 s.scalings[0], s.scalings[1], s.hinf_scaled);
+    if (s.scalings.size() == blocks.size()) {
+      std::string d;
+      for (std::size_t k = 0; k < blocks.size(); ++k)
+        d += fmt::format("{}d_{} = {:.6g}", k ? ", " : "", blocks.blocks[k].name, s.scalings[k]);
+      fmt::print("  certificate   {}: ||D T D^-1||_inf = {:.10g} < 1 at gamma_upper\n", d, s.hinf_scaled);
+    }
   } else {
     fmt::print("  gamma_upper   inf: no scaled small-gain certificate exists, not even for robust stability\n");
     fmt::print("                (min_d ||D A T11 D^-1||_inf = {:.6g} >= 1). This does not prove that a constant\n",
@@ -61,14 +67,14 @@ int run_certify(const CommonOptions& common) {
   const CertifySummary s = certify_upper_bound(model, config.bounds);
   if (common.json) {
     json j = provenance_json(config);
-    j.update(certify_json(s));
+    j.update(certify_json(model.uncertainty(), s));
     j["version"] = version();
     std::cout << j.dump() << "\n";
     return 0;
   }
   fmt::print("dyra certify  {}\n", label(config));
-  fmt::print("  bounds        alpha_M = {}, alpha_Psi = {}\n", config.bounds.alpha_M, config.bounds.alpha_Psi);
-  print_certificate(s);
+  fmt::print("  bounds        {}\n", describe_bounds(model.uncertainty(), config.bounds));
+  print_certificate(model.uncertainty(), s);
   if (s.status == CertifyStatus::kCertified)
     fmt::print("  ||Q||_inf <   {:.6g} makes every K(Q) robustly stabilizing (Theorem 3 with gamma_upper; certain)\n",
                s.q_bound);
@@ -96,14 +102,14 @@ int run_bracket(const CommonOptions& common, const GammaOptions& gamma) {
     j["samples"] = mc.samples;
     j["seed"] = mc.options.seed;
     add_reported_fields(j, b);
-    j["certify"] = certify_json(c);
+    j["certify"] = certify_json(model.uncertainty(), c);
     j["refine_seconds"] = r.seconds;
     j["version"] = version();
     std::cout << j.dump() << "\n";
     return 0;
   }
   fmt::print("dyra gamma --bracket  {}\n", label(config));
-  fmt::print("  bounds        alpha_M = {}, alpha_Psi = {}\n", config.bounds.alpha_M, config.bounds.alpha_Psi);
+  fmt::print("  bounds        {}\n", describe_bounds(model.uncertainty(), config.bounds));
   if (r.destabilizing) {
     fmt::print(
         "  gamma_lower   inf: a destabilizing Delta inside the bounds exists (witness found{}), so gamma_S = inf\n",

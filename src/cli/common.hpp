@@ -99,8 +99,9 @@ inline json provenance_json(const Config& config) {
   j["config"] = config.path;
   j["config_hash"] = config.hash;
   j["name"] = config.name;
-  j["alpha_M"] = config.bounds.alpha_M;
-  j["alpha_Psi"] = config.bounds.alpha_Psi;
+  j["model_type"] = to_string(config.model_type);
+  const UncertaintyStructure blocks = config.uncertainty();
+  for (std::size_t k = 0; k < blocks.size(); ++k) j[radius_name(blocks.blocks[k])] = config.bounds.radius[k];
   return j;
 }
 

@@ -67,7 +67,7 @@ int run_gamma(const CommonOptions& common, const GammaOptions& options) {
     return 0;
   }
   fmt::print("dyra gamma  {}\n", label(config));
-  fmt::print("  bounds        alpha_M = {}, alpha_Psi = {}\n", s.bounds.alpha_M, s.bounds.alpha_Psi);
+  fmt::print("  bounds        {}\n", dyra::describe_bounds(model.uncertainty(), s.bounds));
   if (s.options.samples > 0) {
     fmt::print("  samples       {} (explicit), seed {}, {} threads\n", s.samples, s.options.seed, s.threads);
   } else {
@@ -103,11 +103,12 @@ int run_eval(const CommonOptions& common, const std::string& delta_path) {
   const dyra::Matrix delta = dyra::read_delta_file(delta_path, model.uncertainty());
   dyra::SampleWorkspace ws(model, config.monte_carlo.hinf);
   const dyra::SampleEvaluation e = dyra::evaluate_sample(model, delta, ws);
-  const dyra::BlockNorms norms = dyra::block_norms(model.uncertainty(), delta);
+  const dyra::UncertaintyStructure& blocks = model.uncertainty();
+  const std::vector<double> norms = dyra::block_norms(blocks, delta);
   // Relative slack for "inside the balls", so a witness written with 17 digits still counts.
   const double slack = 1e-12;
-  const bool within =
-      norms.m <= config.bounds.alpha_M * (1 + slack) && norms.psi <= config.bounds.alpha_Psi * (1 + slack);
+  bool within = true;
+  for (std::size_t k = 0; k < norms.size(); ++k) within = within && norms[k] <= config.bounds.radius[k] * (1 + slack);
   const bool undecided = e.hinf.status == dyra::HinfStatus::kFailed;  // a failure, not a verdict (exit 1)
   if (common.json) {
     json j;
@@ -120,14 +121,17 @@ int run_eval(const CommonOptions& common, const std::string& delta_path) {
     j["well_posed"] = e.assembly == dyra::AssemblyStatus::kOk;
     j["status"] = dyra::to_string(e.hinf.status);
     j["spectral_abscissa"] = json_number(e.hinf.spectral_abscissa);
-    j["block_norms"] = {norms.m, norms.psi};
+    j["block_norms"] = norms;
     j["within_bounds"] = within;
     j["version"] = dyra::version();
     std::cout << j.dump() << "\n";
   } else {
     fmt::print("dyra eval  {}  Delta from {}\n", label(config), delta_path);
-    fmt::print("  block norms   ||Delta_M|| = {:.10g} (bound {}), ||Delta_Psi|| = {:.10g} (bound {}){}\n", norms.m,
-               config.bounds.alpha_M, norms.psi, config.bounds.alpha_Psi, within ? "" : "  OUTSIDE the bounds");
+    std::string text;
+    for (std::size_t k = 0; k < norms.size(); ++k)
+      text += fmt::format("{}||Delta_{}|| = {:.10g} (bound {})", k ? ", " : "", blocks.blocks[k].name, norms[k],
+                          config.bounds.radius[k]);
+    fmt::print("  block norms   {}{}\n", text, within ? "" : "  OUTSIDE the bounds");
     if (undecided) {
       fmt::print("  S(Delta)      not evaluated: A_bar is not finite (overflow) or its eigenvalues did not converge\n");
     } else if (e.hinf.status == dyra::HinfStatus::kMarginal) {

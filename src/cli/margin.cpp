@@ -51,12 +51,9 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
   // The --set flags that reproduce a value, for the witness file and eval.
   auto overrides_at = [&](double value) {
     std::vector<std::string> overrides;
-    if (key == ParameterKey::kScale) {
-      overrides.push_back(fmt::format("uncertainty.alpha_M={:.17g}", value * base.bounds.alpha_M));
-      overrides.push_back(fmt::format("uncertainty.alpha_Psi={:.17g}", value * base.bounds.alpha_Psi));
-    } else {
-      overrides.push_back(fmt::format("{}={:.17g}", cli.axis, value));
-    }
+    // A scale is relative to the base's bounds, which may carry a scale already.
+    overrides.push_back(
+        fmt::format("{}={:.17g}", cli.axis, key == ParameterKey::kScale ? value * base.bound_scale : value));
     return overrides;
   };
   std::string sets;  // the --set flags that reproduce the upper end
@@ -84,8 +81,7 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
     j["lower_certified"] = m.lower_certified;
     j["lower_certificate_value"] = json_number(m.lower_certificate_value);
     j["witness"] = m.witness.size() > 0 ? matrix_json(m.witness) : json(nullptr);
-    j["witness_bounds"] =
-        m.witness.size() > 0 ? json{m.witness_bounds.alpha_M, m.witness_bounds.alpha_Psi} : json(nullptr);
+    j["witness_bounds"] = m.witness.size() > 0 ? json(m.witness_bounds.radius) : json(nullptr);
     j["eval_overrides"] = sets;
     j["delta_file"] = cli.out_delta.empty() || m.witness.size() == 0 ? json(nullptr) : json(cli.out_delta);
     j["evaluations"] = m.evaluations;

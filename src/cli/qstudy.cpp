@@ -42,6 +42,7 @@ int run_study(const StudyCliOptions& cli) {
   check_output_path("--best-q", cli.best_q, cli.force, inputs);
 
   const Config config = load_config(study.config_path);
+  config.require_manipulator("a Q study (the robot closes the loop)");
   const DualYoulaModel model = config.make_model();
   const RobotFile robot = load_robot_file(study.model);
   const int n = robot.robot.dof();

@@ -64,7 +64,7 @@ int run_refine(const CommonOptions& common, const GammaOptions& gamma, const Ref
     return 0;
   }
   fmt::print("dyra refine  {}\n", label(config));
-  fmt::print("  bounds        alpha_M = {}, alpha_Psi = {}\n", config.bounds.alpha_M, config.bounds.alpha_Psi);
+  fmt::print("  bounds        {}\n", describe_bounds(model.uncertainty(), config.bounds));
   if (mc.status == MonteCarloStatus::kUnstable) {
     fmt::print("  sampling      gamma_hat = inf: {} of {} samples destabilize (seed {})\n", mc.unstable, mc.samples,
                mc.options.seed);

@@ -53,6 +53,7 @@ std::string series_csv(const SimulationSummary& s, int n, const std::string& hea
 
 int run_simulate(const CommonOptions& common, const SimulateCliOptions& cli) {
   const Config config = load(common, nullptr);
+  config.require_manipulator("dyra simulate (the robot closes the loop)");
   const DualYoulaModel model = config.make_model();
   std::vector<std::string> inputs = {common.config, cli.model, cli.trajectory, cli.q};
   if (cli.estimate.rfind("AID:", 0) == 0) inputs.push_back(cli.estimate.substr(4));

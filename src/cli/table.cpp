@@ -66,6 +66,7 @@ int run_table(const std::vector<std::string>& configs, const std::vector<std::st
   for (const std::string& path : configs) {
     CommonOptions common{path, overrides, false};
     const dyra::Config config = load(common, &options);
+    config.require_manipulator("dyra table (its columns are alpha_M and alpha_Psi)");
     const dyra::DualYoulaModel model = config.make_model();
     dyra::BracketSummary b;
     dyra::MonteCarloSummary s;
@@ -78,14 +79,14 @@ int run_table(const std::vector<std::string>& configs, const std::vector<std::st
       s = b.refine.monte_carlo;
       seconds = b.seconds;
       fmt::print("{:<6} {:>8} {:>8} {:>12} {:>12} {:>12} {:>9} {:>12} {:>12} {:>8.2f}\n", label(config),
-                 s.bounds.alpha_M, s.bounds.alpha_Psi, gamma_text(b.gamma_lower), gamma_text(s.gamma_hat),
+                 s.bounds.alpha_M(), s.bounds.alpha_Psi(), gamma_text(b.gamma_lower), gamma_text(s.gamma_hat),
                  gamma_text(b.gamma_upper), s.unstable, fmt::format("{:.6g}", b.q_bound_certified),
                  fmt::format("{:.6g}", s.q_bound), seconds);
     } else {
       s = dyra::run_monte_carlo(model, config.bounds, config.monte_carlo);
       seconds = s.seconds;
-      fmt::print("{:<6} {:>8} {:>8} {:>14} {:>9} {:>14} {:>8.2f}\n", label(config), s.bounds.alpha_M,
-                 s.bounds.alpha_Psi, gamma_text(s.gamma_hat), s.unstable, fmt::format("{:.6g}", s.q_bound), seconds);
+      fmt::print("{:<6} {:>8} {:>8} {:>14} {:>9} {:>14} {:>8.2f}\n", label(config), s.bounds.alpha_M(),
+                 s.bounds.alpha_Psi(), gamma_text(s.gamma_hat), s.unstable, fmt::format("{:.6g}", s.q_bound), seconds);
     }
     std::fflush(stdout);
     csv += fmt::format("# config {} hash {} seed {} samples {} p {} delta {}\n", path, config.hash, s.options.seed,
@@ -94,10 +95,11 @@ int run_table(const std::vector<std::string>& configs, const std::vector<std::st
     for (char& ch : flat)
       if (ch == '\n') ch = ' ';
     csv += fmt::format("#   {}\n", flat);
-    std::string row = fmt::format(
-        "{},{},{},{},{},{},{},{},{},{},{}", csv_field(label(config)), format_number(s.bounds.alpha_M),
-        format_number(s.bounds.alpha_Psi), format_number(s.gamma_hat), s.samples, s.unstable, format_number(s.q_bound),
-        format_number(s.peak_frequency), s.worst_index, s.options.seed, fmt::format("{:.3f}", seconds));
+    std::string row =
+        fmt::format("{},{},{},{},{},{},{},{},{},{},{}", csv_field(label(config)), format_number(s.bounds.alpha_M()),
+                    format_number(s.bounds.alpha_Psi()), format_number(s.gamma_hat), s.samples, s.unstable,
+                    format_number(s.q_bound), format_number(s.peak_frequency), s.worst_index, s.options.seed,
+                    fmt::format("{:.3f}", seconds));
     if (bracket)
       row += fmt::format(",{},{},{}", format_number(b.gamma_lower), format_number(b.gamma_upper),
                          format_number(b.q_bound_certified));

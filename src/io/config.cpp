@@ -18,8 +18,9 @@ namespace {
 
 const std::map<std::string, std::set<std::string>>& schema() {
   static const std::map<std::string, std::set<std::string>> keys = {
-      {"model", {"name", "dof", "structure", "psi_joints", "psi_velocities"}},
-      {"uncertainty", {"alpha_M", "alpha_Psi"}},
+      {"model", {"name", "type", "dof", "structure", "psi_joints", "psi_velocities"}},
+      {"plant", {"A11", "B11", "B13", "C11", "D11", "D13", "C31", "D31"}},
+      {"uncertainty", {"alpha_M", "alpha_Psi", "block", "scale"}},
       {"controller", {"type", "Kp", "Kd", "Kff", "tau", "A", "B", "C", "D", "FG", "FK"}},
       {"sampling", {"p", "delta", "samples", "seed", "method", "stop_at_first_unstable"}},
       {"hinf", {"tolerance", "stability_margin"}},
@@ -167,14 +168,22 @@ class Reader {
     return arr ? static_cast<Index>(arr->size()) : -1;
   }
 
+  // Columns of a matrix's first row, or -1.
+  Index cols_of(const std::string& key) const {
+    const toml::node* node = find(key);
+    auto* arr = node ? node->as_array() : nullptr;
+    auto* row = arr && !arr->empty() ? arr->get(0)->as_array() : nullptr;
+    return row ? static_cast<Index>(row->size()) : -1;
+  }
+
   void check_unknown_keys() const {
     for (auto&& [table_key, node] : root_) {
       const std::string table(table_key.str());
       auto it = schema().find(table);
       if (it == schema().end()) {
         throw ConfigError(
-            fmt::format("{}: unknown table or key '{}': expected one of [model], [uncertainty], "
-                        "[controller], [sampling], [hinf]",
+            fmt::format("{}: unknown table or key '{}': expected one of [model], [plant], [uncertainty], "
+                        "[controller], [sampling], [hinf], [sweep]",
                         origin_, table));
       }
       auto* tbl = node.as_table();
@@ -237,6 +246,89 @@ void apply_override(toml::table& root, const std::string& assignment, const std:
   overridden.insert(key);
 }
 
+// [[uncertainty.block]] and [plant] of a generalized plant: sizes from the blocks (w, z), A11 (x),
+// B13 (u) and C31 (y); D11, D13 and D31 default to zero.
+void read_generalized_plant(const Reader& r, Config& c) {
+  const toml::node* blocks_node = r.find("uncertainty.block");
+  const toml::array* list = blocks_node ? blocks_node->as_array() : nullptr;
+  const char* help = "a non-empty array of [[uncertainty.block]] tables with name, rows, cols and radius";
+  if (!list || list->empty()) r.fail("uncertainty.block", blocks_node, std::string(help) + " (required)");
+  GeneralizedPlant& p = c.general_plant;
+  std::vector<double> radii;
+  std::set<std::string> names;
+  for (std::size_t k = 0; k < list->size(); ++k) {
+    const std::string prefix = fmt::format("uncertainty.block[{}]", k + 1);
+    const toml::table* t = list->get(k)->as_table();
+    if (!t) r.fail(prefix, list->get(k), help);
+    for (auto&& [key, value] : *t) {
+      const std::string name(key.str());
+      if (name != "name" && name != "rows" && name != "cols" && name != "radius")
+        r.fail(prefix + "." + name, &value, "only name, rows, cols and radius in a block");
+    }
+    UncertaintyBlock block;
+    const toml::node* name = t->get("name");
+    if (!name || !name->as_string() || name->as_string()->get().empty() ||
+        name->as_string()->get().find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") !=
+            std::string::npos)
+      r.fail(prefix + ".name", name, "a name of letters, digits and _ (it names the block's radius, alpha_<name>)");
+    block.name = name->as_string()->get();
+    if (!names.insert(block.name).second) r.fail(prefix + ".name", name, "a name no other block has");
+    auto size_of = [&](const char* key) {
+      const toml::node* v = t->get(key);
+      if (!v || !v->as_integer() || v->as_integer()->get() < 1 || v->as_integer()->get() > 64)
+        r.fail(prefix + "." + key, v, "an integer 1..64");
+      return static_cast<Index>(v->as_integer()->get());
+    };
+    block.rows = size_of("rows");
+    block.cols = size_of("cols");
+    const toml::node* radius = t->get("radius");
+    auto value = radius ? radius->value<double>() : std::nullopt;
+    if (!radius || !radius->is_number() || !value || !std::isfinite(*value) || *value < 0)
+      r.fail(prefix + ".radius", radius, "a number >= 0 (the bound on the block's spectral norm)");
+    p.uncertainty.blocks.push_back(block);
+    radii.push_back(*value);
+  }
+  c.bounds = UncertaintyBounds(std::move(radii));
+
+  const Index nw = p.uncertainty.rows(), nz = p.uncertainty.cols();
+  const Index nx = r.rows_of("plant.A11");
+  if (nx < 1 || nx > 256) r.fail("plant.A11", r.find("plant.A11"), "a square matrix of 1..256 rows (required)");
+  const Index nu = r.cols_of("plant.B13");
+  if (nu < 1) r.fail("plant.B13", r.find("plant.B13"), fmt::format("a {}x(number of controls) matrix (required)", nx));
+  const Index ny = r.rows_of("plant.C31");
+  if (ny < 1)
+    r.fail("plant.C31", r.find("plant.C31"), fmt::format("a (number of measurements)x{} matrix (required)", nx));
+  auto required = [&](const char* key, Index rows, Index cols) {
+    auto m = r.matrix(key, rows, cols);
+    if (!m) r.fail(key, nullptr, fmt::format("a {}x{} matrix (required)", rows, cols));
+    return *m;
+  };
+  p.A11 = required("plant.A11", nx, nx);
+  p.B11 = required("plant.B11", nx, nw);  // w: the blocks' rows
+  p.B13 = required("plant.B13", nx, nu);
+  p.C11 = required("plant.C11", nz, nx);  // z: the blocks' columns
+  p.D11 = r.matrix("plant.D11", nz, nw).value_or(Matrix::Zero(nz, nw));
+  p.D13 = r.matrix("plant.D13", nz, nu).value_or(Matrix::Zero(nz, nu));
+  p.C31 = required("plant.C31", ny, nx);
+  p.D31 = r.matrix("plant.D31", ny, nw).value_or(Matrix::Zero(ny, nw));
+  p.validate();
+}
+
+// A generalized plant is checked when it is read: K0 must stabilize it (make_model), and no block
+// may make w = Delta z ill-posed at its radius.
+void check_generalized_loop(const Config& c) {
+  const DualYoulaModel model = c.make_model();
+  if (auto bad = find_ill_posed_block(model, c.bounds)) {
+    const UncertaintyBlock& b = model.uncertainty().blocks[bad->block];
+    throw ConfigError(fmt::format(
+        "{}: uncertainty.block '{}': the loop is not well posed: with radius {} a Delta_{} makes I - Delta M "
+        "singular (radius * sigma_max of M's block from w_{} to z_{} = {:.6g} >= 1, M = D11 + D13 D_K D31); expected "
+        "a radius below {:.6g}",
+        c.path, b.name, c.bounds.radius[bad->block], b.name, b.name, b.name, bad->gain,
+        c.bounds.radius[bad->block] / bad->gain));
+  }
+}
+
 Config build_config(toml::table& root, const std::string& origin, const std::vector<std::string>& overrides) {
   std::set<std::string> overridden;
   for (const auto& o : overrides) apply_override(root, o, origin, overridden);
@@ -249,27 +341,50 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
   // The name goes into CSV headers and tables: a control character could forge a line there.
   if (first_control_character(c.name) >= 0)
     r.fail("model.name", nullptr, "a name without control characters (newline, tab, ...)");
-  const std::int64_t dof = r.integer("model.dof", std::nullopt, "an integer 1..64");
-  if (dof < 1 || dof > 64) r.fail("model.dof", r.find("model.dof"), "an integer 1..64");
-  c.plant.dof = static_cast<int>(dof);
-  const std::string structure = r.string("model.structure", "revolute");
-  if (!from_string(structure, &c.plant.structure))
-    r.fail("model.structure", r.find("model.structure"), name_list(Structure{}));
-  c.plant.psi_joints = r.joints("model.psi_joints", c.plant.dof);
-  c.plant.psi_velocities = r.joints("model.psi_velocities", c.plant.dof);
+  const std::string model_type = r.string("model.type", "manipulator");
+  if (!from_string(model_type, &c.model_type)) r.fail("model.type", r.find("model.type"), name_list(ModelType{}));
+  const bool general = c.model_type == ModelType::kGeneralizedPlant;
+  if (general) {
+    for (const char* k : {"model.dof", "model.structure", "model.psi_joints", "model.psi_velocities",
+                          "uncertainty.alpha_M", "uncertainty.alpha_Psi"})
+      if (r.find(k))
+        r.fail(k, r.find(k),
+               "no manipulator keys when model.type = \"generalized_plant\" (give [plant] and [[uncertainty.block]])");
+    read_generalized_plant(r, c);
+  } else {
+    for (const char* k : {"plant", "uncertainty.block"})
+      if (r.find(k)) r.fail(k, r.find(k), "model.type = \"generalized_plant\" for a [plant] or [[uncertainty.block]]");
+    const std::int64_t dof = r.integer("model.dof", std::nullopt, "an integer 1..64");
+    if (dof < 1 || dof > 64) r.fail("model.dof", r.find("model.dof"), "an integer 1..64");
+    c.plant.dof = static_cast<int>(dof);
+    const std::string structure = r.string("model.structure", "revolute");
+    if (!from_string(structure, &c.plant.structure))
+      r.fail("model.structure", r.find("model.structure"), name_list(Structure{}));
+    c.plant.psi_joints = r.joints("model.psi_joints", c.plant.dof);
+    c.plant.psi_velocities = r.joints("model.psi_velocities", c.plant.dof);
+    const double alpha_M = r.number("uncertainty.alpha_M", std::nullopt, "a number >= 0");
+    if (alpha_M < 0) r.fail("uncertainty.alpha_M", r.find("uncertainty.alpha_M"), "a number >= 0");
+    const double alpha_Psi = r.number("uncertainty.alpha_Psi", std::nullopt, "a number >= 0");
+    if (alpha_Psi < 0) r.fail("uncertainty.alpha_Psi", r.find("uncertainty.alpha_Psi"), "a number >= 0");
+    c.bounds = UncertaintyBounds{alpha_M, alpha_Psi};
+  }
+  c.bound_scale = r.number("uncertainty.scale", 1.0, "a number >= 0 (it multiplies every bound)");
+  if (!(c.bound_scale >= 0))
+    r.fail("uncertainty.scale", r.find("uncertainty.scale"), "a number >= 0 (it multiplies every bound)");
+  if (c.bound_scale != 1.0) c.bounds = c.bounds.scaled(c.bound_scale);
 
-  c.bounds.alpha_M = r.number("uncertainty.alpha_M", std::nullopt, "a number >= 0");
-  if (c.bounds.alpha_M < 0) r.fail("uncertainty.alpha_M", r.find("uncertainty.alpha_M"), "a number >= 0");
-  c.bounds.alpha_Psi = r.number("uncertainty.alpha_Psi", std::nullopt, "a number >= 0");
-  if (c.bounds.alpha_Psi < 0) r.fail("uncertainty.alpha_Psi", r.find("uncertainty.alpha_Psi"), "a number >= 0");
-
-  const int n = c.plant.dof;
-  const Index ny = 5 * n;
-  const std::string type = r.string("controller.type", "pd");
+  // Sizes of u, y and the plant state: the manipulator's (n, 5n, 2n) or the [plant] matrices'.
+  const int n = general ? static_cast<int>(c.general_plant.controls()) : c.plant.dof;
+  const Index ny = general ? c.general_plant.measurements() : 5 * n;
+  const Index nx = general ? c.general_plant.states() : 2 * n;
+  const std::string type = r.string("controller.type", general ? "state_space" : "pd");
   if (!from_string(type, &c.controller_type))
     r.fail("controller.type", r.find("controller.type"), name_list(ControllerType{}));
   const char* pd_only[] = {"controller.Kp", "controller.Kd", "controller.Kff", "controller.tau"};
   const char* ss_only[] = {"controller.A", "controller.B", "controller.C", "controller.D"};
+  if (general && c.controller_type != ControllerType::kStateSpace)
+    r.fail("controller.type", r.find("controller.type"),
+           "\"state_space\" for a generalized plant (a PD needs the manipulator's measurements)");
   if (c.controller_type == ControllerType::kStateSpace) {
     for (const char* k : pd_only)
       if (r.find(k)) r.fail(k, r.find(k), "no gains when controller.type = \"state_space\" (give A, B, C, D)");
@@ -308,7 +423,7 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
       c.controller = make_pd(c.gains);
     }
   }
-  c.FG = r.matrix("controller.FG", n, 2 * n);
+  c.FG = r.matrix("controller.FG", n, nx);
   const Index nk = c.controller.states();
   if (r.find("controller.FK") && nk == 0)
     r.fail("controller.FK", r.find("controller.FK"), "no FK for a static controller");
@@ -363,6 +478,9 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
       if (is_gain(axis.key) && c.controller_type == ControllerType::kStateSpace)
         r.fail(prefix + ".key", key_node,
                "an uncertainty key: controller axes need controller.type \"pd\" or \"pd_filtered\"");
+      if (general && (axis.key == ParameterKey::kAlphaM || axis.key == ParameterKey::kAlphaPsi))
+        r.fail(prefix + ".key", key_node,
+               "uncertainty.scale or a controller key: a generalized plant's blocks have no alpha_M, alpha_Psi");
       if (axis.key == ParameterKey::kTau && c.controller_type != ControllerType::kPdFiltered)
         r.fail(prefix + ".key", key_node, "a tau axis needs controller.type \"pd_filtered\"");
       const std::string scale = sub("scale") && sub("scale")->as_string() ? sub("scale")->as_string()->get()
@@ -419,6 +537,8 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
                       origin));
   }
 
+  if (general) check_generalized_loop(c);
+
   std::ostringstream canonical;
   canonical << root;
   c.canonical = canonical.str();
@@ -430,7 +550,7 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
 
 DualYoulaModel Config::make_model() const {
   try {
-    GeneralizedPlant p = make_manipulator_plant(plant);
+    GeneralizedPlant p = model_type == ModelType::kGeneralizedPlant ? general_plant : make_manipulator_plant(plant);
     if (FG || FK) {
       StabilizingGains g;
       if (FG) {
@@ -447,13 +567,25 @@ DualYoulaModel Config::make_model() const {
   }
 }
 
+UncertaintyStructure Config::uncertainty() const {
+  return model_type == ModelType::kGeneralizedPlant ? general_plant.uncertainty
+                                                    : make_manipulator_plant(plant).uncertainty;
+}
+
+void Config::require_manipulator(std::string_view what) const {
+  if (model_type != ModelType::kManipulator)
+    throw ConfigError(
+        fmt::format("{}: model.type = \"{}\": {} needs a manipulator config (model.type = \"manipulator\")", path,
+                    to_string(model_type), what));
+}
+
 double Config::value(ParameterKey key) const {
   auto top = [](const Vector& v) { return v.size() ? v.maxCoeff() : 0.0; };
   switch (key) {
     case ParameterKey::kAlphaM:
-      return bounds.alpha_M;
+      return bounds.alpha_M();
     case ParameterKey::kAlphaPsi:
-      return bounds.alpha_Psi;
+      return bounds.alpha_Psi();
     case ParameterKey::kKp:
       return top(gains.Kp);
     case ParameterKey::kKd:
@@ -474,6 +606,8 @@ Config Config::with(ParameterKey key, double v) const {
   };
   if (!std::isfinite(v)) throw refuse("a finite number");
   if (is_bound(key) && !(v >= 0.0)) throw refuse("a bound >= 0");
+  if ((key == ParameterKey::kAlphaM || key == ParameterKey::kAlphaPsi) && model_type != ModelType::kManipulator)
+    throw refuse("a manipulator config: a generalized plant's blocks are scaled with uncertainty.scale");
   if (is_gain(key) && controller_type == ControllerType::kStateSpace)
     throw refuse("a PD controller (controller.type \"pd\" or \"pd_filtered\"), not a state-space one");
   if ((key == ParameterKey::kKp || key == ParameterKey::kKd || key == ParameterKey::kTau) && !(v > 0.0))
@@ -483,14 +617,14 @@ Config Config::with(ParameterKey key, double v) const {
   Config c = *this;
   switch (key) {
     case ParameterKey::kAlphaM:
-      c.bounds.alpha_M = v;
+      c.bounds.alpha_M() = v;
       break;
     case ParameterKey::kAlphaPsi:
-      c.bounds.alpha_Psi = v;
+      c.bounds.alpha_Psi() = v;
       break;
     case ParameterKey::kScale:
-      c.bounds.alpha_M = v * bounds.alpha_M;
-      c.bounds.alpha_Psi = v * bounds.alpha_Psi;
+      c.bounds = bounds.scaled(v);
+      c.bound_scale = v * bound_scale;
       break;
     case ParameterKey::kKp:
       c.gains.Kp.setConstant(v);

@@ -29,11 +29,21 @@ const char* to_string(ControllerType type);
 bool from_string(std::string_view text, ControllerType* type);  // false for an unknown name
 std::string name_list(ControllerType);                          // the names, for messages
 
+// model.type: the manipulator of Appendix C built from [model], or any generalized plant given by
+// its matrices in [plant] and its blocks in [[uncertainty.block]] (Remark 3).
+enum class ModelType { kManipulator, kGeneralizedPlant };
+const char* to_string(ModelType type);
+bool from_string(std::string_view text, ModelType* type);  // false for an unknown name
+std::string name_list(ModelType);                          // the names, for messages
+
 struct Config {
   std::string path;  // where it was read from
   std::string name;  // model.name, a label for tables and plots
-  PlantOptions plant;
-  UncertaintyBounds bounds;
+  ModelType model_type = ModelType::kManipulator;
+  PlantOptions plant;              // the manipulator's
+  GeneralizedPlant general_plant;  // model.type = "generalized_plant"
+  UncertaintyBounds bounds;        // one radius per block, uncertainty.scale applied
+  double bound_scale = 1.0;        // uncertainty.scale
   ControllerType controller_type = ControllerType::kPd;
   PdGains gains;     // pd and pd_filtered
   double tau = 0.0;  // pd_filtered
@@ -49,6 +59,10 @@ struct Config {
 
   // Builds the model; a K0 that does not stabilize the nominal loop becomes a ConfigError.
   DualYoulaModel make_model() const;
+  // The blocks of Delta of the model make_model builds.
+  UncertaintyStructure uncertainty() const;
+  // Throws ConfigError unless this is a manipulator config; `what` names the command that needs one.
+  void require_manipulator(std::string_view what) const;
 
   // This config with the sweep coordinates (axis order of `sweep`) applied. Throws ConfigError.
   Config at(const std::vector<double>& coordinates) const;
