@@ -24,6 +24,30 @@ option(DYRA_WITH_MPI "Build the MPI layer (mpirun -np K dyra sweep/gamma)" ${MPI
 
 option(DYRA_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments the library with ASan/UBSan)" OFF)
 
+# The Python module (python/): built when pybind11 and numpy are found (not in sanitizer or fuzz
+# builds, whose libraries Python cannot load). It links the modules into a shared object, so they are
+# then compiled position-independent.
+option(DYRA_BUILD_PYTHON "Build the dyra Python module when pybind11 and numpy are found" ON)
+set(DYRA_PYTHON_MODULE OFF)
+if(DYRA_BUILD_PYTHON AND NOT DYRA_SANITIZE AND NOT DYRA_FUZZ)
+  # Debian's pybind11 and numpy are built for Debian's interpreter, which a pyenv or venv earlier in
+  # PATH would hide; -DPython_EXECUTABLE=... chooses another.
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the dyra module is built for")
+  endif()
+  find_package(Python 3.8 COMPONENTS Interpreter Development.Module NumPy QUIET)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.6 CONFIG QUIET)
+  if(Python_FOUND AND Python_NumPy_FOUND AND pybind11_FOUND)
+    set(DYRA_PYTHON_MODULE ON)
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    message(STATUS "dyra: Python module on (${Python_EXECUTABLE}, pybind11 ${pybind11_VERSION})")
+  else()
+    message(STATUS "dyra: Python module off: needs pybind11 and numpy for ${Python_EXECUTABLE} "
+                   "(Debian: pybind11-dev python3-numpy)")
+  endif()
+endif()
+
 if(DYRA_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "DYRA_FUZZ needs clang (CXX=clang++): libFuzzer is part of clang")
@@ -92,7 +116,7 @@ foreach(module ${DYRA_MODULES})
   target_compile_options(dyra_${module} PRIVATE -Wall -Wextra -Wpedantic)
   # -fPIC would otherwise let GCC assume any exported function may be replaced at load time, and stop
   # inlining calls between them within a file (the H-infinity and Monte Carlo loops).
-  if(BUILD_SHARED_LIBS AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  if((BUILD_SHARED_LIBS OR CMAKE_POSITION_INDEPENDENT_CODE) AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     target_compile_options(dyra_${module} PRIVATE -fno-semantic-interposition)
   endif()
 endforeach()
@@ -159,6 +183,9 @@ include(CPack)
 # SLICOT's AB13DD is the tests' and benchmarks' reference H-infinity norm (optional).
 if(DYRA_BUILD_TESTS OR DYRA_BUILD_BENCH)
   find_package(SLICOT)
+endif()
+if(DYRA_PYTHON_MODULE)
+  add_subdirectory(python)
 endif()
 if(DYRA_BUILD_TESTS)
   enable_testing()

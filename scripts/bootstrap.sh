@@ -12,6 +12,7 @@ packages=(
   libslicot-dev liblapack-dev libblas-dev gnuplot-nox
   libopenmpi-dev openmpi-bin
   liborocos-kdl-dev liburdfdom-dev
+  pybind11-dev python3-numpy python3-dev
 )
 # Extra packages for one job (scripts/fuzz.sh asks for clang and its libFuzzer runtime).
 read -r -a extra <<<"${DYRA_EXTRA_PACKAGES:-}"

@@ -75,8 +75,19 @@ if(NOT DYRA_SANITIZE AND NOT DYRA_FUZZ)
   add_test(NAME core_boundary COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/core_boundary.sh ${CMAKE_CXX_COMPILER}
            $<TARGET_FILE:dyra_core> ${PROJECT_SOURCE_DIR} ${eigen_include} "include/dyra/(${other_headers})\\.hpp"
            ${core_sources})
+  set(consumer_python)
+  if(DYRA_PYTHON_MODULE)
+    set(consumer_python ${Python_EXECUTABLE})
+  endif()
   add_test(NAME package_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/consumer.sh ${PROJECT_BINARY_DIR}
-           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/package_consumer)
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/package_consumer ${consumer_python})
   add_test(NAME package_deb COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/deb.sh ${PROJECT_BINARY_DIR}
            ${CMAKE_CURRENT_BINARY_DIR}/package_deb)
+endif()
+
+# The Python module against the CLI (tests/python/test_dyra.py), from the build tree.
+if(DYRA_PYTHON_MODULE)
+  add_test(NAME python_module COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_dyra.py)
+  set_tests_properties(python_module PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;DYRA_CLI=$<TARGET_FILE:dyra_cli>;DYRA_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()

@@ -74,7 +74,7 @@ struct CertifySummary {
 template <>
 struct FieldTable<CertifySummary> {
   using S = CertifySummary;
-  static constexpr unsigned kResult = kCompared | kPacked;
+  static constexpr unsigned kResult = kCompared | kPacked | kReported;
   static constexpr auto fields = std::make_tuple(
       field("status", &S::status, kResult), field("gamma_upper", &S::gamma_upper, kResult),
       field("q_bound", &S::q_bound, kResult), field("gamma_uncertified", &S::gamma_uncertified, kResult),
@@ -82,7 +82,7 @@ struct FieldTable<CertifySummary> {
       field("robust_stability_scalings", &S::robust_stability_scalings, kResult),
       field("scalings", &S::scalings, kResult), field("hinf_scaled", &S::hinf_scaled, kResult),
       field("evaluations", &S::evaluations, kResult), field("bisection_steps", &S::bisection_steps, kResult),
-      field("seconds", &S::seconds, kPacked));
+      field("seconds", &S::seconds, kPacked | kReported));
 };
 
 // The scaled system D_out T_gamma D_in^-1 (gamma = inf drops the r rows and s columns: the robust

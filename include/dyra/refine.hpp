@@ -141,14 +141,14 @@ struct RefineSummary {
 template <>
 struct FieldTable<RefineSummary> {
   using S = RefineSummary;
-  static constexpr unsigned kResult = kCompared | kPacked;
+  static constexpr unsigned kResult = kCompared | kPacked | kReported;
   static constexpr auto fields = std::make_tuple(
       field("status", &S::status, kResult), field("gamma_mc", &S::gamma_mc, kResult),
       field("gamma_lower", &S::gamma_lower, kResult), field("peak_frequency", &S::peak_frequency, kResult),
       field("destabilizing", &S::destabilizing, kResult), field("max_real_part", &S::max_real_part, kResult),
       field("delta", &S::delta, kResult), field("improved", &S::improved, kResult),
       field("evaluations", &S::evaluations, kResult), field("local_searches", &S::local_searches, kResult),
-      field("seconds", &S::seconds, kPacked), field("monte_carlo", &S::monte_carlo, kResult));
+      field("seconds", &S::seconds, kPacked | kReported), field("monte_carlo", &S::monte_carlo, kResult));
 };
 
 // Runs Algorithm 1 (keep_best = starts), then the local searches: (b) first; (a) when no

@@ -2,9 +2,10 @@
 # Installs the build tree into a scratch prefix, builds examples/consumer against the installed
 # package (dyra::core only) and checks that it gives the installed dyra program's gamma_hat, bit for
 # bit, and that both load the installed libraries, not the build tree's.
-#   consumer.sh BUILD_DIR SOURCE_DIR SCRATCH_DIR
+# With PYTHON, the installed Python module too: import dyra from the prefix gives the same gamma_hat.
+#   consumer.sh BUILD_DIR SOURCE_DIR SCRATCH_DIR [PYTHON]
 set -euo pipefail
-build=$1 source=$2 scratch=$3
+build=$1 source=$2 scratch=$3 python=${4:-}
 fail() { echo "consumer.sh: $*" >&2; exit 1; }
 rm -rf "$scratch"
 mkdir -p "$scratch"
@@ -43,3 +44,15 @@ theirs=$(sed -n 's/.*"gamma_hat": *\([^,}]*\).*/\1/p' <<<"$json")
 awk -v a="$ours" -v b="$theirs" 'BEGIN { exit !(a + 0 == b + 0) }' ||
   fail "gamma_hat differs: consumer $ours, dyra gamma $theirs"
 echo "consumer.sh: installed package OK, gamma_hat $ours from both"
+
+if [[ -n "$python" ]]; then
+  module=$(ls "$prefix"/lib*/python3/dist-packages/dyra*.so 2>/dev/null | head -1)
+  [[ -n "$module" ]] || fail "install did not write the Python module"
+  from_python=$(cd "$scratch" && PYTHONPATH=$(dirname "$module") "$python" -c "
+import dyra, sys
+assert dyra.__file__.startswith('$prefix'), dyra.__file__
+print(repr(dyra.gamma(dyra.load_config('$source/configs/elbow_aid.toml'), samples=$samples)['gamma_hat']))")
+  awk -v a="$from_python" -v b="$theirs" 'BEGIN { exit !(a + 0 == b + 0) }' ||
+    fail "gamma_hat differs: installed Python module $from_python, dyra gamma $theirs"
+  echo "consumer.sh: installed Python module OK, gamma_hat $from_python"
+fi

@@ -1,0 +1,362 @@
+// The dyra Python module: configs and models (from a TOML file or from numpy arrays), and the
+// analyses as one call each, returning dicts whose keys and values are the CLI's JSON ones (the
+// same field tables write both). The GIL is released while a run computes; errors become Python
+// exceptions with the CLI's messages (ConfigError for a bad config, ValueError for a bad argument).
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "dyra/bracket.hpp"
+#include "dyra/certify.hpp"
+#include "dyra/dual_youla.hpp"
+#include "dyra/fields.hpp"
+#include "dyra/io/config.hpp"
+#include "dyra/montecarlo.hpp"
+#include "dyra/refine.hpp"
+#include "dyra/version.hpp"
+
+namespace py = pybind11;
+
+namespace dyra {
+namespace {
+
+// A field's value as Python sees it: numbers stay floats (inf and nan included), enums become their
+// names, matrices numpy arrays, described structs dicts.
+template <class T>
+py::object to_python(const T& value);
+
+template <class S>
+py::dict reported_fields(const S& s) {
+  py::dict d;
+  for_each_field<S>([&](const auto& f) {
+    if (f.roles & kReported) d[py::str(std::string(f.name))] = to_python(s.*f.member);
+  });
+  return d;
+}
+
+template <class T>
+py::object to_python(const T& value) {
+  if constexpr (std::is_enum_v<T>) {
+    return py::str(to_string(value));
+  } else if constexpr (std::is_same_v<T, Matrix>) {
+    return py::cast(value);
+  } else if constexpr (requires { FieldTable<T>::fields; }) {
+    return reported_fields(value);
+  } else if constexpr (requires {
+                         value.begin();
+                         value.size();
+                       } &&
+                       !std::is_same_v<T, std::string>) {
+    py::list list;
+    for (const auto& v : value) list.append(to_python(v));
+    return list;
+  } else {
+    return py::cast(value);
+  }
+}
+
+// What every result starts with, as the CLI's provenance_json.
+py::dict provenance(const Config& c) {
+  py::dict d;
+  d["config"] = c.path;
+  d["config_hash"] = c.hash;
+  d["name"] = c.name;
+  d["model_type"] = to_string(c.model_type);
+  const UncertaintyStructure blocks = c.uncertainty();
+  for (std::size_t k = 0; k < blocks.size(); ++k) d[py::str(radius_name(blocks.blocks[k]))] = c.bounds.radius[k];
+  return d;
+}
+
+void merge(py::dict& into, const py::dict& from) {
+  for (auto item : from) into[item.first] = item.second;
+}
+
+// The sampling options a call may change, as the CLI's --samples, --seed, --threads, --reference.
+Config with_sampling(Config c, std::optional<std::uint64_t> samples, std::optional<std::uint64_t> seed, int threads,
+                     bool reference) {
+  if (samples) c.monte_carlo.samples = *samples;
+  if (seed) c.monte_carlo.seed = *seed;
+  c.monte_carlo.threads = threads;
+  if (reference) c.monte_carlo.method = MonteCarloMethod::kReference;
+  return c;
+}
+
+// A model built from arrays in Python, with its bounds: what a config holds, without a file.
+struct PlantModel {
+  DualYoulaModel model;
+  UncertaintyBounds bounds;
+};
+
+PlantModel make_plant_model(const Matrix& A11, const Matrix& B11, const Matrix& B13, const Matrix& C11,
+                            const Matrix& C31, const std::vector<std::tuple<std::string, Index, Index, double>>& blocks,
+                            const Matrix& K_D, std::optional<Matrix> D11, std::optional<Matrix> D13,
+                            std::optional<Matrix> D31, std::optional<Matrix> K_A, std::optional<Matrix> K_B,
+                            std::optional<Matrix> K_C) {
+  GeneralizedPlant p;
+  std::vector<double> radii;
+  for (const auto& [name, rows, cols, radius] : blocks) {
+    p.uncertainty.blocks.push_back({name, rows, cols});
+    radii.push_back(radius);
+  }
+  const Index nw = p.uncertainty.rows(), nz = p.uncertainty.cols();
+  p.A11 = A11, p.B11 = B11, p.B13 = B13, p.C11 = C11, p.C31 = C31;
+  p.D11 = D11.value_or(Matrix::Zero(nz, nw));
+  p.D13 = D13.value_or(Matrix::Zero(nz, B13.cols()));
+  p.D31 = D31.value_or(Matrix::Zero(C31.rows(), nw));
+  p.validate();
+  Controller k;
+  const Index nk = K_A ? K_A->rows() : 0;
+  k.A = K_A.value_or(Matrix(0, 0));
+  k.B = K_B.value_or(Matrix(nk, C31.rows()));
+  k.C = K_C.value_or(Matrix(B13.cols(), nk));
+  k.D = K_D;
+  UncertaintyBounds bounds(std::move(radii));
+  DualYoulaModel model(std::move(p), std::move(k));
+  check_bounds(model.uncertainty(), bounds);
+  return {std::move(model), std::move(bounds)};
+}
+
+MonteCarloOptions sampling_options(std::optional<std::uint64_t> samples, double p, double delta, std::uint64_t seed,
+                                   int threads, bool reference) {
+  MonteCarloOptions o;
+  if (samples) o.samples = *samples;
+  o.p = p;
+  o.delta = delta;
+  o.seed = seed;
+  o.threads = threads;
+  if (reference) o.method = MonteCarloMethod::kReference;
+  return o;
+}
+
+py::dict gamma_dict(const MonteCarloSummary& s) {
+  py::dict d = reported_fields(s);
+  d["p"] = s.options.p;
+  d["delta"] = s.options.delta;
+  d["seed"] = s.options.seed;
+  d["method"] = to_string(s.options.method);
+  d["worst_delta"] = py::cast(s.worst_delta);
+  d["version"] = version();
+  return d;
+}
+
+MonteCarloSummary run_gamma(const DualYoulaModel& model, const UncertaintyBounds& bounds,
+                            const MonteCarloOptions& options) {
+  py::gil_scoped_release release;
+  return run_monte_carlo(model, bounds, options);
+}
+
+// The certificate's fields, with its scalings named by block as in the CLI ({"d_M": ..., ...}).
+py::dict certificate_fields(const UncertaintyStructure& blocks, const CertifySummary& s) {
+  py::dict d = reported_fields(s);
+  for (const char* key : {"scalings", "robust_stability_scalings"}) {
+    const std::vector<double>& v = std::string(key) == "scalings" ? s.scalings : s.robust_stability_scalings;
+    if (v.size() != blocks.size()) {
+      d[key] = py::none();
+      continue;
+    }
+    py::dict named;
+    for (std::size_t k = 0; k < v.size(); ++k) named[py::str("d_" + blocks.blocks[k].name)] = v[k];
+    d[key] = named;
+  }
+  return d;
+}
+
+py::dict certify_dict(const UncertaintyStructure& blocks, const CertifySummary& s) {
+  py::dict d = certificate_fields(blocks, s);
+  d["version"] = version();
+  return d;
+}
+
+py::dict refine_dict(const RefineSummary& r) {
+  py::dict d = reported_fields(r);
+  d["delta"] = py::cast(r.delta);
+  d["version"] = version();
+  return d;
+}
+
+py::dict bracket_dict(const UncertaintyStructure& blocks, const BracketSummary& b) {
+  py::dict d = reported_fields(b);
+  const MonteCarloSummary& mc = b.refine.monte_carlo;
+  d["p"] = mc.options.p;
+  d["delta"] = mc.options.delta;
+  d["samples"] = mc.samples;
+  d["seed"] = mc.options.seed;
+  d["certify"] = certificate_fields(blocks, b.certify);
+  d["version"] = version();
+  return d;
+}
+
+py::dict eval_dict(const DualYoulaModel& model, const Matrix& delta, const HinfOptions& hinf) {
+  SampleEvaluation e;
+  std::vector<double> norms;
+  {
+    py::gil_scoped_release release;
+    norms = block_norms(model.uncertainty(), delta);
+    SampleWorkspace ws(model, hinf);
+    e = evaluate_sample(model, delta, ws);
+  }
+  const bool undecided = e.hinf.status == HinfStatus::kFailed;
+  py::dict d;
+  d["hinf"] = e.stable || undecided ? e.hinf.value : std::numeric_limits<double>::infinity();
+  d["peak_frequency"] = e.stable ? e.hinf.peak_frequency : std::nan("");
+  d["stable"] = e.stable;
+  d["well_posed"] = e.assembly == AssemblyStatus::kOk;
+  d["status"] = to_string(e.hinf.status);
+  d["spectral_abscissa"] = e.hinf.spectral_abscissa;
+  d["block_norms"] = norms;
+  return d;
+}
+
+}  // namespace
+}  // namespace dyra
+
+PYBIND11_MODULE(dyra, m) {
+  using namespace dyra;
+  m.doc() = "dyra, the double-Youla robustness analyzer: gamma_S of S(Delta) and the Q it admits";
+  m.attr("__version__") = version();
+  py::register_exception<ConfigError>(m, "ConfigError", PyExc_ValueError);
+
+  py::class_<Config>(m, "Config", "A run configuration read from TOML, with its overrides applied")
+      .def_readonly("path", &Config::path)
+      .def_readonly("name", &Config::name)
+      .def_readonly("hash", &Config::hash)
+      .def_readonly("canonical", &Config::canonical)
+      .def_property_readonly("model_type", [](const Config& c) { return std::string(to_string(c.model_type)); })
+      .def_property_readonly("bounds", [](const Config& c) { return c.bounds.radius; })
+      .def_property_readonly("block_names",
+                             [](const Config& c) {
+                               std::vector<std::string> names;
+                               for (const UncertaintyBlock& b : c.uncertainty().blocks) names.push_back(b.name);
+                               return names;
+                             })
+      .def(
+          "with_value",
+          [](const Config& c, const std::string& key, double value) {
+            ParameterKey k{};
+            if (!from_string(key, &k))
+              throw ConfigError("key '" + key + "': expected a numeric config key, one of " +
+                                name_list(ParameterKey{}));
+            return c.with(k, value);
+          },
+          py::arg("key"), py::arg("value"), "This config with one parameter changed in memory (as --set would)");
+
+  m.def("load_config", &load_config, py::arg("path"), py::arg("overrides") = std::vector<std::string>{},
+        "Reads a TOML config; overrides are TABLE.KEY=VALUE strings, as --set");
+
+  py::class_<PlantModel>(m, "Model", "A generalized plant, its blocks with radii, and K0 in state space")
+      .def(py::init(&make_plant_model), py::arg("A11"), py::arg("B11"), py::arg("B13"), py::arg("C11"), py::arg("C31"),
+           py::arg("blocks"), py::arg("K_D"), py::arg("D11") = py::none(), py::arg("D13") = py::none(),
+           py::arg("D31") = py::none(), py::arg("K_A") = py::none(), py::arg("K_B") = py::none(),
+           py::arg("K_C") = py::none(),
+           "blocks: a list of (name, rows, cols, radius); K0 is u = K_D y + K_C x_K, x_K' = K_A x_K + K_B y")
+      .def_static(
+          "from_config",
+          [](const Config& c) {
+            return PlantModel{c.make_model(), c.bounds};
+          },
+          py::arg("config"))
+      .def_property_readonly("bounds", [](const PlantModel& p) { return p.bounds.radius; })
+      .def_property_readonly("states", [](const PlantModel& p) { return p.model.states(); })
+      .def_property_readonly("inputs", [](const PlantModel& p) { return p.model.inputs(); })
+      .def_property_readonly("outputs", [](const PlantModel& p) { return p.model.outputs(); });
+
+  // Each analysis takes a Config (its bounds and sampling options, as the CLI) or a Model.
+  m.def(
+      "gamma",
+      [](const Config& config, std::optional<std::uint64_t> samples, std::optional<std::uint64_t> seed, int threads,
+         bool reference) {
+        const Config c = with_sampling(config, samples, seed, threads, reference);
+        const DualYoulaModel model = c.make_model();
+        py::dict d = provenance(c);
+        merge(d, gamma_dict(run_gamma(model, c.bounds, c.monte_carlo)));
+        return d;
+      },
+      py::arg("config"), py::kw_only(), py::arg("samples") = py::none(), py::arg("seed") = py::none(),
+      py::arg("threads") = 0, py::arg("reference") = false, "Algorithm 1: gamma_hat and the sampled worst Delta");
+  m.def(
+      "gamma",
+      [](const PlantModel& p, std::optional<std::uint64_t> samples, double prob, double delta, std::uint64_t seed,
+         int threads, bool reference) {
+        return gamma_dict(
+            run_gamma(p.model, p.bounds, sampling_options(samples, prob, delta, seed, threads, reference)));
+      },
+      py::arg("model"), py::kw_only(), py::arg("samples") = py::none(), py::arg("p") = 0.9999, py::arg("delta") = 1e-4,
+      py::arg("seed") = 1, py::arg("threads") = 0, py::arg("reference") = false);
+
+  m.def(
+      "certify",
+      [](const Config& c) {
+        const DualYoulaModel model = c.make_model();
+        CertifySummary s;
+        {
+          py::gil_scoped_release release;
+          s = certify_upper_bound(model, c.bounds);
+        }
+        py::dict d = provenance(c);
+        merge(d, certify_dict(model.uncertainty(), s));
+        return d;
+      },
+      py::arg("config"), "The certified upper bound gamma_upper (scaled small gain)");
+  m.def(
+      "certify",
+      [](const PlantModel& p) {
+        py::gil_scoped_release release;
+        CertifySummary s = certify_upper_bound(p.model, p.bounds);
+        py::gil_scoped_acquire acquire;
+        return certify_dict(p.model.uncertainty(), s);
+      },
+      py::arg("model"));
+
+  m.def(
+      "refine",
+      [](const Config& config, std::optional<std::uint64_t> samples, std::optional<std::uint64_t> seed, int threads) {
+        const Config c = with_sampling(config, samples, seed, 0, false);
+        const DualYoulaModel model = c.make_model();
+        RefineOptions options;
+        options.threads = threads;
+        RefineSummary r;
+        {
+          py::gil_scoped_release release;
+          r = refine_worst_case(model, c.bounds, c.monte_carlo, options);
+        }
+        py::dict d = provenance(c);
+        merge(d, refine_dict(r));
+        return d;
+      },
+      py::arg("config"), py::kw_only(), py::arg("samples") = py::none(), py::arg("seed") = py::none(),
+      py::arg("threads") = 0, "Worst-case refinement: gamma_lower and its witness Delta");
+
+  m.def(
+      "bracket",
+      [](const Config& config, std::optional<std::uint64_t> samples, std::optional<std::uint64_t> seed, int threads) {
+        const Config c = with_sampling(config, samples, seed, threads, false);
+        const DualYoulaModel model = c.make_model();
+        BracketOptions options;
+        options.monte_carlo = c.monte_carlo;
+        options.refine.threads = threads;
+        BracketSummary b;
+        {
+          py::gil_scoped_release release;
+          b = bracket_gamma(model, c.bounds, options);
+        }
+        py::dict d = provenance(c);
+        merge(d, bracket_dict(model.uncertainty(), b));
+        return d;
+      },
+      py::arg("config"), py::kw_only(), py::arg("samples") = py::none(), py::arg("seed") = py::none(),
+      py::arg("threads") = 0, "gamma_lower <= gamma_S <= gamma_upper, with gamma_hat and the Q bound each admits");
+
+  m.def(
+      "eval", [](const Config& c, const Matrix& delta) { return eval_dict(c.make_model(), delta, c.monte_carlo.hinf); },
+      py::arg("config"), py::arg("delta"), "||S(Delta)||_inf and stability for one Delta");
+  m.def(
+      "eval", [](const PlantModel& p, const Matrix& delta) { return eval_dict(p.model, delta, HinfOptions{}); },
+      py::arg("model"), py::arg("delta"));
+}

@@ -1,0 +1,171 @@
+"""The dyra Python module against the dyra program: the same config gives the same JSON values, bit
+for bit; models built from numpy arrays give the config's numbers; errors are Python exceptions with
+the CLI's messages. Run by ctest with PYTHONPATH at the module and DYRA_CLI, DYRA_SOURCE_DIR set."""
+
+import json
+import math
+import os
+import subprocess
+import threading
+import time
+import unittest
+
+import numpy as np
+
+import dyra
+
+CLI = os.environ["DYRA_CLI"]
+SOURCE = os.environ["DYRA_SOURCE_DIR"]
+
+
+def config_path(name):
+    return os.path.join(SOURCE, "configs", name + ".toml")
+
+
+def cli_json(*args):
+    out = subprocess.run([CLI, *args, "--json"], check=True, capture_output=True, text=True).stdout
+    return json.loads(out)
+
+
+def same(python_value, json_value):
+    """The CLI writes inf as "inf" and nan as null; everything else must be equal exactly."""
+    if isinstance(python_value, float) and math.isinf(python_value):
+        return json_value == ("inf" if python_value > 0 else "-inf")
+    if isinstance(python_value, float) and math.isnan(python_value):
+        return json_value is None
+    if isinstance(python_value, np.ndarray):
+        return same(python_value.tolist(), json_value)
+    if isinstance(python_value, list):
+        return isinstance(json_value, list) and len(python_value) == len(json_value) and all(
+            same(a, b) for a, b in zip(python_value, json_value))
+    if isinstance(python_value, dict):
+        return all(k not in json_value or k in VOLATILE or same(v, json_value[k]) for k, v in python_value.items())
+    return python_value == json_value
+
+
+# Timing and work counters depend on scheduling, and the module does not know the CLI's file name.
+VOLATILE = {"seconds", "threads", "certified", "norms_computed", "peak_records", "refine_seconds", "evaluations"}
+
+
+class MatchesTheCli(unittest.TestCase):
+    def compare(self, ours, theirs, required):
+        for key in required:
+            self.assertIn(key, ours)
+            self.assertIn(key, theirs)
+        common = [k for k in ours if k in theirs and k not in VOLATILE]
+        self.assertGreaterEqual(len(common), len(required))
+        for key in common:
+            self.assertTrue(same(ours[key], theirs[key]), f"{key}: module {ours[key]!r}, CLI {theirs[key]!r}")
+
+    def test_gamma(self):
+        for name in ("elbow_aid", "elbow_sid", "lft_spring"):
+            config = dyra.load_config(config_path(name))
+            ours = dyra.gamma(config, samples=3000, threads=2)
+            theirs = cli_json("gamma", "--config", config_path(name), "--samples", "3000")
+            self.compare(ours, theirs, ["gamma_hat", "worst_index", "unstable", "peak_frequency", "q_bound",
+                                        "samples", "status", "config_hash"])
+
+    def test_bracket(self):
+        config = dyra.load_config(config_path("elbow_aid"))
+        ours = dyra.bracket(config, samples=3000)
+        theirs = cli_json("gamma", "--bracket", "--config", config_path("elbow_aid"), "--samples", "3000")
+        self.compare(ours, theirs, ["gamma_lower", "gamma_hat", "gamma_upper", "q_bound_certified"])
+
+    def test_certify_and_refine(self):
+        config = dyra.load_config(config_path("lft_spring"))
+        ours = dyra.certify(config)
+        theirs = cli_json("certify", "--config", config_path("lft_spring"))
+        self.assertEqual(ours["gamma_upper"], theirs["gamma_upper"])
+        self.assertEqual(ours["status"], theirs["status"])
+        self.assertEqual(ours["scalings"], theirs["scalings"])
+        self.assertEqual(list(ours["scalings"]), ["d_stiffness", "d_actuator"])
+        ours = dyra.refine(config, samples=3000)
+        theirs = cli_json("refine", "--config", config_path("lft_spring"), "--samples", "3000")
+        self.compare(ours, theirs, ["gamma_lower", "gamma_mc", "destabilizing", "delta"])
+
+    def test_eval_of_the_worst_sample(self):
+        config = dyra.load_config(config_path("elbow_aid"))
+        g = dyra.gamma(config, samples=2000)
+        e = dyra.eval(config, g["worst_delta"])
+        self.assertTrue(e["stable"])
+        self.assertEqual(e["hinf"], g["gamma_hat"])
+        self.assertEqual(len(e["block_norms"]), 2)
+
+
+class ModelsFromArrays(unittest.TestCase):
+    def spring(self, scale=1.0):
+        return dyra.Model(
+            A11=np.array([[0.0, 1.0], [-1.0, -0.2]]), B11=np.array([[0.0, 0.0], [-1.0, 1.0]]),
+            B13=np.array([[0.0], [1.0]]), C11=np.array([[1.0, 0.0], [0.0, 0.0]]),
+            D13=np.array([[0.0], [1.0]]), C31=np.eye(2),
+            blocks=[("stiffness", 1, 1, 0.5 * scale), ("actuator", 1, 1, 0.5 * scale)],
+            K_A=np.array([[-20.0]]), K_B=np.array([[0.0, 20.0]]), K_C=np.array([[-1.0]]),
+            K_D=np.array([[-2.0, 0.0]]))
+
+    def test_arrays_give_the_configs_numbers(self):
+        config = dyra.load_config(config_path("lft_spring"))
+        ours = dyra.gamma(self.spring(), samples=5000)
+        theirs = dyra.gamma(config, samples=5000)
+        for key in ("gamma_hat", "worst_index", "peak_frequency", "unstable"):
+            self.assertEqual(ours[key], theirs[key], key)
+        np.testing.assert_array_equal(ours["worst_delta"], theirs["worst_delta"])
+        self.assertEqual(dyra.certify(self.spring())["gamma_upper"], dyra.certify(config)["gamma_upper"])
+
+    def test_closed_form_margin(self):
+        # Routh-Hurwitz: unstable exactly where d1 + 2 d2 < -3 (configs/lft_spring.toml).
+        model = self.spring(2.2)
+        corner = np.diag([-1.1, -1.1])
+        inside = np.diag([-0.5, -0.9])
+        self.assertFalse(dyra.eval(model, corner)["stable"])
+        self.assertTrue(dyra.eval(model, inside)["stable"])
+        self.assertEqual(dyra.gamma(self.spring(1.9), samples=20000)["unstable"], 0)
+
+    def test_the_gil_is_released(self):
+        # A second Python thread keeps running while gamma computes.
+        config = dyra.load_config(config_path("elbow_aid"))
+        ticks = []
+        done = threading.Event()
+
+        def tick():
+            while not done.is_set():
+                ticks.append(time.monotonic())
+                time.sleep(0.005)
+
+        t = threading.Thread(target=tick)
+        t.start()
+        start = time.monotonic()
+        dyra.gamma(config, samples=30000)
+        end = time.monotonic()
+        done.set()
+        t.join()
+        during = [x for x in ticks if start < x < end]
+        self.assertGreater(end - start, 0.05)
+        self.assertGreater(len(during), 3)
+
+
+class Errors(unittest.TestCase):
+    def test_config_errors_have_the_cli_message(self):
+        bad = ["uncertainty.alpha_M=-1"]
+        with self.assertRaises(dyra.ConfigError) as caught:
+            dyra.load_config(config_path("elbow_aid"), bad)
+        cli = subprocess.run([CLI, "gamma", "--config", config_path("elbow_aid"), "--set", bad[0]],
+                             capture_output=True, text=True)
+        self.assertEqual(cli.returncode, 2)
+        self.assertEqual(cli.stderr.strip(), "dyra: error: " + str(caught.exception))
+        with self.assertRaises(dyra.ConfigError):
+            dyra.load_config("/nonexistent/dyra.toml")
+
+    def test_bad_arrays_are_value_errors(self):
+        with self.assertRaisesRegex(ValueError, "plant B11"):
+            dyra.Model(A11=np.zeros((2, 2)), B11=np.zeros((3, 2)), B13=np.zeros((2, 1)), C11=np.zeros((2, 2)),
+                       C31=np.eye(2), blocks=[("a", 1, 1, 0.1), ("b", 1, 1, 0.1)], K_D=np.zeros((1, 2)))
+        with self.assertRaisesRegex(ValueError, "does not stabilize"):
+            dyra.Model(A11=np.array([[1.0]]), B11=np.array([[1.0]]), B13=np.array([[1.0]]), C11=np.array([[1.0]]),
+                       C31=np.array([[1.0]]), blocks=[("a", 1, 1, 0.1)], K_D=np.array([[0.5]]))
+        config = dyra.load_config(config_path("elbow_aid"))
+        with self.assertRaisesRegex(ValueError, "Delta: expected"):
+            dyra.eval(config, np.zeros((2, 2)))
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
