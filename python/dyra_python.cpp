@@ -18,8 +18,11 @@
 #include "dyra/dual_youla.hpp"
 #include "dyra/fields.hpp"
 #include "dyra/io/config.hpp"
+#include "dyra/io/estimate_spec.hpp"
+#include "dyra/io/robot_file.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/refine.hpp"
+#include "dyra/trajectory.hpp"
 #include "dyra/version.hpp"
 
 namespace py = pybind11;
@@ -214,6 +217,128 @@ py::dict eval_dict(const DualYoulaModel& model, const Matrix& delta, const HinfO
   return d;
 }
 
+py::dict witness_dict(const BoundWitness& w, bool payload) {
+  py::dict d;
+  d["value"] = w.value;
+  d["q"] = py::cast(w.q);
+  d["qdot"] = py::cast(w.qdot);
+  if (payload) d["payload"] = w.payload;
+  return d;
+}
+
+py::dict majorant_dict(const BoundsSummary& s, PsiMethod method) {
+  const AffineBound& a = s.majorant(method);
+  py::dict d;
+  d["alpha0"] = a.alpha0;
+  d["alpha1"] = a.alpha1;
+  d["alpha_Psi"] = s.alpha_psi(method);
+  return d;
+}
+
+// dyra bounds --json's keys for the bounds themselves.
+py::dict bounds_dict(const RobotFile& robot, const Estimate& estimate, const BoundsSummary& s) {
+  const bool payload = estimate.payload.has_value();
+  py::dict d;
+  d["model"] = robot.path;
+  d["model_hash"] = robot.hash;
+  d["robot"] = robot.robot.name;
+  d["estimate"] = estimate.spec;
+  d["inner_loop"] = to_string(estimate.loop);
+  d["v_max"] = s.options.v_max;
+  d["structure"] = to_string(s.options.structure);
+  d["psi_method"] = to_string(s.options.psi_method);
+  for (const auto& [key, w] :
+       {std::pair{"alpha_M", &s.alpha_M}, std::pair{"M_u", &s.M_u}, std::pair{"M_l", &s.M_l}, std::pair{"C_u", &s.C_u},
+        std::pair{"g_u", &s.g_u}, std::pair{"g_err", &s.g_err}, std::pair{"C_err", &s.C_err}})
+    d[key] = witness_dict(*w, payload);
+  d["F_u"] = s.F_u;
+  d["coulomb_u"] = s.coulomb_u;
+  d["F_err"] = s.F_err;
+  d["coulomb_err"] = s.coulomb_err;
+  d["n_tilde_outside_psi_rows"] = s.n_tilde_outside;
+  d["tightest"] = majorant_dict(s, PsiMethod::kTightest);
+  d["tightest_minv"] = majorant_dict(s, PsiMethod::kTightestMinv);
+  d["A1"] = majorant_dict(s, PsiMethod::kA1);
+  d["table_c1"] = majorant_dict(s, PsiMethod::kTableC1);
+  d["alpha0"] = s.alpha0;
+  d["alpha1"] = s.alpha1;
+  d["alpha_Psi"] = s.alpha_Psi;
+  d["evaluations"] = s.evaluations;
+  d["seconds"] = s.seconds;
+  d["version"] = version();
+  return d;
+}
+
+py::dict bounds(const std::string& model, const std::string& estimate_spec, std::optional<double> v_max,
+                const std::string& structure, const std::string& psi_method, const std::vector<int>& psi_joints,
+                const std::vector<int>& psi_velocities, int points, int starts, const std::string& trajectory) {
+  const RobotFile robot = load_robot_file(model);
+  const Estimate estimate = parse_estimate(estimate_spec, robot);
+  const RobotDescription truth = bounds_truth(robot, estimate);
+  BoundsOptions options;
+  if (!trajectory.empty()) {
+    if (v_max) throw ConfigError("v_max and trajectory: give one (a trajectory sets its own top speed)");
+    options.trajectory = load_trajectory_toml(trajectory, truth.dof());
+  }
+  options.v_max = v_max.value_or(10.0);
+  if (!from_string(structure, &options.structure))
+    throw ConfigError("structure '" + structure + "': expected " + name_list(Structure{}));
+  if (!from_string(psi_method, &options.psi_method))
+    throw ConfigError("psi_method '" + psi_method + "': expected " + name_list(PsiMethod{}));
+  for (int j : psi_joints) options.psi_joints.push_back(j - 1);  // 1-based, as the CLI and configs
+  for (int j : psi_velocities) options.psi_velocities.push_back(j - 1);
+  options.sobol_points = points;
+  options.starts = starts;
+  std::string error;
+  if (!options.IsValid(truth.dof(), &error)) throw ConfigError(error);
+  BoundsSummary s;
+  {
+    py::gil_scoped_release release;
+    s = compute_bounds(truth, estimate, options);
+  }
+  return bounds_dict(robot, estimate, s);
+}
+
+py::dict margin(const Config& base, const std::string& axis, std::optional<double> from, std::optional<double> to,
+                double tolerance, int threads) {
+  ParameterKey key{};
+  if (!from_string(axis, &key))
+    throw ConfigError("axis '" + axis + "': expected a numeric config key, one of " + name_list(ParameterKey{}));
+  MarginOptions options;
+  const double current = base.value(key);
+  options.from = from ? *from : (is_bound(key) ? 0.0 : current / 100.0);
+  if (to) options.to = *to;
+  if (!to && current > options.from) options.initial = current;
+  options.relative_tolerance = tolerance;
+  options.seed = base.monte_carlo.seed;
+  options.threads = threads;
+  std::string error;
+  if (!options.IsValid(&error)) throw ConfigError("margin: " + error);
+  (void)base.with(key, options.from).make_model();  // a bad value fails here, with its key
+  MarginSummary m;
+  {
+    py::gil_scoped_release release;
+    m = find_stability_margin(
+        [&](double value) {
+          const Config c = base.with(key, value);
+          return AnalysisPoint{c.make_model(), c.bounds};
+        },
+        options);
+  }
+  py::dict d = provenance(base);
+  d["axis"] = axis;
+  d["status"] = to_string(m.status);
+  d["lower"] = m.lower;
+  d["upper"] = m.upper;
+  d["lower_certified"] = m.lower_certified;
+  d["witness"] = py::cast(m.witness);
+  d["witness_bounds"] = m.witness_bounds.radius;
+  d["evaluations"] = m.evaluations;
+  d["seconds"] = m.seconds;
+  d["version"] = version();
+  return d;
+}
+
 }  // namespace
 }  // namespace dyra
 
@@ -352,6 +477,15 @@ PYBIND11_MODULE(dyra, m) {
       },
       py::arg("config"), py::kw_only(), py::arg("samples") = py::none(), py::arg("seed") = py::none(),
       py::arg("threads") = 0, "gamma_lower <= gamma_S <= gamma_upper, with gamma_hat and the Q bound each admits");
+
+  m.def("bounds", &bounds, py::arg("model"), py::arg("estimate"), py::kw_only(), py::arg("v_max") = py::none(),
+        py::arg("structure") = "revolute", py::arg("psi_method") = "tightest",
+        py::arg("psi_joints") = std::vector<int>{}, py::arg("psi_velocities") = std::vector<int>{},
+        py::arg("points") = 1 << 14, py::arg("starts") = 8, py::arg("trajectory") = "",
+        "alpha_M and alpha_Psi from a robot model file and the controller's estimate (as dyra bounds)");
+  m.def("margin", &margin, py::arg("config"), py::arg("axis"), py::kw_only(), py::arg("from_") = py::none(),
+        py::arg("to") = py::none(), py::arg("tolerance") = 1e-4, py::arg("threads") = 0,
+        "The robust stability margin along one config key, with its destabilizing witness (as dyra margin)");
 
   m.def(
       "eval", [](const Config& c, const Matrix& delta) { return eval_dict(c.make_model(), delta, c.monte_carlo.hinf); },

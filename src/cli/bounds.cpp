@@ -157,8 +157,7 @@ int run_bounds(const BoundsCliOptions& cli) {
                       inputs);
   const RobotFile robot = load_robot_file(cli.model);
   const Estimate estimate = parse_estimate(cli.estimate, robot);
-  // A payload estimate varies the payload itself; every other estimate sees the file's payload as part of the robot.
-  const RobotDescription truth = estimate.payload ? robot.robot : robot_with_file_payload(robot);
+  const RobotDescription truth = bounds_truth(robot, estimate);
 
   BoundsOptions options;
   if (!cli.trajectory.empty()) {

@@ -88,4 +88,8 @@ Estimate parse_estimate(const std::string& spec, const RobotFile& robot) {
   return e;
 }
 
+RobotDescription bounds_truth(const RobotFile& robot, const Estimate& estimate) {
+  return estimate.payload ? robot.robot : robot_with_file_payload(robot);
+}
+
 }  // namespace dyra

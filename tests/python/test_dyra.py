@@ -83,6 +83,25 @@ class MatchesTheCli(unittest.TestCase):
         theirs = cli_json("refine", "--config", config_path("lft_spring"), "--samples", "3000")
         self.compare(ours, theirs, ["gamma_lower", "gamma_mc", "destabilizing", "delta"])
 
+    def test_bounds(self):
+        model = os.path.join(SOURCE, "models", "elbow.toml")
+        estimate = "AID:" + os.path.join(SOURCE, "models", "elbow_aid_estimate.toml")
+        ours = dyra.bounds(model, estimate, v_max=5.1, points=4096)
+        theirs = cli_json("bounds", "--model", model, "--estimate", estimate, "--vmax", "5.1", "--points", "4096")
+        self.compare(ours, theirs, ["alpha_M", "alpha_Psi", "M_u", "alpha0", "alpha1", "tightest", "tightest_minv",
+                                    "model_hash", "inner_loop"])
+        with self.assertRaisesRegex(dyra.ConfigError, "psi_method 'loose': expected"):
+            dyra.bounds(model, estimate, psi_method="loose")
+
+    def test_margin(self):
+        config = dyra.load_config(config_path("lft_spring"))
+        ours = dyra.margin(config, "uncertainty.scale")
+        theirs = cli_json("margin", "--config", config_path("lft_spring"), "--axis", "uncertainty.scale")
+        self.compare(ours, theirs, ["status", "lower", "upper", "lower_certified", "witness_bounds"])
+        self.assertLessEqual(ours["lower"], 2.0)
+        self.assertGreaterEqual(ours["upper"], 2.0)
+        self.assertFalse(dyra.eval(config.with_value("uncertainty.scale", ours["upper"]), ours["witness"])["stable"])
+
     def test_eval_of_the_worst_sample(self):
         config = dyra.load_config(config_path("elbow_aid"))
         g = dyra.gamma(config, samples=2000)

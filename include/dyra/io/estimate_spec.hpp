@@ -15,4 +15,8 @@ namespace dyra {
 // Throws ConfigError naming the spec and what was expected.
 Estimate parse_estimate(const std::string& spec, const RobotFile& robot);
 
+// The true robot that bounds compare `estimate` with: a payload estimate varies the payload itself,
+// every other estimate sees the file's payload as part of the robot.
+RobotDescription bounds_truth(const RobotFile& robot, const Estimate& estimate);
+
 }  // namespace dyra
