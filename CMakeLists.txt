@@ -95,7 +95,7 @@ set(DYRA_CORE_SOURCES
   src/hamiltonian.cpp src/hinf.cpp src/sampling.cpp src/montecarlo.cpp src/discrete.cpp
   src/youla_controller.cpp src/integrator.cpp src/simulation.cpp src/trajectory.cpp src/random_system.cpp src/sobol.cpp
   ${DYRA_VERSION_CPP})
-set(DYRA_SEARCH_SOURCES src/refine.cpp src/certify.cpp src/bracket.cpp src/sweep.cpp)
+set(DYRA_SEARCH_SOURCES src/refine.cpp src/margin.cpp src/certify.cpp src/bracket.cpp src/sweep.cpp)
 set(DYRA_ROBOT_SOURCES src/robot.cpp src/bounds.cpp src/bounds/global_search.cpp src/bounds/affine_majorant.cpp src/inner_loop.cpp src/robot_plant.cpp
   src/robot_simulation.cpp src/q_study.cpp)
 set(DYRA_IO_SOURCES

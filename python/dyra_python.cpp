@@ -21,6 +21,7 @@
 #include "dyra/io/estimate_spec.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/montecarlo.hpp"
+#include "dyra/margin.hpp"
 #include "dyra/refine.hpp"
 #include "dyra/trajectory.hpp"
 #include "dyra/version.hpp"

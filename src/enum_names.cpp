@@ -14,6 +14,7 @@
 #include "dyra/io/config.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/plant.hpp"
+#include "dyra/margin.hpp"
 #include "dyra/refine.hpp"
 #include "dyra/robot.hpp"
 #include "dyra/simulation.hpp"

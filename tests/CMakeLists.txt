@@ -20,6 +20,7 @@ set(DYRA_TESTS
   test_sampling
   test_montecarlo
   test_refine
+  test_margin
   test_certify
   test_bracket
   test_local_search

@@ -9,6 +9,7 @@
 #include "dyra/certify.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/montecarlo.hpp"
+#include "dyra/margin.hpp"
 #include "dyra/refine.hpp"
 #include "oracles.hpp"
 #include "plant_toml.hpp"

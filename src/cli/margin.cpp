@@ -11,6 +11,7 @@
 #include "dyra/io/csv.hpp"
 #include "dyra/io/delta_file.hpp"
 #include "dyra/io/input_file.hpp"
+#include "dyra/margin.hpp"
 #include "dyra/refine.hpp"
 #include "dyra/version.hpp"
 
