@@ -12,6 +12,7 @@
 #include "dyra/dual_youla.hpp"
 #include "dyra/fields.hpp"
 #include "dyra/hinf.hpp"
+#include "dyra/sample.hpp"
 #include "dyra/sampling.hpp"
 
 namespace dyra {
@@ -163,46 +164,6 @@ struct FieldTable<MonteCarloSummary> {
       field("best_abscissae", &S::best_abscissae, kCompared | kPacked),
       field("seconds", &S::seconds, kPacked | kReported), field("threads", &S::threads, kPacked | kReported));
 };
-
-// What one Delta does: stability first (on A_bar alone), then the norm.
-struct SampleEvaluation {
-  bool stable = false;
-  bool settled = false;  // the value is final without a norm: Delta = 0, or unstable
-  AssemblyStatus assembly = AssemblyStatus::kOk;
-  HinfSummary hinf;
-};
-
-// Per-thread state for evaluating samples; sized once, then no allocation per sample.
-struct SampleWorkspace {
-  SampleWorkspace(const DualYoulaModel& model, const HinfOptions& options);
-
-  DualYoulaWorkspace dual_youla;
-  HinfSolver hinf;
-  SamplerWorkspace sampler;
-  Matrix delta;
-  EigenvalueSolver loop_eigen;
-  ComplexVector poles;  // eig(A_bar), then the fixed eig(A_G)
-
-  // sigma_max(S(jw)) through the block-triangular structure (an (2n + nK)-sized complex solve).
-  ComplexMatrix factor_response;  // (jw I - A_G)^-1 B13, cached for factor_frequency
-  double factor_frequency = -1.0;
-  ComplexMatrix resolvent, rhs, solution, response, gram;
-  Eigen::PartialPivLU<ComplexMatrix> resolvent_lu;
-  Eigen::SelfAdjointEigenSolver<ComplexMatrix> gram_solver;
-  ComplexMatrix factor_matrix, factor_rhs;
-  Eigen::PartialPivLU<ComplexMatrix> factor_lu;
-  Matrix factor_real, factor_imag, rhs_real, rhs_imag, solution_real, solution_imag, response_real, response_imag;
-};
-
-// Decides stability from A_bar alone and fills workspace.poles; assembles S(Delta) when stable.
-// The first step of every evaluation, in both methods.
-SampleEvaluation check_sample(const DualYoulaModel& model, ConstMatrixRef delta, SampleWorkspace& workspace);
-
-// The full evaluation: check_sample, then the norm of S(Delta) from its known poles.
-SampleEvaluation evaluate_sample(const DualYoulaModel& model, ConstMatrixRef delta, SampleWorkspace& workspace);
-
-// sigma_max(S(jw)) of the system assembled by check_sample.
-double dual_youla_gain(const DualYoulaModel& model, double omega, SampleWorkspace& workspace);
 
 // A model and its bounds: what Algorithm 1, refinement and certification run on.
 struct AnalysisPoint {
