@@ -9,7 +9,7 @@
 #include <sstream>
 #include <vector>
 
-#include "dyra/io/config.hpp"
+#include "dyra/io/input_error.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/input_file.hpp"
 

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <system_error>
 
-#include "dyra/io/config.hpp"
+#include "dyra/io/input_error.hpp"
 
 namespace dyra {
 

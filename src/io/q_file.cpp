@@ -4,7 +4,7 @@
 
 #include <sstream>
 
-#include "dyra/io/config.hpp"
+#include "dyra/io/input_error.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/input_file.hpp"
 #include "dyra/io/toml_reader.hpp"

@@ -5,7 +5,7 @@
 #include <functional>
 #include <sstream>
 
-#include "dyra/io/config.hpp"
+#include "dyra/io/input_error.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/input_file.hpp"
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "dyra/io/config.hpp"
+#include "dyra/io/input_error.hpp"
 #include "dyra/io/input_file.hpp"
 #include "dyra/io/toml_reader.hpp"
 

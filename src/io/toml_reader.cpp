@@ -6,7 +6,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "dyra/io/config.hpp"
+#include "dyra/io/input_error.hpp"
 
 namespace dyra {
 

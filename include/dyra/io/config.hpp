@@ -10,6 +10,7 @@
 
 #include "dyra/controller.hpp"
 #include "dyra/dual_youla.hpp"
+#include "dyra/io/input_error.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/plant.hpp"
 #include "dyra/sampling.hpp"
@@ -17,12 +18,6 @@
 
 namespace dyra {
 
-// A bad file, key or value. The message names the file, the key, the value and what was expected;
-// the CLI prints it and exits with status 2.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 enum class ControllerType { kPd, kPdFiltered, kStateSpace };
 const char* to_string(ControllerType type);

@@ -15,7 +15,7 @@
 #include <string>
 
 #include "dyra/bounds.hpp"
-#include "dyra/io/config.hpp"
+#include "dyra/io/input_error.hpp"
 #include "dyra/robot.hpp"
 
 namespace dyra {
