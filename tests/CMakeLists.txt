@@ -39,6 +39,10 @@ set(DYRA_TESTS
   test_io_text
   test_sweep
   test_cli
+  test_cli_sweep
+  test_cli_search
+  test_cli_mpi
+  test_cli_bounds
   test_cli_simulate
   test_cli_files
   test_cli_plant)
@@ -54,9 +58,10 @@ endforeach()
 target_include_directories(test_local_search PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_local_search PRIVATE NLopt::nlopt)
 if(DYRA_WITH_MPI)
-  target_compile_definitions(test_cli PRIVATE DYRA_WITH_MPI)
+  target_compile_definitions(test_cli_mpi PRIVATE DYRA_WITH_MPI)
 endif()
-foreach(name test_cli test_cli_simulate test_cli_files test_cli_plant)
+foreach(name test_cli test_cli_sweep test_cli_search test_cli_mpi test_cli_bounds test_cli_simulate test_cli_files
+             test_cli_plant)
   target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(${name} dyra_cli)
 endforeach()

@@ -1,0 +1,110 @@
+// dyra bounds end to end: the emitted config, the plot and its data, bad input.
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli_fixture.hpp"
+
+namespace {
+
+std::string model(const char* name) { return std::string(DYRA_SOURCE_DIR) + "/models/" + name; }
+
+TEST(CliBounds, EmittedConfigRunsAndCarriesTheBounds) {
+  const std::string emitted = (scratch_dir() / "elbow_aid_bounds.toml").string();
+  std::filesystem::remove(emitted);
+  const CliRun b = run("bounds --model " + model("elbow.toml") + " --estimate AID:" + model("elbow_aid_estimate.toml") +
+                       " --points 4096 --json --emit-config " + emitted);
+  ASSERT_EQ(b.status, 0) << b.err;
+  const auto j = nlohmann::json::parse(b.out);
+  const double alpha_M = j["alpha_M"]["value"], alpha_Psi = j["alpha_Psi"];
+  EXPECT_NEAR(alpha_M, 0.2523, 0.005 * 0.2523);
+  EXPECT_EQ(j["alpha_M"]["q"].size(), 2u);
+  EXPECT_EQ(j["psi_method"], "tightest");
+  EXPECT_GT(alpha_Psi, 0.0);
+  EXPECT_LT(alpha_Psi, j["A1"]["alpha_Psi"].get<double>() * (1 + 1e-12));
+  const CliRun g = run("gamma --config " + emitted + " --samples 300 --json");
+  ASSERT_EQ(g.status, 0) << g.err;
+  const auto gj = nlohmann::json::parse(g.out);
+  EXPECT_EQ(gj["alpha_M"].get<double>(), alpha_M);  // written with round-trip precision
+  EXPECT_EQ(gj["alpha_Psi"].get<double>(), alpha_Psi);
+  std::ifstream in(emitted);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("# Rerun: dyra bounds"), std::string::npos);
+  EXPECT_NE(text.str().find("--points 4096 --starts 8"), std::string::npos) << text.str();
+  EXPECT_EQ(j["command"].get<std::string>().find("dyra bounds --model"), 0u);
+  EXPECT_NE(text.str().find("Kd = 63.2455532"), std::string::npos) << text.str();  // 2 sqrt(1000)
+}
+
+TEST(CliBounds, PlotWritesAPngAndItsDataWithProvenance) {
+  const std::string png = write("sid_bound.png", "");
+  std::filesystem::remove(png);
+  const CliRun r = run("bounds --model " + model("elbow.toml") + " --estimate SID --points 1024 --plot " + png);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_GT(std::filesystem::file_size(png), 1000u);
+  std::ifstream in(std::filesystem::path(png).replace_extension(".csv"));
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("# dyra bounds "), std::string::npos);
+  EXPECT_NE(text.str().find("estimate 'SID'"), std::string::npos);
+  EXPECT_NE(text.str().find("quantity,x_norm,largest_value\nn_tilde,0,0\n"), std::string::npos) << text.str();
+}
+
+TEST(CliBounds, BadInputExitsWithTwoAndSaysWhat) {
+  struct Case {
+    std::string args, expected;
+  };
+  const std::string elbow = "--model " + model("elbow.toml");
+  const std::string broken = write("broken_robot.urdf", "<robot name='x'><link name='a'>");
+  const std::string helical = write("helical.urdf", R"(<robot name="h"><link name="base"/>
+    <joint name="screw" type="helical"><parent link="base"/><child link="nut"/></joint>
+    <link name="nut"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>
+    </inertial></link></robot>)");
+  const std::string not_psd = write("not_psd.toml", R"([robot]
+name = "bad"
+[[link]]
+name = "arm"
+type = "revolute"
+a = 0.5
+mass = 1.0
+com = [0.0, 0.0, 0.0]
+inertia = [0.1, 0.1, -0.1, 0.0, 0.0, 0.0]
+)");
+  const Case cases[] = {
+      {elbow + " --estimate AID", "AID is an explicit estimate"},
+      {elbow + " --estimate XYZ", "expected PFL, SID, DS, GC, NID"},
+      {elbow + " --estimate SID:diag=1,x", "'x': expected a number"},
+      {elbow + " --estimate payload:min=2,max=1", "payload range"},
+      {elbow + " --estimate payload:mass=2", "unknown key 'mass'"},
+      {elbow + " --estimate SID --psi-joints 3", "joint 3 outside 1..2"},
+      {elbow + " --estimate SID --vmax -1", "v_max = -1"},
+      {elbow + " --estimate SID --psi-method best", "--psi-method 'best'"},
+      {elbow + " --estimate AID:" + model("p560.toml"), "the estimate model has 6 joints, the robot 2"},
+      {"--model " + broken + " --estimate SID", "does not parse"},
+      {"--model /nonexistent.toml --estimate SID", "cannot open"},
+      {"--model " + helical + " --estimate SID", "joint 'screw' (link 'nut') has unknown type \"helical\""},
+      {"--model " + not_psd + " --estimate SID",
+       "link 'arm': the rotational inertia about the centre of mass is not positive semi-definite"},
+      {elbow + " --estimate SID --emit-config /nonexistent/dir/x.toml", "does not exist"},
+      {elbow + " --estimate SID --vmax 5 --trajectory " + model("p560_trajectory.toml"), "give one"},
+      {elbow + " --estimate SID --trajectory " + model("p560_trajectory.toml"), "expected an array of 2 numbers"},
+  };
+  for (const Case& c : cases) {
+    const CliRun r = run("bounds " + c.args);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << c.args << "\n" << r.err;
+  }
+}
+
+}  // namespace
