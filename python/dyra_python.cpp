@@ -18,10 +18,11 @@
 #include "dyra/dual_youla.hpp"
 #include "dyra/fields.hpp"
 #include "dyra/io/config.hpp"
+#include "dyra/io/config_margin.hpp"
 #include "dyra/io/estimate_spec.hpp"
 #include "dyra/io/robot_file.hpp"
-#include "dyra/montecarlo.hpp"
 #include "dyra/margin.hpp"
+#include "dyra/montecarlo.hpp"
 #include "dyra/refine.hpp"
 #include "dyra/trajectory.hpp"
 #include "dyra/version.hpp"
@@ -305,26 +306,15 @@ py::dict margin(const Config& base, const std::string& axis, std::optional<doubl
   ParameterKey key{};
   if (!from_string(axis, &key))
     throw ConfigError("axis '" + axis + "': expected a numeric config key, one of " + name_list(ParameterKey{}));
-  MarginOptions options;
-  const double current = base.value(key);
-  options.from = from ? *from : (is_bound(key) ? 0.0 : current / 100.0);
-  if (to) options.to = *to;
-  if (!to && current > options.from) options.initial = current;
-  options.relative_tolerance = tolerance;
-  options.seed = base.monte_carlo.seed;
-  options.threads = threads;
-  std::string error;
-  if (!options.IsValid(&error)) throw ConfigError("margin: " + error);
-  (void)base.with(key, options.from).make_model();  // a bad value fails here, with its key
+  ConfigMarginOptions options;
+  options.from = from;
+  options.to = to;
+  options.search.relative_tolerance = tolerance;
+  options.search.threads = threads;
   MarginSummary m;
   {
     py::gil_scoped_release release;
-    m = find_stability_margin(
-        [&](double value) {
-          const Config c = base.with(key, value);
-          return AnalysisPoint{c.make_model(), c.bounds};
-        },
-        options);
+    m = find_config_margin(base, key, options);
   }
   py::dict d = provenance(base);
   d["axis"] = axis;

@@ -1,5 +1,7 @@
 // dyra margin: the robust stability margin along one parameter, with the witness at its upper end.
 
+#include "dyra/margin.hpp"
+
 #include <fmt/format.h>
 
 #include <array>
@@ -8,10 +10,10 @@
 #include <limits>
 
 #include "common.hpp"
+#include "dyra/io/config_margin.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/delta_file.hpp"
 #include "dyra/io/input_file.hpp"
-#include "dyra/margin.hpp"
 #include "dyra/refine.hpp"
 #include "dyra/version.hpp"
 
@@ -24,31 +26,14 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
         fmt::format("--axis '{}': expected a numeric config key, one of {}", cli.axis, name_list(ParameterKey{})));
   check_output_path("--out-delta", cli.out_delta, common.force, {common.config});
   const Config base = load(common, &gamma);
-  const bool bound_axis = is_bound(key);
-  const double current = base.value(key);
-  MarginOptions options;
-  options.from = cli.from ? *cli.from : (bound_axis ? 0.0 : current / 100.0);
-  if (cli.to) options.to = *cli.to;
-  options.relative_tolerance = cli.tolerance;
-  options.screening_samples = cli.screening_samples;
-  options.starts = cli.starts;
-  options.seed = base.monte_carlo.seed;
-  options.threads = gamma.threads;
-  if (!cli.to && current > options.from) options.initial = current;
-  std::string error;
-  if (!options.IsValid(&error)) throw ConfigError(fmt::format("dyra margin: {}", error));
-  if (bound_axis && options.from < 0.0)
-    throw ConfigError(fmt::format("--from {}: expected a bound >= 0 for {}", options.from, cli.axis));
-
-  // Every value is the base config changed in memory; the file is read once.
-  auto at = [&](double value) { return base.with(key, value); };
-  (void)at(options.from).make_model();  // a bad value fails here, with its key and what it takes
-  const MarginSummary m = find_stability_margin(
-      [&](double value) {
-        const Config c = at(value);
-        return AnalysisPoint{c.make_model(), c.bounds};
-      },
-      options);
+  ConfigMarginOptions options;
+  options.from = cli.from;
+  options.to = cli.to;
+  options.search.relative_tolerance = cli.tolerance;
+  options.search.screening_samples = cli.screening_samples;
+  options.search.starts = cli.starts;
+  options.search.threads = gamma.threads;
+  const MarginSummary m = find_config_margin(base, key, options);
   // The --set flags that reproduce a value, for the witness file and eval.
   auto overrides_at = [&](double value) {
     std::vector<std::string> overrides;
@@ -71,13 +56,13 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
   if (common.json) {
     json j = provenance_json(base);
     j["axis"] = cli.axis;
-    j["from"] = options.from;
-    j["to"] = options.to ? json(*options.to) : json(nullptr);
+    j["from"] = m.options.from;
+    j["to"] = m.options.to ? json(*m.options.to) : json(nullptr);
     j["status"] = to_string(m.status);
     j["lower"] = json_number(m.lower);
     j["upper"] = json_number(m.upper);
     j["margin"] = json_number(m.status == MarginStatus::kBracketed ? m.upper : std::nan(""));
-    j["relative_tolerance"] = options.relative_tolerance;
+    j["relative_tolerance"] = m.options.relative_tolerance;
     j["witness_abscissa"] = json_number(m.witness_abscissa);
     j["lower_certified"] = m.lower_certified;
     j["lower_certificate_value"] = json_number(m.lower_certificate_value);
@@ -88,7 +73,7 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
     j["evaluations"] = m.evaluations;
     j["searches"] = m.searches;
     j["seconds"] = m.seconds;
-    j["seed"] = options.seed;
+    j["seed"] = m.options.seed;
     j["version"] = version();
     std::cout << j.dump() << "\n";
     return 0;
