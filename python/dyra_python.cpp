@@ -21,6 +21,7 @@
 #include "dyra/io/config_margin.hpp"
 #include "dyra/io/estimate_spec.hpp"
 #include "dyra/io/robot_file.hpp"
+#include "dyra/io/scenario_file.hpp"
 #include "dyra/margin.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/refine.hpp"
@@ -330,6 +331,67 @@ py::dict margin(const Config& base, const std::string& axis, std::optional<doubl
   return d;
 }
 
+// dyra simulate --json's keys, and the time series: one row per sampling instant, columns t, q, q',
+// q_d, e = q_d - q, tau (n each).
+py::dict simulate_scenario(const Config& config, const std::string& model_file, const std::string& estimate,
+                           const std::string& trajectory, const std::string& q_file, std::optional<double> payload,
+                           std::optional<Vector> q0, double ts, std::optional<double> duration, bool continuous,
+                           double rtol, double atol, double speed_limit, bool joint_limits, double coulomb_smoothing) {
+  const DualYoulaModel model = config.make_model();
+  ScenarioSpec spec;
+  spec.model = model_file;
+  spec.estimate = estimate;
+  spec.trajectory = trajectory;
+  spec.payload = payload;
+  spec.q0 = q0;
+  spec.coulomb_smoothing = coulomb_smoothing;
+  const LoadedScenario loaded = load_scenario(config, spec);
+  SimulationOptions options;
+  options.ts = ts;
+  options.continuous_controller = continuous;
+  options.speed_limit = speed_limit;
+  options.check_joint_limits = joint_limits;
+  options.integrator.relative_tolerance = rtol;
+  options.integrator.absolute_tolerance = atol;
+  options.duration = duration.value_or(loaded.scenario.reference.duration);
+  std::string error;
+  if (!options.IsValid(&error)) throw ConfigError(error);
+  const LoadedController k = load_controller(config, model, q_file, options);
+  SimulationSummary s;
+  {
+    py::gil_scoped_release release;
+    SimulationWorkspace workspace;
+    s = simulate_robot(loaded.scenario, k.controller, options, workspace);
+  }
+  py::dict d = provenance(config);
+  d["model"] = model_file;
+  d["model_hash"] = loaded.robot.hash;
+  d["estimate"] = loaded.scenario.estimate.spec;
+  d["trajectory"] = trajectory;
+  d["trajectory_hash"] = loaded.trajectory_hash;
+  d["q_file"] = q_file;
+  d["q_hash"] = k.q_hash;
+  d["q_norm"] = k.q_norm;
+  d["payload"] = loaded.scenario.payload;
+  d["ts"] = options.ts;
+  d["duration"] = options.duration;
+  d["controller_mode"] = options.continuous_controller ? "continuous" : "discrete";
+  d["verdict"] = to_string(s.verdict);
+  d["stable"] = s.stable();
+  d["reason"] = s.reason;
+  d["end_time"] = s.end_time;
+  d["error_l2"] = s.error_l2;
+  d["error_peak"] = s.error_peak;
+  d["max_speed"] = s.max_speed;
+  d["max_torque"] = s.max_torque;
+  d["steps"] = s.integrator.steps;
+  d["rejected_steps"] = s.integrator.rejected;
+  d["evaluations"] = s.integrator.evaluations;
+  d["series"] = py::cast(s.series);
+  d["version"] = version();
+  return d;
+}
+
 }  // namespace
 }  // namespace dyra
 
@@ -477,6 +539,13 @@ PYBIND11_MODULE(dyra, m) {
   m.def("margin", &margin, py::arg("config"), py::arg("axis"), py::kw_only(), py::arg("from_") = py::none(),
         py::arg("to") = py::none(), py::arg("tolerance") = 1e-4, py::arg("threads") = 0,
         "The robust stability margin along one config key, with its destabilizing witness (as dyra margin)");
+
+  m.def("simulate", &simulate_scenario, py::arg("config"), py::arg("model"), py::arg("estimate"), py::arg("trajectory"),
+        py::kw_only(), py::arg("q") = "", py::arg("payload") = py::none(), py::arg("q0") = py::none(),
+        py::arg("ts") = 0.005, py::arg("duration") = py::none(), py::arg("continuous") = false, py::arg("rtol") = 1e-6,
+        py::arg("atol") = 1e-8, py::arg("speed_limit") = 50.0, py::arg("joint_limits") = true,
+        py::arg("coulomb_smoothing") = 1e-3,
+        "The true robot under its inner loop and K(Q) (K0 without a Q file), as dyra simulate");
 
   m.def(
       "eval", [](const Config& c, const Matrix& delta) { return eval_dict(c.make_model(), delta, c.monte_carlo.hinf); },

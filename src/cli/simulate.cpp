@@ -14,6 +14,7 @@
 #include "dyra/io/plot.hpp"
 #include "dyra/io/q_file.hpp"
 #include "dyra/io/robot_file.hpp"
+#include "dyra/io/scenario_file.hpp"
 #include "dyra/robot_simulation.hpp"
 #include "dyra/version.hpp"
 #include "dyra/youla_controller.hpp"
@@ -68,49 +69,25 @@ int run_simulate(const CommonOptions& common, const SimulateCliOptions& cli) {
   options.integrator.relative_tolerance = cli.rtol;
   options.integrator.absolute_tolerance = cli.atol;
 
-  const RobotFile robot = load_robot_file(cli.model);
+  ScenarioSpec spec;
+  spec.model = cli.model;
+  spec.estimate = cli.estimate;
+  spec.trajectory = cli.trajectory;
+  spec.payload = cli.payload;
+  if (!cli.q0.empty()) spec.q0 = parse_list("--q0", cli.q0, config.plant.dof);
+  spec.coulomb_smoothing = cli.coulomb_smoothing;
+  const LoadedScenario loaded = load_scenario(config, spec);
+  const RobotFile& robot = loaded.robot;
+  const RobotScenario& scenario = loaded.scenario;
+  const std::string& trajectory_hash = loaded.trajectory_hash;
   const int n = robot.robot.dof();
-  if (config.plant.dof != n)
-    throw ConfigError(
-        fmt::format("{}: model.dof = {}, but the robot {} has {} joints", config.path, config.plant.dof, cli.model, n));
-  RobotScenario scenario;
-  scenario.unloaded = robot.robot;
-  scenario.estimate = parse_estimate(cli.estimate, robot);
-  scenario.reference = load_trajectory_toml(cli.trajectory, n);
-  const std::string trajectory_hash = fnv1a_hex(read_input_file(cli.trajectory, "trajectory file"));
   options.duration = cli.duration.value_or(scenario.reference.duration);
-  scenario.coulomb_smoothing = cli.coulomb_smoothing;
-  if (scenario.estimate.payload) {
-    scenario.payload_offset = scenario.estimate.payload->offset;
-    scenario.payload = cli.payload.value_or(scenario.estimate.payload->nominal);
-  } else {
-    if (cli.payload && !robot.has_payload)
-      throw ConfigError(fmt::format("--payload {}: the model {} has no [payload] block to say where the payload sits",
-                                    *cli.payload, cli.model));
-    scenario.payload_offset = robot.payload_offset;
-    scenario.payload = cli.payload.value_or(robot.has_payload ? robot.payload_mass : 0.0);
-  }
-  scenario.x0 = Vector::Zero(2 * n);
-  scenario.x0.head(n) = cli.q0.empty() ? scenario.reference.q0 : parse_list("--q0", cli.q0, n);
   std::string error;
   if (!options.IsValid(&error)) throw ConfigError(error);
-  if (!scenario.IsValid(&error)) throw ConfigError(error);
-  scenario.diagonal = resolve_diagonal(scenario.truth(), scenario.estimate);
-
-  YoulaParameter q = zero_parameter(model);
-  std::string q_hash = "none";
-  if (!cli.q.empty()) {
-    const QFile qf = load_q_file(cli.q, model);
-    q = qf.q;
-    q_hash = qf.hash;
-  }
-  StateSpace controller;
-  try {
-    controller = implemented_controller(model, q, options.continuous_controller, options.ts);
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(fmt::format("{}: {}", cli.q.empty() ? config.path : cli.q, e.what()));
-  }
-  const double q_norm = parameter_norm(q);
+  const LoadedController k = load_controller(config, model, cli.q, options);
+  const StateSpace& controller = k.controller;
+  const std::string& q_hash = k.q_hash;
+  const double q_norm = k.q_norm;
 
   SimulationWorkspace workspace;
   const auto start = std::chrono::steady_clock::now();

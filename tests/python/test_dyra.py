@@ -102,6 +102,22 @@ class MatchesTheCli(unittest.TestCase):
         self.assertGreaterEqual(ours["upper"], 2.0)
         self.assertFalse(dyra.eval(config.with_value("uncertainty.scale", ours["upper"]), ours["witness"])["stable"])
 
+    def test_simulate(self):
+        args = dict(model=os.path.join(SOURCE, "models", "elbow.toml"),
+                    estimate="AID:" + os.path.join(SOURCE, "models", "elbow_aid_estimate.toml"),
+                    trajectory=os.path.join(SOURCE, "models", "elbow_trajectory.toml"))
+        config = dyra.load_config(config_path("elbow_aid"))
+        ours = dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], duration=2.0)
+        theirs = cli_json("simulate", "--config", config_path("elbow_aid"), "--model", args["model"], "--estimate",
+                          args["estimate"], "--trajectory", args["trajectory"], "--duration", "2")
+        self.compare(ours, theirs, ["error_l2", "error_peak", "max_speed", "max_torque", "verdict", "steps",
+                                    "trajectory_hash", "model_hash", "payload"])
+        series = ours["series"]
+        self.assertEqual(series.shape[1], 1 + 5 * 2)
+        self.assertAlmostEqual(series[-1, 0], 2.0)
+        with self.assertRaisesRegex(dyra.ConfigError, "q0: 3 values; expected 2"):
+            dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], q0=np.zeros(3))
+
     def test_eval_of_the_worst_sample(self):
         config = dyra.load_config(config_path("elbow_aid"))
         g = dyra.gamma(config, samples=2000)

@@ -1,0 +1,41 @@
+#pragma once
+// A robot run as dyra simulate and the Python module read it: the scenario from a model file, an
+// estimate and a trajectory file, and the outer loop K(Q) from a Q file (K0 without one).
+
+#include <optional>
+#include <string>
+
+#include "dyra/io/config.hpp"
+#include "dyra/io/robot_file.hpp"
+#include "dyra/robot_simulation.hpp"
+
+namespace dyra {
+
+struct ScenarioSpec {
+  std::string model, estimate, trajectory;  // files, and the --estimate text
+  std::optional<double> payload;            // unset: a payload estimate's nominal, else the file's payload
+  std::optional<Vector> q0;                 // unset: the trajectory's start
+  double coulomb_smoothing = 1e-3;
+};
+
+struct LoadedScenario {
+  RobotFile robot;
+  RobotScenario scenario;  // valid, with its M_hat diagonal resolved
+  std::string trajectory_hash;
+};
+
+// `config` must be a manipulator config with the robot's joint count. Throws ConfigError naming the
+// file, the flag or the value, and what was expected.
+LoadedScenario load_scenario(const Config& config, const ScenarioSpec& spec);
+
+struct LoadedController {
+  StateSpace controller;  // K(Q) as implemented (continuous, or discrete at options.ts)
+  std::string q_hash = "none";
+  double q_norm = 0.0;
+};
+
+// K(Q) for the Q file at `q_path`, or K0 when it is empty. Throws ConfigError.
+LoadedController load_controller(const Config& config, const DualYoulaModel& model, const std::string& q_path,
+                                 const SimulationOptions& options);
+
+}  // namespace dyra
