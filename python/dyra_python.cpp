@@ -42,7 +42,15 @@ template <class S>
 py::dict reported_fields(const S& s) {
   py::dict d;
   for_each_field<S>([&](const auto& f) {
-    if (f.roles & kReported) d[py::str(std::string(f.name))] = to_python(s.*f.member);
+    using T = typename std::decay_t<decltype(f)>::Type;
+    if (!(f.roles & kReported)) return;
+    if constexpr (requires { FieldTable<T>::fields; }) {
+      if (f.roles & kInlined) {
+        for (auto item : reported_fields(s.*f.member)) d[item.first] = item.second;
+        return;
+      }
+    }
+    d[py::str(std::string(f.name))] = to_python(s.*f.member);
   });
   return d;
 }
@@ -220,27 +228,8 @@ py::dict eval_dict(const DualYoulaModel& model, const Matrix& delta, const HinfO
   return d;
 }
 
-py::dict witness_dict(const BoundWitness& w, bool payload) {
-  py::dict d;
-  d["value"] = w.value;
-  d["q"] = py::cast(w.q);
-  d["qdot"] = py::cast(w.qdot);
-  if (payload) d["payload"] = w.payload;
-  return d;
-}
-
-py::dict majorant_dict(const BoundsSummary& s, PsiMethod method) {
-  const AffineBound& a = s.majorant(method);
-  py::dict d;
-  d["alpha0"] = a.alpha0;
-  d["alpha1"] = a.alpha1;
-  d["alpha_Psi"] = s.alpha_psi(method);
-  return d;
-}
-
 // dyra bounds --json's keys for the bounds themselves.
 py::dict bounds_dict(const RobotFile& robot, const Estimate& estimate, const BoundsSummary& s) {
-  const bool payload = estimate.payload.has_value();
   py::dict d;
   d["model"] = robot.path;
   d["model_hash"] = robot.hash;
@@ -250,24 +239,7 @@ py::dict bounds_dict(const RobotFile& robot, const Estimate& estimate, const Bou
   d["v_max"] = s.options.v_max;
   d["structure"] = to_string(s.options.structure);
   d["psi_method"] = to_string(s.options.psi_method);
-  for (const auto& [key, w] :
-       {std::pair{"alpha_M", &s.alpha_M}, std::pair{"M_u", &s.M_u}, std::pair{"M_l", &s.M_l}, std::pair{"C_u", &s.C_u},
-        std::pair{"g_u", &s.g_u}, std::pair{"g_err", &s.g_err}, std::pair{"C_err", &s.C_err}})
-    d[key] = witness_dict(*w, payload);
-  d["F_u"] = s.F_u;
-  d["coulomb_u"] = s.coulomb_u;
-  d["F_err"] = s.F_err;
-  d["coulomb_err"] = s.coulomb_err;
-  d["n_tilde_outside_psi_rows"] = s.n_tilde_outside;
-  d["tightest"] = majorant_dict(s, PsiMethod::kTightest);
-  d["tightest_minv"] = majorant_dict(s, PsiMethod::kTightestMinv);
-  d["A1"] = majorant_dict(s, PsiMethod::kA1);
-  d["table_c1"] = majorant_dict(s, PsiMethod::kTableC1);
-  d["alpha0"] = s.alpha0;
-  d["alpha1"] = s.alpha1;
-  d["alpha_Psi"] = s.alpha_Psi;
-  d["evaluations"] = s.evaluations;
-  d["seconds"] = s.seconds;
+  merge(d, reported_fields(s));
   d["version"] = version();
   return d;
 }
@@ -376,17 +348,8 @@ py::dict simulate_scenario(const Config& config, const std::string& model_file, 
   d["ts"] = options.ts;
   d["duration"] = options.duration;
   d["controller_mode"] = options.continuous_controller ? "continuous" : "discrete";
-  d["verdict"] = to_string(s.verdict);
+  merge(d, reported_fields(s));
   d["stable"] = s.stable();
-  d["reason"] = s.reason;
-  d["end_time"] = s.end_time;
-  d["error_l2"] = s.error_l2;
-  d["error_peak"] = s.error_peak;
-  d["max_speed"] = s.max_speed;
-  d["max_torque"] = s.max_torque;
-  d["steps"] = s.integrator.steps;
-  d["rejected_steps"] = s.integrator.rejected;
-  d["evaluations"] = s.integrator.evaluations;
   d["series"] = py::cast(s.series);
   d["version"] = version();
   return d;

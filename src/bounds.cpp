@@ -222,12 +222,16 @@ BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& esti
   s.a1.alpha1 = s.C_err.value * vmax + s.F_err;
   s.table_c1.alpha0 = s.a1.alpha0;
   s.table_c1.alpha1 = s.C_err.value * vmax * vmax + s.F_err;
+  s.a1.converged = s.table_c1.converged = true;  // closed forms: nothing to search
 
   // (10) directly: the tightest affine majorants, by cutting planes.
   s.tightest = tightest_affine(eval, decoder, s.options, false, &s.n_tilde_outside);
   double outside_minv = 0.0;
   s.tightest_minv = tightest_affine(eval, decoder, s.options, true, &outside_minv);
 
+  // tightest-minv bounds ||M^-1 n_tilde|| directly: no M_u factor.
+  for (AffineBound* b : {&s.tightest, &s.tightest_minv, &s.a1, &s.table_c1})
+    b->alpha_Psi = alpha_psi_b3(b == &s.tightest_minv ? 1.0 : s.M_u.value, b->alpha0, b->alpha1);
   const AffineBound& chosen = s.majorant(options.psi_method);
   s.alpha0 = chosen.alpha0;
   s.alpha1 = chosen.alpha1;
@@ -254,11 +258,7 @@ const AffineBound& BoundsSummary::majorant(PsiMethod method) const {
   throw std::invalid_argument("BoundsSummary::majorant: unknown method");
 }
 
-double BoundsSummary::alpha_psi(PsiMethod method) const {
-  const AffineBound& m = majorant(method);
-  // tightest-minv bounds ||M^-1 n_tilde|| directly: no M_u factor.
-  return alpha_psi_b3(method == PsiMethod::kTightestMinv ? 1.0 : M_u.value, m.alpha0, m.alpha1);
-}
+double BoundsSummary::alpha_psi(PsiMethod method) const { return majorant(method).alpha_Psi; }
 
 double evaluate_bound(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options,
                       const std::string& name, const BoundWitness& at, const Vector& diagonal) {

@@ -24,12 +24,12 @@ TEST(CliPlant, ManipulatorWrittenAsAPlantGivesTheSameJson) {
   for (const char* command : {"gamma --samples 3000", "certify", "refine --samples 3000"}) {
     nlohmann::json a = json_of(run(std::string(command) + " --config " + config("elbow_aid") + " --json"));
     nlohmann::json b = json_of(run(std::string(command) + " --config " + path + " --json"));
+    // Work statistics differ: the two realizations take different cheap certificates per sample.
     for (auto* j : {&a, &b})
-      for (const char* key : {"seconds", "config", "config_hash", "model_type", "certified", "norms_computed",
-                              "peak_records", "refine_seconds", "monte_carlo_seconds", "local_search_seconds"})
-        j->erase(key);
-    if (a.contains("monte_carlo"))
-      for (auto* j : {&a, &b}) (*j)["monte_carlo"].erase("seconds");
+      for (auto* level : {j, j->contains("monte_carlo") ? &(*j)["monte_carlo"] : j})
+        for (const char* key : {"seconds", "config", "config_hash", "model_type", "certified", "norms_computed",
+                                "peak_records", "refine_seconds", "monte_carlo_seconds", "local_search_seconds"})
+          level->erase(key);
     EXPECT_EQ(a, b) << command;
   }
 }

@@ -1,11 +1,16 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <limits>
 #include <string>
 #include <vector>
 
+#include "dyra/bounds.hpp"
+#include "dyra/certify.hpp"
 #include "dyra/fields.hpp"
 #include "dyra/montecarlo.hpp"
+#include "dyra/refine.hpp"
+#include "dyra/simulation.hpp"
 
 namespace dyra {
 namespace {
@@ -89,6 +94,39 @@ TEST(Fields, NamesAreUniqueAndReportedOnesAreScalars) {
   std::sort(sorted.begin(), sorted.end());
   EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end());
   EXPECT_EQ(names.size(), 21u);
+}
+
+// The names a report writes for S: an inlined struct's names land at S's level.
+template <class S>
+void reported_names(std::vector<std::string>& names) {
+  for_each_field<S>([&](const auto& f) {
+    using T = typename std::decay_t<decltype(f)>::Type;
+    if (!(f.roles & kReported)) return;
+    if constexpr (requires { FieldTable<T>::fields; }) {
+      if (f.roles & kInlined) return reported_names<T>(names);
+    }
+    names.emplace_back(f.name);
+  });
+}
+
+template <class S>
+bool reported_names_are_unique(std::size_t* count) {
+  std::vector<std::string> names;
+  reported_names<S>(names);
+  *count = names.size();
+  std::sort(names.begin(), names.end());
+  return std::adjacent_find(names.begin(), names.end()) == names.end();
+}
+
+TEST(Fields, EveryReportWritesEachKeyOnce) {
+  std::size_t n = 0;
+  EXPECT_TRUE(reported_names_are_unique<SimulationSummary>(&n));
+  EXPECT_EQ(n, 10u);  // seven results and the integrator's three counters, inlined
+  EXPECT_TRUE(reported_names_are_unique<BoundsSummary>(&n));
+  EXPECT_EQ(n, 22u);
+  EXPECT_TRUE(reported_names_are_unique<AffineBound>(&n));
+  EXPECT_TRUE(reported_names_are_unique<CertifySummary>(&n));
+  EXPECT_TRUE(reported_names_are_unique<RefineSummary>(&n));
 }
 
 }  // namespace

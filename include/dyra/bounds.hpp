@@ -17,6 +17,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dyra/fields.hpp"
 #include "dyra/plant.hpp"
 #include "dyra/robot.hpp"
 #include "dyra/sobol.hpp"
@@ -82,11 +83,12 @@ struct BoundWitness {
 
 struct AffineBound {
   double alpha0 = 0.0, alpha1 = 0.0;
+  double alpha_Psi = 0.0;  // (B3) with this majorant
   // Tightest method: the configurations where alpha0 + alpha1 ||x|| = ||n_tilde|| (value = ||n_tilde||).
   std::vector<BoundWitness> active;
   double max_violation = 0.0;  // largest ||n_tilde|| - (alpha0 + alpha1 ||x||) the final search found (<= ~0)
   int rounds = 0;              // cutting-plane rounds
-  bool converged = false;      // the last search found no violation above 1e-10 relative
+  bool converged = false;      // the last search found no violation above 1e-10 relative (closed forms: true)
   // The largest ||n_tilde|| found in each of 200 bins of ||x|| (for plots): (bin's x, value).
   std::vector<std::pair<double, double>> envelope;
 };
@@ -114,6 +116,42 @@ struct BoundsSummary {
   // The majorant of `method` (tightest, tightest_minv, a1 or table_c1), and the alpha_Psi it gives.
   const AffineBound& majorant(PsiMethod method) const;
   double alpha_psi(PsiMethod method) const;
+};
+
+template <>
+struct FieldTable<BoundWitness> {
+  using S = BoundWitness;
+  static constexpr auto fields =
+      std::make_tuple(field("value", &S::value, kReported), field("q", &S::q, kReported),
+                      field("qdot", &S::qdot, kReported), field("payload", &S::payload, kReported));
+};
+
+template <>
+struct FieldTable<AffineBound> {
+  using S = AffineBound;
+  static constexpr auto fields =
+      std::make_tuple(field("alpha0", &S::alpha0, kReported), field("alpha1", &S::alpha1, kReported),
+                      field("alpha_Psi", &S::alpha_Psi, kReported),
+                      field("max_violation", &S::max_violation, kReported), field("rounds", &S::rounds, kReported),
+                      field("converged", &S::converged, kReported), field("active", &S::active, kReported));
+};
+
+// What dyra bounds --json and the Python module report of a run (its options are reported by the caller).
+template <>
+struct FieldTable<BoundsSummary> {
+  using S = BoundsSummary;
+  static constexpr auto fields = std::make_tuple(
+      field("alpha_M", &S::alpha_M, kReported), field("M_u", &S::M_u, kReported), field("M_l", &S::M_l, kReported),
+      field("C_u", &S::C_u, kReported), field("g_u", &S::g_u, kReported), field("F_u", &S::F_u, kReported),
+      field("coulomb_u", &S::coulomb_u, kReported), field("g_err", &S::g_err, kReported),
+      field("C_err", &S::C_err, kReported), field("F_err", &S::F_err, kReported),
+      field("coulomb_err", &S::coulomb_err, kReported),
+      field("n_tilde_outside_psi_rows", &S::n_tilde_outside, kReported), field("tightest", &S::tightest, kReported),
+      field("tightest_minv", &S::tightest_minv, kReported), field("A1", &S::a1, kReported),
+      field("table_c1", &S::table_c1, kReported), field("alpha0", &S::alpha0, kReported),
+      field("alpha1", &S::alpha1, kReported), field("alpha_Psi", &S::alpha_Psi, kReported),
+      field("M_hat_diagonal", &S::diagonal, kReported), field("evaluations", &S::evaluations, kReported),
+      field("seconds", &S::seconds, kReported));
 };
 
 // (B3): alpha_Psi = ||[M_u alpha0, M_u alpha1]|| for ||n_tilde|| <= alpha0 + alpha1 ||x||. For a

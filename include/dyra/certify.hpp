@@ -77,7 +77,7 @@ struct FieldTable<CertifySummary> {
   static constexpr unsigned kResult = kCompared | kPacked | kReported;
   static constexpr auto fields = std::make_tuple(
       field("status", &S::status, kResult), field("gamma_upper", &S::gamma_upper, kResult),
-      field("q_bound", &S::q_bound, kResult), field("gamma_uncertified", &S::gamma_uncertified, kResult),
+      field("q_bound_certified", &S::q_bound, kResult), field("gamma_uncertified", &S::gamma_uncertified, kResult),
       field("robust_stability_value", &S::robust_stability_value, kResult),
       field("robust_stability_scalings", &S::robust_stability_scalings, kResult),
       field("scalings", &S::scalings, kResult), field("hinf_scaled", &S::hinf_scaled, kResult),

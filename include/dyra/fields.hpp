@@ -15,6 +15,7 @@ enum FieldRole : unsigned {
   kSummed = 2u,    // a counter over samples: parts of a run add up
   kPacked = 4u,    // sent between processes (the rest is rebuilt on the receiving side)
   kReported = 8u,  // written to the JSON report under its name
+  kInlined = 16u,  // a described struct whose reported fields are written at this level, not nested
 };
 
 template <class S, class T>

@@ -71,9 +71,9 @@ struct RankedSample {
 template <>
 struct FieldTable<RankedSample> {
   using S = RankedSample;
-  static constexpr auto fields =
-      std::make_tuple(field("index", &S::index, kCompared | kPacked), field("value", &S::value, kCompared | kPacked),
-                      field("frequency", &S::frequency, kCompared | kPacked));
+  static constexpr auto fields = std::make_tuple(field("index", &S::index, kCompared | kPacked | kReported),
+                                                 field("value", &S::value, kCompared | kPacked | kReported),
+                                                 field("frequency", &S::frequency, kCompared | kPacked | kReported));
 };
 
 // The `capacity` largest values seen, largest first; ties go to the lower index, so the list does

@@ -17,6 +17,7 @@
 #include <string>
 #include <string_view>
 
+#include "dyra/fields.hpp"
 #include "dyra/integrator.hpp"
 #include "dyra/plant.hpp"
 #include "dyra/state_space.hpp"
@@ -88,6 +89,25 @@ struct SimulationSummary {
   Matrix series;
 
   bool stable() const { return verdict == SimulationVerdict::kStable; }
+};
+
+template <>
+struct FieldTable<IntegratorStatistics> {
+  using S = IntegratorStatistics;
+  static constexpr auto fields =
+      std::make_tuple(field("steps", &S::steps, kReported), field("rejected_steps", &S::rejected, kReported),
+                      field("evaluations", &S::evaluations, kReported));
+};
+
+// The run's outcome as dyra simulate --json and the Python module report it (series goes to CSV).
+template <>
+struct FieldTable<SimulationSummary> {
+  using S = SimulationSummary;
+  static constexpr auto fields = std::make_tuple(
+      field("verdict", &S::verdict, kReported), field("reason", &S::reason, kReported),
+      field("end_time", &S::end_time, kReported), field("error_l2", &S::error_l2, kReported),
+      field("error_peak", &S::error_peak, kReported), field("max_speed", &S::max_speed, kReported),
+      field("max_torque", &S::max_torque, kReported), field("integrator", &S::integrator, kReported | kInlined));
 };
 
 // Scratch of one thread; sized on first use, then reused.

@@ -42,17 +42,6 @@ std::vector<int> parse_joints(const std::string& option, const std::string& text
   return joints;
 }
 
-json vector_json(const Vector& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-
-json witness_json(const BoundWitness& w, bool payload) {
-  json j;
-  j["value"] = json_number(w.value);
-  j["q"] = vector_json(w.q);
-  j["qdot"] = vector_json(w.qdot);
-  if (payload) j["payload"] = w.payload;
-  return j;
-}
-
 std::string vector_text(const Vector& v) {
   std::vector<std::string> parts;
   for (Index i = 0; i < v.size(); ++i) parts.push_back(fmt::format("{:.4f}", v(i)));
@@ -217,52 +206,11 @@ int run_bounds(const BoundsCliOptions& cli) {
     j["psi_joints"] = options.psi_joints;
     j["psi_velocities"] = options.psi_velocities;
     j["psi_method"] = to_string(options.psi_method);
-    j["alpha_M"] = witness_json(s.alpha_M, payload);
-    j["M_u"] = witness_json(s.M_u, payload);
-    j["M_l"] = witness_json(s.M_l, payload);
-    j["C_u"] = witness_json(s.C_u, payload);
-    j["g_u"] = witness_json(s.g_u, payload);
-    j["F_u"] = s.F_u;
-    j["coulomb_u"] = s.coulomb_u;
-    j["g_err"] = witness_json(s.g_err, payload);
-    j["C_err"] = witness_json(s.C_err, payload);
-    j["F_err"] = s.F_err;
-    j["coulomb_err"] = s.coulomb_err;
-    j["n_tilde_outside_psi_rows"] = s.n_tilde_outside;
-    json tight;
-    tight["alpha0"] = s.tightest.alpha0;
-    tight["alpha1"] = s.tightest.alpha1;
-    tight["alpha_Psi"] = s.alpha_psi(PsiMethod::kTightest);
-    tight["max_violation"] = s.tightest.max_violation;
-    tight["rounds"] = s.tightest.rounds;
-    tight["converged"] = s.tightest.converged;
-    tight["active"] = json::array();
-    for (const BoundWitness& w : s.tightest.active) tight["active"].push_back(witness_json(w, payload));
-    j["tightest"] = tight;
-    json minv;
-    minv["alpha0"] = s.tightest_minv.alpha0;
-    minv["alpha1"] = s.tightest_minv.alpha1;
-    minv["alpha_Psi"] = s.alpha_psi(PsiMethod::kTightestMinv);
-    minv["max_violation"] = s.tightest_minv.max_violation;
-    minv["converged"] = s.tightest_minv.converged;
-    minv["active"] = json::array();
-    for (const BoundWitness& w : s.tightest_minv.active) minv["active"].push_back(witness_json(w, payload));
-    j["tightest_minv"] = minv;
-    for (const auto& [key, method] : {std::pair{"A1", PsiMethod::kA1}, std::pair{"table_c1", PsiMethod::kTableC1}}) {
-      j[key] = {{"alpha0", s.majorant(method).alpha0},
-                {"alpha1", s.majorant(method).alpha1},
-                {"alpha_Psi", s.alpha_psi(method)}};
-    }
-    j["alpha0"] = s.alpha0;
-    j["alpha1"] = s.alpha1;
-    j["alpha_Psi"] = s.alpha_Psi;
-    if (s.diagonal.size()) j["M_hat_diagonal"] = vector_json(s.diagonal);
+    add_reported_fields(j, s);
     j["Kp"] = cli.kp;
     j["Kd"] = kd;
     j["emitted_config"] = cli.emit_config;
     j["command"] = rerun_command(cli, s, cli.kp, kd);
-    j["evaluations"] = s.evaluations;
-    j["seconds"] = s.seconds;
     fmt::print("{}\n", j.dump(2));
     return 0;
   }

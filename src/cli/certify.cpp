@@ -26,17 +26,10 @@ json scalings_json(const UncertaintyStructure& blocks, const std::vector<double>
 
 json certify_json(const UncertaintyStructure& blocks, const CertifySummary& s) {
   json j;
-  j["status"] = to_string(s.status);
-  j["gamma_upper"] = json_number(s.gamma_upper);
-  j["q_bound_certified"] = json_number(s.q_bound);
+  add_reported_fields(j, s);
   j["scalings"] = scalings_json(blocks, s.scalings);
-  j["hinf_scaled"] = json_number(s.hinf_scaled);
-  j["robust_stability_value"] = json_number(s.robust_stability_value);
   j["robust_stability_scalings"] = scalings_json(blocks, s.robust_stability_scalings);
-  j["gamma_uncertified"] = json_number(s.gamma_uncertified);
   j["relative_tolerance"] = s.options.relative_tolerance;
-  j["evaluations"] = s.evaluations;
-  j["seconds"] = s.seconds;
   return j;
 }
 

@@ -30,14 +30,21 @@ inline json json_number(double value) {
   return value;
 }
 
+template <class S>
+void add_reported_fields(json& j, const S& s);
+
 // A described field's JSON value: numbers (inf and NaN as json_number writes them), counts, flags,
-// enums by name.
+// enums by name, vectors as lists, matrices as lists of rows, described structs as objects.
 template <class T>
 json json_value(const T& value) {
   if constexpr (std::is_floating_point_v<T>) {
     return json_number(value);
   } else if constexpr (std::is_enum_v<T>) {
-    return dyra::to_string(value);
+    return to_string(value);  // found by ADL where the enum is declared
+  } else if constexpr (std::is_same_v<T, dyra::Vector>) {
+    json list = json::array();
+    for (dyra::Index i = 0; i < value.size(); ++i) list.push_back(json_number(value(i)));
+    return list;
   } else if constexpr (std::is_same_v<T, dyra::Matrix>) {
     json rows = json::array();
     for (dyra::Index i = 0; i < value.rows(); ++i) {
@@ -46,21 +53,37 @@ json json_value(const T& value) {
       rows.push_back(row);
     }
     return rows;
-  } else if constexpr (std::is_same_v<T, std::vector<dyra::RankedSample>>) {
+  } else if constexpr (requires { dyra::FieldTable<T>::fields; }) {
+    json j = json::object();
+    add_reported_fields(j, value);
+    return j;
+  } else if constexpr (requires {
+                         value.begin();
+                         value.size();
+                       } &&
+                       !std::is_same_v<T, std::string>) {
     json list = json::array();
-    for (const dyra::RankedSample& r : value)
-      list.push_back({{"index", r.index}, {"value", json_number(r.value)}, {"frequency", json_number(r.frequency)}});
+    for (const auto& each : value) list.push_back(json_value(each));
     return list;
   } else {
     return value;
   }
 }
 
-// Writes every reported field of `s` (its FieldTable) into `j` under its name.
+// Writes every reported field of `s` (its FieldTable) into `j` under its name; an inlined struct's
+// fields go into `j` itself.
 template <class S>
 void add_reported_fields(json& j, const S& s) {
   dyra::for_each_field<S>([&](const auto& f) {
-    if (f.roles & dyra::kReported) j[std::string(f.name)] = json_value(s.*f.member);
+    using T = typename std::decay_t<decltype(f)>::Type;
+    if (!(f.roles & dyra::kReported)) return;
+    if constexpr (requires { dyra::FieldTable<T>::fields; }) {
+      if (f.roles & dyra::kInlined) {
+        add_reported_fields(j, s.*f.member);
+        return;
+      }
+    }
+    j[std::string(f.name)] = json_value(s.*f.member);
   });
 }
 

@@ -131,17 +131,8 @@ int run_simulate(const CommonOptions& common, const SimulateCliOptions& cli) {
     j["ts"] = options.ts;
     j["duration"] = options.duration;
     j["controller_mode"] = options.continuous_controller ? "continuous" : "discrete";
-    j["verdict"] = to_string(s.verdict);
+    add_reported_fields(j, s);
     j["stable"] = s.stable();
-    j["reason"] = s.reason;
-    j["end_time"] = s.end_time;
-    j["error_l2"] = json_number(s.error_l2);
-    j["error_peak"] = json_number(s.error_peak);
-    j["max_speed"] = json_number(s.max_speed);
-    j["max_torque"] = json_number(s.max_torque);
-    j["steps"] = s.integrator.steps;
-    j["rejected_steps"] = s.integrator.rejected;
-    j["evaluations"] = s.integrator.evaluations;
     j["seconds"] = seconds;
     j["out"] = cli.out;
     j["version"] = version();
