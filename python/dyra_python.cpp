@@ -8,6 +8,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <map>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -246,8 +247,9 @@ py::dict bounds_dict(const RobotFile& robot, const Estimate& estimate, const Bou
 
 py::dict bounds(const std::string& model, const std::string& estimate_spec, std::optional<double> v_max,
                 const std::string& structure, const std::string& psi_method, const std::vector<int>& psi_joints,
-                const std::vector<int>& psi_velocities, int points, int starts, const std::string& trajectory) {
-  const RobotFile robot = load_robot_file(model);
+                const std::vector<int>& psi_velocities, int points, int starts, const std::string& trajectory,
+                const std::string& root, const std::string& tip, const std::map<std::string, double>& freeze) {
+  const RobotFile robot = load_robot_file(model, UrdfChain{root, tip, freeze});
   const Estimate estimate = parse_estimate(estimate_spec, robot);
   const RobotDescription truth = bounds_truth(robot, estimate);
   BoundsOptions options;
@@ -255,7 +257,8 @@ py::dict bounds(const std::string& model, const std::string& estimate_spec, std:
     if (v_max) throw ConfigError("v_max and trajectory: give one (a trajectory sets its own top speed)");
     options.trajectory = load_trajectory_toml(trajectory, truth.dof());
   }
-  options.v_max = v_max.value_or(10.0);
+  // As dyra bounds: the joint velocity limits' norm when the model gives every one, else 10.
+  options.v_max = v_max.value_or(trajectory.empty() ? velocity_limit_norm(truth).value_or(10.0) : 10.0);
   if (!from_string(structure, &options.structure))
     throw ConfigError("structure '" + structure + "': expected " + name_list(Structure{}));
   if (!from_string(psi_method, &options.psi_method))
@@ -495,9 +498,10 @@ PYBIND11_MODULE(dyra, m) {
       py::arg("threads") = 0, "gamma_lower <= gamma_S <= gamma_upper, with gamma_hat and the Q bound each admits");
 
   m.def("bounds", &bounds, py::arg("model"), py::arg("estimate"), py::kw_only(), py::arg("v_max") = py::none(),
-        py::arg("structure") = "revolute", py::arg("psi_method") = "tightest",
+        py::arg("structure") = "revolute", py::arg("psi_method") = "tightest-minv",
         py::arg("psi_joints") = std::vector<int>{}, py::arg("psi_velocities") = std::vector<int>{},
-        py::arg("points") = 1 << 14, py::arg("starts") = 8, py::arg("trajectory") = "",
+        py::arg("points") = 1 << 14, py::arg("starts") = 8, py::arg("trajectory") = "", py::arg("root") = "",
+        py::arg("tip") = "", py::arg("freeze") = std::map<std::string, double>{},
         "alpha_M and alpha_Psi from a robot model file and the controller's estimate (as dyra bounds)");
   m.def("margin", &margin, py::arg("config"), py::arg("axis"), py::kw_only(), py::arg("from_") = py::none(),
         py::arg("to") = py::none(), py::arg("tolerance") = 1e-4, py::arg("threads") = 0,

@@ -18,10 +18,11 @@ run_case() {  # name, bracket samples, bounds arguments...
   "$dyra" gamma --bracket --config "$out/$name.toml" --samples "$samples" --json > "$out/$name.bracket.json"
 }
 
+# The tightest majorant of ||n_tilde||, then M_u in (B3); the cases named _minv use dyra's default.
 for loop in PFL SID DS GC NID; do
-  run_case "elbow_$loop" 92099 --model models/elbow.toml --estimate "$loop"
+  run_case "elbow_$loop" 92099 --model models/elbow.toml --estimate "$loop" --psi-method tightest
 done
-run_case elbow_AID 92099 --model models/elbow.toml --estimate AID:models/elbow_aid_estimate.toml
+run_case elbow_AID 92099 --model models/elbow.toml --estimate AID:models/elbow_aid_estimate.toml --psi-method tightest
 # alpha_Psi from ||M^-1 n_tilde|| itself (no M_u step).
 for loop in SID DS; do
   run_case "elbow_${loop}_minv" 92099 --model models/elbow.toml --estimate "$loop" --psi-method tightest-minv
@@ -36,13 +37,15 @@ run_case elbow_AID_table_c1 92099 --model models/elbow.toml --estimate AID:model
   --psi-method table-c1 --vmax 9.8
 # The P560 of section 5.2: the paper's structure (w_Psi on joints 1-3, q'_1..3 in x), and all joints.
 run_case p560_paper_structure 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 \
-  --psi-joints 1,2,3 --psi-velocities 1,2,3 --kp 900 --kd 60
-run_case p560_all_joints 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 --kp 900 --kd 60
+  --psi-joints 1,2,3 --psi-velocities 1,2,3 --kp 900 --kd 60 --psi-method tightest
+run_case p560_all_joints 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 --kp 900 --kd 60 \
+  --psi-method tightest
 run_case p560_all_joints_minv 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 --kp 900 --kd 60 \
   --psi-method tightest-minv
 # Along the section 5.2 task trajectory only (as the paper's step 2 obtains its numbers).
 run_case p560_trajectory 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 \
-  --psi-joints 1,2,3 --psi-velocities 1,2,3 --kp 900 --kd 60 --trajectory models/p560_trajectory.toml
+  --psi-joints 1,2,3 --psi-velocities 1,2,3 --kp 900 --kd 60 --trajectory models/p560_trajectory.toml \
+  --psi-method tightest
 
 python3 - "$out" <<'PY'
 import json, os, sys

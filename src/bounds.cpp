@@ -242,6 +242,14 @@ BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& esti
   return s;
 }
 
+std::string mass_bound_note(double alpha_M) {
+  return fmt::format(
+      "alpha_M = {:.4g} >= 1: no controller can be certified with these bounds, whatever the gains (the M^-1 M_hat "
+      "error must stay below 1). Likely causes: missing armature (the reflected rotor inertia G^2 Jm, which URDF "
+      "cannot carry: add it with a model overlay), or an estimate, payload range or speed range too wide for the arm",
+      alpha_M);
+}
+
 double alpha_psi_b3(double m_u, double alpha0, double alpha1) { return std::hypot(m_u * alpha0, m_u * alpha1); }
 
 const AffineBound& BoundsSummary::majorant(PsiMethod method) const {

@@ -54,16 +54,27 @@ bool RobotDescription::IsValid(std::string* error) const {
           "{}: the rotational inertia about the centre of mass is not positive semi-definite (eigenvalues {:.6g}, "
           "{:.6g}, {:.6g}); expected eigenvalues >= 0",
           where, eig(0), eig(1), eig(2)));
-    for (double v :
-         {link.rotor_inertia, link.viscous, link.lower, link.upper, link.coulomb_positive, link.coulomb_negative})
+    for (double v : {link.rotor_inertia, link.viscous, link.lower, link.upper, link.coulomb_positive,
+                     link.coulomb_negative, link.velocity_limit})
       if (!std::isfinite(v)) return fail(where + ": a rotor, friction or limit value is not finite");
     if (link.rotor_inertia < 0.0)
       return fail(fmt::format("{}: rotor inertia {} < 0; expected >= 0", where, link.rotor_inertia));
     if (link.viscous < 0.0) return fail(fmt::format("{}: viscous friction {} < 0; expected >= 0", where, link.viscous));
+    if (link.velocity_limit < 0.0)
+      return fail(fmt::format("{}: velocity limit {} < 0; expected >= 0 (0: none)", where, link.velocity_limit));
     if (link.lower > link.upper)
       return fail(fmt::format("{}: joint limits [{}, {}] have lower > upper", where, link.lower, link.upper));
   }
   return true;
+}
+
+std::optional<double> velocity_limit_norm(const RobotDescription& robot) {
+  double sum = 0.0;
+  for (const LinkDescription& l : robot.links) {
+    if (!(l.velocity_limit > 0.0)) return std::nullopt;
+    sum += l.velocity_limit * l.velocity_limit;
+  }
+  return std::sqrt(sum);
 }
 
 LinkInertial combine_inertials(const LinkInertial& a, const LinkInertial& b) {

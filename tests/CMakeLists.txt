@@ -28,6 +28,7 @@ set(DYRA_TESTS
   test_fields
   test_enum_names
   test_robot
+  test_urdf_chain
   test_discrete
   test_youla_controller
   test_simulation

@@ -15,6 +15,8 @@
 #include <sstream>
 
 #include "cli_fixture.hpp"
+#include "dyra/io/robot_file.hpp"
+#include "urdf_fixture.hpp"
 
 namespace {
 
@@ -30,7 +32,10 @@ TEST(CliBounds, EmittedConfigRunsAndCarriesTheBounds) {
   const double alpha_M = j["alpha_M"]["value"], alpha_Psi = j["alpha_Psi"];
   EXPECT_NEAR(alpha_M, 0.2523, 0.005 * 0.2523);
   EXPECT_EQ(j["alpha_M"]["q"].size(), 2u);
-  EXPECT_EQ(j["psi_method"], "tightest");
+  EXPECT_EQ(j["psi_method"], "tightest-minv");  // the default: never looser than tightest
+  EXPECT_EQ(j["v_max_source"], "default (the model has no velocity limit for every joint)");
+  EXPECT_EQ(j["certifiable"], true);
+  EXPECT_LE(alpha_Psi, j["tightest"]["alpha_Psi"].get<double>());
   EXPECT_GT(alpha_Psi, 0.0);
   EXPECT_LT(alpha_Psi, j["A1"]["alpha_Psi"].get<double>() * (1 + 1e-12));
   const CliRun g = run("gamma --config " + emitted + " --samples 300 --json");
@@ -50,7 +55,8 @@ TEST(CliBounds, EmittedConfigRunsAndCarriesTheBounds) {
 TEST(CliBounds, PlotWritesAPngAndItsDataWithProvenance) {
   const std::string png = write("sid_bound.png", "");
   std::filesystem::remove(png);
-  const CliRun r = run("bounds --model " + model("elbow.toml") + " --estimate SID --points 1024 --plot " + png);
+  const CliRun r = run("bounds --model " + model("elbow.toml") +
+                       " --estimate SID --psi-method tightest --points 1024 --plot " + png);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_GT(std::filesystem::file_size(png), 1000u);
   std::ifstream in(std::filesystem::path(png).replace_extension(".csv"));
@@ -59,6 +65,65 @@ TEST(CliBounds, PlotWritesAPngAndItsDataWithProvenance) {
   EXPECT_NE(text.str().find("# dyra bounds "), std::string::npos);
   EXPECT_NE(text.str().find("estimate 'SID'"), std::string::npos);
   EXPECT_NE(text.str().find("quantity,x_norm,largest_value\nn_tilde,0,0\n"), std::string::npos) << text.str();
+}
+
+// A URDF with a gripper: the chain is picked with --tip, the fingers frozen; its velocity limits give
+// v_max; an overlay adds armature; a loop with alpha_M >= 1 says why nothing can be certified.
+TEST(CliBounds, UrdfChainsOverlaysAndUncertifiableBounds) {
+  dyra::RobotDescription elbow = dyra::load_robot_file(model("elbow.toml")).robot;
+  const std::string urdf =
+      write("gripper_elbow.urdf", dyra::testing::urdf_of(elbow, dyra::testing::parallel_gripper("forearm"), 3.0));
+  const CliRun tree = run("bounds --model " + urdf + " --estimate SID --points 256");
+  EXPECT_EQ(tree.status, 2);
+  EXPECT_NE(tree.err.find("ending at 'leftfinger', 'rightfinger'"), std::string::npos) << tree.err;
+  const CliRun arm = run("bounds --model " + urdf +
+                         " --tip hand --freeze finger_joint1=0.02 --estimate SID --points 256 --starts 2 --json");
+  ASSERT_EQ(arm.status, 0) << arm.err;
+  const auto j = nlohmann::json::parse(arm.out);
+  EXPECT_EQ(j["dof"], 2);
+  EXPECT_EQ(j["v_max"].get<double>(), std::sqrt(18.0));
+  EXPECT_EQ(j["v_max_source"], "the model's joint velocity limits (||(v_1, ..., v_n)||)");
+  EXPECT_NE(j["command"].get<std::string>().find("--tip hand --freeze finger_joint1=0.02"), std::string::npos);
+  EXPECT_EQ(run("bounds --model " + urdf + " --tip hand --freeze finger_joint1=0.5 --estimate SID").status, 2);
+  EXPECT_EQ(run("bounds --model " + model("elbow.toml") + " --tip hand --estimate SID").status, 2);
+
+  // NID (M_hat = I) on the elbow: alpha_M = 2.76, and both bounds and the bracket say what that means.
+  const std::string emitted = (scratch_dir() / "elbow_nid_bounds.toml").string();
+  std::filesystem::remove(emitted);
+  const CliRun nid = run("bounds --model " + model("elbow.toml") + " --estimate NID --points 256 --starts 2 " +
+                         "--emit-config " + emitted);
+  ASSERT_EQ(nid.status, 0) << nid.err;
+  EXPECT_NE(nid.out.find(">= 1: no controller can be certified"), std::string::npos) << nid.out;
+  EXPECT_NE(nid.out.find("missing armature"), std::string::npos) << nid.out;
+  const CliRun bracket = run("gamma --bracket --config " + emitted + " --samples 200");
+  ASSERT_EQ(bracket.status, 0) << bracket.err;
+  EXPECT_NE(bracket.out.find(">= 1: no controller can be certified"), std::string::npos) << bracket.out;
+
+  // Overlays: a good one loads everywhere a model does; bad ones are exit 2 with the reason.
+  const std::string overlay = write("gripper_elbow_overlay.toml", R"([urdf]
+file = "gripper_elbow.urdf"
+tip = "hand"
+[[joint]]
+name = "shoulder"
+armature = 0.01
+)");
+  EXPECT_EQ(run("bounds --model " + overlay + " --estimate SID --points 256 --starts 2").status, 0);
+  const struct {
+    std::string text, expected;
+  } bad[] = {
+      {"[urdf]\nfile = \"gripper_elbow.urdf\"\ntip = \"hand\"\n[[joint]]\nname = \"wrist\"\narmature = 0.1\n",
+       "got 'wrist'"},
+      {"[urdf]\nfile = \"gripper_elbow.urdf\"\ntip = \"hand\"\n[[joint]]\nname = \"shoulder\"\narmature = -1\n",
+       "key 'armature': expected a value >= 0"},
+      {"[urdf]\nfile = \"no_such.urdf\"\n", "no_such.urdf' does not exist"},
+  };
+  int k = 0;
+  for (const auto& b : bad) {
+    const CliRun r =
+        run("bounds --model " + write("bad_overlay_" + std::to_string(k++) + ".toml", b.text) + " --estimate SID");
+    EXPECT_EQ(r.status, 2) << b.expected;
+    EXPECT_NE(r.err.find(b.expected), std::string::npos) << r.err;
+  }
 }
 
 TEST(CliBounds, BadInputExitsWithTwoAndSaysWhat) {

@@ -60,16 +60,16 @@ bool from_string(std::string_view text, PsiMethod* method);  // false for an unk
 std::string name_list(PsiMethod);                            // the names, for messages
 
 struct BoundsOptions {
-  double v_max = 10.0;                           // ||q'|| <= v_max (rad/s)
-  Structure structure = Structure::kRevolute;    // ||x|| = ||q'_sel|| (revolute) or ||(q, q'_sel)||
-  std::vector<int> psi_joints;                   // 0-based rows of n_tilde covered by w_Psi; empty: all
-  std::vector<int> psi_velocities;               // 0-based joints whose q' is in x; empty: all
-  int sobol_points = 1 << 14;                    // per search
-  int starts = 8;                                // local refinements per search
-  int max_evaluations = 400;                     // per local refinement
-  int radii = 16;                                // radii per Sobol direction for n_tilde
-  PsiMethod psi_method = PsiMethod::kTightest;   // which alpha0, alpha1 give alpha_Psi
-  std::optional<SinusoidTrajectory> trajectory;  // set: search along it; v_max becomes its top speed
+  double v_max = 10.0;                              // ||q'|| <= v_max (rad/s)
+  Structure structure = Structure::kRevolute;       // ||x|| = ||q'_sel|| (revolute) or ||(q, q'_sel)||
+  std::vector<int> psi_joints;                      // 0-based rows of n_tilde covered by w_Psi; empty: all
+  std::vector<int> psi_velocities;                  // 0-based joints whose q' is in x; empty: all
+  int sobol_points = 1 << 14;                       // per search
+  int starts = 8;                                   // local refinements per search
+  int max_evaluations = 400;                        // per local refinement
+  int radii = 16;                                   // radii per Sobol direction for n_tilde
+  PsiMethod psi_method = PsiMethod::kTightestMinv;  // which alpha0, alpha1 give alpha_Psi (never looser)
+  std::optional<SinusoidTrajectory> trajectory;     // set: search along it; v_max becomes its top speed
 
   bool IsValid(int dof, std::string* error) const;
 };
@@ -157,6 +157,10 @@ struct FieldTable<BoundsSummary> {
 // (B3): alpha_Psi = ||[M_u alpha0, M_u alpha1]|| for ||n_tilde|| <= alpha0 + alpha1 ||x||. For a
 // majorant of ||M^-1 n_tilde|| itself (tightest-minv) pass m_u = 1.
 double alpha_psi_b3(double m_u, double alpha0, double alpha1);
+
+// For alpha_M >= 1 (no controller can be certified, whatever the gains): one line saying so, with
+// the likely causes.
+std::string mass_bound_note(double alpha_M);
 
 BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options);
 

@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,7 @@ struct LinkDescription {
   double viscous = 0.0;        // joint-side viscous friction: f = viscous q' + Coulomb
   double coulomb_positive = 0.0, coulomb_negative = 0.0;  // joint-side Coulomb torque for q' > 0 and q' < 0
   double lower = 0.0, upper = 0.0;                        // joint limits (rad or m)
+  double velocity_limit = 0.0;                            // |q'_i| limit (rad/s or m/s); 0: not given
 };
 
 struct RobotDescription {
@@ -57,6 +59,10 @@ struct RobotDescription {
   // that is not symmetric positive semi-definite, a zero axis, or limits with lower > upper.
   bool IsValid(std::string* error) const;
 };
+
+// ||(v_1, ..., v_n)|| of the joint velocity limits when every joint has one (a ball around their
+// box: ||q'|| <= it whenever every |q'_i| <= v_i), else nothing.
+std::optional<double> velocity_limit_norm(const RobotDescription& robot);
 
 // A point mass `mass` at `offset` in the last link's frame, added to that link (the payload).
 RobotDescription with_payload(const RobotDescription& description, double mass, const Eigen::Vector3d& offset);

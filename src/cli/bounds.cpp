@@ -57,6 +57,9 @@ std::string joints_text(const std::vector<int>& joints) {
 // The dyra bounds command line that reproduces `s` (every option that changes the result).
 std::string rerun_command(const BoundsCliOptions& cli, const BoundsSummary& s, double kp, double kd) {
   std::string command = fmt::format("dyra bounds --model {} --estimate '{}'", cli.model, cli.estimate);
+  if (!cli.chain.root.empty()) command += fmt::format(" --root {}", cli.chain.root);
+  if (!cli.chain.tip.empty()) command += fmt::format(" --tip {}", cli.chain.tip);
+  if (!cli.chain.freeze.empty()) command += fmt::format(" --freeze {}", cli.chain.freeze);
   if (cli.trajectory.empty())
     command += fmt::format(" --vmax {}", format_number(s.options.v_max));
   else
@@ -144,7 +147,7 @@ int run_bounds(const BoundsCliOptions& cli) {
   if (!cli.plot.empty())
     check_output_path("--plot (its CSV)", std::filesystem::path(cli.plot).replace_extension(".csv").string(), cli.force,
                       inputs);
-  const RobotFile robot = load_robot_file(cli.model);
+  const RobotFile robot = load_robot_file(cli.model, cli.chain.chain());
   const Estimate estimate = parse_estimate(cli.estimate, robot);
   const RobotDescription truth = bounds_truth(robot, estimate);
 
@@ -154,6 +157,13 @@ int run_bounds(const BoundsCliOptions& cli) {
     options.trajectory = load_trajectory_toml(cli.trajectory, truth.dof());
   }
   options.v_max = cli.v_max.value_or(10.0);
+  const std::optional<double> limits_norm = velocity_limit_norm(truth);
+  std::string v_max_source = cli.v_max ? "--vmax" : "default (the model has no velocity limit for every joint)";
+  if (!cli.v_max && cli.trajectory.empty() && limits_norm) {
+    options.v_max = *limits_norm;
+    v_max_source = "the model's joint velocity limits (||(v_1, ..., v_n)||)";
+  }
+  if (!cli.trajectory.empty()) v_max_source = "the trajectory's top speed";
   if (!from_string(cli.structure, &options.structure))
     throw ConfigError(fmt::format("--structure '{}': expected {}", cli.structure, name_list(Structure{})));
   if (!from_string(cli.psi_method, &options.psi_method))
@@ -201,7 +211,10 @@ int run_bounds(const BoundsCliOptions& cli) {
     j["estimate"] = estimate.spec;
     j["inner_loop"] = to_string(estimate.loop);
     j["v_max"] = s.options.v_max;
+    j["v_max_source"] = v_max_source;
     j["trajectory"] = cli.trajectory;
+    j["certifiable"] = s.alpha_M.value < 1.0;
+    if (s.alpha_M.value >= 1.0) j["why_not_certifiable"] = mass_bound_note(s.alpha_M.value);
     j["structure"] = to_string(options.structure);
     j["psi_joints"] = options.psi_joints;
     j["psi_velocities"] = options.psi_velocities;
@@ -215,9 +228,9 @@ int run_bounds(const BoundsCliOptions& cli) {
     return 0;
   }
 
-  fmt::print("dyra bounds: {} ({} joints), estimate {} ({}), v_max = {} rad/s{}\n", robot.robot.name, truth.dof(),
-             estimate.spec, to_string(estimate.loop), format_number(s.options.v_max),
-             cli.trajectory.empty() ? std::string() : fmt::format(" (top speed along {})", cli.trajectory));
+  fmt::print("dyra bounds: {} ({} joints), estimate {} ({}), v_max = {} rad/s (from {})\n", robot.robot.name,
+             truth.dof(), estimate.spec, to_string(estimate.loop), format_number(s.options.v_max),
+             cli.trajectory.empty() ? v_max_source : cli.trajectory);
   auto line = [&](const char* what, const BoundWitness& w, bool with_qdot) {
     fmt::print("  {:<10} {:<14.8g} at q = {}{}{}\n", what, w.value, vector_text(w.q),
                with_qdot ? fmt::format(", q' = {}", vector_text(w.qdot)) : std::string(),
@@ -256,6 +269,7 @@ int run_bounds(const BoundsCliOptions& cli) {
   fmt::print("  => alpha_M = {:.8g}, alpha_Psi = {:.8g} ({} bound){}\n", s.alpha_M.value, s.alpha_Psi,
              to_string(options.psi_method),
              cli.emit_config.empty() ? std::string() : fmt::format("; config written to {}", cli.emit_config));
+  if (s.alpha_M.value >= 1.0) fmt::print("  => {}\n", mass_bound_note(s.alpha_M.value));
   fmt::print("  {} evaluations, {:.2f} s\n", s.evaluations, s.seconds);
   return 0;
 }

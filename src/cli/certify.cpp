@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "common.hpp"
+#include "dyra/bounds.hpp"
 #include "dyra/bracket.hpp"
 #include "dyra/refine.hpp"
 #include "dyra/version.hpp"
@@ -141,6 +142,8 @@ int run_bracket(const CommonOptions& common, const GammaOptions& gamma) {
   else
     fmt::print("    limit           {:.6g} (1/gamma_lower): Theorem 3 can never certify more than this\n",
                b.q_bound_limit);
+  if (config.model_type == ModelType::kManipulator && config.bounds.alpha_M() >= 1.0)
+    fmt::print("  note          {}\n", mass_bound_note(config.bounds.alpha_M()));
   if (b.sampling_underestimates)
     fmt::print("  note          the probabilistic bound exceeds the limit: sampling underestimated gamma_S\n");
   fmt::print("  time          refine {:.3f} s, certify {:.3f} s\n", r.seconds, c.seconds);

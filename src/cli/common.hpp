@@ -14,6 +14,7 @@
 
 #include "dyra/io/config.hpp"
 #include "dyra/io/delta_file.hpp"
+#include "dyra/io/robot_file.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/version.hpp"
 
@@ -172,11 +173,24 @@ int run_certify(const CommonOptions& common);
 // fraction with its Clopper-Pearson interval, together.
 int run_bracket(const CommonOptions& common, const GammaOptions& gamma);
 
+// --root, --tip, --freeze: the chain of a URDF --model.
+struct ChainCliOptions {
+  std::string root, tip, freeze;
+  UrdfChain chain() const {
+    UrdfChain c;
+    c.root = root;
+    c.tip = tip;
+    if (!freeze.empty()) c.freeze = parse_freeze_list(freeze, "--freeze");
+    return c;
+  }
+};
+
 struct BoundsCliOptions {
   std::string model, estimate, emit_config, name, plot;
+  ChainCliOptions chain;
   std::optional<double> v_max;
   std::string trajectory;
-  std::string structure = "revolute", psi_method = "tightest", psi_joints, psi_velocities;
+  std::string structure = "revolute", psi_method = "tightest-minv", psi_joints, psi_velocities;
   int points = 1 << 14, starts = 8;
   double kp = 1000.0;
   std::optional<double> kd;
@@ -206,6 +220,7 @@ int run_controller(const CommonOptions& common, const GammaOptions& gamma, const
 
 struct SimulateCliOptions {
   std::string model, estimate, trajectory, q, out, plot, q0;
+  ChainCliOptions chain;
   std::optional<double> payload, duration;
   double ts = 0.005, speed_limit = 50.0, rtol = 1e-6, atol = 1e-8, coulomb_smoothing = 1e-3;
   bool continuous = false, no_joint_limits = false, force = false;

@@ -67,6 +67,13 @@ int main(int argc, char** argv) {
     if (with_config) sub->add_option("--config", common.config, "TOML config file")->required();
     sub->add_option("--set", common.overrides, "override a config key: TABLE.KEY=VALUE (repeatable)");
   };
+  auto add_chain = [](CLI::App* sub, ChainCliOptions& chain) {
+    sub->add_option("--root", chain.root, "URDF model: the chain's first link (default: the URDF's root)");
+    sub->add_option("--tip", chain.tip,
+                    "URDF model: the chain's last link (default: the end of the only moving chain)");
+    sub->add_option("--freeze", chain.freeze,
+                    "URDF model: joints off the chain at these values, joint=value,... (rad or m; default 0)");
+  };
   auto add_sampling = [&](CLI::App* sub) {
     sub->add_option("--samples", gamma_options.samples, "explicit sample count (overrides p, delta)")
         ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 40));
@@ -155,16 +162,20 @@ int main(int argc, char** argv) {
   CLI::App* bounds = app.add_subcommand(
       "bounds", "robot model + the controller's estimate -> alpha_M, alpha_Psi (Assumption 1, (A1), (B3))");
   BoundsCliOptions bounds_cli;
-  bounds->add_option("--model", bounds_cli.model, "robot model: DH table in TOML or URDF")->required();
+  bounds->add_option("--model", bounds_cli.model, "robot model: DH table in TOML, URDF, or a URDF overlay (TOML)")
+      ->required();
+  add_chain(bounds, bounds_cli.chain);
   bounds
       ->add_option("--estimate", bounds_cli.estimate,
                    "PFL | SID[:diag=..] | DS[:diag=..] | GC | NID | [AID:]FILE | payload:nominal=..,min=..,max=..")
       ->required();
-  bounds->add_option("--vmax", bounds_cli.v_max, "joint speed bound ||q'|| <= v_max in rad/s (default 10)");
+  bounds->add_option("--vmax", bounds_cli.v_max,
+                     "joint speed bound ||q'|| <= v_max in rad/s (default: the norm of the model's joint velocity "
+                     "limits when every joint has one, else 10)");
   bounds->add_option("--trajectory", bounds_cli.trajectory,
                      "bounds along a sinusoidal task trajectory (TOML [trajectory]) instead of the workspace");
   bounds->add_option("--psi-method", bounds_cli.psi_method,
-                     "alpha0, alpha1 for alpha_Psi: tightest (default), tightest-minv, A1, table-c1");
+                     "alpha0, alpha1 for alpha_Psi: tightest-minv (default; never looser), tightest, A1, table-c1");
   bounds->add_option("--structure", bounds_cli.structure, "revolute (||x|| = ||q'||, default) or general");
   bounds->add_option("--psi-joints", bounds_cli.psi_joints, "joints where w_Psi enters, e.g. 1,2,3 (default all)");
   bounds->add_option("--psi-velocities", bounds_cli.psi_velocities, "joints whose q' is in x (default all)");
@@ -194,7 +205,9 @@ int main(int argc, char** argv) {
       "simulate", "nonlinear closed loop: the robot model under its inner loop and K(Q) (K0 without --q)");
   SimulateCliOptions simulate_cli;
   add_common(simulate, true);
-  simulate->add_option("--model", simulate_cli.model, "the true robot: DH table in TOML or URDF")->required();
+  simulate->add_option("--model", simulate_cli.model, "the true robot: DH table in TOML, URDF, or a URDF overlay")
+      ->required();
+  add_chain(simulate, simulate_cli.chain);
   simulate
       ->add_option("--estimate", simulate_cli.estimate,
                    "the inner loop: PFL | SID[:diag=..] | DS[:diag=..] | GC | NID | [AID:]FILE | payload:...")

@@ -71,6 +71,7 @@ int run_simulate(const CommonOptions& common, const SimulateCliOptions& cli) {
 
   ScenarioSpec spec;
   spec.model = cli.model;
+  spec.chain = cli.chain.chain();
   spec.estimate = cli.estimate;
   spec.trajectory = cli.trajectory;
   spec.payload = cli.payload;

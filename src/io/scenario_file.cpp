@@ -12,7 +12,7 @@ namespace dyra {
 LoadedScenario load_scenario(const Config& config, const ScenarioSpec& spec) {
   config.require_manipulator("a robot simulation");
   LoadedScenario out;
-  out.robot = load_robot_file(spec.model);
+  out.robot = load_robot_file(spec.model, spec.chain);
   const RobotFile& robot = out.robot;
   const int n = robot.robot.dof();
   if (config.plant.dof != n)

@@ -18,7 +18,6 @@
 
 namespace dyra {
 
-
 enum class ControllerType { kPd, kPdFiltered, kStateSpace };
 const char* to_string(ControllerType type);
 bool from_string(std::string_view text, ControllerType* type);  // false for an unknown name

@@ -12,6 +12,7 @@
 //             at the motor (scaled by G^2 and |G|)
 //   [payload] mass, offset = [x, y, z] in the last link frame (optional)
 
+#include <map>
 #include <string>
 
 #include "dyra/bounds.hpp"
@@ -29,13 +30,28 @@ struct RobotFile {
   std::string hash;  // FNV-1a of the file's bytes, recorded in outputs
 };
 
-// By extension: .urdf (or .xml) is read as URDF, anything else as TOML.
-RobotFile load_robot_file(const std::string& path);
+// Which chain of a URDF's tree is the arm, and where the joints off it stand. The chain runs from
+// `root` (default: the URDF's root) to `tip` (default: the end of the only moving chain; with several
+// the error lists them). Joints off the chain are frozen at `freeze` (default 0) and their links are
+// merged into the chain link they hang from, as fixed links are. Gravity is -9.81 along the root
+// frame's z; the last link's frame (the payload offset's) is the last moving joint's.
+struct UrdfChain {
+  std::string root, tip;
+  std::map<std::string, double> freeze;  // joint name -> value (rad or m)
+  bool empty() const { return root.empty() && tip.empty() && freeze.empty(); }
+};
+
+// By extension: .urdf (or .xml) is read as URDF, anything else as TOML (a DH model, or an overlay
+// on a URDF when it has a [urdf] table). `chain` applies to a URDF given directly.
+RobotFile load_robot_file(const std::string& path, const UrdfChain& chain = {});
 RobotFile load_robot_toml(const std::string& path);
-RobotFile load_robot_urdf(const std::string& path);
+RobotFile load_robot_urdf(const std::string& path, const UrdfChain& chain = {});
 // The same from text already in memory; `origin` names it in messages and in RobotFile::path.
 RobotFile parse_robot_toml(const std::string& text, const std::string& origin);
-RobotFile parse_robot_urdf(const std::string& text, const std::string& origin);
+RobotFile parse_robot_urdf(const std::string& text, const std::string& origin, const UrdfChain& chain = {});
+
+// "joint=value,joint=value" (the --freeze flag) as a UrdfChain::freeze map; `option` names the flag.
+std::map<std::string, double> parse_freeze_list(const std::string& text, const std::string& option);
 
 // A task trajectory for `dyra bounds --trajectory`:
 //   [trajectory] q0 = [..] (rad) or q0_deg, amplitude = [..] (rad) or amplitude_deg,

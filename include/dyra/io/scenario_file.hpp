@@ -13,6 +13,7 @@ namespace dyra {
 
 struct ScenarioSpec {
   std::string model, estimate, trajectory;  // files, and the --estimate text
+  UrdfChain chain;                          // of a URDF model
   std::optional<double> payload;            // unset: a payload estimate's nominal, else the file's payload
   std::optional<Vector> q0;                 // unset: the trajectory's start
   double coulomb_smoothing = 1e-3;
