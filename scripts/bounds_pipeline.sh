@@ -42,6 +42,12 @@ run_case p560_all_joints 10000 --model models/p560.toml --estimate payload:min=0
   --psi-method tightest
 run_case p560_all_joints_minv 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 --kp 900 --kd 60 \
   --psi-method tightest-minv
+# The gallery: a UR5 and a Panda from their published descriptions (models/*.urdf) with the overlays
+# that add the armature URDF cannot carry; payloads as a user would give them, the default psi method.
+run_case ur5_payload 10000 --model models/ur5_overlay.toml --estimate payload:min=0,max=0.5,offset=0.05 \
+  --kp 900 --kd 60
+run_case panda_payload 10000 --model models/panda_overlay.toml --estimate payload:min=0,max=1,offset=0.21 \
+  --kp 900 --kd 60
 # Along the section 5.2 task trajectory only (as the paper's step 2 obtains its numbers).
 run_case p560_trajectory 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 \
   --psi-joints 1,2,3 --psi-velocities 1,2,3 --kp 900 --kd 60 --trajectory models/p560_trajectory.toml \

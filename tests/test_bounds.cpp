@@ -8,6 +8,7 @@
 #include <set>
 
 #include "dyra/bounds.hpp"
+#include "dyra/io/estimate_spec.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "test_helpers.hpp"
 
@@ -249,6 +250,17 @@ TEST(Bounds, TightestAffineBoundHoldsOnRandomStates) {
     }
     EXPECT_LE(worst, 1e-9 * (s.tightest.alpha0 + s.tightest.alpha1 * options.v_max));
   }
+}
+
+// A payload range for a model without [payload] and no nominal: the controller assumes its middle
+// (not the P560's 1 kg, which may lie outside it); the model's [payload] and nominal= take precedence.
+TEST(Bounds, APayloadRangeWithoutANominalIsCentred) {
+  const RobotFile elbow = load_robot_file(std::string(DYRA_SOURCE_DIR) + "/models/elbow.toml");
+  ASSERT_FALSE(elbow.has_payload);
+  EXPECT_EQ(parse_estimate("payload:min=0,max=0.5", elbow).payload->nominal, 0.25);
+  EXPECT_EQ(parse_estimate("payload:min=0,max=0.5,nominal=0.4", elbow).payload->nominal, 0.4);
+  const RobotFile p560 = load_robot_file(std::string(DYRA_SOURCE_DIR) + "/models/p560.toml");
+  EXPECT_EQ(parse_estimate("payload:min=0,max=0.5", p560).payload->nominal, p560.payload_mass);
 }
 
 TEST(Bounds, BadEstimatesAndOptionsAreRejected) {

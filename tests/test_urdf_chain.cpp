@@ -204,6 +204,22 @@ TEST(UrdfOverlay, P560AsUrdfPlusOverlayEqualsItsDhModel) {
   expect_same_dynamics(p560.robot, urdf.robot, 1e-12);
 }
 
+// The gallery: the Panda's hand and closed fingers ride on link 7; every joint carries its armature
+// and its URDF velocity limit.
+TEST(UrdfOverlay, TheGalleryModelsLoadWithTheirChainsAndArmature) {
+  const RobotFile panda = load_robot_file(model_path("panda_overlay.toml"));
+  ASSERT_EQ(panda.robot.dof(), 7);
+  EXPECT_DOUBLE_EQ(panda.robot.links[6].inertial.mass, 0.735522 + 0.73 + 2 * 0.015);
+  EXPECT_EQ(panda.robot.links[6].velocity_limit, 2.61);
+  const RobotFile ur5 = load_robot_file(model_path("ur5_overlay.toml"));
+  ASSERT_EQ(ur5.robot.dof(), 6);
+  for (const LinkDescription& l : ur5.robot.links) {
+    EXPECT_EQ(l.rotor_inertia, 0.1) << l.joint;
+    EXPECT_DOUBLE_EQ(l.velocity_limit, M_PI) << l.joint;
+  }
+  EXPECT_EQ(ur5.robot.links[0].inertial.mass, 3.7);  // the base's 4 kg stays on the ground
+}
+
 TEST(UrdfOverlay, BadOverlaysSayWhat) {
   const RobotDescription dh = elbow();
   write_temp("elbow_b.urdf", testing::urdf_of(dh));

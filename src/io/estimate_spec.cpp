@@ -35,6 +35,7 @@ Estimate parse_estimate(const std::string& spec, const RobotFile& robot) {
   const std::string rest = colon == std::string::npos ? std::string() : spec.substr(colon + 1);
   if (head == "payload") {
     PayloadRange range;
+    bool nominal_given = robot.has_payload;
     if (robot.has_payload) {
       range.nominal = robot.payload_mass;
       range.offset = robot.payload_offset;
@@ -46,7 +47,7 @@ Estimate parse_estimate(const std::string& spec, const RobotFile& robot) {
         throw ConfigError(fmt::format("--estimate '{}': '{}': expected KEY=VALUE", spec, item));
       const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
       if (key == "nominal")
-        range.nominal = spec_number(spec, key, value);
+        range.nominal = spec_number(spec, key, value), nominal_given = true;
       else if (key == "min")
         range.min = spec_number(spec, key, value);
       else if (key == "max")
@@ -57,6 +58,8 @@ Estimate parse_estimate(const std::string& spec, const RobotFile& robot) {
         throw ConfigError(
             fmt::format("--estimate '{}': unknown key '{}'; expected nominal, min, max or offset", spec, key));
     }
+    // Without a nominal (here or in the model's [payload]) the controller assumes the middle of the range.
+    if (!nominal_given) range.nominal = 0.5 * (range.min + range.max);
     e.loop = InnerLoop::kAID;
     e.payload = range;
   } else if (head == "AID" && !rest.empty()) {

@@ -1,6 +1,7 @@
 #pragma once
-// Robot model files: a DH table with link inertial parameters in TOML, or a URDF.
-// Every error is a ConfigError naming the file, the link and what was expected.
+// Robot model files: a DH table with link inertial parameters in TOML, a URDF, or a TOML overlay
+// that names a URDF and adds what URDF cannot carry.
+// Every error is a ConfigError naming the file, the link or joint, and what was expected.
 //
 // TOML (see models/*.toml for complete examples):
 //   [robot]   name, source, convention = "dh" | "mdh", gravity = [gx, gy, gz]
@@ -9,8 +10,15 @@
 //             inertia = [Ixx, Iyy, Izz, Ixy, Iyz, Ixz] (about the centre of mass, link frame),
 //             rotor_inertia or motor_inertia with gear_ratio (reflected G^2 Jm),
 //             viscous / coulomb = [q' > 0, q' < 0] at the joint, or motor_viscous / motor_coulomb
-//             at the motor (scaled by G^2 and |G|)
+//             at the motor (scaled by G^2 and |G|), velocity_limit (rad/s or m/s)
 //   [payload] mass, offset = [x, y, z] in the last link frame (optional)
+//
+// Overlay (models/ur5_overlay.toml, models/panda_overlay.toml):
+//   [urdf]    file (relative to the overlay), name, source, root, tip, freeze = { joint = value }
+//   [[joint]] name (a joint of the chain), armature (G^2 Jm at the joint) or motor_inertia with
+//             gear_ratio, viscous, coulomb, motor_viscous, motor_coulomb, velocity_limit: each key
+//             given replaces the URDF's value
+//   [payload] as above
 
 #include <map>
 #include <string>
