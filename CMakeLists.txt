@@ -70,7 +70,7 @@ find_package(fmt REQUIRED)
 find_package(TBB REQUIRED)
 find_package(Random123 REQUIRED)
 # Robot models: Orocos KDL for the rigid-body dynamics, urdfdom to read URDF. kdl_parser is not
-# used: its Debian package pulls in ROS (98 packages); the URDF-to-chain step is in robot_file.cpp.
+# used: its Debian package pulls in ROS (98 packages); the URDF-to-chain step is in urdf_file.cpp.
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
 
@@ -99,7 +99,7 @@ set(DYRA_SEARCH_SOURCES src/refine.cpp src/margin.cpp src/certify.cpp src/bracke
 set(DYRA_ROBOT_SOURCES src/robot.cpp src/bounds.cpp src/bounds/global_search.cpp src/bounds/affine_majorant.cpp src/inner_loop.cpp src/robot_plant.cpp
   src/robot_simulation.cpp src/q_study.cpp)
 set(DYRA_IO_SOURCES
-  src/io/config.cpp src/io/robot_file.cpp src/io/delta_file.cpp src/io/csv.cpp src/io/sweep_csv.cpp
+  src/io/config.cpp src/io/robot_file.cpp src/io/urdf_file.cpp src/io/delta_file.cpp src/io/csv.cpp src/io/sweep_csv.cpp
   src/io/plot.cpp src/io/input_file.cpp src/io/toml_reader.cpp src/io/q_file.cpp src/io/estimate_spec.cpp
   src/io/study_file.cpp src/io/q_study_csv.cpp src/io/sweep_file.cpp src/io/config_margin.cpp
   src/io/scenario_file.cpp)
