@@ -311,10 +311,13 @@ py::dict margin(const Config& base, const std::string& axis, std::optional<doubl
 py::dict simulate_scenario(const Config& config, const std::string& model_file, const std::string& estimate,
                            const std::string& trajectory, const std::string& q_file, std::optional<double> payload,
                            std::optional<Vector> q0, double ts, std::optional<double> duration, bool continuous,
-                           double rtol, double atol, double speed_limit, bool joint_limits, double coulomb_smoothing) {
+                           double rtol, double atol, double speed_limit, bool joint_limits, double coulomb_smoothing,
+                           const std::string& root, const std::string& tip,
+                           const std::map<std::string, double>& freeze) {
   const DualYoulaModel model = config.make_model();
   ScenarioSpec spec;
   spec.model = model_file;
+  spec.chain = UrdfChain{root, tip, freeze};
   spec.estimate = estimate;
   spec.trajectory = trajectory;
   spec.payload = payload;
@@ -511,7 +514,8 @@ PYBIND11_MODULE(dyra, m) {
         py::kw_only(), py::arg("q") = "", py::arg("payload") = py::none(), py::arg("q0") = py::none(),
         py::arg("ts") = 0.005, py::arg("duration") = py::none(), py::arg("continuous") = false, py::arg("rtol") = 1e-6,
         py::arg("atol") = 1e-8, py::arg("speed_limit") = 50.0, py::arg("joint_limits") = true,
-        py::arg("coulomb_smoothing") = 1e-3,
+        py::arg("coulomb_smoothing") = 1e-3, py::arg("root") = "", py::arg("tip") = "",
+        py::arg("freeze") = std::map<std::string, double>{},
         "The true robot under its inner loop and K(Q) (K0 without a Q file), as dyra simulate");
 
   m.def(

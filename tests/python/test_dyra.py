@@ -93,6 +93,19 @@ class MatchesTheCli(unittest.TestCase):
         with self.assertRaisesRegex(dyra.ConfigError, "psi_method 'loose': expected"):
             dyra.bounds(model, estimate, psi_method="loose")
 
+    def test_bounds_of_a_urdf_chain(self):
+        urdf = os.path.join(SOURCE, "models", "panda.urdf")
+        overlay = os.path.join(SOURCE, "models", "panda_overlay.toml")
+        with self.assertRaisesRegex(dyra.ConfigError, "2 moving chains, ending at 'panda_leftfinger'"):
+            dyra.bounds(urdf, "PFL")
+        ours = dyra.bounds(urdf, "SID", tip="panda_hand", freeze={"panda_finger_joint1": 0.01}, points=256, starts=1)
+        theirs = cli_json("bounds", "--model", urdf, "--estimate", "SID", "--tip", "panda_hand", "--freeze",
+                          "panda_finger_joint1=0.01", "--points", "256", "--starts", "1")
+        self.compare(ours, theirs, ["alpha_M", "alpha_Psi", "M_u", "v_max", "psi_method"])
+        self.assertEqual(ours["psi_method"], "tightest-minv")
+        self.assertEqual(ours["v_max"], theirs["v_max"])  # both from the URDF's velocity limits
+        self.assertGreater(ours["alpha_M"]["value"], dyra.bounds(overlay, "SID", points=256, starts=1)["alpha_M"]["value"])
+
     def test_margin(self):
         config = dyra.load_config(config_path("lft_spring"))
         ours = dyra.margin(config, "uncertainty.scale")
