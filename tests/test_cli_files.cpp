@@ -94,6 +94,19 @@ TEST(CliFiles, InputsThatAreNotRegularFilesAreRefusedAtOnce) {
   }
 }
 
+// A /proc file is "regular" but may wait for data forever (/proc/kmsg) or report size 0 whatever
+// it holds: the read is non-blocking and capped, so either way it is an error, never a hang.
+TEST(CliFiles, ProcFilesThatNeverEndAreRefusedNotWaitedOn) {
+  if (!std::filesystem::exists("/proc/kmsg")) GTEST_SKIP() << "no /proc/kmsg here";
+  for (const std::string& args :
+       {std::string("bounds --model /proc/kmsg --estimate PFL"), std::string("gamma --config /proc/kmsg"),
+        "bounds --model " + write("kmsg_overlay.toml", "[urdf]\nfile = \"/proc/kmsg\"\n") + " --estimate PFL"}) {
+    const CliRun r = run("--version >/dev/null; timeout 20 " + std::string(DYRA_CLI) + " " + args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("/proc/kmsg"), std::string::npos) << args << "\n" << r.err;
+  }
+}
+
 TEST(CliFiles, AReportThatCannotBeWrittenIsAFailure) {
   if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
   const std::string command =

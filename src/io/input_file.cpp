@@ -1,11 +1,14 @@
 #include "dyra/io/input_file.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <system_error>
 
 #include "dyra/io/input_error.hpp"
@@ -21,14 +24,40 @@ std::string read_input_file(const std::string& path, const std::string& what) {
   if (!fs::is_regular_file(status))
     throw ConfigError(
         fmt::format("{}: the {} is not a regular file (a directory, FIFO or device); expected a file", path, what));
-  const std::uintmax_t size = fs::file_size(path, ec);
-  if (ec || size > kMaxInputBytes)
-    throw ConfigError(fmt::format("{}: the {} has {} bytes; expected at most {}", path, what, size, kMaxInputBytes));
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(fmt::format("{}: cannot open the {}", path, what));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  // Non-blocking, and the type checked again on the open descriptor: a /proc file that waits for
+  // data (/proc/kmsg) or a path swapped for a FIFO after the check must not hang the read.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw ConfigError(fmt::format("{}: cannot open the {}: {}", path, what, std::strerror(errno)));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode))
+    throw ConfigError(
+        fmt::format("{}: the {} is not a regular file (a directory, FIFO or device); expected a file", path, what));
+  if (static_cast<std::uintmax_t>(st.st_size) > kMaxInputBytes)
+    throw ConfigError(
+        fmt::format("{}: the {} has {} bytes; expected at most {}", path, what, st.st_size, kMaxInputBytes));
+  // Read to the end, never past the limit (a /proc file reports size 0 whatever it holds).
+  std::string text;
+  char buffer[1 << 16];
+  while (true) {
+    const ssize_t got = ::read(fd, buffer, sizeof buffer);
+    if (got == 0) break;
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      if (errno == EAGAIN || errno == EWOULDBLOCK)
+        throw ConfigError(fmt::format(
+            "{}: the {} has no end to read (it waits for more data, as /proc/kmsg does); expected a file", path, what));
+      throw ConfigError(fmt::format("{}: cannot read the {}: {}", path, what, std::strerror(errno)));
+    }
+    if (text.size() + static_cast<std::size_t>(got) > kMaxInputBytes)
+      throw ConfigError(
+          fmt::format("{}: the {} has more than {} bytes; expected at most that", path, what, kMaxInputBytes));
+    text.append(buffer, static_cast<std::size_t>(got));
+  }
+  return text;
 }
 
 std::string read_text_file(const std::string& path, const std::string& what) {
