@@ -94,15 +94,16 @@ set(DYRA_CORE_SOURCES
   src/state_space.cpp src/enum_names.cpp src/uncertainty.cpp src/plant.cpp src/controller.cpp src/dual_youla.cpp
   src/hamiltonian.cpp src/hinf.cpp src/sampling.cpp src/sample.cpp src/montecarlo.cpp src/discrete.cpp
   src/youla_controller.cpp src/integrator.cpp src/simulation.cpp src/trajectory.cpp src/random_system.cpp src/sobol.cpp
+  src/q_parameterization.cpp
   ${DYRA_VERSION_CPP})
 set(DYRA_SEARCH_SOURCES src/refine.cpp src/margin.cpp src/certify.cpp src/bracket.cpp src/sweep.cpp)
 set(DYRA_ROBOT_SOURCES src/robot.cpp src/bounds.cpp src/bounds/global_search.cpp src/bounds/affine_majorant.cpp src/inner_loop.cpp src/robot_plant.cpp
-  src/robot_simulation.cpp src/q_study.cpp)
+  src/robot_simulation.cpp src/q_study.cpp src/q_design.cpp)
 set(DYRA_IO_SOURCES
   src/io/config.cpp src/io/robot_file.cpp src/io/urdf_file.cpp src/io/delta_file.cpp src/io/csv.cpp src/io/sweep_csv.cpp
   src/io/plot.cpp src/io/input_file.cpp src/io/toml_reader.cpp src/io/q_file.cpp src/io/estimate_spec.cpp
   src/io/study_file.cpp src/io/q_study_csv.cpp src/io/sweep_file.cpp src/io/config_margin.cpp
-  src/io/scenario_file.cpp)
+  src/io/scenario_file.cpp src/io/design_file.cpp)
 set(DYRA_MPI_SOURCES src/distributed.cpp)
 
 foreach(module ${DYRA_MODULES})
@@ -146,7 +147,7 @@ target_link_libraries(dyra INTERFACE dyra_core dyra_search dyra_robot dyra_io dy
 
 add_executable(dyra_cli src/cli/main.cpp src/cli/gamma.cpp src/cli/table.cpp src/cli/sweep.cpp src/cli/plot.cpp
                src/cli/refine.cpp src/cli/margin.cpp src/cli/certify.cpp src/cli/bounds.cpp
-               src/cli/controller.cpp src/cli/simulate.cpp src/cli/qstudy.cpp)
+               src/cli/controller.cpp src/cli/simulate.cpp src/cli/qstudy.cpp src/cli/design.cpp)
 set_target_properties(dyra_cli PROPERTIES OUTPUT_NAME dyra)
 target_link_libraries(dyra_cli PRIVATE dyra CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_options(dyra_cli PRIVATE -Wall -Wextra)

@@ -12,9 +12,11 @@
 #include "dyra/hinf.hpp"
 #include "dyra/integrator.hpp"
 #include "dyra/io/config.hpp"
+#include "dyra/margin.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/plant.hpp"
-#include "dyra/margin.hpp"
+#include "dyra/q_design.hpp"
+#include "dyra/q_parameterization.hpp"
 #include "dyra/refine.hpp"
 #include "dyra/robot.hpp"
 #include "dyra/simulation.hpp"
@@ -60,6 +62,10 @@ std::string list_in(const Named<E> (&table)[N]) {
 constexpr Named<InnerLoop> kInnerLoop[] = {{InnerLoop::kPFL, "PFL"}, {InnerLoop::kAID, "AID"},
                                            {InnerLoop::kSID, "SID"}, {InnerLoop::kDS, "DS"},
                                            {InnerLoop::kGC, "GC"},   {InnerLoop::kNID, "NID"}};
+constexpr Named<QStructure> kQStructure[] = {{QStructure::kDecentralized, "decentralized"},
+                                             {QStructure::kFull, "full"}};
+constexpr Named<DesignMethod> kDesignMethod[] = {{DesignMethod::kMultistart, "multistart"},
+                                                 {DesignMethod::kGlobal, "global"}};
 constexpr Named<PsiMethod> kPsiMethod[] = {{PsiMethod::kTightest, "tightest"},
                                            {PsiMethod::kTightestMinv, "tightest-minv"},
                                            {PsiMethod::kA1, "A1"},
@@ -111,6 +117,8 @@ constexpr Named<ControllerType> kControllerType[] = {{ControllerType::kPd, "pd"}
 
 }  // namespace
 
+const char* to_string(QStructure v) { return name_in(kQStructure, v); }
+const char* to_string(DesignMethod v) { return name_in(kDesignMethod, v); }
 const char* to_string(InnerLoop v) { return name_in(kInnerLoop, v); }
 const char* to_string(PsiMethod v) { return name_in(kPsiMethod, v); }
 const char* to_string(CertifyStatus v) { return name_in(kCertifyStatus, v); }
@@ -129,6 +137,8 @@ const char* to_string(ParameterKey v) { return name_in(kParameterKey, v); }
 const char* to_string(ControllerType v) { return name_in(kControllerType, v); }
 const char* to_string(ModelType v) { return name_in(kModelType, v); }
 
+bool from_string(std::string_view text, QStructure* v) { return parse_in(kQStructure, text, v); }
+bool from_string(std::string_view text, DesignMethod* v) { return parse_in(kDesignMethod, text, v); }
 bool from_string(std::string_view text, InnerLoop* v) { return parse_in(kInnerLoop, text, v); }
 bool from_string(std::string_view text, PsiMethod* v) { return parse_in(kPsiMethod, text, v); }
 bool from_string(std::string_view text, MonteCarloMethod* v) { return parse_in(kMonteCarloMethod, text, v); }
@@ -138,6 +148,8 @@ bool from_string(std::string_view text, ParameterKey* v) { return parse_in(kPara
 bool from_string(std::string_view text, ControllerType* v) { return parse_in(kControllerType, text, v); }
 bool from_string(std::string_view text, ModelType* v) { return parse_in(kModelType, text, v); }
 
+std::string name_list(QStructure) { return list_in(kQStructure); }
+std::string name_list(DesignMethod) { return list_in(kDesignMethod); }
 std::string name_list(InnerLoop) { return list_in(kInnerLoop); }
 std::string name_list(PsiMethod) { return list_in(kPsiMethod); }
 std::string name_list(MonteCarloMethod) { return list_in(kMonteCarloMethod); }

@@ -33,6 +33,7 @@ set(DYRA_TESTS
   test_youla_controller
   test_simulation
   test_q_study
+  test_q_design
   test_bounds
   test_allocation
   test_config

@@ -222,3 +222,63 @@ TEST(CliQStudy, BadStudyConfigsExitWithTwo) {
 }
 
 }  // namespace
+
+namespace {
+
+std::string design_config(const std::string& name, const std::string& extra,
+                          const std::string& test_payloads = "[1.0]") {
+  return write(name, "[design]\nname = \"test\"\nconfig = \"" + source_path("configs/p560.toml") +
+                         "\"\ngamma = 0.1137\norder = 0\nbudget = 8\nstarts = 2\n"
+                         "train_payloads = [0.6, 1.4]\ntest_payloads = " +
+                         test_payloads + "\n" + extra + "[scenario]\nmodel = \"" + source_path("models/p560.toml") +
+                         "\"\nestimate = \"payload:min=0.5,max=1.5\"\ntrajectory = \"" +
+                         source_path("models/p560_trajectory.toml") + "\"\nduration = 0.5\n");
+}
+
+// dyra design writes a Q file that dyra simulate reruns to the design's own held-out error.
+TEST(CliDesign, TheDesignedQRerunsToItsHeldOutErrorAndTheThreadCountDoesNotMatter) {
+  const std::string cfg = design_config("design.toml", "");
+  const auto dir = scratch_dir();
+  const std::string q1 = (dir / "design_q1.toml").string(), csv = (dir / "design.csv").string();
+  for (const auto& p : {q1, csv}) std::filesystem::remove(p);
+  const CliRun a = run("design --config " + cfg + " --threads 1 --quiet --json --out-q " + q1 + " --out " + csv);
+  ASSERT_EQ(a.status, 0) << a.err;
+  const CliRun b = run("design --config " + cfg + " --threads 2 --quiet --json");
+  ASSERT_EQ(b.status, 0) << b.err;
+  const auto ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out);
+  const auto& d = ja["designs"][0];
+  EXPECT_EQ(d["test_error_design"], jb["designs"][0]["test_error_design"]);
+  EXPECT_EQ(d["evaluations"], 8);
+  EXPECT_EQ(ja["gamma_source"], "given");
+  EXPECT_NE(d["certificate"].get<std::string>().find("not a certified upper bound"), std::string::npos);
+  EXPECT_LE(d["loop_norm"].get<double>(), 0.95 * (1 + 1e-9));
+  EXPECT_NE(read_text(csv).find("rho,q_norm_limit,q_norm,loop_norm,certified"), std::string::npos);
+  const CliRun sim =
+      run("simulate --config " + source_path("configs/p560.toml") + " --model " + source_path("models/p560.toml") +
+          " --estimate payload:min=0.5,max=1.5 --trajectory " + source_path("models/p560_trajectory.toml") +
+          " --duration 0.5 --payload 1.0 --q " + q1 + " --json");
+  ASSERT_EQ(sim.status, 0) << sim.err;
+  const double rerun = nlohmann::json::parse(sim.out)["error_l2"].get<double>();
+  EXPECT_NEAR(rerun, d["test_error_design"].get<double>(), 1e-12 * rerun);
+}
+
+TEST(CliDesign, BadDesignsAreNamedAndWriteNothing) {
+  const auto dir = scratch_dir();
+  const std::string q = (dir / "bad_q.toml").string();
+  std::filesystem::remove(q);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {design_config("d_rho.toml", "rho = 1.2\n"), "expected < 1 (a certified K(Q))"},
+      {design_config("d_struct.toml", "structure = \"banded\"\n"), "design.structure"},
+      {design_config("d_held.toml", "", "[0.6]"), "held-out payloads must be new"},
+      {design_config("d_range.toml", "poles = [10.0, 1.0]\n"), "design.poles"},
+      {design_config("d_key.toml", "budjet = 3\n"), "budjet"},
+  };
+  for (const auto& [cfg, message] : cases) {
+    const CliRun r = run("design --config " + cfg + " --quiet --out-q " + q);
+    EXPECT_EQ(r.status, 2) << cfg << "\n" << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << cfg << "\n" << r.err;
+    EXPECT_FALSE(std::filesystem::exists(q)) << cfg;
+  }
+}
+
+}  // namespace

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "dyra/io/config.hpp"
+#include "dyra/io/design_file.hpp"
 #include "dyra/io/study_file.hpp"
 #include "test_helpers.hpp"
 
@@ -45,6 +46,13 @@ TEST(Config, ShippedConfigsLoadAndBuild) {
   int count = 0;
   for (const auto& entry : std::filesystem::directory_iterator(std::string(DYRA_SOURCE_DIR) + "/configs")) {
     if (entry.path().extension() != ".toml") continue;
+    if (entry.path().filename().string().rfind("design", 0) == 0) {
+      // A dyra design config: it parses, and its run config builds.
+      const DesignFile design = load_design_file(entry.path().string());
+      EXPECT_NO_THROW(load_config(std::string(DYRA_SOURCE_DIR) + "/" + design.config_path).make_model())
+          << entry.path();
+      continue;
+    }
     if (entry.path().filename().string().rfind("fig9", 0) == 0) {
       // A dyra qstudy config: it parses, and its run config builds.
       const StudyFile study = load_study_file(entry.path().string());

@@ -227,11 +227,26 @@ struct SimulateCliOptions {
 };
 int run_simulate(const CommonOptions& common, const SimulateCliOptions& options);
 
+// The gamma of a study or design config: "upper" (dyra certify on `config`) or "hat" (Algorithm 1).
+// Throws ConfigError, naming `origin`, when there is none.
+double resolve_gamma(const std::string& source, const DualYoulaModel& model, const Config& config,
+                     const std::string& origin);
+
 struct StudyCliOptions {
   std::string config, out, plot, best_q;
   int threads = 0;
   bool force = false, quiet = false, progress = false, json = false, resume = false;
 };
 int run_study(const StudyCliOptions& options);
+
+struct DesignCliOptions {
+  std::string config, out_q, out, plot;
+  std::optional<int> order, budget;
+  std::optional<double> rho;
+  std::string method;
+  int threads = 0;
+  bool force = false, quiet = false, progress = false, json = false;
+};
+int run_design(const DesignCliOptions& options);
 
 }  // namespace dyra::cli

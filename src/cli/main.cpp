@@ -248,6 +248,25 @@ int main(int argc, char** argv) {
   qstudy->add_flag("--progress", study_cli.progress, "progress line even when stderr is not a terminal");
   qstudy->add_flag("--json", study_cli.json, "print the facts as one JSON object");
 
+  CLI::App* design = app.add_subcommand(
+      "design", "step 5: design Q inside the certified set for the nonlinear loop's tracking error (NLopt)");
+  DesignCliOptions design_cli;
+  design->add_option("--config", design_cli.config, "design TOML ([design], [scenario]; e.g. configs/design_p560.toml)")
+      ->required();
+  design->add_option("--out-q", design_cli.out_q, "write the designed Q (the certified one of least training error)");
+  design->add_option("--out", design_cli.out, "tidy CSV, one row per design and held-out payload");
+  design->add_option("--plot", design_cli.plot, "PNG: held-out improvement against the norm allowed (Pareto)");
+  design->add_option("--order", design_cli.order, "poles of Q per joint (decentralized) or in all (full)")
+      ->check(CLI::Range(0, 20));
+  design->add_option("--rho", design_cli.rho, "the loop norm allowed, ||Q||_inf gamma <= rho (one design)");
+  design->add_option("--budget", design_cli.budget, "objective evaluations")->check(CLI::Range(1, 10000000));
+  design->add_option("--method", design_cli.method, "multistart (BOBYQA) or global (CRS2, then BOBYQA)");
+  design->add_option("--threads", design_cli.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 4096));
+  design->add_flag("--force", design_cli.force, "replace existing output files");
+  design->add_flag("--quiet", design_cli.quiet, "no progress line");
+  design->add_flag("--progress", design_cli.progress, "progress line even when stderr is not a terminal");
+  design->add_flag("--json", design_cli.json, "print the designs as one JSON object");
+
   CLI::App* plot = app.add_subcommand("plot", "PNG of a sweep CSV (line plot for one axis, heatmap for two)");
   std::string plot_csv, plot_png, plot_title;
   plot->add_option("csv", plot_csv, "sweep CSV")->required();
@@ -314,6 +333,7 @@ int main(int argc, char** argv) {
     if (*controller) return delivered(run_controller(common, gamma_options, controller_cli));
     if (*simulate) return delivered(run_simulate(common, simulate_cli));
     if (*qstudy) return delivered(run_study(study_cli));
+    if (*design) return delivered(run_design(design_cli));
   } catch (const dyra::ConfigError& e) {
     // Under MPI a rank that just returned would wait in MPI_Finalize for ranks waiting for it.
     if (dyra::Cluster::distributed())

@@ -34,6 +34,21 @@ extern "C" void on_study_signal(int) { g_study_interrupted.store(true); }
 
 }  // namespace
 
+double resolve_gamma(const std::string& source, const DualYoulaModel& model, const Config& config,
+                     const std::string& origin) {
+  if (source == "upper") {
+    const CertifySummary c = certify_upper_bound(model, config.bounds);
+    if (c.status != CertifyStatus::kCertified)
+      throw ConfigError(fmt::format("{}: {} has no certified gamma_upper (K0 is not certified robustly stabilizing)",
+                                    origin, config.path));
+    return c.gamma_upper;
+  }
+  const MonteCarloSummary mc = run_monte_carlo(model, config.bounds, config.monte_carlo);
+  if (mc.status != MonteCarloStatus::kFinite)
+    throw ConfigError(fmt::format("{}: gamma_hat of {} is inf (a sample destabilizes)", origin, config.path));
+  return mc.gamma_hat;
+}
+
 int run_study(const StudyCliOptions& cli) {
   StudyFile study = load_study_file(cli.config);
   const std::vector<std::string> inputs = {cli.config, study.config_path, study.model, study.trajectory};
@@ -71,19 +86,7 @@ int run_study(const StudyCliOptions& cli) {
   if (!scenario.IsValid(&error)) throw ConfigError(fmt::format("{}: {}", cli.config, error));
   scenario.diagonal = resolve_diagonal(scenario.truth(), scenario.estimate);
 
-  // gamma: given, or dyra's certified upper bound, or Algorithm 1 on the study's config.
-  if (study.gamma_source == "upper") {
-    const CertifySummary c = certify_upper_bound(model, config.bounds);
-    if (c.status != CertifyStatus::kCertified)
-      throw ConfigError(fmt::format("{}: {} has no certified gamma_upper (K0 is not certified robustly stabilizing)",
-                                    cli.config, config.path));
-    study.gamma = c.gamma_upper;
-  } else if (study.gamma_source == "hat") {
-    const MonteCarloSummary mc = run_monte_carlo(model, config.bounds, config.monte_carlo);
-    if (mc.status != MonteCarloStatus::kFinite)
-      throw ConfigError(fmt::format("{}: gamma_hat of {} is inf (a sample destabilizes)", cli.config, config.path));
-    study.gamma = mc.gamma_hat;
-  }
+  if (study.gamma_source != "given") study.gamma = resolve_gamma(study.gamma_source, model, config, cli.config);
   study.options.gamma = study.gamma;
   study.options.threads = cli.threads;
   if (!study.options.IsValid(&error)) throw ConfigError(fmt::format("{}: {}", cli.config, error));

@@ -317,6 +317,60 @@ void plot_simulation(const SimulationPlot& data, const std::string& png) {
   run_gnuplot(script, dir, tmp_png, png);
 }
 
+void plot_design_pareto(const DesignParetoPlot& data, const std::string& png) {
+  if (data.points.empty()) throw ConfigError("plot: no designs to draw");
+  const auto dir = std::filesystem::temp_directory_path() / fmt::format("dyra_design_plot_{}", ::getpid());
+  std::filesystem::create_directories(dir);
+  const std::string certified_path = (dir / "certified.dat").string(), other_path = (dir / "other.dat").string();
+  const std::string all_path = (dir / "all.dat").string();
+  double x_min = std::numeric_limits<double>::infinity(), x_max = 0.0;
+  std::size_t certified = 0, other = 0;
+  {
+    std::ofstream c(certified_path), o(other_path), a(all_path);
+    for (const auto& p : data.points) {
+      (p.certified ? c : o) << fmt::format("{:.10g} {:.10g}\n", p.q_norm_limit, 100 * p.improvement);
+      a << fmt::format("{:.10g} {:.10g}\n", p.q_norm_limit, 100 * p.improvement);
+      ++(p.certified ? certified : other);
+      x_min = std::min(x_min, p.q_norm_limit);
+      x_max = std::max(x_max, p.q_norm_limit);
+    }
+  }
+  for (const auto& b : data.borders) x_min = std::min(x_min, 1 / b.gamma), x_max = std::max(x_max, 1 / b.gamma);
+  const std::string tmp_png = png + fmt::format(".tmp.{}.png", ::getpid());
+  std::string script = fmt::format(
+      "set terminal pngcairo size 1100,700 enhanced font 'Sans,11'\nset output {}\nset encoding utf8\n"
+      "set title {}\nset grid\nset logscale x\nset key top left box opaque\n"
+      "set xlabel 'norm allowed ||Q||_∞ ≤ ρ / γ'\nset ylabel 'held-out tracking error, improvement over K_0 (%)'\n"
+      "set xrange [{:.10g}:{:.10g}]\n",
+      quote(tmp_png), quote(escape_enhanced(data.title)), x_min / 2, x_max * 2);
+  const char* colours[] = {"#d7191c", "#2c7bb6", "#1a9641", "#7b3294"};
+  for (std::size_t i = 0; i < data.borders.size(); ++i) {
+    const double x = 1 / data.borders[i].gamma;
+    script += fmt::format(
+        "set arrow {} from {:.10g},graph 0 to {:.10g},graph 1 nohead dt 2 lw 2 lc rgb '{}'\n"
+        "set label {} {} at {:.10g},graph {:.3f} left offset 0.5,0 tc rgb '{}'\n",
+        i + 1, x, x, colours[i % 4], i + 1, quote(escape_enhanced("1/γ: " + data.borders[i].label)), x,
+        0.95 - 0.05 * static_cast<double>(i), colours[i % 4]);
+  }
+  std::vector<std::string> parts;
+  parts.push_back(fmt::format("{} using 1:2 with lines lw 1.5 lc rgb '#808080' notitle", quote(all_path)));
+  if (certified)
+    parts.push_back(fmt::format("{} using 1:2 with points pt 7 ps 1.2 lc rgb '#2c7bb6' title 'designed Q, certified'",
+                                quote(certified_path)));
+  if (other)
+    parts.push_back(
+        fmt::format("{} using 1:2 with points pt 6 ps 1.2 lc rgb '#fdae61' title 'designed Q, not certified by this γ'",
+                    quote(other_path)));
+  if (data.compare) {
+    const std::string compare_path = (dir / "compare.dat").string();
+    std::ofstream(compare_path) << fmt::format("{:.10g} {:.10g}\n", data.compare->first, 100 * data.compare->second);
+    parts.push_back(fmt::format(
+        "{} using 1:2 with points pt 9 ps 1.6 lc rgb '#000000' title 'best random Q (Figure 9)'", quote(compare_path)));
+  }
+  script += "plot " + fmt::format("{}", fmt::join(parts, ", ")) + "\n";
+  run_gnuplot(script, dir, tmp_png, png);
+}
+
 void plot_q_study(const QStudyPlot& data, const std::string& png) {
   if (data.points.empty()) throw ConfigError("plot: the study has no runs");
   const auto dir = std::filesystem::temp_directory_path() / fmt::format("dyra_study_plot_{}", ::getpid());

@@ -79,6 +79,20 @@ std::string TomlReader::string(const std::string& key, std::optional<std::string
   fail(key, "a string");
 }
 
+std::vector<std::string> TomlReader::strings(const std::string& key) const {
+  const toml::node* node = impl_->find(key);
+  if (!node) fail(key, "a list of strings (required)");
+  auto* arr = node->as_array();
+  if (!arr) fail(key, "a list of strings");
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    auto* s = arr->get(i)->as_string();
+    if (!s) fail(key, fmt::format("a list of strings; entry {} is not", i + 1));
+    out.push_back(s->get());
+  }
+  return out;
+}
+
 bool TomlReader::boolean(const std::string& key, std::optional<bool> fallback) const {
   const toml::node* node = impl_->find(key);
   if (!node) {

@@ -2,6 +2,7 @@
 // PNG plots of sweep CSVs through gnuplot: a line plot (log y, unstable points as x) for one axis,
 // a heatmap (log colour scale, unstable cells marked) for two.
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -55,6 +56,24 @@ struct QStudyPlot {
   double magnify_loop_norm = 5.0;  // panel B: loop norms up to this
 };
 void plot_q_study(const QStudyPlot& data, const std::string& png);
+
+// dyra design with several rho: the held-out improvement over K0 against the norm allowed,
+// ||Q||_inf <= rho / gamma (log x), with the certified border 1 / gamma of each gamma named.
+struct DesignParetoPlot {
+  std::string title;
+  struct Point {
+    double q_norm_limit, improvement;  // improvement as a fraction (0.1: 10 % less error than K0)
+    bool certified;
+  };
+  std::vector<Point> points;
+  struct Border {
+    double gamma;
+    std::string label;
+  };
+  std::vector<Border> borders;
+  std::optional<std::pair<double, double>> compare;  // (||Q||_inf, improvement) of the comparison Q
+};
+void plot_design_pareto(const DesignParetoPlot& data, const std::string& png);
 
 // "alpha_M" -> a gnuplot axis label with symbol and units.
 std::string axis_label(const std::string& column);

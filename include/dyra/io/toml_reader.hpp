@@ -29,6 +29,7 @@ class TomlReader {
   std::int64_t integer(const std::string& key, std::optional<std::int64_t> fallback = std::nullopt) const;
   std::string string(const std::string& key, std::optional<std::string> fallback = std::nullopt) const;
   bool boolean(const std::string& key, std::optional<bool> fallback = std::nullopt) const;
+  std::vector<std::string> strings(const std::string& key) const;
   // A list of finite numbers; `size` >= 0 requires that many.
   Vector numbers(const std::string& key, Index size = -1) const;
   // A matrix as a list of rows of finite numbers (an empty list is 0 x 0); `rows`, `cols` >= 0 require them.
