@@ -5,6 +5,8 @@
 # builds the rest.
 #   ./run.sh                 the Table C1 job
 #   ./run.sh figures         the paper's Figures 6-9 (results/fig*.csv and .png), resumable
+#   ./run.sh design          Q designed inside the certified set: the P560, its Pareto study, the elbow
+#                            (results/design_*)
 #   ./run.sh bounds          alpha_M, alpha_Psi from the robot models (Table C1, P560) and the configs
 #                            they give (results/bounds/), then gamma --bracket on each
 #   ./run.sh gamma ...       any other arguments go to the dyra binary
@@ -33,6 +35,17 @@ elif [[ "$1" == "figures" ]]; then
     ./build/dyra qstudy --config "configs/$study.toml" --out "results/$study.csv" --plot "results/$study.png" \
       --best-q "results/${study}_best_q.toml" --json --force --resume "$@" > "results/$study.json"
   done
+elif [[ "$1" == "design" ]]; then
+  # Step 5 designed (configs/design_*.toml): each writes its Q file, CSV and JSON (the Pareto study
+  # also its plot). About 5 + 5 + 3 minutes on 2 cores.
+  shift
+  ./build/dyra design --config configs/design_p560.toml --out-q results/design_p560_q.toml \
+    --out results/design_p560.csv --json --force "$@" > results/design_p560.json
+  ./build/dyra design --config configs/design_pareto.toml --out results/design_pareto.csv \
+    --plot results/design_pareto.png --json --force "$@" > results/design_pareto.json
+  ./build/dyra design --config configs/design_elbow.toml --out-q results/design_elbow_q.toml \
+    --out results/design_elbow.csv --json --force "$@" > results/design_elbow.json
+  echo "wrote results/design_*"
 elif [[ "$1" == "bounds" ]]; then
   scripts/bounds_pipeline.sh build results/bounds
 else

@@ -58,6 +58,13 @@ if ((quick)); then
 fi
 /usr/bin/time -f '%M' -o "$tmp/qstudy_fig9.rss" \
   "$build/dyra" qstudy --config "$study" --threads "$threads" --quiet --json > "$tmp/qstudy_fig9.json"
+# Designing Q (target: the P560 design of configs/design_p560.toml <= 10 min on 2 cores; the quick run
+# stops after 30 evaluations).
+design_budget=()
+((quick)) && design_budget=(--budget 30)
+/usr/bin/time -f '%M' -o "$tmp/design_p560.rss" \
+  "$build/dyra" design --config configs/design_p560.toml --threads "$threads" --quiet --json "${design_budget[@]}" \
+  > "$tmp/design_p560.json"
 "$build/bench/compare_slicot" --systems-per-size "$systems" --json "$tmp/slicot.json" > "$tmp/slicot.txt"
 if ((!quick)); then
   "$build/bench/dyra_micro" --benchmark_min_time=0.2 --benchmark_format=json > "$tmp/micro.json" 2>/dev/null
@@ -102,6 +109,14 @@ for name, target, key in [("simulate_p560", 0.2, "error_l2"), ("qstudy_fig9", 18
     simulation.append({"run": name, "seconds": j["seconds"], "target_seconds": target, "result": j[key],
                        "peak_rss_mib": rss_kib / 1024.0, "target_peak_rss_mib": 200.0,
                        "threads": j.get("threads", 1)})
+d = json.load(open(os.path.join(tmp, "design_p560.json")))
+rss_kib = int(open(os.path.join(tmp, "design_p560.rss")).read().split()[-1])
+design = d["designs"][0]
+simulation.append({"run": "design_p560", "seconds": design["seconds"],
+                   # 10 min for the config's 1 500 evaluations, pro rata for the quick run's 30
+                   "target_seconds": 600.0 * design["evaluations"] / 1500,
+                   "result": design["improvement"], "peak_rss_mib": rss_kib / 1024.0, "target_peak_rss_mib": 200.0,
+                   "threads": design["threads"]})
 slicot = json.load(open(os.path.join(tmp, "slicot.json")))
 micro = json.load(open(os.path.join(tmp, "micro.json")))
 report = {"revision": revision, "date": datetime.datetime.utcnow().strftime("%Y-%m-%dT%H:%M:%SZ"),

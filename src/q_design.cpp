@@ -21,6 +21,26 @@ namespace {
 
 constexpr std::uint32_t kStartStream = 0x61;
 
+struct DesignCase {
+  double payload;
+  const SinusoidTrajectory* trajectory;  // null: the scenario's own
+  int trajectory_index;
+};
+
+std::vector<DesignCase> cases_of(const std::vector<double>& payloads,
+                                 const std::vector<SinusoidTrajectory>& trajectories) {
+  std::vector<DesignCase> out;
+  for (double p : payloads) {
+    if (trajectories.empty()) out.push_back({p, nullptr, 0});
+    for (std::size_t t = 0; t < trajectories.size(); ++t) out.push_back({p, &trajectories[t], static_cast<int>(t)});
+  }
+  return out;
+}
+
+bool same_trajectory(const SinusoidTrajectory& a, const SinusoidTrajectory& b) {
+  return a.q0 == b.q0 && a.amplitude == b.amplitude && a.frequency == b.frequency && a.duration == b.duration;
+}
+
 // The objective and the best point so far; every evaluation goes through here, in order.
 class DesignObjective {
  public:
@@ -29,13 +49,16 @@ class DesignObjective {
       : model_(model), scenario_(scenario), options_(options), parameterization_(parameterization), arena_(arena) {
     sim_ = options.simulation;
     sim_.record = false;
+    train_ = cases_of(options.train_payloads, options.train_trajectories);
+    std::vector<SimulationVerdict> verdicts;
     reference_ = simulate_all(implemented_controller(model, zero_parameter(model), sim_.continuous_controller, sim_.ts),
-                              options.train_payloads, nullptr);
+                              train_, &verdicts);
     for (std::size_t i = 0; i < reference_.size(); ++i)
-      if (!(reference_[i] > 0.0) || !std::isfinite(reference_[i]))
+      if (verdicts[i] != SimulationVerdict::kStable || !(reference_[i] > 0.0) || !std::isfinite(reference_[i]))
         throw std::invalid_argument(fmt::format(
-            "design: K0 at the training payload {} kg has error_l2 {} (expected a stable run with a nonzero error)",
-            options.train_payloads[i], reference_[i]));
+            "design: K0 on training case {} (payload {} kg, trajectory {}) ends {} with error_l2 {} "
+            "(expected a stable run with a nonzero error)",
+            i + 1, train_[i].payload, train_[i].trajectory_index + 1, to_string(verdicts[i]), reference_[i]));
     best_theta_.assign(static_cast<std::size_t>(parameterization.dimension()), 0.0);
   }
 
@@ -48,8 +71,8 @@ class DesignObjective {
     max_loop_norm_ = std::max(max_loop_norm_, p.loop_norm);
     if (options_.on_candidate) options_.on_candidate(p.q, p.loop_norm);
     std::vector<SimulationVerdict> verdicts;
-    const std::vector<double> errors = simulate_all(
-        implemented_controller(model_, p.q, sim_.continuous_controller, sim_.ts), options_.train_payloads, &verdicts);
+    const std::vector<double> errors =
+        simulate_all(implemented_controller(model_, p.q, sim_.continuous_controller, sim_.ts), train_, &verdicts);
     double value = 0.0;
     for (std::size_t i = 0; i < errors.size(); ++i)
       value += verdicts[i] == SimulationVerdict::kStable ? errors[i] / reference_[i] : kUnstablePenalty;
@@ -63,15 +86,20 @@ class DesignObjective {
     return value;
   }
 
-  // error_l2 at each payload under `controller`, simulated in parallel (each run is independent).
-  std::vector<double> simulate_all(const StateSpace& controller, const std::vector<double>& payloads,
+  // error_l2 of each case under `controller`, simulated in parallel (each run is independent).
+  std::vector<double> simulate_all(const StateSpace& controller, const std::vector<DesignCase>& cases,
                                    std::vector<SimulationVerdict>* verdicts) {
-    std::vector<double> errors(payloads.size());
-    std::vector<SimulationVerdict> v(payloads.size());
+    std::vector<double> errors(cases.size());
+    std::vector<SimulationVerdict> v(cases.size());
     arena_.execute([&] {
-      tbb::parallel_for(std::size_t{0}, payloads.size(), [&](std::size_t i) {
+      tbb::parallel_for(std::size_t{0}, cases.size(), [&](std::size_t i) {
         RobotScenario run = scenario_;
-        run.payload = payloads[i];
+        run.payload = cases[i].payload;
+        if (cases[i].trajectory) {
+          run.reference = *cases[i].trajectory;
+          run.x0.setZero();
+          run.x0.head(run.reference.q0.size()) = run.reference.q0;
+        }
         const SimulationSummary s = simulate_robot(run, controller, sim_, workspaces_.local());
         errors[i] = s.error_l2;
         v[i] = s.verdict;
@@ -95,6 +123,7 @@ class DesignObjective {
   tbb::task_arena& arena_;
   SimulationOptions sim_;
   tbb::enumerable_thread_specific<SimulationWorkspace> workspaces_;
+  std::vector<DesignCase> train_;
   std::vector<double> reference_;
   std::vector<double> best_theta_;
   double best_ = std::numeric_limits<double>::infinity();
@@ -143,9 +172,19 @@ bool QDesignOptions::IsValid(std::string* error) const {
   for (const auto* list : {&train_payloads, &test_payloads})
     for (double p : *list)
       if (!(std::isfinite(p) && p >= 0.0)) return fail(fmt::format("payload {} kg: expected a number >= 0", p));
-  for (double t : test_payloads)
-    if (std::find(train_payloads.begin(), train_payloads.end(), t) != train_payloads.end())
-      return fail(fmt::format("test payload {} kg is also a training payload: held-out payloads must be new", t));
+  if (train_trajectories.empty() != test_trajectories.empty())
+    return fail("trajectories: give both training and test trajectories, or neither (the scenario's own)");
+  for (const auto* list : {&train_trajectories, &test_trajectories})
+    for (const SinusoidTrajectory& t : *list) {
+      std::string why;
+      if (!t.IsValid(static_cast<int>(t.q0.size()), &why)) return fail("trajectory: " + why);
+    }
+  for (const DesignCase& test : cases_of(test_payloads, test_trajectories))
+    for (const DesignCase& train : cases_of(train_payloads, train_trajectories))
+      if (test.payload == train.payload && (!test.trajectory || same_trajectory(*test.trajectory, *train.trajectory)))
+        return fail(fmt::format(
+            "test payload {} kg{} is also a training case: held-out cases must be new", test.payload,
+            test.trajectory ? fmt::format(" on test trajectory {}", test.trajectory_index + 1) : std::string()));
   if (budget < 1 || budget > 10000000) return fail(fmt::format("budget = {}: expected 1 to 1e7 evaluations", budget));
   if (starts < 1 || starts > budget)
     return fail(fmt::format("starts = {}: expected 1 to the budget ({})", starts, budget));
@@ -154,6 +193,16 @@ bool QDesignOptions::IsValid(std::string* error) const {
   if (parameterization.gain != 0.0 && !(std::isfinite(parameterization.gain) && parameterization.gain > 0.0))
     return fail(fmt::format("gain = {}: expected > 0 (or 0: 2 rho / gamma)", parameterization.gain));
   return simulation.IsValid(error);
+}
+
+std::vector<double> warm_start_for(const QDesignSummary& previous, const QDesignOptions& options) {
+  QParameterization p = options.parameterization;
+  p.dof = static_cast<int>(previous.q.system.outputs());
+  const double gain = p.gain == 0.0 ? 2.0 * options.rho / options.gamma : p.gain;
+  std::vector<double> theta = previous.theta;
+  p.scale_gains(theta, previous.scale * previous.gain / gain);
+  for (double& t : theta) t = std::clamp(t, -1.0, 1.0);
+  return theta;
 }
 
 QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenario, const QDesignOptions& options) {
@@ -165,6 +214,9 @@ QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenar
       check.payload = p;
       if (!check.IsValid(&error)) throw std::invalid_argument("design: " + error);
     }
+  for (const auto* list : {&options.train_trajectories, &options.test_trajectories})
+    for (const SinusoidTrajectory& t : *list)
+      if (!t.IsValid(scenario.unloaded.dof(), &error)) throw std::invalid_argument("design: trajectory: " + error);
   if (options.compare && !options.compare->IsValid(model, &error))
     throw std::invalid_argument("design: the comparison Q: " + error);
   const auto start = std::chrono::steady_clock::now();
@@ -173,6 +225,9 @@ QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenar
   if (parameterization.gain == 0.0) parameterization.gain = 2.0 * options.rho / options.gamma;
   if (!parameterization.IsValid(&error)) throw std::invalid_argument("design: " + error);
   const int dims = parameterization.dimension();
+  if (!options.warm_start.empty() && static_cast<int>(options.warm_start.size()) != dims)
+    throw std::invalid_argument(
+        fmt::format("design: warm_start has {} numbers; the parameterization has {}", options.warm_start.size(), dims));
 
   const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
   tbb::task_arena arena(threads);
@@ -184,7 +239,9 @@ QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenar
   if (options.method == DesignMethod::kMultistart) {
     for (int s = 0; s < options.starts && complete; ++s) {
       std::vector<double> x = zero;
-      if (s > 0) {
+      if (s == 1 && !options.warm_start.empty()) {
+        x = options.warm_start;
+      } else if (s > 0) {
         RandomStream stream(options.seed, static_cast<std::uint64_t>(s), kStartStream);
         for (double& v : x) v = 2.0 * stream.uniform() - 1.0;
       }
@@ -206,6 +263,8 @@ QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenar
   const ProjectedParameter best =
       project_onto_certified_set(parameterization.build(summary.theta.data()), options.gamma, options.rho);
   summary.q = best.q;
+  summary.gain = parameterization.gain;
+  summary.scale = best.scale;
   summary.gamma = options.gamma;
   summary.rho = options.rho;
   summary.q_norm = best.q_norm;
@@ -216,26 +275,27 @@ QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenar
   summary.evaluations = objective.evaluations();
   summary.dimension = dims;
 
-  // The held-out payloads: K0, the design, the comparison.
+  // The held-out cases: K0, the design, the comparison.
   const SimulationOptions& sim = objective.simulation();
   const bool continuous = sim.continuous_controller;
+  const std::vector<DesignCase> test = cases_of(options.test_payloads, options.test_trajectories);
   std::vector<SimulationVerdict> v0, vd, vc;
-  const std::vector<double> e0 = objective.simulate_all(
-      implemented_controller(model, zero_parameter(model), continuous, sim.ts), options.test_payloads, &v0);
+  const std::vector<double> e0 =
+      objective.simulate_all(implemented_controller(model, zero_parameter(model), continuous, sim.ts), test, &v0);
   const std::vector<double> ed =
-      objective.simulate_all(implemented_controller(model, summary.q, continuous, sim.ts), options.test_payloads, &vd);
+      objective.simulate_all(implemented_controller(model, summary.q, continuous, sim.ts), test, &vd);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::vector<double> ec(options.test_payloads.size(), nan);
-  vc.assign(options.test_payloads.size(), SimulationVerdict::kStable);
+  std::vector<double> ec(test.size(), nan);
+  vc.assign(test.size(), SimulationVerdict::kStable);
   if (options.compare)
-    ec = objective.simulate_all(implemented_controller(model, *options.compare, continuous, sim.ts),
-                                options.test_payloads, &vc);
-  const double count = static_cast<double>(options.test_payloads.size());
+    ec = objective.simulate_all(implemented_controller(model, *options.compare, continuous, sim.ts), test, &vc);
+  const double count = static_cast<double>(test.size());
   summary.test_error_compare = options.compare ? 0.0 : nan;
-  for (std::size_t i = 0; i < options.test_payloads.size(); ++i) {
-    summary.test.push_back({options.test_payloads[i], e0[i], ed[i], ec[i], v0[i], vd[i], vc[i]});
+  for (std::size_t i = 0; i < test.size(); ++i) {
+    summary.test.push_back({test[i].payload, test[i].trajectory_index, e0[i], ed[i], ec[i], v0[i], vd[i], vc[i]});
     summary.test_error_q0 += e0[i] / count;
     summary.test_error_design += ed[i] / count;
+    if (vd[i] != SimulationVerdict::kStable) ++summary.test_unstable;
     if (options.compare) summary.test_error_compare += ec[i] / count;
   }
   summary.improvement = 1.0 - summary.test_error_design / summary.test_error_q0;

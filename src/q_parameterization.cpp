@@ -60,6 +60,26 @@ YoulaParameter QParameterization::build(const double* theta) const {
   return q;
 }
 
+void QParameterization::scale_gains(std::vector<double>& theta, double factor) const {
+  const int n = dof, k = order;
+  std::size_t next = 0;
+  auto skip = [&] { ++next; };
+  auto scale = [&] { theta.at(next++) *= factor; };
+  if (structure == QStructure::kDecentralized) {
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < k; ++j) skip(), scale(), scale();
+      scale(), scale();
+    }
+  } else {
+    for (int j = 0; j < k; ++j) {
+      skip();
+      for (int c = 0; c < 2 * n; ++c) scale();
+      for (int i = 0; i < n; ++i) skip();
+    }
+    for (int c = 0; c < 2 * n * n; ++c) scale();
+  }
+}
+
 ProjectedParameter project_onto_certified_set(YoulaParameter q, double gamma, double rho) {
   ProjectedParameter p;
   p.raw_norm = parameter_norm(q);

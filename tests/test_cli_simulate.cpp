@@ -269,7 +269,7 @@ TEST(CliDesign, BadDesignsAreNamedAndWriteNothing) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {design_config("d_rho.toml", "rho = 1.2\n"), "expected < 1 (a certified K(Q))"},
       {design_config("d_struct.toml", "structure = \"banded\"\n"), "design.structure"},
-      {design_config("d_held.toml", "", "[0.6]"), "held-out payloads must be new"},
+      {design_config("d_held.toml", "", "[0.6]"), "held-out cases must be new"},
       {design_config("d_range.toml", "poles = [10.0, 1.0]\n"), "design.poles"},
       {design_config("d_key.toml", "budjet = 3\n"), "budjet"},
   };

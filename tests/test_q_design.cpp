@@ -98,6 +98,31 @@ TEST(QParameterization, EveryPointIsAStableFeedbackOnlyQWithItsClosedFormDcGain)
     }
 }
 
+ComplexMatrix response(const YoulaParameter& q, double w) {
+  const StateSpace& s = q.system;
+  const ComplexMatrix a = s.A.cast<std::complex<double>>();
+  const ComplexMatrix jw = std::complex<double>(0.0, w) * ComplexMatrix::Identity(s.states(), s.states());
+  if (s.states() == 0) return s.D.cast<std::complex<double>>();
+  return s.C.cast<std::complex<double>>() * (jw - a).inverse() * s.B.cast<std::complex<double>>() +
+         s.D.cast<std::complex<double>>();
+}
+
+TEST(QParameterization, ScalingTheGainsScalesTheTransferFunction) {
+  for (QStructure structure : {QStructure::kDecentralized, QStructure::kFull}) {
+    QParameterization p;
+    p.dof = 2;
+    p.order = 2;
+    p.structure = structure;
+    std::vector<double> theta = random_theta(p.dimension(), 55);
+    for (double& t : theta) t *= 0.9;
+    const YoulaParameter q = p.build(theta.data());
+    p.scale_gains(theta, 0.37);
+    const YoulaParameter scaled = p.build(theta.data());
+    for (double w : {0.0, 0.3, 4.0, 150.0})
+      EXPECT_LE((response(scaled, w) - 0.37 * response(q, w)).norm(), 1e-12 * response(q, w).norm()) << w;
+  }
+}
+
 TEST(QParameterization, ProjectionLandsOnTheCertifiedSet) {
   QParameterization p;
   p.dof = 2;
@@ -163,6 +188,27 @@ TEST(QDesign, EveryCandidateIsStableAndCertifiedAndThreadsDoNotChangeTheQ) {
   EXPECT_TRUE(std::isnan(one.compare_improvement));
 }
 
+// A Pareto sweep's warm start: the next rho starts from the design before it, whose Q it rebuilds
+// exactly, so the larger set's design is never worse on the training cases.
+TEST(QDesign, AWarmStartAtALargerRhoRebuildsThePreviousDesign) {
+  const DualYoulaModel model = elbow_model();
+  QDesignOptions o = small_design();
+  o.parameterization.order = 1;
+  o.rho = 0.05;
+  const QDesignSummary small = design_q(model, elbow_scenario(), o);
+  o.rho = 0.5;
+  o.budget = 2;
+  o.starts = 2;  // Q = 0, then the warm start alone
+  o.warm_start = warm_start_for(small, o);
+  std::vector<YoulaParameter> candidates;
+  o.on_candidate = [&](const YoulaParameter& q, double) { candidates.push_back(q); };
+  const QDesignSummary large = design_q(model, elbow_scenario(), o);
+  ASSERT_EQ(candidates.size(), 2u);
+  for (double w : {0.0, 1.0, 30.0})
+    EXPECT_LE((response(candidates[1], w) - response(small.q, w)).norm(), 1e-12 * response(small.q, w).norm()) << w;
+  EXPECT_EQ(large.train_objective, small.train_objective);
+}
+
 // The search against an exhaustive grid over the same box: a static decentralized Q on the elbow
 // has 4 numbers; the design must reach the best of 5^4 grid points (the continuum holds better
 // points than the grid, so a working search does at least as well).
@@ -216,7 +262,7 @@ TEST(QDesign, HeldOutPayloadsMustBeNewAndLoopNormsAtOrAboveOneMustBeAskedFor) {
   o.test_payloads = {0.4};
   std::string error;
   EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("held-out"), std::string::npos) << error;
+  EXPECT_NE(error.find("held-out cases must be new"), std::string::npos) << error;
   EXPECT_THROW(design_q(model, elbow_scenario(), o), std::invalid_argument);
   o = small_design();
   o.rho = 1.5;
@@ -224,6 +270,103 @@ TEST(QDesign, HeldOutPayloadsMustBeNewAndLoopNormsAtOrAboveOneMustBeAskedFor) {
   EXPECT_NE(error.find("uncertified"), std::string::npos) << error;
   o.allow_uncertified = true;
   EXPECT_TRUE(o.IsValid(&error)) << error;
+}
+
+// The closed form of the PFL loop: with the exact inverse dynamics S = 0, so the residual r does not
+// depend on Q (youla_controller.hpp) and the sampled error is affine in Q, e(D) = e0 + sum_j D_j phi_j
+// for a static Q = D. The l2 objective is then a least-squares problem, solved here by its normal
+// equations from simulated basis responses; the derivative-free search must find the same optimum
+// (no norm limit binds: gamma is tiny).
+TEST(QDesign, UnderPerfectLinearizationTheSearchFindsTheLeastSquaresOptimum) {
+  const DualYoulaModel model = elbow_model();
+  RobotScenario pfl = elbow_scenario();
+  pfl.estimate = Estimate{};
+  pfl.estimate.loop = InnerLoop::kPFL;
+  QDesignOptions o = small_design();
+  o.train_payloads = {0.0};
+  o.test_payloads = {0.3};
+  o.gamma = 1e-6;
+  o.starts = 1;
+  o.budget = 400;
+
+  SimulationOptions sim = o.simulation;
+  SimulationWorkspace ws;
+  const int n = 2;
+  auto error_series = [&](const Matrix& d) {
+    YoulaParameter q = zero_parameter(model);
+    q.system.D.leftCols(2 * n) = d;
+    const SimulationSummary s = simulate_robot(pfl, implemented_controller(model, q, false, sim.ts), sim, ws);
+    EXPECT_TRUE(s.stable());
+    return Matrix(s.series.middleCols(1 + 3 * n, n));
+  };
+  const Matrix e0 = error_series(Matrix::Zero(n, 2 * n));
+  const Index samples = e0.rows();
+  Vector w = Vector::Constant(samples, sim.ts);  // the trapezoidal rule of error_l2
+  w(0) = w(samples - 1) = sim.ts / 2;
+  auto flat = [&](const Matrix& e) {
+    Vector v(samples * n);
+    for (Index k = 0; k < samples; ++k)
+      for (Index i = 0; i < n; ++i) v(k * n + i) = std::sqrt(w(k)) * e(k, i);
+    return v;
+  };
+  // The basis: one unit gain per decentralized entry (position and velocity residual of each joint).
+  Matrix phi(samples * n, 2 * n);
+  for (int j = 0; j < n; ++j)
+    for (int c = 0; c < 2; ++c) {
+      Matrix d = Matrix::Zero(n, 2 * n);
+      d(j, c * n + j) = 1.0;
+      phi.col(2 * j + c) = flat(error_series(d)) - flat(e0);
+    }
+  const Vector f0 = flat(e0);
+  const Vector best = (phi.transpose() * phi).ldlt().solve(-phi.transpose() * f0);
+  const double optimum = (f0 + phi * best).norm() / f0.norm();
+  ASSERT_LT(optimum, 0.99);  // Q can help: the test has something to find
+
+  o.parameterization.gain = 2.0 * best.cwiseAbs().maxCoeff();  // the optimum lies inside the box
+  const QDesignSummary design = design_q(model, pfl, o);
+  std::printf("least squares %.9f, search %.9f (%d evaluations)\n", optimum, design.train_objective,
+              design.evaluations);
+  EXPECT_GE(design.train_objective, optimum * (1 - 1e-4));  // no better than the optimum (affine to rtol)
+  EXPECT_LE(design.train_objective, optimum * (1 + 1e-3));  // and finds it
+  for (int j = 0; j < n; ++j)
+    for (int c = 0; c < 2; ++c)
+      EXPECT_NEAR(design.q.system.D(j, c * n + j), best(2 * j + c), 2e-2 * best.cwiseAbs().maxCoeff()) << j << c;
+}
+
+// Trajectories as cases: the elbow trained on one task and tested on another; a test trajectory
+// equal to a training one (at the same payload) is not held out.
+TEST(QDesign, HeldOutTrajectoriesAreSimulatedFromTheirOwnStart) {
+  const DualYoulaModel model = elbow_model();
+  QDesignOptions o = small_design();
+  o.train_payloads = o.test_payloads = {0.0};
+  o.train_trajectories = {load_trajectory_toml(source("models/elbow_trajectory.toml"), 2)};
+  o.test_trajectories = {load_trajectory_toml(source("models/elbow_trajectory_c.toml"), 2),
+                         load_trajectory_toml(source("models/elbow_trajectory_d.toml"), 2)};
+  o.budget = 30;
+  const QDesignSummary d = design_q(model, elbow_scenario(), o);
+  ASSERT_EQ(d.test.size(), 2u);
+  EXPECT_EQ(d.test[0].trajectory, 0);
+  EXPECT_EQ(d.test[1].trajectory, 1);
+  // K0 on the held-out task c, simulated directly from that task's start.
+  RobotScenario c = elbow_scenario();
+  c.reference = o.test_trajectories[0];
+  c.x0.setZero();
+  c.x0.head(2) = c.reference.q0;
+  SimulationOptions sim = o.simulation;
+  sim.record = false;
+  SimulationWorkspace ws;
+  const double k0 =
+      simulate_robot(c, implemented_controller(model, zero_parameter(model), false, sim.ts), sim, ws).error_l2;
+  EXPECT_EQ(d.test[0].error_q0, k0);
+  EXPECT_NE(d.test[0].error_q0, d.test[1].error_q0);
+
+  o.test_trajectories.push_back(o.train_trajectories[0]);
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("held-out cases must be new"), std::string::npos) << error;
+  o.test_trajectories.clear();
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("both training and test trajectories"), std::string::npos) << error;
 }
 
 }  // namespace

@@ -4,16 +4,16 @@
 // onto ||Q||_inf gamma <= rho, so every candidate is a certified robustly stabilizing K(Q) when
 // rho < 1 and gamma is a certified upper bound of gamma_S.
 //
-// The objective of theta is the mean over the training payloads p of error_l2(K(Q), p) /
-// error_l2(K0, p): 1 is K0, below 1 is better. A run that does not end stable scores
+// The objective of theta is the mean over the training cases c (payloads, and trajectories) of
+// error_l2(K(Q), c) / error_l2(K0, c): 1 is K0, below 1 is better. A run that does not end stable scores
 // kUnstablePenalty. The search is NLopt's, derivative-free (the objective is a simulation):
 //   multistart: BOBYQA (Powell's bound-constrained quadratic models) from `starts` points, the
-//     first Q = 0 (theta's gains 0, poles mid-range), the rest uniform in the box from (seed, start)
-//     streams; the budget is split evenly.
+//     first Q = 0 (theta's gains 0, poles mid-range), then the warm start if given, the rest uniform
+//     in the box from (seed, start) streams; the budget is split evenly.
 //   global: CRS2 with local mutation (Kaelo and Ali) on half the budget, seeded from `seed`, then
 //     BOBYQA from its best point on the rest.
-// Afterwards the design, K0 and an optional comparison Q are simulated at the test payloads, which
-// the search never sees. Evaluations are counted, not timed, so the same options give the same Q
+// Afterwards the design, K0 and an optional comparison Q are simulated on the test cases, which the
+// search never sees. Evaluations are counted, not timed, so the same options give the same Q
 // for any thread count (threads only share the payloads of one evaluation).
 
 #include <atomic>
@@ -43,7 +43,10 @@ struct QDesignOptions {
   double gamma = 0.0;                  // the gamma of the loop norm (> 0): gamma_upper for a certified design
   double rho = 0.95;                   // the loop norm allowed; >= 1 only with allow_uncertified
   bool allow_uncertified = false;
-  std::vector<double> train_payloads, test_payloads;  // kg; disjoint
+  // The cases: every payload (kg) with every trajectory. No trajectories: the scenario's own (and its
+  // x0); given ones start at their q0 at rest. A test case must differ from every training case.
+  std::vector<double> train_payloads, test_payloads;
+  std::vector<SinusoidTrajectory> train_trajectories, test_trajectories;
   DesignMethod method = DesignMethod::kMultistart;
   int budget = 1000;  // objective evaluations in all (each simulates every training payload)
   int starts = 4;     // multistart
@@ -51,6 +54,9 @@ struct QDesignOptions {
   int threads = 0;  // 0: every hardware thread
   SimulationOptions simulation;
   std::optional<YoulaParameter> compare;  // e.g. the best random Q of a Figure 9 study, run as it is
+  // A further start (a point of this parameterization's box, its gain resolved), after Q = 0: a
+  // Pareto sweep starts each rho from the design of the rho before (see warm_start_for).
+  std::vector<double> warm_start;
   const std::atomic<bool>* cancel = nullptr;
   // Serialized, from the search's thread: the evaluation count and the best objective so far.
   std::function<void(int evaluations, int budget, double best)> progress;
@@ -60,9 +66,10 @@ struct QDesignOptions {
   bool IsValid(std::string* error) const;
 };
 
-// One held-out payload: errors of K0, of the design and of the comparison Q (NaN without one).
+// One held-out case: errors of K0, of the design and of the comparison Q (NaN without one).
 struct DesignTestRun {
   double payload = 0.0;
+  int trajectory = 0;  // index into test_trajectories (0 without them)
   double error_q0 = 0.0, error_design = 0.0, error_compare = 0.0;
   SimulationVerdict verdict_q0 = SimulationVerdict::kStable, verdict_design = SimulationVerdict::kStable,
                     verdict_compare = SimulationVerdict::kStable;
@@ -70,7 +77,8 @@ struct DesignTestRun {
 
 struct QDesignSummary {
   YoulaParameter q;           // the design, scaled onto the certified set
-  std::vector<double> theta;  // its point in the box
+  std::vector<double> theta;       // its point in the box (before the projection's scale)
+  double gain = 0.0, scale = 1.0;  // the box's gain, and the projection's scale of the design
   double gamma = 0.0, rho = 0.0;
   double q_norm = 0.0, loop_norm = 0.0;  // ||Q||_inf and gamma ||Q||_inf of the design
   bool certified = false;                // loop_norm < 1
@@ -78,7 +86,8 @@ struct QDesignSummary {
   double max_candidate_loop_norm = 0.0;  // over every candidate evaluated
   int evaluations = 0, dimension = 0;
   std::vector<DesignTestRun> test;
-  double test_error_q0 = 0.0, test_error_design = 0.0, test_error_compare = 0.0;  // means over test payloads
+  double test_error_q0 = 0.0, test_error_design = 0.0, test_error_compare = 0.0;  // means over test cases
+  int test_unstable = 0;             // held-out design runs that did not end stable
   double improvement = 0.0;          // 1 - test_error_design / test_error_q0 (> 0: better than K0)
   double compare_improvement = 0.0;  // the same for the comparison Q (NaN without one)
   double compare_loop_norm = 0.0;    // gamma ||Q_compare||_inf (NaN without one)
@@ -103,6 +112,10 @@ struct FieldTable<QDesignSummary> {
       field("compare_loop_norm", &S::compare_loop_norm, kReported), field("complete", &S::complete, kReported),
       field("seconds", &S::seconds, kReported), field("threads", &S::threads, kReported));
 };
+
+// The point of `options`' box whose Q is `previous`'s design (its projection included), for a warm
+// start at another rho: the gains rescaled to the other box (poles kept). Same parameterization.
+std::vector<double> warm_start_for(const QDesignSummary& previous, const QDesignOptions& options);
 
 // `model` gives J and the sizes, `scenario` the robot, estimate and task (its payload is replaced).
 // Throws std::invalid_argument for invalid options or payloads the scenario does not allow.

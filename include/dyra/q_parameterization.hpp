@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "dyra/youla_controller.hpp"
 
@@ -36,6 +37,9 @@ struct QParameterization {
   int dimension() const;
   // The Q of theta (dimension() entries in [-1, 1]; values outside are clamped).
   YoulaParameter build(const double* theta) const;
+  // Multiplies the gain entries of theta (B and D; not the poles or the full structure's C) by
+  // `factor`: build(theta) becomes factor * Q, as the projection's scaling of C and D does.
+  void scale_gains(std::vector<double>& theta, double factor) const;
 };
 
 // Q scaled onto the certified set: Q <- Q min(1, rho / (gamma ||Q||_inf)) (C and D scaled).

@@ -38,6 +38,8 @@ int run_design(const DesignCliOptions& cli) {
   DesignFile design = load_design_file(cli.config);
   std::vector<std::string> inputs = {cli.config, design.config_path, design.model, design.trajectory};
   if (!design.compare_q.empty()) inputs.push_back(design.compare_q);
+  for (const auto* list : {&design.train_trajectories, &design.test_trajectories})
+    inputs.insert(inputs.end(), list->begin(), list->end());
   check_output_path("--out-q", cli.out_q, cli.force, inputs);
   check_output_path("--out", cli.out, cli.force, inputs);
   check_output_path("--plot", cli.plot, cli.force, inputs);
@@ -67,6 +69,9 @@ int run_design(const DesignCliOptions& cli) {
           throw ConfigError(fmt::format("{}: payload {} kg: the model {} has no [payload] block to say where it sits",
                                         cli.config, p, design.model));
   o.simulation.duration = design.duration.value_or(loaded.scenario.reference.duration);
+  for (const std::string& path : design.train_trajectories)
+    o.train_trajectories.push_back(load_trajectory_toml(path, n));
+  for (const std::string& path : design.test_trajectories) o.test_trajectories.push_back(load_trajectory_toml(path, n));
   if (!design.compare_q.empty()) o.compare = load_q_file(design.compare_q, model).q;
   if (design.gamma_source != "given") design.gamma = resolve_gamma(design.gamma_source, model, config, cli.config);
   o.gamma = design.gamma;
@@ -92,6 +97,10 @@ int run_design(const DesignCliOptions& cli) {
                    k + 1, design.rho.size(), done, budget, best, elapsed, elapsed / done * (budget - done));
       std::fflush(stderr);
     };
+    // Each rho after the first also starts from the design before it, so the sweep's training
+    // objective never gets worse as the set grows (the larger set holds the smaller one's design).
+    o.warm_start =
+        k > 0 && design.rho[k] >= design.rho[k - 1] ? warm_start_for(designs.back(), o) : std::vector<double>{};
     designs.push_back(design_q(model, loaded.scenario, o));
     if (show) std::fprintf(stderr, "\n");
     if (!designs.back().complete) {
@@ -133,15 +142,20 @@ int run_design(const DesignCliOptions& cli) {
                     format_number(design.gamma), design.gamma_source, to_string(o.parameterization.structure),
                     o.parameterization.order, format_number(o.parameterization.pole_min),
                     format_number(o.parameterization.pole_max), to_string(o.method), o.seed, o.budget, o.starts);
+    csv += "# test trajectories: ";
+    if (design.test_trajectories.empty()) csv += "1 = " + design.trajectory;
+    for (std::size_t i = 0; i < design.test_trajectories.size(); ++i)
+      csv += fmt::format("{}{} = {}", i ? "; " : "", i + 1, design.test_trajectories[i]);
+    csv += "\n";
     csv +=
-        "rho,q_norm_limit,q_norm,loop_norm,certified,train_objective,evaluations,payload,error_q0,error_design,"
-        "error_compare,verdict_design\n";
+        "rho,q_norm_limit,q_norm,loop_norm,certified,train_objective,evaluations,payload,trajectory,error_q0,"
+        "error_design,error_compare,verdict_design\n";
     for (const QDesignSummary& d : designs)
       for (const DesignTestRun& t : d.test)
-        csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", format_number(d.rho),
+        csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", format_number(d.rho),
                            format_number(d.rho / d.gamma), format_number(d.q_norm), format_number(d.loop_norm),
                            d.certified && design.gamma_source == "upper" ? "true" : "false",
-                           format_number(d.train_objective), d.evaluations, format_number(t.payload),
+                           format_number(d.train_objective), d.evaluations, format_number(t.payload), t.trajectory + 1,
                            format_number(t.error_q0), format_number(t.error_design), format_number(t.error_compare),
                            to_string(t.verdict_design));
     write_file_atomically(cli.out, csv);
@@ -152,7 +166,7 @@ int run_design(const DesignCliOptions& cli) {
     for (const QDesignSummary& d : designs)
       plot.points.push_back({d.rho / d.gamma, d.improvement, d.certified && design.gamma_source == "upper"});
     plot.borders.push_back(
-        {design.gamma, fmt::format("γ_{{{}}} = {:.4g} (this design)", design.gamma_source, design.gamma)});
+        {design.gamma, fmt::format("this design's γ_{{{}}} = {:.4g}", design.gamma_source, design.gamma)});
     for (std::size_t i = 0; i < design.reference_gammas.size(); ++i)
       plot.borders.push_back({design.reference_gammas[i],
                               fmt::format("{} = {:.4g}", design.reference_labels[i], design.reference_gammas[i])});

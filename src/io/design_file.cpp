@@ -25,9 +25,9 @@ DesignFile parse_design_file(const std::string& text, const std::string& path) {
   f.hash = fnv1a_hex(f.text);
   TomlReader r(f.text, path);
   std::set<std::string> keys;
-  for (const char* key :
-       {"name", "config", "gamma", "rho", "uncertified", "order", "structure", "method", "budget", "starts", "seed",
-        "poles", "train_payloads", "test_payloads", "compare_q", "reference_labels", "reference_gammas"})
+  for (const char* key : {"name", "config", "gamma", "rho", "uncertified", "order", "structure", "method", "budget",
+                          "starts", "seed", "poles", "train_payloads", "test_payloads", "train_trajectories",
+                          "test_trajectories", "compare_q", "reference_labels", "reference_gammas"})
     keys.insert(std::string("design.") + key);
   detail::add_scenario_keys(keys);
   r.check_keys(keys);
@@ -72,8 +72,10 @@ DesignFile parse_design_file(const std::string& text, const std::string& path) {
     p.pole_max = poles(1);
   }
   p.gain = 0.0;  // 2 rho / gamma
-  o.train_payloads = list_of(r.numbers("design.train_payloads"));
-  o.test_payloads = list_of(r.numbers("design.test_payloads"));
+  o.train_payloads = r.has("design.train_payloads") ? list_of(r.numbers("design.train_payloads")) : std::vector{0.0};
+  o.test_payloads = r.has("design.test_payloads") ? list_of(r.numbers("design.test_payloads")) : std::vector{0.0};
+  if (r.has("design.train_trajectories")) f.train_trajectories = r.strings("design.train_trajectories");
+  if (r.has("design.test_trajectories")) f.test_trajectories = r.strings("design.test_trajectories");
   f.compare_q = r.string("design.compare_q", "");
   if (r.has("design.reference_labels") || r.has("design.reference_gammas")) {
     f.reference_labels = r.strings("design.reference_labels");

@@ -342,7 +342,7 @@ void plot_design_pareto(const DesignParetoPlot& data, const std::string& png) {
       "set title {}\nset grid\nset logscale x\nset key top left box opaque\n"
       "set xlabel 'norm allowed ||Q||_∞ ≤ ρ / γ'\nset ylabel 'held-out tracking error, improvement over K_0 (%)'\n"
       "set xrange [{:.10g}:{:.10g}]\n",
-      quote(tmp_png), quote(escape_enhanced(data.title)), x_min / 2, x_max * 2);
+      quote(tmp_png), quote(escape_enhanced(data.title)), x_min / 2, x_max * 8);
   const char* colours[] = {"#d7191c", "#2c7bb6", "#1a9641", "#7b3294"};
   for (std::size_t i = 0; i < data.borders.size(); ++i) {
     const double x = 1 / data.borders[i].gamma;

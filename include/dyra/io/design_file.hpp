@@ -7,7 +7,9 @@
 //               a number, rho = a number or a list (one design each: a Pareto study; 0.95),
 //               uncertified (false: rho >= 1 is an error), order (1), structure ("decentralized" |
 //               "full"), method ("multistart" | "global"), budget (evaluations, 1000), starts (4),
-//               seed (1), poles = [min, max] rad/s ([0.5, 200]), train_payloads, test_payloads (kg),
+//               seed (1), poles = [min, max] rad/s ([0.5, 200]), train_payloads, test_payloads (kg;
+//               default [0]), train_trajectories and test_trajectories (trajectory files; default:
+//               the scenario's trajectory for both),
 //               compare_q (a Q file run as it is on the test payloads, e.g. Figure 9's best random Q),
 //               reference_labels and reference_gammas (other gammas drawn on the Pareto plot)
 //   [scenario]  as in a study config (study_file.hpp)
@@ -28,6 +30,7 @@ struct DesignFile {
   std::optional<Vector> q0;
   std::optional<double> duration;
   double coulomb_smoothing = 1e-3;
+  std::vector<std::string> train_trajectories, test_trajectories;
   std::vector<std::string> reference_labels;
   std::vector<double> reference_gammas;
 };
