@@ -249,6 +249,7 @@ TEST(CliDesign, TheDesignedQRerunsToItsHeldOutErrorAndTheThreadCountDoesNotMatte
   const auto& d = ja["designs"][0];
   EXPECT_EQ(d["test_error_design"], jb["designs"][0]["test_error_design"]);
   EXPECT_EQ(d["evaluations"], 8);
+  EXPECT_EQ(d["test_unstable"], 0);
   EXPECT_EQ(ja["gamma_source"], "given");
   EXPECT_NE(d["certificate"].get<std::string>().find("not a certified upper bound"), std::string::npos);
   EXPECT_LE(d["loop_norm"].get<double>(), 0.95 * (1 + 1e-9));

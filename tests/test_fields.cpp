@@ -9,6 +9,7 @@
 #include "dyra/certify.hpp"
 #include "dyra/fields.hpp"
 #include "dyra/montecarlo.hpp"
+#include "dyra/q_design.hpp"
 #include "dyra/refine.hpp"
 #include "dyra/simulation.hpp"
 
@@ -127,6 +128,8 @@ TEST(Fields, EveryReportWritesEachKeyOnce) {
   EXPECT_TRUE(reported_names_are_unique<AffineBound>(&n));
   EXPECT_TRUE(reported_names_are_unique<CertifySummary>(&n));
   EXPECT_TRUE(reported_names_are_unique<RefineSummary>(&n));
+  EXPECT_TRUE(reported_names_are_unique<QDesignSummary>(&n));
+  EXPECT_EQ(n, 19u);
 }
 
 }  // namespace

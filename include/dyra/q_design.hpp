@@ -76,7 +76,7 @@ struct DesignTestRun {
 };
 
 struct QDesignSummary {
-  YoulaParameter q;           // the design, scaled onto the certified set
+  YoulaParameter q;                // the design, scaled onto the certified set
   std::vector<double> theta;       // its point in the box (before the projection's scale)
   double gain = 0.0, scale = 1.0;  // the box's gain, and the projection's scale of the design
   double gamma = 0.0, rho = 0.0;
@@ -107,7 +107,8 @@ struct FieldTable<QDesignSummary> {
       field("evaluations", &S::evaluations, kReported), field("dimension", &S::dimension, kReported),
       field("test_error_q0", &S::test_error_q0, kReported),
       field("test_error_design", &S::test_error_design, kReported),
-      field("test_error_compare", &S::test_error_compare, kReported), field("improvement", &S::improvement, kReported),
+      field("test_error_compare", &S::test_error_compare, kReported),
+      field("test_unstable", &S::test_unstable, kReported), field("improvement", &S::improvement, kReported),
       field("compare_improvement", &S::compare_improvement, kReported),
       field("compare_loop_norm", &S::compare_loop_norm, kReported), field("complete", &S::complete, kReported),
       field("seconds", &S::seconds, kReported), field("threads", &S::threads, kReported));
