@@ -88,8 +88,9 @@ class DesignObjective {
 
   // error_l2 of each case under `controller`, simulated in parallel (each run is independent).
   std::vector<double> simulate_all(const StateSpace& controller, const std::vector<DesignCase>& cases,
-                                   std::vector<SimulationVerdict>* verdicts) {
+                                   std::vector<SimulationVerdict>* verdicts, std::vector<double>* speeds = nullptr) {
     std::vector<double> errors(cases.size());
+    if (speeds) speeds->assign(cases.size(), 0.0);
     std::vector<SimulationVerdict> v(cases.size());
     arena_.execute([&] {
       tbb::parallel_for(std::size_t{0}, cases.size(), [&](std::size_t i) {
@@ -103,6 +104,7 @@ class DesignObjective {
         const SimulationSummary s = simulate_robot(run, controller, sim_, workspaces_.local());
         errors[i] = s.error_l2;
         v[i] = s.verdict;
+        if (speeds) (*speeds)[i] = s.max_speed;
       });
     });
     if (verdicts) *verdicts = std::move(v);
@@ -161,6 +163,7 @@ bool QDesignOptions::IsValid(std::string* error) const {
   };
   if (!(std::isfinite(gamma) && gamma > 0.0))
     return fail(fmt::format("gamma = {}: expected a finite number > 0 (a robustly stable K0)", gamma));
+  if (!(v_max > 0.0)) return fail(fmt::format("v_max = {}: expected > 0", v_max));
   if (!(std::isfinite(rho) && rho > 0.0)) return fail(fmt::format("rho = {}: expected a number > 0", rho));
   if (rho >= 1.0 && !allow_uncertified)
     return fail(
@@ -282,8 +285,9 @@ QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenar
   std::vector<SimulationVerdict> v0, vd, vc;
   const std::vector<double> e0 =
       objective.simulate_all(implemented_controller(model, zero_parameter(model), continuous, sim.ts), test, &v0);
+  std::vector<double> speeds;
   const std::vector<double> ed =
-      objective.simulate_all(implemented_controller(model, summary.q, continuous, sim.ts), test, &vd);
+      objective.simulate_all(implemented_controller(model, summary.q, continuous, sim.ts), test, &vd, &speeds);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> ec(test.size(), nan);
   vc.assign(test.size(), SimulationVerdict::kStable);
@@ -292,7 +296,10 @@ QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenar
   const double count = static_cast<double>(test.size());
   summary.test_error_compare = options.compare ? 0.0 : nan;
   for (std::size_t i = 0; i < test.size(); ++i) {
-    summary.test.push_back({test[i].payload, test[i].trajectory_index, e0[i], ed[i], ec[i], v0[i], vd[i], vc[i]});
+    summary.test.push_back(
+        {test[i].payload, test[i].trajectory_index, e0[i], ed[i], ec[i], speeds[i], v0[i], vd[i], vc[i]});
+    summary.test_max_speed = std::max(summary.test_max_speed, speeds[i]);
+    if (speeds[i] > options.v_max) ++summary.test_above_v_max;
     summary.test_error_q0 += e0[i] / count;
     summary.test_error_design += ed[i] / count;
     if (vd[i] != SimulationVerdict::kStable) ++summary.test_unstable;

@@ -250,6 +250,8 @@ TEST(CliDesign, TheDesignedQRerunsToItsHeldOutErrorAndTheThreadCountDoesNotMatte
   EXPECT_EQ(d["test_error_design"], jb["designs"][0]["test_error_design"]);
   EXPECT_EQ(d["evaluations"], 8);
   EXPECT_EQ(d["test_unstable"], 0);
+  EXPECT_EQ(d["test_above_v_max"], 0);
+  EXPECT_GT(d["test_max_speed"].get<double>(), 0.0);
   EXPECT_EQ(ja["gamma_source"], "given");
   EXPECT_NE(d["certificate"].get<std::string>().find("not a certified upper bound"), std::string::npos);
   EXPECT_LE(d["loop_norm"].get<double>(), 0.95 * (1 + 1e-9));

@@ -129,7 +129,7 @@ TEST(Fields, EveryReportWritesEachKeyOnce) {
   EXPECT_TRUE(reported_names_are_unique<CertifySummary>(&n));
   EXPECT_TRUE(reported_names_are_unique<RefineSummary>(&n));
   EXPECT_TRUE(reported_names_are_unique<QDesignSummary>(&n));
-  EXPECT_EQ(n, 19u);
+  EXPECT_EQ(n, 21u);
 }
 
 }  // namespace

@@ -43,6 +43,7 @@ struct QDesignOptions {
   double gamma = 0.0;                  // the gamma of the loop norm (> 0): gamma_upper for a certified design
   double rho = 0.95;                   // the loop norm allowed; >= 1 only with allow_uncertified
   bool allow_uncertified = false;
+  double v_max = 10.0;  // the bounds' speed limit (rad/s): held-out design runs above it are counted
   // The cases: every payload (kg) with every trajectory. No trajectories: the scenario's own (and its
   // x0); given ones start at their q0 at rest. A test case must differ from every training case.
   std::vector<double> train_payloads, test_payloads;
@@ -71,6 +72,7 @@ struct DesignTestRun {
   double payload = 0.0;
   int trajectory = 0;  // index into test_trajectories (0 without them)
   double error_q0 = 0.0, error_design = 0.0, error_compare = 0.0;
+  double max_speed_design = 0.0;  // max ||q'|| of the design's run
   SimulationVerdict verdict_q0 = SimulationVerdict::kStable, verdict_design = SimulationVerdict::kStable,
                     verdict_compare = SimulationVerdict::kStable;
 };
@@ -88,6 +90,8 @@ struct QDesignSummary {
   std::vector<DesignTestRun> test;
   double test_error_q0 = 0.0, test_error_design = 0.0, test_error_compare = 0.0;  // means over test cases
   int test_unstable = 0;             // held-out design runs that did not end stable
+  double test_max_speed = 0.0;       // max ||q'|| over the held-out design runs
+  int test_above_v_max = 0;          // held-out design runs faster than v_max (outside the bounds' region)
   double improvement = 0.0;          // 1 - test_error_design / test_error_q0 (> 0: better than K0)
   double compare_improvement = 0.0;  // the same for the comparison Q (NaN without one)
   double compare_loop_norm = 0.0;    // gamma ||Q_compare||_inf (NaN without one)
@@ -108,7 +112,8 @@ struct FieldTable<QDesignSummary> {
       field("test_error_q0", &S::test_error_q0, kReported),
       field("test_error_design", &S::test_error_design, kReported),
       field("test_error_compare", &S::test_error_compare, kReported),
-      field("test_unstable", &S::test_unstable, kReported), field("improvement", &S::improvement, kReported),
+      field("test_unstable", &S::test_unstable, kReported), field("test_max_speed", &S::test_max_speed, kReported),
+      field("test_above_v_max", &S::test_above_v_max, kReported), field("improvement", &S::improvement, kReported),
       field("compare_improvement", &S::compare_improvement, kReported),
       field("compare_loop_norm", &S::compare_loop_norm, kReported), field("complete", &S::complete, kReported),
       field("seconds", &S::seconds, kReported), field("threads", &S::threads, kReported));

@@ -142,6 +142,7 @@ int run_design(const DesignCliOptions& cli) {
                     format_number(design.gamma), design.gamma_source, to_string(o.parameterization.structure),
                     o.parameterization.order, format_number(o.parameterization.pole_min),
                     format_number(o.parameterization.pole_max), to_string(o.method), o.seed, o.budget, o.starts);
+    csv += fmt::format("# v_max {} rad/s (the bounds' speed limit)\n", format_number(o.v_max));
     csv += "# test trajectories: ";
     if (design.test_trajectories.empty()) csv += "1 = " + design.trajectory;
     for (std::size_t i = 0; i < design.test_trajectories.size(); ++i)
@@ -149,15 +150,15 @@ int run_design(const DesignCliOptions& cli) {
     csv += "\n";
     csv +=
         "rho,q_norm_limit,q_norm,loop_norm,certified,train_objective,evaluations,payload,trajectory,error_q0,"
-        "error_design,error_compare,verdict_design\n";
+        "error_design,error_compare,max_speed_design,verdict_design\n";
     for (const QDesignSummary& d : designs)
       for (const DesignTestRun& t : d.test)
-        csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", format_number(d.rho),
+        csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", format_number(d.rho),
                            format_number(d.rho / d.gamma), format_number(d.q_norm), format_number(d.loop_norm),
                            d.certified && design.gamma_source == "upper" ? "true" : "false",
                            format_number(d.train_objective), d.evaluations, format_number(t.payload), t.trajectory + 1,
                            format_number(t.error_q0), format_number(t.error_design), format_number(t.error_compare),
-                           to_string(t.verdict_design));
+                           format_number(t.max_speed_design), to_string(t.verdict_design));
     write_file_atomically(cli.out, csv);
   }
   if (!cli.plot.empty()) {
@@ -214,6 +215,11 @@ int run_design(const DesignCliOptions& cli) {
     if (o.compare)
       fmt::print(", random Q {:.6g} ({:+.3f} %, loop norm {:.4g})", d.test_error_compare, 100 * d.compare_improvement,
                  d.compare_loop_norm);
+    fmt::print("; max ||q'|| {:.3g} rad/s", d.test_max_speed);
+    if (d.test_above_v_max > 0)
+      fmt::print(" ({} held-out runs above v_max = {:g}: outside the bounds' region, which the certificate assumes)",
+                 d.test_above_v_max, o.v_max);
+    if (d.test_unstable > 0) fmt::print("; {} held-out runs not stable", d.test_unstable);
     fmt::print("; {} evaluations, {:.1f} s\n", d.evaluations, d.seconds);
   }
   if (!cli.out_q.empty()) fmt::print("  wrote        {} (rho {})\n", cli.out_q, format_number(designs[*chosen].rho));

@@ -77,6 +77,8 @@ DesignFile parse_design_file(const std::string& text, const std::string& path) {
   if (r.has("design.train_trajectories")) f.train_trajectories = r.strings("design.train_trajectories");
   if (r.has("design.test_trajectories")) f.test_trajectories = r.strings("design.test_trajectories");
   f.compare_q = r.string("design.compare_q", "");
+  o.v_max = r.number("design.v_max", 10.0);
+  if (!(o.v_max > 0.0)) r.fail("design.v_max", "a speed > 0 (rad/s)");
   if (r.has("design.reference_labels") || r.has("design.reference_gammas")) {
     f.reference_labels = r.strings("design.reference_labels");
     f.reference_gammas = list_of(r.numbers("design.reference_gammas", static_cast<Index>(f.reference_labels.size())));

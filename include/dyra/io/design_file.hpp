@@ -10,6 +10,7 @@
 //               seed (1), poles = [min, max] rad/s ([0.5, 200]), train_payloads, test_payloads (kg;
 //               default [0]), train_trajectories and test_trajectories (trajectory files; default:
 //               the scenario's trajectory for both),
+//               v_max (10 rad/s: the bounds' speed limit; faster held-out runs are counted),
 //               compare_q (a Q file run as it is on the test payloads, e.g. Figure 9's best random Q),
 //               reference_labels and reference_gammas (other gammas drawn on the Pareto plot)
 //   [scenario]  as in a study config (study_file.hpp)
