@@ -85,7 +85,7 @@ add_custom_target(dyra_version
 # The library, in modules that a program links one by one (README, "Layout"):
 #   dyra_core    S(Delta), H-infinity, the sampler, Monte Carlo, simulation, K(Q)   Eigen, TBB, Random123
 #   dyra_search  refine, certify, margin, sweep                                    + NLopt
-#   dyra_robot   rigid-body models, bounds from them, the inner loops, Q studies    + KDL, NLopt
+#   dyra_robot   rigid-body models, bounds from them, the inner loops, Q studies, Q design + KDL, NLopt
 #   dyra_io      configs, model and result files, CSV, plots, the sweep into a file + toml++, urdfdom
 #   dyra_mpi     process-level parallelism                                          + MPI (when on)
 # fmt is a private dependency of every module (error messages); consumers need only Eigen.

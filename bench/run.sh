@@ -5,6 +5,10 @@
 # Writes results/bench.json (machine-readable, with the git revision) and prints a table.
 #   bench/run.sh           full run (a few minutes)
 #   bench/run.sh --quick   smoke version (well under 60 s): fewer samples and systems, no micro suite
+#   bench/run.sh --check   ratios that do not depend on the machine's speed (certified vs reference
+#                          engine, 1 vs 2 threads, dyra's H-infinity vs AB13DD) against the floors in
+#                          bench/thresholds.toml; exits 1 below a floor. Writes build/bench_check.json
+#                          (Google Benchmark's JSON shape). About a minute; .ci/run runs it.
 # Needs a built tree (./run.sh or ./test.sh builds build/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,6 +18,9 @@ quick=0
 for exe in "$build/dyra" "$build/bench/compare_slicot" "$build/bench/dyra_micro"; do
   [[ -x "$exe" ]] || { echo "bench/run.sh: $exe not found; build first (./test.sh builds them)" >&2; exit 2; }
 done
+if [[ "${1:-}" == "--check" ]]; then
+  exec python3 bench/check.py "$build" "${DYRA_BENCH_CHECK_OUT:-$build/bench_check.json}"
+fi
 samples=92099
 systems=2500
 if ((quick)); then samples=9206; systems=100; fi
