@@ -12,28 +12,15 @@
 #include "dyra/io/robot_file.hpp"
 #include "dyra/q_design.hpp"
 #include "dyra/sampling.hpp"
+#include "elbow_fixture.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {
 namespace {
 
-std::string source(const char* path) { return std::string(DYRA_SOURCE_DIR) + "/" + path; }
-
-DualYoulaModel elbow_model() {
-  return DualYoulaModel(make_manipulator_plant({}),
-                        make_pd({Vector::Constant(2, 1000.0), Vector::Constant(2, 63.3), Vector::Zero(2)}));
-}
-
-RobotScenario elbow_scenario() {
-  RobotScenario s;
-  s.unloaded = load_robot_file(source("models/elbow.toml")).robot;
-  s.estimate.loop = InnerLoop::kAID;
-  s.estimate.model = load_robot_file(source("models/elbow_aid_estimate.toml")).robot;
-  s.reference = load_trajectory_toml(source("models/elbow_trajectory.toml"), 2);
-  s.x0 = Vector::Zero(4);
-  s.x0.head(2) = s.reference.q0;
-  return s;
-}
+using testing::elbow_model;
+using testing::elbow_scenario;
+using testing::source_file;
 
 // sigma_max(Q(jw)) from its modal form directly (A is diagonal here): an oracle independent of the
 // H-infinity code. Its maximum over a grid is a lower bound of ||Q||_inf.
@@ -339,9 +326,9 @@ TEST(QDesign, HeldOutTrajectoriesAreSimulatedFromTheirOwnStart) {
   const DualYoulaModel model = elbow_model();
   QDesignOptions o = small_design();
   o.train_payloads = o.test_payloads = {0.0};
-  o.train_trajectories = {load_trajectory_toml(source("models/elbow_trajectory.toml"), 2)};
-  o.test_trajectories = {load_trajectory_toml(source("models/elbow_trajectory_c.toml"), 2),
-                         load_trajectory_toml(source("models/elbow_trajectory_d.toml"), 2)};
+  o.train_trajectories = {load_trajectory_toml(source_file("models/elbow_trajectory.toml"), 2)};
+  o.test_trajectories = {load_trajectory_toml(source_file("models/elbow_trajectory_c.toml"), 2),
+                         load_trajectory_toml(source_file("models/elbow_trajectory_d.toml"), 2)};
   o.budget = 30;
   const QDesignSummary d = design_q(model, elbow_scenario(), o);
   ASSERT_EQ(d.test.size(), 2u);

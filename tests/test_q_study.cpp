@@ -5,17 +5,15 @@
 
 #include "dyra/io/robot_file.hpp"
 #include "dyra/q_study.hpp"
+#include "elbow_fixture.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {
 namespace {
 
-std::string source(const char* path) { return std::string(DYRA_SOURCE_DIR) + "/" + path; }
-
-DualYoulaModel elbow_model() {
-  return DualYoulaModel(make_manipulator_plant({}),
-                        make_pd({Vector::Constant(2, 1000.0), Vector::Constant(2, 63.3), Vector::Zero(2)}));
-}
+using testing::elbow_model;
+using testing::elbow_scenario;
+using testing::source_file;
 
 QStudyOptions small_options() {
   QStudyOptions o;
@@ -25,17 +23,6 @@ QStudyOptions small_options() {
   o.gamma = 0.0071657;
   o.simulation.duration = 1.0;
   return o;
-}
-
-RobotScenario elbow_scenario() {
-  RobotScenario s;
-  s.unloaded = load_robot_file(source("models/elbow.toml")).robot;
-  s.estimate.loop = InnerLoop::kAID;
-  s.estimate.model = load_robot_file(source("models/elbow_aid_estimate.toml")).robot;
-  s.reference = load_trajectory_toml(source("models/elbow_trajectory.toml"), 2);
-  s.x0 = Vector::Zero(4);
-  s.x0.head(2) = s.reference.q0;
-  return s;
 }
 
 TEST(QStudy, ParametersAreStableFeedbackOnlyAndHaveTheirLoopNorm) {
