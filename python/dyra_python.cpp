@@ -257,8 +257,7 @@ py::dict bounds(const std::string& model, const std::string& estimate_spec, std:
     if (v_max) throw ConfigError("v_max and trajectory: give one (a trajectory sets its own top speed)");
     options.trajectory = load_trajectory_toml(trajectory, truth.dof());
   }
-  // As dyra bounds: the joint velocity limits' norm when the model gives every one, else 10.
-  options.v_max = v_max.value_or(trajectory.empty() ? velocity_limit_norm(truth).value_or(10.0) : 10.0);
+  options.v_max = resolve_v_max(truth, v_max, !trajectory.empty(), "v_max").v_max;  // as dyra bounds
   if (!from_string(structure, &options.structure))
     throw ConfigError("structure '" + structure + "': expected " + name_list(Structure{}));
   if (!from_string(psi_method, &options.psi_method))

@@ -242,6 +242,15 @@ BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& esti
   return s;
 }
 
+SpeedLimit resolve_v_max(const RobotDescription& truth, std::optional<double> given, bool along_trajectory,
+                         const std::string& given_name) {
+  if (given) return {*given, given_name};
+  if (along_trajectory) return {10.0, "the trajectory's top speed"};
+  if (const std::optional<double> limits = velocity_limit_norm(truth))
+    return {*limits, "the model's joint velocity limits (||(v_1, ..., v_n)||)"};
+  return {10.0, "default (the model has no velocity limit for every joint)"};
+}
+
 std::string mass_bound_note(double alpha_M) {
   return fmt::format(
       "alpha_M = {:.4g} >= 1: no controller can be certified with these bounds, whatever the gains (the M^-1 M_hat "

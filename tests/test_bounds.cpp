@@ -252,6 +252,25 @@ TEST(Bounds, TightestAffineBoundHoldsOnRandomStates) {
   }
 }
 
+// The speed limit's one rule (dyra bounds and the Python module both call it): given, else the
+// norm of the joint velocity limits when every joint has one, else 10 rad/s.
+TEST(Bounds, TheSpeedLimitComesFromTheUserTheJointLimitsOrTheDefault) {
+  RobotDescription robot = load_robot_file(std::string(DYRA_SOURCE_DIR) + "/models/elbow.toml").robot;
+  SpeedLimit s = resolve_v_max(robot, std::nullopt, false, "--vmax");
+  EXPECT_EQ(s.v_max, 10.0);
+  EXPECT_NE(s.source.find("default"), std::string::npos);
+  robot.links[0].velocity_limit = 3.0;
+  EXPECT_EQ(resolve_v_max(robot, std::nullopt, false, "--vmax").v_max, 10.0);  // one joint without a limit
+  robot.links[1].velocity_limit = 4.0;
+  s = resolve_v_max(robot, std::nullopt, false, "--vmax");
+  EXPECT_EQ(s.v_max, 5.0);
+  EXPECT_NE(s.source.find("velocity limits"), std::string::npos);
+  s = resolve_v_max(robot, 7.5, false, "--vmax");
+  EXPECT_EQ(s.v_max, 7.5);
+  EXPECT_EQ(s.source, "--vmax");
+  EXPECT_NE(resolve_v_max(robot, std::nullopt, true, "--vmax").source.find("trajectory"), std::string::npos);
+}
+
 // A payload range for a model without [payload] and no nominal: the controller assumes its middle
 // (not the P560's 1 kg, which may lie outside it); the model's [payload] and nominal= take precedence.
 TEST(Bounds, APayloadRangeWithoutANominalIsCentred) {

@@ -162,6 +162,16 @@ double alpha_psi_b3(double m_u, double alpha0, double alpha1);
 // the likely causes.
 std::string mass_bound_note(double alpha_M);
 
+// The speed limit ||q'|| <= v_max the bounds hold for, and where it comes from: `given` (named
+// `given_name` in the source), else a trajectory's top speed (`along_trajectory`: the search sets
+// it), else the norm of the model's joint velocity limits when it gives every one, else 10 rad/s.
+struct SpeedLimit {
+  double v_max = 10.0;
+  std::string source;
+};
+SpeedLimit resolve_v_max(const RobotDescription& truth, std::optional<double> given, bool along_trajectory,
+                         const std::string& given_name);
+
 BoundsSummary compute_bounds(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options);
 
 // The diagonal M_hat of SID and DS when none is given: the mean of diag M(q) over options.sobol_points

@@ -156,14 +156,9 @@ int run_bounds(const BoundsCliOptions& cli) {
     if (cli.v_max) throw ConfigError("--vmax and --trajectory: give one (a trajectory sets its own top speed)");
     options.trajectory = load_trajectory_toml(cli.trajectory, truth.dof());
   }
-  options.v_max = cli.v_max.value_or(10.0);
-  const std::optional<double> limits_norm = velocity_limit_norm(truth);
-  std::string v_max_source = cli.v_max ? "--vmax" : "default (the model has no velocity limit for every joint)";
-  if (!cli.v_max && cli.trajectory.empty() && limits_norm) {
-    options.v_max = *limits_norm;
-    v_max_source = "the model's joint velocity limits (||(v_1, ..., v_n)||)";
-  }
-  if (!cli.trajectory.empty()) v_max_source = "the trajectory's top speed";
+  const SpeedLimit speed = resolve_v_max(truth, cli.v_max, !cli.trajectory.empty(), "--vmax");
+  options.v_max = speed.v_max;
+  const std::string& v_max_source = speed.source;
   if (!from_string(cli.structure, &options.structure))
     throw ConfigError(fmt::format("--structure '{}': expected {}", cli.structure, name_list(Structure{})));
   if (!from_string(cli.psi_method, &options.psi_method))
