@@ -48,6 +48,8 @@ engine_runs = {
     "p560": ["--config", "configs/p560.toml", "--samples", "9206"],
     "fig8_aid_stiff": ["--config", "configs/fig8_aid.toml", "--set", "controller.Kp=10", "--set",
                        "controller.Kd=5000", "--samples", "9206"],
+    "fig8_aid_slowest": ["--config", "configs/fig8_aid.toml", "--set", "controller.Kp=170.9975", "--set",
+                         "controller.Kd=10000", "--samples", "9206"],
 }
 for name, args in engine_runs.items():
     certified = run(["gamma"] + args + ["--threads", "2"])

@@ -446,22 +446,95 @@ HinfSummary HinfSolver::iterate(const StateSpace& sys, const Eigen::Ref<const Co
   return summary;
 }
 
+bool HinfSolver::squared_eigenvalues(const StateSpace& sys, double gamma, ComplexVector& mu, double* floor) {
+  build_squared_hamiltonian(sys, gamma);
+  if (!reduce_squared_hamiltonian()) return false;
+  mu = squared_eigenvalues_;
+  *floor = 1e3 * kEps * squared_scale_;
+  return true;
+}
+
+bool HinfSolver::build_reciprocal(const StateSpace& sys) {
+  // sigma(G(1/jw)) = sigma(conj G(j/w)), and A^-1 is stable with A: the norm and the crossings (at
+  // 1/w) are G's. The eigenvalues of the reciprocal's H(gamma) are 1/lambda.
+  const Index n = sys.states();
+  a_lu_.compute(sys.A);
+  // A^-1 and A^-1 B from P A = L U by substitution in place (Eigen's inverse() and solve() allocate).
+  const auto& to_row = a_lu_.permutationP().indices();
+  const Matrix& lu = a_lu_.matrixLU();
+  auto solve_in_place = [&](Matrix& x) {
+    for (Index col = 0; col < x.cols(); ++col) {
+      auto v = x.col(col);
+      for (Index i = 1; i < n; ++i) v[i] -= lu.row(i).head(i).dot(v.head(i));
+      for (Index i = n - 1; i >= 0; --i) v[i] = (v[i] - lu.row(i).tail(n - 1 - i).dot(v.tail(n - 1 - i))) / lu(i, i);
+    }
+  };
+  reciprocal_.A.setZero(n, n);
+  for (Index i = 0; i < n; ++i) reciprocal_.A(to_row[i], i) = 1.0;
+  solve_in_place(reciprocal_.A);
+  if (!reciprocal_.A.allFinite()) return false;
+  reciprocal_.B.resize(n, sys.inputs());
+  for (Index i = 0; i < n; ++i) reciprocal_.B.row(to_row[i]) = sys.B.row(i);
+  solve_in_place(reciprocal_.B);
+  reciprocal_.C.resize(sys.outputs(), n);
+  reciprocal_.C.noalias() = -sys.C * reciprocal_.A;
+  reciprocal_.D = sys.D;
+  reciprocal_.D.noalias() += reciprocal_.C * sys.B;  // D - C A^-1 B = G(0)
+  return reciprocal_.B.allFinite() && reciprocal_.C.allFinite() && reciprocal_.D.allFinite();
+}
+
+bool HinfSolver::split_certifies() const {
+  // mu carries an absolute error ~ floor, so sys's list is trusted for |mu| >= 100 floor and the
+  // reciprocal's (nu = 1/mu) for |nu| >= 100 floor'. Split the spectrum at S between the two ranges:
+  // the fast part (|mu| >= S) from sys, the slow part (|nu| > 1/S) from the reciprocal. Every
+  // eigenvalue is counted exactly once when the two parts hold n together and none lies near S.
+  const double trust_direct = 100.0 * direct_floor_, trust_reciprocal = 100.0 * reciprocal_floor_;
+  if (!(16.0 * trust_direct * trust_reciprocal <= 1.0)) return false;  // no overlap: stiff at both ends
+  const double split = std::sqrt(trust_direct / trust_reciprocal);
+  const Index n = direct_mu_.size();
+  Index counted = 0;
+  for (const Complex& mu : direct_mu_) {
+    const double magnitude = std::abs(mu);
+    if (magnitude > 0.5 * split && magnitude < 2.0 * split) return false;
+    if (magnitude < split) continue;
+    if (near_axis(mu, direct_floor_)) return false;
+    ++counted;
+  }
+  for (const Complex& nu : reciprocal_mu_) {
+    const double magnitude = std::abs(nu);
+    if (magnitude > 0.5 / split && magnitude < 2.0 / split) return false;
+    if (magnitude < 1.0 / split) continue;
+    if (near_axis(nu, reciprocal_floor_)) return false;
+    ++counted;
+  }
+  return counted == n && reciprocal_mu_.size() == n;
+}
+
 bool HinfSolver::certify_below(const StateSpace& sys, double gamma) {
+  certificate_path_ = CertificatePath::kNone;
   if (!(gamma > 0.0)) return false;
   if (!sys.D.isZero(0.0) && !(max_singular_value(ConstMatrixRef(sys.D)) < gamma)) return false;
-  build_squared_hamiltonian(sys, gamma);
-  bool inconclusive = !reduce_squared_hamiltonian();
-  if (!inconclusive) {
-    const double mu_floor = 1e3 * kEps * squared_scale_;
-    for (const Complex& mu : squared_eigenvalues_)
-      if (near_axis(mu, mu_floor)) {
-        inconclusive = true;
-        break;
+  if (squared_eigenvalues(sys, gamma, direct_mu_, &direct_floor_)) {
+    bool any_near = false;
+    for (const Complex& mu : direct_mu_) any_near = any_near || near_axis(mu, direct_floor_);
+    if (!any_near) {
+      certificate_path_ = CertificatePath::kSquared;
+      return true;
+    }
+    // Squaring loses the small eigenvalues of stiff systems (a pole near 0 beside a fast one): the
+    // reciprocal system has them large, to full relative accuracy. Its G(0) must clear gamma with
+    // room, or R = gamma^2 I - D^T D leaves its H(gamma) ill-conditioned.
+    if (build_reciprocal(sys)) {
+      const double d_ratio = reciprocal_.D.norm() / gamma;  // ||.||_F >= sigma_max: conservative, no allocation
+      if (1.0 - d_ratio * d_ratio >= kPencilThreshold &&
+          squared_eigenvalues(reciprocal_, gamma, reciprocal_mu_, &reciprocal_floor_) && split_certifies()) {
+        certificate_path_ = CertificatePath::kReciprocal;
+        return true;
       }
+    }
   }
-  if (!inconclusive) return true;
-  // Squaring loses the small eigenvalues of stiff systems (a pole near 0 beside a fast one). Settle
-  // those with the unsquared Hamiltonian before anyone pays for a full norm.
+  // Stiff at both ends, or a crossing-sized eigenvalue near the axis: settle it with the unsquared
+  // Hamiltonian before anyone pays for a full norm.
   build_hamiltonian(sys, gamma);
   balance(hamiltonian_);
   if (!hamiltonian_solver_.compute(hamiltonian_)) return false;
@@ -472,6 +545,7 @@ bool HinfSolver::certify_below(const StateSpace& sys, double gamma) {
   const double band = std::max(options_.imaginary_tolerance, kNearAxis);
   for (Index i = 0; i < ev.size(); ++i)
     if (maybe_imaginary(ev, i, band, floor)) return false;
+  certificate_path_ = CertificatePath::kUnsquared;
   return true;
 }
 

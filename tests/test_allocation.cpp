@@ -111,7 +111,8 @@ TEST(NoAllocation, PlanarElbowStaticPd) { expect_no_allocation("elbow_aid", {});
 TEST(NoAllocation, PlanarElbowDynamicPd) { expect_no_allocation("elbow_aid_filtered", {}); }
 TEST(NoAllocation, PlanarElbowUnstableSamples) { expect_no_allocation("elbow_sid", {}); }
 TEST(NoAllocation, P560) { expect_no_allocation("p560", {}); }
-TEST(NoAllocation, StiffGainsUseTheUnsquaredFallback) {
+// Stiff gains: the certificate goes through the reciprocal system (and at times the unsquared Hamiltonian).
+TEST(NoAllocation, StiffGainsCertifyThroughTheReciprocalSystem) {
   expect_no_allocation("elbow_aid", {"controller.Kp=24", "controller.Kd=6000"});
 }
 

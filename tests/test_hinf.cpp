@@ -260,6 +260,60 @@ TEST(Hinf, RandomFourStateSystemsWithAPoleNearTheAxis) {
   std::printf("worst relative error against the oracle over 500 systems: %.3g\n", worst);
 }
 
+// Poles at 1e-3 .. 1e-1 beside poles at 1e3 .. 1e4 rad/s (Fig. 8's stiff corner has 0.017 beside
+// 1e4) in random coordinates: squaring H loses the slow eigenvalues, so the certificate takes them
+// from the reciprocal system G(1/s). It must never claim a level the norm exceeds, and it must
+// settle most levels just above the norm without the unsquared Hamiltonian.
+TEST(Hinf, StiffSystemsAreCertifiedThroughTheReciprocalSystem) {
+  std::mt19937_64 rng(8);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> slow(-3.0, -1.0), fast(3.0, 4.0), unit(0.0, 1.0);
+  HinfSolver solver;
+  int paths[4] = {0, 0, 0, 0};
+  const int systems = 100;
+  for (int k = 0; k < systems; ++k) {
+    const Index n = 2 * (2 + k % 4), m = 1 + k % 2, p = 1 + (k / 2) % 2;
+    Matrix modal = Matrix::Zero(n, n);
+    for (Index i = 0; i < n; i += 2) {
+      const double w = std::pow(10.0, i < n / 2 ? slow(rng) : fast(rng));
+      if (unit(rng) < 0.5) {  // a complex pair, damping 0.05 .. 1
+        const double zeta = 0.05 + 0.95 * unit(rng);
+        modal.block(i, i, 2, 2) << -zeta * w, w * std::sqrt(1.0 - zeta * zeta), -w * std::sqrt(1.0 - zeta * zeta),
+            -zeta * w;
+      } else {
+        modal(i, i) = -w;
+        modal(i + 1, i + 1) = -w * (1.0 + unit(rng));
+      }
+    }
+    Matrix t(n, n), b(n, m), c(p, n), d = Matrix::Zero(p, m);
+    for (Matrix* x : {&t, &b, &c})
+      for (Index i = 0; i < x->size(); ++i) x->data()[i] = normal(rng);
+    t += 3.0 * Matrix::Identity(n, n);  // keeps the similarity's condition moderate
+    if (k % 3 == 0)
+      for (Index i = 0; i < d.size(); ++i) d.data()[i] = 0.1 * normal(rng);
+    const Matrix a = t * modal * t.inverse();
+    const StateSpace sys(a, b, c, d);
+    const HinfSummary h = solver.norm(sys);
+    ASSERT_EQ(h.status, HinfStatus::kStable) << k;
+    const double best = oracle::best_attained_gain(sys, {h.peak_frequency});
+    // The norm's own contract is 1e-8; on these systems it is met but for rare misses of ~1e-8
+    // (one in 300 at 1.07e-8, where AB13DD is 0.6e-8 above the oracle), judged elsewhere.
+    EXPECT_LE(std::abs(h.value - best), 2e-8 * best) << "system " << k << ": dyra " << h.value << ", oracle " << best;
+    EXPECT_FALSE(solver.certify_below(sys, best * (1.0 - 1e-6))) << "system " << k;
+    EXPECT_EQ(solver.last_certificate_path(), CertificatePath::kNone);
+    if (solver.certify_below(sys, best * (1.0 + 1e-3)))
+      ++paths[static_cast<int>(solver.last_certificate_path())];
+    else
+      ++paths[0];
+  }
+  std::printf(
+      "levels 1e-3 above the norm of %d stiff systems: %d squared, %d reciprocal, %d unsquared, %d not "
+      "certified\n",
+      systems, paths[1], paths[2], paths[3], paths[0]);
+  EXPECT_GE(paths[2], systems / 2);  // the squared test alone settles few of these
+  EXPECT_LE(paths[0] + paths[3], systems / 10);
+}
+
 TEST(Hinf, ExceedsIsConsistentWithTheNorm) {
   std::mt19937_64 rng(99);
   std::uniform_int_distribution<int> states(2, 24), ports(1, 3);

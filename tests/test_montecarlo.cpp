@@ -291,6 +291,26 @@ TEST(CertifiedEngine, EqualsTheReferenceOnTheP560) {
   EXPECT_EQ(fast.unstable, ref.unstable);
 }
 
+// Fig. 8 AID's slowest cells (poles at 0.017 beside 1e4 rad/s) are certified through the reciprocal
+// system: the answer must be the reference engine's to the last digit.
+TEST(CertifiedEngine, EqualsTheReferenceOnStiffFigure8Cells) {
+  for (const char* kd : {"controller.Kd=10000", "controller.Kd=4923.882"}) {
+    const Config c =
+        load_config(std::string(DYRA_SOURCE_DIR) + "/configs/fig8_aid.toml", {"controller.Kp=170.9975", kd});
+    const DualYoulaModel model = c.make_model();
+    MonteCarloOptions o = c.monte_carlo;
+    o.samples = 3000;
+    o.method = MonteCarloMethod::kReference;
+    const MonteCarloSummary ref = run_monte_carlo(model, c.bounds, o);
+    o.method = MonteCarloMethod::kCertified;
+    const MonteCarloSummary fast = run_monte_carlo(model, c.bounds, o);
+    EXPECT_EQ(fast.gamma_hat, ref.gamma_hat) << kd;
+    EXPECT_EQ(fast.worst_index, ref.worst_index) << kd;
+    EXPECT_EQ(fast.unstable, ref.unstable) << kd;
+    EXPECT_LT(fast.norms_computed, 50u) << kd;
+  }
+}
+
 TEST(MonteCarlo, StiffFigure8CornerSamplesReachTheOraclesPeak) {
   DYRA_SKIP_WITHOUT_SLICOT();
   // Fig. 8's corner Kp = 10, Kd = 10 000: S(Delta) has poles at 1e-3 and 1e4 rad/s and peaks near

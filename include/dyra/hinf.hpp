@@ -3,6 +3,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,14 @@ struct HinfSummary {
   HinfOptions options;  // the options actually used
 };
 
+// Which test settled the last certify_below call (kNone: it could not certify).
+enum class CertificatePath {
+  kNone,
+  kSquared,     // the squared Hamiltonian of the system
+  kReciprocal,  // fast eigenvalues from the system's squared Hamiltonian, slow ones from G(1/s)'s
+  kUnsquared,   // the 2n x 2n Hamiltonian itself
+};
+
 // Caller-owned solver: holds the workspaces, so one per thread.
 class HinfSolver {
  public:
@@ -67,6 +76,7 @@ class HinfSolver {
   // proves ||sys||_inf < gamma for a stable sys with gamma > sigma_max(D). False means "cannot
   // certify", not "exceeds". One Hamiltonian eigenvalue problem, no frequency evaluation.
   bool certify_below(const StateSpace& sys, double gamma);
+  CertificatePath last_certificate_path() const { return certificate_path_; }
 
   // Whether ||sys||_inf > gamma, from one Hamiltonian eigenvalue problem (candidate frequencies are
   // confirmed by sigma_max evaluations). An unstable system exceeds every gamma.
@@ -96,6 +106,15 @@ class HinfSolver {
   bool polish_lightly_damped(const Eigen::Ref<const ComplexVector>& poles, double* gamma, double* peak);
   double golden_section_peak(double lo, double hi, double* at);
   bool near_axis(const Complex& mu, double mu_floor) const;  // a squared eigenvalue to probe
+  // The eigenvalues mu = lambda^2 of sys's H(gamma) into `mu`, each pair +-lambda once, and their
+  // absolute rounding floor; false when the QR iteration fails.
+  bool squared_eigenvalues(const StateSpace& sys, double gamma, ComplexVector& mu, double* floor);
+  // G(1/s) = (A^-1, A^-1 B, -C A^-1, D - C A^-1 B) into reciprocal_: the same H-infinity norm, with
+  // the slow eigenvalues that squaring loses for G among its fast ones. False when A^-1 is not finite.
+  bool build_reciprocal(const StateSpace& sys);
+  // Whether the slow eigenvalues of H(gamma), taken from the reciprocal system's squared Hamiltonian,
+  // and the fast ones, from sys's own, together prove no crossing (see certify_below).
+  bool split_certifies() const;
 
   HinfOptions options_;
   FrequencyResponse response_;
@@ -120,6 +139,11 @@ class HinfSolver {
   // One scratch matrix per shape, so none is ever resized (and reallocated) between uses.
   Matrix a_h_, s_g_, s_q_, dtc_, drinv_, sqc_, bc_, sgbc_, sgbcsq_, gq_, ab_, absg_, csq_, ca_, square_;
   Eigen::LDLT<Matrix> ldlt_;
+  StateSpace reciprocal_;
+  Eigen::PartialPivLU<Matrix> a_lu_;
+  ComplexVector direct_mu_, reciprocal_mu_;
+  double direct_floor_ = 0.0, reciprocal_floor_ = 0.0;
+  CertificatePath certificate_path_ = CertificatePath::kNone;
   Matrix pencil_m_, pencil_n_;
   Eigen::GeneralizedEigenSolver<Matrix> pencil_solver_;
   std::vector<double> candidates_;
