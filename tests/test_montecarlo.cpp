@@ -277,36 +277,32 @@ TEST(CertifiedEngine, EqualsTheReferenceOverManyPoints) {
   }
 }
 
-TEST(CertifiedEngine, EqualsTheReferenceOnTheP560) {
-  const Config c = load_config(std::string(DYRA_SOURCE_DIR) + "/configs/p560.toml");
+// Runs both engines on `samples` samples of a config; expects the same answer and returns the
+// certified engine's summary.
+MonteCarloSummary expect_certified_equals_reference(const std::string& config,
+                                                    const std::vector<std::string>& overrides, std::uint64_t samples) {
+  const Config c = load_config(std::string(DYRA_SOURCE_DIR) + "/configs/" + config, overrides);
   const DualYoulaModel model = c.make_model();
   MonteCarloOptions o = c.monte_carlo;
-  o.samples = 400;
+  o.samples = samples;
   o.method = MonteCarloMethod::kReference;
   const MonteCarloSummary ref = run_monte_carlo(model, c.bounds, o);
   o.method = MonteCarloMethod::kCertified;
   const MonteCarloSummary fast = run_monte_carlo(model, c.bounds, o);
-  EXPECT_EQ(fast.gamma_hat, ref.gamma_hat);
-  EXPECT_EQ(fast.worst_index, ref.worst_index);
-  EXPECT_EQ(fast.unstable, ref.unstable);
+  EXPECT_EQ(fast.gamma_hat, ref.gamma_hat) << config;
+  EXPECT_EQ(fast.worst_index, ref.worst_index) << config;
+  EXPECT_EQ(fast.unstable, ref.unstable) << config;
+  return fast;
 }
+
+TEST(CertifiedEngine, EqualsTheReferenceOnTheP560) { expect_certified_equals_reference("p560.toml", {}, 400); }
 
 // Fig. 8 AID's slowest cells (poles at 0.017 beside 1e4 rad/s) are certified through the reciprocal
 // system: the answer must be the reference engine's to the last digit.
 TEST(CertifiedEngine, EqualsTheReferenceOnStiffFigure8Cells) {
   for (const char* kd : {"controller.Kd=10000", "controller.Kd=4923.882"}) {
-    const Config c =
-        load_config(std::string(DYRA_SOURCE_DIR) + "/configs/fig8_aid.toml", {"controller.Kp=170.9975", kd});
-    const DualYoulaModel model = c.make_model();
-    MonteCarloOptions o = c.monte_carlo;
-    o.samples = 3000;
-    o.method = MonteCarloMethod::kReference;
-    const MonteCarloSummary ref = run_monte_carlo(model, c.bounds, o);
-    o.method = MonteCarloMethod::kCertified;
-    const MonteCarloSummary fast = run_monte_carlo(model, c.bounds, o);
-    EXPECT_EQ(fast.gamma_hat, ref.gamma_hat) << kd;
-    EXPECT_EQ(fast.worst_index, ref.worst_index) << kd;
-    EXPECT_EQ(fast.unstable, ref.unstable) << kd;
+    const MonteCarloSummary fast =
+        expect_certified_equals_reference("fig8_aid.toml", {"controller.Kp=170.9975", kd}, 3000);
     EXPECT_LT(fast.norms_computed, 50u) << kd;
   }
 }
