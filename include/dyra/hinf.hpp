@@ -74,7 +74,9 @@ class HinfSolver {
 
   // True when H(gamma) has no eigenvalue near the imaginary axis (within imaginary_tolerance), which
   // proves ||sys||_inf < gamma for a stable sys with gamma > sigma_max(D). False means "cannot
-  // certify", not "exceeds". One Hamiltonian eigenvalue problem, no frequency evaluation.
+  // certify", not "exceeds". The squared Hamiltonian first; for a stiff sys also the reciprocal
+  // G(1/s)'s, then the unsquared one, each only when the one before cannot decide. No frequency
+  // evaluation.
   bool certify_below(const StateSpace& sys, double gamma);
   CertificatePath last_certificate_path() const { return certificate_path_; }
 
