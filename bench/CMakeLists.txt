@@ -14,3 +14,6 @@ if(TARGET dyra_test_support AND SLICOT_FOUND)
   add_executable(hinf_hard hinf_hard.cpp)
   target_link_libraries(hinf_hard PRIVATE dyra dyra_test_support fmt::fmt nlohmann_json::nlohmann_json)
 endif()
+# A probe, not a timed benchmark: can one quadratic storage certify many samples? (its header says how).
+add_executable(storage_probe storage_probe.cpp)
+target_link_libraries(storage_probe PRIVATE dyra fmt::fmt)
