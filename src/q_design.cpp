@@ -313,4 +313,43 @@ QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenar
   return summary;
 }
 
+bool QDesignSweepOptions::IsValid(std::string* error) const {
+  if (rho.empty()) {
+    if (error) *error = "rho: at least one loop norm is needed";
+    return false;
+  }
+  QDesignOptions one = design;
+  for (double r : rho) {
+    one.rho = r;
+    if (!one.IsValid(error)) return false;
+  }
+  return true;
+}
+
+QDesignSweepSummary design_q_sweep(const DualYoulaModel& model, const RobotScenario& scenario,
+                                   const QDesignSweepOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("QDesignSweepOptions: " + error);
+  QDesignSweepSummary sweep;
+  QDesignOptions o = options.design;
+  for (std::size_t k = 0; k < options.rho.size(); ++k) {
+    o.rho = options.rho[k];
+    if (options.progress)
+      o.progress = [&options, k](int done, int budget, double best) { options.progress(k, done, budget, best); };
+    o.warm_start = k > 0 && options.rho[k] >= options.rho[k - 1] ? warm_start_for(sweep.designs.back(), o)
+                                                                 : options.design.warm_start;
+    sweep.designs.push_back(design_q(model, scenario, o));
+    if (!sweep.designs.back().complete) {
+      sweep.complete = false;
+      break;
+    }
+  }
+  for (std::size_t k = 0; k < sweep.designs.size(); ++k) {
+    const QDesignSummary& d = sweep.designs[k];
+    if (d.certified && (!sweep.chosen || d.train_objective < sweep.designs[*sweep.chosen].train_objective))
+      sweep.chosen = k;
+  }
+  return sweep;
+}
+
 }  // namespace dyra

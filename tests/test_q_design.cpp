@@ -196,6 +196,45 @@ TEST(QDesign, AWarmStartAtALargerRhoRebuildsThePreviousDesign) {
   EXPECT_EQ(large.train_objective, small.train_objective);
 }
 
+// The sweep is the loop a user would write: each design is design_q's, warm-started from the one
+// before, and the chosen one is the certified design with the lowest training objective.
+TEST(QDesign, ASweepIsTheWarmStartedDesignsAndChoosesTheBestCertifiedOne) {
+  const DualYoulaModel model = elbow_model();
+  QDesignSweepOptions sweep;
+  sweep.design = small_design();
+  sweep.design.parameterization.order = 1;
+  sweep.design.budget = 20;
+  sweep.rho = {0.05, 0.5};
+  std::vector<std::size_t> reported;
+  sweep.progress = [&](std::size_t k, int, int, double) {
+    if (reported.empty() || reported.back() != k) reported.push_back(k);
+  };
+  const QDesignSweepSummary s = design_q_sweep(model, elbow_scenario(), sweep);
+  ASSERT_EQ(s.designs.size(), 2u);
+  EXPECT_TRUE(s.complete);
+  EXPECT_EQ(reported, (std::vector<std::size_t>{0, 1}));
+
+  QDesignOptions o = sweep.design;
+  o.rho = 0.05;
+  const QDesignSummary first = design_q(model, elbow_scenario(), o);
+  o.rho = 0.5;
+  o.warm_start = warm_start_for(first, o);
+  const QDesignSummary second = design_q(model, elbow_scenario(), o);
+  EXPECT_EQ(s.designs[0].theta, first.theta);
+  EXPECT_EQ(s.designs[1].theta, second.theta);
+  EXPECT_LE(s.designs[1].train_objective, s.designs[0].train_objective);
+  ASSERT_TRUE(s.designs[0].certified && s.designs[1].certified);
+  ASSERT_TRUE(s.chosen.has_value());
+  EXPECT_EQ(*s.chosen, s.designs[1].train_objective < s.designs[0].train_objective ? 1u : 0u);
+
+  sweep.rho.clear();
+  EXPECT_THROW(design_q_sweep(model, elbow_scenario(), sweep), std::invalid_argument);
+  sweep.rho = {0.5, 1.5};  // a loop norm >= 1 only with allow_uncertified
+  std::string error;
+  EXPECT_FALSE(sweep.IsValid(&error));
+  EXPECT_NE(error.find("rho = 1.5"), std::string::npos) << error;
+}
+
 // The search against an exhaustive grid over the same box: a static decentralized Q on the elbow
 // has 4 numbers; the design must reach the best of 5^4 grid points (the continuum holds better
 // points than the grid, so a working search does at least as well).

@@ -127,4 +127,27 @@ std::vector<double> warm_start_for(const QDesignSummary& previous, const QDesign
 // Throws std::invalid_argument for invalid options or payloads the scenario does not allow.
 QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenario, const QDesignOptions& options);
 
+// A Pareto sweep: one design per loop norm rho, each rho after a smaller one warm-started from the
+// design before it (so the training objective never gets worse as the set grows).
+struct QDesignSweepOptions {
+  QDesignOptions design;    // every design's options; rho and warm_start are set per design
+  std::vector<double> rho;  // at least one; each must be valid in `design`
+  // Serialized: the rho's index, then design_q's progress.
+  std::function<void(std::size_t rho_index, int evaluations, int budget, double best)> progress;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct QDesignSweepSummary {
+  std::vector<QDesignSummary> designs;  // in rho order; ends at the one a cancel interrupted
+  // The certified design with the lowest training objective (the held-out cases stay out of every
+  // choice); empty when none is certified.
+  std::optional<std::size_t> chosen;
+  bool complete = true;  // false when cancelled
+};
+
+// Throws std::invalid_argument for invalid options, as design_q does.
+QDesignSweepSummary design_q_sweep(const DualYoulaModel& model, const RobotScenario& scenario,
+                                   const QDesignSweepOptions& options);
+
 }  // namespace dyra

@@ -75,46 +75,41 @@ int run_design(const DesignCliOptions& cli) {
   if (!design.compare_q.empty()) o.compare = load_q_file(design.compare_q, model).q;
   if (design.gamma_source != "given") design.gamma = resolve_gamma(design.gamma_source, model, config, cli.config);
   o.gamma = design.gamma;
+  QDesignSweepOptions sweep_options;
+  sweep_options.design = o;
+  sweep_options.rho = design.rho;
   std::string error;
-  for (double rho : design.rho) {
-    o.rho = rho;
-    if (!o.IsValid(&error)) throw ConfigError(fmt::format("{}: design: {}", cli.config, error));
-  }
+  if (!sweep_options.IsValid(&error)) throw ConfigError(fmt::format("{}: design: {}", cli.config, error));
 
   const bool show = cli.progress || (!cli.quiet && !cli.json && ::isatty(STDERR_FILENO));
   g_design_interrupted.store(false);
-  o.cancel = &g_design_interrupted;
+  sweep_options.design.cancel = &g_design_interrupted;
   std::signal(SIGINT, on_design_signal);
   std::signal(SIGTERM, on_design_signal);
-  std::vector<QDesignSummary> designs;
-  for (std::size_t k = 0; k < design.rho.size(); ++k) {
-    o.rho = design.rho[k];
-    const auto start = std::chrono::steady_clock::now();
-    o.progress = [&](int done, int budget, double best) {
-      if (!show) return;
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::fprintf(stderr, "\r  rho %g (%zu/%zu): %d/%d evaluations  best %.6f  elapsed %.0f s  ETA %.0f s   ", o.rho,
-                   k + 1, design.rho.size(), done, budget, best, elapsed, elapsed / done * (budget - done));
-      std::fflush(stderr);
-    };
-    // Each rho after the first also starts from the design before it, so the sweep's training
-    // objective never gets worse as the set grows (the larger set holds the smaller one's design).
-    o.warm_start =
-        k > 0 && design.rho[k] >= design.rho[k - 1] ? warm_start_for(designs.back(), o) : std::vector<double>{};
-    designs.push_back(design_q(model, loaded.scenario, o));
-    if (show) std::fprintf(stderr, "\n");
-    if (!designs.back().complete) {
-      std::fprintf(stderr, "dyra design: interrupted at rho %g after %d evaluations; nothing written\n", o.rho,
-                   designs.back().evaluations);
-      return 130;
+  auto start = std::chrono::steady_clock::now();
+  std::size_t current = 0;
+  sweep_options.progress = [&](std::size_t k, int done, int budget, double best) {
+    if (!show) return;
+    if (k != current) {
+      std::fprintf(stderr, "\n");
+      current = k;
+      start = std::chrono::steady_clock::now();
     }
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::fprintf(stderr, "\r  rho %g (%zu/%zu): %d/%d evaluations  best %.6f  elapsed %.0f s  ETA %.0f s   ",
+                 design.rho[k], k + 1, design.rho.size(), done, budget, best, elapsed,
+                 elapsed / done * (budget - done));
+    std::fflush(stderr);
+  };
+  const QDesignSweepSummary sweep = design_q_sweep(model, loaded.scenario, sweep_options);
+  if (show) std::fprintf(stderr, "\n");
+  const std::vector<QDesignSummary>& designs = sweep.designs;
+  if (!sweep.complete) {
+    std::fprintf(stderr, "dyra design: interrupted at rho %g after %d evaluations; nothing written\n",
+                 designs.back().rho, designs.back().evaluations);
+    return 130;
   }
-
-  // The Q file: the certified design with the lowest training objective (the test payloads stay
-  // held out of every choice).
-  std::optional<std::size_t> chosen;
-  for (std::size_t k = 0; k < designs.size(); ++k)
-    if (designs[k].certified && (!chosen || designs[k].train_objective < designs[*chosen].train_objective)) chosen = k;
+  const std::optional<std::size_t> chosen = sweep.chosen;
   const std::string provenance = fmt::format(
       "design {} (fnv1a {}); config {} (hash {}); model {} (fnv1a {}); estimate '{}'; trajectory {}", cli.config,
       design.hash, config.path, config.hash, design.model, loaded.robot.hash, design.estimate, design.trajectory);
