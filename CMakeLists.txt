@@ -122,6 +122,15 @@ foreach(module ${DYRA_MODULES})
     target_compile_options(dyra_${module} PRIVATE -fno-semantic-interposition)
   endif()
 endforeach()
+# Eigen and fmt take a third of a typical file's compile time; each module parses them once
+# (CI builds the tree twice). Build-only: nothing of it is installed or seen by consumers.
+option(DYRA_PRECOMPILE_HEADERS "Precompile Eigen and fmt once per target" ON)
+set(DYRA_PRECOMPILED <Eigen/Dense> <Eigen/Eigenvalues> <fmt/format.h> <string> <vector>)
+if(DYRA_PRECOMPILE_HEADERS)
+  foreach(module core search robot io)  # dyra_mpi is one file: nothing to share
+    target_precompile_headers(dyra_${module} PRIVATE ${DYRA_PRECOMPILED})
+  endforeach()
+endif()
 add_dependencies(dyra_core dyra_version)
 target_link_libraries(dyra_core PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123::Random123)
 target_link_libraries(dyra_search PUBLIC dyra_core PRIVATE TBB::tbb NLopt::nlopt)
@@ -151,6 +160,9 @@ add_executable(dyra_cli src/cli/main.cpp src/cli/gamma.cpp src/cli/table.cpp src
 set_target_properties(dyra_cli PROPERTIES OUTPUT_NAME dyra)
 target_link_libraries(dyra_cli PRIVATE dyra CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_options(dyra_cli PRIVATE -Wall -Wextra)
+if(DYRA_PRECOMPILE_HEADERS)
+  target_precompile_headers(dyra_cli PRIVATE ${DYRA_PRECOMPILED} <nlohmann/json.hpp>)
+endif()
 set_target_properties(dyra_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 # cmake --install: headers, the modules, the dyra program and a CMake package (find_package(dyra

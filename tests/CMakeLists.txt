@@ -56,6 +56,17 @@ foreach(name ${DYRA_TESTS})
     DYRA_CLI="$<TARGET_FILE:dyra_cli>")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
+# One precompiled GoogleTest, Eigen and fmt for every test (the same flags and definitions), which
+# saves 3 to 7 s of each test's compile time.
+if(DYRA_PRECOMPILE_HEADERS)
+  list(GET DYRA_TESTS 0 pch_owner)
+  target_precompile_headers(${pch_owner} PRIVATE <gtest/gtest.h> ${DYRA_PRECOMPILED})
+  foreach(name ${DYRA_TESTS})
+    if(NOT name STREQUAL pch_owner)
+      target_precompile_headers(${name} REUSE_FROM ${pch_owner})
+    endif()
+  endforeach()
+endif()
 # The NLopt wrapper is internal to the library (src/), and NLopt a private dependency.
 target_include_directories(test_local_search PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_local_search PRIVATE NLopt::nlopt)
