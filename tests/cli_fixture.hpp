@@ -1,6 +1,6 @@
 #pragma once
-// Shared by the CLI tests: run the dyra binary, capture stdout, stderr and the exit status, and
-// write scratch files.
+// Shared by the CLI tests: run the dyra binary and capture stdout, stderr and the exit status;
+// scratch files as every test writes them (scratch_files.hpp).
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,18 +11,17 @@
 #include <sstream>
 #include <string>
 
+#include "scratch_files.hpp"
+
 namespace {
+
+using dyra::testing::scratch_dir;
+using dyra::testing::source_path;
 
 struct CliRun {
   int status = -1;
   std::string out, err;
 };
-
-std::filesystem::path scratch_dir() {
-  auto dir = std::filesystem::temp_directory_path() / ("dyra_cli_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
-}
 
 CliRun run(const std::string& args) {
   static const auto dir = scratch_dir();
@@ -44,14 +43,7 @@ CliRun run(const std::string& args) {
 
 std::string config(const char* name) { return std::string(DYRA_SOURCE_DIR) + "/configs/" + name + ".toml"; }
 
-std::string write(const std::string& name, const std::string& text) {
-  static const auto dir = scratch_dir();
-  const auto path = dir / name;
-  std::ofstream(path) << text;
-  return path.string();
-}
-
-std::string source_path(const std::string& relative) { return std::string(DYRA_SOURCE_DIR) + "/" + relative; }
+std::string write(const std::string& name, const std::string& text) { return dyra::testing::write_scratch(name, text); }
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);

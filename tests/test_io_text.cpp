@@ -14,6 +14,7 @@
 #include "dyra/io/csv.hpp"
 #include "dyra/io/delta_file.hpp"
 #include "dyra/io/input_file.hpp"
+#include "scratch_files.hpp"
 
 namespace dyra {
 namespace {
@@ -48,15 +49,11 @@ TEST(InputText, PrintableEscapesControlCharacters) {
   EXPECT_EQ(printable("plain"), "plain");
 }
 
-std::string scratch(const std::string& name, const std::string& content) {
-  const auto path = std::filesystem::temp_directory_path() / ("dyra_io_text_" + name);
-  std::ofstream(path, std::ios::binary) << content;
-  return path.string();
-}
+using testing::write_scratch;
 
 TEST(InputText, ANulByteInATextFileIsAnErrorNamingItsLine) {
   const std::string content = "[model]\nname = \"a\"\nKp = 1"s + '\0' + "0\n";
-  const std::string path = scratch("nul.toml", content);
+  const std::string path = write_scratch("nul.toml", content);
   try {
     read_text_file(path, "config file");
     FAIL();
@@ -68,7 +65,7 @@ TEST(InputText, ANulByteInATextFileIsAnErrorNamingItsLine) {
 }
 
 TEST(OutputFiles, ANewFileIsNeverWrittenOverAnExistingOne) {
-  const auto path = std::filesystem::temp_directory_path() / "dyra_io_text_new.csv";
+  const auto path = testing::scratch_dir() / "new.csv";
   std::filesystem::remove(path);
   ASSERT_TRUE(write_new_file_atomically(path.string(), "first\n"));
   EXPECT_FALSE(write_new_file_atomically(path.string(), "second\n"));

@@ -13,6 +13,7 @@
 #include "dyra/io/config.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/robot.hpp"
+#include "scratch_files.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {
@@ -20,15 +21,8 @@ namespace {
 
 using testing::MatrixNear;
 
-std::string model_path(const char* name) { return std::string(DYRA_SOURCE_DIR) + "/models/" + name; }
-
-std::string write_temp(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / ("dyra_robot_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const auto path = dir / name;
-  std::ofstream(path) << text;
-  return path.string();
-}
+using testing::model_path;
+using testing::write_scratch;
 
 // The two-link closed form from a model's own parameters (links along x, joints about z, gravity -y).
 struct ElbowClosedForm {
@@ -170,7 +164,7 @@ std::string elbow_urdf(const ElbowClosedForm& c, const std::string& tool = "") {
 TEST(Robot, UrdfElbowEqualsTheDhElbow) {
   RobotDescription dh = load_robot_file(model_path("elbow.toml")).robot;
   const ElbowClosedForm c(dh);
-  RobotDescription urdf = load_robot_file(write_temp("elbow.urdf", elbow_urdf(c))).robot;
+  RobotDescription urdf = load_robot_file(write_scratch("elbow.urdf", elbow_urdf(c))).robot;
   ASSERT_EQ(urdf.dof(), 2);
   EXPECT_EQ(urdf.links[0].name, "upper_arm");
   EXPECT_EQ(urdf.links[1].joint, "elbow");
@@ -229,7 +223,7 @@ inertia = [0.001, {}, {}, 0.0, 0.0, 0.0]
 rotor_inertia = {}
 )",
                                        c.m1, c.lc1, c.I1, c.I1, c.J1, c.l1, c.m2, c.lc2, c.I2, c.I2, c.J2);
-  const RobotModel model(load_robot_file(write_temp("elbow_mdh.toml", text)).robot);
+  const RobotModel model(load_robot_file(write_scratch("elbow_mdh.toml", text)).robot);
   RobotWorkspace ws(model);
   Matrix M(2, 2);
   Vector g(2), q(2);
@@ -251,8 +245,8 @@ TEST(Robot, UrdfFixedToolLinkEqualsAPayload) {
     <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
   <joint name="marker" type="fixed"><parent link="tool"/><child link="frame_only"/></joint>
   <link name="frame_only"/>)";
-  const RobotDescription with_tool = load_robot_file(write_temp("elbow_tool.urdf", elbow_urdf(c, tool))).robot;
-  const RobotDescription bare = load_robot_file(write_temp("elbow_bare.urdf", elbow_urdf(c))).robot;
+  const RobotDescription with_tool = load_robot_file(write_scratch("elbow_tool.urdf", elbow_urdf(c, tool))).robot;
+  const RobotDescription bare = load_robot_file(write_scratch("elbow_bare.urdf", elbow_urdf(c))).robot;
   ASSERT_EQ(with_tool.dof(), 2);
   // The tool's point mass at (0.2, 0.05) + Rz(0.3) (0.1, 0) in the forearm frame.
   const Eigen::Vector3d offset(0.2 + 0.1 * std::cos(0.3), 0.05 + 0.1 * std::sin(0.3), 0.0);
@@ -379,18 +373,18 @@ TEST(Robot, SmoothFrictionMatchesTheDiscontinuousLawAwayFromRest) {
 
 TEST(Robot, BadModelsNameTheLinkAndWhatWasExpected) {
   const std::string not_psd =
-      expect_config_error(write_temp("bad_inertia.toml", one_link("revolute", "0.1, -0.2, 0.1, 0, 0, 0")));
+      expect_config_error(write_scratch("bad_inertia.toml", one_link("revolute", "0.1, -0.2, 0.1, 0, 0, 0")));
   EXPECT_NE(not_psd.find("link 'arm'"), std::string::npos) << not_psd;
   EXPECT_NE(not_psd.find("positive semi-definite"), std::string::npos) << not_psd;
 
   const std::string bad_type =
-      expect_config_error(write_temp("bad_type.toml", one_link("spherical", "0.1, 0.1, 0.1, 0, 0, 0")));
+      expect_config_error(write_scratch("bad_type.toml", one_link("spherical", "0.1, 0.1, 0.1, 0, 0, 0")));
   EXPECT_NE(bad_type.find("link 'arm'"), std::string::npos) << bad_type;
   EXPECT_NE(bad_type.find("\"revolute\" or \"prismatic\""), std::string::npos) << bad_type;
 
   std::string no_inertia = one_link("revolute", "0.1, 0.1, 0.1, 0, 0, 0");
   no_inertia.erase(no_inertia.find("inertia ="));
-  const std::string missing = expect_config_error(write_temp("no_inertia.toml", no_inertia));
+  const std::string missing = expect_config_error(write_scratch("no_inertia.toml", no_inertia));
   EXPECT_NE(missing.find("link 'arm'"), std::string::npos) << missing;
   EXPECT_NE(missing.find("missing inertial"), std::string::npos) << missing;
 
@@ -398,29 +392,29 @@ TEST(Robot, BadModelsNameTheLinkAndWhatWasExpected) {
   std::string urdf = elbow_urdf(c);
   std::string unknown = urdf;
   unknown.replace(unknown.find("type=\"revolute\""), 15, "type=\"helical\"");
-  const std::string u = expect_config_error(write_temp("unknown.urdf", unknown));
+  const std::string u = expect_config_error(write_scratch("unknown.urdf", unknown));
   EXPECT_NE(u.find("link 'forearm'"), std::string::npos) << u;
   EXPECT_NE(u.find("\"helical\""), std::string::npos) << u;
 
   std::string floating = urdf;
   floating.replace(floating.find("type=\"revolute\""), 15, "type=\"floating\"");
-  const std::string f = expect_config_error(write_temp("floating.urdf", floating));
+  const std::string f = expect_config_error(write_scratch("floating.urdf", floating));
   EXPECT_NE(f.find("link 'forearm'"), std::string::npos) << f;
   EXPECT_NE(f.find("floating"), std::string::npos) << f;
 
   std::string no_inertial = urdf;
   const std::size_t at = no_inertial.find("<inertial>", no_inertial.find("<link name=\"forearm\">"));
   no_inertial.erase(at, no_inertial.find("</inertial>", at) + 11 - at);
-  const std::string n = expect_config_error(write_temp("no_inertial.urdf", no_inertial));
+  const std::string n = expect_config_error(write_scratch("no_inertial.urdf", no_inertial));
   EXPECT_NE(n.find("link 'forearm'"), std::string::npos) << n;
   EXPECT_NE(n.find("<inertial>"), std::string::npos) << n;
 
   std::string negative = urdf;
   negative.replace(negative.find("iyy=\""), 5, "iyy=\"-");
-  const std::string neg = expect_config_error(write_temp("negative.urdf", negative));
+  const std::string neg = expect_config_error(write_scratch("negative.urdf", negative));
   EXPECT_NE(neg.find("link 'upper_arm'"), std::string::npos) << neg;
 
-  const std::string broken = expect_config_error(write_temp("broken.urdf", "<robot name=\"x\"><link name=\"a\">"));
+  const std::string broken = expect_config_error(write_scratch("broken.urdf", "<robot name=\"x\"><link name=\"a\">"));
   EXPECT_NE(broken.find("broken.urdf"), std::string::npos) << broken;
   EXPECT_NE(broken.find("does not parse"), std::string::npos) << broken;
 
@@ -447,7 +441,7 @@ std::string urdf_robot(const std::string& body) {
 TEST(Robot, UrdfGraphsMustBeBoundedTrees) {
   auto message = [](const std::string& name, const std::string& text) {
     try {
-      load_robot_urdf(write_temp(name, text));
+      load_robot_urdf(write_scratch(name, text));
     } catch (const ConfigError& e) {
       return std::string(e.what());
     }
@@ -477,7 +471,7 @@ TEST(Robot, UrdfGraphsMustBeBoundedTrees) {
   for (int i = 1; i < 5000; ++i)
     shorter += urdf_link("l" + std::to_string(i)) +
                urdf_joint("f" + std::to_string(i), "l" + std::to_string(i - 1), "l" + std::to_string(i), true);
-  const RobotFile file = load_robot_urdf(write_temp("long5k.urdf", urdf_robot(shorter)));
+  const RobotFile file = load_robot_urdf(write_scratch("long5k.urdf", urdf_robot(shorter)));
   ASSERT_EQ(file.robot.dof(), 1);
   EXPECT_NEAR(file.robot.links[0].inertial.mass, 5000.0, 1e-9);
 }

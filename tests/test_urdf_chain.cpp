@@ -10,6 +10,7 @@
 
 #include "dyra/io/robot_file.hpp"
 #include "dyra/robot.hpp"
+#include "scratch_files.hpp"
 #include "test_helpers.hpp"
 #include "urdf_fixture.hpp"
 
@@ -18,15 +19,8 @@ namespace {
 
 using testing::MatrixNear;
 
-std::string model_path(const char* name) { return std::string(DYRA_SOURCE_DIR) + "/models/" + name; }
-
-std::string write_temp(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / ("dyra_urdf_chain_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const auto path = dir / name;
-  std::ofstream(path) << text;
-  return path.string();
-}
+using testing::model_path;
+using testing::write_scratch;
 
 // M, C, g and friction of a and b agree to `tol` relative at random states.
 void expect_same_dynamics(const RobotDescription& a_desc, const RobotDescription& b_desc, double tol) {
@@ -66,7 +60,7 @@ RobotDescription elbow() {
 TEST(UrdfChain, AGripperFrozenOnTheChainEqualsItsMassesOnTheBareArm) {
   const RobotDescription dh = elbow();
   const std::string path =
-      write_temp("elbow_gripper.urdf", testing::urdf_of(dh, testing::parallel_gripper(dh.links[1].name)));
+      write_scratch("elbow_gripper.urdf", testing::urdf_of(dh, testing::parallel_gripper(dh.links[1].name)));
   try {
     load_robot_file(path);
     ADD_FAILURE() << "two moving chains were accepted";
@@ -82,7 +76,7 @@ TEST(UrdfChain, AGripperFrozenOnTheChainEqualsItsMassesOnTheBareArm) {
   ASSERT_EQ(arm.dof(), 2);
   // The oracle: the bare arm from the same writer, then the hand and fingers as point masses at their
   // positions in dyra's last link frame (the URDF tip frame times after_joint^-1).
-  const RobotDescription bare = load_robot_file(write_temp("elbow_bare.urdf", testing::urdf_of(dh))).robot;
+  const RobotDescription bare = load_robot_file(write_scratch("elbow_bare.urdf", testing::urdf_of(dh))).robot;
   Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();
   mount.translate(Eigen::Vector3d(0.05, 0.01, 0.02));
   mount.rotate(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()));
@@ -100,7 +94,7 @@ TEST(UrdfChain, AGripperFrozenOnTheChainEqualsItsMassesOnTheBareArm) {
 
 TEST(UrdfChain, ARootBelowTheUrdfRootLeavesWhatIsAboveItOnTheGround) {
   const RobotDescription dh = elbow();
-  const std::string path = write_temp("elbow_r.urdf", testing::urdf_of(dh));
+  const std::string path = write_scratch("elbow_r.urdf", testing::urdf_of(dh));
   UrdfChain chain;
   chain.root = dh.links[0].name;  // the shoulder link becomes the base: one joint left
   const RobotDescription forearm = load_robot_file(path, chain).robot;
@@ -111,7 +105,7 @@ TEST(UrdfChain, ARootBelowTheUrdfRootLeavesWhatIsAboveItOnTheGround) {
 TEST(UrdfChain, BadSelectionsNameTheLinkOrJoint) {
   const RobotDescription dh = elbow();
   const std::string path =
-      write_temp("elbow_bad.urdf", testing::urdf_of(dh, testing::parallel_gripper(dh.links[1].name)));
+      write_scratch("elbow_bad.urdf", testing::urdf_of(dh, testing::parallel_gripper(dh.links[1].name)));
   struct Case {
     UrdfChain chain;
     std::string expected;
@@ -148,8 +142,8 @@ TEST(UrdfChain, FreezeListParses) {
 
 TEST(UrdfOverlay, ArmatureAddsExactlyItsDiagonal) {
   const RobotDescription dh = elbow();
-  const std::string urdf = write_temp("elbow_o.urdf", testing::urdf_of(dh, "", 3.0));
-  const std::string overlay = write_temp("elbow_o.toml", R"([urdf]
+  const std::string urdf = write_scratch("elbow_o.urdf", testing::urdf_of(dh, "", 3.0));
+  const std::string overlay = write_scratch("elbow_o.toml", R"([urdf]
 file = "elbow_o.urdf"
 [[joint]]
 name = "elbow"
@@ -183,7 +177,7 @@ TEST(UrdfOverlay, P560AsUrdfPlusOverlayEqualsItsDhModel) {
     l.rotor_inertia = l.viscous = l.coulomb_positive = l.coulomb_negative = 0.0;
     if (l.name.empty()) l.name = l.joint;
   }
-  write_temp("p560.urdf", testing::urdf_of(geometry));
+  write_scratch("p560.urdf", testing::urdf_of(geometry));
   // The actuators of models/p560.toml, key for key (motor side, reflected by G).
   const char* actuators[6][5] = {
       {"-62.6111", "200e-6", "1.48e-3", "0.395", "-0.435"},  {"107.815", "200e-6", "0.817e-3", "0.126", "-0.071"},
@@ -194,7 +188,7 @@ TEST(UrdfOverlay, P560AsUrdfPlusOverlayEqualsItsDhModel) {
     overlay += fmt::format(
         "[[joint]]\nname = \"{}\"\ngear_ratio = {}\nmotor_inertia = {}\nmotor_viscous = {}\nmotor_coulomb = [{}, {}]\n",
         geometry.links[i].joint, actuators[i][0], actuators[i][1], actuators[i][2], actuators[i][3], actuators[i][4]);
-  const RobotFile urdf = load_robot_file(write_temp("p560_overlay.toml", overlay));
+  const RobotFile urdf = load_robot_file(write_scratch("p560_overlay.toml", overlay));
   for (int i = 0; i < 6; ++i) {
     EXPECT_EQ(urdf.robot.links[i].rotor_inertia, p560.robot.links[i].rotor_inertia) << i;
     EXPECT_EQ(urdf.robot.links[i].viscous, p560.robot.links[i].viscous) << i;
@@ -222,7 +216,7 @@ TEST(UrdfOverlay, TheGalleryModelsLoadWithTheirChainsAndArmature) {
 
 TEST(UrdfOverlay, BadOverlaysSayWhat) {
   const RobotDescription dh = elbow();
-  write_temp("elbow_b.urdf", testing::urdf_of(dh));
+  write_scratch("elbow_b.urdf", testing::urdf_of(dh));
   struct Case {
     std::string text, expected;
   };
@@ -243,7 +237,7 @@ TEST(UrdfOverlay, BadOverlaysSayWhat) {
   int k = 0;
   for (const Case& c : cases) {
     try {
-      load_robot_file(write_temp(fmt::format("bad_overlay_{}.toml", k++), c.text));
+      load_robot_file(write_scratch(fmt::format("bad_overlay_{}.toml", k++), c.text));
       ADD_FAILURE() << "accepted: " << c.expected;
     } catch (const ConfigError& e) {
       EXPECT_NE(std::string(e.what()).find(c.expected), std::string::npos) << e.what();

@@ -250,29 +250,28 @@ void walk_chain(const std::string& path, const urdf::ModelInterface& model, cons
   const std::vector<urdf::JointConstSharedPtr> on_chain = chain_joints(path, model, root, tip);
   std::set<std::string> chain_names;
   for (const auto& j : on_chain) chain_names.insert(j->name);
+  std::vector<std::string> off;
+  for (const auto& [n, j] : model.joints_)
+    if (j && movable(*j) && !chain_names.count(n)) off.push_back(n);
+  const std::string off_list = off.empty() ? std::string("none") : name_list_of(off, 40);
+  auto freeze_error = [&](const std::string& name, const std::string& problem) {
+    return ConfigError(fmt::format("{}: --freeze: joint '{}' {}", path, name, problem));
+  };
   for (const auto& [name, value] : chain.freeze) {
     const urdf::JointConstSharedPtr joint = model.getJoint(name);
-    std::vector<std::string> off;
-    for (const auto& [n, j] : model.joints_)
-      if (j && movable(*j) && !chain_names.count(n)) off.push_back(n);
-    if (!joint)
-      throw ConfigError(fmt::format("{}: --freeze: joint '{}' does not exist; the moving joints off the chain are {}",
-                                    path, name, off.empty() ? std::string("none") : name_list_of(off, 40)));
+    if (!joint) throw freeze_error(name, "does not exist; the moving joints off the chain are " + off_list);
     if (chain_names.count(name))
-      throw ConfigError(
-          fmt::format("{}: --freeze: joint '{}' is on the chain '{}' -> '{}'; only joints off it are "
-                      "frozen (the moving joints off the chain are {})",
-                      path, name, root, tip, off.empty() ? std::string("none") : name_list_of(off, 40)));
+      throw freeze_error(name, fmt::format("is on the chain '{}' -> '{}'; only joints off it are frozen (the moving "
+                                           "joints off the chain are {})",
+                                           root, tip, off_list));
     if (!movable(*joint))
-      throw ConfigError(
-          fmt::format("{}: --freeze: joint '{}' has type {}; expected a revolute, continuous or "
-                      "prismatic joint",
-                      path, name, urdf_type_name(joint->type)));
+      throw freeze_error(name, fmt::format("has type {}; expected a revolute, continuous or prismatic joint",
+                                           urdf_type_name(joint->type)));
     if (!std::isfinite(value) || (joint->type != urdf::Joint::CONTINUOUS && joint->limits &&
                                   (value < joint->limits->lower || value > joint->limits->upper)))
-      throw ConfigError(fmt::format("{}: --freeze: joint '{}' at {}: expected a value within its limits [{}, {}]", path,
-                                    name, value, joint->limits ? joint->limits->lower : 0.0,
-                                    joint->limits ? joint->limits->upper : 0.0));
+      throw freeze_error(
+          name, fmt::format("at {}: expected a value within its limits [{}, {}]", value,
+                            joint->limits ? joint->limits->lower : 0.0, joint->limits ? joint->limits->upper : 0.0));
   }
 
   std::optional<std::size_t> moving;  // the last moving link; none: still on the ground
