@@ -62,11 +62,18 @@ for name, args in engine_runs.items():
     check(f"certified_over_reference/{name}", reference["seconds"] / certified["seconds"], cases[name],
           "reference seconds / certified seconds")
 
-# 2. Two threads against one on the same run (the samples and the answer are the same).
-one = run(["gamma", "--config", "configs/elbow_aid.toml", "--samples", "92099", "--threads", "1"])
-two = run(["gamma", "--config", "configs/elbow_aid.toml", "--samples", "92099", "--threads", "2"])
-if one["gamma_hat"] != two["gamma_hat"]:
-    failures.append(f"threads: gamma_hat {one['gamma_hat']} on 1 thread, {two['gamma_hat']} on 2 (must be equal)")
+# 2. Two threads against one on the same run (the samples and the answer are the same). The fastest
+#    of three alternating runs each: on a virtual machine a neighbour can take the second core for a
+#    second, which one run would count as a lost thread.
+elbow = ["gamma", "--config", "configs/elbow_aid.toml", "--samples", "92099"]
+runs = {1: [], 2: []}
+for _ in range(3):
+    for threads in (1, 2):
+        runs[threads].append(run(elbow + ["--threads", str(threads)]))
+one, two = (min(runs[t], key=lambda r: r["seconds"]) for t in (1, 2))
+if len({r["gamma_hat"] for r in runs[1] + runs[2]}) != 1:
+    failures.append(f"threads: gamma_hat differs between 1 and 2 threads: {[r['gamma_hat'] for r in runs[1]]} on 1, "
+                    f"{[r['gamma_hat'] for r in runs[2]]} on 2 (must be equal)")
 timing("gamma/elbow_aid/threads_1", one["seconds"])
 timing("gamma/elbow_aid/threads_2", two["seconds"])
 if (os.cpu_count() or 1) >= 2:
