@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, ASan + UBSan, -O1 with line tables only as OSS-Fuzz builds
-# them: about 0.6 of -O2 -g's compile time) into build-fuzz and runs each for DYRA_FUZZ_SECONDS seconds (default 60) on a scratch copy of its seed corpus in fuzz/corpus/, so
-# the committed corpus never changes. A crash, leak, hang (> 10 s per input), an exception other than
-# the readers' ConfigError / std::invalid_argument, or UB is a finding: its input is kept in
-# build-fuzz/findings/ and the script exits 1. Prints executions per target.
+# them; under GCC the same change compiles src/hinf.cpp in 0.59 of the time) into build-fuzz and
+# runs each for DYRA_FUZZ_SECONDS seconds (default 60) on a scratch copy of its seed corpus in
+# fuzz/corpus/, so the committed corpus never changes. A crash, leak, hang (> 10 s per input), an
+# exception other than the readers' ConfigError / std::invalid_argument, or UB is a finding: its
+# input is kept in build-fuzz/findings/ and the script exits 1. Prints executions per target.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${DYRA_FUZZ_SECONDS:-60}"
