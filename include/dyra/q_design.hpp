@@ -130,7 +130,7 @@ QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenar
 // A Pareto sweep: one design per loop norm rho, each rho after a smaller one warm-started from the
 // design before it (so the training objective never gets worse as the set grows).
 struct QDesignSweepOptions {
-  QDesignOptions design;    // every design's options; rho and warm_start are set per design
+  QDesignOptions design;  // every design's options; rho is set per design, warm_start to the last design when rho grows
   std::vector<double> rho;  // at least one; each must be valid in `design`
   // Serialized: the rho's index, then design_q's progress.
   std::function<void(std::size_t rho_index, int evaluations, int budget, double best)> progress;
