@@ -81,6 +81,7 @@ bool lmi_certifies(const StateSpace& s, const Matrix& x, double gamma) {
 int main(int argc, char** argv) {
   std::string config_path;
   int samples = 2000, reuse = 200;
+  bool unknown = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--config") && i + 1 < argc)
       config_path = argv[++i];
@@ -89,9 +90,9 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--reuse") && i + 1 < argc)
       reuse = std::atoi(argv[++i]);
     else
-      config_path.clear(), i = argc;
+      unknown = true;
   }
-  if (config_path.empty() || samples < 2 || reuse < 1) {
+  if (unknown || config_path.empty() || samples < 2 || reuse < 1) {
     std::fprintf(stderr, "usage: storage_probe --config FILE [--samples N >= 2] [--reuse R >= 1]\n");
     return 2;
   }
