@@ -22,7 +22,7 @@ option(DYRA_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 find_package(MPI COMPONENTS C QUIET)
 option(DYRA_WITH_MPI "Build the MPI layer (mpirun -np K dyra sweep/gamma)" ${MPI_C_FOUND})
 
-option(DYRA_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments the library with ASan/UBSan)" OFF)
+option(DYRA_FUZZ "Build the libFuzzer targets in fuzz/ (clang; ASan/UBSan, coverage in the readers)" OFF)
 
 # The Python module (python/): built when pybind11 and numpy are found (not in sanitizer or fuzz
 # builds, whose libraries Python cannot load). It links the modules into a shared object, so they are
@@ -48,15 +48,10 @@ if(DYRA_BUILD_PYTHON AND NOT DYRA_SANITIZE AND NOT DYRA_FUZZ)
   endif()
 endif()
 
-if(DYRA_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    message(FATAL_ERROR "DYRA_FUZZ needs clang (CXX=clang++): libFuzzer is part of clang")
-  endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+if(DYRA_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "DYRA_FUZZ needs clang (CXX=clang++): libFuzzer is part of clang")
 endif()
-if(DYRA_SANITIZE)
+if(DYRA_SANITIZE OR DYRA_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
@@ -130,6 +125,12 @@ if(DYRA_PRECOMPILE_HEADERS)
   foreach(module core search robot io)  # dyra_mpi is one file: nothing to share
     target_precompile_headers(dyra_${module} PRIVATE ${DYRA_PRECOMPILED})
   endforeach()
+endif()
+# The fuzzers' coverage counters go where their inputs branch: the readers and the robot models
+# they build. The numeric modules stay without them, as the sanitizer tests run those for minutes.
+if(DYRA_FUZZ)
+  target_compile_options(dyra_io PRIVATE -fsanitize=fuzzer-no-link)
+  target_compile_options(dyra_robot PRIVATE -fsanitize=fuzzer-no-link)
 endif()
 add_dependencies(dyra_core dyra_version)
 target_link_libraries(dyra_core PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123::Random123)
