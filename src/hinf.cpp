@@ -142,17 +142,19 @@ bool HinfSolver::reduce_squared_hamiltonian() {
 }
 
 void HinfSolver::build_squared_hamiltonian(const StateSpace& sys, double gamma) {
-  // W = H^2 = [A_H^2 + G Q, A_H G - G A_H^T; Q A_H - A_H^T Q, W11^T] from the factors, with the
-  // low-rank G = B S_g B^T and Q = C^T S_q C: one n x n product plus O(n^2 (m + p)) work.
   factor_hamiltonian(sys, gamma);
   const Index n = sys.states();
   squared_states_ = n;
   const bool fixed = n == 8 || n == 10 || n == 24 || n == 30;
   Matrix& w = fixed ? squared_ : square_reduced_.prepare(2 * n);
   w.resize(2 * n, 2 * n);
-  auto w11 = w.topLeftCorner(n, n);
-  auto w12 = w.topRightCorner(n, n);
-  auto w21 = w.bottomLeftCorner(n, n);
+  squared_blocks(sys, w.topLeftCorner(n, n), w.topRightCorner(n, n), w.bottomLeftCorner(n, n));
+  w.bottomRightCorner(n, n) = w.topLeftCorner(n, n).transpose();
+}
+
+void HinfSolver::squared_blocks(const StateSpace& sys, MatrixRef w11, MatrixRef w12, MatrixRef w21) {
+  // W = H^2 = [A_H^2 + G Q, A_H G - G A_H^T; Q A_H - A_H^T Q, W11^T] from the factors, with the
+  // low-rank G = B S_g B^T and Q = C^T S_q C: one n x n product plus O(n^2 (m + p)) work.
   w11.noalias() = a_h_ * a_h_;
   // G Q = B (S_g B^T C^T S_q) C.
   bc_.noalias() = sys.B.transpose() * sys.C.transpose();  // m x p
@@ -170,7 +172,6 @@ void HinfSolver::build_squared_hamiltonian(const StateSpace& sys, double gamma) 
   ca_.noalias() = sys.C * a_h_;               // p x n
   square_.noalias() = csq_ * ca_;
   w21 = square_ - square_.transpose();
-  w.bottomRightCorner(n, n) = w11.transpose();
 }
 
 bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out) {
@@ -446,12 +447,30 @@ HinfSummary HinfSolver::iterate(const StateSpace& sys, const Eigen::Ref<const Co
   return summary;
 }
 
-bool HinfSolver::squared_eigenvalues(const StateSpace& sys, double gamma, ComplexVector& mu, double* floor) {
-  build_squared_hamiltonian(sys, gamma);
-  if (!reduce_squared_hamiltonian()) return false;
-  mu = squared_eigenvalues_;
-  *floor = 1e3 * kEps * squared_scale_;
+template <class Reduction>
+bool HinfSolver::reduce_skew(Reduction& reduction, const StateSpace& sys, ComplexVector& mu, double* floor) {
+  reduction.resize(sys.states());
+  squared_blocks(sys, reduction.w11(), reduction.w12(), reduction.w21());
+  if (!reduction.reduce()) return false;
+  mu = reduction.eigenvalues();
+  *floor = 1e3 * kEps * reduction.scale();
   return true;
+}
+
+bool HinfSolver::squared_eigenvalues(const StateSpace& sys, double gamma, ComplexVector& mu, double* floor) {
+  factor_hamiltonian(sys, gamma);
+  switch (sys.states()) {
+    case 8:
+      return reduce_skew(skew8_, sys, mu, floor);
+    case 10:
+      return reduce_skew(skew10_, sys, mu, floor);
+    case 24:
+      return reduce_skew(skew24_, sys, mu, floor);
+    case 30:
+      return reduce_skew(skew30_, sys, mu, floor);
+    default:
+      return reduce_skew(skew_, sys, mu, floor);
+  }
 }
 
 bool HinfSolver::build_reciprocal(const StateSpace& sys) {

@@ -11,8 +11,9 @@
 #include "dyra/montecarlo.hpp"
 #include "dyra/robot_plant.hpp"
 #include "dyra/youla_controller.hpp"
+#include "sanitizers.hpp"
 
-#if !defined(__SANITIZE_ADDRESS__)
+#if !DYRA_UNDER_ASAN
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* __libc_calloc(std::size_t, std::size_t);
 extern "C" void* __libc_realloc(void*, std::size_t);
@@ -85,7 +86,7 @@ void one_sample(const DualYoulaModel& model, const DeltaSampler& sampler, const 
 }
 
 void expect_no_allocation(const std::string& config_name, const std::vector<std::string>& overrides) {
-#if defined(__SANITIZE_ADDRESS__)
+#if DYRA_UNDER_ASAN
   GTEST_SKIP() << "malloc is ASan's under the sanitizer build";
 #else
   const Config c = load_config(std::string(DYRA_SOURCE_DIR) + "/configs/" + config_name + ".toml", overrides);
@@ -119,7 +120,7 @@ TEST(NoAllocation, StiffGainsCertifyThroughTheReciprocalSystem) {
 // The closed-loop simulation's step loop (inner loop, KDL forward dynamics, Bogacki-Shampine, the
 // discrete K(Q)) allocates nothing once its workspace is warm, with the time series off.
 TEST(NoAllocation, P560ClosedLoopSimulation) {
-#if defined(__SANITIZE_ADDRESS__)
+#if DYRA_UNDER_ASAN
   GTEST_SKIP() << "malloc is ASan's under the sanitizer build";
 #else
   const Config c = load_config(std::string(DYRA_SOURCE_DIR) + "/configs/p560.toml");
@@ -161,7 +162,7 @@ TEST(NoAllocation, P560ClosedLoopSimulation) {
 }
 
 TEST(NoAllocation, TheCounterSeesAllocations) {
-#if defined(__SANITIZE_ADDRESS__)
+#if DYRA_UNDER_ASAN
   GTEST_SKIP();
 #else
   g_allocations = 0;

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "cli_fixture.hpp"
+#include "sanitizers.hpp"
 
 namespace {
 
@@ -229,7 +230,7 @@ TEST(CliHardening, StopAtFirstUnstableStopsWhateverTheSampleCount) {
 
 // A thread pool that cannot be created (address space limited) is a message and exit 1, not SIGABRT.
 TEST(CliHardening, AnExceptionOutsideTheCommandsIsAMessageAndExitOne) {
-#if defined(__SANITIZE_ADDRESS__)
+#if DYRA_UNDER_ASAN
   GTEST_SKIP() << "ASan needs more address space than the limit leaves";
 #else
   const CliRun r = run("--version > /dev/null; ulimit -v 300000; " + std::string(DYRA_CLI) + " gamma --config " +

@@ -16,6 +16,7 @@
 
 #include "cli_fixture.hpp"
 #include "cli_sweep_fixture.hpp"
+#include "sanitizers.hpp"
 
 #ifdef DYRA_WITH_MPI
 namespace {
@@ -115,7 +116,9 @@ pid_t find_rank(int rank, const std::string& marker) {
 
 TEST(CliMpi, KillingARankEndsTheRunAndResumeCompletesIt) {
   static const auto dir = scratch_dir();
-  const std::string cfg = write("mpi_kill.toml", R"(
+  const std::string cfg =
+      write("mpi_kill.toml", "[sampling]\nsamples = " + std::to_string(interruptible_samples(20000)) +
+                                 R"(
 [model]
 dof = 2
 [uncertainty]
@@ -124,8 +127,6 @@ alpha_Psi = 9.0
 [controller]
 Kp = 1000.0
 Kd = 63.3
-[sampling]
-samples = 20000
 [[sweep.axis]]
 key = "uncertainty.alpha_M"
 from = 0.05

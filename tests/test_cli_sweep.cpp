@@ -17,6 +17,7 @@
 
 #include "cli_fixture.hpp"
 #include "cli_sweep_fixture.hpp"
+#include "sanitizers.hpp"
 
 namespace {
 
@@ -45,7 +46,7 @@ TEST(CliSweep, WritesTheTidySchemaAndIsIdenticalForAnyThreadCount) {
 
 TEST(CliSweep, ResumeAfterSigkillEqualsAnUninterruptedRun) {
   static const auto dir = scratch_dir();
-  const std::string cfg = sweep_config("sweep_kill.toml", 40000);
+  const std::string cfg = sweep_config("sweep_kill.toml", interruptible_samples(40000));
   const std::string full = (dir / "full.csv").string(), cut = (dir / "cut.csv").string();
   std::filesystem::remove(full);
   std::filesystem::remove(cut);
@@ -68,7 +69,7 @@ TEST(CliSweep, ResumeAfterSigkillEqualsAnUninterruptedRun) {
 // Two sweeps never write one file: the second waits for nobody and stops with the lock's message.
 TEST(CliSweep, ASecondWriterOnTheSameOutputIsRefused) {
   static const auto dir = scratch_dir();
-  const std::string cfg = sweep_config("sweep_lock.toml", 40000);
+  const std::string cfg = sweep_config("sweep_lock.toml", interruptible_samples(40000));
   const std::string out = (dir / "locked.csv").string();
   std::filesystem::remove(out);
   const pid_t pid = start_sweep(cfg, out);
@@ -107,7 +108,7 @@ TEST(CliSweep, AResumeThatCannotLockTheFileLeavesItUntouched) {
 
 TEST(CliSweep, SigintLeavesAResumableFile) {
   static const auto dir = scratch_dir();
-  const std::string cfg = sweep_config("sweep_int.toml", 40000);
+  const std::string cfg = sweep_config("sweep_int.toml", interruptible_samples(40000));
   const std::string out = (dir / "int.csv").string();
   std::filesystem::remove(out);
   const pid_t pid = start_sweep(cfg, out);

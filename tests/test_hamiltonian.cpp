@@ -4,6 +4,7 @@
 #include <random>
 
 #include "dyra/hamiltonian.hpp"
+#include "dyra/skew_hamiltonian.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {
@@ -19,6 +20,13 @@ Matrix random_hamiltonian(std::mt19937_64& rng, Index n, double scale) {
   Matrix h(2 * n, 2 * n);
   h << a, g, q, -a.transpose();
   return h;
+}
+
+Matrix random_matrix(std::mt19937_64& rng, Index n) {
+  std::normal_distribution<double> normal;
+  Matrix m(n, n);
+  for (Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
+  return m;
 }
 
 std::vector<Complex> sorted(std::vector<Complex> v) {
@@ -77,6 +85,125 @@ TEST(SquareReducedHamiltonian, ReductionIsPvlForm) {
   const Complex sum = solver.squared_eigenvalues().sum();
   EXPECT_NEAR(sum.real(), (h * h).trace() / 2.0, 1e-10 * solver.squared_scale());
   EXPECT_NEAR(sum.imag(), 0.0, 1e-10 * solver.squared_scale());
+}
+
+// The structured reduction against the oracle of a general eigensolver on the full 2n x 2n W, whose
+// eigenvalues are the reduction's, each twice.
+template <class Reduction>
+void expect_eigenvalues_of(Reduction& reduction, const Matrix& w, const std::string& what) {
+  const Index n = w.rows() / 2;
+  reduction.resize(n);
+  reduction.w11() = w.topLeftCorner(n, n);
+  reduction.w12() = w.topRightCorner(n, n);
+  reduction.w21() = w.bottomLeftCorner(n, n);
+  ASSERT_TRUE(reduction.reduce()) << what;
+  EXPECT_NEAR(reduction.scale(), w.norm(), 1e-14 * w.norm()) << what;
+  Eigen::EigenSolver<Matrix> general(w, false);
+  std::vector<Complex> twice(general.eigenvalues().data(), general.eigenvalues().data() + 2 * n);
+  twice = sorted(twice);
+  std::vector<Complex> once(reduction.eigenvalues().data(), reduction.eigenvalues().data() + n);
+  once = sorted(once);
+  for (Index i = 0; i < n; ++i) {
+    // A double eigenvalue of W is ill-conditioned only up to its non-normality; the pair's nearer
+    // member must match.
+    const double err = std::min(std::abs(once[i] - twice[2 * i]), std::abs(once[i] - twice[2 * i + 1]));
+    EXPECT_LE(err, 1e-9 * reduction.scale()) << what << ", eigenvalue " << once[i];
+  }
+}
+
+Matrix random_skew_hamiltonian(std::mt19937_64& rng, Index n) {
+  const Matrix w11 = random_matrix(rng, n), x = random_matrix(rng, n), y = random_matrix(rng, n);
+  Matrix w(2 * n, 2 * n);
+  w << w11, x - x.transpose(), y - y.transpose(), w11.transpose();
+  return w;
+}
+
+TEST(SkewHamiltonianReduction, EigenvaluesMatchAGeneralSolverOnTheFullMatrix) {
+  std::mt19937_64 rng(11);
+  SkewHamiltonianReduction dynamic;
+  BasicSkewHamiltonianReduction<8> fixed8;
+  for (Index n : {1, 2, 3, 5, 8, 12, 24}) {
+    for (int trial = 0; trial < 10; ++trial) {
+      const std::string what = "n = " + std::to_string(n) + ", trial " + std::to_string(trial);
+      // A general skew-Hamiltonian matrix, and the square of a Hamiltonian one (the certificates' W).
+      const Matrix general = random_skew_hamiltonian(rng, n);
+      const Matrix h = random_hamiltonian(rng, n, 1.0);
+      Matrix squared = h * h;
+      squared.topRightCorner(n, n) =
+          (0.5 * (squared.topRightCorner(n, n) - squared.topRightCorner(n, n).transpose())).eval();
+      squared.bottomLeftCorner(n, n) =
+          (0.5 * (squared.bottomLeftCorner(n, n) - squared.bottomLeftCorner(n, n).transpose())).eval();
+      squared.bottomRightCorner(n, n) = squared.topLeftCorner(n, n).transpose();
+      expect_eigenvalues_of(dynamic, general, "general, " + what);
+      expect_eigenvalues_of(dynamic, squared, "H^2, " + what);
+      if (n == 8) {
+        expect_eigenvalues_of(fixed8, general, "general, fixed size, " + what);
+        expect_eigenvalues_of(fixed8, squared, "H^2, fixed size, " + what);
+      }
+    }
+  }
+}
+
+TEST(SkewHamiltonianReduction, AgreesWithTheFullMatrixReduction) {
+  // The two PVL reductions of the same H^2 (structured and on the full matrix) give the same
+  // eigenvalues to rounding, including the negative real ones of H's imaginary pairs.
+  std::mt19937_64 rng(5);
+  SkewHamiltonianReduction structured;
+  SquareReducedHamiltonian full;
+  for (Index n : {2, 6, 10}) {
+    Matrix h = random_hamiltonian(rng, n, 1.0);
+    // G(0, 0) = -Q(0, 0) = 25 dominates: H gets a pair near +-25j, mu near -625 (checked below).
+    h(0, n) += 25.0;
+    h(n, 0) -= 25.0;
+    ASSERT_TRUE(full.compute(h));
+    const Matrix w = h * h;
+    structured.resize(n);
+    structured.w11() = w.topLeftCorner(n, n);
+    structured.w12() = w.topRightCorner(n, n);
+    structured.w21() = w.bottomLeftCorner(n, n);
+    ASSERT_TRUE(structured.reduce());
+    std::vector<Complex> a(full.squared_eigenvalues().data(), full.squared_eigenvalues().data() + n);
+    std::vector<Complex> b(structured.eigenvalues().data(), structured.eigenvalues().data() + n);
+    a = sorted(a);
+    b = sorted(b);
+    for (Index i = 0; i < n; ++i) EXPECT_LE(std::abs(a[i] - b[i]), 1e-10 * full.squared_scale()) << n << ": " << a[i];
+    EXPECT_LT(b.front().real(), -400.0) << n;  // the pair near the axis
+  }
+}
+
+TEST(SkewHamiltonianReduction, ReductionIsPvlFormAndOrthogonal) {
+  std::mt19937_64 rng(8);
+  const Index n = 7;
+  const Matrix w = random_skew_hamiltonian(rng, n);
+  SkewHamiltonianReduction reduction;
+  reduction.resize(n);
+  reduction.w11() = w.topLeftCorner(n, n);
+  reduction.w12() = w.topRightCorner(n, n);
+  reduction.w21() = w.bottomLeftCorner(n, n);
+  ASSERT_TRUE(reduction.reduce());
+  const double tol = 1e-13 * reduction.scale();
+  EXPECT_LE(reduction.reduced_w21().norm(), tol);
+  EXPECT_LE((reduction.reduced_w12() + reduction.reduced_w12().transpose()).norm(), tol);
+  // An orthogonal similarity keeps ||W||_F and trace(W11) (= trace(W) / 2).
+  const Matrix& w11 = reduction.reduced_w11();
+  EXPECT_NEAR(std::sqrt(2.0 * w11.squaredNorm() + reduction.reduced_w12().squaredNorm()), w.norm(), 1e-12 * w.norm());
+  EXPECT_NEAR(w11.trace(), w.topLeftCorner(n, n).trace(), 1e-12 * w.norm());
+  for (Index j = 0; j < n; ++j)
+    for (Index i = j + 2; i < n; ++i) EXPECT_EQ(w11(i, j), 0.0) << i << "," << j;
+}
+
+TEST(SkewHamiltonianReduction, ImaginaryPairBecomesANegativeRealEigenvalue) {
+  Matrix h(2, 2);
+  h << 0.0, 3.0, -3.0, 0.0;
+  const Matrix w = h * h;
+  BasicSkewHamiltonianReduction<Eigen::Dynamic> reduction;
+  reduction.resize(1);
+  reduction.w11() = w.topLeftCorner(1, 1);
+  reduction.w12().setZero();
+  reduction.w21().setZero();
+  ASSERT_TRUE(reduction.reduce());
+  EXPECT_NEAR(reduction.eigenvalues()[0].real(), -9.0, 1e-12);
+  EXPECT_EQ(reduction.eigenvalues()[0].imag(), 0.0);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include "dyra/fwd.hpp"
 #include "dyra/hamiltonian.hpp"
+#include "dyra/skew_hamiltonian.hpp"
 #include "dyra/state_space.hpp"
 
 namespace dyra {
@@ -93,6 +94,8 @@ class HinfSolver {
   void factor_hamiltonian(const StateSpace& sys, double gamma);
   void build_hamiltonian(const StateSpace& sys, double gamma);
   void build_squared_hamiltonian(const StateSpace& sys, double gamma);
+  // W = H^2's blocks W11, W12 = -W12^T and W21 = -W21^T (W22 = W11^T) from factor_hamiltonian's factors.
+  void squared_blocks(const StateSpace& sys, MatrixRef w11, MatrixRef w12, MatrixRef w21);
   bool reduce_squared_hamiltonian();
   // Collects the frequencies w >= 0 where H(gamma) may have eigenvalues jw, sorted.
   bool imaginary_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out);
@@ -109,8 +112,12 @@ class HinfSolver {
   double golden_section_peak(double lo, double hi, double* at);
   bool near_axis(const Complex& mu, double mu_floor) const;  // a squared eigenvalue to probe
   // The eigenvalues mu = lambda^2 of sys's H(gamma) into `mu`, each pair +-lambda once, and their
-  // absolute rounding floor; false when the QR iteration fails.
+  // absolute rounding floor; false when the QR iteration fails. The certificates' kernel: the
+  // structured reduction of H^2 (skew_hamiltonian.hpp). The full norm's candidates still come from
+  // the full-matrix one (reduce_squared_hamiltonian), so every norm, and every figure, is unchanged.
   bool squared_eigenvalues(const StateSpace& sys, double gamma, ComplexVector& mu, double* floor);
+  template <class Reduction>
+  bool reduce_skew(Reduction& reduction, const StateSpace& sys, ComplexVector& mu, double* floor);
   // G(1/s) = (A^-1, A^-1 B, -C A^-1, D - C A^-1 B) into reciprocal_: the same H-infinity norm, with
   // the slow eigenvalues that squaring loses for G among its fast ones. False when A^-1 is not finite.
   bool build_reciprocal(const StateSpace& sys);
@@ -131,6 +138,11 @@ class HinfSolver {
   BasicSquareReducedHamiltonian<10> reducer10_;
   BasicSquareReducedHamiltonian<24> reducer24_;
   BasicSquareReducedHamiltonian<30> reducer30_;
+  SkewHamiltonianReduction skew_;
+  BasicSkewHamiltonianReduction<8> skew8_;
+  BasicSkewHamiltonianReduction<10> skew10_;
+  BasicSkewHamiltonianReduction<24> skew24_;
+  BasicSkewHamiltonianReduction<30> skew30_;
   Matrix squared_;
   ComplexVector squared_eigenvalues_;
   ComplexVector pencil_eigenvalues_;  // the finite ones first
