@@ -44,7 +44,9 @@ BENCHMARK(BM_Exceeds)->Apply(states_4_to_48);
 void BM_Certificate(benchmark::State& state) {
   const StateSpace sys = system_of_size(state.range(0));
   HinfSolver solver;
-  const double gamma = 1.01 * solver.norm(sys).value;
+  // A level clear of the band near the axis the certificate refuses by design: at 1.01 ||G|| the
+  // lightly damped peaks of the 12- and 48-state systems lie inside it.
+  const double gamma = 1.2 * solver.norm(sys).value;
   bool ok = false;
   for (auto _ : state) benchmark::DoNotOptimize(ok = solver.certify_below(sys, gamma));
   if (!ok) state.SkipWithError("certificate unexpectedly failed");

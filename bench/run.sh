@@ -129,7 +129,9 @@ micro = json.load(open(os.path.join(tmp, "micro.json")))
 report = {"revision": revision, "date": datetime.datetime.utcnow().strftime("%Y-%m-%dT%H:%M:%SZ"),
           "quick": quick, "machine": os.uname().nodename, "cores": os.cpu_count(),
           "gamma_runs": runs, "worst_case_runs": worst_case, "simulation_runs": simulation, "hinf_vs_slicot": slicot,
-          "micro": [{"name": b["name"], "real_time_ns": b["real_time"]} for b in micro.get("benchmarks", [])]}
+          # A benchmark that reported an error has no meaningful time: keep its message instead.
+          "micro": [{"name": b["name"], "error": b["error_message"]} if b.get("error_occurred") else
+                    {"name": b["name"], "real_time_ns": b["real_time"]} for b in micro.get("benchmarks", [])]}
 tmp_out = out + ".tmp"
 json.dump(report, open(tmp_out, "w"), indent=2)
 os.replace(tmp_out, out)

@@ -16,6 +16,7 @@ set(DYRA_TESTS
   test_controller
   test_dual_youla
   test_hamiltonian
+  test_hessenberg_eigenvalues
   test_hinf
   test_sampling
   test_montecarlo

@@ -5,14 +5,16 @@
 // updated, a skew block takes a rank-2 update per Householder reflector, and the reduced columns
 // (W21 is zeroed column by column, W11 brought to Hessenberg form) are skipped: about 17 n^3 flops
 // against 32 n^3 for the same reduction on the full 2n x 2n matrix (BasicSquareReducedHamiltonian).
-// The result is W11 upper Hessenberg with W21 = 0; its eigenvalues are W's, each once.
+// The result is W11 upper Hessenberg with W21 = 0; its eigenvalues are W's, each once, by the
+// eigenvalue-only double-shift QR (hessenberg_eigenvalues.hpp).
 //
 // `States` (n) is a compile-time size for the common models (8, 10, 24, 30 states) or Eigen::Dynamic.
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Core>
 #include <cmath>
 
 #include "dyra/fwd.hpp"
+#include "dyra/hessenberg_eigenvalues.hpp"
 #include "dyra/state_space.hpp"
 
 namespace dyra {
@@ -31,7 +33,8 @@ class BasicSkewHamiltonianReduction {
     w21_.resize(n, n);
     householder_.resize(n);
     product_.resize(n);
-    if (identity_.rows() != n) identity_.setIdentity(n, n);
+    hessenberg_.resize(n, n);
+    eigenvalues_.resize(n);
   }
   Half& w11() { return w11_; }
   Half& w12() { return w12_; }
@@ -56,10 +59,8 @@ class BasicSkewHamiltonianReduction {
     }
     for (Index j = 0; j < n; ++j)
       for (Index i = j + 2; i < n; ++i) w11_(i, j) = 0.0;
-    schur_.computeFromHessenberg(w11_, identity_, false);
-    if (schur_.info() != Eigen::Success) return false;
-    schur_eigenvalues(schur_.matrixT(), eigenvalues_);
-    return true;
+    hessenberg_ = w11_;
+    return hessenberg_eigenvalues(hessenberg_, eigenvalues_);
   }
 
   const Eigenvalues& eigenvalues() const { return eigenvalues_; }
@@ -132,9 +133,8 @@ class BasicSkewHamiltonianReduction {
     }
   }
 
-  Half w11_, w12_, w21_, identity_;
+  Half w11_, w12_, w21_, hessenberg_;  // hessenberg_: W11's copy the QR iteration destroys
   HalfVector householder_, product_;
-  Eigen::RealSchur<Half> schur_;
   Eigenvalues eigenvalues_;
   double scale_ = 0.0;
 };
