@@ -15,11 +15,15 @@ namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-Matrix random_orthogonal(std::mt19937_64& rng, Index n) {
+Matrix random_matrix(std::mt19937_64& rng, Index n) {
   std::normal_distribution<double> normal;
   Matrix m(n, n);
   for (Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
-  return Eigen::HouseholderQR<Matrix>(m).householderQ();
+  return m;
+}
+
+Matrix random_orthogonal(std::mt19937_64& rng, Index n) {
+  return Eigen::HouseholderQR<Matrix>(random_matrix(rng, n)).householderQ();
 }
 
 Matrix hessenberg_of(const Matrix& m) { return Eigen::HessenbergDecomposition<Matrix>(m).matrixH(); }
@@ -98,12 +102,9 @@ TEST(HessenbergEigenvalues, NormalMatricesGiveTheirSpectrumToRounding) {
 
 TEST(HessenbergEigenvalues, RandomMatricesMatchEigenAndAreBackwardStable) {
   std::mt19937_64 rng(4);
-  std::normal_distribution<double> normal;
   for (Index n : {2, 3, 6, 8, 10, 17, 24, 30, 48}) {
     for (int trial = 0; trial < 6; ++trial) {
-      Matrix m(n, n);
-      for (Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
-      const Matrix h = hessenberg_of(m);
+      const Matrix h = hessenberg_of(random_matrix(rng, n));
       const ComplexVector values = eigenvalues_of(h);
       const std::string what = "n = " + std::to_string(n) + ", trial " + std::to_string(trial);
       Eigen::EigenSolver<Matrix> oracle(h, false);
@@ -124,10 +125,7 @@ TEST(HessenbergEigenvalues, RandomMatricesMatchEigenAndAreBackwardStable) {
 
 TEST(HessenbergEigenvalues, FixedSizeMatchesDynamicBitForBit) {
   std::mt19937_64 rng(9);
-  std::normal_distribution<double> normal;
-  Eigen::Matrix<double, 8, 8> fixed;
-  for (Index i = 0; i < fixed.size(); ++i) fixed.data()[i] = normal(rng);
-  fixed = hessenberg_of(Matrix(fixed));
+  Eigen::Matrix<double, 8, 8> fixed = hessenberg_of(random_matrix(rng, 8));
   Matrix dynamic = fixed;
   Eigen::Matrix<Complex, 8, 1> fixed_values;
   ComplexVector dynamic_values;
@@ -179,11 +177,8 @@ TEST(HessenbergEigenvalues, ScalingByPowersOfTwoIsExactAndExtremeScalesAreAccura
   // eigenvalues exactly. Far out in the exponent range the reflectors take the hypot path, which
   // rounds differently but must stay as accurate.
   std::mt19937_64 rng(17);
-  std::normal_distribution<double> normal;
   const Index n = 10;
-  Matrix m(n, n);
-  for (Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
-  const Matrix h = hessenberg_of(m);
+  const Matrix h = hessenberg_of(random_matrix(rng, n));
   const ComplexVector values = eigenvalues_of(h);
   for (int exponent : {200, -200}) {
     const double factor = std::ldexp(1.0, exponent);
