@@ -174,6 +174,67 @@ void HinfSolver::squared_blocks(const StateSpace& sys, MatrixRef w11, MatrixRef 
   w21 = square_ - square_.transpose();
 }
 
+namespace {
+// out += x y for an N-row x, column by column: each column of out gains the columns of x, scaled by
+// y's entries, in k order. Fixed-length vector work with no product setup.
+template <int N, class X, class Y, class Out>
+void add_column_product(const X& x, const Y& y, Out& out) {
+  using Column = Eigen::Matrix<double, N, 1>;
+  for (Index j = 0; j < y.cols(); ++j) {
+    Eigen::Map<Column> target(out.col(j).data());
+    Column sum = target;
+    for (Index k = 0; k < x.cols(); ++k) sum += Eigen::Map<const Column>(x.col(k).data()) * y(k, j);
+    target = sum;
+  }
+}
+
+// X <- X - X^T in place.
+template <class Square>
+void make_skew(Square& x) {
+  for (Index j = 0; j < x.cols(); ++j) {
+    x(j, j) = 0.0;
+    for (Index i = 0; i < j; ++i) {
+      const double d = x(i, j) - x(j, i);
+      x(i, j) = d;
+      x(j, i) = -d;
+    }
+  }
+}
+}  // namespace
+
+template <int N>
+void HinfSolver::fixed_squared_blocks(const StateSpace& sys, Eigen::Matrix<double, N, N>& w11,
+                                      Eigen::Matrix<double, N, N>& w12, Eigen::Matrix<double, N, N>& w21) {
+  // squared_blocks' factorization, product by product.
+  using Column = Eigen::Matrix<double, N, 1>;
+  const Index m = sys.inputs(), p = sys.outputs();
+  bc_.noalias() = sys.B.transpose() * sys.C.transpose();  // m x p
+  sgbc_.noalias() = s_g_ * bc_;
+  sgbcsq_.noalias() = sgbc_ * s_q_;
+  gq_.setZero(N, p);
+  add_column_product<N>(sys.B, sgbcsq_, gq_);
+  w11.setZero();
+  add_column_product<N>(a_h_, a_h_, w11);
+  add_column_product<N>(gq_, sys.C, w11);
+  ab_.setZero(N, m);
+  add_column_product<N>(a_h_, sys.B, ab_);
+  absg_.setZero(N, m);
+  add_column_product<N>(ab_, s_g_, absg_);
+  w12.setZero();
+  add_column_product<N>(absg_, sys.B.transpose(), w12);
+  make_skew(w12);
+  ct_ = sys.C.transpose();  // n x p
+  csq_.setZero(N, p);
+  add_column_product<N>(ct_, s_q_, csq_);
+  ca_.resize(p, N);  // C A_H by dot products of contiguous columns
+  for (Index j = 0; j < N; ++j)
+    for (Index i = 0; i < p; ++i)
+      ca_(i, j) = Eigen::Map<const Column>(ct_.col(i).data()).dot(Eigen::Map<const Column>(a_h_.col(j).data()));
+  w21.setZero();
+  add_column_product<N>(csq_, ca_, w21);
+  make_skew(w21);
+}
+
 bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out) {
   // w = 0 always bounds the first interval: sigma can exceed gamma on [0, w_1) with one crossing.
   out.assign(1, 0.0);
@@ -450,7 +511,10 @@ HinfSummary HinfSolver::iterate(const StateSpace& sys, const Eigen::Ref<const Co
 template <class Reduction>
 bool HinfSolver::reduce_skew(Reduction& reduction, const StateSpace& sys, ComplexVector& mu, double* floor) {
   reduction.resize(sys.states());
-  squared_blocks(sys, reduction.w11(), reduction.w12(), reduction.w21());
+  if constexpr (Reduction::kStates == Eigen::Dynamic)
+    squared_blocks(sys, reduction.w11(), reduction.w12(), reduction.w21());
+  else
+    fixed_squared_blocks<Reduction::kStates>(sys, reduction.w11(), reduction.w12(), reduction.w21());
   if (!reduction.reduce()) return false;
   mu = reduction.eigenvalues();
   *floor = 1e3 * kEps * reduction.scale();

@@ -329,6 +329,75 @@ TEST(Hinf, ExceedsIsConsistentWithTheNorm) {
   }
 }
 
+// The certificate has compiled kernels at 8, 10, 24 and 30 states and a dynamic one elsewhere: each
+// must refuse every level below the norm and settle most levels clearly above it by the squared
+// test itself.
+TEST(Hinf, CertificatesAtCompiledAndDynamicSizesAgreeWithTheNorm) {
+  std::mt19937_64 rng(17);
+  HinfSolver solver;
+  for (const Index n : {8, 10, 24, 30, 9, 31}) {
+    int certified = 0, squared = 0;
+    const int systems = 24;
+    for (int k = 0; k < systems; ++k) {
+      const StateSpace sys = oracle::random_stable_system(rng, n, 1 + k % 3, 1 + (k / 3) % 4, k % 2 == 0);
+      const HinfSummary h = solver.norm(sys);
+      ASSERT_EQ(h.status, HinfStatus::kStable) << n << " states, system " << k;
+      EXPECT_FALSE(solver.certify_below(sys, h.value * (1.0 - 1e-6))) << n << " states, system " << k;
+      // A lightly damped peak can sit in the near-axis band the squared test refuses, 5 % above.
+      certified += solver.certify_below(sys, h.value * 1.05);
+      squared += solver.last_certificate_path() == CertificatePath::kSquared;
+    }
+    std::printf("%d states: %d of %d certified 5 %% above the norm, %d by the squared test\n", static_cast<int>(n),
+                certified, systems, squared);
+    EXPECT_GE(certified, systems * 9 / 10) << n << " states";
+    EXPECT_GE(squared, systems * 3 / 4) << n << " states";
+  }
+}
+
+// H(gamma) = [A + B R^-1 D^T C, gamma B R^-1 B^T; -gamma C^T S^-1 C, -(A + B R^-1 D^T C)^T] with
+// R = gamma^2 I - D^T D and S = gamma^2 I - D D^T, formed directly.
+Matrix hamiltonian(const StateSpace& sys, double gamma) {
+  const Index n = sys.states();
+  const Matrix r = gamma * gamma * Matrix::Identity(sys.inputs(), sys.inputs()) - sys.D.transpose() * sys.D;
+  const Matrix s = gamma * gamma * Matrix::Identity(sys.outputs(), sys.outputs()) - sys.D * sys.D.transpose();
+  const Matrix a = sys.A + sys.B * r.inverse() * sys.D.transpose() * sys.C;
+  Matrix h(2 * n, 2 * n);
+  h << a, gamma * sys.B * r.inverse() * sys.B.transpose(), -gamma * sys.C.transpose() * s.inverse() * sys.C,
+      -a.transpose();
+  return h;
+}
+
+// Every squared eigenvalue the certificate reads against the squares of H(gamma)'s own eigenvalues,
+// at levels with crossings (0.7 ||G||) and without (1.5 ||G||), compiled sizes and dynamic ones.
+TEST(Hinf, SquaredEigenvaluesAreTheSquaresOfTheHamiltoniansEigenvalues) {
+  std::mt19937_64 rng(23);
+  HinfSolver solver;
+  ComplexVector mu;
+  for (const Index n : {8, 10, 24, 30, 9}) {
+    for (int k = 0; k < 6; ++k) {
+      const StateSpace sys = oracle::random_stable_system(rng, n, 1 + k % 3, 1 + k / 2, k % 2 == 1);
+      const double norm = solver.norm(sys).value;
+      for (const double level : {0.7, 1.5}) {
+        const double gamma = level * norm;
+        if (!(max_singular_value(ConstMatrixRef(sys.D)) < gamma)) continue;
+        double floor = 0.0;
+        ASSERT_TRUE(solver.squared_eigenvalues(sys, gamma, mu, &floor));
+        ASSERT_EQ(mu.size(), n);
+        const Matrix h = hamiltonian(sys, gamma);
+        const ComplexVector lambda = Eigen::EigenSolver<Matrix>(h, false).eigenvalues();
+        const ComplexVector squares = lambda.array().square();
+        const double tolerance = 1e-9 * h.squaredNorm();
+        auto nearest = [](const ComplexVector& set, Complex z) { return (set.array() - z).abs().minCoeff(); };
+        for (Index i = 0; i < n; ++i)
+          EXPECT_LE(nearest(squares, mu[i]), tolerance) << n << " states, system " << k << ", mu " << mu[i];
+        for (Index i = 0; i < squares.size(); ++i)
+          EXPECT_LE(nearest(mu, squares[i]), tolerance) << n << " states, system " << k << ", lambda^2 " << squares[i];
+        EXPECT_GT(floor, 0.0);
+      }
+    }
+  }
+}
+
 TEST(Hinf, ValueIsAttainedAndNotExceededOnAGrid) {
   std::mt19937_64 rng(5);
   for (int k = 0; k < 30; ++k) {

@@ -81,6 +81,13 @@ class HinfSolver {
   bool certify_below(const StateSpace& sys, double gamma);
   CertificatePath last_certificate_path() const { return certificate_path_; }
 
+  // The eigenvalues mu = lambda^2 of sys's H(gamma) (gamma > sigma_max(D)) into `mu`, each pair
+  // +-lambda once, and their absolute rounding floor; false when the QR iteration fails. The
+  // certificates' kernel: the structured reduction of H^2 (skew_hamiltonian.hpp). The full norm's
+  // candidates still come from the full-matrix one (reduce_squared_hamiltonian), so every norm, and
+  // every figure, is unchanged.
+  bool squared_eigenvalues(const StateSpace& sys, double gamma, ComplexVector& mu, double* floor);
+
   // Whether ||sys||_inf > gamma, from one Hamiltonian eigenvalue problem (candidate frequencies are
   // confirmed by sigma_max evaluations). An unstable system exceeds every gamma.
   bool exceeds(const StateSpace& sys, double gamma);
@@ -96,6 +103,12 @@ class HinfSolver {
   void build_squared_hamiltonian(const StateSpace& sys, double gamma);
   // W = H^2's blocks W11, W12 = -W12^T and W21 = -W21^T (W22 = W11^T) from factor_hamiltonian's factors.
   void squared_blocks(const StateSpace& sys, MatrixRef w11, MatrixRef w12, MatrixRef w21);
+  // The same blocks at a compile-time size by column operations of length N: at 8 .. 30 states the
+  // setup of Eigen's general matrix product outweighs its n^3 work. Certificates only, so that no
+  // norm's rounding moves.
+  template <int N>
+  void fixed_squared_blocks(const StateSpace& sys, Eigen::Matrix<double, N, N>& w11, Eigen::Matrix<double, N, N>& w12,
+                            Eigen::Matrix<double, N, N>& w21);
   bool reduce_squared_hamiltonian();
   // Collects the frequencies w >= 0 where H(gamma) may have eigenvalues jw, sorted.
   bool imaginary_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out);
@@ -111,11 +124,6 @@ class HinfSolver {
   bool polish_lightly_damped(const Eigen::Ref<const ComplexVector>& poles, double* gamma, double* peak);
   double golden_section_peak(double lo, double hi, double* at);
   bool near_axis(const Complex& mu, double mu_floor) const;  // a squared eigenvalue to probe
-  // The eigenvalues mu = lambda^2 of sys's H(gamma) into `mu`, each pair +-lambda once, and their
-  // absolute rounding floor; false when the QR iteration fails. The certificates' kernel: the
-  // structured reduction of H^2 (skew_hamiltonian.hpp). The full norm's candidates still come from
-  // the full-matrix one (reduce_squared_hamiltonian), so every norm, and every figure, is unchanged.
-  bool squared_eigenvalues(const StateSpace& sys, double gamma, ComplexVector& mu, double* floor);
   template <class Reduction>
   bool reduce_skew(Reduction& reduction, const StateSpace& sys, ComplexVector& mu, double* floor);
   // G(1/s) = (A^-1, A^-1 B, -C A^-1, D - C A^-1 B) into reciprocal_: the same H-infinity norm, with
@@ -151,7 +159,7 @@ class HinfSolver {
   Matrix hamiltonian_;
   Matrix r_inverse_, scratch_, b_rinv_;
   // One scratch matrix per shape, so none is ever resized (and reallocated) between uses.
-  Matrix a_h_, s_g_, s_q_, dtc_, drinv_, sqc_, bc_, sgbc_, sgbcsq_, gq_, ab_, absg_, csq_, ca_, square_;
+  Matrix a_h_, s_g_, s_q_, dtc_, drinv_, sqc_, bc_, sgbc_, sgbcsq_, gq_, ab_, absg_, csq_, ca_, ct_, square_;
   Eigen::LDLT<Matrix> ldlt_;
   StateSpace reciprocal_;
   Eigen::PartialPivLU<Matrix> a_lu_;

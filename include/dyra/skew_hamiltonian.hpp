@@ -25,6 +25,7 @@ class BasicSkewHamiltonianReduction {
   using Half = Eigen::Matrix<double, States, States>;
   using HalfVector = Eigen::Matrix<double, States, 1>;
   using Eigenvalues = Eigen::Matrix<Complex, States, 1>;
+  static constexpr int kStates = States;
 
   // Sizes the blocks for n states; fill w11(), w12() and w21(), then call reduce().
   void resize(Index n) {
@@ -89,6 +90,10 @@ class BasicSkewHamiltonianReduction {
   // W <- diag(P, P) W diag(P, P), P = I - beta v v^T on indices first .. first + length - 1, at step
   // `step`: W11's columns before `step` and W21's rows and columns before it are zero there already.
   void apply_householder(Index step, Index first, Index length, double beta) {
+    if constexpr (States != Eigen::Dynamic) {
+      apply_padded_householder(step, first, length, beta);
+      return;
+    }
     const Index n = w11_.rows();
     const auto v = householder_.head(length);
     // W11: P from the left on the columns that are not reduced yet, then from the right on all rows.
@@ -114,6 +119,33 @@ class BasicSkewHamiltonianReduction {
     xv *= beta;
     for (Index c = from; c < n; ++c) x.col(c).segment(first, length) += xv[c - from] * v;
     for (Index k = 0; k < length; ++k) x.col(first + k).segment(from, active) -= v[k] * xv;
+  }
+
+  // apply_householder at a compile-time size: v padded with zeros to length n, so that every column
+  // operation has the fixed length n (unrolled, vectorized, no loop setup). x - 0 * y is exactly x,
+  // so the padding changes no entry outside the reflector's rows; only the order of a dot product's
+  // terms differs from the dynamic path.
+  void apply_padded_householder(Index step, Index first, Index length, double beta) {
+    HalfVector v = HalfVector::Zero();
+    v.segment(first, length) = householder_.head(length);
+    for (Index c = step; c < States; ++c) w11_.col(c) -= (beta * v.dot(w11_.col(c))) * v;
+    HalfVector y = HalfVector::Zero();
+    for (Index k = first; k < first + length; ++k) y += w11_.col(k) * v[k];
+    y *= beta;
+    for (Index k = first; k < first + length; ++k) w11_.col(k) -= v[k] * y;
+    padded_skew_update(w12_, 0, v, first, length, beta);
+    padded_skew_update(w21_, step, v, first, length, beta);
+  }
+
+  // skew_update with the padded v; the rows of x v before `from` are dropped, as the dynamic path
+  // never forms them.
+  void padded_skew_update(Half& x, Index from, const HalfVector& v, Index first, Index length, double beta) {
+    HalfVector xv = HalfVector::Zero();
+    for (Index k = first; k < first + length; ++k) xv += x.col(k) * v[k];
+    xv *= beta;
+    for (Index r = 0; r < from; ++r) xv[r] = 0.0;
+    for (Index c = from; c < States; ++c) x.col(c) += xv[c] * v;
+    for (Index k = first; k < first + length; ++k) x.col(k) -= v[k] * xv;
   }
 
   // The rotation in the plane (a, n + a), G = [c s; -s c] there: W <- G W G^T, on the blocks.
