@@ -92,21 +92,21 @@ class BasicSkewHamiltonianReduction {
   void apply_householder(Index step, Index first, Index length, double beta) {
     if constexpr (States != Eigen::Dynamic) {
       apply_padded_householder(step, first, length, beta);
-      return;
+    } else {
+      const Index n = w11_.rows();
+      const auto v = householder_.head(length);
+      // W11: P from the left on the columns that are not reduced yet, then from the right on all rows.
+      for (Index c = step; c < n; ++c) {
+        auto segment = w11_.col(c).segment(first, length);
+        segment -= (beta * v.dot(segment)) * v;
+      }
+      auto y = product_.head(n);
+      y.noalias() = w11_.middleCols(first, length) * v;
+      y *= beta;
+      for (Index k = 0; k < length; ++k) w11_.col(first + k) -= v[k] * y;
+      skew_update(w12_, 0, first, length, beta);
+      skew_update(w21_, step, first, length, beta);
     }
-    const Index n = w11_.rows();
-    const auto v = householder_.head(length);
-    // W11: P from the left on the columns that are not reduced yet, then from the right on all rows.
-    for (Index c = step; c < n; ++c) {
-      auto segment = w11_.col(c).segment(first, length);
-      segment -= (beta * v.dot(segment)) * v;
-    }
-    auto y = product_.head(n);
-    y.noalias() = w11_.middleCols(first, length) * v;
-    y *= beta;
-    for (Index k = 0; k < length; ++k) w11_.col(first + k) -= v[k] * y;
-    skew_update(w12_, 0, first, length, beta);
-    skew_update(w21_, step, first, length, beta);
   }
 
   // X <- P X P for skew X on its active trailing block from `from`: X + v x^T - x v^T, x = beta X v
