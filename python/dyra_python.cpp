@@ -20,6 +20,7 @@
 #include "dyra/fields.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/config_margin.hpp"
+#include "dyra/io/design_setup.hpp"
 #include "dyra/io/estimate_spec.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/io/scenario_file.hpp"
@@ -307,6 +308,38 @@ py::dict margin(const Config& base, const std::string& axis, std::optional<doubl
 
 // dyra simulate --json's keys, and the time series: one row per sampling instant, columns t, q, q',
 // q_d, e = q_d - q, tau (n each).
+// dyra design's search from a design file, with its flags as keywords: the CLI's JSON keys, and the
+// chosen design's Q file text (None when no design is certified) to write or pass on.
+py::dict design(const std::string& path, std::optional<int> order, std::optional<int> budget, std::optional<double> rho,
+                const std::string& method, int threads) {
+  DesignOverrides overrides;
+  overrides.order = order;
+  overrides.budget = budget;
+  overrides.rho = rho;
+  overrides.method = method;
+  overrides.threads = threads;
+  std::optional<PreparedDesign> loaded;
+  QDesignSweepSummary sweep;
+  {
+    py::gil_scoped_release release;  // gamma = "upper" runs dyra certify while preparing
+    loaded.emplace(prepare_design(path, load_design_file(path), overrides));
+    sweep = design_q_sweep(loaded->model, loaded->loaded.scenario, loaded->sweep);
+  }
+  const PreparedDesign& prepared = *loaded;
+  py::dict d = reported_fields(design_report_header(prepared));
+  py::list designs;
+  for (const QDesignSummary& s : sweep.designs) {
+    py::dict e = reported_fields(s);
+    e["certificate"] = design_certificate(prepared, s);
+    designs.append(e);
+  }
+  d["designs"] = designs;
+  d["chosen"] = sweep.chosen ? py::object(py::int_(*sweep.chosen)) : py::object(py::none());
+  d["q_file_text"] = sweep.chosen ? py::object(py::str(design_q_file_text(prepared, sweep.designs[*sweep.chosen])))
+                                  : py::object(py::none());
+  return d;
+}
+
 py::dict simulate_scenario(const Config& config, const std::string& model_file, const std::string& estimate,
                            const std::string& trajectory, const std::string& q_file, std::optional<double> payload,
                            std::optional<Vector> q0, double ts, std::optional<double> duration, bool continuous,
@@ -516,6 +549,10 @@ PYBIND11_MODULE(dyra, m) {
         py::arg("coulomb_smoothing") = 1e-3, py::arg("root") = "", py::arg("tip") = "",
         py::arg("freeze") = std::map<std::string, double>{},
         "The true robot under its inner loop and K(Q) (K0 without a Q file), as dyra simulate");
+
+  m.def("design", &design, py::arg("path"), py::kw_only(), py::arg("order") = py::none(),
+        py::arg("budget") = py::none(), py::arg("rho") = py::none(), py::arg("method") = "", py::arg("threads") = 0,
+        "The best certified Q of a design file for the nonlinear loop's tracking error, as dyra design");
 
   m.def(
       "eval", [](const Config& c, const Matrix& delta) { return eval_dict(c.make_model(), delta, c.monte_carlo.hinf); },

@@ -35,6 +35,7 @@ set(DYRA_TESTS
   test_simulation
   test_q_study
   test_q_design
+  test_design_setup
   test_bounds
   test_allocation
   test_config

@@ -227,11 +227,6 @@ struct SimulateCliOptions {
 };
 int run_simulate(const CommonOptions& common, const SimulateCliOptions& options);
 
-// The gamma of a study or design config: "upper" (dyra certify on `config`) or "hat" (Algorithm 1).
-// Throws ConfigError, naming `origin`, when there is none.
-double resolve_gamma(const std::string& source, const DualYoulaModel& model, const Config& config,
-                     const std::string& origin);
-
 struct StudyCliOptions {
   std::string config, out, plot, best_q;
   int threads = 0;

@@ -11,9 +11,9 @@
 #include <numbers>
 
 #include "common.hpp"
-#include "dyra/certify.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/estimate_spec.hpp"
+#include "dyra/io/gamma_source.hpp"
 #include "dyra/io/input_file.hpp"
 #include "dyra/io/plot.hpp"
 #include "dyra/io/q_file.hpp"
@@ -21,7 +21,6 @@
 #include "dyra/io/robot_file.hpp"
 #include "dyra/io/study_file.hpp"
 #include "dyra/io/sweep_csv.hpp"
-#include "dyra/montecarlo.hpp"
 #include "dyra/q_study.hpp"
 #include "dyra/version.hpp"
 
@@ -33,21 +32,6 @@ std::atomic<bool> g_study_interrupted{false};
 extern "C" void on_study_signal(int) { g_study_interrupted.store(true); }
 
 }  // namespace
-
-double resolve_gamma(const std::string& source, const DualYoulaModel& model, const Config& config,
-                     const std::string& origin) {
-  if (source == "upper") {
-    const CertifySummary c = certify_upper_bound(model, config.bounds);
-    if (c.status != CertifyStatus::kCertified)
-      throw ConfigError(fmt::format("{}: {} has no certified gamma_upper (K0 is not certified robustly stabilizing)",
-                                    origin, config.path));
-    return c.gamma_upper;
-  }
-  const MonteCarloSummary mc = run_monte_carlo(model, config.bounds, config.monte_carlo);
-  if (mc.status != MonteCarloStatus::kFinite)
-    throw ConfigError(fmt::format("{}: gamma_hat of {} is inf (a sample destabilizes)", origin, config.path));
-  return mc.gamma_hat;
-}
 
 int run_study(const StudyCliOptions& cli) {
   StudyFile study = load_study_file(cli.config);

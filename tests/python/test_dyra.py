@@ -6,6 +6,7 @@ import json
 import math
 import os
 import subprocess
+import tempfile
 import threading
 import time
 import unittest
@@ -130,6 +131,36 @@ class MatchesTheCli(unittest.TestCase):
         self.assertAlmostEqual(series[-1, 0], 2.0)
         with self.assertRaisesRegex(dyra.ConfigError, "q0: 3 values; expected 2"):
             dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], q0=np.zeros(3))
+
+    def test_design(self):
+        source = lambda *parts: os.path.join(SOURCE, *parts)
+        text = (f'[design]\nname = "python"\nconfig = "{source("configs", "p560.toml")}"\ngamma = 0.1137\n'
+                'order = 0\nbudget = 6\nstarts = 2\ntrain_payloads = [0.6, 1.4]\ntest_payloads = [1.0]\n'
+                f'[scenario]\nmodel = "{source("models", "p560.toml")}"\nestimate = "payload:min=0.5,max=1.5"\n'
+                f'trajectory = "{source("models", "p560_trajectory.toml")}"\nduration = 0.5\n')
+        with tempfile.TemporaryDirectory() as scratch:
+            path = os.path.join(scratch, "design.toml")
+            with open(path, "w") as f:
+                f.write(text)
+            ours = dyra.design(path, threads=1)
+            theirs = cli_json("design", "--config", path, "--threads", "2", "--quiet")
+            self.compare(ours, theirs, ["design_hash", "config_hash", "gamma_source", "order", "budget", "chosen"])
+            self.assertEqual(len(ours["designs"]), 1)
+            for key, value in ours["designs"][0].items():
+                if key not in VOLATILE:
+                    self.assertTrue(same(value, theirs["designs"][0][key]), key)
+            self.assertEqual(ours["chosen"], 0)
+            self.assertIn("fnv1a", ours["q_file_text"])
+            q_path = os.path.join(scratch, "q.toml")
+            with open(q_path, "w") as f:
+                f.write(ours["q_file_text"])
+            config = dyra.load_config(source("configs", "p560.toml"))
+            rerun = dyra.simulate(config, source("models", "p560.toml"), "payload:min=0.5,max=1.5",
+                                  source("models", "p560_trajectory.toml"), q=q_path, payload=1.0, duration=0.5)
+            design = ours["designs"][0]["test_error_design"]
+            self.assertAlmostEqual(rerun["error_l2"], design, delta=1e-12 * design)
+            with self.assertRaisesRegex(dyra.ConfigError, "--method annealing: expected"):
+                dyra.design(path, method="annealing")
 
     def test_eval_of_the_worst_sample(self):
         config = dyra.load_config(config_path("elbow_aid"))

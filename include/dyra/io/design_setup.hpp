@@ -1,0 +1,82 @@
+#pragma once
+// A design config made ready to run, as dyra design and the Python module run it (the config, K0's
+// model, the robot scenario, the trajectories, the comparison Q and gamma, with the caller's
+// overrides applied), and the text of its outputs: the chosen design's Q file and the tidy CSV.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dyra/dual_youla.hpp"
+#include "dyra/fields.hpp"
+#include "dyra/io/config.hpp"
+#include "dyra/io/design_file.hpp"
+#include "dyra/io/scenario_file.hpp"
+#include "dyra/q_design.hpp"
+
+namespace dyra {
+
+// What a caller may change from the file, as dyra design's flags do.
+struct DesignOverrides {
+  std::optional<int> order, budget;
+  std::optional<double> rho;  // replaces the file's list by this one value
+  std::string method;         // empty: the file's
+  int threads = 0;            // 0: all cores
+};
+
+struct PreparedDesign {
+  std::string path;  // the design file
+  DesignFile file;   // with the overrides and the resolved gamma
+  Config config;
+  DualYoulaModel model;
+  LoadedScenario loaded;
+  QDesignSweepOptions sweep;  // valid; progress and cancel are the caller's to set
+  std::string provenance;     // every file read, with its hash
+};
+
+// Every file the design at `path` reads, for the output-path checks before anything runs.
+std::vector<std::string> design_inputs(const std::string& path, const DesignFile& file);
+
+// Loads what `file` (read from `path`) names and resolves its gamma ("upper" runs dyra certify,
+// "hat" Algorithm 1). Throws ConfigError naming the file, the key or flag and what was expected.
+PreparedDesign prepare_design(const std::string& path, DesignFile file, const DesignOverrides& overrides);
+
+// What a design's report starts with (dyra design --json, dyra.design in Python): the files with
+// their hashes and the search, from one field table.
+struct DesignReportHeader {
+  std::string design, design_hash, name, config, config_hash, gamma_source, structure;
+  int order = 0;
+  std::string method;
+  int budget = 0;
+  std::uint64_t seed = 0;
+  std::string compare_q, version;
+};
+DesignReportHeader design_report_header(const PreparedDesign& design);
+
+template <>
+struct FieldTable<DesignReportHeader> {
+  using S = DesignReportHeader;
+  static constexpr auto fields =
+      std::make_tuple(field("design", &S::design, kReported), field("design_hash", &S::design_hash, kReported),
+                      field("name", &S::name, kReported), field("config", &S::config, kReported),
+                      field("config_hash", &S::config_hash, kReported),
+                      field("gamma_source", &S::gamma_source, kReported), field("structure", &S::structure, kReported),
+                      field("order", &S::order, kReported), field("method", &S::method, kReported),
+                      field("budget", &S::budget, kReported), field("seed", &S::seed, kReported),
+                      field("compare_q", &S::compare_q, kReported), field("version", &S::version, kReported));
+};
+
+// "certified (...)" or "none (...)": whether d's K(Q) carries the small-gain certificate, which
+// needs gamma to be the certified upper bound.
+std::string design_certificate(const PreparedDesign& design, const QDesignSummary& d);
+bool design_is_certified(const PreparedDesign& design, const QDesignSummary& d);
+
+// The Q file of design d, its comment recording the search, the provenance and the held-out result.
+std::string design_q_file_text(const PreparedDesign& design, const QDesignSummary& d);
+
+// The tidy CSV: a commented header (version, name, `timestamp`, provenance, the search), then one
+// row per design and held-out run.
+std::string design_csv(const PreparedDesign& design, const QDesignSweepSummary& sweep, const std::string& timestamp);
+
+}  // namespace dyra

@@ -1,0 +1,145 @@
+#include "dyra/io/design_setup.hpp"
+
+#include <fmt/format.h>
+
+#include <utility>
+
+#include "dyra/io/csv.hpp"
+#include "dyra/io/gamma_source.hpp"
+#include "dyra/io/input_error.hpp"
+#include "dyra/io/q_file.hpp"
+#include "dyra/io/robot_file.hpp"
+#include "dyra/version.hpp"
+
+namespace dyra {
+
+std::vector<std::string> design_inputs(const std::string& path, const DesignFile& file) {
+  std::vector<std::string> inputs = {path, file.config_path, file.model, file.trajectory};
+  if (!file.compare_q.empty()) inputs.push_back(file.compare_q);
+  for (const auto* list : {&file.train_trajectories, &file.test_trajectories})
+    inputs.insert(inputs.end(), list->begin(), list->end());
+  return inputs;
+}
+
+PreparedDesign prepare_design(const std::string& path, DesignFile file, const DesignOverrides& overrides) {
+  QDesignOptions& o = file.options;
+  if (overrides.order) o.parameterization.order = *overrides.order;
+  if (overrides.budget) o.budget = *overrides.budget;
+  if (overrides.rho) file.rho = {*overrides.rho};
+  if (!overrides.method.empty() && !from_string(overrides.method, &o.method))
+    throw ConfigError(fmt::format("--method {}: expected {}", overrides.method, name_list(DesignMethod{})));
+  o.threads = overrides.threads;
+
+  Config config = load_config(file.config_path);
+  config.require_manipulator("a design (the robot closes the loop)");
+  DualYoulaModel model = config.make_model();
+  ScenarioSpec spec;
+  spec.model = file.model;
+  spec.estimate = file.estimate;
+  spec.trajectory = file.trajectory;
+  spec.q0 = file.q0;
+  spec.coulomb_smoothing = file.coulomb_smoothing;
+  LoadedScenario loaded = load_scenario(config, spec);
+  const int n = loaded.robot.robot.dof();
+  if (!loaded.scenario.estimate.payload && !loaded.robot.has_payload)
+    for (const auto* list : {&o.train_payloads, &o.test_payloads})
+      for (double p : *list)
+        if (p != 0.0)
+          throw ConfigError(fmt::format("{}: payload {} kg: the model {} has no [payload] block to say where it sits",
+                                        path, p, file.model));
+  o.simulation.duration = file.duration.value_or(loaded.scenario.reference.duration);
+  for (const std::string& t : file.train_trajectories) o.train_trajectories.push_back(load_trajectory_toml(t, n));
+  for (const std::string& t : file.test_trajectories) o.test_trajectories.push_back(load_trajectory_toml(t, n));
+  if (!file.compare_q.empty()) o.compare = load_q_file(file.compare_q, model).q;
+  if (file.gamma_source != "given") file.gamma = resolve_gamma(file.gamma_source, model, config, path);
+  o.gamma = file.gamma;
+  QDesignSweepOptions sweep;
+  sweep.design = o;
+  sweep.rho = file.rho;
+  std::string error;
+  if (!sweep.IsValid(&error)) throw ConfigError(fmt::format("{}: design: {}", path, error));
+  std::string provenance =
+      fmt::format("design {} (fnv1a {}); config {} (hash {}); model {} (fnv1a {}); estimate '{}'; trajectory {}", path,
+                  file.hash, config.path, config.hash, file.model, loaded.robot.hash, file.estimate, file.trajectory);
+  return PreparedDesign{path,
+                        std::move(file),
+                        std::move(config),
+                        std::move(model),
+                        std::move(loaded),
+                        std::move(sweep),
+                        std::move(provenance)};
+}
+
+DesignReportHeader design_report_header(const PreparedDesign& design) {
+  const QDesignOptions& o = design.sweep.design;
+  DesignReportHeader h;
+  h.design = design.path;
+  h.design_hash = design.file.hash;
+  h.name = design.file.name;
+  h.config = design.config.path;
+  h.config_hash = design.config.hash;
+  h.gamma_source = design.file.gamma_source;
+  h.structure = to_string(o.parameterization.structure);
+  h.order = o.parameterization.order;
+  h.method = to_string(o.method);
+  h.budget = o.budget;
+  h.seed = o.seed;
+  h.compare_q = design.file.compare_q;
+  h.version = version();
+  return h;
+}
+
+bool design_is_certified(const PreparedDesign& design, const QDesignSummary& d) {
+  return d.certified && design.file.gamma_source == "upper";
+}
+
+std::string design_certificate(const PreparedDesign& design, const QDesignSummary& d) {
+  if (design.file.gamma_source != "upper")
+    return fmt::format("none (gamma {} is not a certified upper bound)", design.file.gamma_source);
+  return d.certified ? "certified (||Q||_inf gamma_upper < 1)" : "none (||Q||_inf gamma_upper >= 1)";
+}
+
+std::string design_q_file_text(const PreparedDesign& design, const QDesignSummary& d) {
+  const QDesignOptions& o = design.sweep.design;
+  return q_file_text(
+      d.q, design.loaded.robot.robot.dof(),
+      fmt::format("dyra {} design: rho {}, {} {} of order {}, {} evaluations ({}, seed {})\n{}\n"
+                  "loop norm ||Q||_inf gamma = {} with gamma = {} ({}): {}\n"
+                  "held out: error {} against K0's {} ({:.4g} % better)",
+                  version(), format_number(d.rho), to_string(o.parameterization.structure), "Q",
+                  o.parameterization.order, d.evaluations, to_string(o.method), o.seed, design.provenance,
+                  format_number(d.loop_norm), format_number(d.gamma), design.file.gamma_source,
+                  design_certificate(design, d), format_number(d.test_error_design), format_number(d.test_error_q0),
+                  100 * d.improvement));
+}
+
+std::string design_csv(const PreparedDesign& design, const QDesignSweepSummary& sweep, const std::string& timestamp) {
+  const DesignFile& f = design.file;
+  const QDesignOptions& o = design.sweep.design;
+  std::string csv =
+      fmt::format("# dyra {} design '{}', written {}\n# {}\n", version(), f.name, timestamp, design.provenance);
+  csv += fmt::format("# gamma {} ({}); {} Q of order {}, poles [{}, {}] rad/s; {} from seed {}, budget {}, {} starts\n",
+                     format_number(f.gamma), f.gamma_source, to_string(o.parameterization.structure),
+                     o.parameterization.order, format_number(o.parameterization.pole_min),
+                     format_number(o.parameterization.pole_max), to_string(o.method), o.seed, o.budget, o.starts);
+  csv += fmt::format("# v_max {} rad/s (the bounds' speed limit)\n", format_number(o.v_max));
+  csv += "# test trajectories: ";
+  if (f.test_trajectories.empty()) csv += "1 = " + f.trajectory;
+  for (std::size_t i = 0; i < f.test_trajectories.size(); ++i)
+    csv += fmt::format("{}{} = {}", i ? "; " : "", i + 1, f.test_trajectories[i]);
+  csv += "\n";
+  csv +=
+      "rho,q_norm_limit,q_norm,loop_norm,certified,train_objective,evaluations,payload,trajectory,error_q0,"
+      "error_design,error_compare,max_speed_design,verdict_design\n";
+  for (const QDesignSummary& d : sweep.designs)
+    for (const DesignTestRun& t : d.test)
+      csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", format_number(d.rho),
+                         format_number(d.rho / d.gamma), format_number(d.q_norm), format_number(d.loop_norm),
+                         design_is_certified(design, d) ? "true" : "false", format_number(d.train_objective),
+                         d.evaluations, format_number(t.payload), t.trajectory + 1, format_number(t.error_q0),
+                         format_number(t.error_design), format_number(t.error_compare),
+                         format_number(t.max_speed_design), to_string(t.verdict_design));
+  return csv;
+}
+
+}  // namespace dyra

@@ -1,0 +1,112 @@
+// A design file made ready to run (dyra design's and the Python module's one preparation), and the
+// text of its outputs: the Q file reads back to the design's Q, the CSV has one row per held-out run.
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "dyra/io/design_setup.hpp"
+#include "dyra/io/input_error.hpp"
+#include "dyra/io/q_file.hpp"
+#include "scratch_files.hpp"
+
+namespace dyra {
+namespace {
+
+using testing::source_path;
+using testing::write_scratch;
+
+std::string design_text(const std::string& extra) {
+  return "[design]\nname = \"setup\"\nconfig = \"" + source_path("configs/p560.toml") +
+         "\"\ngamma = 0.1137\norder = 0\nbudget = 4\nstarts = 2\ntrain_payloads = [0.6]\n"
+         "test_payloads = [0.9, 1.2]\n" +
+         extra + "[scenario]\nmodel = \"" + source_path("models/p560.toml") +
+         "\"\nestimate = \"payload:min=0.5,max=1.5\"\ntrajectory = \"" + source_path("models/p560_trajectory.toml") +
+         "\"\nduration = 0.3\n";
+}
+
+TEST(DesignSetup, OverridesReplaceTheFilesValuesAndTheInputsListEveryFileRead) {
+  const std::string extra_trajectory = source_path("models/p560_trajectory.toml");
+  const std::string path =
+      write_scratch("setup_overrides.toml", design_text("train_trajectories = [\"" + extra_trajectory +
+                                                        "\"]\ntest_trajectories = [\"" + extra_trajectory + "\"]\n"));
+  DesignFile file = load_design_file(path);
+  const std::vector<std::string> inputs = design_inputs(path, file);
+  EXPECT_EQ(inputs.front(), path);
+  EXPECT_EQ(inputs.size(), 6u);  // the design, its config, model, trajectory, training and test trajectory
+  EXPECT_EQ(inputs[1], source_path("configs/p560.toml"));
+
+  DesignOverrides overrides;
+  overrides.order = 2;
+  overrides.budget = 9;
+  overrides.rho = 0.5;
+  overrides.method = "global";
+  overrides.threads = 1;
+  const PreparedDesign d = prepare_design(path, std::move(file), overrides);
+  EXPECT_EQ(d.sweep.design.parameterization.order, 2);
+  EXPECT_EQ(d.sweep.design.budget, 9);
+  EXPECT_EQ(d.sweep.rho, std::vector<double>{0.5});
+  EXPECT_EQ(to_string(d.sweep.design.method), "global");
+  EXPECT_EQ(d.sweep.design.threads, 1);
+  EXPECT_EQ(d.sweep.design.gamma, 0.1137);
+  EXPECT_EQ(d.sweep.design.train_trajectories.size(), 1u);
+  EXPECT_EQ(d.sweep.design.test_trajectories.size(), 1u);
+  EXPECT_DOUBLE_EQ(d.sweep.design.simulation.duration, 0.3);
+  std::string error;
+  EXPECT_TRUE(d.sweep.IsValid(&error)) << error;
+  EXPECT_NE(d.provenance.find(d.file.hash), std::string::npos) << d.provenance;
+  EXPECT_NE(d.provenance.find(d.loaded.robot.hash), std::string::npos) << d.provenance;
+  EXPECT_EQ(design_certificate(d, QDesignSummary{}), "none (gamma given is not a certified upper bound)");
+}
+
+TEST(DesignSetup, BadOverridesAndValuesAreNamed) {
+  const std::string path = write_scratch("setup_bad.toml", design_text(""));
+  DesignOverrides bad_method;
+  bad_method.method = "annealing";
+  try {
+    prepare_design(path, load_design_file(path), bad_method);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("--method annealing: expected"), std::string::npos) << e.what();
+  }
+  DesignOverrides uncertified;
+  uncertified.rho = 1.5;
+  try {
+    prepare_design(path, load_design_file(path), uncertified);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": design:"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DesignSetup, TheQFileReadsBackToTheDesignsQAndTheCsvHasARowPerHeldOutRun) {
+  const std::string path = write_scratch("setup_run.toml", design_text("rho = [0.5, 0.9]\n"));
+  DesignOverrides overrides;
+  overrides.threads = 1;
+  const PreparedDesign d = prepare_design(path, load_design_file(path), overrides);
+  const QDesignSweepSummary sweep = design_q_sweep(d.model, d.loaded.scenario, d.sweep);
+  ASSERT_TRUE(sweep.complete);
+  ASSERT_TRUE(sweep.chosen.has_value());
+  const QDesignSummary& chosen = sweep.designs[*sweep.chosen];
+  const QFile back = parse_q_file(design_q_file_text(d, chosen), "q text", d.model);
+  EXPECT_EQ(back.q.system.A, chosen.q.system.A);
+  EXPECT_EQ(back.q.system.D, chosen.q.system.D);
+
+  const std::string csv = design_csv(d, sweep, "2026-01-01T00:00:00Z");
+  EXPECT_EQ(csv.rfind("# dyra ", 0), 0u);
+  EXPECT_NE(csv.find("written 2026-01-01T00:00:00Z"), std::string::npos);
+  EXPECT_NE(csv.find(d.provenance), std::string::npos);
+  const std::string columns = "rho,q_norm_limit,q_norm,loop_norm,certified,";
+  const std::size_t header = csv.find(columns);
+  ASSERT_NE(header, std::string::npos);
+  std::size_t rows = 0;
+  for (std::size_t at = csv.find('\n', header) + 1; at < csv.size(); at = csv.find('\n', at) + 1) {
+    ++rows;
+    EXPECT_TRUE(csv.compare(at, 4, "0.5,") == 0 || csv.compare(at, 4, "0.9,") == 0) << csv.substr(at, 40);
+    EXPECT_NE(csv.find(",false,", at), std::string::npos);  // gamma is given: no certificate
+  }
+  EXPECT_EQ(rows, 2u * 2u);  // two rho, two held-out payloads each
+}
+
+}  // namespace
+}  // namespace dyra
