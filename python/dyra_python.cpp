@@ -20,10 +20,12 @@
 #include "dyra/fields.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/config_margin.hpp"
+#include "dyra/io/csv.hpp"
 #include "dyra/io/design_setup.hpp"
 #include "dyra/io/estimate_spec.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/io/scenario_file.hpp"
+#include "dyra/io/study_setup.hpp"
 #include "dyra/margin.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/refine.hpp"
@@ -340,6 +342,23 @@ py::dict design(const std::string& path, std::optional<int> order, std::optional
   return d;
 }
 
+// dyra qstudy from a study file (Figure 9's random Q): the CLI's JSON keys, the tidy CSV as text, and
+// the best Q inside K_R as Q file text (None when no run inside K_R is stable). No checkpoint.
+py::dict study(const std::string& path, int threads) {
+  std::optional<PreparedStudy> prepared;
+  QStudySummary s;
+  {
+    py::gil_scoped_release release;  // gamma = "upper" runs dyra certify while preparing
+    prepared.emplace(prepare_study(path, load_study_file(path), threads));
+    s = run_q_study(prepared->model, prepared->scenario, prepared->file.options);
+  }
+  py::dict d = reported_fields(study_report(*prepared, s));
+  d["csv"] = study_csv(*prepared, s, utc_timestamp());
+  d["best_q_text"] = s.facts.inside > s.facts.inside_unstable ? py::object(py::str(study_best_q_text(*prepared, s)))
+                                                              : py::object(py::none());
+  return d;
+}
+
 py::dict simulate_scenario(const Config& config, const std::string& model_file, const std::string& estimate,
                            const std::string& trajectory, const std::string& q_file, std::optional<double> payload,
                            std::optional<Vector> q0, double ts, std::optional<double> duration, bool continuous,
@@ -550,6 +569,8 @@ PYBIND11_MODULE(dyra, m) {
         py::arg("freeze") = std::map<std::string, double>{},
         "The true robot under its inner loop and K(Q) (K0 without a Q file), as dyra simulate");
 
+  m.def("study", &study, py::arg("path"), py::kw_only(), py::arg("threads") = 0,
+        "Random stable Q over loop-norm thresholds in nonlinear simulation (Figure 9), as dyra qstudy");
   m.def("design", &design, py::arg("path"), py::kw_only(), py::arg("order") = py::none(),
         py::arg("budget") = py::none(), py::arg("rho") = py::none(), py::arg("method") = "", py::arg("threads") = 0,
         "The best certified Q of a design file for the nonlinear loop's tracking error, as dyra design");

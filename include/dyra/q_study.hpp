@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dyra/dual_youla.hpp"
+#include "dyra/fields.hpp"
 #include "dyra/robot_simulation.hpp"
 #include "dyra/youla_controller.hpp"
 
@@ -69,6 +70,21 @@ struct QStudyFacts {
   std::size_t outside = 0, outside_unstable = 0, outside_better = 0;
   double first_unstable_loop_norm = 0.0;  // the smallest loop norm of an unstable run (inf: none)
   std::size_t inside_above_v_max = 0;     // stable inside runs whose ||q'|| exceeded v_max
+};
+
+template <>
+struct FieldTable<QStudyFacts> {
+  using S = QStudyFacts;
+  static constexpr auto fields = std::make_tuple(
+      field("inside", &S::inside, kReported), field("inside_unstable", &S::inside_unstable, kReported),
+      field("inside_worse", &S::inside_worse, kReported),
+      field("inside_worst_increase", &S::inside_worst_increase, kReported),
+      field("inside_best_improvement", &S::inside_best_improvement, kReported),
+      field("best_inside_run", &S::best_inside_run, kReported),
+      field("inside_above_v_max", &S::inside_above_v_max, kReported), field("outside", &S::outside, kReported),
+      field("outside_unstable", &S::outside_unstable, kReported),
+      field("outside_better", &S::outside_better, kReported),
+      field("first_unstable_loop_norm", &S::first_unstable_loop_norm, kReported));
 };
 
 struct QStudySummary {

@@ -2,6 +2,7 @@
 for bit; models built from numpy arrays give the config's numbers; errors are Python exceptions with
 the CLI's messages. Run by ctest with PYTHONPATH at the module and DYRA_CLI, DYRA_SOURCE_DIR set."""
 
+import contextlib
 import json
 import math
 import os
@@ -26,6 +27,16 @@ def config_path(name):
 def cli_json(*args):
     out = subprocess.run([CLI, *args, "--json"], check=True, capture_output=True, text=True).stdout
     return json.loads(out)
+
+
+@contextlib.contextmanager
+def scratch_file(name, text):
+    """A scratch directory holding one file `name` with `text`: yields (directory, path)."""
+    with tempfile.TemporaryDirectory() as scratch:
+        path = os.path.join(scratch, name)
+        with open(path, "w") as f:
+            f.write(text)
+        yield scratch, path
 
 
 def same(python_value, json_value):
@@ -138,10 +149,7 @@ class MatchesTheCli(unittest.TestCase):
                 'order = 0\nbudget = 6\nstarts = 2\ntrain_payloads = [0.6, 1.4]\ntest_payloads = [1.0]\n'
                 f'[scenario]\nmodel = "{source("models", "p560.toml")}"\nestimate = "payload:min=0.5,max=1.5"\n'
                 f'trajectory = "{source("models", "p560_trajectory.toml")}"\nduration = 0.5\n')
-        with tempfile.TemporaryDirectory() as scratch:
-            path = os.path.join(scratch, "design.toml")
-            with open(path, "w") as f:
-                f.write(text)
+        with scratch_file("design.toml", text) as (scratch, path):
             ours = dyra.design(path, threads=1)
             theirs = cli_json("design", "--config", path, "--threads", "2", "--quiet")
             self.compare(ours, theirs, ["design_hash", "config_hash", "gamma_source", "order", "budget", "chosen"])
@@ -161,6 +169,25 @@ class MatchesTheCli(unittest.TestCase):
             self.assertAlmostEqual(rerun["error_l2"], design, delta=1e-12 * design)
             with self.assertRaisesRegex(dyra.ConfigError, "--method annealing: expected"):
                 dyra.design(path, method="annealing")
+
+    def test_study(self):
+        source = lambda *parts: os.path.join(SOURCE, *parts)
+        text = (f'[study]\nname = "python"\nconfig = "{config_path("elbow_aid")}"\ngamma = 0.0071657\n'
+                'thresholds = [0.5, 1000.0]\nruns_per_threshold = 2\n'
+                f'[scenario]\nmodel = "{source("models", "elbow.toml")}"\n'
+                f'estimate = "AID:{source("models", "elbow_aid_estimate.toml")}"\n'
+                f'trajectory = "{source("models", "elbow_trajectory.toml")}"\nduration = 1.0\n')
+        with scratch_file("study.toml", text) as (scratch, path):
+            ours = dyra.study(path, threads=1)
+            csv_path = os.path.join(scratch, "study.csv")
+            theirs = cli_json("qstudy", "--config", path, "--threads", "2", "--quiet", "--out", csv_path)
+            self.compare(ours, theirs, ["study_hash", "runs", "nominal_error_l2", "inside", "outside",
+                                        "first_unstable_loop_norm"])
+            self.assertEqual(ours["runs"], 4)
+            with open(csv_path) as f:
+                cli_rows = [line for line in f if not line.startswith("# dyra")]
+            ours_rows = [line + "\n" for line in ours["csv"].splitlines() if not line.startswith("# dyra")]
+            self.assertEqual(ours_rows, cli_rows)
 
     def test_eval_of_the_worst_sample(self):
         config = dyra.load_config(config_path("elbow_aid"))
