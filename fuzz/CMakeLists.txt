@@ -2,7 +2,7 @@
 # ./test.sh --fuzz builds them into build-asan (scripts/sanitized_build.sh) and runs each on a copy
 # of its seed corpus.
 set(DYRA_FUZZ_TARGETS fuzz_config fuzz_delta_file fuzz_robot_toml fuzz_urdf fuzz_trajectory fuzz_q_file
-                      fuzz_sweep_csv fuzz_study_file fuzz_design_file)
+                      fuzz_sweep_csv fuzz_study_file fuzz_design_file fuzz_checkpoint)
 foreach(name ${DYRA_FUZZ_TARGETS})
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE dyra)

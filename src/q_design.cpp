@@ -70,14 +70,27 @@ class DesignObjective {
     assert(p.loop_norm <= options_.rho * (1.0 + 1e-9));
     max_loop_norm_ = std::max(max_loop_norm_, p.loop_norm);
     if (options_.on_candidate) options_.on_candidate(p.q, p.loop_norm);
-    std::vector<SimulationVerdict> verdicts;
-    const std::vector<double> errors =
-        simulate_all(implemented_controller(model_, p.q, sim_.continuous_controller, sim_.ts), train_, &verdicts);
+    const std::size_t dims = best_theta_.size();
+    const std::size_t k = static_cast<std::size_t>(evaluations_);
     double value = 0.0;
-    for (std::size_t i = 0; i < errors.size(); ++i)
-      value += verdicts[i] == SimulationVerdict::kStable ? errors[i] / reference_[i] : kUnstablePenalty;
-    value /= static_cast<double>(errors.size());
+    if (options_.replay && k < options_.replay->size()) {
+      const RecordedEvaluation& recorded = (*options_.replay)[k];
+      if (recorded.theta.size() != dims || !std::equal(theta, theta + dims, recorded.theta.begin())) {
+        replay_mismatch_ = static_cast<int>(k) + 1;
+        throw nlopt::forced_stop();
+      }
+      value = recorded.value;
+    } else {
+      std::vector<SimulationVerdict> verdicts;
+      const std::vector<double> errors =
+          simulate_all(implemented_controller(model_, p.q, sim_.continuous_controller, sim_.ts), train_, &verdicts);
+      for (std::size_t i = 0; i < errors.size(); ++i)
+        value += verdicts[i] == SimulationVerdict::kStable ? errors[i] / reference_[i] : kUnstablePenalty;
+      value /= static_cast<double>(errors.size());
+    }
     ++evaluations_;
+    if (options_.on_evaluation)
+      options_.on_evaluation(RecordedEvaluation{std::vector<double>(theta, theta + dims), value});
     if (value < best_) {
       best_ = value;
       best_theta_.assign(theta, theta + best_theta_.size());
@@ -112,6 +125,7 @@ class DesignObjective {
   }
 
   int evaluations() const { return evaluations_; }
+  int replay_mismatch() const { return replay_mismatch_; }  // the 1-based evaluation that left the replay; 0: none
   double best() const { return best_; }
   const std::vector<double>& best_theta() const { return best_theta_; }
   double max_loop_norm() const { return max_loop_norm_; }
@@ -131,6 +145,7 @@ class DesignObjective {
   double best_ = std::numeric_limits<double>::infinity();
   double max_loop_norm_ = 0.0;
   int evaluations_ = 0;
+  int replay_mismatch_ = 0;
 };
 
 double call_objective(unsigned, const double* x, double*, void* data) {
@@ -258,6 +273,11 @@ QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenar
       complete = run_search(nlopt::LN_BOBYQA, objective, objective.best_theta(),
                             options.budget - objective.evaluations(), 0.1);
   }
+  if (objective.replay_mismatch() > 0)
+    throw std::invalid_argument(
+        fmt::format("design: the recorded evaluations do not replay: evaluation {} asks for another point than the one "
+                    "recorded (a checkpoint of another design or build)",
+                    objective.replay_mismatch()));
   if (options.cancel && options.cancel->load()) complete = false;
 
   QDesignSummary summary;
@@ -338,6 +358,9 @@ QDesignSweepSummary design_q_sweep(const DualYoulaModel& model, const RobotScena
       o.progress = [&options, k](int done, int budget, double best) { options.progress(k, done, budget, best); };
     o.warm_start = k > 0 && options.rho[k] >= options.rho[k - 1] ? warm_start_for(sweep.designs.back(), o)
                                                                  : options.design.warm_start;
+    if (options.on_evaluation)
+      o.on_evaluation = [&options, k](const RecordedEvaluation& e) { options.on_evaluation(k, e); };
+    if (options.replay) o.replay = k < options.replay->size() ? &(*options.replay)[k] : nullptr;
     sweep.designs.push_back(design_q(model, scenario, o));
     if (!sweep.designs.back().complete) {
       sweep.complete = false;

@@ -159,6 +159,32 @@ TEST(CliQStudy, SameCsvForAnyThreadCountAndTheBestQReruns) {
   EXPECT_NEAR(nlohmann::json::parse(sim.out)["error_l2"].get<double>(), study_error, 1e-12 * study_error);
 }
 
+// Rows of a checkpoint file after its signature and column lines.
+std::size_t checkpoint_rows(const std::string& path) {
+  const std::string text = read_text(path);
+  std::size_t n = 0;
+  for (char c : text) n += c == '\n';
+  return n >= 2 ? n - 2 : 0;
+}
+
+// Runs dyra with `args` as a child process and SIGKILLs it once its checkpoint `partial` holds at
+// least `rows` rows (120 s bound a hang); returns the rows it left.
+std::size_t kill_after_rows(const std::vector<std::string>& args, const std::string& partial, std::size_t rows) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::vector<char*> argv = {const_cast<char*>(DYRA_CLI)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(DYRA_CLI, argv.data());
+    ::_exit(127);
+  }
+  for (int i = 0; i < 6000 && checkpoint_rows(partial) < rows; ++i) ::usleep(20000);
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return checkpoint_rows(partial);
+}
+
 // A study killed mid-run (SIGKILL, with a row torn mid-write) resumes from OUT.partial to the CSV of
 // an uninterrupted run; a partial file of another study is refused.
 TEST(CliQStudy, ResumeAfterSigkillEqualsAnUninterruptedRun) {
@@ -171,23 +197,8 @@ TEST(CliQStudy, ResumeAfterSigkillEqualsAnUninterruptedRun) {
   const std::string full = (dir / "study_full.csv").string(), cut = (dir / "study_cut.csv").string();
   for (const auto& p : {full, cut, cut + ".partial"}) std::filesystem::remove(p);
   ASSERT_EQ(run("qstudy --config " + slow_cfg + " --threads 2 --quiet --out " + full).status, 0);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::execl(DYRA_CLI, DYRA_CLI, "qstudy", "--config", slow_cfg.c_str(), "--out", cut.c_str(), "--quiet", "--threads",
-            "1", static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  auto rows = [&](const std::string& path) {
-    const std::string text = read_text(path);
-    std::size_t n = 0;
-    for (char c : text) n += c == '\n';
-    return n >= 2 ? n - 2 : 0;  // signature and column lines
-  };
-  for (int i = 0; i < 6000 && rows(cut + ".partial") < 3; ++i) ::usleep(20000);  // 120 s bounds a hang
-  ::kill(pid, SIGKILL);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  const std::size_t before = rows(cut + ".partial");
+  const std::size_t before =
+      kill_after_rows({"qstudy", "--config", slow_cfg, "--out", cut, "--quiet", "--threads", "1"}, cut + ".partial", 3);
   ASSERT_GE(before, 3u);
   ASSERT_LT(before, 90u) << "the study finished before the kill; make it slower";
   EXPECT_FALSE(std::filesystem::exists(cut));
@@ -263,6 +274,46 @@ TEST(CliDesign, TheDesignedQRerunsToItsHeldOutErrorAndTheThreadCountDoesNotMatte
   ASSERT_EQ(sim.status, 0) << sim.err;
   const double rerun = nlohmann::json::parse(sim.out)["error_l2"].get<double>();
   EXPECT_NEAR(rerun, d["test_error_design"].get<double>(), 1e-12 * rerun);
+}
+
+// A design killed mid-search (SIGKILL, with a row torn mid-write) resumes from OUT.partial by
+// replaying its evaluations, to the CSV, Q file and designs of an uninterrupted run.
+TEST(CliDesign, ResumeAfterSigkillEqualsAnUninterruptedRun) {
+  const auto dir = scratch_dir();
+  std::string slow = read_text(design_config("design_slow_base.toml", ""));
+  slow.replace(slow.find("budget = 8"), 10, "budget = 120");
+  slow.replace(slow.find("duration = 0.5"), 14, "duration = 1.5");
+  const std::string cfg = write("design_slow.toml", slow);
+  const std::string full = (dir / "design_full.csv").string(), cut = (dir / "design_cut.csv").string();
+  const std::string full_q = (dir / "design_full_q.toml").string(), cut_q = (dir / "design_cut_q.toml").string();
+  for (const auto& p : {full, cut, full_q, cut_q, cut + ".partial"}) std::filesystem::remove(p);
+  const CliRun a = run("design --config " + cfg + " --threads 2 --quiet --json --out " + full + " --out-q " + full_q);
+  ASSERT_EQ(a.status, 0) << a.err;
+  const std::size_t before = kill_after_rows(
+      {"design", "--config", cfg, "--out", cut, "--out-q", cut_q, "--quiet", "--threads", "1"}, cut + ".partial", 10);
+  ASSERT_GE(before, 10u);
+  ASSERT_LT(before, 120u) << "the design finished before the kill; make it slower";
+  EXPECT_FALSE(std::filesystem::exists(cut));
+  std::ofstream(cut + ".partial", std::ios::app) << "0,9999,0.5,0.1;0.";  // torn row, no newline
+  const CliRun no_flag = run("design --config " + cfg + " --quiet --out " + cut + " --out-q " + cut_q);
+  EXPECT_EQ(no_flag.status, 2);
+  EXPECT_NE(no_flag.err.find("pass --resume"), std::string::npos) << no_flag.err;
+  const CliRun other = run("design --config " + cfg + " --quiet --resume --budget 119 --out " + cut);
+  EXPECT_EQ(other.status, 2);
+  EXPECT_NE(other.err.find("written for another design run"), std::string::npos) << other.err;
+  const CliRun resumed =
+      run("design --config " + cfg + " --threads 2 --quiet --json --resume --out " + cut + " --out-q " + cut_q);
+  ASSERT_EQ(resumed.status, 0) << resumed.err;
+  EXPECT_FALSE(std::filesystem::exists(cut + ".partial"));
+  auto body = [](const std::string& text) { return text.substr(text.find("\nrho,")); };
+  EXPECT_EQ(body(read_text(cut)), body(read_text(full)));
+  EXPECT_EQ(read_text(cut_q), read_text(full_q));
+  auto designs = [](const std::string& out) {
+    nlohmann::json d = nlohmann::json::parse(out)["designs"];
+    for (auto& e : d) e.erase("seconds");
+    return d;
+  };
+  EXPECT_EQ(designs(resumed.out), designs(a.out));
 }
 
 TEST(CliDesign, BadDesignsAreNamedAndWriteNothing) {

@@ -108,5 +108,38 @@ TEST(DesignSetup, TheQFileReadsBackToTheDesignsQAndTheCsvHasARowPerHeldOutRun) {
   EXPECT_EQ(rows, 2u * 2u);  // two rho, two held-out payloads each
 }
 
+// The checkpoint's rows read back exactly; a torn or inconsistent row ends what is kept; another
+// design's signature is refused.
+TEST(DesignSetup, ThePartialFileReadsBackItsRowsAndDropsATornOrInconsistentOne) {
+  const std::string path = write_scratch("setup_partial.toml", design_text("rho = [0.5, 0.9]\n"));
+  const PreparedDesign d = prepare_design(path, load_design_file(path), DesignOverrides{});
+  const std::string signature = design_partial_signature(d);
+  EXPECT_NE(signature.find(d.file.hash), std::string::npos);
+  const RecordedEvaluation a{{0.1, -1.0 / 3.0, 1e-300}, 0.912259356779995};
+  const RecordedEvaluation b{{-0.75, 2.0 / 3.0, 0.0}, 1.0};
+  std::string text = signature + "\n" + design_partial_columns() + design_partial_row(0, 1, a) +
+                     design_partial_row(0, 2, b) + design_partial_row(1, 1, a);
+  const std::size_t consistent = text.size();
+  const std::string partial = write_scratch("setup.partial", text + design_partial_row(1, 3, b) + "1,2,0.5,1;2");
+  const DesignPartial p = read_design_partial(partial, signature);
+  ASSERT_EQ(p.replay.size(), 2u);
+  ASSERT_EQ(p.replay[0].size(), 2u);
+  ASSERT_EQ(p.replay[1].size(), 1u);
+  EXPECT_EQ(p.rows, 3u);
+  EXPECT_EQ(p.valid_bytes, consistent);
+  EXPECT_EQ(p.replay[0][0].theta, a.theta);
+  EXPECT_EQ(p.replay[0][0].value, a.value);
+  EXPECT_EQ(p.replay[0][1].theta, b.theta);
+  EXPECT_EQ(p.replay[1][0].value, a.value);
+
+  const std::string other = write_scratch("setup_other.partial", "# dyra design partial: another\n");
+  try {
+    read_design_partial(other, signature);
+    ADD_FAILURE() << "another design's partial file was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("written for another design run"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace dyra

@@ -198,13 +198,19 @@ TEST(QDesign, AWarmStartAtALargerRhoRebuildsThePreviousDesign) {
 
 // The sweep is the loop a user would write: each design is design_q's, warm-started from the one
 // before, and the chosen one is the certified design with the lowest training objective.
-TEST(QDesign, ASweepIsTheWarmStartedDesignsAndChoosesTheBestCertifiedOne) {
-  const DualYoulaModel model = elbow_model();
+// Two rho, the second larger: order 1, 20 evaluations each.
+QDesignSweepOptions small_sweep() {
   QDesignSweepOptions sweep;
   sweep.design = small_design();
   sweep.design.parameterization.order = 1;
   sweep.design.budget = 20;
   sweep.rho = {0.05, 0.5};
+  return sweep;
+}
+
+TEST(QDesign, ASweepIsTheWarmStartedDesignsAndChoosesTheBestCertifiedOne) {
+  const DualYoulaModel model = elbow_model();
+  QDesignSweepOptions sweep = small_sweep();
   std::vector<std::size_t> reported;
   sweep.progress = [&](std::size_t k, int, int, double) {
     if (reported.empty() || reported.back() != k) reported.push_back(k);
@@ -233,6 +239,52 @@ TEST(QDesign, ASweepIsTheWarmStartedDesignsAndChoosesTheBestCertifiedOne) {
   std::string error;
   EXPECT_FALSE(sweep.IsValid(&error));
   EXPECT_NE(error.find("rho = 1.5"), std::string::npos) << error;
+}
+
+// Resuming by replay: the recorded evaluations of an interrupted sweep, given back, take the place of
+// their simulations (a changed value changes the result), and the search then continues to the
+// uninterrupted sweep's designs exactly; a record the search does not ask for again is refused.
+TEST(QDesign, AReplayOfRecordedEvaluationsResumesASweepExactly) {
+  const DualYoulaModel model = elbow_model();
+  QDesignSweepOptions sweep = small_sweep();
+  sweep.design.threads = 1;
+  std::vector<std::vector<RecordedEvaluation>> recorded;
+  sweep.on_evaluation = [&](std::size_t k, const RecordedEvaluation& e) {
+    if (recorded.size() <= k) recorded.resize(k + 1);
+    recorded[k].push_back(e);
+  };
+  const QDesignSweepSummary full = design_q_sweep(model, elbow_scenario(), sweep);
+  ASSERT_EQ(recorded.size(), 2u);
+  ASSERT_EQ(static_cast<int>(recorded[0].size()), full.designs[0].evaluations);
+  ASSERT_EQ(static_cast<int>(recorded[1].size()), full.designs[1].evaluations);
+  ASSERT_GT(recorded[1].size(), 7u);
+
+  std::vector<std::vector<RecordedEvaluation>> cut = {recorded[0], {recorded[1].begin(), recorded[1].begin() + 7}};
+  sweep.on_evaluation = nullptr;
+  sweep.replay = &cut;
+  sweep.design.threads = 2;
+  const QDesignSweepSummary resumed = design_q_sweep(model, elbow_scenario(), sweep);
+  ASSERT_EQ(resumed.designs.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(resumed.designs[k].theta, full.designs[k].theta) << k;
+    EXPECT_EQ(resumed.designs[k].train_objective, full.designs[k].train_objective) << k;
+    EXPECT_EQ(resumed.designs[k].test_error_design, full.designs[k].test_error_design) << k;
+    EXPECT_EQ(resumed.designs[k].evaluations, full.designs[k].evaluations) << k;
+  }
+  EXPECT_EQ(resumed.chosen, full.chosen);
+
+  cut[1].back().value = 0.0;  // below any training error: the design becomes this point
+  const QDesignSweepSummary changed = design_q_sweep(model, elbow_scenario(), sweep);
+  EXPECT_EQ(changed.designs[1].train_objective, 0.0);
+  EXPECT_EQ(changed.designs[1].theta, cut[1].back().theta);
+
+  cut[1][3].theta[0] += 0.25;
+  try {
+    design_q_sweep(model, elbow_scenario(), sweep);
+    ADD_FAILURE() << "a replay the search does not follow was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("evaluation 4 asks for another point"), std::string::npos) << e.what();
+  }
 }
 
 // The search against an exhaustive grid over the same box: a static decentralized Q on the elbow

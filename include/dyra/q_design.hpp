@@ -38,6 +38,12 @@ std::string name_list(DesignMethod);
 
 inline constexpr double kUnstablePenalty = 1e3;
 
+// One objective evaluation of a search, as a checkpoint records it.
+struct RecordedEvaluation {
+  std::vector<double> theta;  // the point the search asked for (before the projection)
+  double value = 0.0;         // the training objective there
+};
+
 struct QDesignOptions {
   QParameterization parameterization;  // dof is set from the scenario; gain 0: 2 rho / gamma
   double gamma = 0.0;                  // the gamma of the loop norm (> 0): gamma_upper for a certified design
@@ -63,6 +69,12 @@ struct QDesignOptions {
   std::function<void(int evaluations, int budget, double best)> progress;
   // Every candidate the search evaluates, after the projection (tests check stability and norm).
   std::function<void(const YoulaParameter& q, double loop_norm)> on_candidate;
+  // Every evaluation as it completes (serialized, in evaluation order): a checkpoint's row.
+  std::function<void(const RecordedEvaluation& evaluation)> on_evaluation;
+  // An interrupted search's evaluations, in order: evaluation k takes replay[k].value instead of
+  // simulating. The search is deterministic, so it asks for replay[k].theta again, bit for bit; when
+  // it does not (another build, or another file's rows), design_q throws std::invalid_argument.
+  const std::vector<RecordedEvaluation>* replay = nullptr;
 
   bool IsValid(std::string* error) const;
 };
@@ -134,6 +146,9 @@ struct QDesignSweepOptions {
   std::vector<double> rho;  // at least one; each must be valid in `design`
   // Serialized: the rho's index, then design_q's progress.
   std::function<void(std::size_t rho_index, int evaluations, int budget, double best)> progress;
+  // As QDesignOptions' on_evaluation and replay, per rho index (replay may hold fewer rho than given).
+  std::function<void(std::size_t rho_index, const RecordedEvaluation& evaluation)> on_evaluation;
+  const std::vector<std::vector<RecordedEvaluation>>* replay = nullptr;
 
   bool IsValid(std::string* error) const;
 };

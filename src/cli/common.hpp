@@ -240,7 +240,7 @@ struct DesignCliOptions {
   std::optional<double> rho;
   std::string method;
   int threads = 0;
-  bool force = false, quiet = false, progress = false, json = false;
+  bool force = false, quiet = false, progress = false, json = false, resume = false;
 };
 int run_design(const DesignCliOptions& options);
 

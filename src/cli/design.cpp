@@ -7,11 +7,14 @@
 
 #include <atomic>
 #include <csignal>
+#include <filesystem>
 #include <iostream>
 #include <limits>
+#include <memory>
 #include <utility>
 
 #include "common.hpp"
+#include "dyra/io/checkpoint_file.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/design_setup.hpp"
 #include "dyra/io/input_file.hpp"
@@ -65,21 +68,56 @@ int run_design(const DesignCliOptions& cli) {
                  elapsed / done * (budget - done));
     std::fflush(stderr);
   };
+  // Checkpoint: with --out or --out-q, every evaluation goes to a .partial file at once (one write and
+  // fsync), so an interrupted design resumes (--resume) by replaying them and ends with the same files.
+  const std::string& base = cli.out.empty() ? cli.out_q : cli.out;
+  const std::string partial = base.empty() ? std::string() : base + ".partial";
+  std::unique_ptr<SweepCsvAppender> appender;
+  DesignPartial previous;
+  std::vector<int> counts;  // evaluations so far, per rho index
+  if (!partial.empty()) {
+    const std::string signature = design_partial_signature(prepared);
+    appender = open_checkpoint(partial, "design", signature, design_partial_columns(), cli.resume, [&] {
+      previous = read_design_partial(partial, signature);
+      return previous.valid_bytes;
+    });
+    sweep_options.replay = &previous.replay;
+    sweep_options.on_evaluation = [&](std::size_t k, const RecordedEvaluation& e) {
+      if (counts.size() <= k) counts.resize(k + 1, 0);
+      const int evaluation = ++counts[k];
+      if (k < previous.replay.size() && static_cast<std::size_t>(evaluation) <= previous.replay[k].size()) return;
+      appender->append(design_partial_row(k, evaluation, e));
+    };
+  }
   const QDesignSweepSummary sweep = design_q_sweep(prepared.model, prepared.loaded.scenario, sweep_options);
   if (show) std::fprintf(stderr, "\n");
   const std::vector<QDesignSummary>& designs = sweep.designs;
   if (!sweep.complete) {
-    std::fprintf(stderr, "dyra design: interrupted at rho %g after %d evaluations; nothing written\n",
-                 designs.back().rho, designs.back().evaluations);
+    if (partial.empty())
+      std::fprintf(stderr,
+                   "dyra design: interrupted at rho %g after %d evaluations; nothing written (without --out or "
+                   "--out-q there is no checkpoint)\n",
+                   designs.back().rho, designs.back().evaluations);
+    else
+      std::fprintf(stderr,
+                   "dyra design: interrupted at rho %g after %d evaluations, kept in %s; continue with --resume\n",
+                   designs.back().rho, designs.back().evaluations, partial.c_str());
     return 130;
   }
   const std::optional<std::size_t> chosen = sweep.chosen;
   if (!cli.out_q.empty()) {
-    if (!chosen)
+    if (!chosen) {
+      appender.reset();
+      if (!partial.empty()) std::filesystem::remove(partial);  // complete: a rerun computes the same
       throw ConfigError(fmt::format("--out-q {}: no design has ||Q||_inf gamma < 1; nothing to write", cli.out_q));
+    }
     write_file_atomically(cli.out_q, design_q_file_text(prepared, designs[*chosen]));
   }
   if (!cli.out.empty()) write_file_atomically(cli.out, design_csv(prepared, sweep, utc_timestamp()));
+  if (!partial.empty()) {
+    appender.reset();
+    std::filesystem::remove(partial);
+  }
   if (!cli.plot.empty()) {
     DesignParetoPlot plot;
     plot.title = design.name;

@@ -266,6 +266,8 @@ int main(int argc, char** argv) {
   design->add_flag("--quiet", design_cli.quiet, "no progress line");
   design->add_flag("--progress", design_cli.progress, "progress line even when stderr is not a terminal");
   design->add_flag("--json", design_cli.json, "print the designs as one JSON object");
+  design->add_flag("--resume", design_cli.resume,
+                   "continue an interrupted design from its checkpoint (--out's, else --out-q's .partial)");
 
   CLI::App* plot = app.add_subcommand("plot", "PNG of a sweep CSV (line plot for one axis, heatmap for two)");
   std::string plot_csv, plot_png, plot_title;

@@ -8,16 +8,17 @@
 #include <csignal>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <numbers>
 #include <utility>
 
 #include "common.hpp"
+#include "dyra/io/checkpoint_file.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/input_file.hpp"
 #include "dyra/io/plot.hpp"
 #include "dyra/io/q_study_csv.hpp"
 #include "dyra/io/study_setup.hpp"
-#include "dyra/io/sweep_csv.hpp"
 #include "dyra/q_study.hpp"
 #include "dyra/version.hpp"
 
@@ -57,22 +58,13 @@ int run_study(const StudyCliOptions& cli) {
   const std::string partial = cli.out.empty() ? std::string() : cli.out + ".partial";
   const std::string signature = study_partial_signature(prepared);
   std::vector<QStudyRun> completed;
-  std::optional<SweepCsvAppender> appender;
+  std::unique_ptr<SweepCsvAppender> appender;
   if (!partial.empty()) {
-    if (std::filesystem::exists(partial)) {
-      if (!cli.resume)
-        throw ConfigError(fmt::format(
-            "{}: an interrupted study's runs; pass --resume to continue it, or delete the file to start over",
-            partial));
-      appender.emplace(partial);  // the lock first: never read or cut a file another run writes
+    appender = open_checkpoint(partial, "study", signature, q_study_columns(), cli.resume, [&] {
       const QStudyPartial previous = read_q_study_partial(partial, signature);
       completed = previous.runs;
-      appender->truncate(previous.valid_bytes);  // drop a row torn by a kill
-    } else {
-      if (!write_new_file_atomically(partial, signature + "\n" + q_study_columns()))
-        throw ConfigError(fmt::format("{}: another run created it a moment ago; wait for it or use --resume", partial));
-      appender.emplace(partial);
-    }
+      return previous.valid_bytes;
+    });
     study.options.on_run = [&](const QStudyRun& r) { appender->append(q_study_row(r, study.options.v_max)); };
   }
   const QStudySummary s = run_q_study(prepared.model, prepared.scenario, study.options, completed);

@@ -2,11 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <utility>
 
+#include "dyra/io/checkpoint_file.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/gamma_source.hpp"
 #include "dyra/io/input_error.hpp"
+#include "dyra/io/input_file.hpp"
 #include "dyra/io/q_file.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/version.hpp"
@@ -87,6 +90,73 @@ DesignReportHeader design_report_header(const PreparedDesign& design) {
   h.compare_q = design.file.compare_q;
   h.version = version();
   return h;
+}
+
+std::string design_partial_signature(const PreparedDesign& design) {
+  const QDesignOptions& o = design.sweep.design;
+  std::string rho;
+  for (double r : design.sweep.rho) rho += (rho.empty() ? "" : ";") + format_number(r);
+  return fmt::format(
+      "# dyra design partial: design {} config {} model {} gamma {} rho {} structure {} order {} poles {};{} "
+      "method {} budget {} starts {} seed {} version {}",
+      design.file.hash, design.config.hash, design.loaded.robot.hash, format_number(o.gamma), rho,
+      to_string(o.parameterization.structure), o.parameterization.order, format_number(o.parameterization.pole_min),
+      format_number(o.parameterization.pole_max), to_string(o.method), o.budget, o.starts, o.seed, version());
+}
+
+std::string design_partial_columns() { return "rho_index,evaluation,value,theta\n"; }
+
+std::string design_partial_row(std::size_t rho_index, int evaluation, const RecordedEvaluation& e) {
+  std::string theta;
+  for (double t : e.theta) theta += (theta.empty() ? "" : ";") + format_number(t);
+  return fmt::format("{},{},{},{}\n", rho_index, evaluation, format_number(e.value), theta);
+}
+
+namespace {
+
+// One row, consistent with the rows before it (`replay`): the next evaluation of the current rho or
+// the first of the next one, with as many numbers as the rows before it. False for anything else.
+bool parse_design_partial_row(const std::string& line, std::vector<std::vector<RecordedEvaluation>>& replay) {
+  const std::vector<std::string> cells = split_text(line, ',');
+  if (cells.size() != 4) return false;
+  double rho_index = 0.0, evaluation = 0.0;
+  RecordedEvaluation e;
+  if (!parse_number(cells[0], &rho_index) || !parse_number(cells[1], &evaluation) || !parse_number(cells[2], &e.value))
+    return false;
+  for (const std::string& cell : split_text(cells[3], ';')) {
+    double t = 0.0;
+    if (!parse_number(cell, &t) || !std::isfinite(t)) return false;
+    e.theta.push_back(t);
+  }
+  const double next_rho = static_cast<double>(replay.size());
+  if (rho_index == next_rho && evaluation == 1.0) {
+    replay.emplace_back();
+  } else if (replay.empty() || rho_index != next_rho - 1.0 ||
+             evaluation != static_cast<double>(replay.back().size() + 1)) {
+    return false;
+  }
+  if (!replay.back().empty() && replay.back().front().theta.size() != e.theta.size()) return false;
+  replay.back().push_back(std::move(e));
+  return true;
+}
+
+}  // namespace
+
+DesignPartial read_design_partial(const std::string& path, const std::string& signature) {
+  return parse_design_partial(read_input_file(path, "partial design file"), path, signature);
+}
+
+DesignPartial parse_design_partial(const std::string& text, const std::string& origin, const std::string& signature) {
+  const CheckpointRows c =
+      parse_checkpoint_rows(text, origin, "design", "design", signature, design_partial_columns());
+  DesignPartial p;
+  p.valid_bytes = c.header_bytes;
+  for (std::size_t i = 0; i < c.rows.size(); ++i) {
+    if (!parse_design_partial_row(c.rows[i], p.replay)) break;  // a torn row: everything from it on is dropped
+    ++p.rows;
+    p.valid_bytes = c.ends[i];
+  }
+  return p;
 }
 
 bool design_is_certified(const PreparedDesign& design, const QDesignSummary& d) {

@@ -5,8 +5,9 @@
 #include <functional>
 #include <sstream>
 
-#include "dyra/io/input_error.hpp"
+#include "dyra/io/checkpoint_file.hpp"
 #include "dyra/io/csv.hpp"
+#include "dyra/io/input_error.hpp"
 #include "dyra/io/input_file.hpp"
 
 namespace dyra {
@@ -108,30 +109,18 @@ bool parse_q_study_row(const std::string& line, QStudyRun* run) {
 }
 
 QStudyPartial read_q_study_partial(const std::string& path, const std::string& signature) {
-  const std::string text = read_input_file(path, "partial qstudy file");
+  return parse_q_study_partial(read_input_file(path, "partial qstudy file"), path, signature);
+}
+
+QStudyPartial parse_q_study_partial(const std::string& text, const std::string& origin, const std::string& signature) {
+  const CheckpointRows c = parse_checkpoint_rows(text, origin, "qstudy", "study", signature, q_study_columns());
   QStudyPartial p;
-  std::size_t at = 0;
-  auto next_line = [&](std::string* line) {
-    const std::size_t end = text.find('\n', at);
-    if (end == std::string::npos) return false;  // a torn last line (no newline) is not a line
-    *line = text.substr(at, end - at);
-    at = end + 1;
-    return true;
-  };
-  std::string line;
-  if (!next_line(&line) || line.rfind("# dyra qstudy partial", 0) != 0)
-    throw ConfigError(fmt::format("{}: not a dyra qstudy partial file; expected its signature line", path));
-  if (line != signature)
-    throw ConfigError(fmt::format("{}: written for another study run ({}), not this one ({}); delete it to start over",
-                                  path, line.substr(2), signature.substr(2)));
-  if (!next_line(&line) || line + "\n" != q_study_columns())
-    throw ConfigError(fmt::format("{}: its column line is not qstudy's; delete it to start over", path));
-  p.valid_bytes = at;
-  while (next_line(&line)) {
+  p.valid_bytes = c.header_bytes;
+  for (std::size_t i = 0; i < c.rows.size(); ++i) {
     QStudyRun r;
-    if (!parse_q_study_row(line, &r)) break;  // a torn row: everything from it on is dropped
+    if (!parse_q_study_row(c.rows[i], &r)) break;  // a torn row: everything from it on is dropped
     p.runs.push_back(r);
-    p.valid_bytes = at;
+    p.valid_bytes = c.ends[i];
   }
   return p;
 }

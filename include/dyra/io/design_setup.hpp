@@ -42,6 +42,23 @@ std::vector<std::string> design_inputs(const std::string& path, const DesignFile
 // "hat" Algorithm 1). Throws ConfigError naming the file, the key or flag and what was expected.
 PreparedDesign prepare_design(const std::string& path, DesignFile file, const DesignOverrides& overrides);
 
+// The checkpoint of a design in progress (OUT.partial): a signature line (what the evaluations were
+// computed for: the files' hashes, gamma, every search option and the version), a column line, then
+// one row per objective evaluation, "rho_index,evaluation,value,theta_1;...;theta_d", appended with
+// write and fsync as each completes. Resuming replays them (QDesignSweepOptions::replay).
+std::string design_partial_signature(const PreparedDesign& design);
+std::string design_partial_columns();  // with its newline
+std::string design_partial_row(std::size_t rho_index, int evaluation, const RecordedEvaluation& e);
+
+struct DesignPartial {
+  std::vector<std::vector<RecordedEvaluation>> replay;  // per rho index, in evaluation order
+  std::size_t rows = 0;
+  std::size_t valid_bytes = 0;  // up to the last complete, consistent row (the rest is dropped)
+};
+// Throws ConfigError when the file's signature is not `signature` or it is not a design partial.
+DesignPartial read_design_partial(const std::string& path, const std::string& signature);
+DesignPartial parse_design_partial(const std::string& text, const std::string& origin, const std::string& signature);
+
 // What a design's report starts with (dyra design --json, dyra.design in Python): the files with
 // their hashes and the search, from one field table.
 struct DesignReportHeader {

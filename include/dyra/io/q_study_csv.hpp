@@ -27,5 +27,6 @@ struct QStudyPartial {
 // Throws ConfigError when the file's signature is not `signature` (another study, config, gamma,
 // seed or version of the generator) or it is not a dyra qstudy partial file.
 QStudyPartial read_q_study_partial(const std::string& path, const std::string& signature);
+QStudyPartial parse_q_study_partial(const std::string& text, const std::string& origin, const std::string& signature);
 
 }  // namespace dyra
