@@ -46,7 +46,7 @@ TEST(DesignSetup, OverridesReplaceTheFilesValuesAndTheInputsListEveryFileRead) {
   EXPECT_EQ(d.sweep.design.parameterization.order, 2);
   EXPECT_EQ(d.sweep.design.budget, 9);
   EXPECT_EQ(d.sweep.rho, std::vector<double>{0.5});
-  EXPECT_EQ(to_string(d.sweep.design.method), "global");
+  EXPECT_STREQ(to_string(d.sweep.design.method), "global");
   EXPECT_EQ(d.sweep.design.threads, 1);
   EXPECT_EQ(d.sweep.design.gamma, 0.1137);
   EXPECT_EQ(d.sweep.design.train_trajectories.size(), 1u);
