@@ -73,7 +73,8 @@ class DesignObjective {
     const std::size_t dims = best_theta_.size();
     const std::size_t k = static_cast<std::size_t>(evaluations_);
     double value = 0.0;
-    if (options_.replay && k < options_.replay->size()) {
+    const bool replayed = options_.replay && k < options_.replay->size();
+    if (replayed) {
       const RecordedEvaluation& recorded = (*options_.replay)[k];
       if (recorded.theta.size() != dims || !std::equal(theta, theta + dims, recorded.theta.begin())) {
         replay_mismatch_ = static_cast<int>(k) + 1;
@@ -89,8 +90,8 @@ class DesignObjective {
       value /= static_cast<double>(errors.size());
     }
     ++evaluations_;
-    if (options_.on_evaluation)
-      options_.on_evaluation(RecordedEvaluation{std::vector<double>(theta, theta + dims), value});
+    if (options_.on_evaluation && !replayed)
+      options_.on_evaluation(evaluations_, RecordedEvaluation{std::vector<double>(theta, theta + dims), value});
     if (value < best_) {
       best_ = value;
       best_theta_.assign(theta, theta + best_theta_.size());
@@ -359,7 +360,9 @@ QDesignSweepSummary design_q_sweep(const DualYoulaModel& model, const RobotScena
     o.warm_start = k > 0 && options.rho[k] >= options.rho[k - 1] ? warm_start_for(sweep.designs.back(), o)
                                                                  : options.design.warm_start;
     if (options.on_evaluation)
-      o.on_evaluation = [&options, k](const RecordedEvaluation& e) { options.on_evaluation(k, e); };
+      o.on_evaluation = [&options, k](int evaluation, const RecordedEvaluation& e) {
+        options.on_evaluation(k, evaluation, e);
+      };
     if (options.replay) o.replay = k < options.replay->size() ? &(*options.replay)[k] : nullptr;
     sweep.designs.push_back(design_q(model, scenario, o));
     if (!sweep.designs.back().complete) {

@@ -249,9 +249,10 @@ TEST(QDesign, AReplayOfRecordedEvaluationsResumesASweepExactly) {
   QDesignSweepOptions sweep = small_sweep();
   sweep.design.threads = 1;
   std::vector<std::vector<RecordedEvaluation>> recorded;
-  sweep.on_evaluation = [&](std::size_t k, const RecordedEvaluation& e) {
+  sweep.on_evaluation = [&](std::size_t k, int evaluation, const RecordedEvaluation& e) {
     if (recorded.size() <= k) recorded.resize(k + 1);
     recorded[k].push_back(e);
+    EXPECT_EQ(evaluation, static_cast<int>(recorded[k].size()));
   };
   const QDesignSweepSummary full = design_q_sweep(model, elbow_scenario(), sweep);
   ASSERT_EQ(recorded.size(), 2u);
@@ -260,7 +261,12 @@ TEST(QDesign, AReplayOfRecordedEvaluationsResumesASweepExactly) {
   ASSERT_GT(recorded[1].size(), 7u);
 
   std::vector<std::vector<RecordedEvaluation>> cut = {recorded[0], {recorded[1].begin(), recorded[1].begin() + 7}};
-  sweep.on_evaluation = nullptr;
+  std::vector<int> reported;  // a resumed sweep reports only what it computes
+  sweep.on_evaluation = [&](std::size_t k, int evaluation, const RecordedEvaluation& e) {
+    EXPECT_EQ(k, 1u);
+    reported.push_back(evaluation);
+    EXPECT_EQ(e.theta, recorded[k][static_cast<std::size_t>(evaluation - 1)].theta);
+  };
   sweep.replay = &cut;
   sweep.design.threads = 2;
   const QDesignSweepSummary resumed = design_q_sweep(model, elbow_scenario(), sweep);
@@ -272,6 +278,9 @@ TEST(QDesign, AReplayOfRecordedEvaluationsResumesASweepExactly) {
     EXPECT_EQ(resumed.designs[k].evaluations, full.designs[k].evaluations) << k;
   }
   EXPECT_EQ(resumed.chosen, full.chosen);
+  ASSERT_EQ(reported.size(), recorded[1].size() - 7);
+  EXPECT_EQ(reported.front(), 8);
+  sweep.on_evaluation = nullptr;
 
   cut[1].back().value = 0.0;  // below any training error: the design becomes this point
   const QDesignSweepSummary changed = design_q_sweep(model, elbow_scenario(), sweep);

@@ -69,8 +69,9 @@ struct QDesignOptions {
   std::function<void(int evaluations, int budget, double best)> progress;
   // Every candidate the search evaluates, after the projection (tests check stability and norm).
   std::function<void(const YoulaParameter& q, double loop_norm)> on_candidate;
-  // Every evaluation as it completes (serialized, in evaluation order): a checkpoint's row.
-  std::function<void(const RecordedEvaluation& evaluation)> on_evaluation;
+  // Every evaluation computed (not replayed) as it completes, with its 1-based number; serialized,
+  // in evaluation order: a checkpoint's row.
+  std::function<void(int evaluation, const RecordedEvaluation& recorded)> on_evaluation;
   // An interrupted search's evaluations, in order: evaluation k takes replay[k].value instead of
   // simulating. The search is deterministic, so it asks for replay[k].theta again, bit for bit; when
   // it does not (another build, or another file's rows), design_q throws std::invalid_argument.
@@ -147,7 +148,7 @@ struct QDesignSweepOptions {
   // Serialized: the rho's index, then design_q's progress.
   std::function<void(std::size_t rho_index, int evaluations, int budget, double best)> progress;
   // As QDesignOptions' on_evaluation and replay, per rho index (replay may hold fewer rho than given).
-  std::function<void(std::size_t rho_index, const RecordedEvaluation& evaluation)> on_evaluation;
+  std::function<void(std::size_t rho_index, int evaluation, const RecordedEvaluation& recorded)> on_evaluation;
   const std::vector<std::vector<RecordedEvaluation>>* replay = nullptr;
 
   bool IsValid(std::string* error) const;

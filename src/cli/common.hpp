@@ -14,6 +14,7 @@
 
 #include "dyra/io/config.hpp"
 #include "dyra/io/delta_file.hpp"
+#include "dyra/io/design_setup.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/version.hpp"
@@ -236,10 +237,7 @@ int run_study(const StudyCliOptions& options);
 
 struct DesignCliOptions {
   std::string config, out_q, out, plot;
-  std::optional<int> order, budget;
-  std::optional<double> rho;
-  std::string method;
-  int threads = 0;
+  DesignOverrides overrides;  // --order, --budget, --rho, --method, --threads
   bool force = false, quiet = false, progress = false, json = false, resume = false;
 };
 int run_design(const DesignCliOptions& options);

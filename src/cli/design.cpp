@@ -37,13 +37,7 @@ int run_design(const DesignCliOptions& cli) {
   check_output_path("--out-q", cli.out_q, cli.force, inputs);
   check_output_path("--out", cli.out, cli.force, inputs);
   check_output_path("--plot", cli.plot, cli.force, inputs);
-  DesignOverrides overrides;
-  overrides.order = cli.order;
-  overrides.budget = cli.budget;
-  overrides.rho = cli.rho;
-  overrides.method = cli.method;
-  overrides.threads = cli.threads;
-  PreparedDesign prepared = prepare_design(cli.config, std::move(file), overrides);
+  PreparedDesign prepared = prepare_design(cli.config, std::move(file), cli.overrides);
   const DesignFile& design = prepared.file;
   const QDesignOptions& o = prepared.sweep.design;
   QDesignSweepOptions& sweep_options = prepared.sweep;
@@ -74,7 +68,6 @@ int run_design(const DesignCliOptions& cli) {
   const std::string partial = base.empty() ? std::string() : base + ".partial";
   std::unique_ptr<SweepCsvAppender> appender;
   DesignPartial previous;
-  std::vector<int> counts;  // evaluations so far, per rho index
   if (!partial.empty()) {
     const std::string signature = design_partial_signature(prepared);
     appender = open_checkpoint(partial, "design", signature, design_partial_columns(), cli.resume, [&] {
@@ -82,10 +75,7 @@ int run_design(const DesignCliOptions& cli) {
       return previous.valid_bytes;
     });
     sweep_options.replay = &previous.replay;
-    sweep_options.on_evaluation = [&](std::size_t k, const RecordedEvaluation& e) {
-      if (counts.size() <= k) counts.resize(k + 1, 0);
-      const int evaluation = ++counts[k];
-      if (k < previous.replay.size() && static_cast<std::size_t>(evaluation) <= previous.replay[k].size()) return;
+    sweep_options.on_evaluation = [&](std::size_t k, int evaluation, const RecordedEvaluation& e) {
       appender->append(design_partial_row(k, evaluation, e));
     };
   }

@@ -256,12 +256,13 @@ int main(int argc, char** argv) {
   design->add_option("--out-q", design_cli.out_q, "write the designed Q (the certified one of least training error)");
   design->add_option("--out", design_cli.out, "tidy CSV, one row per design and held-out payload");
   design->add_option("--plot", design_cli.plot, "PNG: held-out improvement against the norm allowed (Pareto)");
-  design->add_option("--order", design_cli.order, "poles of Q per joint (decentralized) or in all (full)")
+  design->add_option("--order", design_cli.overrides.order, "poles of Q per joint (decentralized) or in all (full)")
       ->check(CLI::Range(0, 20));
-  design->add_option("--rho", design_cli.rho, "the loop norm allowed, ||Q||_inf gamma <= rho (one design)");
-  design->add_option("--budget", design_cli.budget, "objective evaluations")->check(CLI::Range(1, 10000000));
-  design->add_option("--method", design_cli.method, "multistart (BOBYQA) or global (CRS2, then BOBYQA)");
-  design->add_option("--threads", design_cli.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 4096));
+  design->add_option("--rho", design_cli.overrides.rho, "the loop norm allowed, ||Q||_inf gamma <= rho (one design)");
+  design->add_option("--budget", design_cli.overrides.budget, "objective evaluations")->check(CLI::Range(1, 10000000));
+  design->add_option("--method", design_cli.overrides.method, "multistart (BOBYQA) or global (CRS2, then BOBYQA)");
+  design->add_option("--threads", design_cli.overrides.threads, "worker threads (0: all cores)")
+      ->check(CLI::Range(0, 4096));
   design->add_flag("--force", design_cli.force, "replace existing output files");
   design->add_flag("--quiet", design_cli.quiet, "no progress line");
   design->add_flag("--progress", design_cli.progress, "progress line even when stderr is not a terminal");
