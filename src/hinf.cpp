@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "dyra/hessenberg_eigenvalues.hpp"
+
 namespace dyra {
 
 namespace {
@@ -110,48 +112,6 @@ void HinfSolver::build_hamiltonian(const StateSpace& sys, double gamma) {
   hamiltonian_.bottomRightCorner(n, n) = -a_h_.transpose();
 }
 
-namespace {
-template <class Reducer>
-bool reduce_with(Reducer& reducer, const Matrix& w, ComplexVector& eigenvalues, double& scale) {
-  reducer.prepare(w.rows()) = w;
-  if (!reducer.reduce()) return false;
-  eigenvalues = reducer.squared_eigenvalues();
-  scale = reducer.squared_scale();
-  return true;
-}
-}  // namespace
-
-bool HinfSolver::reduce_squared_hamiltonian() {
-  // Fixed-size kernels for the common models; the copy into them is O(n^2) against O(n^3) work.
-  switch (squared_states_) {
-    case 8:
-      return reduce_with(reducer8_, squared_, squared_eigenvalues_, squared_scale_);
-    case 10:
-      return reduce_with(reducer10_, squared_, squared_eigenvalues_, squared_scale_);
-    case 24:
-      return reduce_with(reducer24_, squared_, squared_eigenvalues_, squared_scale_);
-    case 30:
-      return reduce_with(reducer30_, squared_, squared_eigenvalues_, squared_scale_);
-    default: {
-      if (!square_reduced_.reduce()) return false;
-      squared_eigenvalues_ = square_reduced_.squared_eigenvalues();
-      squared_scale_ = square_reduced_.squared_scale();
-      return true;
-    }
-  }
-}
-
-void HinfSolver::build_squared_hamiltonian(const StateSpace& sys, double gamma) {
-  factor_hamiltonian(sys, gamma);
-  const Index n = sys.states();
-  squared_states_ = n;
-  const bool fixed = n == 8 || n == 10 || n == 24 || n == 30;
-  Matrix& w = fixed ? squared_ : square_reduced_.prepare(2 * n);
-  w.resize(2 * n, 2 * n);
-  squared_blocks(sys, w.topLeftCorner(n, n), w.topRightCorner(n, n), w.bottomLeftCorner(n, n));
-  w.bottomRightCorner(n, n) = w.topLeftCorner(n, n).transpose();
-}
-
 void HinfSolver::squared_blocks(const StateSpace& sys, MatrixRef w11, MatrixRef w12, MatrixRef w21) {
   // W = H^2 = [A_H^2 + G Q, A_H G - G A_H^T; Q A_H - A_H^T Q, W11^T] from the factors, with the
   // low-rank G = B S_g B^T and Q = C^T S_q C: one n x n product plus O(n^2 (m + p)) work.
@@ -241,16 +201,13 @@ bool HinfSolver::imaginary_axis_frequencies(const StateSpace& sys, double gamma,
   const double d_ratio = response_.gain_at_infinity() / gamma;
   if (1.0 - d_ratio * d_ratio < kPencilThreshold) return pencil_axis_frequencies(sys, gamma, out);
   bool structured_ok = false;
-  if (options_.structured_hamiltonian) {
-    build_squared_hamiltonian(sys, gamma);
-    // A QR failure on the squared matrix falls through to the general solver below.
-    structured_ok = reduce_squared_hamiltonian();
-  }
+  double mu_floor = 0.0;
+  // A QR failure on the squared matrix falls through to the general solver below.
+  if (options_.structured_hamiltonian) structured_ok = squared_eigenvalues(sys, gamma, squared_eigenvalues_, &mu_floor);
   if (structured_ok) {
     // mu = lambda^2 carries an absolute error ~ eps ||H^2||, so lambda one of ~eps ||H^2|| / |lambda|:
     // a small eigenvalue of a stiff or strongly non-normal H can sit that far off the axis. Such an
     // eigenvalue is a candidate (a false one costs a gain evaluation; a missed one, accuracy).
-    const double mu_floor = 1e3 * kEps * squared_scale_;
     for (const Complex& mu : squared_eigenvalues_) {
       if (!near_axis(mu, mu_floor)) continue;
       out.push_back(std::abs(std::sqrt(mu).imag()));
@@ -383,18 +340,17 @@ HinfSummary HinfSolver::norm(const StateSpace& sys) {
     summary.spectral_abscissa = -kInf;
     return summary;
   }
-  // Poles from the Hessenberg form the frequency response needs anyway: one reduction, not two.
+  // Poles from the Hessenberg form the frequency response needs anyway: one reduction, not two,
+  // and an eigenvalue-only QR on it (no Schur form is needed).
   response_.reset(sys);
-  pole_schur_.computeFromHessenberg(response_.hessenberg(), response_.orthogonal(), false);
-  if (pole_schur_.info() != Eigen::Success) {
-    // Eigen's QR can stall on benign matrices: take the robust solver's eigenvalues instead.
+  pole_hessenberg_ = response_.hessenberg();
+  if (!hessenberg_eigenvalues(pole_hessenberg_, poles_)) {
+    // The QR ran out of iterations: take the robust solver's eigenvalues instead.
     if (!pole_solver_.compute(sys.A)) {
       summary.status = HinfStatus::kFailed;
       return summary;
     }
     poles_ = pole_solver_.eigenvalues();
-  } else {
-    schur_eigenvalues(pole_schur_.matrixT(), poles_);
   }
   summary.spectral_abscissa = poles_.real().maxCoeff();
   if (!(summary.spectral_abscissa < -options_.stability_margin * sys.A.norm())) {

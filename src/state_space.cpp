@@ -178,6 +178,7 @@ void FrequencyResponse::reset(const StateSpace& sys) {
   }
   d_ = sys.D.cast<Complex>();
   lu_.resize(n, n);
+  pivot_inverse_.resize(n);
   rhs_.resize(n, sys.inputs());
   a_ = sys.A;
   b_ = sys.B;
@@ -248,7 +249,8 @@ bool FrequencyResponse::evaluate(double omega, ComplexMatrix& out) {
     if (swapped_[k])
       for (Index j = k; j < n; ++j) std::swap(lu_(k, j), lu_(k + 1, j));
     if (lu_(k, k) == Complex(0.0, 0.0)) return false;
-    const Complex factor = lu_(k + 1, k) * (1.0 / lu_(k, k));
+    pivot_inverse_[k] = 1.0 / lu_(k, k);  // row k is final: the solves reuse it
+    const Complex factor = lu_(k + 1, k) * pivot_inverse_[k];
     lu_(k + 1, k) = factor;
     for (Index j = k + 1; j < n; ++j) lu_(k + 1, j) -= factor * lu_(k, j);
   }
@@ -257,6 +259,7 @@ bool FrequencyResponse::evaluate(double omega, ComplexMatrix& out) {
   double smallest = kInfinity;
   for (Index k = 0; k < n; ++k) smallest = std::min(smallest, std::abs(lu_(k, k)));
   if (smallest <= std::numeric_limits<double>::epsilon() * scale * 1e-3) return false;
+  pivot_inverse_[n - 1] = 1.0 / lu_(n - 1, n - 1);
   rhs_.real() = b_tilde_;
   rhs_.imag().setZero();
   hessenberg_solve(rhs_);
@@ -289,14 +292,20 @@ bool FrequencyResponse::evaluate(double omega, ComplexMatrix& out) {
 }
 
 void FrequencyResponse::hessenberg_solve(ComplexMatrix& y) const {
+  // Column by column in scalars: with 1 to 4 inputs, a row expression costs more to set up than
+  // its arithmetic. The same operations in the same order as row operations would do.
   const Index n = hessenberg_.rows();
-  for (Index k = 0; k + 1 < n; ++k) {
-    if (swapped_[k]) y.row(k).swap(y.row(k + 1));
-    y.row(k + 1) -= lu_(k + 1, k) * y.row(k);
-  }
-  for (Index k = n - 1; k >= 0; --k) {
-    for (Index j = k + 1; j < n; ++j) y.row(k) -= lu_(k, j) * y.row(j);
-    y.row(k) *= 1.0 / lu_(k, k);
+  for (Index c = 0; c < y.cols(); ++c) {
+    Complex* x = y.col(c).data();
+    for (Index k = 0; k + 1 < n; ++k) {
+      if (swapped_[k]) std::swap(x[k], x[k + 1]);
+      x[k + 1] -= lu_(k + 1, k) * x[k];
+    }
+    for (Index k = n - 1; k >= 0; --k) {
+      Complex sum = x[k];
+      for (Index j = k + 1; j < n; ++j) sum -= lu_(k, j) * x[j];
+      x[k] = sum * pivot_inverse_[k];
+    }
   }
 }
 

@@ -15,7 +15,7 @@ set(DYRA_TESTS
   test_plant
   test_controller
   test_dual_youla
-  test_hamiltonian
+  test_skew_hamiltonian
   test_hessenberg_eigenvalues
   test_hinf
   test_sampling

@@ -118,6 +118,24 @@ TEST(Hinf, PolesWithinTheMarginOfTheAxisAreMarginalNotUnstable) {
   }
 }
 
+TEST(Hinf, SpectralAbscissaIsTheLargestRealPartOfThePoles) {
+  // The norm's poles come from an eigenvalue-only QR on the frequency response's Hessenberg form;
+  // the oracle is Eigen's general eigensolver on A itself. Stable and shifted-unstable systems, with
+  // and without D, at compiled and dynamic sizes.
+  std::mt19937_64 rng(23);
+  for (Index n : {1, 3, 8, 10, 13, 24}) {
+    for (int trial = 0; trial < 8; ++trial) {
+      StateSpace sys = oracle::random_stable_system(rng, n, 2, 3, trial % 2 == 0);
+      if (trial >= 6) sys.A.diagonal().array() += 2.0;  // some poles cross into the right half plane
+      const Eigen::EigenSolver<Matrix> general(sys.A, false);
+      const double expected = general.eigenvalues().real().maxCoeff();
+      const HinfSummary h = hinf_norm(sys);
+      EXPECT_NEAR(h.spectral_abscissa, expected, 1e-11 * sys.A.norm()) << n << ", trial " << trial;
+      EXPECT_EQ(h.status == HinfStatus::kStable, expected < 0.0) << n << ", trial " << trial;
+    }
+  }
+}
+
 TEST(Hinf, AgreesWithSlicotAb13ddOnAThousandRandomSystems) {
   DYRA_SKIP_WITHOUT_SLICOT();
   std::mt19937_64 rng(2024);

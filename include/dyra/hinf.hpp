@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "dyra/fwd.hpp"
-#include "dyra/hamiltonian.hpp"
 #include "dyra/skew_hamiltonian.hpp"
 #include "dyra/state_space.hpp"
 
@@ -83,9 +82,8 @@ class HinfSolver {
 
   // The eigenvalues mu = lambda^2 of sys's H(gamma) (gamma > sigma_max(D)) into `mu`, each pair
   // +-lambda once, and their absolute rounding floor; false when the QR iteration fails. The
-  // certificates' kernel: the structured reduction of H^2 (skew_hamiltonian.hpp). The full norm's
-  // candidates still come from the full-matrix one (reduce_squared_hamiltonian), so every norm, and
-  // every figure, is unchanged.
+  // structured reduction of H^2 (skew_hamiltonian.hpp), for the norm's candidates and the
+  // certificates alike.
   bool squared_eigenvalues(const StateSpace& sys, double gamma, ComplexVector& mu, double* floor);
 
   // Whether ||sys||_inf > gamma, from one Hamiltonian eigenvalue problem (candidate frequencies are
@@ -100,16 +98,13 @@ class HinfSolver {
  private:
   void factor_hamiltonian(const StateSpace& sys, double gamma);
   void build_hamiltonian(const StateSpace& sys, double gamma);
-  void build_squared_hamiltonian(const StateSpace& sys, double gamma);
   // W = H^2's blocks W11, W12 = -W12^T and W21 = -W21^T (W22 = W11^T) from factor_hamiltonian's factors.
   void squared_blocks(const StateSpace& sys, MatrixRef w11, MatrixRef w12, MatrixRef w21);
   // The same blocks at a compile-time size by column operations of length N: at 8 .. 30 states the
-  // setup of Eigen's general matrix product outweighs its n^3 work. Certificates only, so that no
-  // norm's rounding moves.
+  // setup of Eigen's general matrix product outweighs its n^3 work.
   template <int N>
   void fixed_squared_blocks(const StateSpace& sys, Eigen::Matrix<double, N, N>& w11, Eigen::Matrix<double, N, N>& w12,
                             Eigen::Matrix<double, N, N>& w21);
-  bool reduce_squared_hamiltonian();
   // Collects the frequencies w >= 0 where H(gamma) may have eigenvalues jw, sorted.
   bool imaginary_axis_frequencies(const StateSpace& sys, double gamma, std::vector<double>& out);
   // The same from the (2n + m + p) even pencil, used when gamma is so close to sigma_max(D) that
@@ -137,25 +132,17 @@ class HinfSolver {
   FrequencyResponse response_;
   HinfSummary iterate(const StateSpace& sys, const Eigen::Ref<const ComplexVector>& poles);
 
-  Eigen::RealSchur<Matrix> pole_schur_;
+  Matrix pole_hessenberg_;  // the QR's working copy of the frequency response's Hessenberg form
   ComplexVector poles_;
   EigenvalueSolver hamiltonian_solver_;
   EigenvalueSolver pole_solver_;
-  SquareReducedHamiltonian square_reduced_;
-  BasicSquareReducedHamiltonian<8> reducer8_;
-  BasicSquareReducedHamiltonian<10> reducer10_;
-  BasicSquareReducedHamiltonian<24> reducer24_;
-  BasicSquareReducedHamiltonian<30> reducer30_;
   SkewHamiltonianReduction skew_;
   BasicSkewHamiltonianReduction<8> skew8_;
   BasicSkewHamiltonianReduction<10> skew10_;
   BasicSkewHamiltonianReduction<24> skew24_;
   BasicSkewHamiltonianReduction<30> skew30_;
-  Matrix squared_;
   ComplexVector squared_eigenvalues_;
   ComplexVector pencil_eigenvalues_;  // the finite ones first
-  double squared_scale_ = 0.0;
-  Index squared_states_ = 0;
   Matrix hamiltonian_;
   Matrix r_inverse_, scratch_, b_rinv_;
   // One scratch matrix per shape, so none is ever resized (and reallocated) between uses.

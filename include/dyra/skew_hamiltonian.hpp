@@ -4,7 +4,7 @@
 // define W. Orthogonal symplectic similarities preserve the structure, so W11^T is never stored or
 // updated, a skew block takes a rank-2 update per Householder reflector, and the reduced columns
 // (W21 is zeroed column by column, W11 brought to Hessenberg form) are skipped: about 17 n^3 flops
-// against 32 n^3 for the same reduction on the full 2n x 2n matrix (BasicSquareReducedHamiltonian).
+// against 32 n^3 for the same reduction on the full 2n x 2n matrix.
 // The result is W11 upper Hessenberg with W21 = 0; its eigenvalues are W's, each once, by the
 // eigenvalue-only double-shift QR (hessenberg_eigenvalues.hpp).
 //

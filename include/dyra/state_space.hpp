@@ -112,6 +112,7 @@ class FrequencyResponse {
   Vector q_workspace_;
   ComplexMatrix c_tilde_, d_;
   ComplexMatrix lu_, rhs_, response_, gram_;
+  ComplexVector pivot_inverse_;  // 1 / U(k, k) of the last factorization
   Eigen::HessenbergDecomposition<Matrix> decomposition_;
   Eigen::SelfAdjointEigenSolver<ComplexMatrix> gram_solver_;
   double gain_at_infinity_ = 0.0;

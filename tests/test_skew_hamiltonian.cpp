@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <random>
 
-#include "dyra/hamiltonian.hpp"
 #include "dyra/skew_hamiltonian.hpp"
 #include "test_helpers.hpp"
 
@@ -33,58 +32,6 @@ std::vector<Complex> sorted(std::vector<Complex> v) {
   std::sort(v.begin(), v.end(),
             [](Complex x, Complex y) { return x.real() != y.real() ? x.real() < y.real() : x.imag() < y.imag(); });
   return v;
-}
-
-TEST(SquareReducedHamiltonian, SquaredEigenvaluesMatchAGeneralSolver) {
-  std::mt19937_64 rng(3);
-  SquareReducedHamiltonian solver;
-  for (Index n : {1, 2, 3, 8, 12, 24}) {
-    for (int trial = 0; trial < 10; ++trial) {
-      const Matrix h = random_hamiltonian(rng, n, 1.0);
-      ASSERT_TRUE(solver.compute(h));
-      ASSERT_EQ(solver.squared_eigenvalues().size(), n);
-      // Each mu appears twice among the squares of eig(H); compare with every other one.
-      Eigen::EigenSolver<Matrix> general(h, false);
-      std::vector<Complex> squares;
-      for (Index i = 0; i < 2 * n; ++i) squares.push_back(general.eigenvalues()[i] * general.eigenvalues()[i]);
-      squares = sorted(squares);
-      std::vector<Complex> mu(solver.squared_eigenvalues().data(), solver.squared_eigenvalues().data() + n);
-      mu = sorted(mu);
-      const double scale = solver.squared_scale();
-      for (Index i = 0; i < n; ++i) {
-        // The squares pair up; the nearest of each adjacent pair must match mu.
-        const double err = std::min(std::abs(mu[i] - squares[2 * i]), std::abs(mu[i] - squares[2 * i + 1]));
-        EXPECT_LE(err, 1e-9 * scale) << "n = " << n << ", trial " << trial << ", mu = " << mu[i];
-      }
-    }
-  }
-}
-
-TEST(SquareReducedHamiltonian, PurelyImaginaryEigenvaluesBecomeNegativeRealSquares) {
-  // H = [0 w; -w 0] (n = 1) has eigenvalues +-jw.
-  Matrix h(2, 2);
-  h << 0.0, 3.0, -3.0, 0.0;
-  SquareReducedHamiltonian solver;
-  ASSERT_TRUE(solver.compute(h));
-  EXPECT_NEAR(solver.squared_eigenvalues()[0].real(), -9.0, 1e-12);
-  EXPECT_NEAR(solver.squared_eigenvalues()[0].imag(), 0.0, 1e-12);
-}
-
-TEST(SquareReducedHamiltonian, ReductionIsPvlForm) {
-  std::mt19937_64 rng(8);
-  const Matrix h = random_hamiltonian(rng, 6, 10.0);
-  SquareReducedHamiltonian solver;
-  ASSERT_TRUE(solver.compute(h));
-  const Matrix& w = solver.reduced();
-  const double tol = 1e-12 * solver.squared_scale();
-  EXPECT_LE(w.bottomLeftCorner(6, 6).norm(), tol);
-  for (Index j = 0; j < 6; ++j)
-    for (Index i = j + 2; i < 6; ++i) EXPECT_LE(std::abs(w(i, j)), tol) << i << "," << j;
-  EXPECT_LE((w.bottomRightCorner(6, 6) - w.topLeftCorner(6, 6).transpose()).norm(), tol);
-  // Indirect check through the spectrum's trace: sum of mu = trace(H^2)/2.
-  const Complex sum = solver.squared_eigenvalues().sum();
-  EXPECT_NEAR(sum.real(), (h * h).trace() / 2.0, 1e-10 * solver.squared_scale());
-  EXPECT_NEAR(sum.imag(), 0.0, 1e-10 * solver.squared_scale());
 }
 
 // The structured reduction against the oracle of a general eigensolver on the full 2n x 2n W, whose
@@ -144,30 +91,38 @@ TEST(SkewHamiltonianReduction, EigenvaluesMatchAGeneralSolverOnTheFullMatrix) {
   }
 }
 
-TEST(SkewHamiltonianReduction, AgreesWithTheFullMatrixReduction) {
-  // The two PVL reductions of the same H^2 (structured and on the full matrix) give the same
-  // eigenvalues to rounding, including the negative real ones of H's imaginary pairs.
-  std::mt19937_64 rng(5);
-  SkewHamiltonianReduction structured;
-  SquareReducedHamiltonian full;
-  for (Index n : {2, 6, 10}) {
-    Matrix h = random_hamiltonian(rng, n, 1.0);
-    // G(0, 0) = -Q(0, 0) = 25 dominates: H gets a pair near +-25j, mu near -625 (checked below).
-    h(0, n) += 25.0;
-    h(n, 0) -= 25.0;
-    ASSERT_TRUE(full.compute(h));
-    const Matrix w = h * h;
-    structured.resize(n);
-    structured.w11() = w.topLeftCorner(n, n);
-    structured.w12() = w.topRightCorner(n, n);
-    structured.w21() = w.bottomLeftCorner(n, n);
-    ASSERT_TRUE(structured.reduce());
-    std::vector<Complex> a(full.squared_eigenvalues().data(), full.squared_eigenvalues().data() + n);
-    std::vector<Complex> b(structured.eigenvalues().data(), structured.eigenvalues().data() + n);
-    a = sorted(a);
-    b = sorted(b);
-    for (Index i = 0; i < n; ++i) EXPECT_LE(std::abs(a[i] - b[i]), 1e-10 * full.squared_scale()) << n << ": " << a[i];
-    EXPECT_LT(b.front().real(), -400.0) << n;  // the pair near the axis
+TEST(SkewHamiltonianReduction, EigenvaluesAreTheSquaresOfAHamiltoniansEigenvalues) {
+  // W = H^2 for a random Hamiltonian H: each mu appears twice among the squares of eig(H) (Eigen's
+  // general solver on H itself), including the negative real mu of a pair near the imaginary axis.
+  std::mt19937_64 rng(3);
+  SkewHamiltonianReduction reduction;
+  for (Index n : {1, 2, 3, 8, 12, 24}) {
+    for (int trial = 0; trial < 10; ++trial) {
+      Matrix h = random_hamiltonian(rng, n, 1.0);
+      if (trial == 0) {
+        // G(0, 0) = -Q(0, 0) = 25 dominates: H gets a pair near +-25j, mu near -625.
+        h(0, n) += 25.0;
+        h(n, 0) -= 25.0;
+      }
+      const Matrix w = h * h;
+      reduction.resize(n);
+      reduction.w11() = w.topLeftCorner(n, n);
+      reduction.w12() = w.topRightCorner(n, n);
+      reduction.w21() = w.bottomLeftCorner(n, n);
+      ASSERT_TRUE(reduction.reduce());
+      Eigen::EigenSolver<Matrix> general(h, false);
+      std::vector<Complex> squares;
+      for (Index i = 0; i < 2 * n; ++i) squares.push_back(general.eigenvalues()[i] * general.eigenvalues()[i]);
+      squares = sorted(squares);
+      std::vector<Complex> mu(reduction.eigenvalues().data(), reduction.eigenvalues().data() + n);
+      mu = sorted(mu);
+      for (Index i = 0; i < n; ++i) {
+        // The squares pair up; the nearer of each adjacent pair must match mu.
+        const double err = std::min(std::abs(mu[i] - squares[2 * i]), std::abs(mu[i] - squares[2 * i + 1]));
+        EXPECT_LE(err, 1e-9 * reduction.scale()) << "n = " << n << ", trial " << trial << ", mu = " << mu[i];
+      }
+      if (trial == 0) EXPECT_LT(mu.front().real(), -400.0) << n;
+    }
   }
 }
 
