@@ -54,27 +54,6 @@ class EigenvalueSolver {
 // norm instead of the original one. In place, no allocation.
 void balance(MatrixRef a);
 
-// The eigenvalues of a real quasi-triangular Schur form T (1x1 and 2x2 diagonal blocks).
-template <typename Schur, typename Values>
-void schur_eigenvalues(const Schur& t, Values& out) {
-  const Index n = t.rows();
-  out.resize(n);
-  for (Index i = 0; i < n;) {
-    if (i + 1 < n && t(i + 1, i) != 0.0) {
-      // [a b; c d]: (a + d)/2 +- sqrt(((a - d)/2)^2 + b c).
-      const double a = t(i, i), b = t(i, i + 1), c = t(i + 1, i), d = t(i + 1, i + 1);
-      const double half = 0.5 * (a - d);
-      const Complex root = std::sqrt(Complex(half * half + b * c, 0.0));
-      out[i] = 0.5 * (a + d) + root;
-      out[i + 1] = 0.5 * (a + d) - root;
-      i += 2;
-    } else {
-      out[i] = t(i, i);
-      i += 1;
-    }
-  }
-}
-
 // Largest real part of the eigenvalues of a square matrix (-inf for an empty one).
 double spectral_abscissa(ConstMatrixRef a);
 
