@@ -1,3 +1,4 @@
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -244,6 +245,34 @@ TEST(Config, ScaleAxesDoNotMixWithBoundAxes) {
   EXPECT_NE(error_of(mixed).find("cannot be combined"), std::string::npos) << error_of(mixed);
   const std::string tau = std::string(kElbow) + "[[sweep.axis]]\nkey = \"controller.tau\"\nvalues = [0.01]\n";
   EXPECT_NE(error_of(tau).find("pd_filtered"), std::string::npos) << error_of(tau);
+}
+
+TEST(StudyFile, OrdersAndRunCountsOutsideTheirRangeNameTheKey) {
+  const std::string head = "[study]\nname = \"s\"\nconfig = \"c.toml\"\ngamma = 0.01\nthresholds = [1.0]\n";
+  const std::string tail =
+      "[scenario]\nmodel = \"m.toml\"\nestimate = \"PFL\"\ntrajectory = \"t.toml\"\nduration = 1.0\n";
+  auto message = [&](const std::string& line) {
+    try {
+      parse_study_file(head + line + "\n" + tail, "bad_study.toml");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(message("order = [2, 4]"), "");
+  // 1e300 is a whole number that no int holds: it must be refused before any conversion.
+  for (const char* order :
+       {"order = [1, 1e300]", "order = [-3e20, 4]", "order = [0, 4]", "order = [1, 101]", "order = [1.5, 4]"})
+    EXPECT_NE(message(order).find("bad_study.toml: key 'study.order'"), std::string::npos)
+        << order << ": " << message(order);
+  const std::pair<const char*, const char*> counts[] = {
+      {"runs_per_threshold = 0", "runs_per_threshold"},
+      {"runs_per_threshold = 4294967301", "runs_per_threshold"},
+      {"runs_per_threshold = -9223372036854775807", "runs_per_threshold"},
+      {"seed = -1", "seed"}};
+  for (const auto& [line, key] : counts)
+    EXPECT_NE(message(line).find(fmt::format("bad_study.toml: key 'study.{}'", key)), std::string::npos)
+        << line << ": " << message(line);
 }
 
 }  // namespace

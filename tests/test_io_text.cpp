@@ -14,6 +14,7 @@
 #include "dyra/io/csv.hpp"
 #include "dyra/io/delta_file.hpp"
 #include "dyra/io/input_file.hpp"
+#include "dyra/io/q_study_csv.hpp"
 #include "scratch_files.hpp"
 
 namespace dyra {
@@ -89,6 +90,34 @@ TEST(DeltaText, NumbersAreWholeTokensAndSubnormalsAreNumbers) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("mem:2: '2x' is not a finite number"), std::string::npos) << e.what();
   }
+}
+
+TEST(QStudyRow, ReadsBackWhatItWritesAndRefusesCountsNoFieldHolds) {
+  QStudyRun run;
+  run.run = 41;
+  run.group = 2;
+  run.threshold = 0.5;
+  run.order = 7;
+  run.q_norm = 0.125;
+  run.loop_norm = 0.25;
+  const std::string line = q_study_row(run, 10.0);
+  QStudyRun back;
+  ASSERT_TRUE(parse_q_study_row(line, &back)) << line;
+  EXPECT_EQ(back.run, 41u);
+  EXPECT_EQ(back.group, 2);
+  EXPECT_EQ(back.order, 7);
+  EXPECT_EQ(q_study_row(back, 10.0), line);
+  // The fields are run, group (1-based), threshold, order, ...: replace one at a time.
+  auto with_field = [&](std::size_t index, const std::string& text) {
+    std::vector<std::string> fields = split_text(line, ',');
+    fields[index] = text;
+    std::string out = fields[0];
+    for (std::size_t k = 1; k < fields.size(); ++k) out.append(",").append(fields[k]);
+    return out;
+  };
+  for (const auto& [index, text] : std::vector<std::pair<std::size_t, const char*>>{
+           {1, "-9223372036854775808"}, {1, "0"}, {1, "2147483649"}, {3, "2147483648"}, {3, "-1"}, {0, "-1"}})
+    EXPECT_FALSE(parse_q_study_row(with_field(index, text), &back)) << with_field(index, text);
 }
 
 }  // namespace

@@ -64,7 +64,9 @@ DesignFile parse_design_file(const std::string& text, const std::string& path) {
   if (starts < 1 || starts > budget) r.fail("design.starts", "a whole number from 1 to the budget");
   o.budget = static_cast<int>(budget);
   o.starts = static_cast<int>(starts);
-  o.seed = static_cast<std::uint64_t>(r.integer("design.seed", 1));
+  const std::int64_t seed = r.integer("design.seed", 1);
+  if (seed < 0) r.fail("design.seed", "a whole number >= 0");
+  o.seed = static_cast<std::uint64_t>(seed);
   if (r.has("design.poles")) {
     const Vector poles = r.numbers("design.poles", 2);
     if (!(poles(0) > 0.0 && poles(0) <= poles(1))) r.fail("design.poles", "[min, max] rad/s with 0 < min <= max");

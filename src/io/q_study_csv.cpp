@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <functional>
+#include <limits>
 #include <sstream>
 
 #include "dyra/io/checkpoint_file.hpp"
@@ -27,7 +28,10 @@ CsvColumn integer_field(const char* name, T QStudyRun::*member, long offset = 0)
             try {
               std::size_t used = 0;
               const long v = std::stol(text, &used);
-              if (used != text.size() || v - offset < 0) return false;
+              // Compared before subtracting: v - offset overflows for v near LONG_MIN.
+              if (used != text.size() || v < offset ||
+                  static_cast<unsigned long>(v - offset) > static_cast<unsigned long>(std::numeric_limits<T>::max()))
+                return false;
               r.*member = static_cast<T>(v - offset);
               return true;
             } catch (const std::exception&) {

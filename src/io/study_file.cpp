@@ -32,13 +32,19 @@ StudyFile parse_study_file(const std::string& text, const std::string& path) {
   f.config_path = r.string("study.config");
   detail::read_gamma(r, "study.gamma", &f.gamma, &f.gamma_source);
   QStudyOptions& o = f.options;
-  o.seed = static_cast<std::uint64_t>(r.integer("study.seed", 1));
+  const std::int64_t seed = r.integer("study.seed", 1);
+  if (seed < 0) r.fail("study.seed", "a whole number >= 0");
+  o.seed = static_cast<std::uint64_t>(seed);
   const Vector thresholds = r.numbers("study.thresholds");
   o.thresholds.assign(thresholds.data(), thresholds.data() + thresholds.size());
-  o.runs_per_threshold = static_cast<int>(r.integer("study.runs_per_threshold", 50));
+  const std::int64_t runs = r.integer("study.runs_per_threshold", 50);
+  if (runs < 1 || runs > 10000000) r.fail("study.runs_per_threshold", "a whole number from 1 to 1e7");
+  o.runs_per_threshold = static_cast<int>(runs);
   const Vector order = r.has("study.order") ? r.numbers("study.order", 2) : Vector(Eigen::Vector2d(1, 10));
-  if (order(0) != std::floor(order(0)) || order(1) != std::floor(order(1)))
-    r.fail("study.order", "[min, max] as whole numbers");
+  // Checked before the cast: a double outside int's range does not convert.
+  for (Index k = 0; k < 2; ++k)
+    if (order(k) != std::floor(order(k)) || order(k) < 1.0 || order(k) > 100.0)
+      r.fail("study.order", "[min, max] as whole numbers from 1 to 100");
   o.order_min = static_cast<int>(order(0));
   o.order_max = static_cast<int>(order(1));
   const Vector payload = r.has("study.payload") ? r.numbers("study.payload", 2) : Vector(Eigen::Vector2d(0, 0));
