@@ -109,14 +109,12 @@ void BM_ElbowSample(benchmark::State& state) {
   const DeltaSampler sampler(model.uncertainty(), 1);
   SampleWorkspace ws(model, {});
   const UncertaintyBounds bounds{0.2523, 9.092};
-  const double gamma = 0.0055, omega = 34.6;
+  const double gamma = 0.0055;
   std::uint64_t i = 0;
   for (auto _ : state) {
     sampler.sample(i++, bounds, ws.sampler, ws.delta);
     check_sample(model, ws.delta, ws);
-    if (dual_youla_gain(model, omega, ws) <= gamma) {
-      benchmark::DoNotOptimize(ws.hinf.certify_below(ws.dual_youla.system, gamma * (1 - 1e-6)));
-    }
+    benchmark::DoNotOptimize(ws.hinf.certify_below(ws.dual_youla.system, gamma * (1 - 1e-6)));
   }
 }
 BENCHMARK(BM_ElbowSample);

@@ -94,7 +94,7 @@ for config in ["elbow_aid", "elbow_sid", "p560"]:
     runs.append({
         "config": config, "samples": j["samples"], "threads": j["threads"], "seconds": j["seconds"],
         "samples_per_second": j["samples"] / j["seconds"], "gamma_hat": j["gamma_hat"],
-        "unstable": j["unstable"], "records": j["norms_computed"], "peak_records": j["peak_records"],
+        "unstable": j["unstable"], "records": j["norms_computed"],
         "certified": j["certified"],
         "certificate_hit_rate": (j["certified"] / decided) if decided else None,
         "peak_rss_mib": rss_kib / 1024.0, "target_seconds": targets[config] * samples / 92099,

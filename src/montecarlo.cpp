@@ -54,7 +54,7 @@ struct Accumulator {
   RankedList norms, abscissae;
   std::uint64_t first_unstable = kNoIndex;
   std::uint64_t unstable = 0, ill_posed = 0, failed = 0, marginal = 0, checked = 0;
-  std::uint64_t norms_computed = 0, certified = 0, peak_records = 0;
+  std::uint64_t norms_computed = 0, certified = 0;
 
   void add_norm(std::uint64_t index, double value, double frequency) {
     if (norms.admits(value)) norms.add({index, value, frequency});
@@ -73,7 +73,6 @@ struct Accumulator {
     checked += o.checked;
     norms_computed += o.norms_computed;
     certified += o.certified;
-    peak_records += o.peak_records;
   }
 };
 
@@ -86,14 +85,12 @@ struct SharedState {
   std::atomic<bool> any_unstable{false};
   std::atomic<std::uint64_t> first_unstable{kNoIndex};
   std::mutex mutex;
-  RankedList top;          // guarded by mutex
-  double frequency = 0.0;  // the largest norm's peak frequency; guarded by mutex
+  RankedList top;  // guarded by mutex
 
-  void offer(std::uint64_t index, double value, double omega) {
-    if (!(value > gamma.load(std::memory_order_relaxed)) || !std::isfinite(omega)) return;
+  void offer(std::uint64_t index, double value) {
+    if (!(value > gamma.load(std::memory_order_relaxed)) || !std::isfinite(value)) return;
     std::lock_guard<std::mutex> lock(mutex);
-    top.add({index, value, omega});
-    frequency = top.front().frequency;
+    top.add({index, value, 0.0});
     if (top.full()) gamma.store(top.back().value, std::memory_order_release);
   }
   void mark_unstable(std::uint64_t index) {
@@ -109,8 +106,6 @@ struct Worker {
       : workspace(model, options), accumulator(keep) {}
   SampleWorkspace workspace;
   Accumulator accumulator;
-  double known_gamma = -1.0;     // the shared maximum this worker last read
-  double known_frequency = 0.0;  // and its peak frequency
 };
 
 void process_sample(const DualYoulaModel& model, const DeltaSampler& sampler, const UncertaintyBounds& bounds,
@@ -140,14 +135,9 @@ void process_sample(const DualYoulaModel& model, const DeltaSampler& sampler, co
     if (shared.any_unstable.load(std::memory_order_relaxed)) return;  // gamma_hat is inf already
     const double gamma = shared.gamma.load(std::memory_order_acquire);
     if (gamma > 0.0) {
-      if (gamma != worker.known_gamma) {
-        std::lock_guard<std::mutex> lock(shared.mutex);
-        worker.known_gamma = shared.gamma.load(std::memory_order_relaxed);
-        worker.known_frequency = shared.frequency;
-      }
-      if (dual_youla_gain(model, worker.known_frequency, ws) > worker.known_gamma) {
-        ++acc.peak_records;
-      } else if (ws.hinf.certify_below(ws.dual_youla.system, worker.known_gamma * (1.0 - options.certificate_margin))) {
+      // The certificate alone decides (sigma_max(D) below the level and no crossing of it): a sample
+      // above the maximum fails it and gets its norm.
+      if (ws.hinf.certify_below(ws.dual_youla.system, gamma * (1.0 - options.certificate_margin))) {
         ++acc.certified;
         return;
       }
@@ -157,7 +147,7 @@ void process_sample(const DualYoulaModel& model, const DeltaSampler& sampler, co
   ++acc.norms_computed;
   if (e.hinf.status == HinfStatus::kFailed) ++acc.failed;
   acc.add_norm(i, e.hinf.value, e.hinf.peak_frequency);
-  if (options.method == MonteCarloMethod::kCertified) shared.offer(i, e.hinf.value, e.hinf.peak_frequency);
+  if (options.method == MonteCarloMethod::kCertified) shared.offer(i, e.hinf.value);
 }
 }  // namespace
 
@@ -224,7 +214,6 @@ MonteCarloSummary run_monte_carlo(const DualYoulaModel& model, const Uncertainty
   summary.marginal = total.marginal;
   summary.norms_computed = total.norms_computed;
   summary.certified = total.certified;
-  summary.peak_records = total.peak_records;
   summary.samples_checked = end - begin;
   summary.unstable = total.unstable;
   summary.best_abscissae = total.abscissae.items();

@@ -64,7 +64,7 @@ struct Outcome {
   int unstable = 0, certified = 0, norms = 0;
 };
 void one_sample(const DualYoulaModel& model, const DeltaSampler& sampler, const UncertaintyBounds& bounds,
-                std::uint64_t i, double& gamma, double& omega, SampleWorkspace& ws, Outcome& out) {
+                std::uint64_t i, double& gamma, SampleWorkspace& ws, Outcome& out) {
   sampler.sample(i, bounds, ws.sampler, ws.delta);
   const SampleEvaluation e = check_sample(model, ws.delta, ws);
   if (!e.stable) {
@@ -72,17 +72,13 @@ void one_sample(const DualYoulaModel& model, const DeltaSampler& sampler, const 
     return;
   }
   if (e.settled) return;
-  if (gamma > 0.0 && dual_youla_gain(model, omega, ws) <= gamma &&
-      ws.hinf.certify_below(ws.dual_youla.system, gamma * (1 - 1e-6))) {
+  if (gamma > 0.0 && ws.hinf.certify_below(ws.dual_youla.system, gamma * (1 - 1e-6))) {
     ++out.certified;
     return;
   }
   const HinfSummary h = ws.hinf.norm_of_stable(ws.dual_youla.system, ws.poles);
   ++out.norms;
-  if (h.value > gamma) {
-    gamma = h.value;
-    omega = h.peak_frequency;
-  }
+  gamma = std::max(gamma, h.value);
 }
 
 void expect_no_allocation(const std::string& config_name, const std::vector<std::string>& overrides) {
@@ -93,14 +89,14 @@ void expect_no_allocation(const std::string& config_name, const std::vector<std:
   const DualYoulaModel model = c.make_model();
   const DeltaSampler sampler(model.uncertainty(), 5);
   SampleWorkspace ws(model, c.monte_carlo.hinf);
-  double gamma = -1.0, omega = 0.0;
+  double gamma = -1.0;
   Outcome warm, hot;
-  for (std::uint64_t i = 0; i < 200; ++i) one_sample(model, sampler, c.bounds, i, gamma, omega, ws, warm);
+  for (std::uint64_t i = 0; i < 200; ++i) one_sample(model, sampler, c.bounds, i, gamma, ws, warm);
   // Restart the running maximum so the armed stretch also computes full norms.
   gamma = -1.0;
   g_allocations = 0;
   g_armed = true;
-  for (std::uint64_t i = 200; i < 1200; ++i) one_sample(model, sampler, c.bounds, i, gamma, omega, ws, hot);
+  for (std::uint64_t i = 200; i < 1200; ++i) one_sample(model, sampler, c.bounds, i, gamma, ws, hot);
   g_armed = false;
   EXPECT_EQ(g_allocations, 0) << config_name;
   EXPECT_GT(hot.norms, 0) << "the armed stretch must exercise full norms";

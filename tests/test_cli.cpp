@@ -29,7 +29,7 @@ TEST(Cli, GammaJsonIsIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(b["threads"], 2);
   // Wall time, thread count and the engine's work counters depend on scheduling; nothing else may.
   for (auto* j : {&a, &b})
-    for (const char* key : {"seconds", "threads", "certified", "norms_computed", "peak_records"}) j->erase(key);
+    for (const char* key : {"seconds", "threads", "certified", "norms_computed"}) j->erase(key);
   EXPECT_EQ(a, b);
   for (const char* key :
        {"gamma_hat", "samples", "unstable", "peak_frequency", "q_bound", "worst_index", "seed", "version"})

@@ -53,8 +53,7 @@ TEST(CliMpi, GammaOnTwoRanksEqualsOneProcess) {
       auto a = nlohmann::json::parse(one.out), b = nlohmann::json::parse(two.out);
       EXPECT_EQ(b["ranks"], 2);
       for (auto* j : {&a, &b})
-        for (const char* key : {"seconds", "threads", "ranks", "certified", "norms_computed", "peak_records"})
-          j->erase(key);
+        for (const char* key : {"seconds", "threads", "ranks", "certified", "norms_computed"}) j->erase(key);
       EXPECT_EQ(a, b) << name << threads;
     }
   }

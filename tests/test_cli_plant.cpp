@@ -28,7 +28,7 @@ TEST(CliPlant, ManipulatorWrittenAsAPlantGivesTheSameJson) {
     for (auto* j : {&a, &b})
       for (auto* level : {j, j->contains("monte_carlo") ? &(*j)["monte_carlo"] : j})
         for (const char* key : {"seconds", "config", "config_hash", "model_type", "certified", "norms_computed",
-                                "peak_records", "refine_seconds", "monte_carlo_seconds", "local_search_seconds"})
+                                "refine_seconds", "monte_carlo_seconds", "local_search_seconds"})
           level->erase(key);
     EXPECT_EQ(a, b) << command;
   }

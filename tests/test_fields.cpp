@@ -94,7 +94,7 @@ TEST(Fields, NamesAreUniqueAndReportedOnesAreScalars) {
   std::vector<std::string> sorted = names;
   std::sort(sorted.begin(), sorted.end());
   EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end());
-  EXPECT_EQ(names.size(), 21u);
+  EXPECT_EQ(names.size(), 20u);
 }
 
 // The names a report writes for S: an inlined struct's names land at S's level.

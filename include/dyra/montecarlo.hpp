@@ -125,12 +125,10 @@ struct MonteCarloSummary {
   std::uint64_t samples_checked = 0;  // < samples only when stop_at_first_unstable stopped early
   bool stopped_early = false;
   bool cancelled = false;  // options.cancel fired: the other fields are incomplete
-  // Engine statistics (certified method): full norms computed, samples settled by the Hamiltonian
-  // certificate, and samples whose sigma_max at the running peak frequency already beat the maximum.
-  // They depend on thread timing; the results above do not.
+  // Engine statistics (certified method): full norms computed, and samples settled by the Hamiltonian
+  // certificate. They depend on thread timing; the results above do not.
   std::uint64_t norms_computed = 0;
   std::uint64_t certified = 0;
-  std::uint64_t peak_records = 0;
   Matrix worst_delta;
   // The options.keep_best largest values, largest first, ties to the lower index. Norms cover the
   // stable samples (empty once a sample destabilizes, in the certified method); abscissae cover
@@ -159,8 +157,8 @@ struct FieldTable<MonteCarloSummary> {
       field("failed", &S::failed, kCounter), field("worst_index", &S::worst_index, kResult),
       field("samples_checked", &S::samples_checked, kCounter), field("stopped_early", &S::stopped_early, kResult),
       field("cancelled", &S::cancelled, kPacked), field("norms_computed", &S::norms_computed, kWork),
-      field("certified", &S::certified, kWork), field("peak_records", &S::peak_records, kWork),
-      field("worst_delta", &S::worst_delta, kCompared), field("best_norms", &S::best_norms, kCompared | kPacked),
+      field("certified", &S::certified, kWork), field("worst_delta", &S::worst_delta, kCompared),
+      field("best_norms", &S::best_norms, kCompared | kPacked),
       field("best_abscissae", &S::best_abscissae, kCompared | kPacked),
       field("seconds", &S::seconds, kPacked | kReported), field("threads", &S::threads, kPacked | kReported));
 };

@@ -2,9 +2,6 @@
 // One Delta through S(Delta): stability from A_bar alone, then ||S(Delta)||_inf, with the per-thread
 // workspace that makes it allocation-free. Algorithm 1, refinement, margins and eval are built on it.
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
-
 #include "dyra/dual_youla.hpp"
 #include "dyra/hinf.hpp"
 #include "dyra/sampling.hpp"
@@ -29,16 +26,6 @@ struct SampleWorkspace {
   Matrix delta;
   EigenvalueSolver loop_eigen;
   ComplexVector poles;  // eig(A_bar), then the fixed eig(A_G)
-
-  // sigma_max(S(jw)) through the block-triangular structure (an (2n + nK)-sized complex solve).
-  ComplexMatrix factor_response;  // (jw I - A_G)^-1 B13, cached for factor_frequency
-  double factor_frequency = -1.0;
-  ComplexMatrix resolvent, rhs, solution, response, gram;
-  Eigen::PartialPivLU<ComplexMatrix> resolvent_lu;
-  Eigen::SelfAdjointEigenSolver<ComplexMatrix> gram_solver;
-  ComplexMatrix factor_matrix, factor_rhs;
-  Eigen::PartialPivLU<ComplexMatrix> factor_lu;
-  Matrix factor_real, factor_imag, rhs_real, rhs_imag, solution_real, solution_imag, response_real, response_imag;
 };
 
 // Decides stability from A_bar alone and fills workspace.poles; assembles S(Delta) when stable.
@@ -47,8 +34,5 @@ SampleEvaluation check_sample(const DualYoulaModel& model, ConstMatrixRef delta,
 
 // The full evaluation: check_sample, then the norm of S(Delta) from its known poles.
 SampleEvaluation evaluate_sample(const DualYoulaModel& model, ConstMatrixRef delta, SampleWorkspace& workspace);
-
-// sigma_max(S(jw)) of the system assembled by check_sample.
-double dual_youla_gain(const DualYoulaModel& model, double omega, SampleWorkspace& workspace);
 
 }  // namespace dyra

@@ -56,7 +56,7 @@ def same(python_value, json_value):
 
 
 # Timing and work counters depend on scheduling, and the module does not know the CLI's file name.
-VOLATILE = {"seconds", "threads", "certified", "norms_computed", "peak_records", "refine_seconds", "evaluations"}
+VOLATILE = {"seconds", "threads", "certified", "norms_computed", "refine_seconds", "evaluations"}
 
 
 class MatchesTheCli(unittest.TestCase):
