@@ -18,6 +18,7 @@
 #include "dyra/certify.hpp"
 #include "dyra/dual_youla.hpp"
 #include "dyra/fields.hpp"
+#include "dyra/io/bounds_setup.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/config_margin.hpp"
 #include "dyra/io/csv.hpp"
@@ -252,31 +253,25 @@ py::dict bounds(const std::string& model, const std::string& estimate_spec, std:
                 const std::string& structure, const std::string& psi_method, const std::vector<int>& psi_joints,
                 const std::vector<int>& psi_velocities, int points, int starts, const std::string& trajectory,
                 const std::string& root, const std::string& tip, const std::map<std::string, double>& freeze) {
-  const RobotFile robot = load_robot_file(model, UrdfChain{root, tip, freeze});
-  const Estimate estimate = parse_estimate(estimate_spec, robot);
-  const RobotDescription truth = bounds_truth(robot, estimate);
-  BoundsOptions options;
-  if (!trajectory.empty()) {
-    if (v_max) throw ConfigError("v_max and trajectory: give one (a trajectory sets its own top speed)");
-    options.trajectory = load_trajectory_toml(trajectory, truth.dof());
-  }
-  options.v_max = resolve_v_max(truth, v_max, !trajectory.empty(), "v_max").v_max;  // as dyra bounds
-  if (!from_string(structure, &options.structure))
-    throw ConfigError("structure '" + structure + "': expected " + name_list(Structure{}));
-  if (!from_string(psi_method, &options.psi_method))
-    throw ConfigError("psi_method '" + psi_method + "': expected " + name_list(PsiMethod{}));
-  for (int j : psi_joints) options.psi_joints.push_back(j - 1);  // 1-based, as the CLI and configs
-  for (int j : psi_velocities) options.psi_velocities.push_back(j - 1);
-  options.sobol_points = points;
-  options.starts = starts;
-  std::string error;
-  if (!options.IsValid(truth.dof(), &error)) throw ConfigError(error);
+  BoundsRequest request;
+  request.model = model;
+  request.estimate = estimate_spec;
+  request.trajectory = trajectory;
+  request.chain = UrdfChain{root, tip, freeze};
+  request.v_max = v_max;  // resolved as dyra bounds resolves --vmax
+  request.structure = structure;
+  request.psi_method = psi_method;
+  request.psi_joints = psi_joints;  // 1-based, as the CLI and configs
+  request.psi_velocities = psi_velocities;
+  request.points = points;
+  request.starts = starts;
+  const PreparedBounds prepared = prepare_bounds(request, kBoundsKeywordNames);
   BoundsSummary s;
   {
     py::gil_scoped_release release;
-    s = compute_bounds(truth, estimate, options);
+    s = compute_bounds(prepared);
   }
-  return bounds_dict(robot, estimate, s);
+  return bounds_dict(prepared.robot, prepared.estimate, s);
 }
 
 py::dict margin(const Config& base, const std::string& axis, std::optional<double> from, std::optional<double> to,

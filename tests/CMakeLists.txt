@@ -36,6 +36,7 @@ set(DYRA_TESTS
   test_q_study
   test_q_design
   test_design_setup
+  test_bounds_setup
   test_bounds
   test_allocation
   test_config

@@ -1,8 +1,6 @@
 // dyra bounds: robot model + the controller's estimate -> alpha_M, alpha_Psi (paper steps 2 and 3),
 // with the configuration attaining each bound, and optionally a ready-to-run dyra config.
 
-#include "dyra/bounds.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -11,6 +9,7 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "dyra/io/bounds_setup.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/estimate_spec.hpp"
 #include "dyra/io/input_file.hpp"
@@ -22,36 +21,20 @@ namespace dyra::cli {
 
 namespace {
 
-std::vector<int> parse_joints(const std::string& option, const std::string& text, int dof) {
+// A comma list of 1-based joint numbers (their range is the library's check, once the model is read).
+std::vector<int> parse_joints(const std::string& option, const std::string& text) {
   std::vector<int> joints;
   if (text.empty()) return joints;
   for (const std::string& part : split_text(text, ',')) {
-    int j = 0;
     try {
       std::size_t used = 0;
-      j = std::stoi(part, &used);
+      joints.push_back(std::stoi(part, &used));
       if (used != part.size()) throw std::invalid_argument("trailing");
     } catch (const std::exception&) {
       throw ConfigError(fmt::format("{} '{}': '{}' is not a joint number", option, text, part));
     }
-    if (j < 1 || j > dof) throw ConfigError(fmt::format("{} '{}': joint {} outside 1..{}", option, text, j, dof));
-    if (std::find(joints.begin(), joints.end(), j - 1) != joints.end())
-      throw ConfigError(fmt::format("{} '{}': joint {} listed twice", option, text, j));
-    joints.push_back(j - 1);
   }
   return joints;
-}
-
-std::string vector_text(const Vector& v) {
-  std::vector<std::string> parts;
-  for (Index i = 0; i < v.size(); ++i) parts.push_back(fmt::format("{:.4f}", v(i)));
-  return fmt::format("[{}]", fmt::join(parts, ", "));
-}
-
-std::string joints_text(const std::vector<int>& joints) {
-  std::vector<int> one_based;
-  for (int j : joints) one_based.push_back(j + 1);
-  return fmt::format("[{}]", fmt::join(one_based, ", "));
 }
 
 // The dyra bounds command line that reproduces `s` (every option that changes the result).
@@ -74,127 +57,48 @@ std::string rerun_command(const BoundsCliOptions& cli, const BoundsSummary& s, d
   return command;
 }
 
-std::string emitted_config(const BoundsCliOptions& cli, const RobotFile& robot, const Estimate& estimate,
-                           const BoundsSummary& s, double kp, double kd) {
-  std::string out;
-  out += fmt::format("# Written by dyra bounds {} on {}.\n", version(), utc_timestamp());
-  out += fmt::format("# model {} (fnv1a {}), estimate '{}', v_max = {} rad/s, alpha_Psi by the {} bound.\n", robot.path,
-                     robot.hash, estimate.spec, format_number(s.options.v_max), to_string(s.options.psi_method));
-  out += fmt::format("# alpha_M = {} at q = {}; M_u = {} at q = {}\n", format_number(s.alpha_M.value),
-                     vector_text(s.alpha_M.q), format_number(s.M_u.value), vector_text(s.M_u.q));
-  out +=
-      fmt::format("# alpha0 = {}, alpha1 = {}: alpha_Psi = {}\n", format_number(s.alpha0), format_number(s.alpha1),
-                  s.options.psi_method == PsiMethod::kTightestMinv ? "||[alpha0, alpha1]|| (bound on ||M^-1 n_tilde||)"
-                                                                   : "||[M_u alpha0, M_u alpha1]|| (B3)");
-  out += fmt::format("# Rerun: {}\n", rerun_command(cli, s, kp, kd));
-  if (!cli.trajectory.empty()) out += "# Bounds along the trajectory only: valid while the arm stays on it.\n";
-  out += "[model]\n";
-  const std::string name =
-      cli.name.empty() ? fmt::format("{} {}", robot.robot.name, to_string(estimate.loop)) : cli.name;
-  out += fmt::format("name = {}\n", json(name).dump());
-  out += fmt::format("dof = {}\n", robot.robot.dof());
-  out += fmt::format("structure = \"{}\"\n", to_string(s.options.structure));
-  if (!s.options.psi_joints.empty()) out += fmt::format("psi_joints = {}\n", joints_text(s.options.psi_joints));
-  if (!s.options.psi_velocities.empty())
-    out += fmt::format("psi_velocities = {}\n", joints_text(s.options.psi_velocities));
-  out += "\n[uncertainty]\n";
-  out += fmt::format("alpha_M = {}\n", format_number(s.alpha_M.value));
-  out += fmt::format("alpha_Psi = {}\n", format_number(s.alpha_Psi));
-  out += "\n[controller]\ntype = \"pd\"\n";
-  out += fmt::format("Kp = {}\nKd = {}\nKff = 0.0\n", format_number(kp), format_number(kd));
-  out += "\n[sampling]\np = 0.9999\ndelta = 1e-4\nseed = 1\n";
-  out += "\n# For dyra sweep, add axes, e.g.:\n# [[sweep.axis]]\n# key = \"controller.Kp\"\n# from = 10.0\n";
-  out += "# to = 50000.0\n# steps = 40\n# scale = \"log\"\n";
-  return out;
-}
-
-// --plot: the PNG, and beside it a tidy CSV (x_norm, largest value, which quantity) with provenance.
-void write_bound_plot(const BoundsCliOptions& cli, const RobotFile& robot, const Estimate& estimate,
-                      const BoundsSummary& s) {
-  const std::filesystem::path png(cli.plot);  // its directory was checked before the searches
-  const bool minv = s.options.psi_method == PsiMethod::kTightestMinv;
-  const AffineBound& tight = minv ? s.tightest_minv : s.tightest;
-  const std::string quantity = minv ? "minv_n_tilde" : "n_tilde";
-  std::string csv = fmt::format("# dyra bounds {} on {}\n# model {} (fnv1a {}), estimate '{}', v_max {}\n", version(),
-                                utc_timestamp(), robot.path, robot.hash, estimate.spec, format_number(s.options.v_max));
-  csv += "quantity,x_norm,largest_value\n";
-  for (const auto& [x, h] : tight.envelope)
-    csv += fmt::format("{},{},{}\n", quantity, format_number(x), format_number(h));
-  std::filesystem::path csv_path = png;
-  csv_path.replace_extension(".csv");
-  write_file_atomically(csv_path.string(), csv);
-  AffineBoundPlot plot;
-  plot.title = fmt::format("{} — {} — v_max {} rad/s", robot.robot.name, estimate.spec, format_number(s.options.v_max));
-  plot.x_label = s.options.structure == Structure::kGeneral ? "||x|| = ||(q, q'_{sel})||" : "||x|| = ||q'_{sel}||";
-  plot.y_label = minv ? "||M^{-1} ñ||" : "||ñ|| = ||n̂ - n||";
-  plot.envelope = tight.envelope;
-  plot.lines.push_back({tight.alpha0, tight.alpha1, minv ? "tightest on ||M^{-1}ñ||" : "tightest"});
-  if (!minv) {
-    plot.lines.push_back({s.a1.alpha0, s.a1.alpha1, "A1: g_{err} + (C_{err} v_{max} + F_{err}) ||x||"});
-    plot.lines.push_back({s.table_c1.alpha0, s.table_c1.alpha1, "Table C1's construction"});
-  }
-  plot_affine_bound(plot, cli.plot);
-}
-
 }  // namespace
 
 int run_bounds(const BoundsCliOptions& cli) {
-  std::vector<std::string> inputs = {cli.model, cli.trajectory};
-  if (cli.estimate.rfind("AID:", 0) == 0) inputs.push_back(cli.estimate.substr(4));
-  if (std::filesystem::is_regular_file(cli.estimate)) inputs.push_back(cli.estimate);
+  BoundsRequest request;
+  request.model = cli.model;
+  request.estimate = cli.estimate;
+  request.trajectory = cli.trajectory;
+  request.chain = cli.chain.chain();
+  request.v_max = cli.v_max;
+  request.structure = cli.structure;
+  request.psi_method = cli.psi_method;
+  request.points = cli.points;
+  request.starts = cli.starts;
+  const std::vector<std::string> inputs = bounds_inputs(request);
   check_output_path("--emit-config", cli.emit_config, cli.force, inputs);
   check_output_path("--plot", cli.plot, cli.force, inputs);
-  if (!cli.plot.empty())
-    check_output_path("--plot (its CSV)", std::filesystem::path(cli.plot).replace_extension(".csv").string(), cli.force,
-                      inputs);
-  const RobotFile robot = load_robot_file(cli.model, cli.chain.chain());
-  const Estimate estimate = parse_estimate(cli.estimate, robot);
-  const RobotDescription truth = bounds_truth(robot, estimate);
-
-  BoundsOptions options;
-  if (!cli.trajectory.empty()) {
-    if (cli.v_max) throw ConfigError("--vmax and --trajectory: give one (a trajectory sets its own top speed)");
-    options.trajectory = load_trajectory_toml(cli.trajectory, truth.dof());
-  }
-  const SpeedLimit speed = resolve_v_max(truth, cli.v_max, !cli.trajectory.empty(), "--vmax");
-  options.v_max = speed.v_max;
-  const std::string& v_max_source = speed.source;
-  if (!from_string(cli.structure, &options.structure))
-    throw ConfigError(fmt::format("--structure '{}': expected {}", cli.structure, name_list(Structure{})));
-  if (!from_string(cli.psi_method, &options.psi_method))
-    throw ConfigError(fmt::format("--psi-method '{}': expected {}", cli.psi_method, name_list(PsiMethod{})));
-  options.psi_joints = parse_joints("--psi-joints", cli.psi_joints, truth.dof());
-  options.psi_velocities = parse_joints("--psi-velocities", cli.psi_velocities, truth.dof());
-  options.sobol_points = cli.points;
-  options.starts = cli.starts;
-  std::string error;
-  if (!options.IsValid(truth.dof(), &error)) throw ConfigError(error);
+  const std::string plot_csv = std::filesystem::path(cli.plot).replace_extension(".csv").string();
+  if (!cli.plot.empty()) check_output_path("--plot (its CSV)", plot_csv, cli.force, inputs);
+  // The joint lists are parsed before the model is read, so a typo costs nothing; the range is the
+  // library's check.
+  request.psi_joints = parse_joints("--psi-joints", cli.psi_joints);
+  request.psi_velocities = parse_joints("--psi-velocities", cli.psi_velocities);
   if (!std::isfinite(cli.kp) || cli.kp <= 0.0) throw ConfigError(fmt::format("--kp {}: expected > 0", cli.kp));
   const double kd = cli.kd ? *cli.kd : 2.0 * std::sqrt(cli.kp);  // critical damping of the double integrator
   if (!std::isfinite(kd) || kd <= 0.0) throw ConfigError(fmt::format("--kd {}: expected > 0", kd));
+  const PreparedBounds prepared = prepare_bounds(request, kBoundsFlagNames);
+  const RobotFile& robot = prepared.robot;
+  const Estimate& estimate = prepared.estimate;
+  const RobotDescription& truth = prepared.truth;
+  const BoundsOptions& options = prepared.options;
+  const std::string& v_max_source = prepared.v_max_source;
+  const BoundsSummary s = compute_bounds(prepared);
 
-  BoundsSummary s;
-  try {
-    s = compute_bounds(truth, estimate, options);
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(fmt::format("{} (--estimate '{}'): {}", cli.model, estimate.spec, e.what()));
+  if (!cli.emit_config.empty())
+    write_file_atomically(cli.emit_config,
+                          bounds_config_text(prepared, s, cli.kp, kd, cli.name, rerun_command(cli, s, cli.kp, kd)));
+  if (!cli.plot.empty()) {
+    write_file_atomically(plot_csv, bounds_envelope_csv(prepared, s));
+    plot_affine_bound(bounds_plot(prepared, s), cli.plot);
   }
+
   const bool payload = estimate.payload.has_value();
-  // A bound that is not a finite number is never reported as a result or written into a config.
-  for (const auto& [name, value] :
-       {std::pair{"alpha_M", s.alpha_M.value}, std::pair{"alpha_Psi", s.alpha_Psi}, std::pair{"M_u", s.M_u.value},
-        std::pair{"alpha0", s.alpha0}, std::pair{"alpha1", s.alpha1}})
-    if (!std::isfinite(value))
-      throw std::runtime_error(fmt::format(
-          "{}: {} came out as {} (the model or the options drive the searches out of floating-point range); "
-          "nothing was written",
-          cli.model, name, value));
-
-  if (!cli.emit_config.empty()) {
-    write_file_atomically(cli.emit_config, emitted_config(cli, robot, estimate, s, cli.kp, kd));
-  }
-
-  if (!cli.plot.empty()) write_bound_plot(cli, robot, estimate, s);
 
   if (cli.json) {
     json j;

@@ -104,6 +104,11 @@ class MatchesTheCli(unittest.TestCase):
                                     "model_hash", "inner_loop"])
         with self.assertRaisesRegex(dyra.ConfigError, "psi_method 'loose': expected"):
             dyra.bounds(model, estimate, psi_method="loose")
+        trajectory = os.path.join(SOURCE, "models", "elbow_trajectory.toml")
+        with self.assertRaisesRegex(dyra.ConfigError, "v_max and trajectory: give one"):
+            dyra.bounds(model, estimate, v_max=5.1, trajectory=trajectory)
+        with self.assertRaisesRegex(dyra.ConfigError, "psi_joints: joint 3 outside 1..2"):
+            dyra.bounds(model, "SID", psi_joints=[3])
 
     def test_bounds_of_a_urdf_chain(self):
         urdf = os.path.join(SOURCE, "models", "panda.urdf")

@@ -1,0 +1,70 @@
+#pragma once
+// dyra bounds made ready to run, as the CLI and the Python module run it (the robot file, the
+// estimate, the true robot it is compared with, the options), the run itself (a bound that is not a
+// finite number is an error, never a result), and the text of its outputs: a ready-to-run dyra
+// config and the tightest bound's envelope as a tidy CSV beside its plot.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dyra/bounds.hpp"
+#include "dyra/io/plot.hpp"
+#include "dyra/io/robot_file.hpp"
+
+namespace dyra {
+
+// What the caller asks for, as dyra bounds' flags give it (joints 1-based).
+struct BoundsRequest {
+  std::string model, estimate;
+  std::string trajectory;  // empty: every configuration with ||q'|| <= v_max
+  UrdfChain chain;
+  std::optional<double> v_max;
+  std::string structure = "revolute", psi_method = "tightest-minv";
+  std::vector<int> psi_joints, psi_velocities;
+  int points = 1 << 14, starts = 8;
+};
+
+// How the caller spells the request's inputs in its messages.
+struct BoundsInputNames {
+  std::string v_max, trajectory, structure, psi_method;
+};
+inline const BoundsInputNames kBoundsFlagNames{"--vmax", "--trajectory", "--structure", "--psi-method"};
+inline const BoundsInputNames kBoundsKeywordNames{"v_max", "trajectory", "structure", "psi_method"};
+
+struct PreparedBounds {
+  RobotFile robot;
+  Estimate estimate;
+  RobotDescription truth;  // bounds_truth(robot, estimate)
+  BoundsOptions options;   // valid
+  std::string v_max_source;
+};
+
+// The files the request reads, for the output-path checks before anything runs.
+std::vector<std::string> bounds_inputs(const BoundsRequest& request);
+
+// Throws ConfigError naming the file, the flag or keyword and what was expected.
+PreparedBounds prepare_bounds(const BoundsRequest& request, const BoundsInputNames& names);
+
+// compute_bounds on the prepared robot; an estimate the searches reject is a ConfigError naming the
+// model and the estimate, and a bound that comes out as inf or NaN a std::runtime_error.
+BoundsSummary compute_bounds(const PreparedBounds& bounds);
+
+// A dyra config with the bounds, PD gains (kp, kd) and the paper's sampling level; its comments
+// record the model with its hash, the estimate, where each bound is attained and `rerun`, the
+// command that reproduces it. `name` empty: "<robot> <inner loop>".
+std::string bounds_config_text(const PreparedBounds& bounds, const BoundsSummary& s, double kp, double kd,
+                               const std::string& name, const std::string& rerun);
+
+// The tightest bound (on ||n_tilde||, or on ||M^-1 n_tilde|| for tightest-minv) with its envelope,
+// and for ||n_tilde|| the A1 and Table C1 lines beside it; and the envelope as a tidy CSV
+// (quantity, x_norm, largest_value) with the version, model, hash and estimate in its header.
+AffineBoundPlot bounds_plot(const PreparedBounds& bounds, const BoundsSummary& s);
+std::string bounds_envelope_csv(const PreparedBounds& bounds, const BoundsSummary& s);
+
+// How the config's comments and dyra bounds' report print a witness configuration ("[0.1000, -2.0000]")
+// and a 0-based joint list (as 1-based "[1, 3]").
+std::string vector_text(const Vector& v);
+std::string joints_text(const std::vector<int>& joints);
+
+}  // namespace dyra
