@@ -8,9 +8,14 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <vector>
 
@@ -37,6 +42,49 @@ namespace py = pybind11;
 
 namespace dyra {
 namespace {
+
+// Runs `work` on its own thread while this one, holding the GIL between waits, checks for Python
+// signals every 50 ms: Ctrl-C (KeyboardInterrupt) sets `cancel`, waits for the run to stop at its
+// next sample or evaluation, and raises. The work's own exception is rethrown here.
+void run_interruptibly(std::atomic<bool>& cancel, const std::function<void()>& work) {
+  std::exception_ptr failure;
+  std::atomic<bool> done{false};
+  std::thread worker([&] {
+    try {
+      work();
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    done.store(true);
+  });
+  std::optional<py::error_already_set> interrupt;
+  while (!done.load()) {
+    {
+      py::gil_scoped_release release;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    if (!interrupt && PyErr_CheckSignals() != 0) {
+      interrupt.emplace();  // takes the pending KeyboardInterrupt
+      cancel.store(true);
+    }
+  }
+  worker.join();
+  if (interrupt) throw *interrupt;
+  if (failure) std::rethrow_exception(failure);
+}
+
+// A Python progress callable (None: none), called from the run's threads with the GIL taken. The
+// function holds a pointer, not a reference count: copies of it are made without the GIL, and
+// `callback` outlives the run.
+template <class... Args>
+std::function<void(Args...)> python_progress(const py::object& callback) {
+  if (callback.is_none()) return {};
+  const py::object* function = &callback;
+  return [function](Args... args) {
+    py::gil_scoped_acquire acquire;
+    (*function)(args...);
+  };
+}
 
 // A field's value as Python sees it: numbers stay floats (inf and nan included), enums become their
 // names, matrices numpy arrays, described structs dicts.
@@ -165,10 +213,12 @@ py::dict gamma_dict(const MonteCarloSummary& s) {
   return d;
 }
 
-MonteCarloSummary run_gamma(const DualYoulaModel& model, const UncertaintyBounds& bounds,
-                            const MonteCarloOptions& options) {
-  py::gil_scoped_release release;
-  return run_monte_carlo(model, bounds, options);
+MonteCarloSummary run_gamma(const DualYoulaModel& model, const UncertaintyBounds& bounds, MonteCarloOptions options) {
+  std::atomic<bool> cancel{false};
+  options.cancel = &cancel;
+  MonteCarloSummary s;
+  run_interruptibly(cancel, [&] { s = run_monte_carlo(model, bounds, options); });
+  return s;
 }
 
 // The certificate's fields, with its scalings named by block as in the CLI ({"d_M": ..., ...}).
@@ -308,7 +358,7 @@ py::dict margin(const Config& base, const std::string& axis, std::optional<doubl
 // dyra design's search from a design file, with its flags as keywords: the CLI's JSON keys, and the
 // chosen design's Q file text (None when no design is certified) to write or pass on.
 py::dict design(const std::string& path, std::optional<int> order, std::optional<int> budget, std::optional<double> rho,
-                const std::string& method, int threads) {
+                const std::string& method, int threads, const py::object& progress) {
   DesignOverrides overrides;
   overrides.order = order;
   overrides.budget = budget;
@@ -317,11 +367,13 @@ py::dict design(const std::string& path, std::optional<int> order, std::optional
   overrides.threads = threads;
   std::optional<PreparedDesign> loaded;
   QDesignSweepSummary sweep;
-  {
-    py::gil_scoped_release release;  // gamma = "upper" runs dyra certify while preparing
+  std::atomic<bool> cancel{false};
+  run_interruptibly(cancel, [&] {  // gamma = "upper" runs dyra certify while preparing
     loaded.emplace(prepare_design(path, load_design_file(path), overrides));
+    loaded->sweep.design.cancel = &cancel;
+    loaded->sweep.progress = python_progress<std::size_t, int, int, double>(progress);
     sweep = design_q_sweep(loaded->model, loaded->loaded.scenario, loaded->sweep);
-  }
+  });
   const PreparedDesign& prepared = *loaded;
   py::dict d = reported_fields(design_report_header(prepared));
   py::list designs;
@@ -339,14 +391,17 @@ py::dict design(const std::string& path, std::optional<int> order, std::optional
 
 // dyra qstudy from a study file (Figure 9's random Q): the CLI's JSON keys, the tidy CSV as text, and
 // the best Q inside K_R as Q file text (None when no run inside K_R is stable). No checkpoint.
-py::dict study(const std::string& path, int threads) {
+py::dict study(const std::string& path, int threads, const py::object& progress) {
   std::optional<PreparedStudy> prepared;
   QStudySummary s;
-  {
-    py::gil_scoped_release release;  // gamma = "upper" runs dyra certify while preparing
+  std::atomic<bool> cancel{false};
+  run_interruptibly(cancel, [&] {  // gamma = "upper" runs dyra certify while preparing
     prepared.emplace(prepare_study(path, load_study_file(path), threads));
-    s = run_q_study(prepared->model, prepared->scenario, prepared->file.options);
-  }
+    QStudyOptions& options = prepared->file.options;
+    options.cancel = &cancel;
+    options.progress = python_progress<std::size_t, std::size_t>(progress);
+    s = run_q_study(prepared->model, prepared->scenario, options);
+  });
   py::dict d = reported_fields(study_report(*prepared, s));
   d["csv"] = study_csv(*prepared, s, utc_timestamp());
   d["best_q_text"] = s.facts.inside > s.facts.inside_unstable ? py::object(py::str(study_best_q_text(*prepared, s)))
@@ -564,11 +619,14 @@ PYBIND11_MODULE(dyra, m) {
         py::arg("freeze") = std::map<std::string, double>{},
         "The true robot under its inner loop and K(Q) (K0 without a Q file), as dyra simulate");
 
-  m.def("study", &study, py::arg("path"), py::kw_only(), py::arg("threads") = 0,
-        "Random stable Q over loop-norm thresholds in nonlinear simulation (Figure 9), as dyra qstudy");
+  m.def("study", &study, py::arg("path"), py::kw_only(), py::arg("threads") = 0, py::arg("progress") = py::none(),
+        "Random stable Q over loop-norm thresholds in nonlinear simulation (Figure 9), as dyra qstudy; "
+        "progress(done, total) is called as runs complete, and Ctrl-C stops the study");
   m.def("design", &design, py::arg("path"), py::kw_only(), py::arg("order") = py::none(),
         py::arg("budget") = py::none(), py::arg("rho") = py::none(), py::arg("method") = "", py::arg("threads") = 0,
-        "The best certified Q of a design file for the nonlinear loop's tracking error, as dyra design");
+        py::arg("progress") = py::none(),
+        "The best certified Q of a design file for the nonlinear loop's tracking error, as dyra design; "
+        "progress(rho_index, evaluations, budget, best) is called as the search goes, and Ctrl-C stops it");
 
   m.def(
       "eval", [](const Config& c, const Matrix& delta) { return eval_dict(c.make_model(), delta, c.monte_carlo.hinf); },

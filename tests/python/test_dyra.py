@@ -9,6 +9,7 @@ import os
 import subprocess
 import tempfile
 import threading
+import _thread
 import time
 import unittest
 
@@ -155,7 +156,10 @@ class MatchesTheCli(unittest.TestCase):
                 f'[scenario]\nmodel = "{source("models", "p560.toml")}"\nestimate = "payload:min=0.5,max=1.5"\n'
                 f'trajectory = "{source("models", "p560_trajectory.toml")}"\nduration = 0.5\n')
         with scratch_file("design.toml", text) as (scratch, path):
-            ours = dyra.design(path, threads=1)
+            calls = []
+            ours = dyra.design(path, threads=1, progress=lambda *args: calls.append(args))
+            self.assertTrue(calls)
+            self.assertTrue(all(rho == 0 and 0 < evaluations <= budget == 6 for rho, evaluations, budget, _ in calls))
             theirs = cli_json("design", "--config", path, "--threads", "2", "--quiet")
             self.compare(ours, theirs, ["design_hash", "config_hash", "gamma_source", "order", "budget", "chosen"])
             self.assertEqual(len(ours["designs"]), 1)
@@ -183,7 +187,10 @@ class MatchesTheCli(unittest.TestCase):
                 f'estimate = "AID:{source("models", "elbow_aid_estimate.toml")}"\n'
                 f'trajectory = "{source("models", "elbow_trajectory.toml")}"\nduration = 1.0\n')
         with scratch_file("study.toml", text) as (scratch, path):
-            ours = dyra.study(path, threads=1)
+            calls = []
+            ours = dyra.study(path, threads=1, progress=lambda done, total: calls.append((done, total)))
+            self.assertEqual(calls[-1], (4, 4))
+            self.assertEqual([done for done, _ in calls], sorted(done for done, _ in calls))
             csv_path = os.path.join(scratch, "study.csv")
             theirs = cli_json("qstudy", "--config", path, "--threads", "2", "--quiet", "--out", csv_path)
             self.compare(ours, theirs, ["study_hash", "runs", "nominal_error_l2", "inside", "outside",
@@ -252,6 +259,18 @@ class ModelsFromArrays(unittest.TestCase):
         during = [x for x in ticks if start < x < end]
         self.assertGreater(end - start, 0.05)
         self.assertGreater(len(during), 3)
+
+    def test_ctrl_c_stops_a_run(self):
+        # 10^8 samples take minutes; a KeyboardInterrupt 0.3 s in stops the run at its next sample.
+        config = dyra.load_config(config_path("elbow_aid"))
+        timer = threading.Timer(0.3, _thread.interrupt_main)
+        start = time.monotonic()
+        timer.start()
+        with self.assertRaises(KeyboardInterrupt):
+            dyra.gamma(config, samples=10**8, threads=1)
+        timer.join()
+        self.assertLess(time.monotonic() - start, 5.0)
+        self.assertEqual(dyra.gamma(config, samples=200)["samples"], 200)  # the module still works
 
 
 class Errors(unittest.TestCase):
