@@ -10,6 +10,13 @@
 
 namespace dyra::oracle {
 
+Matrix random_matrix(std::mt19937_64& rng, Index n) {
+  std::normal_distribution<double> normal;
+  Matrix m(n, n);
+  for (Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
+  return m;
+}
+
 StateSpace random_stable_system(std::mt19937_64& rng, Index n, Index m, Index p, bool with_d) {
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);

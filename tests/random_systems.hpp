@@ -8,6 +8,9 @@
 
 namespace dyra::oracle {
 
+// An n x n matrix of independent standard normal entries, drawn column by column.
+Matrix random_matrix(std::mt19937_64& rng, Index n);
+
 // Half dense random matrices shifted stable, half lightly damped modal systems (damping down to
 // 3e-3, frequencies 0.3..30 rad/s) in random coordinates; D random when with_d.
 StateSpace random_stable_system(std::mt19937_64& rng, Index n, Index m, Index p, bool with_d);

@@ -9,18 +9,14 @@
 #include <vector>
 
 #include "dyra/hessenberg_eigenvalues.hpp"
+#include "random_systems.hpp"
 
 namespace dyra {
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-Matrix random_matrix(std::mt19937_64& rng, Index n) {
-  std::normal_distribution<double> normal;
-  Matrix m(n, n);
-  for (Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
-  return m;
-}
+using oracle::random_matrix;
 
 Matrix random_orthogonal(std::mt19937_64& rng, Index n) {
   return Eigen::HouseholderQR<Matrix>(random_matrix(rng, n)).householderQ();

@@ -4,6 +4,7 @@
 #include <random>
 
 #include "dyra/skew_hamiltonian.hpp"
+#include "random_systems.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {
@@ -21,12 +22,7 @@ Matrix random_hamiltonian(std::mt19937_64& rng, Index n, double scale) {
   return h;
 }
 
-Matrix random_matrix(std::mt19937_64& rng, Index n) {
-  std::normal_distribution<double> normal;
-  Matrix m(n, n);
-  for (Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
-  return m;
-}
+using oracle::random_matrix;
 
 std::vector<Complex> sorted(std::vector<Complex> v) {
   std::sort(v.begin(), v.end(),
