@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -43,18 +44,27 @@ int main(int argc, char** argv) {
       systems.push_back(dyra::oracle::random_stable_system(rng, n, ports(rng), ports(rng), k % 3 == 0));
     dyra::HinfSolver solver;  // default tolerance 1e-8
     std::vector<double> ours(systems.size()), theirs(systems.size());
-    auto t0 = clock::now();
-    for (std::size_t k = 0; k < systems.size(); ++k) ours[k] = solver.norm(systems[k]).value;
-    auto t1 = clock::now();
-    for (std::size_t k = 0; k < systems.size(); ++k) {
-      const auto r = dyra::oracle::slicot_hinf_norm(systems[k], 1e-8);  // same tolerance
-      if (r.info != 0) {
-        std::fprintf(stderr, "AB13DD failed (info %d) on system %zu of size %d\n", r.info, k, n);
-        return 1;
+    // The two alternate in blocks of systems, so that a slow spell of the machine (a shared core, a
+    // frequency change) falls on both and the ratio stays the machine's-speed-free figure it claims.
+    constexpr std::size_t kBlock = 20;
+    clock::duration ours_time{}, theirs_time{};
+    for (std::size_t first = 0; first < systems.size(); first += kBlock) {
+      const std::size_t last = std::min(systems.size(), first + kBlock);
+      auto t0 = clock::now();
+      for (std::size_t k = first; k < last; ++k) ours[k] = solver.norm(systems[k]).value;
+      auto t1 = clock::now();
+      for (std::size_t k = first; k < last; ++k) {
+        const auto r = dyra::oracle::slicot_hinf_norm(systems[k], 1e-8);  // same tolerance
+        if (r.info != 0) {
+          std::fprintf(stderr, "AB13DD failed (info %d) on system %zu of size %d\n", r.info, k, n);
+          return 1;
+        }
+        theirs[k] = r.value;
       }
-      theirs[k] = r.value;
+      auto t2 = clock::now();
+      ours_time += t1 - t0;
+      theirs_time += t2 - t1;
     }
-    auto t2 = clock::now();
     // Accuracy against a tight reference, untimed: the larger of AB13DD and dyra at tolerance 1e-13
     // (both return attained gains, so the larger is the better; AB13DD alone at 1e-13 was seen to
     // miss a peak that both find at 1e-8).
@@ -69,8 +79,8 @@ int main(int argc, char** argv) {
       ours_err = std::max(ours_err, std::abs(ours[k] - truth) / truth);
       theirs_err = std::max(theirs_err, std::abs(theirs[k] - truth) / truth);
     }
-    const double us_ours = std::chrono::duration<double, std::micro>(t1 - t0).count() / per_size;
-    const double us_theirs = std::chrono::duration<double, std::micro>(t2 - t1).count() / per_size;
+    const double us_ours = std::chrono::duration<double, std::micro>(ours_time).count() / per_size;
+    const double us_theirs = std::chrono::duration<double, std::micro>(theirs_time).count() / per_size;
     fmt::print("{:>6} {:>8} {:>13.3g} {:>13.3g} {:>13.3g} {:>12.1f} {:>13.1f} {:>7.2f}x\n", n, per_size, worst,
                ours_err, theirs_err, us_ours, us_theirs, us_theirs / us_ours);
     rows.push_back({{"states", n},

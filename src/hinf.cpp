@@ -17,6 +17,10 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kLightDamping = 1e-3;
 // Squared-Hamiltonian eigenvalues with |Re| <= kNearAxis |lambda| are probed as crossings.
 constexpr double kNearAxis = 1e-3;
+// The local climb from a new best gain: its first bracket x (1 -+ kClimbFirstStep) and its budget of
+// gain evaluations (measured on the random corpus: 3e-2 and 20 need the fewest instructions per norm).
+constexpr double kClimbFirstStep = 3e-2;
+constexpr int kClimbEvaluations = 20;
 
 // Whether eigenvalue i of a Hamiltonian matrix or pencil may be imaginary (a crossing). Its spectrum
 // is symmetric about the axis: an eigenvalue off it has a mirror partner -conj(lambda). So besides
@@ -307,6 +311,84 @@ double HinfSolver::golden_section_peak(double lo, double hi, double* at) {
   return std::max(f1, f2);
 }
 
+void HinfSolver::climb_to_local_peak(double* gamma, double* peak, int budget) {
+  // Brent's minimization of g = -sigma_max, after bracketing: a < x < b with g(x) <= g(a), g(b),
+  // stepping outwards by the golden ratio. Every value it keeps is an attained gain, so the norm's
+  // contract does not depend on where it stops; a gain that is not finite counts as the worst.
+  constexpr double golden = 0.3819660112501051;  // (3 - sqrt 5) / 2
+  constexpr double relative_tolerance = 3e-8;    // ~sqrt(eps): sigma is flat to rounding within it
+  int used = 0;
+  auto g = [&](double w) {
+    ++used;
+    const double value = response_.max_singular_value(w);
+    return std::isfinite(value) ? -value : kInf;
+  };
+  double x = *peak, gx = -*gamma;
+  double step = kClimbFirstStep * x;
+  double a = x - step, b = x + step;
+  double ga = g(a), gb = g(b);
+  bool bracketed = true;
+  while (!(gx <= ga && gx <= gb)) {
+    if (used >= budget) {
+      bracketed = false;
+      break;
+    }
+    step *= 1.618;
+    if (ga < gx) {
+      b = x, gb = gx, x = a, gx = ga;
+      a = std::max(0.0, x - step);
+      if (!(a < x)) {  // the best is at w = 0, where sigma is stationary (it is even in w)
+        bracketed = false;
+        break;
+      }
+      ga = g(a);
+    } else {
+      a = x, ga = gx, x = b, gx = gb;
+      b = x + step;
+      gb = g(b);
+    }
+  }
+  double v = x, w = x, gv = gx, gw = gx, d = 0.0, e = 0.0;
+  while (bracketed && used < budget) {
+    const double middle = 0.5 * (a + b);
+    const double tol1 = relative_tolerance * x, tol2 = 2.0 * tol1;
+    if (std::abs(x - middle) <= tol2 - 0.5 * (b - a)) break;
+    bool parabolic = false;
+    if (std::abs(e) > tol1) {  // the parabola through (v, w, x), when its step is safe
+      const double r = (x - w) * (gx - gv);
+      double q = (x - v) * (gx - gw);
+      double p = (x - v) * q - (x - w) * r;
+      q = 2.0 * (q - r);
+      if (q > 0.0) p = -p;
+      q = std::abs(q);
+      if (std::abs(p) < std::abs(0.5 * q * e) && p > q * (a - x) && p < q * (b - x)) {
+        e = d;
+        d = p / q;
+        if (x + d - a < tol2 || b - (x + d) < tol2) d = x < middle ? tol1 : -tol1;
+        parabolic = true;
+      }
+    }
+    if (!parabolic) {
+      e = (x < middle ? b : a) - x;
+      d = golden * e;
+    }
+    const double u = std::abs(d) >= tol1 ? x + d : x + std::copysign(tol1, d);
+    const double gu = g(u);
+    if (gu <= gx) {
+      (u < x ? b : a) = x;
+      v = w, gv = gw, w = x, gw = gx, x = u, gx = gu;
+    } else {
+      (u < x ? a : b) = u;
+      if (gu <= gw || w == x) {
+        v = w, gv = gw, w = u, gw = gu;
+      } else if (gu <= gv || v == x || v == w) {
+        v = u, gv = gu;
+      }
+    }
+  }
+  if (-gx > *gamma) *gamma = -gx, *peak = x;
+}
+
 bool HinfSolver::polish_lightly_damped(const Eigen::Ref<const ComplexVector>& poles, double* gamma, double* peak) {
   // Near a resonance of damping zeta the two level-set crossings at (1 + tol) gamma lie
   // ~zeta w sqrt(2 tol') apart: for zeta << 1 the Hamiltonian's pair of imaginary eigenvalues is
@@ -431,6 +513,9 @@ HinfSummary HinfSolver::iterate(const StateSpace& sys, const Eigen::Ref<const Co
     gamma_lb = std::numeric_limits<double>::min();
   }
 
+  // Each new best is first climbed to its local peak, so the level-set test that follows usually
+  // proves it global: one Hamiltonian test where Bruinsma-Steinbuch's quadratic step needs two.
+  if (std::isfinite(peak) && peak > 0.0) climb_to_local_peak(&gamma_lb, &peak, kClimbEvaluations);
   int polishes = 0;
   for (int iteration = 1; iteration <= options_.max_iterations; ++iteration) {
     summary.iterations = iteration;
@@ -457,6 +542,7 @@ HinfSummary HinfSolver::iterate(const StateSpace& sys, const Eigen::Ref<const Co
     }
     gamma_lb = best;
     peak = frequency;
+    if (peak > 0.0) climb_to_local_peak(&gamma_lb, &peak, kClimbEvaluations);
   }
   summary.status = HinfStatus::kFailed;
   summary.value = gamma_lb;

@@ -12,6 +12,18 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // A pivot below this fraction of the matrix scale triggers iterative refinement of G(jw).
 constexpr double kRefinePivot = 1e-6;
+// Squared moduli inside this range are exact to a rounding: no overflow, no loss to underflow.
+constexpr double kSquaredMin = 1e-290, kSquaredMax = 1e290;
+
+// |z|^2 as re^2 + im^2 (libstdc++'s std::norm squares std::abs, a hypot).
+double squared_modulus(const Complex& z) { return z.real() * z.real() + z.imag() * z.imag(); }
+
+// |a| > |b| without hypot where the squares are safe: the pivot choice of every evaluation.
+bool larger_modulus(const Complex& a, const Complex& b) {
+  const double sa = squared_modulus(a), sb = squared_modulus(b);
+  if (sa > kSquaredMin && sa < kSquaredMax && sb > kSquaredMin && sb < kSquaredMax) return sa > sb;
+  return std::abs(a) > std::abs(b);
+}
 }  // namespace
 
 void check_size(const char* what, Index expected_rows, Index expected_cols, Index rows, Index cols) {
@@ -245,7 +257,7 @@ bool FrequencyResponse::evaluate(double omega, ComplexMatrix& out) {
   // Gaussian elimination with partial pivoting; only the subdiagonal needs eliminating. The
   // multipliers stay in the subdiagonal and the swaps in swapped_, for the refinement below.
   for (Index k = 0; k + 1 < n; ++k) {
-    swapped_[k] = std::abs(lu_(k + 1, k)) > std::abs(lu_(k, k));
+    swapped_[k] = larger_modulus(lu_(k + 1, k), lu_(k, k));
     if (swapped_[k])
       for (Index j = k; j < n; ++j) std::swap(lu_(k, j), lu_(k + 1, j));
     if (lu_(k, k) == Complex(0.0, 0.0)) return false;
@@ -256,8 +268,13 @@ bool FrequencyResponse::evaluate(double omega, ComplexMatrix& out) {
   }
   // Singular to working precision: a pivot negligible against the matrix scale.
   const double scale = std::max(std::abs(omega), hessenberg_.cwiseAbs().maxCoeff());
-  double smallest = kInfinity;
-  for (Index k = 0; k < n; ++k) smallest = std::min(smallest, std::abs(lu_(k, k)));
+  double smallest_squared = kInfinity;
+  for (Index k = 0; k < n; ++k) smallest_squared = std::min(smallest_squared, squared_modulus(lu_(k, k)));
+  double smallest = std::sqrt(smallest_squared);
+  if (!(smallest_squared > kSquaredMin && smallest_squared < kSquaredMax)) {
+    smallest = kInfinity;
+    for (Index k = 0; k < n; ++k) smallest = std::min(smallest, std::abs(lu_(k, k)));
+  }
   if (smallest <= std::numeric_limits<double>::epsilon() * scale * 1e-3) return false;
   pivot_inverse_[n - 1] = 1.0 / lu_(n - 1, n - 1);
   rhs_.real() = b_tilde_;

@@ -52,6 +52,18 @@ TEST(Hinf, SecondOrderResonancePeakIsTheClosedForm) {
   EXPECT_TRUE(RelativeNear(flat.value, 1.0, 1e-8));
 }
 
+TEST(Hinf, ASmoothPeakIsClimbedToRoundingAndProvedByOneLevelSetTest) {
+  // The local climb from the start puts the gain within rounding of the peak, so the first
+  // Hamiltonian test at (1 + tol) gamma finds no crossing and ends the iteration (Bruinsma-Steinbuch
+  // alone stops anywhere within tol below the peak, after a second test).
+  for (double zeta : {0.005, 0.05, 0.2, 0.5}) {
+    const HinfSummary h = hinf_norm(resonance(31.6, zeta));
+    ASSERT_EQ(h.status, HinfStatus::kStable);
+    EXPECT_TRUE(RelativeNear(h.value, 1.0 / (2.0 * zeta * std::sqrt(1.0 - zeta * zeta)), 1e-13)) << zeta;
+    EXPECT_EQ(h.iterations, 1) << zeta;
+  }
+}
+
 TEST(Hinf, DiagonalMimoTakesTheLargestChannel) {
   const StateSpace r = resonance(5.0, 0.1);
   Matrix a = Matrix::Zero(4, 4), b = Matrix::Zero(4, 3), c = Matrix::Zero(3, 4);

@@ -118,6 +118,9 @@ class HinfSolver {
   // whether it did.
   bool polish_lightly_damped(const Eigen::Ref<const ComplexVector>& poles, double* gamma, double* peak);
   double golden_section_peak(double lo, double hi, double* at);
+  // Raises (*gamma, *peak) towards the local maximum of sigma_max near *peak > 0 (Brent's method on
+  // a bracket found by stepping outwards), within `budget` gain evaluations.
+  void climb_to_local_peak(double* gamma, double* peak, int budget);
   bool near_axis(const Complex& mu, double mu_floor) const;  // a squared eigenvalue to probe
   template <class Reduction>
   bool reduce_skew(Reduction& reduction, const StateSpace& sys, ComplexVector& mu, double* floor);
