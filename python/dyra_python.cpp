@@ -31,6 +31,7 @@
 #include "dyra/io/estimate_spec.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/io/scenario_file.hpp"
+#include "dyra/io/simulation_setup.hpp"
 #include "dyra/io/study_setup.hpp"
 #include "dyra/margin.hpp"
 #include "dyra/montecarlo.hpp"
@@ -416,49 +417,33 @@ py::dict simulate_scenario(const Config& config, const std::string& model_file, 
                            const std::string& root, const std::string& tip,
                            const std::map<std::string, double>& freeze) {
   const DualYoulaModel model = config.make_model();
-  ScenarioSpec spec;
-  spec.model = model_file;
-  spec.chain = UrdfChain{root, tip, freeze};
-  spec.estimate = estimate;
-  spec.trajectory = trajectory;
-  spec.payload = payload;
-  spec.q0 = q0;
-  spec.coulomb_smoothing = coulomb_smoothing;
-  const LoadedScenario loaded = load_scenario(config, spec);
-  SimulationOptions options;
-  options.ts = ts;
-  options.continuous_controller = continuous;
-  options.speed_limit = speed_limit;
-  options.check_joint_limits = joint_limits;
-  options.integrator.relative_tolerance = rtol;
-  options.integrator.absolute_tolerance = atol;
-  options.duration = duration.value_or(loaded.scenario.reference.duration);
-  std::string error;
-  if (!options.IsValid(&error)) throw ConfigError(error);
-  const LoadedController k = load_controller(config, model, q_file, options);
+  SimulationRequest request;
+  request.scenario.model = model_file;
+  request.scenario.chain = UrdfChain{root, tip, freeze};
+  request.scenario.estimate = estimate;
+  request.scenario.trajectory = trajectory;
+  request.scenario.payload = payload;
+  request.scenario.q0 = q0;
+  request.scenario.coulomb_smoothing = coulomb_smoothing;
+  request.q_file = q_file;
+  request.options.ts = ts;
+  request.options.continuous_controller = continuous;
+  request.options.speed_limit = speed_limit;
+  request.options.check_joint_limits = joint_limits;
+  request.options.integrator.relative_tolerance = rtol;
+  request.options.integrator.absolute_tolerance = atol;
+  request.duration = duration;
+  const PreparedSimulation run = prepare_simulation(config, model, request);
   SimulationSummary s;
   {
     py::gil_scoped_release release;
     SimulationWorkspace workspace;
-    s = simulate_robot(loaded.scenario, k.controller, options, workspace);
+    s = simulate_robot(run.loaded.scenario, run.controller.controller, run.options, workspace);
   }
   py::dict d = provenance(config);
-  d["model"] = model_file;
-  d["model_hash"] = loaded.robot.hash;
-  d["estimate"] = loaded.scenario.estimate.spec;
-  d["trajectory"] = trajectory;
-  d["trajectory_hash"] = loaded.trajectory_hash;
-  d["q_file"] = q_file;
-  d["q_hash"] = k.q_hash;
-  d["q_norm"] = k.q_norm;
-  d["payload"] = loaded.scenario.payload;
-  d["ts"] = options.ts;
-  d["duration"] = options.duration;
-  d["controller_mode"] = options.continuous_controller ? "continuous" : "discrete";
+  merge(d, reported_fields(simulation_report(request, run, s)));
   merge(d, reported_fields(s));
-  d["stable"] = s.stable();
   d["series"] = py::cast(s.series);
-  d["version"] = version();
   return d;
 }
 

@@ -1,26 +1,16 @@
 // dyra gamma and dyra eval: Algorithm 1, and one given Delta re-checked.
 
 #include <fmt/format.h>
-#include <unistd.h>
 
-#include <CLI/CLI.hpp>
-#include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
-#include <exception>
-#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include "common.hpp"
-#include "dyra/bracket.hpp"
 #include "dyra/distributed.hpp"
 #include "dyra/dual_youla.hpp"
 #include "dyra/hinf.hpp"
@@ -28,10 +18,8 @@
 #include "dyra/io/csv.hpp"
 #include "dyra/io/delta_file.hpp"
 #include "dyra/io/input_file.hpp"
-#include "dyra/io/plot.hpp"
-#include "dyra/io/sweep_csv.hpp"
-#include "dyra/io/sweep_file.hpp"
 #include "dyra/montecarlo.hpp"
+#include "dyra/sample.hpp"
 #include "dyra/version.hpp"
 
 namespace dyra::cli {
@@ -154,7 +142,5 @@ int run_eval(const CommonOptions& common, const std::string& delta_path) {
   }
   return 0;
 }
-
-// A CSV field per RFC 4180: quoted (with doubled quotes) when it holds a comma, a quote or a line break.
 
 }  // namespace dyra::cli

@@ -1,0 +1,69 @@
+#pragma once
+// One robot simulation made ready to run, as dyra simulate and the Python module run it (the
+// scenario, K(Q) or K0, and the validated options), and the text of its outputs: the tidy time
+// series CSV and the report's fields.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dyra/dual_youla.hpp"
+#include "dyra/fields.hpp"
+#include "dyra/io/config.hpp"
+#include "dyra/io/scenario_file.hpp"
+#include "dyra/robot_simulation.hpp"
+
+namespace dyra {
+
+struct SimulationRequest {
+  ScenarioSpec scenario;
+  std::string q_file;              // empty: K0
+  SimulationOptions options;       // its duration is replaced by `duration`
+  std::optional<double> duration;  // unset: the trajectory's
+};
+
+struct PreparedSimulation {
+  LoadedScenario loaded;
+  LoadedController controller;
+  SimulationOptions options;  // valid, with the duration resolved
+};
+
+// Every file the simulation reads, for the output-path checks before anything runs.
+std::vector<std::string> simulation_inputs(const std::string& config_path, const SimulationRequest& request);
+
+// Loads the scenario and the controller; `config` must be a manipulator config (model.dof = the
+// robot's joints). Throws ConfigError naming the file, the flag or the value, and what was expected.
+PreparedSimulation prepare_simulation(const Config& config, const DualYoulaModel& model,
+                                      const SimulationRequest& request);
+
+// The tidy time series: a commented header (version, `timestamp`, provenance, verdict and error
+// norms, units), the column line, one row per sample time and joint.
+std::string simulation_csv(const Config& config, const SimulationRequest& request, const PreparedSimulation& run,
+                           const SimulationSummary& summary, const std::string& timestamp);
+
+// What a simulation's report holds besides the config's provenance and the summary's own fields
+// (dyra simulate --json, dyra.simulate in Python), from one field table.
+struct SimulationReport {
+  std::string model, model_hash, estimate, trajectory, trajectory_hash, q_file, q_hash;
+  double q_norm = 0.0, payload = 0.0, ts = 0.0, duration = 0.0;
+  std::string controller_mode;  // "continuous" or "discrete"
+  bool stable = false;
+  std::string version;
+};
+SimulationReport simulation_report(const SimulationRequest& request, const PreparedSimulation& run,
+                                   const SimulationSummary& summary);
+
+template <>
+struct FieldTable<SimulationReport> {
+  using S = SimulationReport;
+  static constexpr auto fields = std::make_tuple(
+      field("model", &S::model, kReported), field("model_hash", &S::model_hash, kReported),
+      field("estimate", &S::estimate, kReported), field("trajectory", &S::trajectory, kReported),
+      field("trajectory_hash", &S::trajectory_hash, kReported), field("q_file", &S::q_file, kReported),
+      field("q_hash", &S::q_hash, kReported), field("q_norm", &S::q_norm, kReported),
+      field("payload", &S::payload, kReported), field("ts", &S::ts, kReported),
+      field("duration", &S::duration, kReported), field("controller_mode", &S::controller_mode, kReported),
+      field("stable", &S::stable, kReported), field("version", &S::version, kReported));
+};
+
+}  // namespace dyra
