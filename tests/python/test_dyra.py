@@ -143,6 +143,9 @@ class MatchesTheCli(unittest.TestCase):
                           args["estimate"], "--trajectory", args["trajectory"], "--duration", "2")
         self.compare(ours, theirs, ["error_l2", "error_peak", "max_speed", "max_torque", "verdict", "steps",
                                     "trajectory_hash", "model_hash", "payload"])
+        # One report: the same keys, but for what only one side can give (the time series; the
+        # CLI's wall time and output path).
+        self.assertEqual(set(ours) - {"series"}, set(theirs) - {"seconds", "out"})
         series = ours["series"]
         self.assertEqual(series.shape[1], 1 + 5 * 2)
         self.assertAlmostEqual(series[-1, 0], 2.0)
