@@ -92,7 +92,9 @@ set(DYRA_CORE_SOURCES
   src/q_parameterization.cpp
   ${DYRA_VERSION_CPP})
 set(DYRA_SEARCH_SOURCES src/refine.cpp src/margin.cpp src/certify.cpp src/bracket.cpp src/sweep.cpp)
-set(DYRA_ROBOT_SOURCES src/robot.cpp src/bounds.cpp src/bounds/global_search.cpp src/bounds/affine_majorant.cpp src/inner_loop.cpp src/robot_plant.cpp
+set(DYRA_PROVEN_SOURCES src/bounds/interval.cpp src/bounds/chain_dynamics.cpp src/bounds/interval_matrix.cpp
+  src/bounds/proven_bounds.cpp)
+set(DYRA_ROBOT_SOURCES src/robot.cpp src/bounds.cpp src/bounds/global_search.cpp src/bounds/affine_majorant.cpp ${DYRA_PROVEN_SOURCES} src/inner_loop.cpp src/robot_plant.cpp
   src/robot_simulation.cpp src/q_study.cpp src/q_design.cpp)
 set(DYRA_IO_SOURCES
   src/io/config.cpp src/io/robot_file.cpp src/io/urdf_file.cpp src/io/delta_file.cpp src/io/csv.cpp src/io/sweep_csv.cpp
@@ -137,7 +139,13 @@ add_dependencies(dyra_core dyra_version)
 target_link_libraries(dyra_core PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123::Random123)
 target_link_libraries(dyra_search PUBLIC dyra_core PRIVATE TBB::tbb NLopt::nlopt)
 target_link_libraries(dyra_robot PUBLIC dyra_core PRIVATE TBB::tbb NLopt::nlopt ${orocos_kdl_LIBRARIES})
-target_include_directories(dyra_robot PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_include_directories(dyra_robot PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# The proven bounds: Boost.Interval (header-only) and MPFR's correctly rounded sin/cos.
+find_package(Boost 1.70 REQUIRED)
+find_library(DYRA_MPFR_LIBRARY mpfr REQUIRED)
+find_path(DYRA_MPFR_INCLUDE mpfr.h REQUIRED)
+target_include_directories(dyra_robot PRIVATE ${DYRA_MPFR_INCLUDE})
+target_link_libraries(dyra_robot PRIVATE Boost::headers ${DYRA_MPFR_LIBRARY})
 target_link_libraries(dyra_io PUBLIC dyra_core dyra_search dyra_robot dyra_mpi
                       PRIVATE tomlplusplus::tomlplusplus ${urdfdom_LIBRARIES} console_bridge)
 target_include_directories(dyra_io PRIVATE ${urdfdom_INCLUDE_DIRS})

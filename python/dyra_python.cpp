@@ -139,6 +139,8 @@ py::dict provenance(const Config& c) {
   d["model_type"] = to_string(c.model_type);
   const UncertaintyStructure blocks = c.uncertainty();
   for (std::size_t k = 0; k < blocks.size(); ++k) d[py::str(radius_name(blocks.blocks[k]))] = c.bounds.radius[k];
+  d["radii_source"] = c.radii_source;
+  d["radii_provenance"] = c.radii_provenance();
   return d;
 }
 

@@ -38,6 +38,7 @@ set(DYRA_TESTS
   test_design_setup
   test_bounds_setup
   test_bounds
+  test_proven_bounds
   test_allocation
   test_config
   test_generalized_plant
@@ -70,6 +71,9 @@ if(DYRA_PRECOMPILE_HEADERS)
     endif()
   endforeach()
 endif()
+# The proven bounds' interval kernels are internal to the robot module (src/bounds).
+target_include_directories(test_proven_bounds PRIVATE ${PROJECT_SOURCE_DIR}/src ${DYRA_MPFR_INCLUDE})
+target_link_libraries(test_proven_bounds PRIVATE Boost::headers ${DYRA_MPFR_LIBRARY})
 # The NLopt wrapper is internal to the library (src/), and NLopt a private dependency.
 target_include_directories(test_local_search PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_local_search PRIVATE NLopt::nlopt)

@@ -10,6 +10,7 @@
 #include "dyra/bounds.hpp"
 #include "dyra/io/estimate_spec.hpp"
 #include "dyra/io/robot_file.hpp"
+#include "pendulum_fixture.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {
@@ -19,24 +20,7 @@ using testing::RelativeNear;
 
 std::string model_path(const char* name) { return std::string(DYRA_SOURCE_DIR) + "/models/" + name; }
 
-// A pendulum: one revolute joint, a point mass m at distance l, rotor inertia J, viscous b.
-RobotDescription pendulum(double m, double l, double J, double b) {
-  RobotDescription d;
-  d.name = "pendulum";
-  d.gravity = Eigen::Vector3d(0.0, -9.81, 0.0);
-  LinkDescription link;
-  link.name = "arm";
-  link.joint = "j";
-  link.after_joint = Eigen::Isometry3d::Identity();
-  link.after_joint.translate(Eigen::Vector3d(l, 0.0, 0.0));
-  link.inertial.mass = m;
-  link.rotor_inertia = J;
-  link.viscous = b;
-  link.lower = -M_PI;
-  link.upper = M_PI;
-  d.links.push_back(link);
-  return d;
-}
+using testing::pendulum;
 
 BoundsOptions small_options() {
   BoundsOptions o;

@@ -31,7 +31,11 @@ TEST(CliController, CertifiesASmallQAndNotALargeOne) {
   EXPECT_EQ(j["order"], 4 + 1);                       // x_a (2n) and Q
   EXPECT_EQ(j["realization"]["A"].size(), 5u);
   EXPECT_EQ(j["realization"]["B"][0].size(), 10u);
-  EXPECT_TRUE(j["certified"].get<bool>());
+  // The radii of configs/elbow_aid.toml are typed in: K(Q) is in K_R for them, but "certified" end
+  // to end needs radii proven from the robot model.
+  EXPECT_TRUE(j["certified_for_radii"].get<bool>());
+  EXPECT_FALSE(j["certified"].get<bool>());
+  EXPECT_EQ(j["radii_source"], "given");
   EXPECT_NEAR(j["loop_norm_upper"].get<double>(), 5.0 * j["gamma_upper"].get<double>(), 1e-9);
   for (const char* key : {"gamma_hat", "loop_norm_hat", "q_hash", "config_hash", "version"})
     EXPECT_TRUE(j.contains(key)) << key;
@@ -39,6 +43,35 @@ TEST(CliController, CertifiesASmallQAndNotALargeOne) {
       run("controller --config " + elbow_config() + " --q " + write_q("large.toml", 1000.0) + " --samples 2000 --json");
   ASSERT_EQ(large.status, 0) << large.err;
   EXPECT_FALSE(nlohmann::json::parse(large.out)["certified"].get<bool>());
+}
+
+TEST(CliController, CertifiedEndToEndOnlyWithProvenRadiiThatNoOverrideChanged) {
+  std::string text = read_text(elbow_config());
+  const std::string table = "[uncertainty]\n";
+  ASSERT_NE(text.find(table), std::string::npos);
+  text.replace(text.find(table), table.size(),
+               table + "source = \"proven\"\nsource_model = \"models/elbow.toml\"\nsource_hash = \"0123\"\n");
+  const std::string proven = write("proven_radii.toml", text);
+  const std::string q = write_q("small_proven.toml", 10.0);
+  const CliRun r = run("controller --config " + proven + " --q " + q + " --samples 2000 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["certified"].get<bool>());
+  EXPECT_EQ(j["radii_provenance"], "proven from models/elbow.toml (fnv1a 0123)");
+  // A changed radius is the user's, whatever the file says.
+  const CliRun changed = run("controller --config " + proven + " --q " + q +
+                             " --set uncertainty.alpha_Psi=1 --samples 2000 --json");
+  ASSERT_EQ(changed.status, 0) << changed.err;
+  const auto k = nlohmann::json::parse(changed.out);
+  EXPECT_FALSE(k["certified"].get<bool>());
+  EXPECT_TRUE(k["certified_for_radii"].get<bool>());
+  EXPECT_EQ(k["radii_source"], "given");
+  // A proven source without its model is refused.
+  std::string bare = read_text(elbow_config());
+  bare.replace(bare.find(table), table.size(), table + "source = \"proven\"\n");
+  const CliRun refused = run("certify --config " + write("proven_without_model.toml", bare));
+  EXPECT_EQ(refused.status, 2);
+  EXPECT_NE(refused.err.find("uncertainty.source"), std::string::npos) << refused.err;
 }
 
 TEST(CliController, BadQFilesExitWithTwoAndNameTheFile) {

@@ -2,6 +2,7 @@
 // with the configuration attaining each bound, and optionally a ready-to-run dyra config.
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -53,6 +54,10 @@ std::string rerun_command(const BoundsCliOptions& cli, const BoundsSummary& s, d
   if (!cli.psi_velocities.empty()) command += fmt::format(" --psi-velocities {}", cli.psi_velocities);
   command += fmt::format(" --points {} --starts {} --kp {} --kd {}", cli.points, cli.starts, format_number(kp),
                          format_number(kd));
+  command += fmt::format(" --proven {}", cli.proven);
+  if (cli.proven != "off")
+    command += fmt::format(" --gap {} --proven-boxes {} --proven-seconds {}", format_number(cli.gap), cli.proven_boxes,
+                           format_number(cli.proven_seconds));
   if (!cli.emit_config.empty()) command += fmt::format(" --emit-config {}", cli.emit_config);
   return command;
 }
@@ -88,11 +93,27 @@ int run_bounds(const BoundsCliOptions& cli) {
   const RobotDescription& truth = prepared.truth;
   const BoundsOptions& options = prepared.options;
   const std::string& v_max_source = prepared.v_max_source;
+  const bool want_proven = proven_bounds_wanted(prepared, cli.proven, "--proven");
   const BoundsSummary s = compute_bounds(prepared);
+  ProvenBoundsSummary proven;
+  if (want_proven) {
+    ProvenBoundsOptions po;
+    po.gap_tolerance = cli.gap;
+    po.max_boxes = cli.proven_boxes;
+    po.max_seconds = cli.proven_seconds;
+    po.threads = cli.threads;
+    const bool tty = !cli.json && isatty(STDERR_FILENO);
+    if (tty)
+      po.progress = [](const std::string& bound, long boxes, double gap) {
+        fmt::print(stderr, "\r  proving {:<10} {:>10} boxes, gap {:<10.3g}", bound, boxes, gap);
+      };
+    proven = prove_bounds(prepared, s, po);
+    if (tty) fmt::print(stderr, "\r{:60}\r", "");
+  }
 
   if (!cli.emit_config.empty())
-    write_file_atomically(cli.emit_config,
-                          bounds_config_text(prepared, s, cli.kp, kd, cli.name, rerun_command(cli, s, cli.kp, kd)));
+    write_file_atomically(cli.emit_config, bounds_config_text(prepared, s, cli.kp, kd, cli.name,
+                                                              rerun_command(cli, s, cli.kp, kd), &proven));
   if (!cli.plot.empty()) {
     write_file_atomically(plot_csv, bounds_envelope_csv(prepared, s));
     plot_affine_bound(bounds_plot(prepared, s), cli.plot);
@@ -119,6 +140,17 @@ int run_bounds(const BoundsCliOptions& cli) {
     j["psi_velocities"] = options.psi_velocities;
     j["psi_method"] = to_string(options.psi_method);
     add_reported_fields(j, s);
+    j["proven_run"] = proven.run;
+    if (proven.run) {
+      json p;
+      add_reported_fields(p, proven);
+      p["gap_tolerance"] = proven.options.gap_tolerance;
+      p["max_boxes"] = proven.options.max_boxes;
+      p["max_seconds"] = proven.options.max_seconds;
+      j["proven"] = p;
+      j["certifiable"] = proven.alpha_M.proven < 1.0;
+    }
+    j["radii_source"] = proven.run ? "proven" : "searched";
     j["Kp"] = cli.kp;
     j["Kd"] = kd;
     j["emitted_config"] = cli.emit_config;
@@ -165,8 +197,28 @@ int run_bounds(const BoundsCliOptions& cli) {
   if (s.n_tilde_outside > 0.0)
     fmt::print("  note: ||n_tilde|| reaches {:.6g} on rows outside --psi-joints; those are not covered by alpha_Psi\n",
                s.n_tilde_outside);
-  fmt::print("  => alpha_M = {:.8g}, alpha_Psi = {:.8g} ({} bound){}\n", s.alpha_M.value, s.alpha_Psi,
-             to_string(options.psi_method),
+  if (proven.run) {
+    fmt::print("  proven by interval branch-and-bound (gap tolerance {}):\n",
+               format_number(proven.options.gap_tolerance));
+    fmt::print("    {:<10} {:>14} {:>14} {:>10} {:>10} {:>6} {:>9}\n", "bound", "searched", "proven", "gap", "boxes",
+               "depth", "seconds");
+    auto row = [](const char* name, const ProvenValue& v) {
+      fmt::print("    {:<10} {:>14.8g} {:>14.8g} {:>10.3g} {:>10} {:>6} {:>9.2f}{}\n", name, v.searched, v.proven,
+                 v.gap, v.boxes, v.depth, v.seconds,
+                 v.search_missed ? "  (a box centre beat the search: it missed this peak)" : "");
+    };
+    row("alpha_M", proven.alpha_M);
+    row("M_u", proven.M_u);
+    row("alpha_Psi", proven.tightest_minv.alpha_Psi);
+    fmt::print("    tightest-minv proven: alpha0 {:.8g}, alpha1 {:.8g}\n", proven.tightest_minv.alpha0,
+               proven.tightest_minv.alpha1);
+    if (!proven.complete)
+      fmt::print("  note: a proven bound stopped above the gap tolerance (budget spent); it is still an upper bound\n");
+  }
+  const double alpha_M_out = proven.run ? proven.alpha_M.proven : s.alpha_M.value;
+  const double alpha_Psi_out = proven.run ? proven.alpha_Psi : s.alpha_Psi;
+  fmt::print("  => alpha_M = {:.8g}, alpha_Psi = {:.8g} ({}, {} bound){}\n", alpha_M_out, alpha_Psi_out,
+             proven.run ? "proven" : "searched: lower estimates, not proven", to_string(options.psi_method),
              cli.emit_config.empty() ? std::string() : fmt::format("; config written to {}", cli.emit_config));
   if (s.alpha_M.value >= 1.0) fmt::print("  => {}\n", mass_bound_note(s.alpha_M.value));
   fmt::print("  {} evaluations, {:.2f} s\n", s.evaluations, s.seconds);

@@ -68,10 +68,14 @@ int run_certify(const CommonOptions& common) {
   }
   fmt::print("dyra certify  {}\n", label(config));
   fmt::print("  bounds        {}\n", describe_bounds(model.uncertainty(), config.bounds));
+  fmt::print("  radii         {}{}\n", config.radii_provenance(),
+             config.radii_source == "proven"
+                 ? ""
+                 : ": the certificate holds for these radii, not for the robot unless they bound it");
   print_certificate(model.uncertainty(), s);
   if (s.status == CertifyStatus::kCertified)
-    fmt::print("  ||Q||_inf <   {:.6g} makes every K(Q) robustly stabilizing (Theorem 3 with gamma_upper; certain)\n",
-               s.q_bound);
+    fmt::print("  ||Q||_inf <   {:.6g} makes every K(Q) robustly stabilizing (Theorem 3 with gamma_upper; {})\n",
+               s.q_bound, config.radii_source == "proven" ? "certain, end to end" : "certain for these radii");
   else
     fmt::print("  ||Q||_inf     no admissible bound is certified\n");
   fmt::print("  cost          {} H-infinity norms, {} bisection steps, {:.3f} s\n", s.evaluations, s.bisection_steps,
@@ -104,6 +108,10 @@ int run_bracket(const CommonOptions& common, const GammaOptions& gamma) {
   }
   fmt::print("dyra gamma --bracket  {}\n", label(config));
   fmt::print("  bounds        {}\n", describe_bounds(model.uncertainty(), config.bounds));
+  fmt::print("  radii         {}{}\n", config.radii_provenance(),
+             config.radii_source == "proven"
+                 ? ""
+                 : ": the certificate holds for these radii, not for the robot unless they bound it");
   if (r.destabilizing) {
     fmt::print(
         "  gamma_lower   inf: a destabilizing Delta inside the bounds exists (witness found{}), so gamma_S = inf\n",
@@ -130,7 +138,8 @@ int run_bracket(const CommonOptions& common, const GammaOptions& gamma) {
              b.unstable_fraction_ci95[1]);
   fmt::print("  admissible ||Q||_inf (Theorem 3):\n");
   if (c.status == CertifyStatus::kCertified)
-    fmt::print("    certified       < {:.6g} (1/gamma_upper): every such K(Q) is robustly stabilizing\n", c.q_bound);
+    fmt::print("    certified       < {:.6g} (1/gamma_upper): every such K(Q) is robustly stabilizing{}\n", c.q_bound,
+               config.radii_source == "proven" ? "" : " (for these radii, which are " + config.radii_source + ")");
   else
     fmt::print("    certified       none\n");
   if (mc.status == MonteCarloStatus::kFinite)

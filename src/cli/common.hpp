@@ -127,6 +127,8 @@ inline json provenance_json(const Config& config) {
   j["model_type"] = to_string(config.model_type);
   const UncertaintyStructure blocks = config.uncertainty();
   for (std::size_t k = 0; k < blocks.size(); ++k) j[radius_name(blocks.blocks[k])] = config.bounds.radius[k];
+  j["radii_source"] = config.radii_source;
+  j["radii_provenance"] = config.radii_provenance();
   return j;
 }
 
@@ -196,6 +198,11 @@ struct BoundsCliOptions {
   double kp = 1000.0;
   std::optional<double> kd;
   bool json = false, force = false;
+  // The proven bounds: "on", "off" or "auto"; gap tolerance and budgets.
+  std::string proven = "off";
+  double gap = 0.01, proven_seconds = 900.0;
+  long proven_boxes = 4000000;
+  int threads = 0;
 };
 int run_bounds(const BoundsCliOptions& options);
 

@@ -49,7 +49,9 @@ int run_controller(const CommonOptions& common, const GammaOptions& gamma, const
   const double loop_upper = q_norm * cert.gamma_upper;
   const double loop_hat = q_norm * mc.gamma_hat;
   // Theorem 3 is a continuous-time statement: a discrete Q is reported, not certified.
-  const bool certified = !q.is_discrete() && cert.status == CertifyStatus::kCertified && loop_upper < 1.0;
+  const bool certified_for_radii = !q.is_discrete() && cert.status == CertifyStatus::kCertified && loop_upper < 1.0;
+  // End to end only when the radii themselves are proven from the robot model.
+  const bool certified = certified_for_radii && config.radii_source == "proven";
   const bool probabilistic = mc.status == MonteCarloStatus::kFinite && loop_hat < 1.0;
 
   if (common.json) {
@@ -73,6 +75,7 @@ int run_controller(const CommonOptions& common, const GammaOptions& gamma, const
     j["seed"] = mc.options.seed;
     j["loop_norm_hat"] = json_number(loop_hat);
     j["certified"] = certified;
+    j["certified_for_radii"] = certified_for_radii;
     j["in_probabilistic_set"] = probabilistic;
     j["version"] = version();
     std::cout << j.dump() << "\n";
@@ -91,11 +94,16 @@ int run_controller(const CommonOptions& common, const GammaOptions& gamma, const
   if (cert.status == CertifyStatus::kCertified)
     fmt::print("  certified     ||Q||_inf gamma_upper = {:.6g} (gamma_upper = {:.10g}): {}\n", loop_upper,
                cert.gamma_upper,
-               certified ? "K(Q) is in K_R, robustly stabilizing for certain"
-                         : (q.is_discrete() ? "a discrete Q is outside Theorem 3 (continuous time); not certified"
-                                            : "not in the certified set"));
+               certified ? std::string("K(Q) is in K_R, robustly stabilizing for certain")
+               : certified_for_radii
+                   ? fmt::format("K(Q) is in K_R for these radii, which are {}: certified only if they bound the "
+                                 "robot's uncertainty (dyra bounds --proven on proves them)",
+                                 config.radii_source)
+                   : std::string(q.is_discrete() ? "a discrete Q is outside Theorem 3 (continuous time); not certified"
+                                                 : "not in the certified set"));
   else
     fmt::print("  certified     no certificate for these bounds (gamma_upper = inf)\n");
+  fmt::print("  radii         alpha_M, alpha_Psi {}\n", config.radii_provenance());
   if (mc.status == MonteCarloStatus::kFinite)
     fmt::print("  probabilistic ||Q||_inf gamma_hat = {:.6g} (gamma_hat = {:.10g}, {} samples): {}\n", loop_hat,
                mc.gamma_hat, mc.samples, probabilistic ? "< 1" : ">= 1");

@@ -189,6 +189,18 @@ int main(int argc, char** argv) {
   bounds->add_option("--emit-config", bounds_cli.emit_config, "write a dyra config with these bounds");
   bounds->add_option("--plot", bounds_cli.plot,
                      "PNG of ||n_tilde|| against ||x|| with the affine bounds (and its data as a CSV beside it)");
+  bounds
+      ->add_option("--proven", bounds_cli.proven,
+                   "prove upper bounds by interval branch-and-bound: on, off (default), or auto (on for up to 3 "
+                   "joints)")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
+  bounds->add_option("--gap", bounds_cli.gap, "proven bounds: stop at this relative gap to the search (default 0.01)");
+  bounds->add_option("--proven-seconds", bounds_cli.proven_seconds,
+                     "proven bounds: wall-clock budget per bound (default 900 s; a run it stops depends on the "
+                     "machine)");
+  bounds->add_option("--proven-boxes", bounds_cli.proven_boxes,
+                     "proven bounds: boxes per bound (default 4000000; deterministic)");
+  bounds->add_option("--threads", bounds_cli.threads, "proven bounds: threads (default all cores; same result)");
   bounds->add_flag("--json", bounds_cli.json, "print one JSON object");
   bounds->add_flag("--force", bounds_cli.force, "replace existing --emit-config and --plot files");
 

@@ -81,8 +81,33 @@ BoundsSummary compute_bounds(const PreparedBounds& b) {
   return s;
 }
 
+ProvenBoundsSummary prove_bounds(const PreparedBounds& b, const BoundsSummary& searched,
+                                 const ProvenBoundsOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw ConfigError("proven bounds: " + error);
+  try {
+    return prove_bounds(b.truth, b.estimate, b.options, searched, options);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(fmt::format("{} (estimate '{}'): {}", b.robot.path, b.estimate.spec, e.what()));
+  }
+}
+
+bool proven_bounds_wanted(const PreparedBounds& b, const std::string& mode, const std::string& flag) {
+  if (mode == "off") return false;
+  const std::string why = proven_bounds_unsupported(b.truth, b.options);
+  if (mode == "on") {
+    if (!why.empty()) throw ConfigError(fmt::format("{} on: {}", flag, why));
+    return true;
+  }
+  if (mode != "auto") throw ConfigError(fmt::format("{} '{}': expected on, off or auto", flag, mode));
+  return why.empty() && b.truth.dof() <= 3;
+}
+
 std::string bounds_config_text(const PreparedBounds& b, const BoundsSummary& s, double kp, double kd,
-                               const std::string& name, const std::string& rerun) {
+                               const std::string& name, const std::string& rerun, const ProvenBoundsSummary* proven) {
+  const bool is_proven = proven && proven->run;
+  const double alpha_M = is_proven ? proven->alpha_M.proven : s.alpha_M.value;
+  const double alpha_Psi = is_proven ? proven->alpha_Psi : s.alpha_Psi;
   const RobotFile& robot = b.robot;
   std::string out;
   out += fmt::format("# Written by dyra bounds {} on {}.\n", version(), utc_timestamp());
@@ -94,6 +119,16 @@ std::string bounds_config_text(const PreparedBounds& b, const BoundsSummary& s, 
       fmt::format("# alpha0 = {}, alpha1 = {}: alpha_Psi = {}\n", format_number(s.alpha0), format_number(s.alpha1),
                   s.options.psi_method == PsiMethod::kTightestMinv ? "||[alpha0, alpha1]|| (bound on ||M^-1 n_tilde||)"
                                                                    : "||[M_u alpha0, M_u alpha1]|| (B3)");
+  if (is_proven)
+    out += fmt::format(
+        "# radii: proven from {} (fnv1a {}): alpha_M <= {} (searched {}, gap {:.3g}), alpha_Psi <= {} "
+        "(tightest-minv, searched {}, gap {:.3g}); interval branch-and-bound, gap tolerance {}\n",
+        robot.path, robot.hash, format_number(alpha_M), format_number(proven->alpha_M.searched), proven->alpha_M.gap,
+        format_number(alpha_Psi), format_number(proven->tightest_minv.alpha_Psi.searched),
+        proven->tightest_minv.alpha_Psi.gap, format_number(proven->options.gap_tolerance));
+  else
+    out += fmt::format("# radii: searched from {} (fnv1a {}): global-search maxima, lower estimates of the bounds\n",
+                       robot.path, robot.hash);
   out += fmt::format("# Rerun: {}\n", rerun);
   if (s.options.trajectory) out += "# Bounds along the trajectory only: valid while the arm stays on it.\n";
   out += "[model]\n";
@@ -106,8 +141,11 @@ std::string bounds_config_text(const PreparedBounds& b, const BoundsSummary& s, 
   if (!s.options.psi_velocities.empty())
     out += fmt::format("psi_velocities = {}\n", joints_text(s.options.psi_velocities));
   out += "\n[uncertainty]\n";
-  out += fmt::format("alpha_M = {}\n", format_number(s.alpha_M.value));
-  out += fmt::format("alpha_Psi = {}\n", format_number(s.alpha_Psi));
+  out += fmt::format("alpha_M = {}\n", format_number(alpha_M));
+  out += fmt::format("alpha_Psi = {}\n", format_number(alpha_Psi));
+  out += fmt::format("source = \"{}\"\n", is_proven ? "proven" : "searched");
+  out += fmt::format("source_model = {}\n", nlohmann::json(robot.path).dump());
+  out += fmt::format("source_hash = \"{}\"\n", robot.hash);
   out += "\n[controller]\ntype = \"pd\"\n";
   out += fmt::format("Kp = {}\nKd = {}\nKff = 0.0\n", format_number(kp), format_number(kd));
   out += "\n[sampling]\np = 0.9999\ndelta = 1e-4\nseed = 1\n";

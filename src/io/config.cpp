@@ -20,7 +20,7 @@ const std::map<std::string, std::set<std::string>>& schema() {
   static const std::map<std::string, std::set<std::string>> keys = {
       {"model", {"name", "type", "dof", "structure", "psi_joints", "psi_velocities"}},
       {"plant", {"A11", "B11", "B13", "C11", "D11", "D13", "C31", "D31"}},
-      {"uncertainty", {"alpha_M", "alpha_Psi", "block", "scale"}},
+      {"uncertainty", {"alpha_M", "alpha_Psi", "block", "scale", "source", "source_model", "source_hash"}},
       {"controller", {"type", "Kp", "Kd", "Kff", "tau", "A", "B", "C", "D", "FG", "FK"}},
       {"sampling", {"p", "delta", "samples", "seed", "method", "stop_at_first_unstable"}},
       {"hinf", {"tolerance", "stability_margin"}},
@@ -372,6 +372,18 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
   if (!(c.bound_scale >= 0))
     r.fail("uncertainty.scale", r.find("uncertainty.scale"), "a number >= 0 (it multiplies every bound)");
   if (c.bound_scale != 1.0) c.bounds = c.bounds.scaled(c.bound_scale);
+  c.radii_source = r.string("uncertainty.source", "given");
+  if (c.radii_source != "proven" && c.radii_source != "searched" && c.radii_source != "given")
+    r.fail("uncertainty.source", r.find("uncertainty.source"), "\"proven\", \"searched\" or \"given\"");
+  c.radii_model = r.string("uncertainty.source_model", "");
+  c.radii_model_hash = r.string("uncertainty.source_hash", "");
+  if (c.radii_source != "given" && (general || c.radii_model.empty()))
+    r.fail("uncertainty.source", r.find("uncertainty.source"),
+           general ? "\"given\" for a generalized plant" : "uncertainty.source_model beside it (the robot model)");
+  // Radii changed here are no longer what the model gave: a proven pair scaled down, or either one
+  // set, is the user's.
+  if (overridden.count("uncertainty.alpha_M") || overridden.count("uncertainty.alpha_Psi") || c.bound_scale < 1.0)
+    c.radii_source = "given";
 
   // Sizes of u, y and the plant state: the manipulator's (n, 5n, 2n) or the [plant] matrices'.
   const int n = general ? static_cast<int>(c.general_plant.controls()) : c.plant.dof;
@@ -572,6 +584,11 @@ UncertaintyStructure Config::uncertainty() const {
                                                     : make_manipulator_plant(plant).uncertainty;
 }
 
+std::string Config::radii_provenance() const {
+  if (radii_source == "given") return "given";
+  return fmt::format("{} from {} (fnv1a {})", radii_source, radii_model, radii_model_hash);
+}
+
 void Config::require_manipulator(std::string_view what) const {
   if (model_type != ModelType::kManipulator)
     throw ConfigError(
@@ -615,6 +632,8 @@ Config Config::with(ParameterKey key, double v) const {
   if (key == ParameterKey::kTau && controller_type != ControllerType::kPdFiltered)
     throw refuse("controller.type \"pd_filtered\" (tau is its filter's time constant)");
   Config c = *this;
+  if (key == ParameterKey::kAlphaM || key == ParameterKey::kAlphaPsi || (key == ParameterKey::kScale && v < 1.0))
+    c.radii_source = "given";
   switch (key) {
     case ParameterKey::kAlphaM:
       c.bounds.alpha_M() = v;

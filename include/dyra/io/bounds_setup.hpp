@@ -11,6 +11,7 @@
 #include "dyra/bounds.hpp"
 #include "dyra/io/plot.hpp"
 #include "dyra/io/robot_file.hpp"
+#include "dyra/proven_bounds.hpp"
 
 namespace dyra {
 
@@ -50,11 +51,23 @@ PreparedBounds prepare_bounds(const BoundsRequest& request, const BoundsInputNam
 // model and the estimate, and a bound that comes out as inf or NaN a std::runtime_error.
 BoundsSummary compute_bounds(const PreparedBounds& bounds);
 
+// prove_bounds on the prepared robot for the searched summary; options the proven path does not cover
+// (a trajectory, general structure, some velocities) and bad budgets are ConfigErrors naming them.
+ProvenBoundsSummary prove_bounds(const PreparedBounds& bounds, const BoundsSummary& searched,
+                                 const ProvenBoundsOptions& options);
+
+// Whether the proven path runs: "on", "off", or "auto" (on for at most 3 joints and a whole-workspace
+// search it covers). Throws ConfigError for "on" with options it does not cover.
+bool proven_bounds_wanted(const PreparedBounds& bounds, const std::string& mode, const std::string& flag);
+
 // A dyra config with the bounds, PD gains (kp, kd) and the paper's sampling level; its comments
 // record the model with its hash, the estimate, where each bound is attained and `rerun`, the
 // command that reproduces it. `name` empty: "<robot> <inner loop>".
+// With `proven` (run), the config holds the proven alpha_M and alpha_Psi and its header says so;
+// without, the searched ones, marked as searched.
 std::string bounds_config_text(const PreparedBounds& bounds, const BoundsSummary& s, double kp, double kd,
-                               const std::string& name, const std::string& rerun);
+                               const std::string& name, const std::string& rerun,
+                               const ProvenBoundsSummary* proven = nullptr);
 
 // The tightest bound (on ||n_tilde||, or on ||M^-1 n_tilde|| for tightest-minv) with its envelope,
 // and for ||n_tilde|| the A1 and Table C1 lines beside it; and the envelope as a tidy CSV

@@ -38,6 +38,11 @@ struct Config {
   GeneralizedPlant general_plant;  // model.type = "generalized_plant"
   UncertaintyBounds bounds;        // one radius per block, uncertainty.scale applied
   double bound_scale = 1.0;        // uncertainty.scale
+  // Where alpha_M and alpha_Psi come from (uncertainty.source, as dyra bounds --emit-config writes
+  // it): "proven" (interval branch-and-bound, upper bounds for certain), "searched" (global-search
+  // maxima, lower estimates) or "given" (typed in, or changed by --set, a sweep or a scale < 1).
+  std::string radii_source = "given";
+  std::string radii_model, radii_model_hash;  // uncertainty.source_model, source_hash
   ControllerType controller_type = ControllerType::kPd;
   PdGains gains;     // pd and pd_filtered
   double tau = 0.0;  // pd_filtered
@@ -50,6 +55,9 @@ struct Config {
   bool sweep_certify = false;    // sweep.certify: the certified upper bound at every point
   std::string canonical;         // the resolved configuration as TOML, overrides applied
   std::string hash;              // FNV-1a 64 of `canonical`, hex
+
+  // "proven from MODEL (fnv1a HASH)", "searched from MODEL (fnv1a HASH)" or "given": for reports.
+  std::string radii_provenance() const;
 
   // Builds the model; a K0 that does not stabilize the nominal loop becomes a ConfigError.
   DualYoulaModel make_model() const;

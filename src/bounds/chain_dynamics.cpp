@@ -1,0 +1,255 @@
+#include "bounds/chain_dynamics.hpp"
+
+#include "bounds/interval.hpp"
+
+namespace dyra::proven {
+
+namespace {
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
+  Eigen::Matrix3d k;
+  k << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+  return k;
+}
+
+// |x|^2 I - x x^T: the inertia of a unit point mass at x about the origin.
+Eigen::Matrix3d point_inertia(const Eigen::Vector3d& x) {
+  return x.squaredNorm() * Eigen::Matrix3d::Identity() - x * x.transpose();
+}
+
+template <class T>
+Vec3<T> constant(const Eigen::Vector3d& x) {
+  return {T(x(0)), T(x(1)), T(x(2))};
+}
+
+template <class T>
+T dot(const Vec3<T>& a, const Vec3<T>& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+template <class T>
+T dot(const Eigen::Vector3d& a, const Vec3<T>& b) {
+  return a(0) * b[0] + a(1) * b[1] + a(2) * b[2];
+}
+
+template <class T>
+Vec3<T> cross(const Vec3<T>& a, const Vec3<T>& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+template <class T>
+Vec3<T> cross(const Vec3<T>& a, const Eigen::Vector3d& b) {
+  return {a[1] * b(2) - a[2] * b(1), a[2] * b(0) - a[0] * b(2), a[0] * b(1) - a[1] * b(0)};
+}
+
+template <class T>
+Vec3<T> add(const Vec3<T>& a, const Vec3<T>& b) {
+  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
+
+template <class T>
+Vec3<T> scaled(const Eigen::Vector3d& a, const T& k) {
+  return {a(0) * k, a(1) * k, a(2) * k};
+}
+
+template <class T>
+Vec3<T> scaled(const Vec3<T>& a, const T& k) {
+  return {a[0] * k, a[1] * k, a[2] * k};
+}
+
+template <class T>
+Vec3<T> times(const Mat3<T>& m, const Vec3<T>& x) {
+  return {m[0] * x[0] + m[1] * x[1] + m[2] * x[2], m[3] * x[0] + m[4] * x[1] + m[5] * x[2],
+          m[6] * x[0] + m[7] * x[1] + m[8] * x[2]};
+}
+
+template <class T>
+Vec3<T> times_transposed(const Mat3<T>& m, const Vec3<T>& x) {
+  return {m[0] * x[0] + m[3] * x[1] + m[6] * x[2], m[1] * x[0] + m[4] * x[1] + m[7] * x[2],
+          m[2] * x[0] + m[5] * x[1] + m[8] * x[2]};
+}
+
+template <class T>
+Vec3<T> times(const Mat3<T>& m, const Eigen::Vector3d& x) {
+  return {m[0] * x(0) + m[1] * x(1) + m[2] * x(2), m[3] * x(0) + m[4] * x(1) + m[5] * x(2),
+          m[6] * x(0) + m[7] * x(1) + m[8] * x(2)};
+}
+
+// The last link's inertia with the payload point mass added: m, h, J.
+template <class T>
+void link_inertia(const ChainData& chain, int i, const T& payload, T* m, Vec3<T>* h, Mat3<T>* J) {
+  const ChainLink& l = chain.links[i];
+  *m = T(l.mass);
+  *h = constant<T>(l.h);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) (*J)[3 * r + c] = T(l.J(r, c));
+  if (i + 1 != chain.dof()) return;
+  const Eigen::Vector3d& o = chain.payload_offset;
+  const Eigen::Matrix3d Q = point_inertia(o);
+  *m = *m + payload;
+  *h = add(*h, scaled(o, payload));
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) (*J)[3 * r + c] = (*J)[3 * r + c] + Q(r, c) * payload;
+}
+
+}  // namespace
+
+ChainData chain_data(const RobotDescription& robot, const Eigen::Vector3d& payload_offset) {
+  ChainData chain;
+  chain.gravity = robot.gravity;
+  chain.payload_offset = payload_offset;
+  for (const LinkDescription& link : robot.links) {
+    ChainLink l;
+    const Eigen::Matrix3d BR = link.before_joint.linear(), AR = link.after_joint.linear();
+    const Eigen::Vector3d Bp = link.before_joint.translation(), Ap = link.after_joint.translation();
+    const Eigen::Vector3d a = link.axis.normalized();
+    l.revolute = link.type == JointType::kRevolute;
+    l.R0 = BR * AR;
+    l.p0 = Bp + BR * Ap;
+    if (l.revolute) {
+      const Eigen::Matrix3d K = skew(a);
+      l.R1 = BR * K * AR;
+      l.R2 = BR * K * K * AR;
+      l.p1 = BR * K * Ap;
+      l.p2 = BR * K * K * Ap;
+      l.s_w = AR.transpose() * a;
+      l.s_v = l.s_w.cross(AR.transpose() * Ap);
+    } else {
+      l.R1.setZero();
+      l.R2.setZero();
+      l.p1 = BR * a;
+      l.p2.setZero();
+      l.s_w.setZero();
+      l.s_v = AR.transpose() * a;
+    }
+    const LinkInertial& in = link.inertial;
+    l.mass = in.mass;
+    l.h = in.mass * in.com;
+    l.J = in.inertia + in.mass * point_inertia(in.com);
+    l.rotor = link.rotor_inertia;
+    chain.links.push_back(l);
+  }
+  return chain;
+}
+
+template <class T>
+void chain_poses(const ChainData& chain, const T* q, const T* sin_q, const T* cos_q, ChainScratch<T>& s) {
+  for (int i = 0; i < chain.dof(); ++i) {
+    const ChainLink& l = chain.links[i];
+    Mat3<T>& R = s.R[i];
+    Vec3<T>& p = s.p[i];
+    if (l.revolute) {
+      const T sn = sin_q[i], omc = T(1.0) - cos_q[i];
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) R[3 * r + c] = l.R0(r, c) + l.R1(r, c) * sn + l.R2(r, c) * omc;
+      for (int r = 0; r < 3; ++r) p[r] = l.p0(r) + l.p1(r) * sn + l.p2(r) * omc;
+    } else {
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) R[3 * r + c] = T(l.R0(r, c));
+      for (int r = 0; r < 3; ++r) p[r] = l.p0(r) + l.p1(r) * q[i];
+    }
+  }
+}
+
+template <class T>
+void chain_mass_matrix(const ChainData& chain, const T& payload, ChainScratch<T>& s, T* M) {
+  const int n = chain.dof();
+  for (int i = 0; i < n; ++i) link_inertia(chain, i, payload, &s.mc[i], &s.hc[i], &s.Jc[i]);
+  // Composite inertias, tip to base, each moved into its parent's frame:
+  // h' = R h + m p, J' = R J R^T + m Q(p) + 2 (p . R h) I - p (R h)^T - (R h) p^T.
+  for (int i = n - 1; i > 0; --i) {
+    const Mat3<T>& R = s.R[i];
+    const Vec3<T>& p = s.p[i];
+    const Vec3<T> hr = times(R, s.hc[i]);
+    const T& m = s.mc[i];
+    Mat3<T> RJ;  // R J
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        RJ[3 * r + c] = R[3 * r] * s.Jc[i][c] + R[3 * r + 1] * s.Jc[i][3 + c] + R[3 * r + 2] * s.Jc[i][6 + c];
+    const T pp = dot(p, p), ph = dot(p, hr);
+    Mat3<T>& Jp = s.Jc[i - 1];
+    for (int r = 0; r < 3; ++r)
+      for (int c = r; c < 3; ++c) {
+        T v = RJ[3 * r] * R[3 * c] + RJ[3 * r + 1] * R[3 * c + 1] + RJ[3 * r + 2] * R[3 * c + 2];
+        v = v - m * (p[r] * p[c]) - p[r] * hr[c] - hr[r] * p[c];
+        if (r == c) v = v + m * pp + 2.0 * ph;
+        Jp[3 * r + c] = Jp[3 * r + c] + v;
+        if (c != r) Jp[3 * c + r] = Jp[3 * r + c];
+      }
+    s.hc[i - 1] = add(s.hc[i - 1], add(hr, scaled(p, m)));
+    s.mc[i - 1] = s.mc[i - 1] + m;
+  }
+  for (int i = 0; i < n; ++i) {
+    const ChainLink& l = chain.links[i];
+    // F = I^c S: the spatial force of unit motion of joint i.
+    Vec3<T> Fn = add(times(s.Jc[i], l.s_w), cross(s.hc[i], l.s_v));
+    Vec3<T> Ff;
+    const Vec3<T> hs = cross(s.hc[i], l.s_w);
+    for (int r = 0; r < 3; ++r) Ff[r] = l.s_v(r) * s.mc[i] - hs[r];
+    M[i * n + i] = dot(l.s_w, Fn) + dot(l.s_v, Ff) + l.rotor;
+    for (int j = i; j > 0; --j) {
+      const Vec3<T> RFf = times(s.R[j], Ff);
+      Fn = add(times(s.R[j], Fn), cross(s.p[j], RFf));
+      Ff = RFf;
+      const ChainLink& lj = chain.links[j - 1];
+      M[i * n + (j - 1)] = dot(lj.s_w, Fn) + dot(lj.s_v, Ff);
+      M[(j - 1) * n + i] = M[i * n + (j - 1)];
+    }
+  }
+}
+
+template <class T>
+void chain_bias_torque(const ChainData& chain, const T& payload, const T* qdot, bool with_gravity, ChainScratch<T>& s,
+                       T* tau) {
+  const int n = chain.dof();
+  Vec3<T> w0{T(0.0), T(0.0), T(0.0)}, v0 = w0, aw0 = w0, av0 = w0;
+  if (with_gravity) av0 = constant<T>(-chain.gravity);
+  for (int i = 0; i < n; ++i) {
+    const ChainLink& l = chain.links[i];
+    const Mat3<T>& R = s.R[i];
+    const Vec3<T>& p = s.p[i];
+    const Vec3<T>& wp = i ? s.w[i - 1] : w0;
+    const Vec3<T>& vp = i ? s.v[i - 1] : v0;
+    const Vec3<T>& awp = i ? s.aw[i - 1] : aw0;
+    const Vec3<T>& avp = i ? s.av[i - 1] : av0;
+    const Vec3<T> sw = scaled(l.s_w, qdot[i]), sv = scaled(l.s_v, qdot[i]);
+    s.w[i] = add(times_transposed(R, wp), sw);
+    s.v[i] = add(times_transposed(R, add(vp, cross(wp, p))), sv);
+    s.aw[i] = add(times_transposed(R, awp), cross(s.w[i], sw));
+    s.av[i] = add(add(times_transposed(R, add(avp, cross(awp, p))), cross(s.w[i], sv)), cross(s.v[i], sw));
+    T m;
+    Vec3<T> h;
+    Mat3<T> J;
+    link_inertia(chain, i, payload, &m, &h, &J);
+    const Vec3<T>& w = s.w[i];
+    const Vec3<T>& v = s.v[i];
+    const Vec3<T> L = add(times(J, w), cross(h, v));
+    Vec3<T> P;
+    const Vec3<T> hw = cross(h, w);
+    for (int r = 0; r < 3; ++r) P[r] = m * v[r] - hw[r];
+    const Vec3<T> na = add(times(J, s.aw[i]), cross(h, s.av[i]));
+    Vec3<T> fa;
+    const Vec3<T> haw = cross(h, s.aw[i]);
+    for (int r = 0; r < 3; ++r) fa[r] = m * s.av[i][r] - haw[r];
+    s.fn[i] = add(add(na, cross(w, L)), cross(v, P));
+    s.ff[i] = add(fa, cross(w, P));
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    const ChainLink& l = chain.links[i];
+    tau[i] = dot(l.s_w, s.fn[i]) + dot(l.s_v, s.ff[i]);
+    if (i == 0) break;
+    const Vec3<T> Rf = times(s.R[i], s.ff[i]);
+    s.ff[i - 1] = add(s.ff[i - 1], Rf);
+    s.fn[i - 1] = add(s.fn[i - 1], add(times(s.R[i], s.fn[i]), cross(s.p[i], Rf)));
+  }
+}
+
+#define DYRA_CHAIN_INSTANTIATE(T)                                                                 \
+  template void chain_poses<T>(const ChainData&, const T*, const T*, const T*, ChainScratch<T>&); \
+  template void chain_mass_matrix<T>(const ChainData&, const T&, ChainScratch<T>&, T*);           \
+  template void chain_bias_torque<T>(const ChainData&, const T&, const T*, bool, ChainScratch<T>&, T*);
+DYRA_CHAIN_INSTANTIATE(double)
+DYRA_CHAIN_INSTANTIATE(Interval)
+#undef DYRA_CHAIN_INSTANTIATE
+
+}  // namespace dyra::proven

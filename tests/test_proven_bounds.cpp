@@ -1,0 +1,352 @@
+// Proven bounds: the templated rigid-body recursions against KDL, the interval enclosures, outward
+// rounding, closed forms (the planar elbow's M(q2), a pendulum's alpha_Psi), proven >= searched on
+// every Table C1 loop, and the same bits for any thread count.
+
+#include <gtest/gtest.h>
+#include <mpfr.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <cmath>
+#include <random>
+
+#include "bounds/chain_dynamics.hpp"
+#include "bounds/interval.hpp"
+#include "bounds/interval_matrix.hpp"
+#include "dyra/bounds.hpp"
+#include "dyra/io/robot_file.hpp"
+#include "dyra/proven_bounds.hpp"
+#include "pendulum_fixture.hpp"
+#include "test_helpers.hpp"
+
+namespace dyra {
+namespace {
+
+using proven::Interval;
+using testing::MatrixNear;
+using testing::RelativeNear;
+
+std::string model_path(const char* name) { return std::string(DYRA_SOURCE_DIR) + "/models/" + name; }
+
+struct NamedModel {
+  std::string name;
+  RobotDescription robot;
+};
+
+std::vector<NamedModel> every_model() {
+  std::vector<NamedModel> models;
+  for (const char* name :
+       {"elbow.toml", "elbow_aid_estimate.toml", "p560.toml", "ur5_overlay.toml", "panda_overlay.toml", "ur5.urdf"})
+    models.push_back({name, load_robot_file(model_path(name)).robot});
+  return models;
+}
+
+Vector random_in_limits(const RobotDescription& r, std::mt19937_64& rng) {
+  Vector q(r.dof());
+  for (int i = 0; i < r.dof(); ++i)
+    q(i) = std::uniform_real_distribution<double>(r.links[i].lower, r.links[i].upper)(rng);
+  return q;
+}
+
+struct DoubleDynamics {
+  proven::ChainData chain;
+  proven::ChainScratch<double> scratch;
+  std::vector<double> s, c;
+  DoubleDynamics(const RobotDescription& r, const Eigen::Vector3d& offset)
+      : chain(proven::chain_data(r, offset)), scratch(r.dof()), s(r.dof()), c(r.dof()) {}
+  void poses(const Vector& q) {
+    for (int i = 0; i < q.size(); ++i) proven::sin_cos(q(i), &s[i], &c[i]);
+    proven::chain_poses(chain, q.data(), s.data(), c.data(), scratch);
+  }
+  Matrix M(double payload) {
+    Matrix m(chain.dof(), chain.dof());
+    std::vector<double> a(chain.dof() * chain.dof());
+    proven::chain_mass_matrix(chain, payload, scratch, a.data());
+    for (int i = 0; i < chain.dof(); ++i)
+      for (int j = 0; j < chain.dof(); ++j) m(i, j) = a[i * chain.dof() + j];
+    return m;
+  }
+  Vector bias(double payload, const Vector& qdot, bool gravity) {
+    Vector t(chain.dof());
+    proven::chain_bias_torque(chain, payload, qdot.data(), gravity, scratch, t.data());
+    return t;
+  }
+};
+
+TEST(ChainDynamics, EqualsKdlOnEveryModelWithAndWithoutPayload) {
+  std::mt19937_64 rng(7);
+  const Eigen::Vector3d offset(0.02, -0.01, 0.07);
+  for (const NamedModel& m : every_model()) {
+    for (double payload : {0.0, 1.3}) {
+      SCOPED_TRACE(m.name + (payload > 0.0 ? " with payload" : ""));
+      const RobotModel kdl(with_payload(m.robot, payload, offset));
+      RobotWorkspace ws(kdl);
+      DoubleDynamics dyn(m.robot, offset);
+      const int n = m.robot.dof();
+      Matrix M(n, n);
+      Vector c(n), g(n);
+      for (int k = 0; k < 40; ++k) {
+        const Vector q = random_in_limits(m.robot, rng);
+        const Vector qdot = Vector::Random(n) * 3.0;
+        mass_matrix(kdl, ws, q, M);
+        coriolis_torque(kdl, ws, q, qdot, c);
+        gravity_torque(kdl, ws, q, g);
+        dyn.poses(q);
+        EXPECT_TRUE(MatrixNear(dyn.M(payload), M, 1e-12));
+        EXPECT_TRUE(MatrixNear(dyn.bias(payload, qdot, false), c, 1e-12, 1e-12));
+        EXPECT_TRUE(MatrixNear(dyn.bias(payload, Vector::Zero(n), true), g, 1e-12, 1e-12));
+      }
+    }
+  }
+}
+
+bool contains(const Interval& x, double v) { return x.lower() <= v && v <= x.upper(); }
+
+TEST(ChainDynamics, IntervalsEncloseEveryValueOverRandomBoxes) {
+  std::mt19937_64 rng(11);
+  const Eigen::Vector3d offset(0.0, 0.03, 0.05);
+  for (const NamedModel& m : every_model()) {
+    SCOPED_TRACE(m.name);
+    const int n = m.robot.dof();
+    DoubleDynamics dyn(m.robot, offset);
+    proven::ChainScratch<Interval> is(n);
+    std::vector<Interval> q(n), s(n), c(n), qdot(n), M(n * n), g(n), cor(n), zero(n, Interval(0.0));
+    long outside = 0;
+    for (int b = 0; b < 20; ++b) {
+      const Vector centre = random_in_limits(m.robot, rng);
+      Vector half(n), vlo(n), vhi(n);
+      for (int i = 0; i < n; ++i) {
+        half(i) = std::uniform_real_distribution<double>(0.0, 0.3)(rng);
+        vlo(i) = std::uniform_real_distribution<double>(-2.0, 1.0)(rng);
+        vhi(i) = vlo(i) + std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+      }
+      const double plo = std::uniform_real_distribution<double>(0.0, 1.0)(rng), phi = plo + 0.5;
+      {
+        for (int i = 0; i < n; ++i) {
+          q[i] = Interval(centre(i) - half(i), centre(i) + half(i));
+          proven::sin_cos(q[i], &s[i], &c[i]);
+          qdot[i] = Interval(vlo(i), vhi(i));
+        }
+        const Interval p(plo, phi);
+        proven::chain_poses(dyn.chain, q.data(), s.data(), c.data(), is);
+        proven::chain_mass_matrix(dyn.chain, p, is, M.data());
+        proven::chain_bias_torque(dyn.chain, p, zero.data(), true, is, g.data());
+        proven::chain_bias_torque(dyn.chain, p, qdot.data(), false, is, cor.data());
+      }
+      for (int k = 0; k < 500; ++k) {
+        Vector x(n), v(n);
+        for (int i = 0; i < n; ++i) {
+          x(i) = std::uniform_real_distribution<double>(q[i].lower(), q[i].upper())(rng);
+          v(i) = std::uniform_real_distribution<double>(vlo(i), vhi(i))(rng);
+        }
+        const double p = std::uniform_real_distribution<double>(plo, phi)(rng);
+        dyn.poses(x);
+        const Matrix Mx = dyn.M(p);
+        const Vector gx = dyn.bias(p, Vector::Zero(n), true), cx = dyn.bias(p, v, false);
+        for (int i = 0; i < n; ++i) {
+          outside += !contains(g[i], gx(i)) + !contains(cor[i], cx(i));
+          for (int j = 0; j < n; ++j) outside += !contains(M[i * n + j], Mx(i, j));
+        }
+      }
+    }
+    EXPECT_EQ(outside, 0);
+  }
+}
+
+// MPFR at 200 bits as the oracle for what the interval operations must enclose.
+struct Mpfr {
+  mpfr_t x;
+  Mpfr() { mpfr_init2(x, 200); }
+  ~Mpfr() { mpfr_clear(x); }
+};
+
+TEST(IntervalArithmetic, RoundsOutwardWhereRoundToNearestFallsBelowTheTrueValue) {
+  int below = 0;
+  Mpfr exact;
+  for (int k = 2; k < 400; ++k) {
+    mpfr_set_ui(exact.x, k, MPFR_RNDN);
+    mpfr_sqrt(exact.x, exact.x, MPFR_RNDN);
+    const double nearest = std::sqrt(static_cast<double>(k));
+    below += mpfr_cmp_d(exact.x, nearest) > 0;  // round-to-nearest gave a value below sqrt(k)
+    Interval r;
+    r = boost::numeric::sqrt(Interval(static_cast<double>(k)));
+    EXPECT_GE(mpfr_cmp_d(exact.x, r.lower()), 0) << k;
+    EXPECT_LE(mpfr_cmp_d(exact.x, r.upper()), 0) << k;
+    // 1/k and k/3 as well: products and quotients.
+    mpfr_set_ui(exact.x, 1, MPFR_RNDN);
+    mpfr_div_ui(exact.x, exact.x, k, MPFR_RNDN);
+    Interval inv;
+    inv = Interval(1.0) / Interval(static_cast<double>(k));
+    EXPECT_GE(mpfr_cmp_d(exact.x, inv.lower()), 0) << k;
+    EXPECT_LE(mpfr_cmp_d(exact.x, inv.upper()), 0) << k;
+  }
+  EXPECT_GT(below, 50);  // so the check above is a real one: a bound by nearest would fail there
+}
+
+TEST(IntervalArithmetic, SineAndCosineEncloseMpfrOverRandomIntervals) {
+  std::mt19937_64 rng(3);
+  Mpfr exact;
+  for (int k = 0; k < 20000; ++k) {
+    const double a = std::uniform_real_distribution<double>(-7.0, 7.0)(rng);
+    const double b = a + std::uniform_real_distribution<double>(0.0, k % 2 ? 1e-6 : 2.0)(rng);
+    Interval s, c;
+    proven::sin_cos(Interval(a, b), &s, &c);
+    for (double x : {a, b, 0.5 * (a + b)}) {
+      mpfr_set_d(exact.x, x, MPFR_RNDN);
+      Mpfr sx, cx;
+      mpfr_sin(sx.x, exact.x, MPFR_RNDN);
+      mpfr_cos(cx.x, exact.x, MPFR_RNDN);
+      ASSERT_GE(mpfr_cmp_d(sx.x, s.lower()), 0) << x;
+      ASSERT_LE(mpfr_cmp_d(sx.x, s.upper()), 0) << x;
+      ASSERT_GE(mpfr_cmp_d(cx.x, c.lower()), 0) << x;
+      ASSERT_LE(mpfr_cmp_d(cx.x, c.upper()), 0) << x;
+    }
+  }
+  // An extremum inside: sin over [1, 2] reaches 1 at pi/2.
+  Interval s, c;
+  proven::sin_cos(Interval(1.0, 2.0), &s, &c);
+  EXPECT_EQ(s.upper(), 1.0);
+  EXPECT_NEAR(c.lower(), std::cos(2.0), 1e-15);
+}
+
+TEST(IntervalMatrix, NormAndEigenvalueBoundsHoldAndAreTightOnPointMatrices) {
+  std::mt19937_64 rng(5);
+  for (int k = 0; k < 200; ++k) {
+    const int n = 2 + k % 5;
+    const Matrix A = Matrix::Random(n, n);
+    const Matrix S = A * A.transpose() + 0.1 * Matrix::Identity(n, n);
+    proven::IntervalMatrix IA(n, n), IS(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        IA(i, j) = Interval(A(i, j));
+        IS(i, j) = Interval(S(i, j));
+      }
+    const double sigma = Eigen::JacobiSVD<Matrix>(A).singularValues()(0);
+    const double lambda = Eigen::SelfAdjointEigenSolver<Matrix>(S).eigenvalues()(0);
+    const double norm_upper = proven::spectral_norm_upper(IA);
+    const double eig_lower = proven::min_eigenvalue_lower(IS);
+    EXPECT_GE(norm_upper, sigma);
+    EXPECT_LE(norm_upper, sigma * (1.0 + 1e-9));
+    EXPECT_LE(eig_lower, lambda);
+    EXPECT_GE(eig_lower, lambda * (1.0 - 1e-9));
+    // ||S^-1 A|| against the direct solve.
+    const double solve = Eigen::JacobiSVD<Matrix>(Matrix(S.llt().solve(A))).singularValues()(0);
+    const double solve_upper = proven::solve_norm_upper(IS, IA);
+    EXPECT_GE(solve_upper, solve);
+    EXPECT_LE(solve_upper, solve * (1.0 + 1e-6));
+  }
+}
+
+// The planar elbow in closed form (models/elbow.toml's header): M(q2) from its DH parameters.
+Eigen::Matrix2d elbow_mass(const RobotDescription& r, double q2) {
+  const LinkDescription &l1 = r.links[0], &l2 = r.links[1];
+  const double a1 = l1.after_joint.translation().x(), a2 = l2.after_joint.translation().x();
+  const double lc1 = a1 + l1.inertial.com.x(), lc2 = a2 + l2.inertial.com.x();
+  const double I1 = l1.inertial.inertia(2, 2), I2 = l2.inertial.inertia(2, 2);
+  const double m1 = l1.inertial.mass, m2 = l2.inertial.mass;
+  const double c = std::cos(q2);
+  Eigen::Matrix2d M;
+  M(0, 0) = I1 + m1 * lc1 * lc1 + I2 + m2 * (a1 * a1 + lc2 * lc2 + 2.0 * a1 * lc2 * c) + l1.rotor_inertia;
+  M(0, 1) = M(1, 0) = I2 + m2 * (lc2 * lc2 + a1 * lc2 * c);
+  M(1, 1) = I2 + m2 * lc2 * lc2 + l2.rotor_inertia;
+  return M;
+}
+
+struct Case {
+  RobotDescription truth;
+  Estimate estimate;
+  BoundsOptions options;
+  BoundsSummary searched;
+};
+
+Case elbow_case(InnerLoop loop) {
+  Case c;
+  c.truth = load_robot_file(model_path("elbow.toml")).robot;
+  c.estimate.loop = loop;
+  if (loop == InnerLoop::kAID) c.estimate.model = load_robot_file(model_path("elbow_aid_estimate.toml")).robot;
+  c.options.v_max = 10.0;
+  c.searched = compute_bounds(c.truth, c.estimate, c.options);
+  return c;
+}
+
+TEST(ProvenBounds, ElbowMassBoundsMatchTheClosedFormOnAMillionPoints) {
+  const Case c = elbow_case(InnerLoop::kAID);
+  ProvenBoundsOptions o;
+  o.gap_tolerance = 1e-7;
+  o.majorant = false;
+  const ProvenBoundsSummary s = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
+  double alpha_M = 0.0, M_u = 0.0;
+  for (int k = 0; k <= 1000000; ++k) {
+    const double q2 = -M_PI + 2.0 * M_PI * k / 1000000.0;
+    const Eigen::Matrix2d M = elbow_mass(c.truth, q2), Mhat = elbow_mass(*c.estimate.model, q2);
+    alpha_M = std::max(alpha_M, Eigen::JacobiSVD<Eigen::Matrix2d>(M.inverse() * (Mhat - M)).singularValues()(0));
+    M_u = std::max(M_u, 1.0 / Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(M).eigenvalues()(0));
+  }
+  EXPECT_GE(s.alpha_M.proven, alpha_M);
+  EXPECT_GE(s.M_u.proven, M_u);
+  EXPECT_LE((s.alpha_M.proven - alpha_M) / alpha_M, 1e-6);
+  EXPECT_LE((s.M_u.proven - M_u) / M_u, 1e-6);
+}
+
+using testing::pendulum;
+
+TEST(ProvenBounds, PendulumAlphaPsiMatchesItsClosedForm) {
+  // M = m l^2 + J; n_tilde = (m_hat - m) g0 l cos q + (b_hat - b) q', so ||M^-1 n_tilde|| peaks at
+  // cos q = +-1 with q' of the matching sign: alpha0 = |dm| g0 l / M, alpha1 = |db| / M, exactly.
+  Case c;
+  c.truth = pendulum(2.0, 0.5, 0.1, 1.0);
+  c.estimate.loop = InnerLoop::kAID;
+  c.estimate.model = pendulum(2.4, 0.5, 0.12, 1.5);
+  c.options.v_max = 4.0;
+  c.searched = compute_bounds(c.truth, c.estimate, c.options);
+  ProvenBoundsOptions o;
+  o.gap_tolerance = 1e-4;
+  const ProvenBoundsSummary s = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
+  const double M = 2.0 * 0.25 + 0.1, Mhat = 2.4 * 0.25 + 0.12;
+  const double alpha0 = 0.4 * 9.81 * 0.5 / M, alpha1 = 0.5 / M;
+  const double alpha_psi = std::hypot(alpha0, alpha1);
+  EXPECT_GE(s.tightest_minv.alpha_Psi.proven, alpha_psi * (1.0 - 1e-12));
+  EXPECT_TRUE(RelativeNear(s.tightest_minv.alpha_Psi.proven, alpha_psi, 2e-4));
+  EXPECT_TRUE(s.tightest_minv.alpha_Psi.within_tolerance);
+  EXPECT_TRUE(RelativeNear(s.alpha_M.proven, (Mhat - M) / M, 1e-12));
+  EXPECT_TRUE(RelativeNear(s.M_u.proven, 1.0 / M, 1e-13));
+}
+
+TEST(ProvenBounds, ProvenIsAtLeastSearchedOnEveryTableC1LoopWithinTheGap) {
+  for (InnerLoop loop :
+       {InnerLoop::kPFL, InnerLoop::kAID, InnerLoop::kSID, InnerLoop::kDS, InnerLoop::kGC, InnerLoop::kNID}) {
+    SCOPED_TRACE(to_string(loop));
+    const Case c = elbow_case(loop);
+    ProvenBoundsOptions o;
+    o.gap_tolerance = 1e-3;
+    o.max_boxes = 20000;  // alpha_Psi stops on it (its gap is the issue note's table), the mass bounds do not
+    const ProvenBoundsSummary s = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
+    EXPECT_GE(s.alpha_M.proven, c.searched.alpha_M.value);
+    EXPECT_GE(s.M_u.proven, c.searched.M_u.value);
+    EXPECT_GE(s.alpha_Psi, c.searched.tightest_minv.alpha_Psi * (1.0 - 1e-12));
+    EXPECT_TRUE(s.alpha_M.within_tolerance) << s.alpha_M.gap;
+    EXPECT_TRUE(s.M_u.within_tolerance) << s.M_u.gap;
+    EXPECT_FALSE(s.alpha_M.search_missed);
+    EXPECT_FALSE(s.M_u.search_missed);
+  }
+}
+
+TEST(ProvenBounds, OneAndTwoThreadsGiveTheSameBits) {
+  const Case c = elbow_case(InnerLoop::kAID);
+  ProvenBoundsOptions o;
+  o.gap_tolerance = 1e-3;
+  o.max_boxes = 20000;
+  o.threads = 1;
+  const ProvenBoundsSummary one = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
+  o.threads = 2;
+  const ProvenBoundsSummary two = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
+  EXPECT_EQ(one.alpha_M.proven, two.alpha_M.proven);
+  EXPECT_EQ(one.M_u.proven, two.M_u.proven);
+  EXPECT_EQ(one.tightest_minv.alpha0, two.tightest_minv.alpha0);
+  EXPECT_EQ(one.tightest_minv.alpha1, two.tightest_minv.alpha1);
+  EXPECT_EQ(one.alpha_M.boxes, two.alpha_M.boxes);
+  EXPECT_EQ(one.tightest_minv.alpha_Psi.boxes, two.tightest_minv.alpha_Psi.boxes);
+}
+
+}  // namespace
+}  // namespace dyra
