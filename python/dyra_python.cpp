@@ -305,7 +305,8 @@ py::dict bounds_dict(const RobotFile& robot, const Estimate& estimate, const Bou
 py::dict bounds(const std::string& model, const std::string& estimate_spec, std::optional<double> v_max,
                 const std::string& structure, const std::string& psi_method, const std::vector<int>& psi_joints,
                 const std::vector<int>& psi_velocities, int points, int starts, const std::string& trajectory,
-                const std::string& root, const std::string& tip, const std::map<std::string, double>& freeze) {
+                const std::string& root, const std::string& tip, const std::map<std::string, double>& freeze,
+                const std::string& proven, double gap, long proven_boxes, double proven_seconds, int threads) {
   BoundsRequest request;
   request.model = model;
   request.estimate = estimate_spec;
@@ -319,12 +320,24 @@ py::dict bounds(const std::string& model, const std::string& estimate_spec, std:
   request.points = points;
   request.starts = starts;
   const PreparedBounds prepared = prepare_bounds(request, kBoundsKeywordNames);
+  const bool want_proven = proven_bounds_wanted(prepared, proven, "proven");
+  ProvenBoundsOptions po;
+  po.gap_tolerance = gap;
+  po.max_boxes = proven_boxes;
+  po.max_seconds = proven_seconds;
+  po.threads = threads;
   BoundsSummary s;
+  ProvenBoundsSummary p;
   {
     py::gil_scoped_release release;
     s = compute_bounds(prepared);
+    if (want_proven) p = prove_bounds(prepared, s, po);
   }
-  return bounds_dict(prepared.robot, prepared.estimate, s);
+  py::dict d = bounds_dict(prepared.robot, prepared.estimate, s);
+  d["proven_run"] = p.run;
+  d["radii_source"] = p.run ? "proven" : "searched";
+  if (p.run) d["proven"] = reported_fields(p);
+  return d;
 }
 
 py::dict margin(const Config& base, const std::string& axis, std::optional<double> from, std::optional<double> to,
@@ -592,8 +605,11 @@ PYBIND11_MODULE(dyra, m) {
         py::arg("structure") = "revolute", py::arg("psi_method") = "tightest-minv",
         py::arg("psi_joints") = std::vector<int>{}, py::arg("psi_velocities") = std::vector<int>{},
         py::arg("points") = 1 << 14, py::arg("starts") = 8, py::arg("trajectory") = "", py::arg("root") = "",
-        py::arg("tip") = "", py::arg("freeze") = std::map<std::string, double>{},
-        "alpha_M and alpha_Psi from a robot model file and the controller's estimate (as dyra bounds)");
+        py::arg("tip") = "", py::arg("freeze") = std::map<std::string, double>{}, py::arg("proven") = "off",
+        py::arg("gap") = 0.01, py::arg("proven_boxes") = 4000000L, py::arg("proven_seconds") = 900.0,
+        py::arg("threads") = 0,
+        "alpha_M and alpha_Psi from a robot model file and the controller's estimate (as dyra bounds); "
+        "proven='on' adds the proven upper bounds (interval branch-and-bound)");
   m.def("margin", &margin, py::arg("config"), py::arg("axis"), py::kw_only(), py::arg("from_") = py::none(),
         py::arg("to") = py::none(), py::arg("tolerance") = 1e-4, py::arg("threads") = 0,
         "The robust stability margin along one config key, with its destabilizing witness (as dyra margin)");

@@ -60,14 +60,35 @@ foreach(name ${DYRA_TESTS})
     DYRA_CLI="$<TARGET_FILE:dyra_cli>")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
-# One precompiled GoogleTest, Eigen and fmt for every test (the same flags and definitions), which
-# saves 3 to 7 s of each test's compile time.
-if(DYRA_PRECOMPILE_HEADERS)
-  list(GET DYRA_TESTS 0 pch_owner)
-  target_precompile_headers(${pch_owner} PRIVATE <gtest/gtest.h> ${DYRA_PRECOMPILED})
+# Under the sanitizers the library keeps -O1, and so do the tests that compute their own oracles
+# (test_hinf's references, test_montecarlo's closed forms: at -O0 they ran 540 s and 481 s). The rest
+# only drive the library and read its answers: they compile at -O0, 2.8x faster with ASan
+# (test_q_design.cpp 88 s -> 32 s).
+set(DYRA_ORACLE_HEAVY_TESTS test_state_space test_dual_youla test_skew_hamiltonian test_hessenberg_eigenvalues
+    test_hinf test_sampling test_montecarlo test_refine test_margin test_certify test_bracket test_local_search
+    test_discrete test_bounds test_proven_bounds)
+if(DYRA_SANITIZE)
   foreach(name ${DYRA_TESTS})
-    if(NOT name STREQUAL pch_owner)
-      target_precompile_headers(${name} REUSE_FROM ${pch_owner})
+    if(NOT name IN_LIST DYRA_ORACLE_HEAVY_TESTS)
+      target_compile_options(${name} PRIVATE -O0)
+    endif()
+  endforeach()
+endif()
+# One precompiled GoogleTest, Eigen and fmt per set of compile flags (all tests, or under the
+# sanitizers the -O1 and the -O0 ones), which saves 3 to 7 s of each test's compile time.
+if(DYRA_PRECOMPILE_HEADERS)
+  set(pch_owner_heavy "")
+  set(pch_owner_light "")
+  foreach(name ${DYRA_TESTS})
+    set(group light)
+    if(NOT DYRA_SANITIZE OR name IN_LIST DYRA_ORACLE_HEAVY_TESTS)
+      set(group heavy)
+    endif()
+    if(pch_owner_${group} STREQUAL "")
+      set(pch_owner_${group} ${name})
+      target_precompile_headers(${name} PRIVATE <gtest/gtest.h> ${DYRA_PRECOMPILED})
+    else()
+      target_precompile_headers(${name} REUSE_FROM ${pch_owner_${group}})
     endif()
   endforeach()
 endif()

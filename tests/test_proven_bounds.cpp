@@ -17,6 +17,7 @@
 #include "dyra/io/robot_file.hpp"
 #include "dyra/proven_bounds.hpp"
 #include "pendulum_fixture.hpp"
+#include "sanitizers.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {
@@ -25,6 +26,11 @@ namespace {
 using proven::Interval;
 using testing::MatrixNear;
 using testing::RelativeNear;
+
+// The sanitizer build runs the interval code 20-30x slower: the branch-and-bound cases there use a
+// tenth of the budget (the same checks, a looser gap).
+constexpr long kBoxBudget = DYRA_UNDER_ASAN ? 2000 : 20000;
+constexpr double kTightGap = DYRA_UNDER_ASAN ? 1e-5 : 1e-7;
 
 std::string model_path(const char* name) { return std::string(DYRA_SOURCE_DIR) + "/models/" + name; }
 
@@ -272,23 +278,25 @@ Case elbow_case(InnerLoop loop) {
 TEST(ProvenBounds, ElbowMassBoundsMatchTheClosedFormOnAMillionPoints) {
   const Case c = elbow_case(InnerLoop::kAID);
   ProvenBoundsOptions o;
-  o.gap_tolerance = 1e-7;
+  o.gap_tolerance = kTightGap;
   o.majorant = false;
   const ProvenBoundsSummary s = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
   double alpha_M = 0.0, M_u = 0.0;
-  for (int k = 0; k <= 1000000; ++k) {
-    const double q2 = -M_PI + 2.0 * M_PI * k / 1000000.0;
+  const int points = DYRA_UNDER_ASAN ? 100000 : 1000000;  // -O0 test code under ASan: a tenth
+  for (int k = 0; k <= points; ++k) {
+    const double q2 = -M_PI + 2.0 * M_PI * k / points;
     const Eigen::Matrix2d M = elbow_mass(c.truth, q2), Mhat = elbow_mass(*c.estimate.model, q2);
     alpha_M = std::max(alpha_M, Eigen::JacobiSVD<Eigen::Matrix2d>(M.inverse() * (Mhat - M)).singularValues()(0));
     M_u = std::max(M_u, 1.0 / Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(M).eigenvalues()(0));
   }
   EXPECT_GE(s.alpha_M.proven, alpha_M);
   EXPECT_GE(s.M_u.proven, M_u);
-  EXPECT_LE((s.alpha_M.proven - alpha_M) / alpha_M, 1e-6);
-  EXPECT_LE((s.M_u.proven - M_u) / M_u, 1e-6);
+  EXPECT_LE((s.alpha_M.proven - alpha_M) / alpha_M, 10.0 * kTightGap);
+  EXPECT_LE((s.M_u.proven - M_u) / M_u, 10.0 * kTightGap);
 }
 
 using testing::pendulum;
+
 
 TEST(ProvenBounds, PendulumAlphaPsiMatchesItsClosedForm) {
   // M = m l^2 + J; n_tilde = (m_hat - m) g0 l cos q + (b_hat - b) q', so ||M^-1 n_tilde|| peaks at
@@ -300,13 +308,13 @@ TEST(ProvenBounds, PendulumAlphaPsiMatchesItsClosedForm) {
   c.options.v_max = 4.0;
   c.searched = compute_bounds(c.truth, c.estimate, c.options);
   ProvenBoundsOptions o;
-  o.gap_tolerance = 1e-4;
+  o.gap_tolerance = DYRA_UNDER_ASAN ? 1e-3 : 1e-4;
   const ProvenBoundsSummary s = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
   const double M = 2.0 * 0.25 + 0.1, Mhat = 2.4 * 0.25 + 0.12;
   const double alpha0 = 0.4 * 9.81 * 0.5 / M, alpha1 = 0.5 / M;
   const double alpha_psi = std::hypot(alpha0, alpha1);
   EXPECT_GE(s.tightest_minv.alpha_Psi.proven, alpha_psi * (1.0 - 1e-12));
-  EXPECT_TRUE(RelativeNear(s.tightest_minv.alpha_Psi.proven, alpha_psi, 2e-4));
+  EXPECT_TRUE(RelativeNear(s.tightest_minv.alpha_Psi.proven, alpha_psi, 2.0 * o.gap_tolerance));
   EXPECT_TRUE(s.tightest_minv.alpha_Psi.within_tolerance);
   EXPECT_TRUE(RelativeNear(s.alpha_M.proven, (Mhat - M) / M, 1e-12));
   EXPECT_TRUE(RelativeNear(s.M_u.proven, 1.0 / M, 1e-13));
@@ -319,7 +327,7 @@ TEST(ProvenBounds, ProvenIsAtLeastSearchedOnEveryTableC1LoopWithinTheGap) {
     const Case c = elbow_case(loop);
     ProvenBoundsOptions o;
     o.gap_tolerance = 1e-3;
-    o.max_boxes = 20000;  // alpha_Psi stops on it (its gap is the issue note's table), the mass bounds do not
+    o.max_boxes = kBoxBudget;  // alpha_Psi stops on it (its gap is in the README), the mass bounds do not
     const ProvenBoundsSummary s = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
     EXPECT_GE(s.alpha_M.proven, c.searched.alpha_M.value);
     EXPECT_GE(s.M_u.proven, c.searched.M_u.value);
@@ -335,7 +343,7 @@ TEST(ProvenBounds, OneAndTwoThreadsGiveTheSameBits) {
   const Case c = elbow_case(InnerLoop::kAID);
   ProvenBoundsOptions o;
   o.gap_tolerance = 1e-3;
-  o.max_boxes = 20000;
+  o.max_boxes = kBoxBudget;
   o.threads = 1;
   const ProvenBoundsSummary one = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
   o.threads = 2;

@@ -26,6 +26,7 @@ struct Box {
   double value_x = 0.0;  // and the centre's speed (majorant boxes)
   // Majorant boxes: the upper bound is affine in the speed, `upper` at x and `upper2` at x2.
   double x = 0.0, x2 = 0.0, upper2 = 0.0;
+  int split = -1;  // the coordinate to bisect, when the evaluation knows which helps most
   double key = 0.0;
 };
 
@@ -99,6 +100,7 @@ SearchStats branch_and_bound(std::vector<Box> initial, const std::vector<double>
           split = static_cast<int>(d);
         }
       }
+      if (b.split >= 0 && b.split < static_cast<int>(b.lo.size()) && b.hi[b.split] > b.lo[b.split]) split = b.split;
       const double mid = 0.5 * (b.lo[split] + b.hi[split]);
       Box left = b, right = std::move(b);
       left.hi[split] = mid;

@@ -1,5 +1,6 @@
 #include "bounds/chain_dynamics.hpp"
 
+#include "bounds/dual.hpp"
 #include "bounds/interval.hpp"
 
 namespace dyra::proven {
@@ -250,6 +251,7 @@ void chain_bias_torque(const ChainData& chain, const T& payload, const T* qdot, 
   template void chain_bias_torque<T>(const ChainData&, const T&, const T*, bool, ChainScratch<T>&, T*);
 DYRA_CHAIN_INSTANTIATE(double)
 DYRA_CHAIN_INSTANTIATE(Interval)
+DYRA_CHAIN_INSTANTIATE(Dual)
 #undef DYRA_CHAIN_INSTANTIATE
 
 }  // namespace dyra::proven

@@ -68,6 +68,9 @@ using Interval =
     boost::numeric::interval<double, interval_policy::policies<interval_policy::save_state_nothing<WideningRounding>,
                                                                interval_policy::checking_base<double>>>;
 
+inline Interval square(const Interval& x) { return boost::numeric::square(x); }
+inline double square(double x) { return x * x; }
+
 inline double lower(const Interval& x) { return x.lower(); }
 inline double upper(const Interval& x) { return x.upper(); }
 // max |x| over x.

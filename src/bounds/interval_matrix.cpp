@@ -195,8 +195,13 @@ double vector_norm_upper(const IntervalMatrix& e, const std::vector<int>& rows) 
 double solve_vector_norm_upper(const IntervalMatrix& M, const IntervalMatrix& e, const std::vector<int>& rows) {
   Scratch& s = scratch();
   const int n = M.rows;
+  std::vector<int> all(n);
+  for (int i = 0; i < n; ++i) all[i] = i;
   const double delta = preconditioner(M, s.R);
-  if (!(delta < 1.0)) return kInf;
+  if (!(delta < 1.0)) {
+    const double lambda = min_eigenvalue_lower(M);
+    return lambda > 0.0 ? div_up(vector_norm_upper(e, all), lambda) : kInf;
+  }
   // x = R e + (I - R M) x: ||P x|| <= ||P R e|| + ||P (I - R M)|| ||R e|| / (1 - delta).
   IntervalMatrix Re(n, 1);
   for (int i = 0; i < n; ++i) {
@@ -204,14 +209,16 @@ double solve_vector_norm_upper(const IntervalMatrix& M, const IntervalMatrix& e,
     for (int k = 0; k < n; ++k) v += s.R(i, k) * e(k, 0);
     Re(i, 0) = v;
   }
-  std::vector<int> all(n);
-  for (int i = 0; i < n; ++i) all[i] = i;
   const double re_all = vector_norm_upper(Re, all), re_rows = vector_norm_upper(Re, rows);
   Eigen::MatrixXd rows_mag(rows.size(), n);
   for (std::size_t a = 0; a < rows.size(); ++a)
     for (int j = 0; j < n; ++j) rows_mag(a, j) = s.estimate(rows[a], j);
   const double delta_rows = nonnegative_norm_upper(rows_mag);
-  return add_up(re_rows, mul_up(delta_rows, div_up(re_all, sub_down(1.0, delta))));
+  const double krawczyk = add_up(re_rows, mul_up(delta_rows, div_up(re_all, sub_down(1.0, delta))));
+  // On a wide box delta nears 1; ||M^-1 e|| <= ||e|| / lambda_min(M) does not blow up there.
+  const double lambda = min_eigenvalue_lower(M);
+  if (!(lambda > 0.0)) return krawczyk;
+  return std::min(krawczyk, div_up(vector_norm_upper(e, all), lambda));
 }
 
 }  // namespace dyra::proven

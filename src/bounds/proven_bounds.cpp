@@ -16,6 +16,7 @@
 #include "bounds/affine_majorant.hpp"
 #include "bounds/branch_and_bound.hpp"
 #include "bounds/chain_dynamics.hpp"
+#include "bounds/dual.hpp"
 #include "bounds/interval.hpp"
 #include "bounds/interval_matrix.hpp"
 
@@ -52,6 +53,7 @@ namespace {
 using proven::Box;
 using proven::ChainData;
 using proven::ChainScratch;
+using proven::Dual;
 using proven::Interval;
 using proven::IntervalMatrix;
 using proven::SearchBudget;
@@ -159,10 +161,8 @@ struct Evaluation {
         slope(n) {}
 };
 
-void sines(const std::vector<double>& q, std::vector<double>& s, std::vector<double>& c) {
-  for (std::size_t i = 0; i < q.size(); ++i) proven::sin_cos(q[i], &s[i], &c[i]);
-}
-void sines(const std::vector<Interval>& q, std::vector<Interval>& s, std::vector<Interval>& c) {
+template <class T>
+void sines(const std::vector<T>& q, std::vector<T>& s, std::vector<T>& c) {
   for (std::size_t i = 0; i < q.size(); ++i) proven::sin_cos(q[i], &s[i], &c[i]);
 }
 
@@ -325,7 +325,7 @@ T decode(const Problem& pb, const Layout& layout, const Box& box, Evaluation<T>&
       }
       direction[i] = mid_or_interval<T>(box.lo[k], box.hi[k]);
       ++k;
-      norm2 = norm2 + direction[i] * direction[i];
+      norm2 = norm2 + proven::square(direction[i]);
     }
     using std::sqrt;
     const T norm = [&] {
@@ -341,6 +341,48 @@ T decode(const Problem& pb, const Layout& layout, const Box& box, Evaluation<T>&
   }
   if (layout.payload) return mid_or_interval<T>(box.lo[k], box.hi[k]);
   return T(0.0);
+}
+
+// The smooth part of n_tilde at q' = rho d: g_tilde + rho F_err d + rho^2 c_tilde(q, d) (the Coulomb
+// part, discontinuous in d, is the caller's).
+template <class T>
+void smooth_n_tilde(const Problem& pb, const T& p, Evaluation<T>& ev, const T* direction, double rho) {
+  const T q1 = ev.q[0];
+  ev.q[0] = T(0.0);
+  sines(ev.q, ev.s, ev.c);
+  ev.q[0] = q1;
+  poses(pb, ev);
+  for (int i = 0; i < pb.n; ++i) ev.qdot[i] = direction[i];
+  bias_errors(pb, p, ev);
+  for (int i = 0; i < pb.n; ++i)
+    ev.n_tilde[i] = ev.g[i] + (rho * pb.viscous_error[i]) * direction[i] + (rho * rho) * ev.cor[i];
+}
+
+// A state box as derivative variables, one slot per coordinate (the speed's slot stays unused).
+Dual decode_dual(const Problem& pb, const Layout& layout, const Box& box, Evaluation<Dual>& ev, Dual* direction) {
+  const int slots = static_cast<int>(box.lo.size());
+  for (int i = 0; i < pb.n; ++i) ev.q[i] = Dual(0.0);
+  int k = 0;
+  for (int j : layout.joints) {
+    ev.q[j] = Dual::variable(Interval(box.lo[k], box.hi[k]), k, slots);
+    ++k;
+  }
+  const int axis = box.tag / 2;
+  Dual norm2(1.0);
+  for (int i = 0; i < pb.n; ++i) {
+    if (i == axis) {
+      direction[i] = Dual(box.tag % 2 ? -1.0 : 1.0);
+      continue;
+    }
+    direction[i] = Dual::variable(Interval(box.lo[k], box.hi[k]), k, slots);
+    norm2 = norm2 + proven::square(direction[i]);
+    ++k;
+  }
+  const Dual norm = proven::sqrt(norm2);
+  for (int i = 0; i < pb.n; ++i) direction[i] = direction[i] / norm;
+  ++k;  // the speed
+  if (layout.payload) return Dual::variable(Interval(box.lo[k], box.hi[k]), k, slots);
+  return Dual(0.0);
 }
 
 std::vector<Box> initial_boxes(const Problem& pb, const Layout& layout, std::vector<double>* scale, double v_max) {
@@ -385,11 +427,22 @@ BoundWitness centre_witness(const Problem& pb, const Layout& layout, const Box& 
 }
 
 struct Work {
-  Evaluation<Interval> box;
+  Evaluation<Interval> box, point;
+  Evaluation<Dual> dual;
   Evaluation<double> centre;
-  std::vector<Interval> direction;
-  std::vector<double> centre_direction;
-  explicit Work(int n) : box(n), centre(n), direction(n), centre_direction(n) {}
+  std::vector<Interval> direction, point_direction, coordinates;
+  std::vector<Dual> dual_direction;
+  std::vector<double> centre_direction, centre_coordinates;
+  Box centre_box;
+  explicit Work(int n)
+      : box(n),
+        point(n),
+        dual(n),
+        centre(n),
+        direction(n),
+        point_direction(n),
+        dual_direction(n),
+        centre_direction(n) {}
 };
 
 double gap_of(double proven, double searched) {
@@ -506,6 +559,7 @@ ProvenMajorant prove_majorant(const Problem& pb, const ProvenBoundsOptions& o, c
   r.alpha_Psi.searched = std::hypot(L0, L1);
   r.alpha_Psi.witness = found.active.empty() ? BoundWitness{} : found.active.front();
   const double tol = o.gap_tolerance;
+  const double m_scale = searched.M_u.value;  // ~ ||M^-1||, to weigh the splits
   std::vector<bounds_detail::Point> constraints;
   double gap_now = kInf;
   std::vector<double> scale;
@@ -516,6 +570,7 @@ ProvenMajorant prove_majorant(const Problem& pb, const ProvenBoundsOptions& o, c
   // two point constraints, at rho_lo and rho_hi, of an upper bound affine in rho.
   std::function<void(Box&, Work&)> evaluate = [&](Box& box, Work& w) {
     const double rho_lo = box.lo[rho_index], rho_hi = box.hi[rho_index];
+    double best = -1.0, slope_smear = 0.0;
     {
       Evaluation<Interval>& ev = w.box;
       Interval rho;
@@ -523,12 +578,46 @@ ProvenMajorant prove_majorant(const Problem& pb, const ProvenBoundsOptions& o, c
       for (int i = 0; i < n; ++i) ev.qdot[i] = w.direction[i];
       masses(pb, p, ev);
       bias_errors(pb, p, ev);
-      const Interval r_lo(rho_lo), r2_lo = r_lo * r_lo;
-      for (int i = 0; i < n; ++i) {
-        const Interval b = pb.viscous_error[i] * w.direction[i];
-        ev.n_tilde[i] = ev.g[i] + coulomb_error(pb, i, w.direction[i], rho_lo == 0.0) + r_lo * b + r2_lo * ev.cor[i];
-        ev.slope[i] = b + 2.0 * rho * ev.cor[i];  // d w / d rho, times M
+      for (int i = 0; i < n; ++i)
+        ev.slope[i] = pb.viscous_error[i] * w.direction[i] + 2.0 * rho * ev.cor[i];  // M d w / d rho
+      // The smooth part of n_tilde at rho_lo in mean-value form: its value at the box's centre
+      // (point intervals) plus the derivatives over the box times the box's offsets.
+      Box& c = w.centre_box;
+      c = box;
+      w.centre_coordinates.resize(box.lo.size());
+      w.coordinates.resize(box.lo.size());
+      for (std::size_t k = 0; k < box.lo.size(); ++k) {
+        const double mid = 0.5 * (box.lo[k] + box.hi[k]);
+        c.lo[k] = c.hi[k] = mid;
+        w.centre_coordinates[k] = mid;
+        w.coordinates[k] = Interval(box.lo[k], box.hi[k]);
       }
+      Interval unused_rho;
+      const Interval p_c = decode(pb, layout, c, w.point, &unused_rho, w.point_direction.data());
+      smooth_n_tilde(pb, p_c, w.point, w.point_direction.data(), rho_lo);
+      const Dual p_d = decode_dual(pb, layout, box, w.dual, w.dual_direction.data());
+      smooth_n_tilde(pb, p_d, w.dual, w.dual_direction.data(), rho_lo);
+      for (int i = 0; i < n; ++i)
+        ev.n_tilde[i] = proven::mean_value(w.point.n_tilde[i], w.dual.n_tilde[i], w.coordinates.data(),
+                                           w.centre_coordinates.data()) +
+                        coulomb_error(pb, i, w.direction[i], rho_lo == 0.0);
+      // Bisect where the bound loses most: each coordinate's width times what moves with it
+      // (n_tilde directly, and through M^-1 n_tilde = ... - M^-1 dM M^-1 n_tilde), the speed by
+      // the slope bound.
+      proven::chain_mass_matrix(pb.truth, p_d, w.dual.truth, w.dual.M.data());
+      double n_centre = 0.0;
+      for (int i = 0; i < n; ++i) n_centre = std::max(n_centre, proven::magnitude(w.point.n_tilde[i]));
+      for (int k = 0; k < static_cast<int>(box.lo.size()); ++k) {
+        double dn = 0.0, dm = 0.0;
+        for (int i = 0; i < n; ++i) dn = std::max(dn, proven::magnitude(w.dual.n_tilde[i].d[k]));
+        for (int i = 0; i < n * n; ++i) dm = std::max(dm, proven::magnitude(w.dual.M[i].d[k]));
+        const double smear = (box.hi[k] - box.lo[k]) * (m_scale * dn + m_scale * m_scale * dm * n_centre);
+        if (smear > best) {
+          best = smear;
+          box.split = k;
+        }
+      }
+      slope_smear = rho_hi - rho_lo;
       const IntervalMatrix M = as_matrix(ev.M, n, n);
       const double u_lo = proven::solve_vector_norm_upper(M, as_matrix(ev.n_tilde, n, 1), pb.rows);
       const double S = proven::solve_vector_norm_upper(M, as_matrix(ev.slope, n, 1), pb.rows);
@@ -536,6 +625,16 @@ ProvenMajorant prove_majorant(const Problem& pb, const ProvenBoundsOptions& o, c
       box.upper = u_lo;
       box.x2 = rho_hi;
       box.upper2 = proven::add_up(u_lo, proven::mul_up(S, proven::sub_up(rho_hi, rho_lo)));
+      if (S * slope_smear > best) box.split = rho_index;
+      if (!std::isfinite(box.upper2)) {
+        // M^-1 not bounded on the box: bisect the widest joint M depends on.
+        double widest = -1.0;
+        for (int k = 0; k < static_cast<int>(layout.joints.size()); ++k)
+          if (layout.joints[k] > 0 && (box.hi[k] - box.lo[k]) / scale[k] > widest) {
+            widest = (box.hi[k] - box.lo[k]) / scale[k];
+            box.split = k;
+          }
+      }
     }
     Evaluation<double>& ev = w.centre;
     double rho = 0.0;

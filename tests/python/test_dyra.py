@@ -105,6 +105,13 @@ class MatchesTheCli(unittest.TestCase):
                                     "model_hash", "inner_loop"])
         with self.assertRaisesRegex(dyra.ConfigError, "psi_method 'loose': expected"):
             dyra.bounds(model, estimate, psi_method="loose")
+        # The proven bounds: the same numbers as dyra bounds --proven on, above the searched ones.
+        ours = dyra.bounds(model, estimate, v_max=5.1, points=4096, proven="on", proven_boxes=3000)
+        theirs = cli_json("bounds", "--model", model, "--estimate", estimate, "--vmax", "5.1", "--points", "4096",
+                          "--proven", "on", "--proven-boxes", "3000")
+        self.compare(ours, theirs, ["proven", "radii_source", "proven_run"])
+        self.assertGreaterEqual(ours["proven"]["alpha_M"]["proven"], ours["alpha_M"]["value"])
+        self.assertEqual(ours["radii_source"], "proven")
         trajectory = os.path.join(SOURCE, "models", "elbow_trajectory.toml")
         with self.assertRaisesRegex(dyra.ConfigError, "v_max and trajectory: give one"):
             dyra.bounds(model, estimate, v_max=5.1, trajectory=trajectory)
