@@ -1,0 +1,418 @@
+#pragma once
+// The robot's quantities on a box of the proven bounds' search space, for every scalar the searches
+// use (double at a box's centre, Interval over it, Dual for its derivatives): the true robot and the
+// controller's model as chains (Problem), M and M_hat - M, g_hat - g and c_hat - c, the smooth part
+// of n_tilde, and the decoding of a box into joints, speed direction, speed and payload. Internal to
+// the robot module (src/bounds/proven_bounds.cpp).
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <type_traits>
+#include <vector>
+
+#include "bounds/branch_and_bound.hpp"
+#include "bounds/chain_dynamics.hpp"
+#include "bounds/dual.hpp"
+#include "bounds/interval.hpp"
+#include "bounds/interval_matrix.hpp"
+#include "bounds/robot_evaluator.hpp"
+#include "dyra/bounds.hpp"
+
+namespace dyra::proven::box {
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+inline RobotDescription without_inertia(const RobotDescription& robot) {
+  RobotDescription unit = robot;
+  for (LinkDescription& link : unit.links) {
+    link.inertial = LinkInertial{};
+    link.rotor_inertia = 0.0;
+  }
+  return unit;
+}
+
+// The true robot and the controller's model as chains, and what each bound searches over.
+struct Problem {
+  int n = 0;
+  InnerLoop loop = InnerLoop::kAID;
+  ChainData truth;
+  std::optional<ChainData> unit, model;  // payload: a massless chain carrying a unit point mass; AID: M_hat's
+  std::optional<PayloadRange> payload;
+  Vector diagonal;
+  std::vector<int> rows;
+  std::vector<double> lower, upper;  // joint limits
+  std::vector<int> mass_joints, state_joints;
+  // Friction errors f_hat - f per joint: viscous, and Coulomb for q' > 0 and q' < 0.
+  std::vector<double> viscous_error, coulomb_positive_error, coulomb_negative_error;
+  const RobotDescription* truth_description = nullptr;
+};
+
+inline Problem make_problem(const RobotDescription& truth, const Estimate& estimate, const BoundsOptions& options,
+                            const Vector& diagonal) {
+  Problem pb;
+  pb.n = truth.dof();
+  pb.loop = estimate.loop;
+  pb.truth_description = &truth;
+  pb.diagonal = diagonal;
+  pb.payload = estimate.payload;
+  const Eigen::Vector3d offset = estimate.payload ? estimate.payload->offset : Eigen::Vector3d::Zero();
+  pb.truth = proven::chain_data(truth, offset);
+  if (estimate.payload) pb.unit = proven::chain_data(without_inertia(truth), offset);
+  if (estimate.model) pb.model = proven::chain_data(*estimate.model);
+  pb.rows = bounds_detail::all_or(options.psi_joints, pb.n);
+  for (const LinkDescription& link : truth.links) {
+    pb.lower.push_back(link.lower);
+    pb.upper.push_back(link.upper);
+  }
+  // M and C do not depend on the first joint; g does not either when its axis is along gravity
+  // (or it is prismatic). The estimate model's first joint must say the same.
+  auto first_joint_free_of_gravity = [](const RobotDescription& r) {
+    const LinkDescription& l = r.links.front();
+    if (l.type == JointType::kPrismatic) return true;
+    return (l.before_joint.linear() * l.axis).cross(r.gravity).squaredNorm() == 0.0;
+  };
+  const bool gravity_free =
+      first_joint_free_of_gravity(truth) && (!estimate.model || first_joint_free_of_gravity(*estimate.model));
+  for (int j = 0; j < pb.n; ++j) {
+    if (j > 0) pb.mass_joints.push_back(j);
+    if (j > 0 || !gravity_free) pb.state_joints.push_back(j);
+  }
+  const bool compensated = estimate.payload.has_value() || estimate.loop == InnerLoop::kPFL;
+  for (int i = 0; i < pb.n; ++i) {
+    const LinkDescription& l = truth.links[i];
+    double v = 0.0, cp = 0.0, cn = 0.0;
+    if (!compensated) {
+      double vh = 0.0, cph = 0.0, cnh = 0.0;
+      if (estimate.model) {
+        const LinkDescription& e = estimate.model->links[i];
+        vh = e.viscous;
+        cph = e.coulomb_positive;
+        cnh = e.coulomb_negative;
+      }
+      v = vh - l.viscous;
+      cp = cph - l.coulomb_positive;
+      cn = cnh - l.coulomb_negative;
+    }
+    pb.viscous_error.push_back(v);
+    pb.coulomb_positive_error.push_back(cp);
+    pb.coulomb_negative_error.push_back(cn);
+  }
+  return pb;
+}
+
+template <class T>
+struct Evaluation {
+  ChainScratch<T> truth, model;
+  std::vector<T> q, s, c, qdot, zero, M, Mhat, E, g, ghat, cor, corhat, n_tilde, slope;
+  explicit Evaluation(int n)
+      : truth(n),
+        model(n),
+        q(n),
+        s(n),
+        c(n),
+        qdot(n, T(0.0)),
+        zero(n, T(0.0)),
+        M(n * n),
+        Mhat(n * n),
+        E(n * n),
+        g(n),
+        ghat(n),
+        cor(n),
+        corhat(n),
+        n_tilde(n),
+        slope(n) {}
+};
+
+template <class T>
+void sines(const std::vector<T>& q, std::vector<T>& s, std::vector<T>& c) {
+  for (std::size_t i = 0; i < q.size(); ++i) proven::sin_cos(q[i], &s[i], &c[i]);
+}
+
+// The link poses of the truth (and of the estimate model) at ev.s, ev.c.
+template <class T>
+void poses(const Problem& pb, Evaluation<T>& ev) {
+  proven::chain_poses(pb.truth, ev.q.data(), ev.s.data(), ev.c.data(), ev.truth);
+  if (pb.model) proven::chain_poses(*pb.model, ev.q.data(), ev.s.data(), ev.c.data(), ev.model);
+}
+
+// M (truth at payload p) and E = M_hat - M; the poses for q are computed here.
+template <class T>
+void masses(const Problem& pb, const T& p, Evaluation<T>& ev) {
+  const int n = pb.n;
+  // M and C do not depend on the first joint: evaluated at q1 = 0, so an interval over it costs
+  // nothing (bias_errors puts it back for g).
+  const T q1 = ev.q[0];
+  ev.q[0] = T(0.0);
+  sines(ev.q, ev.s, ev.c);
+  ev.q[0] = q1;
+  poses(pb, ev);
+  proven::chain_mass_matrix(pb.truth, p, ev.truth, ev.M.data());
+  if (pb.unit) {
+    proven::chain_mass_matrix(*pb.unit, T(1.0), ev.truth, ev.Mhat.data());  // M of the unit payload
+    const T dp = pb.payload->nominal - p;
+    for (int k = 0; k < n * n; ++k) ev.E[k] = dp * ev.Mhat[k];
+    return;
+  }
+  switch (pb.loop) {
+    case InnerLoop::kPFL:
+      for (int k = 0; k < n * n; ++k) ev.E[k] = T(0.0);
+      break;
+    case InnerLoop::kAID:
+      proven::chain_mass_matrix(*pb.model, T(0.0), ev.model, ev.Mhat.data());
+      for (int k = 0; k < n * n; ++k) ev.E[k] = ev.Mhat[k] - ev.M[k];
+      break;
+    case InnerLoop::kSID:
+    case InnerLoop::kDS:
+    case InnerLoop::kGC:
+    case InnerLoop::kNID:
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const double target = i != j                                                      ? 0.0
+                                : (pb.loop == InnerLoop::kSID || pb.loop == InnerLoop::kDS) ? pb.diagonal(i)
+                                                                                            : 1.0;
+          ev.E[i * n + j] = target - ev.M[i * n + j];
+        }
+      break;
+  }
+}
+
+// masses() posed the links at q1 = 0; g needs the first joint's value unless it is not searched.
+template <class T>
+void gravity_poses(const Problem& pb, Evaluation<T>& ev) {
+  if (pb.state_joints.empty() || pb.state_joints.front() != 0) return;  // g is free of q1 too
+  proven::sin_cos(ev.q[0], &ev.s[0], &ev.c[0]);
+  poses(pb, ev);
+}
+
+// The rigid-body parts of n_tilde after masses() (poses set): ev.g = g_hat - g and
+// ev.cor = (c_hat - c)(q, ev.qdot); for q' = rho d with ev.qdot = d the Coriolis part of n_tilde is
+// rho^2 ev.cor (it is quadratic in q').
+template <class T>
+void bias_errors(const Problem& pb, const T& p, Evaluation<T>& ev) {
+  const int n = pb.n;
+  const T* zero = ev.zero.data();
+  if (pb.unit) {
+    // Both scale with the payload error: (p_hat - p) g_unit, (p_hat - p) c_unit.
+    proven::chain_bias_torque(*pb.unit, T(1.0), ev.qdot.data(), false, ev.truth, ev.cor.data());
+    gravity_poses(pb, ev);
+    proven::chain_bias_torque(*pb.unit, T(1.0), zero, true, ev.truth, ev.g.data());
+    const T dp = pb.payload->nominal - p;
+    for (int i = 0; i < n; ++i) {
+      ev.g[i] = dp * ev.g[i];
+      ev.cor[i] = dp * ev.cor[i];
+    }
+    return;
+  }
+  if (pb.loop == InnerLoop::kPFL) {
+    for (int i = 0; i < n; ++i) ev.g[i] = ev.cor[i] = T(0.0);
+    return;
+  }
+  proven::chain_bias_torque(pb.truth, p, ev.qdot.data(), false, ev.truth, ev.cor.data());
+  if (pb.model) proven::chain_bias_torque(*pb.model, T(0.0), ev.qdot.data(), false, ev.model, ev.corhat.data());
+  gravity_poses(pb, ev);
+  proven::chain_bias_torque(pb.truth, p, zero, true, ev.truth, ev.g.data());
+  if (pb.model) proven::chain_bias_torque(*pb.model, T(0.0), zero, true, ev.model, ev.ghat.data());
+  switch (pb.loop) {
+    case InnerLoop::kPFL:
+      break;
+    case InnerLoop::kAID:
+      for (int i = 0; i < n; ++i) {
+        ev.g[i] = ev.ghat[i] - ev.g[i];
+        ev.cor[i] = ev.corhat[i] - ev.cor[i];
+      }
+      break;
+    case InnerLoop::kSID:
+    case InnerLoop::kGC:  // g_hat = g, c_hat = 0
+      for (int i = 0; i < n; ++i) {
+        ev.g[i] = T(0.0);
+        ev.cor[i] = -ev.cor[i];
+      }
+      break;
+    case InnerLoop::kDS:
+    case InnerLoop::kNID:  // n_hat = 0
+      for (int i = 0; i < n; ++i) {
+        ev.g[i] = -ev.g[i];
+        ev.cor[i] = -ev.cor[i];
+      }
+      break;
+  }
+}
+
+inline IntervalMatrix as_matrix(const std::vector<Interval>& a, int rows, int cols) {
+  IntervalMatrix m(rows, cols);
+  for (int k = 0; k < rows * cols; ++k) m.a[k] = a[k];
+  return m;
+}
+
+inline Eigen::Map<const Matrix> as_matrix(const std::vector<double>& a, int n) { return {a.data(), n, n}; }
+
+// A box's coordinates: the searched joints, then (state bounds) the n - 1 free coordinates of the
+// direction cube's face `tag` and the speed, then the payload.
+struct Layout {
+  std::vector<int> joints;
+  bool state = false;
+  bool payload = false;
+  int n = 0;
+  int dims() const { return static_cast<int>(joints.size()) + (state ? n : 0) + (payload ? 1 : 0); }
+};
+
+template <class T>
+T mid_or_interval(double lo, double hi);
+template <>
+inline double mid_or_interval<double>(double lo, double hi) {
+  return 0.5 * (lo + hi);
+}
+template <>
+inline Interval mid_or_interval<Interval>(double lo, double hi) {
+  return Interval(lo, hi);
+}
+
+// Decodes a box (T = Interval) or its centre (T = double) into q, q' (= rho d) and the payload.
+template <class T>
+T decode(const Problem& pb, const Layout& layout, const Box& box, Evaluation<T>& ev, T* rho, T* direction) {
+  for (int i = 0; i < pb.n; ++i) ev.q[i] = T(0.0);
+  std::size_t k = 0;
+  for (int j : layout.joints) {
+    ev.q[j] = mid_or_interval<T>(box.lo[k], box.hi[k]);
+    ++k;
+  }
+  if (layout.state) {
+    const int axis = box.tag / 2;
+    const double sign = box.tag % 2 ? -1.0 : 1.0;
+    T norm2 = T(1.0);
+    for (int i = 0; i < pb.n; ++i) {
+      if (i == axis) {
+        direction[i] = T(sign);
+        continue;
+      }
+      direction[i] = mid_or_interval<T>(box.lo[k], box.hi[k]);
+      ++k;
+      norm2 = norm2 + proven::square(direction[i]);
+    }
+    using std::sqrt;
+    const T norm = [&] {
+      if constexpr (std::is_same_v<T, Interval>)
+        return boost::numeric::sqrt(norm2);
+      else
+        return sqrt(norm2);
+    }();
+    for (int i = 0; i < pb.n; ++i) direction[i] = direction[i] / norm;
+    *rho = mid_or_interval<T>(box.lo[k], box.hi[k]);
+    ++k;
+    for (int i = 0; i < pb.n; ++i) ev.qdot[i] = *rho * direction[i];
+  }
+  if (layout.payload) return mid_or_interval<T>(box.lo[k], box.hi[k]);
+  return T(0.0);
+}
+
+// The smooth part of n_tilde at q' = rho d: g_tilde + rho F_err d + rho^2 c_tilde(q, d) (the Coulomb
+// part, discontinuous in d, is the caller's).
+template <class T>
+void smooth_n_tilde(const Problem& pb, const T& p, Evaluation<T>& ev, const T* direction, double rho) {
+  const T q1 = ev.q[0];
+  ev.q[0] = T(0.0);
+  sines(ev.q, ev.s, ev.c);
+  ev.q[0] = q1;
+  poses(pb, ev);
+  for (int i = 0; i < pb.n; ++i) ev.qdot[i] = direction[i];
+  bias_errors(pb, p, ev);
+  for (int i = 0; i < pb.n; ++i)
+    ev.n_tilde[i] = ev.g[i] + (rho * pb.viscous_error[i]) * direction[i] + (rho * rho) * ev.cor[i];
+}
+
+// A state box as derivative variables, one slot per coordinate (the speed's slot stays unused).
+inline Dual decode_dual(const Problem& pb, const Layout& layout, const Box& box, Evaluation<Dual>& ev,
+                        Dual* direction) {
+  const int slots = static_cast<int>(box.lo.size());
+  for (int i = 0; i < pb.n; ++i) ev.q[i] = Dual(0.0);
+  int k = 0;
+  for (int j : layout.joints) {
+    ev.q[j] = Dual::variable(Interval(box.lo[k], box.hi[k]), k, slots);
+    ++k;
+  }
+  const int axis = box.tag / 2;
+  Dual norm2(1.0);
+  for (int i = 0; i < pb.n; ++i) {
+    if (i == axis) {
+      direction[i] = Dual(box.tag % 2 ? -1.0 : 1.0);
+      continue;
+    }
+    direction[i] = Dual::variable(Interval(box.lo[k], box.hi[k]), k, slots);
+    norm2 = norm2 + proven::square(direction[i]);
+    ++k;
+  }
+  const Dual norm = proven::sqrt(norm2);
+  for (int i = 0; i < pb.n; ++i) direction[i] = direction[i] / norm;
+  ++k;  // the speed
+  if (layout.payload) return Dual::variable(Interval(box.lo[k], box.hi[k]), k, slots);
+  return Dual(0.0);
+}
+
+inline std::vector<Box> initial_boxes(const Problem& pb, const Layout& layout, std::vector<double>* scale,
+                                      double v_max) {
+  Box b;
+  for (int j : layout.joints) {
+    b.lo.push_back(pb.lower[j]);
+    b.hi.push_back(pb.upper[j]);
+  }
+  if (layout.state) {
+    for (int i = 0; i + 1 < pb.n; ++i) {
+      b.lo.push_back(-1.0);
+      b.hi.push_back(1.0);
+    }
+    b.lo.push_back(0.0);
+    b.hi.push_back(v_max);
+  }
+  if (layout.payload) {
+    b.lo.push_back(pb.payload->min);
+    b.hi.push_back(pb.payload->max);
+  }
+  scale->clear();
+  for (std::size_t d = 0; d < b.lo.size(); ++d) scale->push_back(std::max(b.hi[d] - b.lo[d], 1e-300));
+  std::vector<Box> boxes;
+  const int faces = layout.state ? 2 * pb.n : 1;
+  for (int f = 0; f < faces; ++f) {
+    b.tag = f;
+    boxes.push_back(b);
+  }
+  return boxes;
+}
+
+inline BoundWitness centre_witness(const Problem& pb, const Layout& layout, const Box& box, double value) {
+  Evaluation<double> ev(pb.n);
+  std::vector<double> direction(pb.n);
+  double rho = 0.0;
+  BoundWitness w;
+  w.value = value;
+  w.payload = decode(pb, layout, box, ev, &rho, direction.data());
+  w.q = Eigen::Map<const Vector>(ev.q.data(), pb.n);
+  w.qdot = layout.state ? Vector(Eigen::Map<const Vector>(ev.qdot.data(), pb.n)) : Vector(Vector::Zero(pb.n));
+  return w;
+}
+
+// Friction error f_hat - f at q' (point value).
+inline double friction_error(const Problem& pb, int i, double qdot) {
+  double f = pb.viscous_error[i] * qdot;
+  if (qdot > 0.0) f += pb.coulomb_positive_error[i];
+  if (qdot < 0.0) f += pb.coulomb_negative_error[i];
+  return f;
+}
+
+// The Coulomb error over a box: every value the sign of d_i allows at a speed > 0, and 0 when the
+// box reaches rho = 0.
+inline Interval coulomb_error(const Problem& pb, int i, const Interval& d, bool reaches_zero) {
+  double lo = kInf, hi = -kInf;
+  auto take = [&](double v) {
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  };
+  if (d.upper() > 0.0) take(pb.coulomb_positive_error[i]);
+  if (d.lower() < 0.0) take(pb.coulomb_negative_error[i]);
+  if (reaches_zero || (d.lower() <= 0.0 && d.upper() >= 0.0)) take(0.0);
+  return Interval(lo, hi);
+}
+
+}  // namespace dyra::proven::box
