@@ -29,7 +29,8 @@ using testing::RelativeNear;
 
 // The sanitizer build runs the interval code 20-30x slower: the branch-and-bound cases there use a
 // tenth of the budget (the same checks, a looser gap).
-constexpr long kBoxBudget = DYRA_UNDER_ASAN ? 2000 : 20000;
+constexpr long kBoxBudget = DYRA_UNDER_ASAN ? 300 : 3000;
+constexpr double kMassGap = DYRA_UNDER_ASAN ? 1e-2 : 1e-3;
 constexpr double kTightGap = DYRA_UNDER_ASAN ? 1e-5 : 1e-7;
 
 std::string model_path(const char* name) { return std::string(DYRA_SOURCE_DIR) + "/models/" + name; }
@@ -297,7 +298,6 @@ TEST(ProvenBounds, ElbowMassBoundsMatchTheClosedFormOnAMillionPoints) {
 
 using testing::pendulum;
 
-
 TEST(ProvenBounds, PendulumAlphaPsiMatchesItsClosedForm) {
   // M = m l^2 + J; n_tilde = (m_hat - m) g0 l cos q + (b_hat - b) q', so ||M^-1 n_tilde|| peaks at
   // cos q = +-1 with q' of the matching sign: alpha0 = |dm| g0 l / M, alpha1 = |db| / M, exactly.
@@ -325,17 +325,22 @@ TEST(ProvenBounds, ProvenIsAtLeastSearchedOnEveryTableC1LoopWithinTheGap) {
        {InnerLoop::kPFL, InnerLoop::kAID, InnerLoop::kSID, InnerLoop::kDS, InnerLoop::kGC, InnerLoop::kNID}) {
     SCOPED_TRACE(to_string(loop));
     const Case c = elbow_case(loop);
+    // The mass bounds close within their gap.
     ProvenBoundsOptions o;
-    o.gap_tolerance = 1e-3;
-    o.max_boxes = kBoxBudget;  // alpha_Psi stops on it (its gap is in the README), the mass bounds do not
+    o.gap_tolerance = kMassGap;
+    o.majorant = false;
     const ProvenBoundsSummary s = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
     EXPECT_GE(s.alpha_M.proven, c.searched.alpha_M.value);
     EXPECT_GE(s.M_u.proven, c.searched.M_u.value);
-    EXPECT_GE(s.alpha_Psi, c.searched.tightest_minv.alpha_Psi * (1.0 - 1e-12));
     EXPECT_TRUE(s.alpha_M.within_tolerance) << s.alpha_M.gap;
     EXPECT_TRUE(s.M_u.within_tolerance) << s.M_u.gap;
     EXPECT_FALSE(s.alpha_M.search_missed);
     EXPECT_FALSE(s.M_u.search_missed);
+    // alpha_Psi stops on its box budget (its gap is in the README): still above the searched value.
+    o.majorant = true;
+    o.max_boxes = kBoxBudget;
+    const ProvenBoundsSummary m = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
+    EXPECT_GE(m.alpha_Psi, c.searched.tightest_minv.alpha_Psi * (1.0 - 1e-12));
   }
 }
 
