@@ -5,8 +5,8 @@
 // Outward rounding by widening: every operation is computed rounded to nearest (IEEE 754: within
 // half an ulp of the exact result) and its lower end moved one double down, its upper end one up.
 // That needs no change of the FPU's rounding mode, which GCC does not honour reliably: with Boost's
-// mode-switching policy, -frounding-math and -O2, GCC 12 folded -((-x) / y) into x / y and the
-// lower end of [1, 1] / [3, 3] came out above 1/3 (tests/test_proven_bounds.cpp checks this case).
+// mode-switching policy, -frounding-math and -O2, GCC 12 gave [1, 1] / [k, k] a lower end above 1/k
+// (as if -((-x) / y) were folded into x / y); tests/test_proven_bounds.cpp checks this case.
 
 #include <boost/numeric/interval.hpp>
 #include <cmath>
