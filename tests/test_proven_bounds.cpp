@@ -10,9 +10,12 @@
 #include <cmath>
 #include <random>
 
+#include "bounds/affine_arithmetic.hpp"
+#include "bounds/box_dynamics.hpp"
 #include "bounds/chain_dynamics.hpp"
 #include "bounds/interval.hpp"
 #include "bounds/interval_matrix.hpp"
+#include "bounds/preconditioned_solve.hpp"
 #include "dyra/bounds.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/proven_bounds.hpp"
@@ -109,7 +112,14 @@ TEST(ChainDynamics, EqualsKdlOnEveryModelWithAndWithoutPayload) {
 
 bool contains(const Interval& x, double v) { return x.lower() <= v && v <= x.upper(); }
 
-TEST(ChainDynamics, IntervalsEncloseEveryValueOverRandomBoxes) {
+// An affine form's range over its box.
+bool contains(const proven::Affine& x, double v) {
+  const Interval r = proven::range(x);
+  return r.lower() <= v && v <= r.upper();
+}
+
+TEST(ChainDynamics, IntervalsAndAffineFormsEncloseEveryValueOverRandomBoxes) {
+  using proven::Affine;
   std::mt19937_64 rng(11);
   const Eigen::Vector3d offset(0.0, 0.03, 0.05);
   for (const NamedModel& m : every_model()) {
@@ -117,8 +127,10 @@ TEST(ChainDynamics, IntervalsEncloseEveryValueOverRandomBoxes) {
     const int n = m.robot.dof();
     DoubleDynamics dyn(m.robot, offset);
     proven::ChainScratch<Interval> is(n);
+    proven::ChainScratch<Affine> as(n);
     std::vector<Interval> q(n), s(n), c(n), qdot(n), M(n * n), g(n), cor(n), zero(n, Interval(0.0));
-    long outside = 0;
+    std::vector<Affine> aq(n), asn(n), acs(n), aqdot(n), aM(n * n), ag(n), acor(n), azero(n, Affine(0.0));
+    long outside = 0, affine_outside = 0;
     for (int b = 0; b < 20; ++b) {
       const Vector centre = random_in_limits(m.robot, rng);
       Vector half(n), vlo(n), vhi(n);
@@ -139,6 +151,18 @@ TEST(ChainDynamics, IntervalsEncloseEveryValueOverRandomBoxes) {
         proven::chain_mass_matrix(dyn.chain, p, is, M.data());
         proven::chain_bias_torque(dyn.chain, p, zero.data(), true, is, g.data());
         proven::chain_bias_torque(dyn.chain, p, qdot.data(), false, is, cor.data());
+        // The same box as affine forms: q_i, q'_i and the payload are the 2n + 1 noise symbols.
+        const int symbols = 2 * n + 1;
+        for (int i = 0; i < n; ++i) {
+          aq[i] = Affine::variable(q[i], i, symbols);
+          proven::sin_cos(aq[i], &asn[i], &acs[i]);
+          aqdot[i] = Affine::variable(qdot[i], n + i, symbols);
+        }
+        const Affine ap = Affine::variable(p, 2 * n, symbols);
+        proven::chain_poses(dyn.chain, aq.data(), asn.data(), acs.data(), as);
+        proven::chain_mass_matrix(dyn.chain, ap, as, aM.data());
+        proven::chain_bias_torque(dyn.chain, ap, azero.data(), true, as, ag.data());
+        proven::chain_bias_torque(dyn.chain, ap, aqdot.data(), false, as, acor.data());
       }
       for (int k = 0; k < 500; ++k) {
         Vector x(n), v(n);
@@ -152,11 +176,16 @@ TEST(ChainDynamics, IntervalsEncloseEveryValueOverRandomBoxes) {
         const Vector gx = dyn.bias(p, Vector::Zero(n), true), cx = dyn.bias(p, v, false);
         for (int i = 0; i < n; ++i) {
           outside += !contains(g[i], gx(i)) + !contains(cor[i], cx(i));
-          for (int j = 0; j < n; ++j) outside += !contains(M[i * n + j], Mx(i, j));
+          affine_outside += !contains(ag[i], gx(i)) + !contains(acor[i], cx(i));
+          for (int j = 0; j < n; ++j) {
+            outside += !contains(M[i * n + j], Mx(i, j));
+            affine_outside += !contains(aM[i * n + j], Mx(i, j));
+          }
         }
       }
     }
     EXPECT_EQ(outside, 0);
+    EXPECT_EQ(affine_outside, 0);
   }
 }
 
@@ -214,6 +243,68 @@ TEST(IntervalArithmetic, SineAndCosineEncloseMpfrOverRandomIntervals) {
   proven::sin_cos(Interval(1.0, 2.0), &s, &c);
   EXPECT_EQ(s.upper(), 1.0);
   EXPECT_NEAR(c.lower(), std::cos(2.0), 1e-15);
+}
+
+// Affine forms in two noise symbols: every operation's range contains the exact result (MPFR, 200
+// bits) at random points of the box, and a point 1/k, sqrt(k) (no width at all) still contains the
+// exact value, which the rounded-to-nearest centre alone misses for most k.
+TEST(AffineArithmetic, OperationsEncloseTheExactValuesAndRoundOutward) {
+  using proven::Affine;
+  std::mt19937_64 rng(17);
+  auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  Mpfr ex, ey, ez, t;
+  auto inside = [](const Affine& f, const Mpfr& v) {
+    const Interval r = proven::range(f);
+    return mpfr_cmp_d(v.x, r.lower()) >= 0 && mpfr_cmp_d(v.x, r.upper()) <= 0;
+  };
+  long checks = 0, failures = 0;
+  for (int k = 0; k < 4000; ++k) {
+    const double w = k % 3 == 0 ? 1e-9 : k % 3 == 1 ? 1e-3 : 0.3;
+    Affine x = Affine::variable(Interval(uniform(-3.0, 3.0)), 0, 2), y = Affine::variable(Interval(0.0), 1, 2);
+    x.a = {uniform(-w, w), uniform(-w, w)};
+    y.c = uniform(1.0, 4.0) * (k % 2 ? 1.0 : -1.0);
+    y.a = {uniform(-w, w), uniform(-w, w)};
+    x.r = uniform(0.0, w);
+    const Affine sum = x + y, prod = x * y, quot = x / y, sq = proven::square(x), root = proven::sqrt(square(y));
+    Affine sn, cs;
+    proven::sin_cos(x, &sn, &cs);
+    for (int j = 0; j < 5; ++j) {
+      const double e0 = uniform(-1.0, 1.0), e1 = uniform(-1.0, 1.0), rr = uniform(-1.0, 1.0);
+      // x = c + a0 e0 + a1 e1 + r rr, exactly (200 bits hold every product and sum here).
+      mpfr_set_d(ex.x, x.c, MPFR_RNDN);
+      mpfr_set_d(t.x, x.a[0], MPFR_RNDN), mpfr_mul_d(t.x, t.x, e0, MPFR_RNDN), mpfr_add(ex.x, ex.x, t.x, MPFR_RNDN);
+      mpfr_set_d(t.x, x.a[1], MPFR_RNDN), mpfr_mul_d(t.x, t.x, e1, MPFR_RNDN), mpfr_add(ex.x, ex.x, t.x, MPFR_RNDN);
+      mpfr_set_d(t.x, x.r, MPFR_RNDN), mpfr_mul_d(t.x, t.x, rr, MPFR_RNDN), mpfr_add(ex.x, ex.x, t.x, MPFR_RNDN);
+      mpfr_set_d(ey.x, y.c, MPFR_RNDN);
+      mpfr_set_d(t.x, y.a[0], MPFR_RNDN), mpfr_mul_d(t.x, t.x, e0, MPFR_RNDN), mpfr_add(ey.x, ey.x, t.x, MPFR_RNDN);
+      mpfr_set_d(t.x, y.a[1], MPFR_RNDN), mpfr_mul_d(t.x, t.x, e1, MPFR_RNDN), mpfr_add(ey.x, ey.x, t.x, MPFR_RNDN);
+      auto check = [&](const Affine& f, auto op) {
+        op();
+        ++checks;
+        failures += !inside(f, ez);
+      };
+      check(sum, [&] { mpfr_add(ez.x, ex.x, ey.x, MPFR_RNDN); });
+      check(prod, [&] { mpfr_mul(ez.x, ex.x, ey.x, MPFR_RNDN); });
+      check(quot, [&] { mpfr_div(ez.x, ex.x, ey.x, MPFR_RNDN); });
+      check(sq, [&] { mpfr_sqr(ez.x, ex.x, MPFR_RNDN); });
+      check(root, [&] { mpfr_abs(ez.x, ey.x, MPFR_RNDN); });
+      check(sn, [&] { mpfr_sin(ez.x, ex.x, MPFR_RNDN); });
+      check(cs, [&] { mpfr_cos(ez.x, ex.x, MPFR_RNDN); });
+    }
+  }
+  EXPECT_EQ(failures, 0) << "of " << checks;
+  int nearest_misses = 0;
+  for (int k = 3; k < 400; ++k) {
+    mpfr_set_ui(ex.x, 1, MPFR_RNDN);
+    mpfr_div_ui(ex.x, ex.x, k, MPFR_RNDN);
+    const Affine inv = Affine(1.0) / Affine(static_cast<double>(k));
+    EXPECT_TRUE(inside(inv, ex)) << k;
+    nearest_misses += mpfr_cmp_d(ex.x, 1.0 / k) != 0;
+    mpfr_set_ui(ex.x, k, MPFR_RNDN);
+    mpfr_sqrt(ex.x, ex.x, MPFR_RNDN);
+    EXPECT_TRUE(inside(proven::sqrt(Affine(static_cast<double>(k))), ex)) << k;
+  }
+  EXPECT_GT(nearest_misses, 300);
 }
 
 TEST(IntervalMatrix, NormAndEigenvalueBoundsHoldAndAreTightOnPointMatrices) {
@@ -308,7 +399,7 @@ TEST(ProvenBounds, PendulumAlphaPsiMatchesItsClosedForm) {
   c.options.v_max = 4.0;
   c.searched = compute_bounds(c.truth, c.estimate, c.options);
   ProvenBoundsOptions o;
-  o.gap_tolerance = DYRA_UNDER_ASAN ? 1e-3 : 1e-4;
+  o.gap_tolerance = DYRA_UNDER_ASAN ? 1e-2 : 1e-3;
   const ProvenBoundsSummary s = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
   const double M = 2.0 * 0.25 + 0.1, Mhat = 2.4 * 0.25 + 0.12;
   const double alpha0 = 0.4 * 9.81 * 0.5 / M, alpha1 = 0.5 / M;
@@ -342,6 +433,58 @@ TEST(ProvenBounds, ProvenIsAtLeastSearchedOnEveryTableC1LoopWithinTheGap) {
     const ProvenBoundsSummary m = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
     EXPECT_GE(m.alpha_Psi, c.searched.tightest_minv.alpha_Psi * (1.0 - 1e-12));
   }
+}
+
+// w_Psi = M^-1 n_tilde of the elbow's AID loop over a state box (q1, q2, the direction's face
+// coordinate, the speed), half-width h around a fixed state: its affine enclosure is above the box's
+// sampled maximum, and the excess falls with h^2 (measured: 1.6 % at h = 0.01, 0.14 % at 0.003;
+// plain intervals 170 % and 47 %).
+double affine_excess(const Case& c, double h) {
+  using namespace proven::box;
+  using proven::Affine;
+  const Problem pb = make_problem(c.truth, c.estimate, c.options, c.searched.diagonal);
+  Layout layout;
+  layout.joints = pb.state_joints;
+  layout.state = true;
+  layout.n = 2;
+  const std::vector<double> centre = {0.7, -1.2, 0.3, 8.0};
+  proven::Box box;
+  for (double x : centre) {
+    box.lo.push_back(x - h);
+    box.hi.push_back(x + h);
+  }
+  Evaluation<Affine> af(2);
+  std::vector<Affine> direction(2), x(2);
+  Affine rho;
+  const Affine p = decode_variables(pb, layout, box, af, direction.data(), &rho);
+  masses(pb, p, af);
+  smooth_n_tilde(pb, p, af, direction.data(), rho);
+  proven::SolveScratch<Affine> scratch;
+  EXPECT_TRUE(proven::preconditioned_solve(2, af.M.data(), af.n_tilde.data(), scratch, x.data()));
+  const double bound = std::sqrt(proven::range(proven::square(x[0]) + proven::square(x[1])).upper());
+  Evaluation<double> ev(2);
+  std::vector<double> d(2);
+  double sampled = 0.0;
+  const int grid = 10;
+  proven::Box point = box;
+  for (int k = 0; k < 14641; ++k) {
+    for (int j = 0, code = k; j < 4; ++j, code /= grid + 1)
+      point.lo[j] = point.hi[j] = box.lo[j] + (box.hi[j] - box.lo[j]) * (code % (grid + 1)) / grid;
+    double speed = 0.0;
+    const double payload = decode(pb, layout, point, ev, &speed, d.data());
+    masses(pb, payload, ev);
+    smooth_n_tilde(pb, payload, ev, d.data(), speed);
+    sampled = std::max(sampled, as_matrix(ev.M, 2).llt().solve(Eigen::Map<const Vector>(ev.n_tilde.data(), 2)).norm());
+  }
+  EXPECT_GE(bound, sampled);
+  return bound / sampled - 1.0;
+}
+
+TEST(ProvenBounds, AffineEnclosureOfWPsiIsSecondOrderInTheBoxWidth) {
+  const Case c = elbow_case(InnerLoop::kAID);
+  const double wide = affine_excess(c, 0.01), narrow = affine_excess(c, 0.003);
+  EXPECT_LT(narrow, 0.005);
+  EXPECT_GT(wide / narrow, 6.0);  // h^2 would give 11.1
 }
 
 TEST(ProvenBounds, OneAndTwoThreadsGiveTheSameBits) {

@@ -13,6 +13,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "bounds/affine_arithmetic.hpp"
 #include "bounds/branch_and_bound.hpp"
 #include "bounds/chain_dynamics.hpp"
 #include "bounds/dual.hpp"
@@ -74,8 +75,12 @@ inline Problem make_problem(const RobotDescription& truth, const Estimate& estim
     if (l.type == JointType::kPrismatic) return true;
     return (l.before_joint.linear() * l.axis).cross(r.gravity).squaredNorm() == 0.0;
   };
-  const bool gravity_free =
-      first_joint_free_of_gravity(truth) && (!estimate.model || first_joint_free_of_gravity(*estimate.model));
+  // n_tilde has no gravity error at all when the loop cancels g exactly (g_hat = g) or n entirely.
+  const bool no_gravity_error =
+      !estimate.payload &&
+      (estimate.loop == InnerLoop::kPFL || estimate.loop == InnerLoop::kSID || estimate.loop == InnerLoop::kGC);
+  const bool gravity_free = no_gravity_error || (first_joint_free_of_gravity(truth) &&
+                                                 (!estimate.model || first_joint_free_of_gravity(*estimate.model)));
   for (int j = 0; j < pb.n; ++j) {
     if (j > 0) pb.mass_joints.push_back(j);
     if (j > 0 || !gravity_free) pb.state_joints.push_back(j);
@@ -310,8 +315,8 @@ T decode(const Problem& pb, const Layout& layout, const Box& box, Evaluation<T>&
 
 // The smooth part of n_tilde at q' = rho d: g_tilde + rho F_err d + rho^2 c_tilde(q, d) (the Coulomb
 // part, discontinuous in d, is the caller's).
-template <class T>
-void smooth_n_tilde(const Problem& pb, const T& p, Evaluation<T>& ev, const T* direction, double rho) {
+template <class T, class Speed>
+void smooth_n_tilde(const Problem& pb, const T& p, Evaluation<T>& ev, const T* direction, const Speed& rho) {
   const T q1 = ev.q[0];
   ev.q[0] = T(0.0);
   sines(ev.q, ev.s, ev.c);
@@ -323,32 +328,43 @@ void smooth_n_tilde(const Problem& pb, const T& p, Evaluation<T>& ev, const T* d
     ev.n_tilde[i] = ev.g[i] + (rho * pb.viscous_error[i]) * direction[i] + (rho * rho) * ev.cor[i];
 }
 
-// A state box as derivative variables, one slot per coordinate (the speed's slot stays unused).
-inline Dual decode_dual(const Problem& pb, const Layout& layout, const Box& box, Evaluation<Dual>& ev,
-                        Dual* direction) {
+// A state box as variables of D (Dual: derivative slots; Affine: noise symbols), one per
+// coordinate; with `only` >= 0 just that coordinate is one (slot 0), the others plain intervals.
+template <class D>
+D decode_variables(const Problem& pb, const Layout& layout, const Box& box, Evaluation<D>& ev, D* direction,
+                   D* rho = nullptr, int only = -1) {
   const int slots = static_cast<int>(box.lo.size());
-  for (int i = 0; i < pb.n; ++i) ev.q[i] = Dual(0.0);
+  auto coordinate = [&](int k) {
+    const Interval x(box.lo[k], box.hi[k]);
+    if (only < 0) return D::variable(x, k, slots);
+    return k == only ? D::variable(x, 0, 1) : D(x);
+  };
+  for (int i = 0; i < pb.n; ++i) ev.q[i] = D(0.0);
   int k = 0;
-  for (int j : layout.joints) {
-    ev.q[j] = Dual::variable(Interval(box.lo[k], box.hi[k]), k, slots);
-    ++k;
-  }
-  const int axis = box.tag / 2;
-  Dual norm2(1.0);
-  for (int i = 0; i < pb.n; ++i) {
-    if (i == axis) {
-      direction[i] = Dual(box.tag % 2 ? -1.0 : 1.0);
-      continue;
+  for (int j : layout.joints) ev.q[j] = coordinate(k++);
+  if (layout.state) {
+    const int axis = box.tag / 2;
+    D norm2(1.0);
+    for (int i = 0; i < pb.n; ++i) {
+      if (i == axis) {
+        direction[i] = D(box.tag % 2 ? -1.0 : 1.0);
+        continue;
+      }
+      direction[i] = coordinate(k++);
+      norm2 = norm2 + proven::square(direction[i]);
     }
-    direction[i] = Dual::variable(Interval(box.lo[k], box.hi[k]), k, slots);
-    norm2 = norm2 + proven::square(direction[i]);
+    const D norm = proven::sqrt(norm2);
+    for (int i = 0; i < pb.n; ++i) direction[i] = direction[i] / norm;
+    if (rho) *rho = coordinate(k);
     ++k;
   }
-  const Dual norm = proven::sqrt(norm2);
-  for (int i = 0; i < pb.n; ++i) direction[i] = direction[i] / norm;
-  ++k;  // the speed
-  if (layout.payload) return Dual::variable(Interval(box.lo[k], box.hi[k]), k, slots);
-  return Dual(0.0);
+  if (layout.payload) return coordinate(k);
+  return D(0.0);
+}
+
+inline Dual decode_dual(const Problem& pb, const Layout& layout, const Box& box, Evaluation<Dual>& ev, Dual* direction,
+                        Dual* rho = nullptr, int only = -1) {
+  return decode_variables(pb, layout, box, ev, direction, rho, only);
 }
 
 inline std::vector<Box> initial_boxes(const Problem& pb, const Layout& layout, std::vector<double>* scale,

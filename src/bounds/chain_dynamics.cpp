@@ -1,5 +1,6 @@
 #include "bounds/chain_dynamics.hpp"
 
+#include "bounds/affine_arithmetic.hpp"
 #include "bounds/dual.hpp"
 #include "bounds/interval.hpp"
 
@@ -252,6 +253,7 @@ void chain_bias_torque(const ChainData& chain, const T& payload, const T* qdot, 
 DYRA_CHAIN_INSTANTIATE(double)
 DYRA_CHAIN_INSTANTIATE(Interval)
 DYRA_CHAIN_INSTANTIATE(Dual)
+DYRA_CHAIN_INSTANTIATE(Affine)
 #undef DYRA_CHAIN_INSTANTIATE
 
 }  // namespace dyra::proven

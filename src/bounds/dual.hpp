@@ -57,7 +57,8 @@ inline Dual operator-(const Dual& a, const Dual& b) {
   return dual_detail::combine(a.v - b.v, a, b, [](const Interval& x, const Interval& y) { return x - y; });
 }
 inline Dual operator*(const Dual& a, const Dual& b) {
-  return dual_detail::combine(a.v * b.v, a, b, [&](const Interval& x, const Interval& y) { return x * b.v + a.v * y; });
+  return dual_detail::combine(product(a.v, b.v), a, b,
+                              [&](const Interval& x, const Interval& y) { return product(x, b.v) + product(a.v, y); });
 }
 inline Dual operator/(const Dual& a, const Dual& b) {
   const Interval q = a.v / b.v;
@@ -80,7 +81,8 @@ inline Dual operator/(const Dual& a, double b) { return a / Dual(b); }
 inline Dual square(const Dual& a) {
   Dual r(boost::numeric::square(a.v));
   r.slots = a.slots;
-  for (int k = 0; k < a.slots; ++k) r.d[k] = 2.0 * a.v * a.d[k];
+  const Interval twice = 2.0 * a.v;
+  for (int k = 0; k < a.slots; ++k) r.d[k] = product(twice, a.d[k]);
   return r;
 }
 
@@ -101,14 +103,6 @@ inline void sin_cos(const Dual& x, Dual* s, Dual* c) {
     s->d[k] = cv * x.d[k];
     c->d[k] = -(sv * x.d[k]);
   }
-}
-
-// The mean-value enclosure over the box x (centre c) from the value at the centre and the
-// derivatives over the box, intersected with the plain enclosure.
-inline Interval mean_value(const Interval& at_centre, const Dual& over_box, const Interval* box, const double* centre) {
-  Interval r = at_centre;
-  for (int k = 0; k < over_box.slots; ++k) r += over_box.d[k] * (box[k] - centre[k]);
-  return boost::numeric::intersect(r, over_box.v);
 }
 
 }  // namespace dyra::proven

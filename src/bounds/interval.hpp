@@ -8,6 +8,7 @@
 // mode-switching policy, -frounding-math and -O2, GCC 12 gave [1, 1] / [k, k] a lower end above 1/k
 // (as if -((-x) / y) were folded into x / y); tests/test_proven_bounds.cpp checks this case.
 
+#include <algorithm>
 #include <boost/numeric/interval.hpp>
 #include <cmath>
 #include <cstdint>
@@ -69,6 +70,18 @@ using Interval =
                                                                interval_policy::checking_base<double>>>;
 
 inline Interval square(const Interval& x) { return boost::numeric::square(x); }
+
+// x * y as Boost's, without its sign cases: the four end products rounded to nearest, the least
+// moved one double down and the largest one up (|fl(p) - p| is at most half the spacing on p's
+// side, so one step outward covers it). Any NaN (0 * inf) gives the whole line.
+inline Interval product(const Interval& x, const Interval& y) {
+  const double a = x.lower() * y.lower(), b = x.lower() * y.upper(), c = x.upper() * y.lower(),
+               d = x.upper() * y.upper();
+  const double lo = std::min(std::min(a, b), std::min(c, d)), hi = std::max(std::max(a, b), std::max(c, d));
+  if (std::isnan(a) || std::isnan(b) || std::isnan(c) || std::isnan(d))
+    return Interval(-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
+  return Interval(next_down(lo), next_up(hi));
+}
 inline double square(double x) { return x * x; }
 
 inline double lower(const Interval& x) { return x.lower(); }

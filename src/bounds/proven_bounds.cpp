@@ -6,6 +6,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -14,12 +15,15 @@
 #include <stdexcept>
 
 #include "bounds/affine_majorant.hpp"
+#include "bounds/affine_matrix.hpp"
 #include "bounds/box_dynamics.hpp"
 #include "bounds/branch_and_bound.hpp"
 #include "bounds/chain_dynamics.hpp"
 #include "bounds/dual.hpp"
 #include "bounds/interval.hpp"
 #include "bounds/interval_matrix.hpp"
+#include "bounds/preconditioned_solve.hpp"
+#include "bounds/state_box_bound.hpp"
 
 namespace dyra {
 
@@ -61,25 +65,6 @@ using proven::SearchBudget;
 using proven::SearchStats;
 using namespace proven::box;
 
-struct Work {
-  Evaluation<Interval> box, point;
-  Evaluation<Dual> dual;
-  Evaluation<double> centre;
-  std::vector<Interval> direction, point_direction, coordinates;
-  std::vector<Dual> dual_direction;
-  std::vector<double> centre_direction, centre_coordinates;
-  Box centre_box;
-  explicit Work(int n)
-      : box(n),
-        point(n),
-        dual(n),
-        centre(n),
-        direction(n),
-        point_direction(n),
-        dual_direction(n),
-        centre_direction(n) {}
-};
-
 double gap_of(double proven, double searched) {
   if (proven == 0.0 && searched == 0.0) return 0.0;
   if (!(searched > 0.0)) return kInf;
@@ -95,11 +80,12 @@ SearchBudget budget_of(const ProvenBoundsOptions& o, const std::string& name, co
   return b;
 }
 
-// A scalar maximum: `upper(box, work)` proven over the box, `value(work)` at its centre.
+// A scalar maximum: `upper(box, work)` proven over the box (it may set the box's split),
+// `value(work)` at its centre.
 ProvenValue prove_maximum(const Problem& pb, const Layout& layout, const ProvenBoundsOptions& o,
                           const std::string& name, const BoundWitness& searched, double v_max,
-                          const std::function<double(const Box&, Work&)>& upper,
-                          const std::function<double(const Box&, Work&)>& value) {
+                          const std::function<double(Box&, Workspace&)>& upper,
+                          const std::function<double(const Box&, Workspace&)>& value) {
   ProvenValue r;
   r.searched = searched.value;
   r.witness = searched;
@@ -108,7 +94,7 @@ ProvenValue prove_maximum(const Problem& pb, const Layout& layout, const ProvenB
   std::vector<double> scale;
   auto boxes = initial_boxes(pb, layout, &scale, v_max);
   const double tol = o.gap_tolerance;
-  std::function<void(Box&, Work&)> evaluate = [&](Box& box, Work& w) {
+  std::function<void(Box&, Workspace&)> evaluate = [&](Box& box, Workspace& w) {
     box.upper = upper(box, w);
     box.value = value(box, w);
   };
@@ -124,8 +110,8 @@ ProvenValue prove_maximum(const Problem& pb, const Layout& layout, const ProvenB
   };
   std::function<void(const Box&)> retire = [&](const Box& box) { retired = std::max(retired, box.upper); };
   SearchBudget budget = budget_of(o, name, &gap_now);
-  const SearchStats st = proven::branch_and_bound<Work>(
-      std::move(boxes), scale, [n = pb.n] { return Work(n); }, evaluate, key, retire, budget);
+  const SearchStats st = proven::branch_and_bound<Workspace>(
+      std::move(boxes), scale, [n = pb.n] { return Workspace(n); }, evaluate, key, retire, budget);
   r.proven = std::max(retired, lower);
   r.searched = lower;
   r.gap = gap_of(r.proven, r.searched);
@@ -172,7 +158,6 @@ ProvenMajorant prove_majorant(const Problem& pb, const ProvenBoundsOptions& o, c
   r.alpha_Psi.searched = std::hypot(L0, L1);
   r.alpha_Psi.witness = found.active.empty() ? BoundWitness{} : found.active.front();
   const double tol = o.gap_tolerance;
-  const double m_scale = searched.M_u.value;  // ~ ||M^-1||, to weigh the splits
   std::vector<bounds_detail::Point> constraints;
   double gap_now = kInf;
   std::vector<double> scale;
@@ -181,74 +166,36 @@ ProvenMajorant prove_majorant(const Problem& pb, const ProvenBoundsOptions& o, c
   // a = g_tilde + Coulomb, b = viscous error . d, c = c_tilde(q, d); so for rho in [rho_lo, rho_hi]
   // ||w(rho)|| <= U_lo + S (rho - rho_lo), U_lo >= ||w(rho_lo)||, S >= ||M^-1 (b + 2 rho c)||:
   // two point constraints, at rho_lo and rho_hi, of an upper bound affine in rho.
-  std::function<void(Box&, Work&)> evaluate = [&](Box& box, Work& w) {
+  std::function<void(Box&, Workspace&)> evaluate = [&](Box& box, Workspace& w) {
     const double rho_lo = box.lo[rho_index], rho_hi = box.hi[rho_index];
-    double best = -1.0, slope_smear = 0.0;
-    {
+    double u_lo = 0.0, S = 0.0;
+    if (!state_box_bound(pb, layout, rho_index, box, w, &u_lo, &S)) {
+      // M too wide for the solve: plain intervals, ||M^-1 e|| <= ||e|| / lambda_min(M) (or the
+      // Krawczyk bound), and the widest joint M depends on bisected.
       Evaluation<Interval>& ev = w.box;
       Interval rho;
       const Interval p = decode(pb, layout, box, ev, &rho, w.direction.data());
-      for (int i = 0; i < n; ++i) ev.qdot[i] = w.direction[i];
       masses(pb, p, ev);
-      bias_errors(pb, p, ev);
-      for (int i = 0; i < n; ++i)
-        ev.slope[i] = pb.viscous_error[i] * w.direction[i] + 2.0 * rho * ev.cor[i];  // M d w / d rho
-      // The smooth part of n_tilde at rho_lo in mean-value form: its value at the box's centre
-      // (point intervals) plus the derivatives over the box times the box's offsets.
-      Box& c = w.centre_box;
-      c = box;
-      w.centre_coordinates.resize(box.lo.size());
-      w.coordinates.resize(box.lo.size());
-      for (std::size_t k = 0; k < box.lo.size(); ++k) {
-        const double mid = 0.5 * (box.lo[k] + box.hi[k]);
-        c.lo[k] = c.hi[k] = mid;
-        w.centre_coordinates[k] = mid;
-        w.coordinates[k] = Interval(box.lo[k], box.hi[k]);
+      smooth_n_tilde(pb, p, ev, w.direction.data(), rho_lo);
+      for (int i = 0; i < n; ++i) {
+        ev.n_tilde[i] += coulomb_error(pb, i, w.direction[i], rho_lo == 0.0);
+        ev.slope[i] = pb.viscous_error[i] * w.direction[i] + 2.0 * rho * ev.cor[i];
       }
-      Interval unused_rho;
-      const Interval p_c = decode(pb, layout, c, w.point, &unused_rho, w.point_direction.data());
-      smooth_n_tilde(pb, p_c, w.point, w.point_direction.data(), rho_lo);
-      const Dual p_d = decode_dual(pb, layout, box, w.dual, w.dual_direction.data());
-      smooth_n_tilde(pb, p_d, w.dual, w.dual_direction.data(), rho_lo);
-      for (int i = 0; i < n; ++i)
-        ev.n_tilde[i] = proven::mean_value(w.point.n_tilde[i], w.dual.n_tilde[i], w.coordinates.data(),
-                                           w.centre_coordinates.data()) +
-                        coulomb_error(pb, i, w.direction[i], rho_lo == 0.0);
-      // Bisect where the bound loses most: each coordinate's width times what moves with it
-      // (n_tilde directly, and through M^-1 n_tilde = ... - M^-1 dM M^-1 n_tilde), the speed by
-      // the slope bound.
-      proven::chain_mass_matrix(pb.truth, p_d, w.dual.truth, w.dual.M.data());
-      double n_centre = 0.0;
-      for (int i = 0; i < n; ++i) n_centre = std::max(n_centre, proven::magnitude(w.point.n_tilde[i]));
-      for (int k = 0; k < static_cast<int>(box.lo.size()); ++k) {
-        double dn = 0.0, dm = 0.0;
-        for (int i = 0; i < n; ++i) dn = std::max(dn, proven::magnitude(w.dual.n_tilde[i].d[k]));
-        for (int i = 0; i < n * n; ++i) dm = std::max(dm, proven::magnitude(w.dual.M[i].d[k]));
-        const double smear = (box.hi[k] - box.lo[k]) * (m_scale * dn + m_scale * m_scale * dm * n_centre);
-        if (smear > best) {
-          best = smear;
+      const IntervalMatrix M = as_matrix(ev.M, n, n);
+      u_lo = proven::solve_vector_norm_upper(M, as_matrix(ev.n_tilde, n, 1), pb.rows);
+      S = proven::solve_vector_norm_upper(M, as_matrix(ev.slope, n, 1), pb.rows);
+      box.split = -1;
+      double widest = -1.0;
+      for (int k = 0; k < static_cast<int>(layout.joints.size()); ++k)
+        if (layout.joints[k] > 0 && (box.hi[k] - box.lo[k]) / scale[k] > widest) {
+          widest = (box.hi[k] - box.lo[k]) / scale[k];
           box.split = k;
         }
-      }
-      slope_smear = rho_hi - rho_lo;
-      const IntervalMatrix M = as_matrix(ev.M, n, n);
-      const double u_lo = proven::solve_vector_norm_upper(M, as_matrix(ev.n_tilde, n, 1), pb.rows);
-      const double S = proven::solve_vector_norm_upper(M, as_matrix(ev.slope, n, 1), pb.rows);
-      box.x = rho_lo;
-      box.upper = u_lo;
-      box.x2 = rho_hi;
-      box.upper2 = proven::add_up(u_lo, proven::mul_up(S, proven::sub_up(rho_hi, rho_lo)));
-      if (S * slope_smear > best) box.split = rho_index;
-      if (!std::isfinite(box.upper2)) {
-        // M^-1 not bounded on the box: bisect the widest joint M depends on.
-        double widest = -1.0;
-        for (int k = 0; k < static_cast<int>(layout.joints.size()); ++k)
-          if (layout.joints[k] > 0 && (box.hi[k] - box.lo[k]) / scale[k] > widest) {
-            widest = (box.hi[k] - box.lo[k]) / scale[k];
-            box.split = k;
-          }
-      }
     }
+    box.x = rho_lo;
+    box.upper = u_lo;
+    box.x2 = rho_hi;
+    box.upper2 = proven::add_up(u_lo, proven::mul_up(S, proven::sub_up(rho_hi, rho_lo)));
     Evaluation<double>& ev = w.centre;
     double rho = 0.0;
     const double p = decode(pb, layout, box, ev, &rho, w.centre_direction.data());
@@ -280,8 +227,9 @@ ProvenMajorant prove_majorant(const Problem& pb, const ProvenBoundsOptions& o, c
     constraints.push_back({box.x, box.upper, 0, 0.0});
     constraints.push_back({box.x2, box.upper2, 0, 0.0});
   };
-  const SearchStats st = proven::branch_and_bound<Work>(
-      std::move(boxes), scale, [n] { return Work(n); }, evaluate, key, retire, budget_of(o, "alpha_Psi", &gap_now));
+  const SearchStats st = proven::branch_and_bound<Workspace>(
+      std::move(boxes), scale, [n] { return Workspace(n); }, evaluate, key, retire,
+      budget_of(o, "alpha_Psi", &gap_now));
   r.alpha_Psi.proven = min_norm_constraints(constraints, &r.alpha0, &r.alpha1);
   r.alpha_Psi.searched = std::hypot(L0, L1);
   r.searched_alpha0 = L0;
@@ -321,13 +269,17 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
   // M_u = 1 / inf lambda_min(M).
   s.M_u = prove_maximum(
       pb, config, proven_options, "M_u", searched.M_u, v_max,
-      [&](const Box& box, Work& w) {
+      [&](Box& box, Workspace& w) {
         const Interval p = decode<Interval>(pb, config, box, w.box, nullptr, nullptr);
         masses(pb, p, w.box);
-        const double lambda = proven::min_eigenvalue_lower(as_matrix(w.box.M, n, n));
+        const proven::Affine pa = decode_variables<proven::Affine>(pb, config, box, w.affine, nullptr);
+        masses(pb, pa, w.affine);
+        box.split = most_sensitive(w.affine.M);
+        const double lambda = std::max(proven::min_eigenvalue_lower(as_matrix(w.box.M, n, n)),
+                                       proven::affine_min_eigenvalue_lower(w.affine.M, n));
         return lambda > 0.0 ? proven::div_up(1.0, lambda) : kInf;
       },
-      [&](const Box& box, Work& w) {
+      [&](const Box& box, Workspace& w) {
         const double p = decode<double>(pb, config, box, w.centre, nullptr, nullptr);
         masses(pb, p, w.centre);
         const double lambda =
@@ -343,19 +295,38 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
   } else {
     s.alpha_M = prove_maximum(
         pb, config, proven_options, "alpha_M", searched.alpha_M, v_max,
-        [&](const Box& box, Work& w) {
+        [&](Box& box, Workspace& w) {
           const Interval p = decode<Interval>(pb, config, box, w.box, nullptr, nullptr);
           masses(pb, p, w.box);
-          return proven::solve_norm_upper(as_matrix(w.box.M, n, n), as_matrix(w.box.E, n, n));
+          double bound = proven::solve_norm_upper(as_matrix(w.box.M, n, n), as_matrix(w.box.E, n, n));
+          // X = M^-1 E column by column in affine arithmetic, its norm at the cube's vertices.
+          const proven::Affine pa = decode_variables<proven::Affine>(pb, config, box, w.affine, nullptr);
+          masses(pb, pa, w.affine);
+          box.split = most_sensitive(w.affine.M);
+          for (int j = 0; j < n; ++j) {
+            for (int i = 0; i < n; ++i) w.affine_column[i] = w.affine.E[i * n + j];
+            if (!proven::preconditioned_solve(n, w.affine.M.data(), w.affine_column.data(), w.affine_solve,
+                                              w.affine_x.data()))
+              return bound;
+            for (int i = 0; i < n; ++i) w.affine_X[i * n + j] = w.affine_x[i];
+          }
+          return std::min(bound, proven::affine_spectral_norm_upper(w.affine_X, n, n));
         },
-        [&](const Box& box, Work& w) {
+        [&](const Box& box, Workspace& w) {
           const double p = decode<double>(pb, config, box, w.centre, nullptr, nullptr);
           masses(pb, p, w.centre);
           const Matrix X = as_matrix(w.centre.M, n).llt().solve(Matrix(as_matrix(w.centre.E, n)));
           return max_singular_value(X);
         });
   }
-  if (proven_options.majorant) {
+  if (proven_options.majorant && pb.loop == InnerLoop::kPFL && !pb.payload) {
+    // n_hat = n: n_tilde is zero by construction (friction included), nothing to prove.
+    ProvenValue& a = s.tightest_minv.alpha_Psi;
+    a.proven = a.searched = a.gap = 0.0;
+    a.within_tolerance = true;
+    a.witness = searched.tightest_minv.active.empty() ? BoundWitness{} : searched.tightest_minv.active.front();
+    s.alpha_Psi = 0.0;
+  } else if (proven_options.majorant) {
     s.tightest_minv = prove_majorant(pb, proven_options, searched, v_max);
     s.alpha_Psi = s.tightest_minv.alpha_Psi.proven;
   }

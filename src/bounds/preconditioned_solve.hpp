@@ -1,0 +1,68 @@
+#pragma once
+// x = M^-1 b for a symmetric positive definite M given as intervals (or as intervals with interval
+// derivatives): Gaussian elimination on R M x = R b with R ~ mid(M)^-1, which makes the system near
+// the identity, so the interval elimination does not blow up. For T = Dual the elimination carries
+// the derivatives: x's value and its derivatives enclose those of M^-1 b over the whole box. Internal
+// to the robot module.
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <vector>
+
+#include "bounds/dual.hpp"
+#include "bounds/interval.hpp"
+
+namespace dyra::proven {
+
+inline const Interval& value_of(const Interval& x) { return x; }
+inline const Interval& value_of(const Dual& x) { return x.v; }
+
+template <class T>
+struct SolveScratch {
+  Eigen::MatrixXd mid, R;
+  std::vector<T> A, y;
+  void size(int n) {
+    if (mid.rows() == n) return;
+    mid.resize(n, n);
+    R.resize(n, n);
+    A.resize(static_cast<std::size_t>(n) * n);
+    y.resize(n);
+  }
+};
+
+// M row-major n x n. False when a pivot is not proven > 0 (the box is too wide for M's enclosure).
+template <class T>
+bool preconditioned_solve(int n, const T* M, const T* b, SolveScratch<T>& s, T* x) {
+  s.size(n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) s.mid(i, j) = median(value_of(M[i * n + j]));
+  s.R = s.mid.inverse();
+  if (!s.R.allFinite()) return false;
+  for (int i = 0; i < n; ++i) {
+    T yi(0.0);
+    for (int k = 0; k < n; ++k) yi = yi + s.R(i, k) * b[k];
+    s.y[i] = yi;
+    for (int j = 0; j < n; ++j) {
+      T a(0.0);
+      for (int k = 0; k < n; ++k) a = a + s.R(i, k) * M[k * n + j];
+      s.A[i * n + j] = a;
+    }
+  }
+  for (int k = 0; k < n; ++k) {
+    const T& pivot = s.A[k * n + k];
+    if (!(value_of(pivot).lower() > 0.0)) return false;
+    for (int i = k + 1; i < n; ++i) {
+      const T l = s.A[i * n + k] / pivot;
+      for (int j = k + 1; j < n; ++j) s.A[i * n + j] = s.A[i * n + j] - l * s.A[k * n + j];
+      s.y[i] = s.y[i] - l * s.y[k];
+    }
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    T v = s.y[i];
+    for (int j = i + 1; j < n; ++j) v = v - s.A[i * n + j] * x[j];
+    x[i] = v / s.A[i * n + i];
+  }
+  return true;
+}
+
+}  // namespace dyra::proven
