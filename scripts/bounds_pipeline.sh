@@ -29,6 +29,12 @@ for loop in SID DS; do
 done
 run_case elbow_AID_minv 92099 --model models/elbow.toml --estimate AID:models/elbow_aid_estimate.toml \
   --psi-method tightest-minv
+# Proven radii where the branch-and-bound closes to its 1 % gap (README, "Proven bounds"): the
+# certified ||Q|| of these rows holds end to end.
+for loop in SID GC; do
+  run_case "elbow_${loop}_minv_proven" 92099 --model models/elbow.toml --estimate "$loop" --psi-method tightest-minv \
+    --proven on
+done
 # Table C1's own construction of alpha_Psi (see README): v_max = 9.8 reproduces its column.
 for loop in SID DS; do
   run_case "elbow_${loop}_table_c1" 92099 --model models/elbow.toml --estimate "$loop" --psi-method table-c1 --vmax 9.8
@@ -60,10 +66,17 @@ rows = []
 for name in sorted(f[:-len(".bounds.json")] for f in os.listdir(out) if f.endswith(".bounds.json")):
     b = json.load(open(os.path.join(out, name + ".bounds.json")))
     g = json.load(open(os.path.join(out, name + ".bracket.json")))
-    rows.append([name, b["estimate"], b["psi_method"], b["v_max"], b["alpha_M"]["value"], b["M_u"]["value"],
-                 b["alpha0"], b["alpha1"], b["alpha_Psi"], g.get("gamma_lower"), g.get("gamma_hat"),
-                 g.get("gamma_upper"), g.get("q_bound_certified"), b["version"]])
-header = ["case", "estimate", "psi_method", "v_max", "alpha_M", "M_u", "alpha0", "alpha1", "alpha_Psi",
+    radii = b.get("radii_source", "searched")
+    if radii == "proven":  # the emitted config carries the proven values
+        p = b["proven"]
+        bound = [p["alpha_M"]["proven"], p["M_u"]["proven"], p["tightest_minv"]["alpha0"],
+                 p["tightest_minv"]["alpha1"], p["alpha_Psi"]]
+    else:
+        bound = [b["alpha_M"]["value"], b["M_u"]["value"], b["alpha0"], b["alpha1"], b["alpha_Psi"]]
+    rows.append([name, b["estimate"], b["psi_method"], b["v_max"], radii] + bound +
+                [g.get("gamma_lower"), g.get("gamma_hat"), g.get("gamma_upper"), g.get("q_bound_certified"),
+                 b["version"]])
+header = ["case", "estimate", "psi_method", "v_max", "radii", "alpha_M", "M_u", "alpha0", "alpha1", "alpha_Psi",
           "gamma_lower", "gamma_hat", "gamma_upper", "q_bound_certified", "version"]
 tmp = os.path.join(out, "summary.csv.tmp")
 with open(tmp, "w") as f:
@@ -72,5 +85,5 @@ with open(tmp, "w") as f:
         f.write(",".join(str(v) for v in r) + "\n")
 os.replace(tmp, os.path.join(out, "summary.csv"))
 for r in rows:
-    print(f"{r[0]:<24} alpha_M {r[4]:<10.6g} alpha_Psi {r[8]:<10.6g} gamma_upper {str(r[11]):<14} ||Q|| < {r[12]}")
+    print(f"{r[0]:<28} {r[4]:<8} alpha_M {r[5]:<10.6g} alpha_Psi {r[9]:<10.6g} gamma_upper {str(r[12]):<14} ||Q|| < {r[13]}")
 PY
