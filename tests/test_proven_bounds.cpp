@@ -112,6 +112,50 @@ TEST(ChainDynamics, EqualsKdlOnEveryModelWithAndWithoutPayload) {
 
 bool contains(const Interval& x, double v) { return x.lower() <= v && v <= x.upper(); }
 
+// An estimate of the same arm with other inertial parameters (a model from CAD kinematics and
+// identified masses): every link heavier, its centre of mass and inertia moved, other rotors.
+RobotDescription reweighted(RobotDescription r) {
+  for (LinkDescription& l : r.links) {
+    l.inertial.mass *= 1.3;
+    l.inertial.com *= 0.8;
+    l.inertial.inertia *= 1.1;
+    l.rotor_inertia *= 0.9;
+    l.viscous *= 1.5;
+  }
+  return r;
+}
+
+TEST(ChainDynamics, InertiaDifferenceGivesTheEstimateErrorWhenTheKinematicsAgree) {
+  std::mt19937_64 rng(23);
+  for (const NamedModel& m : every_model()) {
+    SCOPED_TRACE(m.name);
+    const int n = m.robot.dof();
+    const RobotDescription estimate = reweighted(m.robot);
+    const proven::ChainData truth = proven::chain_data(m.robot), model = proven::chain_data(estimate);
+    ASSERT_TRUE(proven::same_kinematics(model, truth));
+    DoubleDynamics a(m.robot, Eigen::Vector3d::Zero()), b(estimate, Eigen::Vector3d::Zero()),
+        d(m.robot, Eigen::Vector3d::Zero());
+    d.chain = proven::inertia_difference(model, truth);
+    for (int k = 0; k < 20; ++k) {
+      const Vector q = random_in_limits(m.robot, rng), qdot = Vector::Random(n);
+      a.poses(q);
+      b.poses(q);
+      d.poses(q);
+      const Matrix dM = b.M(0.0) - a.M(0.0);
+      EXPECT_TRUE(MatrixNear(d.M(0.0), dM, 1e-12, 1e-12 * a.M(0.0).norm()));
+      EXPECT_TRUE(MatrixNear(d.bias(0.0, qdot, false), b.bias(0.0, qdot, false) - a.bias(0.0, qdot, false), 1e-12,
+                             1e-12 * (1.0 + a.bias(0.0, qdot, false).norm())));
+      const Vector g = a.bias(0.0, Vector::Zero(n), true);
+      EXPECT_TRUE(MatrixNear(d.bias(0.0, Vector::Zero(n), true), b.bias(0.0, Vector::Zero(n), true) - g, 1e-12,
+                             1e-12 * (1.0 + g.norm())));
+    }
+  }
+  // The elbow's Table C1 estimate has another upper-arm length: two chains.
+  EXPECT_FALSE(
+      proven::same_kinematics(proven::chain_data(load_robot_file(model_path("elbow.toml")).robot),
+                              proven::chain_data(load_robot_file(model_path("elbow_aid_estimate.toml")).robot)));
+}
+
 // An affine form's range over its box.
 bool contains(const proven::Affine& x, double v) {
   const Interval r = proven::range(x);
@@ -485,6 +529,26 @@ TEST(ProvenBounds, AffineEnclosureOfWPsiIsSecondOrderInTheBoxWidth) {
   const double wide = affine_excess(c, 0.01), narrow = affine_excess(c, 0.003);
   EXPECT_LT(narrow, 0.005);
   EXPECT_GT(wide / narrow, 6.0);  // h^2 would give 11.1
+}
+
+TEST(ProvenBounds, AidWithTheTruthsKinematicsIsBoundedOnOneDifferenceChain) {
+  Case c = elbow_case(InnerLoop::kPFL);
+  c.estimate.loop = InnerLoop::kAID;
+  c.estimate.model = reweighted(c.truth);
+  c.searched = compute_bounds(c.truth, c.estimate, c.options);
+  ProvenBoundsOptions o;
+  o.gap_tolerance = kMassGap;
+  o.max_boxes = kBoxBudget;
+  const ProvenBoundsSummary s = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
+  double alpha_M = 0.0;
+  for (int k = 0; k <= 100000; ++k) {
+    const double q2 = -M_PI + 2.0 * M_PI * k / 100000;
+    const Eigen::Matrix2d M = elbow_mass(c.truth, q2), Mhat = elbow_mass(*c.estimate.model, q2);
+    alpha_M = std::max(alpha_M, Eigen::JacobiSVD<Eigen::Matrix2d>(M.inverse() * (Mhat - M)).singularValues()(0));
+  }
+  EXPECT_GE(s.alpha_M.proven, alpha_M);
+  EXPECT_TRUE(s.alpha_M.within_tolerance) << s.alpha_M.gap;
+  EXPECT_GE(s.alpha_Psi, c.searched.tightest_minv.alpha_Psi * (1.0 - 1e-12));
 }
 
 TEST(ProvenBounds, OneAndTwoThreadsGiveTheSameBits) {

@@ -41,6 +41,9 @@ struct Problem {
   InnerLoop loop = InnerLoop::kAID;
   ChainData truth;
   std::optional<ChainData> unit, model;  // payload: a massless chain carrying a unit point mass; AID: M_hat's
+  // AID whose model moves like the truth: the model's inertial parameters minus the truth's, so
+  // M_hat - M, c_hat - c and g_hat - g come from one chain.
+  std::optional<ChainData> difference;
   std::optional<PayloadRange> payload;
   Vector diagonal;
   std::vector<int> rows;
@@ -63,6 +66,8 @@ inline Problem make_problem(const RobotDescription& truth, const Estimate& estim
   pb.truth = proven::chain_data(truth, offset);
   if (estimate.payload) pb.unit = proven::chain_data(without_inertia(truth), offset);
   if (estimate.model) pb.model = proven::chain_data(*estimate.model);
+  if (pb.model && estimate.loop == InnerLoop::kAID && proven::same_kinematics(pb.truth, *pb.model))
+    pb.difference = proven::inertia_difference(*pb.model, pb.truth);
   pb.rows = bounds_detail::all_or(options.psi_joints, pb.n);
   for (const LinkDescription& link : truth.links) {
     pb.lower.push_back(link.lower);
@@ -140,7 +145,7 @@ void sines(const std::vector<T>& q, std::vector<T>& s, std::vector<T>& c) {
 template <class T>
 void poses(const Problem& pb, Evaluation<T>& ev) {
   proven::chain_poses(pb.truth, ev.q.data(), ev.s.data(), ev.c.data(), ev.truth);
-  if (pb.model) proven::chain_poses(*pb.model, ev.q.data(), ev.s.data(), ev.c.data(), ev.model);
+  if (pb.model && !pb.difference) proven::chain_poses(*pb.model, ev.q.data(), ev.s.data(), ev.c.data(), ev.model);
 }
 
 // M (truth at payload p) and E = M_hat - M; the poses for q are computed here.
@@ -166,6 +171,10 @@ void masses(const Problem& pb, const T& p, Evaluation<T>& ev) {
       for (int k = 0; k < n * n; ++k) ev.E[k] = T(0.0);
       break;
     case InnerLoop::kAID:
+      if (pb.difference) {  // the truth's poses are the model's
+        proven::chain_mass_matrix(*pb.difference, T(0.0), ev.truth, ev.E.data());
+        break;
+      }
       proven::chain_mass_matrix(*pb.model, T(0.0), ev.model, ev.Mhat.data());
       for (int k = 0; k < n * n; ++k) ev.E[k] = ev.Mhat[k] - ev.M[k];
       break;
@@ -213,6 +222,12 @@ void bias_errors(const Problem& pb, const T& p, Evaluation<T>& ev) {
   }
   if (pb.loop == InnerLoop::kPFL) {
     for (int i = 0; i < n; ++i) ev.g[i] = ev.cor[i] = T(0.0);
+    return;
+  }
+  if (pb.difference) {
+    proven::chain_bias_torque(*pb.difference, T(0.0), ev.qdot.data(), false, ev.truth, ev.cor.data());
+    gravity_poses(pb, ev);
+    proven::chain_bias_torque(*pb.difference, T(0.0), zero, true, ev.truth, ev.g.data());
     return;
   }
   proven::chain_bias_torque(pb.truth, p, ev.qdot.data(), false, ev.truth, ev.cor.data());

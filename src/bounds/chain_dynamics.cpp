@@ -134,6 +134,30 @@ ChainData chain_data(const RobotDescription& robot, const Eigen::Vector3d& paylo
   return chain;
 }
 
+bool same_kinematics(const ChainData& a, const ChainData& b) {
+  if (a.dof() != b.dof() || a.gravity != b.gravity) return false;
+  for (int i = 0; i < a.dof(); ++i) {
+    const ChainLink &x = a.links[i], &y = b.links[i];
+    if (x.revolute != y.revolute || x.R0 != y.R0 || x.R1 != y.R1 || x.R2 != y.R2 || x.p0 != y.p0 || x.p1 != y.p1 ||
+        x.p2 != y.p2 || x.s_w != y.s_w || x.s_v != y.s_v)
+      return false;
+  }
+  return true;
+}
+
+ChainData inertia_difference(const ChainData& a, const ChainData& b) {
+  ChainData d = a;
+  for (int i = 0; i < d.dof(); ++i) {
+    ChainLink& l = d.links[i];
+    const ChainLink& m = b.links[i];
+    l.mass -= m.mass;
+    l.h -= m.h;
+    l.J -= m.J;
+    l.rotor -= m.rotor;
+  }
+  return d;
+}
+
 template <class T>
 void chain_poses(const ChainData& chain, const T* q, const T* sin_q, const T* cos_q, ChainScratch<T>& s) {
   for (int i = 0; i < chain.dof(); ++i) {

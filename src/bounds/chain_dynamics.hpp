@@ -39,6 +39,14 @@ struct ChainData {
 
 ChainData chain_data(const RobotDescription& robot, const Eigen::Vector3d& payload_offset = Eigen::Vector3d::Zero());
 
+// Whether two chains move alike: the same joints, fixed transforms and gravity, bit for bit.
+bool same_kinematics(const ChainData& a, const ChainData& b);
+
+// The chain with a's kinematics and the inertial parameters a - b (mass, first moment, inertia
+// about the origin, rotor). M, c and g are linear in those parameters, so for chains of the same
+// kinematics its M, c, g are exactly a's minus b's, with no cancellation left to the arithmetic.
+ChainData inertia_difference(const ChainData& a, const ChainData& b);
+
 template <class T>
 using Vec3 = std::array<T, 3>;
 template <class T>
