@@ -35,10 +35,9 @@ bool state_box_bound(const Problem& pb, const Layout& layout, int rho_index, Box
   *slope = sqrt_up(std::max(0.0, range(slope2).upper()));
   for (int i = 0; i < n; ++i) w.coulomb[i] = coulomb_error(pb, i, range(w.affine_direction[i]), rho_lo == 0.0);
 
-  // The face in affine arithmetic.
+  // The face in affine arithmetic (ev.M, free of the speed, stays).
   p_a = decode_variables(pb, layout, box, ev, w.affine_direction.data(), &rho_a);
   rho_a = Affine(rho_lo);
-  masses(pb, p_a, ev);
   smooth_n_tilde(pb, p_a, ev, w.affine_direction.data(), rho_a);
   for (int i = 0; i < n; ++i) ev.n_tilde[i] += Affine(w.coulomb[i]);
   double s_upper = kInf;
