@@ -11,6 +11,7 @@
 #include <random>
 
 #include "bounds/affine_arithmetic.hpp"
+#include "bounds/affine_matrix.hpp"
 #include "bounds/box_dynamics.hpp"
 #include "bounds/chain_dynamics.hpp"
 #include "bounds/interval.hpp"
@@ -349,6 +350,55 @@ TEST(AffineArithmetic, OperationsEncloseTheExactValuesAndRoundOutward) {
     EXPECT_TRUE(inside(proven::sqrt(Affine(static_cast<double>(k))), ex)) << k;
   }
   EXPECT_GT(nearest_misses, 300);
+}
+
+// A matrix of affine forms: its norm and lambda_min bounds at the cube's vertices hold over random
+// points of the box, are reached there within the verification's slack, and a NaN entry (an
+// unknown) gives no bound at all rather than one a max or min silently dropped.
+TEST(AffineMatrix, VertexBoundsHoldOverTheBoxAndTreatNanAsUnknown) {
+  using proven::Affine;
+  std::mt19937_64 rng(29);
+  const int n = 3;
+  for (int trial = 0; trial < 50; ++trial) {
+    const Matrix A0 = Matrix::Random(n, n), A1 = 0.1 * Matrix::Random(n, n), A2 = 0.1 * Matrix::Random(n, n);
+    Matrix S0 = Matrix::Random(n, n);
+    S0 = S0 * S0.transpose() + Matrix::Identity(n, n);
+    std::vector<Affine> X(n * n), S(n * n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        Affine& x = X[i * n + j];
+        x.slots = 2;
+        x.c = A0(i, j);
+        x.a[0] = A1(i, j);
+        x.a[1] = A2(i, j);
+        x.r = 1e-3;
+        Affine& m = S[i * n + j];
+        m.slots = 2;
+        m.c = S0(i, j);
+        m.a[0] = 0.05 * (A1(i, j) + A1(j, i));
+        m.a[1] = 0.05 * (A2(i, j) + A2(j, i));
+      }
+    const double norm = proven::affine_spectral_norm_upper(X, n, n), lambda = proven::affine_min_eigenvalue_lower(S, n);
+    double norm_seen = 0.0, lambda_seen = 1e300;
+    for (int k = 0; k < 200; ++k) {
+      const double e0 = k < 4 ? (k & 1 ? 1.0 : -1.0) : std::uniform_real_distribution<double>(-1.0, 1.0)(rng);
+      const double e1 = k < 4 ? (k & 2 ? 1.0 : -1.0) : std::uniform_real_distribution<double>(-1.0, 1.0)(rng);
+      const Matrix Xe = A0 + e0 * A1 + e1 * A2;
+      Matrix Se = S0;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) Se(i, j) += S[i * n + j].a[0] * e0 + S[i * n + j].a[1] * e1;
+      norm_seen = std::max(norm_seen, Eigen::JacobiSVD<Matrix>(Xe).singularValues()(0));
+      lambda_seen = std::min(lambda_seen, Eigen::SelfAdjointEigenSolver<Matrix>(Se).eigenvalues()(0));
+    }
+    EXPECT_GE(norm, norm_seen);
+    EXPECT_LE(norm, norm_seen + 0.01);  // the remainder 1e-3 per entry, rounding
+    EXPECT_LE(lambda, lambda_seen);
+    EXPECT_GE(lambda, lambda_seen - 1e-6);
+  }
+  std::vector<Affine> bad(4, Affine(1.0));
+  bad[1].r = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(proven::affine_spectral_norm_upper(bad, 2, 2), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(proven::affine_min_eigenvalue_lower(bad, 2), -std::numeric_limits<double>::infinity());
 }
 
 TEST(IntervalMatrix, NormAndEigenvalueBoundsHoldAndAreTightOnPointMatrices) {

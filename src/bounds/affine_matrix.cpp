@@ -1,6 +1,7 @@
 #include "bounds/affine_matrix.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "bounds/interval_matrix.hpp"
@@ -53,7 +54,8 @@ void for_each_vertex(const std::vector<Affine>& X, int rows, int cols, F&& f) {
 double affine_spectral_norm_upper(const std::vector<Affine>& X, int rows, int cols) {
   double worst = 0.0;
   for_each_vertex(X, rows, cols, [&](const IntervalMatrix& V) {
-    worst = std::max(worst, spectral_norm_upper(V));
+    const double v = spectral_norm_upper(V);
+    worst = std::isnan(v) ? std::numeric_limits<double>::infinity() : std::max(worst, v);  // NaN: unknown
     return std::isfinite(worst);
   });
   return worst;
@@ -62,7 +64,8 @@ double affine_spectral_norm_upper(const std::vector<Affine>& X, int rows, int co
 double affine_min_eigenvalue_lower(const std::vector<Affine>& M, int n) {
   double least = std::numeric_limits<double>::infinity();
   for_each_vertex(M, n, n, [&](const IntervalMatrix& V) {
-    least = std::min(least, min_eigenvalue_lower(V));
+    const double v = min_eigenvalue_lower(V);
+    least = std::isnan(v) ? -std::numeric_limits<double>::infinity() : std::min(least, v);  // NaN: unknown
     return least > -std::numeric_limits<double>::infinity();
   });
   return least;

@@ -86,6 +86,12 @@ inline double square(double x) { return x * x; }
 
 inline double lower(const Interval& x) { return x.lower(); }
 inline double upper(const Interval& x) { return x.upper(); }
+// x's upper end as a bound: +inf for an empty interval or a NaN end (std::max and std::min would
+// silently drop a NaN, turning "unknown" into a small number).
+inline double upper_bound(const Interval& x) {
+  const double u = x.upper();
+  return std::isnan(u) ? std::numeric_limits<double>::infinity() : u;
+}
 // max |x| over x.
 inline double magnitude(const Interval& x) { return std::max(-x.lower(), x.upper()); }
 

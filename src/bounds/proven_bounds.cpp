@@ -96,6 +96,7 @@ ProvenValue prove_maximum(const Problem& pb, const Layout& layout, const ProvenB
   const double tol = o.gap_tolerance;
   std::function<void(Box&, Workspace&)> evaluate = [&](Box& box, Workspace& w) {
     box.upper = upper(box, w);
+    if (std::isnan(box.upper)) box.upper = kInf;  // unknown, never dropped by a max
     box.value = value(box, w);
   };
   // Called in box order (deterministic): a centre above the lower end raises it.
@@ -196,6 +197,7 @@ ProvenMajorant prove_majorant(const Problem& pb, const ProvenBoundsOptions& o, c
     box.upper = u_lo;
     box.x2 = rho_hi;
     box.upper2 = proven::add_up(u_lo, proven::mul_up(S, proven::sub_up(rho_hi, rho_lo)));
+    if (std::isnan(box.upper) || std::isnan(box.upper2)) box.upper = box.upper2 = kInf;
     Evaluation<double>& ev = w.centre;
     double rho = 0.0;
     const double p = decode(pb, layout, box, ev, &rho, w.centre_direction.data());

@@ -32,7 +32,7 @@ bool state_box_bound(const Problem& pb, const Layout& layout, int rho_index, Box
   if (!preconditioned_solve(n, ev.M.data(), ev.slope.data(), w.affine_solve, w.affine_x.data())) return false;
   Affine slope2(0.0);
   for (int r : pb.rows) slope2 += square(w.affine_x[r]);
-  *slope = sqrt_up(std::max(0.0, range(slope2).upper()));
+  *slope = sqrt_up(std::max(0.0, upper_bound(range(slope2))));
   for (int i = 0; i < n; ++i) w.coulomb[i] = coulomb_error(pb, i, range(w.affine_direction[i]), rho_lo == 0.0);
 
   // The face in affine arithmetic (ev.M, free of the speed, stays).
@@ -44,7 +44,7 @@ bool state_box_bound(const Problem& pb, const Layout& layout, int rho_index, Box
   if (preconditioned_solve(n, ev.M.data(), ev.n_tilde.data(), w.affine_solve, w.affine_x.data())) {
     Affine s(0.0);
     for (int r : pb.rows) s += square(w.affine_x[r]);
-    s_upper = range(s).upper();
+    s_upper = upper_bound(range(s));
   }
 
   // The face in mean-value form: the derivatives over it, the value at its centre.
@@ -77,7 +77,7 @@ bool state_box_bound(const Problem& pb, const Layout& layout, int rho_index, Box
   for (int k = 0; k < dims; ++k)
     if (k != rho_index) s_mean += s_face.d[k] * (Interval(box.lo[k], box.hi[k]) - w.centre_coordinates[k]);
   s_mean = boost::numeric::intersect(s_mean, s_face.v);
-  s_upper = std::min(s_upper, s_mean.upper());
+  s_upper = std::min(s_upper, upper_bound(s_mean));
   *u_lo = sqrt_up(std::max(0.0, s_upper));
 
   double best = *slope * (box.hi[rho_index] - rho_lo);
