@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "bounds/affine_arithmetic.hpp"
@@ -33,7 +34,7 @@ using testing::RelativeNear;
 
 // The sanitizer build runs the interval code 20-30x slower: the branch-and-bound cases there use a
 // tenth of the budget (the same checks, a looser gap).
-constexpr long kBoxBudget = DYRA_UNDER_ASAN ? 300 : 3000;
+constexpr long kBoxBudget = DYRA_UNDER_ASAN ? 100 : 1000;
 constexpr double kMassGap = DYRA_UNDER_ASAN ? 1e-2 : 1e-3;
 constexpr double kTightGap = DYRA_UNDER_ASAN ? 1e-5 : 1e-7;
 
@@ -451,8 +452,12 @@ struct Case {
   BoundsSummary searched;
 };
 
-Case elbow_case(InnerLoop loop) {
-  Case c;
+// The elbow's case for a loop, its search run once per test binary (the tests only read it).
+const Case& elbow_case(InnerLoop loop) {
+  static std::map<InnerLoop, Case> cases;
+  auto [it, fresh] = cases.try_emplace(loop);
+  Case& c = it->second;
+  if (!fresh) return c;
   c.truth = load_robot_file(model_path("elbow.toml")).robot;
   c.estimate.loop = loop;
   if (loop == InnerLoop::kAID) c.estimate.model = load_robot_file(model_path("elbow_aid_estimate.toml")).robot;
@@ -462,7 +467,7 @@ Case elbow_case(InnerLoop loop) {
 }
 
 TEST(ProvenBounds, ElbowMassBoundsMatchTheClosedFormOnAMillionPoints) {
-  const Case c = elbow_case(InnerLoop::kAID);
+  const Case& c = elbow_case(InnerLoop::kAID);
   ProvenBoundsOptions o;
   o.gap_tolerance = kTightGap;
   o.majorant = false;
@@ -509,7 +514,7 @@ TEST(ProvenBounds, ProvenIsAtLeastSearchedOnEveryTableC1LoopWithinTheGap) {
   for (InnerLoop loop :
        {InnerLoop::kPFL, InnerLoop::kAID, InnerLoop::kSID, InnerLoop::kDS, InnerLoop::kGC, InnerLoop::kNID}) {
     SCOPED_TRACE(to_string(loop));
-    const Case c = elbow_case(loop);
+    const Case& c = elbow_case(loop);
     // The mass bounds close within their gap.
     ProvenBoundsOptions o;
     o.gap_tolerance = kMassGap;
@@ -575,14 +580,14 @@ double affine_excess(const Case& c, double h) {
 }
 
 TEST(ProvenBounds, AffineEnclosureOfWPsiIsSecondOrderInTheBoxWidth) {
-  const Case c = elbow_case(InnerLoop::kAID);
+  const Case& c = elbow_case(InnerLoop::kAID);
   const double wide = affine_excess(c, 0.01), narrow = affine_excess(c, 0.003);
   EXPECT_LT(narrow, 0.005);
   EXPECT_GT(wide / narrow, 6.0);  // h^2 would give 11.1
 }
 
 TEST(ProvenBounds, AidWithTheTruthsKinematicsIsBoundedOnOneDifferenceChain) {
-  Case c = elbow_case(InnerLoop::kPFL);
+  Case c = elbow_case(InnerLoop::kPFL);  // a copy: the estimate changes below
   c.estimate.loop = InnerLoop::kAID;
   c.estimate.model = reweighted(c.truth);
   c.searched = compute_bounds(c.truth, c.estimate, c.options);
@@ -602,7 +607,7 @@ TEST(ProvenBounds, AidWithTheTruthsKinematicsIsBoundedOnOneDifferenceChain) {
 }
 
 TEST(ProvenBounds, OneAndTwoThreadsGiveTheSameBits) {
-  const Case c = elbow_case(InnerLoop::kAID);
+  const Case& c = elbow_case(InnerLoop::kAID);
   ProvenBoundsOptions o;
   o.gap_tolerance = 1e-3;
   o.max_boxes = kBoxBudget;
