@@ -2,53 +2,29 @@
 
 #include <fmt/format.h>
 
+#include <boost/random/sobol.hpp>
 #include <stdexcept>
 
 namespace dyra {
-
-namespace {
-
-struct SobolDirection {
-  int degree;
-  unsigned coefficients;
-  std::uint32_t m[6];
-};
-
-// Joe & Kuo (2008), new-joe-kuo-6.21201, dimensions 2..16.
-constexpr SobolDirection kSobolTable[] = {
-    {1, 0, {1}},
-    {2, 1, {1, 3}},
-    {3, 1, {1, 3, 1}},
-    {3, 2, {1, 1, 1}},
-    {4, 1, {1, 1, 3, 3}},
-    {4, 4, {1, 3, 5, 13}},
-    {5, 2, {1, 1, 5, 5, 17}},
-    {5, 4, {1, 1, 5, 5, 5}},
-    {5, 7, {1, 1, 7, 11, 19}},
-    {5, 11, {1, 1, 5, 1, 1}},
-    {5, 13, {1, 1, 1, 3, 11}},
-    {5, 14, {1, 3, 5, 5, 31}},
-    {6, 1, {1, 3, 3, 9, 7, 49}},
-    {6, 13, {1, 1, 1, 15, 21, 21}},
-    {6, 16, {1, 3, 1, 13, 27, 49}},
-};
-
-}  // namespace
 
 SobolSequence::SobolSequence(int dims)
     : dims_(dims), state_(dims, 0u), directions_(static_cast<std::size_t>(dims) * 32) {
   if (dims < 1 || dims > kMaxDimensions)
     throw std::invalid_argument(fmt::format("Sobol sequence: {} dimensions, expected 1..{}", dims, kMaxDimensions));
   for (int k = 0; k < 32; ++k) directions_[k] = 1u << (31 - k);
+  using Table = boost::random::default_sobol_table;
+  static_assert(Table::max_dimension == kMaxDimensions);
   for (int d = 1; d < dims; ++d) {
-    const SobolDirection& dir = kSobolTable[d - 1];
+    // Dimension d's primitive polynomial x^s + a_1 x^(s-1) + ... + 1: bit j holds x^j's coefficient.
+    const unsigned polynomial = Table::polynomial(d - 1);
+    int s = 0;
+    while ((polynomial >> (s + 1)) != 0u) ++s;
     std::uint32_t* v = &directions_[static_cast<std::size_t>(d) * 32];
-    const int s = dir.degree;
-    for (int k = 0; k < s; ++k) v[k] = dir.m[k] << (31 - k);
+    for (int k = 0; k < s; ++k) v[k] = static_cast<std::uint32_t>(Table::minit(d - 1, k)) << (31 - k);
     for (int k = s; k < 32; ++k) {
       std::uint32_t value = v[k - s] ^ (v[k - s] >> s);
       for (int l = 1; l < s; ++l)
-        if ((dir.coefficients >> (s - 1 - l)) & 1u) value ^= v[k - l];
+        if ((polynomial >> (s - l)) & 1u) value ^= v[k - l];
       v[k] = value;
     }
   }

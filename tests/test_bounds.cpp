@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <boost/random/sobol.hpp>
 #include <cmath>
 #include <random>
 #include <set>
@@ -50,9 +51,11 @@ TEST(Sobol, EveryDimensionIsStratifiedAndTheFirstPointsAreKnown) {
   }
   // Two-dimensional projections are nets with a small quality parameter t: every 2^-4 x 2^-4 box
   // of 2^(8 + t) points holds 2^t of them; t = 3 here (random points would miss this badly).
-  for (int a = 0; a < SobolSequence::kMaxDimensions; ++a) {
-    for (int b = a + 1; b < SobolSequence::kMaxDimensions; ++b) {
-      SobolSequence s(SobolSequence::kMaxDimensions);
+  // Checked over the first 16 dimensions (the 8-joint arms' searches); 3667^2/2 pairs would take minutes.
+  constexpr int kPairDims = 16;
+  for (int a = 0; a < kPairDims; ++a) {
+    for (int b = a + 1; b < kPairDims; ++b) {
+      SobolSequence s(kPairDims);
       std::vector<int> cells(256, 0);
       cells[0] = 1;  // the skipped origin
       for (int i = 1; i < 2048; ++i) {
@@ -62,7 +65,24 @@ TEST(Sobol, EveryDimensionIsStratifiedAndTheFirstPointsAreKnown) {
       for (int c = 0; c < 256; ++c) ASSERT_EQ(cells[c], 8) << "dimensions " << a << ", " << b << " cell " << c;
     }
   }
-  EXPECT_THROW(SobolSequence(17), std::invalid_argument);
+  EXPECT_THROW(SobolSequence(SobolSequence::kMaxDimensions + 1), std::invalid_argument);
+  EXPECT_THROW(SobolSequence(0), std::invalid_argument);
+}
+
+TEST(Sobol, EqualsBoostRandomsGrayCodeEngineInEveryDimension) {
+  // An independent implementation of the same recurrence (Bratley-Fox form, Boost.Random): the
+  // points must agree bit for bit, the origin skipped, up to the table's last dimension.
+  for (const int dims : {1, 2, 17, 61, SobolSequence::kMaxDimensions}) {
+    SobolSequence ours(dims);
+    boost::random::sobol_engine<std::uint32_t, 32> boost_sobol(dims);
+    std::vector<double> p(dims);
+    const int points = dims > 100 ? 1000 : 20000;
+    for (int i = 0; i < points; ++i) {
+      ours.next(p.data());
+      for (int d = 0; d < dims; ++d)
+        ASSERT_EQ(p[d], boost_sobol() * 0x1p-32) << dims << " dimensions, point " << i << ", coordinate " << d;
+    }
+  }
 }
 
 TEST(Bounds, OneJointClosedForms) {
@@ -211,6 +231,33 @@ TEST(Bounds, EveryWitnessReevaluatesToItsValue) {
   }
 }
 
+TEST(Bounds, ATwelveJointChainIsSearchedAndItsWitnessesReevaluate) {
+  // 2 x 12 state coordinates and a payload: 25 Sobol dimensions, past the old 16-dimension table.
+  const RobotDescription elbow = load_robot_file(model_path("elbow.toml")).robot;
+  RobotDescription twelve = elbow;
+  while (twelve.dof() < 12) twelve.links.push_back(elbow.links[twelve.dof() % 2]);
+  Estimate e;
+  e.spec = "payload:min=0,max=1";
+  e.loop = InnerLoop::kAID;
+  e.payload = PayloadRange{0.5, 0.0, 1.0};
+  BoundsOptions options = small_options();
+  options.sobol_points = 1 << 9;
+  options.starts = 1;
+  const BoundsSummary s = compute_bounds(twelve, e, options);
+  for (const auto& [name, w] : {std::pair<const char*, const BoundWitness&>{"alpha_M", s.alpha_M},
+                                {"M_u", s.M_u},
+                                {"g_err", s.g_err},
+                                {"C_err", s.C_err}}) {
+    EXPECT_GT(w.value, 0.0) << name;
+    EXPECT_EQ(w.q.size(), 12) << name;
+    EXPECT_TRUE(RelativeNear(evaluate_bound(twelve, e, options, name, w, s.diagonal), w.value, 1e-12)) << name;
+  }
+  ASSERT_FALSE(s.tightest_minv.active.empty());
+  for (const BoundWitness& w : s.tightest_minv.active)
+    EXPECT_TRUE(RelativeNear(evaluate_bound(twelve, e, options, "minv_n_tilde", w, s.diagonal), w.value, 1e-12));
+  EXPECT_TRUE(std::isfinite(s.alpha_Psi));
+}
+
 TEST(Bounds, TightestAffineBoundHoldsOnRandomStates) {
   const RobotDescription elbow = load_robot_file(model_path("elbow.toml")).robot;
   for (const char* spec : {"AID", "DS"}) {
@@ -298,15 +345,15 @@ TEST(Bounds, BadEstimatesAndOptionsAreRejected) {
               std::string::npos)
         << e.what();
   }
-  // Too many joints for the workspace searches: said in joints, not in Sobol dimensions.
-  RobotDescription nine = elbow;
-  while (nine.dof() < 9) nine.links.push_back(elbow.links[1]);
+  // Past the Sobol table (3667 dimensions): said in joints, not in Sobol dimensions.
+  RobotDescription long_arm = elbow;
+  while (long_arm.dof() < 1834) long_arm.links.push_back(elbow.links[1]);
   try {
-    compute_bounds(nine, estimate_for("SID"), small_options());
-    ADD_FAILURE() << "no error for 9 joints";
+    compute_bounds(long_arm, estimate_for("SID"), small_options());
+    ADD_FAILURE() << "no error for 1834 joints";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("the robot has 9 joints"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("at most 8 joints"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the robot has 1834 joints"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("at most 1833 joints"), std::string::npos) << e.what();
   }
   // A massless arm without rotor inertia has a singular M: named, not a silent infinity.
   try {

@@ -623,5 +623,25 @@ TEST(ProvenBounds, OneAndTwoThreadsGiveTheSameBits) {
   EXPECT_EQ(one.tightest_minv.alpha_Psi.boxes, two.tightest_minv.alpha_Psi.boxes);
 }
 
+TEST(ProvenBounds, ChainsPastTheAffineFormsSymbolsAreRefusedWithTheReason) {
+  // A state box of 8 joints is q (8), the direction face (7) and the speed: 16 symbols; a payload
+  // range makes it 17.
+  const RobotDescription elbow = load_robot_file(model_path("elbow.toml")).robot;
+  RobotDescription eight = elbow;
+  while (eight.dof() < 8) eight.links.push_back(elbow.links[1]);
+  Estimate sid;
+  sid.loop = InnerLoop::kSID;
+  const BoundsOptions options;
+  EXPECT_EQ(proven_bounds_unsupported(eight, sid, options), "");
+  Estimate payload;
+  payload.payload = PayloadRange{};
+  const std::string why = proven_bounds_unsupported(eight, payload, options);
+  EXPECT_NE(why.find("the robot has 8 joints"), std::string::npos) << why;
+  EXPECT_NE(why.find("expected at most 7 joints with a payload range"), std::string::npos) << why;
+  RobotDescription nine = eight;
+  nine.links.push_back(elbow.links[1]);
+  EXPECT_NE(proven_bounds_unsupported(nine, sid, options).find("expected at most 8 joints"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace dyra

@@ -102,8 +102,10 @@ struct FieldTable<ProvenBoundsSummary> {
 };
 
 // Why the proven path cannot run for these options (empty when it can): it covers the whole
-// workspace (no trajectory), revolute structure, w_Psi over every row and every speed.
-std::string proven_bounds_unsupported(const RobotDescription& truth, const BoundsOptions& options);
+// workspace (no trajectory), revolute structure, w_Psi over every row and every speed, and a state
+// box (joints, direction, speed, payload) of at most 16 coordinates: 8 joints, 7 with a payload range.
+std::string proven_bounds_unsupported(const RobotDescription& truth, const Estimate& estimate,
+                                      const BoundsOptions& options);
 
 // Proves upper bounds for the searched summary `searched` (compute_bounds's, for the same truth,
 // estimate and options). Throws std::invalid_argument when proven_bounds_unsupported says why.

@@ -6,11 +6,12 @@
 
 namespace dyra {
 
-// Sobol points in [0, 1)^dims (Joe-Kuo direction numbers, Gray-code order, the origin skipped).
+// Sobol points in [0, 1)^dims (Joe-Kuo new-joe-kuo-6.21201 direction numbers as Boost.Random ships
+// them, Gray-code order, 32 bits, the origin skipped).
 class SobolSequence {
  public:
-  static constexpr int kMaxDimensions = 16;
-  explicit SobolSequence(int dims);  // throws std::invalid_argument beyond kMaxDimensions
+  static constexpr int kMaxDimensions = 3667;  // Boost.Random's table: primitive polynomials < 2^16
+  explicit SobolSequence(int dims);            // throws std::invalid_argument beyond kMaxDimensions
   int dims() const { return dims_; }
   void next(double* point);
 

@@ -24,6 +24,7 @@
 #include "bounds/interval_matrix.hpp"
 #include "bounds/preconditioned_solve.hpp"
 #include "bounds/state_box_bound.hpp"
+#include "dyra/sobol.hpp"
 
 namespace dyra {
 
@@ -40,8 +41,17 @@ bool ProvenBoundsOptions::IsValid(std::string* error) const {
   return true;
 }
 
-std::string proven_bounds_unsupported(const RobotDescription& truth, const BoundsOptions& options) {
+std::string proven_bounds_unsupported(const RobotDescription& truth, const Estimate& estimate,
+                                      const BoundsOptions& options) {
   const int n = truth.dof();
+  const int payload = estimate.payload ? 1 : 0;
+  if (2 * n + payload > proven::kMaxDualSlots)
+    return fmt::format(
+        "the robot has {} joints: a proven state box holds q, the direction of q' and the speed{} ({} coordinates), "
+        "and the affine forms carry at most {}; expected at most {} joints{} (the searched bounds take up to {})",
+        n, payload ? " and the payload" : "", 2 * n + payload, proven::kMaxDualSlots,
+        (proven::kMaxDualSlots - payload) / 2, payload ? " with a payload range" : "",
+        (SobolSequence::kMaxDimensions - payload) / 2);
   if (options.trajectory) return "the proven bounds cover the whole workspace; a --trajectory search has none";
   if (options.structure != Structure::kRevolute)
     return "the proven majorant is in ||q'|| (revolute structure); 'general' puts q in ||x||";
@@ -250,7 +260,7 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
                                  const BoundsSummary& searched, const ProvenBoundsOptions& proven_options) {
   std::string error;
   if (!proven_options.IsValid(&error)) throw std::invalid_argument("proven bounds: " + error);
-  if (const std::string why = proven_bounds_unsupported(truth, options); !why.empty())
+  if (const std::string why = proven_bounds_unsupported(truth, estimate, options); !why.empty())
     throw std::invalid_argument("proven bounds: " + why);
   if (!searched.run) throw std::invalid_argument("prove_bounds: the searched summary has not been computed");
   const auto start = std::chrono::steady_clock::now();

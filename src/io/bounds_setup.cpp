@@ -94,7 +94,7 @@ ProvenBoundsSummary prove_bounds(const PreparedBounds& b, const BoundsSummary& s
 
 bool proven_bounds_wanted(const PreparedBounds& b, const std::string& mode, const std::string& flag) {
   if (mode == "off") return false;
-  const std::string why = proven_bounds_unsupported(b.truth, b.options);
+  const std::string why = proven_bounds_unsupported(b.truth, b.estimate, b.options);
   if (mode == "on") {
     if (!why.empty()) throw ConfigError(fmt::format("{} on: {}", flag, why));
     return true;

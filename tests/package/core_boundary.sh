@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# dyra::core depends on Eigen, TBB and Random123 only (and fmt, privately). Checks that no core
+# dyra::core depends on Eigen, TBB and Random123 only (and fmt and Boost's headers, privately). Checks that no core
 # source includes, directly or through any header, KDL, urdfdom, toml++, NLopt or MPI, nor the
 # header of another dyra module (src/enum_names.cpp, the one table of enum names, reads their enum
 # declarations), and that the core library does not link those libraries.
