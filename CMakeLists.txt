@@ -78,7 +78,7 @@ add_custom_target(dyra_version
   COMMENT "dyra: version string")
 
 # The library, in modules that a program links one by one (README, "Layout"):
-#   dyra_core    S(Delta), H-infinity, the sampler, Monte Carlo, simulation, K(Q)   Eigen, TBB, Random123
+#   dyra_core    S(Delta), H-infinity, the sampler, Monte Carlo, simulation, K(Q)   Eigen, TBB, Random123, Boost
 #   dyra_search  refine, certify, margin, sweep                                    + NLopt
 #   dyra_robot   rigid-body models, bounds from them, the inner loops, Q studies, Q design + KDL, NLopt
 #   dyra_io      configs, model and result files, CSV, plots, the sweep into a file + toml++, urdfdom
@@ -121,6 +121,16 @@ foreach(module ${DYRA_MODULES})
     target_compile_options(dyra_${module} PRIVATE -fno-semantic-interposition)
   endif()
 endforeach()
+# Unity batches: the files of one module share Eigen's products, assignments and decompositions
+# (instantiated and optimized once per batch instead of once per file) and CLI11's and JSON's
+# templates in the CLI: a unity CLI compiles in half its files' time. Batches of a few files keep
+# both cores busy. -DDYRA_UNITY_BUILD=OFF builds file by file; sources are written to allow both.
+option(DYRA_UNITY_BUILD "Compile each module in unity batches" ON)
+if(DYRA_UNITY_BUILD)
+  foreach(module ${DYRA_MODULES})
+    set_target_properties(dyra_${module} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 5)
+  endforeach()
+endif()
 # Eigen and fmt take a third of a typical file's compile time; each module parses them once
 # (CI builds the tree twice). Build-only: nothing of it is installed or seen by consumers.
 option(DYRA_PRECOMPILE_HEADERS "Precompile Eigen and fmt once per target" ON)
@@ -137,12 +147,13 @@ if(DYRA_FUZZ)
   target_compile_options(dyra_robot PRIVATE -fsanitize=fuzzer-no-link)
 endif()
 add_dependencies(dyra_core dyra_version)
-target_link_libraries(dyra_core PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123::Random123)
+# Boost (header-only): Boost.Random's Sobol directions in the core, Boost.Interval in the robot module.
+find_package(Boost 1.70 REQUIRED)
+target_link_libraries(dyra_core PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123::Random123 Boost::headers)
 target_link_libraries(dyra_search PUBLIC dyra_core PRIVATE TBB::tbb NLopt::nlopt)
 target_link_libraries(dyra_robot PUBLIC dyra_core PRIVATE TBB::tbb NLopt::nlopt ${orocos_kdl_LIBRARIES})
 target_include_directories(dyra_robot PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # The proven bounds: Boost.Interval (header-only) and MPFR's correctly rounded sin/cos.
-find_package(Boost 1.70 REQUIRED)
 find_library(DYRA_MPFR_LIBRARY mpfr REQUIRED)
 find_path(DYRA_MPFR_INCLUDE mpfr.h REQUIRED)
 target_include_directories(dyra_robot PRIVATE ${DYRA_MPFR_INCLUDE})
@@ -169,6 +180,9 @@ add_executable(dyra_cli src/cli/main.cpp src/cli/gamma.cpp src/cli/table.cpp src
                src/cli/refine.cpp src/cli/margin.cpp src/cli/certify.cpp src/cli/bounds.cpp
                src/cli/controller.cpp src/cli/simulate.cpp src/cli/qstudy.cpp src/cli/design.cpp)
 set_target_properties(dyra_cli PROPERTIES OUTPUT_NAME dyra)
+if(DYRA_UNITY_BUILD)
+  set_target_properties(dyra_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
+endif()
 target_link_libraries(dyra_cli PRIVATE dyra CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_options(dyra_cli PRIVATE -Wall -Wextra)
 if(DYRA_PRECOMPILE_HEADERS)

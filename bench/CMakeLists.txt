@@ -15,5 +15,6 @@ if(TARGET dyra_test_support AND SLICOT_FOUND)
   target_link_libraries(hinf_hard PRIVATE dyra dyra_test_support fmt::fmt nlohmann_json::nlohmann_json)
 endif()
 # A probe, not a timed benchmark: can one quadratic storage certify many samples? (its header says how).
-add_executable(storage_probe storage_probe.cpp)
+# Built on request (cmake --build build --target storage_probe): no benchmark or test runs it.
+add_executable(storage_probe EXCLUDE_FROM_ALL storage_probe.cpp)
 target_link_libraries(storage_probe PRIVATE dyra fmt::fmt)

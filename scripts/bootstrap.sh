@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(
-  build-essential cmake git pkg-config gfortran
+  build-essential cmake ninja-build git pkg-config gfortran
   libeigen3-dev libnlopt-dev libnlopt-cxx-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libtbb-dev librandom123-dev libgtest-dev libgmock-dev libbenchmark-dev
   libslicot-dev liblapack-dev libblas-dev gnuplot-nox
@@ -31,7 +31,12 @@ fi
 
 build_dir="${1:-build}"
 shift || true
-cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DDYRA_BUILD_TESTS=ON -DDYRA_BUILD_BENCH=ON "$@" >/dev/null
+# Ninja for a new build directory: it starts a module's files while the modules it links to are
+# still compiling (Make waits for each library), which keeps two cores busy with unity batches. A
+# directory configured before keeps its generator.
+generator=()
+[[ -f "$build_dir/CMakeCache.txt" ]] || generator=(-G Ninja)
+cmake -S . -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release -DDYRA_BUILD_TESTS=ON -DDYRA_BUILD_BENCH=ON "$@" >/dev/null
 read -r -a targets <<<"${DYRA_BUILD_TARGETS:-}"
 if ((${#targets[@]})); then
   cmake --build "$build_dir" -j"$(nproc)" --target "${targets[@]}"

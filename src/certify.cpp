@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "local_search.hpp"
@@ -11,7 +12,6 @@
 namespace dyra {
 
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kLogScalingLimit = 60.0;  // |log d| <= 60: beyond it a block is numerically gone
 
 // An uncertainty block with a non-zero bound: its w columns and z rows in T_Delta.
@@ -100,7 +100,7 @@ class ScaledNorm {
       solver_.set_start_frequencies(recent_peaks_);
     }
     // A norm that did not converge is a lower bound only: never certify with it.
-    return s.status == HinfStatus::kStable ? s.value : kInf;
+    return s.status == HinfStatus::kStable ? s.value : std::numeric_limits<double>::infinity();
   }
 
  private:
@@ -115,7 +115,7 @@ class ScaledNorm {
 };
 
 struct ScalingSearch {
-  double value = kInf;
+  double value = std::numeric_limits<double>::infinity();
   std::vector<double> log_d;  // one per active block
 };
 
@@ -231,7 +231,7 @@ CertifySummary certify_upper_bound(const DualYoulaModel& model, const Uncertaint
     // No uncertainty: S = 0 identically.
     summary.status = CertifyStatus::kCertified;
     summary.gamma_upper = 0.0;
-    summary.q_bound = kInf;
+    summary.q_bound = std::numeric_limits<double>::infinity();
     summary.robust_stability_value = 0.0;
     summary.hinf_scaled = 0.0;
     summary.scalings = {0.0, 0.0};
@@ -239,12 +239,13 @@ CertifySummary certify_upper_bound(const DualYoulaModel& model, const Uncertaint
   }
 
   // Robust stability (gamma -> inf): only ratios of the d's matter, so the first stays at 1.
-  const ScalingSearch rs = minimize_scalings(norm, kInf, std::vector<double>(blocks.size(), 0.0), 1, options);
+  const ScalingSearch rs = minimize_scalings(norm, std::numeric_limits<double>::infinity(),
+                                             std::vector<double>(blocks.size(), 0.0), 1, options);
   summary.robust_stability_value = rs.value;
   summary.robust_stability_scalings = report_scalings(blocks, rs.log_d, model.uncertainty().size());
   if (!(rs.value < threshold)) {
     summary.status = CertifyStatus::kNoCertificate;
-    summary.gamma_upper = kInf;
+    summary.gamma_upper = std::numeric_limits<double>::infinity();
     summary.q_bound = 0.0;
     return finish();
   }
@@ -255,7 +256,7 @@ CertifySummary certify_upper_bound(const DualYoulaModel& model, const Uncertaint
   // each step is a full scaling minimization, but far fewer steps than bisection need.
   std::vector<double> warm = rs.log_d;
   ScalingSearch certificate;
-  double hi = kInf, lo = 0.0, g_hi = 0.0, g_lo = 0.0;
+  double hi = std::numeric_limits<double>::infinity(), lo = 0.0, g_hi = 0.0, g_lo = 0.0;
   auto g = [&](double gamma) {
     const ScalingSearch s = minimize_scalings(norm, gamma, warm, 0, options);
     ++summary.bisection_steps;
@@ -291,7 +292,7 @@ CertifySummary certify_upper_bound(const DualYoulaModel& model, const Uncertaint
   if (!std::isfinite(hi) || !(lo > 0.0)) {
     // Robust stability certified, yet no finite gamma (or no lower end): only at the scaling limits.
     summary.status = CertifyStatus::kNoCertificate;
-    summary.gamma_upper = kInf;
+    summary.gamma_upper = std::numeric_limits<double>::infinity();
     summary.q_bound = 0.0;
     return finish();
   }

@@ -25,7 +25,7 @@ using detail::sample_delta;
 using detail::search_all;
 
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 }  // namespace
 
 bool MarginOptions::IsValid(std::string* error) const {
@@ -50,7 +50,7 @@ bool MarginOptions::IsValid(std::string* error) const {
 namespace {
 struct DestabilizationSearch {
   bool destabilizing = false;
-  double abscissa = -kInf;
+  double abscissa = -kInfinity;
   Matrix delta;
   std::uint64_t evaluations = 0;
 };
@@ -98,7 +98,7 @@ DestabilizationSearch search_destabilizing(const DualYoulaModel& model, const Un
       SampleWorkspace& w = workspaces.local();
       sampler.sample(i, bounds, w.sampler, w.delta);
       const SampleEvaluation e = check_sample(model, w.delta, w);
-      abscissae[i] = e.stable ? e.hinf.spectral_abscissa : kInf;
+      abscissae[i] = e.stable ? e.hinf.spectral_abscissa : kInfinity;
     });
   });
   out.evaluations += n;

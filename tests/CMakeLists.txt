@@ -1,6 +1,9 @@
 find_package(GTest REQUIRED)
 add_library(dyra_test_support STATIC oracles.cpp slicot_oracle.cpp random_systems.cpp)
 target_include_directories(dyra_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+if(DYRA_UNITY_BUILD)
+  set_target_properties(dyra_test_support PROPERTIES UNITY_BUILD ON)  # three files, one batch
+endif()
 target_link_libraries(dyra_test_support PUBLIC dyra GTest::gtest)
 if(SLICOT_FOUND)
   target_link_libraries(dyra_test_support PUBLIC SLICOT::SLICOT)

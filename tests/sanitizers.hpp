@@ -19,3 +19,10 @@
 constexpr int interruptible_samples(int release_samples) {
   return DYRA_UNDER_ASAN ? release_samples / 10 : release_samples;
 }
+
+// A workload (samples, grid steps, runs) for a test whose assertions hold for any size: `divisor`
+// times smaller under the sanitizers, which run the library 10-20x slower. Their memory and UB
+// checks see the same code paths; the release build keeps the statistical weight.
+constexpr int sanitizer_scaled(int release_count, int divisor = 5) {
+  return DYRA_UNDER_ASAN ? (release_count + divisor - 1) / divisor : release_count;
+}

@@ -9,6 +9,7 @@
 #include "dyra/montecarlo.hpp"
 #include "dyra/refine.hpp"
 #include "oracles.hpp"
+#include "sanitizers.hpp"
 #include "slicot_oracle.hpp"
 #include "test_helpers.hpp"
 
@@ -116,7 +117,7 @@ TEST(Certify, UpperBoundDominatesEverySampleOnRandomPoints) {
     const DualYoulaModel model = c.make_model();
     const CertifySummary s = certify_upper_bound(model, c.bounds);
     MonteCarloOptions mc = c.monte_carlo;
-    mc.samples = 10000;
+    mc.samples = sanitizer_scaled(10000, 10);
     mc.seed = 1000 + point;
     const MonteCarloSummary sampled = run_monte_carlo(model, c.bounds, mc);
     if (s.status != CertifyStatus::kCertified) continue;

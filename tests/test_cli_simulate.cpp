@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.hpp"
+#include "sanitizers.hpp"
 
 namespace {
 
@@ -53,14 +54,15 @@ TEST(CliController, CertifiedEndToEndOnlyWithProvenRadiiThatNoOverrideChanged) {
                table + "source = \"proven\"\nsource_model = \"models/elbow.toml\"\nsource_hash = \"0123\"\n");
   const std::string proven = write("proven_radii.toml", text);
   const std::string q = write_q("small_proven.toml", 10.0);
-  const CliRun r = run("controller --config " + proven + " --q " + q + " --samples 2000 --json");
+  const std::string samples = " --samples " + std::to_string(sanitizer_scaled(2000)) + " --json";
+  const CliRun r = run("controller --config " + proven + " --q " + q + samples);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j["certified"].get<bool>());
   EXPECT_EQ(j["radii_provenance"], "proven from models/elbow.toml (fnv1a 0123)");
   // A changed radius is the user's, whatever the file says.
-  const CliRun changed = run("controller --config " + proven + " --q " + q +
-                             " --set uncertainty.alpha_Psi=1 --samples 2000 --json");
+  const CliRun changed =
+      run("controller --config " + proven + " --q " + q + " --set uncertainty.alpha_Psi=1" + samples);
   ASSERT_EQ(changed.status, 0) << changed.err;
   const auto k = nlohmann::json::parse(changed.out);
   EXPECT_FALSE(k["certified"].get<bool>());
@@ -225,7 +227,8 @@ TEST(CliQStudy, ResumeAfterSigkillEqualsAnUninterruptedRun) {
   const std::string cfg = write("study_kill.toml", read_text(study_config("study_kill_base.toml")));
   std::string slow = read_text(cfg);
   slow.replace(slow.find("duration = 2.0"), 14, "duration = 8.0\nrtol = 1e-8");
-  slow.replace(slow.find("runs_per_threshold = 3"), 22, "runs_per_threshold = 30");
+  const int runs = sanitizer_scaled(30, 4);  // 3 thresholds: 90 rows (24 under the sanitizers)
+  slow.replace(slow.find("runs_per_threshold = 3"), 22, "runs_per_threshold = " + std::to_string(runs));
   const std::string slow_cfg = write("study_slow.toml", slow);
   const std::string full = (dir / "study_full.csv").string(), cut = (dir / "study_cut.csv").string();
   for (const auto& p : {full, cut, cut + ".partial"}) std::filesystem::remove(p);
@@ -233,7 +236,7 @@ TEST(CliQStudy, ResumeAfterSigkillEqualsAnUninterruptedRun) {
   const std::size_t before =
       kill_after_rows({"qstudy", "--config", slow_cfg, "--out", cut, "--quiet", "--threads", "1"}, cut + ".partial", 3);
   ASSERT_GE(before, 3u);
-  ASSERT_LT(before, 90u) << "the study finished before the kill; make it slower";
+  ASSERT_LT(before, 3u * runs) << "the study finished before the kill; make it slower";
   EXPECT_FALSE(std::filesystem::exists(cut));
   std::ofstream(cut + ".partial", std::ios::app) << "7,3,1000,4,0,1";  // torn row, no newline
   const CliRun no_flag = run("qstudy --config " + slow_cfg + " --quiet --out " + cut);
@@ -314,7 +317,8 @@ TEST(CliDesign, TheDesignedQRerunsToItsHeldOutErrorAndTheThreadCountDoesNotMatte
 TEST(CliDesign, ResumeAfterSigkillEqualsAnUninterruptedRun) {
   const auto dir = scratch_dir();
   std::string slow = read_text(design_config("design_slow_base.toml", ""));
-  slow.replace(slow.find("budget = 8"), 10, "budget = 120");
+  const int budget = sanitizer_scaled(120, 3);
+  slow.replace(slow.find("budget = 8"), 10, "budget = " + std::to_string(budget));
   slow.replace(slow.find("duration = 0.5"), 14, "duration = 1.5");
   const std::string cfg = write("design_slow.toml", slow);
   const std::string full = (dir / "design_full.csv").string(), cut = (dir / "design_cut.csv").string();
@@ -325,13 +329,14 @@ TEST(CliDesign, ResumeAfterSigkillEqualsAnUninterruptedRun) {
   const std::size_t before = kill_after_rows(
       {"design", "--config", cfg, "--out", cut, "--out-q", cut_q, "--quiet", "--threads", "1"}, cut + ".partial", 10);
   ASSERT_GE(before, 10u);
-  ASSERT_LT(before, 120u) << "the design finished before the kill; make it slower";
+  ASSERT_LT(before, static_cast<std::size_t>(budget)) << "the design finished before the kill; make it slower";
   EXPECT_FALSE(std::filesystem::exists(cut));
   std::ofstream(cut + ".partial", std::ios::app) << "0,9999,0.5,0.1;0.";  // torn row, no newline
   const CliRun no_flag = run("design --config " + cfg + " --quiet --out " + cut + " --out-q " + cut_q);
   EXPECT_EQ(no_flag.status, 2);
   EXPECT_NE(no_flag.err.find("pass --resume"), std::string::npos) << no_flag.err;
-  const CliRun other = run("design --config " + cfg + " --quiet --resume --budget 119 --out " + cut);
+  const CliRun other =
+      run("design --config " + cfg + " --quiet --resume --budget " + std::to_string(budget - 1) + " --out " + cut);
   EXPECT_EQ(other.status, 2);
   EXPECT_NE(other.err.find("written for another design run"), std::string::npos) << other.err;
   const CliRun resumed =

@@ -8,11 +8,12 @@
 
 #include "dyra/certify.hpp"
 #include "dyra/io/config.hpp"
-#include "dyra/montecarlo.hpp"
 #include "dyra/margin.hpp"
+#include "dyra/montecarlo.hpp"
 #include "dyra/refine.hpp"
 #include "oracles.hpp"
 #include "plant_toml.hpp"
+#include "sanitizers.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {
@@ -71,11 +72,13 @@ void expect_same_summary(const MonteCarloSummary& a, const MonteCarloSummary& b)
 class ManipulatorAsPlant : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(ManipulatorAsPlant, GivesIdenticalNumbers) {
-  Config manipulator = load_config(config_path(GetParam()), {"sampling.samples=4000"});
+  const std::string samples = std::to_string(sanitizer_scaled(4000));
+  Config manipulator = load_config(config_path(GetParam()), {"sampling.samples=" + samples});
   const DualYoulaModel m = manipulator.make_model();
-  const Config general = parse_config(
-      testing::generalized_plant_toml(m, manipulator.bounds, "as-plant", "[sampling]\nsamples = 4000\nseed = 1\n"),
-      "as-plant.toml");
+  const Config general =
+      parse_config(testing::generalized_plant_toml(m, manipulator.bounds, "as-plant",
+                                                   "[sampling]\nsamples = " + samples + "\nseed = 1\n"),
+                   "as-plant.toml");
   ASSERT_EQ(general.model_type, ModelType::kGeneralizedPlant);
   const DualYoulaModel g = general.make_model();
   EXPECT_EQ(g.plant().A11, m.plant().A11);

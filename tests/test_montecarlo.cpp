@@ -6,6 +6,7 @@
 #include "dyra/io/config.hpp"
 #include "dyra/montecarlo.hpp"
 #include "random_systems.hpp"
+#include "sanitizers.hpp"
 #include "slicot_oracle.hpp"
 #include "test_helpers.hpp"
 
@@ -256,7 +257,7 @@ TEST(CertifiedEngine, EqualsTheReferenceOverManyPoints) {
     const Config c = elbow(pt.config, overrides);
     const DualYoulaModel model = c.make_model();
     MonteCarloOptions o = c.monte_carlo;
-    o.samples = 1500;
+    o.samples = sanitizer_scaled(1500);
     o.seed = 3;
     o.method = MonteCarloMethod::kReference;
     const MonteCarloSummary ref = run_monte_carlo(model, c.bounds, o);
