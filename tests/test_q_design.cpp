@@ -13,7 +13,6 @@
 #include "dyra/q_design.hpp"
 #include "dyra/sampling.hpp"
 #include "elbow_fixture.hpp"
-#include "sanitizers.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {
@@ -325,7 +324,7 @@ TEST(QDesign, FindsAtLeastTheBestPointOfAnExhaustiveGrid) {
   const StateSpace k0 = implemented_controller(model, zero_parameter(model), false, sim.ts);
   for (double payload : o.train_payloads) k0_error.push_back(error_at(k0, payload).error_l2);
   double grid_best = 1.0;
-  const int steps = DYRA_UNDER_ASAN ? 3 : 5;  // 81 or 625 grid points
+  const int steps = 5;  // 625 points; a 3-step grid's best is K0 itself (theta = 0): nothing to find
   std::vector<double> theta(4);
   for (int a = 0; a < steps * steps * steps * steps; ++a) {
     for (int d = 0, rest = a; d < 4; ++d, rest /= steps)
