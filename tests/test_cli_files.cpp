@@ -197,7 +197,10 @@ TEST(CliHardening, SweepResumeRefusesOtherRunsAndDamagedRows) {
 TEST(CliHardening, SweepResumeKeepsRowsWithRefineAndCertifyColumns) {
   std::string text = kResumeSweep;
   text.insert(text.find("[[sweep.axis]]"), "[sweep]\nrefine = true\ncertify = true\n");
-  text.replace(text.find("values = [0.1, 0.2, 0.3, 0.4]"), 29, "values = [0.1, 0.2, 0.3]");
+  // Every point refines (a worst-case search) twice: two points under the sanitizers, three in release.
+  const int points = DYRA_UNDER_ASAN ? 2 : 3;
+  text.replace(text.find("values = [0.1, 0.2, 0.3, 0.4]"), 29,
+               points == 2 ? "values = [0.1, 0.2]" : "values = [0.1, 0.2, 0.3]");
   const std::string cfg = write("resume_refine.toml", text);
   const std::string out = (scratch_dir() / "resume_refine.csv").string();
   std::filesystem::remove(out);
@@ -207,7 +210,7 @@ TEST(CliHardening, SweepResumeKeepsRowsWithRefineAndCertifyColumns) {
   std::ofstream(out, std::ios::trunc) << joined(lines);
   const CliRun r = run("sweep --config " + cfg + " --out " + out + " --resume");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find("3 points in " + out + " (1 new)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(std::to_string(points) + " points in " + out + " (1 new)"), std::string::npos) << r.out;
 }
 
 TEST(CliHardening, TableQuotesNamesWithCommasAndQuotes) {

@@ -17,6 +17,7 @@
 
 #include "cli_fixture.hpp"
 #include "cli_sweep_fixture.hpp"
+#include "sanitizers.hpp"
 
 namespace {
 
@@ -162,8 +163,9 @@ TEST(CliBracket, TableAddsTheBracketAndKeepsAlgorithm1sColumns) {
   static const auto dir = scratch_dir();
   const std::string plain = (dir / "table_plain.csv").string(), bracketed = (dir / "table_bracket.csv").string();
   const std::string configs = config("elbow_pfl") + " " + config("elbow_aid") + " " + config("elbow_sid");
-  ASSERT_EQ(run("table " + configs + " --samples 3000 --out " + plain).status, 0);
-  const CliRun r = run("table " + configs + " --samples 3000 --bracket --out " + bracketed);
+  const std::string samples = " --samples " + std::to_string(sanitizer_scaled(3000));
+  ASSERT_EQ(run("table " + configs + samples + " --out " + plain).status, 0);
+  const CliRun r = run("table " + configs + samples + " --bracket --out " + bracketed);
   ASSERT_EQ(r.status, 0) << r.err;
   for (const char* column : {"gamma_lower", "gamma_hat", "gamma_upper", "||Q||< cert"})
     EXPECT_NE(r.out.find(column), std::string::npos) << column << "\n" << r.out;
@@ -179,7 +181,7 @@ TEST(CliBracket, TableAddsTheBracketAndKeepsAlgorithm1sColumns) {
     for (std::size_t k = 0; k < seconds; ++k) EXPECT_EQ(a[row][k], b[row][k]) << a[0][k] << " row " << row;
   // The AID row's bounds are gamma --bracket's, to the last bit.
   const auto j =
-      nlohmann::json::parse(run("gamma --bracket --config " + config("elbow_aid") + " --samples 3000 --json").out);
+      nlohmann::json::parse(run("gamma --bracket --config " + config("elbow_aid") + samples + " --json").out);
   EXPECT_EQ(std::stod(b[2][a[0].size()]), j["gamma_lower"].get<double>());
   EXPECT_EQ(std::stod(b[2][a[0].size() + 1]), j["gamma_upper"].get<double>());
   EXPECT_EQ(std::stod(b[2][a[0].size() + 2]), j["q_bound_certified"].get<double>());
