@@ -2,9 +2,10 @@
 # Builds the libFuzzer targets in the sanitizer build (scripts/sanitized_build.sh: clang, ASan +
 # UBSan, so after ./test.sh --sanitize there is nothing left to build) and runs each for
 # DYRA_FUZZ_SECONDS seconds (default 60), as many at once as there are cores, on a scratch copy of
-# its seed corpus in fuzz/corpus/, so the committed corpus never changes. A crash, leak, hang (> 10 s per input), an exception other than the
-# readers' ConfigError / std::invalid_argument, or UB is a finding: its input is kept in
-# build-asan/findings/ and the script exits 1. Prints executions per target.
+# its seed corpus in fuzz/corpus/, so the committed corpus never changes. A crash, leak, hang (> 10 s
+# per input), an exception other than the readers' ConfigError / std::invalid_argument, or UB is a
+# finding: its input is kept in build-asan/findings/ and the script exits 1. Prints executions per
+# target.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${DYRA_FUZZ_SECONDS:-60}"
@@ -17,7 +18,7 @@ trap 'rm -rf "$scratch"' EXIT
 mkdir -p "$findings"
 # One fuzzer per core at a time (each is single-threaded): the same seconds per target, half the wall
 # time on two cores.
-jobs="$(nproc)"
+parallel="$(nproc)"
 run_target() {
   local name="$1" corpus="fuzz/corpus/$1/"
   cp -r "$corpus" "$scratch/$name"
@@ -32,7 +33,7 @@ run_target() {
 names=()
 for corpus in fuzz/corpus/*/; do
   names+=("$(basename "$corpus")")
-  while (($(jobs -rp | wc -l) >= jobs)); do wait -n || true; done
+  while (($(jobs -rp | wc -l) >= parallel)); do wait -n || true; done
   run_target "${names[-1]}" &
 done
 wait || true
