@@ -18,6 +18,8 @@
 #include "bounds/interval.hpp"
 #include "bounds/interval_matrix.hpp"
 #include "bounds/preconditioned_solve.hpp"
+#include "bounds/state_box_bound.hpp"
+#include "bounds/taylor_model.hpp"
 #include "dyra/bounds.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/proven_bounds.hpp"
@@ -164,8 +166,14 @@ bool contains(const proven::Affine& x, double v) {
   return r.lower() <= v && v <= r.upper();
 }
 
-TEST(ChainDynamics, IntervalsAndAffineFormsEncloseEveryValueOverRandomBoxes) {
+bool contains(const proven::Taylor2& x, double v) {
+  const Interval r = proven::range(x);
+  return r.lower() <= v && v <= r.upper();
+}
+
+TEST(ChainDynamics, IntervalsAffineFormsAndTaylorModelsEncloseEveryValueOverRandomBoxes) {
   using proven::Affine;
+  using proven::Taylor2;
   std::mt19937_64 rng(11);
   const Eigen::Vector3d offset(0.0, 0.03, 0.05);
   for (const NamedModel& m : every_model()) {
@@ -176,7 +184,12 @@ TEST(ChainDynamics, IntervalsAndAffineFormsEncloseEveryValueOverRandomBoxes) {
     proven::ChainScratch<Affine> as(n);
     std::vector<Interval> q(n), s(n), c(n), qdot(n), M(n * n), g(n), cor(n), zero(n, Interval(0.0));
     std::vector<Affine> aq(n), asn(n), acs(n), aqdot(n), aM(n * n), ag(n), acor(n), azero(n, Affine(0.0));
-    long outside = 0, affine_outside = 0;
+    proven::ChainScratch<Taylor2> ts(n);
+    std::vector<Taylor2> tq(n), tsn(n), tcs(n), tqdot(n), tM(n * n), tg(n), tcor(n), tzero(n, Taylor2(0.0));
+    long outside = 0, affine_outside = 0, taylor_outside = 0;
+    // Taylor models in 2n + 1 symbols cost ~4 ms per box of a 6-joint arm here: a fifth of the
+    // boxes under the sanitizers.
+    const int taylor_boxes = sanitizer_scaled(20);
     for (int b = 0; b < 20; ++b) {
       const Vector centre = random_in_limits(m.robot, rng);
       Vector half(n), vlo(n), vhi(n);
@@ -209,6 +222,18 @@ TEST(ChainDynamics, IntervalsAndAffineFormsEncloseEveryValueOverRandomBoxes) {
         proven::chain_mass_matrix(dyn.chain, ap, as, aM.data());
         proven::chain_bias_torque(dyn.chain, ap, azero.data(), true, as, ag.data());
         proven::chain_bias_torque(dyn.chain, ap, aqdot.data(), false, as, acor.data());
+        if (b < taylor_boxes) {
+          for (int i = 0; i < n; ++i) {
+            tq[i] = Taylor2::variable(q[i], i, symbols);
+            proven::sin_cos(tq[i], &tsn[i], &tcs[i]);
+            tqdot[i] = Taylor2::variable(qdot[i], n + i, symbols);
+          }
+          const Taylor2 tp = Taylor2::variable(p, 2 * n, symbols);
+          proven::chain_poses(dyn.chain, tq.data(), tsn.data(), tcs.data(), ts);
+          proven::chain_mass_matrix(dyn.chain, tp, ts, tM.data());
+          proven::chain_bias_torque(dyn.chain, tp, tzero.data(), true, ts, tg.data());
+          proven::chain_bias_torque(dyn.chain, tp, tqdot.data(), false, ts, tcor.data());
+        }
       }
       for (int k = 0; k < 500; ++k) {
         Vector x(n), v(n);
@@ -223,15 +248,20 @@ TEST(ChainDynamics, IntervalsAndAffineFormsEncloseEveryValueOverRandomBoxes) {
         for (int i = 0; i < n; ++i) {
           outside += !contains(g[i], gx(i)) + !contains(cor[i], cx(i));
           affine_outside += !contains(ag[i], gx(i)) + !contains(acor[i], cx(i));
+          if (b < taylor_boxes) taylor_outside += !contains(tg[i], gx(i)) + !contains(tcor[i], cx(i));
           for (int j = 0; j < n; ++j) {
             outside += !contains(M[i * n + j], Mx(i, j));
             affine_outside += !contains(aM[i * n + j], Mx(i, j));
+            if (b >= taylor_boxes) continue;
+            taylor_outside += !contains(tM[i * n + j], Mx(i, j));
+            taylor_outside += !contains(proven::range(proven::to_affine(tM[i * n + j])), Mx(i, j));
           }
         }
       }
     }
     EXPECT_EQ(outside, 0);
     EXPECT_EQ(affine_outside, 0);
+    EXPECT_EQ(taylor_outside, 0);
   }
 }
 
@@ -351,6 +381,83 @@ TEST(AffineArithmetic, OperationsEncloseTheExactValuesAndRoundOutward) {
     EXPECT_TRUE(inside(proven::sqrt(Affine(static_cast<double>(k))), ex)) << k;
   }
   EXPECT_GT(nearest_misses, 300);
+}
+
+// Second-order Taylor models in two symbols (linear and quadratic coefficients and a remainder):
+// every operation's range contains the exact result (MPFR, 200 bits) at random points of the box,
+// so does the affine form it converts to, and on a pure product of linear forms the remainder is
+// rounding alone where the affine product carries the whole quadratic part.
+TEST(TaylorModel, OperationsEncloseTheExactValuesAndRoundOutward) {
+  using proven::Taylor2;
+  std::mt19937_64 rng(19);
+  auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  Mpfr ex, ey, ez, t;
+  auto inside = [](const Interval& r, const Mpfr& v) {
+    return mpfr_cmp_d(v.x, r.lower()) >= 0 && mpfr_cmp_d(v.x, r.upper()) <= 0;
+  };
+  // f = c + a0 e0 + a1 e1 + q00 e0^2 + q01 e0 e1 + q11 e1^2 + r rr, exactly.
+  auto exact = [&](const Taylor2& f, double e0, double e1, double rr, Mpfr& out) {
+    const double terms[][3] = {{f.a[0], e0, 1.0}, {f.a[1], e1, 1.0}, {f.q[0], e0, e0},
+                               {f.q[1], e0, e1},  {f.q[2], e1, e1},  {f.r, rr, 1.0}};
+    mpfr_set_d(out.x, f.c, MPFR_RNDN);
+    for (const auto& term : terms) {
+      mpfr_set_d(t.x, term[0], MPFR_RNDN);
+      mpfr_mul_d(t.x, t.x, term[1], MPFR_RNDN);
+      mpfr_mul_d(t.x, t.x, term[2], MPFR_RNDN);
+      mpfr_add(out.x, out.x, t.x, MPFR_RNDN);
+    }
+  };
+  long checks = 0, failures = 0;
+  for (int k = 0; k < 4000; ++k) {
+    const double w = k % 3 == 0 ? 1e-9 : k % 3 == 1 ? 1e-3 : 0.3;
+    Taylor2 x = Taylor2::variable(Interval(uniform(-3.0, 3.0)), 0, 2), y = Taylor2::variable(Interval(0.0), 1, 2);
+    for (Taylor2* f : {&x, &y}) {
+      f->a[0] = uniform(-w, w);
+      f->a[1] = uniform(-w, w);
+      for (int i = 0; i < 3; ++i) f->q[i] = uniform(-w, w) * w;
+    }
+    y.c = uniform(1.0, 4.0) * (k % 2 ? 1.0 : -1.0);
+    x.r = uniform(0.0, w * w);
+    const Taylor2 sum = x + y, diff = x - y, prod = x * y, quot = x / y, sq = proven::square(x),
+                  root = proven::sqrt(square(y)), shifted = 0.5 + x, scaled = 3.0 * x;
+    Taylor2 sn, cs;
+    proven::sin_cos(x, &sn, &cs);
+    for (int j = 0; j < 5; ++j) {
+      const double e0 = uniform(-1.0, 1.0), e1 = uniform(-1.0, 1.0), rr = uniform(-1.0, 1.0);
+      exact(x, e0, e1, rr, ex);
+      exact(y, e0, e1, 0.0, ey);
+      auto check = [&](const Taylor2& f, auto op) {
+        op();
+        checks += 2;
+        failures += !inside(proven::range(f), ez) + !inside(proven::range(proven::to_affine(f)), ez);
+      };
+      check(sum, [&] { mpfr_add(ez.x, ex.x, ey.x, MPFR_RNDN); });
+      check(diff, [&] { mpfr_sub(ez.x, ex.x, ey.x, MPFR_RNDN); });
+      check(prod, [&] { mpfr_mul(ez.x, ex.x, ey.x, MPFR_RNDN); });
+      check(quot, [&] { mpfr_div(ez.x, ex.x, ey.x, MPFR_RNDN); });
+      check(sq, [&] { mpfr_sqr(ez.x, ex.x, MPFR_RNDN); });
+      check(root, [&] { mpfr_abs(ez.x, ey.x, MPFR_RNDN); });
+      check(shifted, [&] { mpfr_add_d(ez.x, ex.x, 0.5, MPFR_RNDN); });
+      check(scaled, [&] { mpfr_mul_d(ez.x, ex.x, 3.0, MPFR_RNDN); });
+      check(sn, [&] { mpfr_sin(ez.x, ex.x, MPFR_RNDN); });
+      check(cs, [&] { mpfr_cos(ez.x, ex.x, MPFR_RNDN); });
+    }
+  }
+  EXPECT_EQ(failures, 0) << "of " << checks;
+  for (int k = 3; k < 400; ++k) {
+    mpfr_set_ui(ex.x, 1, MPFR_RNDN);
+    mpfr_div_ui(ex.x, ex.x, k, MPFR_RNDN);
+    EXPECT_TRUE(inside(proven::range(Taylor2(1.0) / Taylor2(static_cast<double>(k))), ex)) << k;
+  }
+  // (1 + e0)(1 - e0) = 1 - e0^2: exact in the quadratic coefficient.
+  const Taylor2 u = Taylor2::variable(Interval(0.0, 2.0), 0, 1), v = 2.0 - u;
+  const Taylor2 uv = u * v;
+  EXPECT_NEAR(uv.q[0], -1.0, 1e-15);
+  EXPECT_LT(uv.r, 1e-14);
+  EXPECT_LE(proven::range(uv).lower(), 0.0);
+  EXPECT_GT(proven::range(uv).lower(), -1e-14);
+  EXPECT_LT(proven::range(uv).upper(), 1.0 + 1e-14);
+  EXPECT_GT(proven::to_affine(uv).r, 0.49);  // the affine view: [0, 1] around 1/2
 }
 
 // A matrix of affine forms: its norm and lambda_min bounds at the cube's vertices hold over random
@@ -535,12 +642,13 @@ TEST(ProvenBounds, ProvenIsAtLeastSearchedOnEveryTableC1LoopWithinTheGap) {
 }
 
 // w_Psi = M^-1 n_tilde of the elbow's AID loop over a state box (q1, q2, the direction's face
-// coordinate, the speed), half-width h around a fixed state: its affine enclosure is above the box's
-// sampled maximum, and the excess falls with h^2 (measured: 1.6 % at h = 0.01, 0.14 % at 0.003;
-// plain intervals 170 % and 47 %).
-double affine_excess(const Case& c, double h) {
+// coordinate, the speed), half-width h around a fixed state: its enclosure (affine forms or
+// second-order Taylor models, D) is above the box's sampled maximum, and the excess falls with h^2
+// (affine; measured: 1.6 % at h = 0.01, 0.14 % at 0.003; plain intervals 170 % and 47 %) or h^3
+// (Taylor models).
+template <class D>
+double enclosure_excess(const Case& c, double h) {
   using namespace proven::box;
-  using proven::Affine;
   const Problem pb = make_problem(c.truth, c.estimate, c.options, c.searched.diagonal);
   Layout layout;
   layout.joints = pb.state_joints;
@@ -552,13 +660,13 @@ double affine_excess(const Case& c, double h) {
     box.lo.push_back(x - h);
     box.hi.push_back(x + h);
   }
-  Evaluation<Affine> af(2);
-  std::vector<Affine> direction(2), x(2);
-  Affine rho;
-  const Affine p = decode_variables(pb, layout, box, af, direction.data(), &rho);
+  Evaluation<D> af(2);
+  std::vector<D> direction(2), x(2);
+  D rho;
+  const D p = decode_variables(pb, layout, box, af, direction.data(), &rho);
   masses(pb, p, af);
   smooth_n_tilde(pb, p, af, direction.data(), rho);
-  proven::SolveScratch<Affine> scratch;
+  proven::SolveScratch<D> scratch;
   EXPECT_TRUE(proven::preconditioned_solve(2, af.M.data(), af.n_tilde.data(), scratch, x.data()));
   const double bound = std::sqrt(proven::range(proven::square(x[0]) + proven::square(x[1])).upper());
   Evaluation<double> ev(2);
@@ -581,9 +689,17 @@ double affine_excess(const Case& c, double h) {
 
 TEST(ProvenBounds, AffineEnclosureOfWPsiIsSecondOrderInTheBoxWidth) {
   const Case& c = elbow_case(InnerLoop::kAID);
-  const double wide = affine_excess(c, 0.01), narrow = affine_excess(c, 0.003);
+  const double wide = enclosure_excess<proven::Affine>(c, 0.01), narrow = enclosure_excess<proven::Affine>(c, 0.003);
   EXPECT_LT(narrow, 0.005);
   EXPECT_GT(wide / narrow, 6.0);  // h^2 would give 11.1
+}
+
+TEST(ProvenBounds, TaylorEnclosureOfWPsiIsThirdOrderInTheBoxWidth) {
+  const Case& c = elbow_case(InnerLoop::kAID);
+  const double wide = enclosure_excess<proven::Taylor2>(c, 0.03), narrow = enclosure_excess<proven::Taylor2>(c, 0.01);
+  const double affine = enclosure_excess<proven::Affine>(c, 0.01);
+  EXPECT_LT(narrow, affine / 4.0);
+  EXPECT_GT(wide / narrow, 12.0);  // h^3 would give 27, h^2 9
 }
 
 TEST(ProvenBounds, AidWithTheTruthsKinematicsIsBoundedOnOneDifferenceChain) {

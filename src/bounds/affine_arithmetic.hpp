@@ -122,20 +122,34 @@ inline Affine operator*(double s, const Affine& x) {
 }
 inline Affine operator*(const Affine& x, double s) { return s * x; }
 
+// The quadratic part (sum a_k e_k)(sum b_j e_j): its diagonal a_k b_k e_k^2 lies in
+// a_k b_k [0, 1], so half of it moves into the centre and only |a_k b_k| / 2 stays in the
+// remainder (the square of one symbol, sin q cos q, ... lose half their remainder); the rest is
+// bounded by rad(x) rad(y) as usual.
 inline Affine operator*(const Affine& x, const Affine& y) {
   Affine z;
   z.slots = std::max(x.slots, y.slots);
-  z.c = x.c * y.c;
-  double m = std::abs(z.c);
+  double diagonal = 0.0, diagonal_magnitude = 0.0, m = 0.0;
+  for (int k = 0; k < z.slots; ++k) {
+    const double d = x.a[k] * y.a[k];
+    diagonal += d;
+    diagonal_magnitude += std::abs(d);
+  }
+  const double shift = 0.5 * diagonal;
+  z.c = x.c * y.c + shift;
+  m = std::abs(x.c * y.c) + std::abs(z.c) + diagonal_magnitude;
   for (int k = 0; k < z.slots; ++k) {
     const double p = x.c * y.a[k], q = y.c * x.a[k];
     z.a[k] = p + q;
     m += std::abs(p) + std::abs(q) + std::abs(z.a[k]);
   }
-  const double e = rounding_errors(m);
-  // x.c (y's remainder) + y.c (x's remainder) + (x - x.c)(y - y.c).
-  const double rest =
-      add_up(add_up(mul_up(std::abs(x.c), y.r), mul_up(std::abs(y.c), x.r)), mul_up(radius(x), radius(y)));
+  // Rounding: the products and sums above (each |error| <= 2^-53 of its result's magnitude, summed
+  // in m) and the diagonal's sum (at most slots terms: 2^-53 slots diagonal_magnitude, covered by
+  // the factor 16 on it).
+  const double e = rounding_errors(m + 16.0 * diagonal_magnitude);
+  // x.c (y's remainder) + y.c (x's remainder) + (x - x.c)(y - y.c) - the diagonal's centred half.
+  const double off = sub_up(mul_up(radius(x), radius(y)), 0.5 * diagonal_magnitude * (1.0 - 0x1p-40));
+  const double rest = add_up(add_up(mul_up(std::abs(x.c), y.r), mul_up(std::abs(y.c), x.r)), std::max(0.0, off));
   z.r = add_up(rest, e);
   return z;
 }

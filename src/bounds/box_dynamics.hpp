@@ -20,6 +20,7 @@
 #include "bounds/interval.hpp"
 #include "bounds/interval_matrix.hpp"
 #include "bounds/robot_evaluator.hpp"
+#include "bounds/taylor_model.hpp"
 #include "dyra/bounds.hpp"
 
 namespace dyra::proven::box {
@@ -274,9 +275,12 @@ inline Eigen::Map<const Matrix> as_matrix(const std::vector<double>& a, int n) {
 struct Layout {
   std::vector<int> joints;
   bool state = false;
+  bool speed = true;  // with state: the speed is a coordinate (else the caller treats every speed)
   bool payload = false;
   int n = 0;
-  int dims() const { return static_cast<int>(joints.size()) + (state ? n : 0) + (payload ? 1 : 0); }
+  int dims() const {
+    return static_cast<int>(joints.size()) + (state ? n - 1 + (speed ? 1 : 0) : 0) + (payload ? 1 : 0);
+  }
 };
 
 template <class T>
@@ -320,9 +324,13 @@ T decode(const Problem& pb, const Layout& layout, const Box& box, Evaluation<T>&
         return sqrt(norm2);
     }();
     for (int i = 0; i < pb.n; ++i) direction[i] = direction[i] / norm;
-    *rho = mid_or_interval<T>(box.lo[k], box.hi[k]);
-    ++k;
-    for (int i = 0; i < pb.n; ++i) ev.qdot[i] = *rho * direction[i];
+    if (layout.speed) {
+      *rho = mid_or_interval<T>(box.lo[k], box.hi[k]);
+      ++k;
+      for (int i = 0; i < pb.n; ++i) ev.qdot[i] = *rho * direction[i];
+    } else {
+      for (int i = 0; i < pb.n; ++i) ev.qdot[i] = direction[i];
+    }
   }
   if (layout.payload) return mid_or_interval<T>(box.lo[k], box.hi[k]);
   return T(0.0);
@@ -343,7 +351,7 @@ void smooth_n_tilde(const Problem& pb, const T& p, Evaluation<T>& ev, const T* d
     ev.n_tilde[i] = ev.g[i] + (rho * pb.viscous_error[i]) * direction[i] + (rho * rho) * ev.cor[i];
 }
 
-// A state box as variables of D (Dual: derivative slots; Affine: noise symbols), one per
+// A state box as variables of D (Dual: derivative slots; Affine, Taylor2: noise symbols), one per
 // coordinate; with `only` >= 0 just that coordinate is one (slot 0), the others plain intervals.
 template <class D>
 D decode_variables(const Problem& pb, const Layout& layout, const Box& box, Evaluation<D>& ev, D* direction,
@@ -370,16 +378,13 @@ D decode_variables(const Problem& pb, const Layout& layout, const Box& box, Eval
     }
     const D norm = proven::sqrt(norm2);
     for (int i = 0; i < pb.n; ++i) direction[i] = direction[i] / norm;
-    if (rho) *rho = coordinate(k);
-    ++k;
+    if (layout.speed) {
+      if (rho) *rho = coordinate(k);
+      ++k;
+    }
   }
   if (layout.payload) return coordinate(k);
   return D(0.0);
-}
-
-inline Dual decode_dual(const Problem& pb, const Layout& layout, const Box& box, Evaluation<Dual>& ev, Dual* direction,
-                        Dual* rho = nullptr, int only = -1) {
-  return decode_variables(pb, layout, box, ev, direction, rho, only);
 }
 
 inline std::vector<Box> initial_boxes(const Problem& pb, const Layout& layout, std::vector<double>* scale,
@@ -394,8 +399,10 @@ inline std::vector<Box> initial_boxes(const Problem& pb, const Layout& layout, s
       b.lo.push_back(-1.0);
       b.hi.push_back(1.0);
     }
-    b.lo.push_back(0.0);
-    b.hi.push_back(v_max);
+    if (layout.speed) {
+      b.lo.push_back(0.0);
+      b.hi.push_back(v_max);
+    }
   }
   if (layout.payload) {
     b.lo.push_back(pb.payload->min);
@@ -412,7 +419,9 @@ inline std::vector<Box> initial_boxes(const Problem& pb, const Layout& layout, s
   return boxes;
 }
 
-inline BoundWitness centre_witness(const Problem& pb, const Layout& layout, const Box& box, double value) {
+// The state at the box's centre (at `speed` when the layout has no speed coordinate).
+inline BoundWitness centre_witness(const Problem& pb, const Layout& layout, const Box& box, double value,
+                                   double speed = 1.0) {
   Evaluation<double> ev(pb.n);
   std::vector<double> direction(pb.n);
   double rho = 0.0;
@@ -421,6 +430,7 @@ inline BoundWitness centre_witness(const Problem& pb, const Layout& layout, cons
   w.payload = decode(pb, layout, box, ev, &rho, direction.data());
   w.q = Eigen::Map<const Vector>(ev.q.data(), pb.n);
   w.qdot = layout.state ? Vector(Eigen::Map<const Vector>(ev.qdot.data(), pb.n)) : Vector(Vector::Zero(pb.n));
+  if (layout.state && !layout.speed) w.qdot *= speed;
   return w;
 }
 

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <functional>
 #include <queue>
+#include <utility>
 #include <vector>
 
 namespace dyra::proven {
@@ -26,6 +27,13 @@ struct Box {
   double value_x = 0.0;  // and the centre's speed (majorant boxes)
   // Majorant boxes: the upper bound is affine in the speed, `upper` at x and `upper2` at x2.
   double x = 0.0, x2 = 0.0, upper2 = 0.0;
+  // Majorant boxes over every speed: points (bound_x, bound_u) the majorant must lie above, whether
+  // they meet the line the search holds it to (complete), by how much they miss it, and the exact
+  // values (speed, norm) at the box's centre.
+  std::vector<double> bound_x, bound_u;
+  std::vector<std::pair<double, double>> samples;
+  bool complete = true;
+  double excess = 0.0;
   int split = -1;  // the coordinate to bisect, when the evaluation knows which helps most
   double key = 0.0;
 };

@@ -3,6 +3,7 @@
 #include "bounds/affine_arithmetic.hpp"
 #include "bounds/dual.hpp"
 #include "bounds/interval.hpp"
+#include "bounds/taylor_model.hpp"
 
 namespace dyra::proven {
 
@@ -278,6 +279,7 @@ DYRA_CHAIN_INSTANTIATE(double)
 DYRA_CHAIN_INSTANTIATE(Interval)
 DYRA_CHAIN_INSTANTIATE(Dual)
 DYRA_CHAIN_INSTANTIATE(Affine)
+DYRA_CHAIN_INSTANTIATE(Taylor2)
 #undef DYRA_CHAIN_INSTANTIATE
 
 }  // namespace dyra::proven

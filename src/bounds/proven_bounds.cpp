@@ -145,109 +145,84 @@ double min_norm_constraints(const std::vector<bounds_detail::Point>& constraints
 }
 
 // The proven tightest-minv majorant: boxes over (joints, a face of the direction cube and its
-// coordinates, the speed, the payload); each box gives the constraint alpha0 + alpha1 rho_lo >= its
-// proven upper value of ||M^-1 n_tilde|| (x = ||q'|| >= rho_lo on the box, alpha1 >= 0). The boxes
-// are refined until each meets (1 + tol) times the lower majorant: the min-norm majorant of attained
-// points (the search's, and box centres above it).
+// coordinates, the payload), each bounding ||P M^-1 n_tilde|| for every speed at once by points the
+// majorant must lie above (evaluate_state_box). The boxes are refined until each meets (1 + tol)
+// times the lower majorant: the min-norm majorant of attained points (the search's, and the exact
+// values at box centres above it); the proven majorant is the min-norm one above every box's points.
 ProvenMajorant prove_majorant(const Problem& pb, const ProvenBoundsOptions& o, const BoundsSummary& searched,
                               double v_max) {
   const int n = pb.n;
   Layout layout;
   layout.joints = pb.state_joints;
   layout.state = true;
+  layout.speed = false;
   layout.payload = pb.payload.has_value();
   layout.n = n;
-  const int rho_index = static_cast<int>(layout.joints.size()) + n - 1;  // after the joints and the face
   ProvenMajorant r;
   const AffineBound& found = searched.tightest_minv;
-  r.searched_alpha0 = found.alpha0;
-  r.searched_alpha1 = found.alpha1;
   std::vector<bounds_detail::Point> attained;
   for (const BoundWitness& w : found.active) attained.push_back({w.qdot.norm(), w.value, 0, 0.0});
   for (const auto& [x, h] : found.envelope) attained.push_back({x, h, 0, 0.0});
-  double L0 = found.alpha0, L1 = found.alpha1;
-  r.alpha_Psi.searched = std::hypot(L0, L1);
+  SpeedLine line;
+  line.l0 = found.alpha0;
+  line.l1 = found.alpha1;
+  line.tol = o.gap_tolerance;
+  line.v_max = v_max;
   r.alpha_Psi.witness = found.active.empty() ? BoundWitness{} : found.active.front();
-  const double tol = o.gap_tolerance;
   std::vector<bounds_detail::Point> constraints;
   double gap_now = kInf;
   std::vector<double> scale;
   auto boxes = initial_boxes(pb, layout, &scale, v_max);
-  // On a box, for every (q, d, p) in it, w(rho) = M^-1 n_tilde = M^-1 (a + rho b + rho^2 c) with
-  // a = g_tilde + Coulomb, b = viscous error . d, c = c_tilde(q, d); so for rho in [rho_lo, rho_hi]
-  // ||w(rho)|| <= U_lo + S (rho - rho_lo), U_lo >= ||w(rho_lo)||, S >= ||M^-1 (b + 2 rho c)||:
-  // two point constraints, at rho_lo and rho_hi, of an upper bound affine in rho.
   std::function<void(Box&, Workspace&)> evaluate = [&](Box& box, Workspace& w) {
-    const double rho_lo = box.lo[rho_index], rho_hi = box.hi[rho_index];
-    double u_lo = 0.0, S = 0.0;
-    if (!state_box_bound(pb, layout, rho_index, box, w, &u_lo, &S)) {
-      // M too wide for the solve: plain intervals, ||M^-1 e|| <= ||e|| / lambda_min(M) (or the
-      // Krawczyk bound), and the widest joint M depends on bisected.
-      Evaluation<Interval>& ev = w.box;
-      Interval rho;
-      const Interval p = decode(pb, layout, box, ev, &rho, w.direction.data());
-      masses(pb, p, ev);
-      smooth_n_tilde(pb, p, ev, w.direction.data(), rho_lo);
-      for (int i = 0; i < n; ++i) {
-        ev.n_tilde[i] += coulomb_error(pb, i, w.direction[i], rho_lo == 0.0);
-        ev.slope[i] = pb.viscous_error[i] * w.direction[i] + 2.0 * rho * ev.cor[i];
-      }
-      const IntervalMatrix M = as_matrix(ev.M, n, n);
-      u_lo = proven::solve_vector_norm_upper(M, as_matrix(ev.n_tilde, n, 1), pb.rows);
-      S = proven::solve_vector_norm_upper(M, as_matrix(ev.slope, n, 1), pb.rows);
-      box.split = -1;
-      double widest = -1.0;
-      for (int k = 0; k < static_cast<int>(layout.joints.size()); ++k)
-        if (layout.joints[k] > 0 && (box.hi[k] - box.lo[k]) / scale[k] > widest) {
-          widest = (box.hi[k] - box.lo[k]) / scale[k];
-          box.split = k;
-        }
-    }
-    box.x = rho_lo;
-    box.upper = u_lo;
-    box.x2 = rho_hi;
-    box.upper2 = proven::add_up(u_lo, proven::mul_up(S, proven::sub_up(rho_hi, rho_lo)));
-    if (std::isnan(box.upper) || std::isnan(box.upper2)) box.upper = box.upper2 = kInf;
-    Evaluation<double>& ev = w.centre;
-    double rho = 0.0;
-    const double p = decode(pb, layout, box, ev, &rho, w.centre_direction.data());
-    for (int i = 0; i < n; ++i) ev.qdot[i] = w.centre_direction[i];
-    masses(pb, p, ev);
-    bias_errors(pb, p, ev);
-    for (int i = 0; i < n; ++i)
-      ev.n_tilde[i] = ev.g[i] + rho * rho * ev.cor[i] + friction_error(pb, i, rho * w.centre_direction[i]);
-    const Vector v = as_matrix(ev.M, n).llt().solve(Eigen::Map<const Vector>(ev.n_tilde.data(), n));
-    box.value = bounds_detail::norm_of_rows(v, pb.rows);
-    box.value_x = rho;
+    evaluate_state_box(pb, layout, line, scale, box, w);
   };
+  // In box order (deterministic): centre values above the lower majorant raise it; a box is done
+  // when its points lie within (1 + tol) of it.
   std::function<double(const Box&)> key = [&](const Box& box) {
-    if (box.value > (L0 + L1 * box.value_x) * (1.0 + 1e-12)) {
-      attained.push_back({box.value_x, box.value, 0, 0.0});
+    bool raised = false;
+    for (const auto& [x, h] : box.samples)
+      if (h > (line.l0 + line.l1 * x) * (1.0 + 1e-12)) {
+        attained.push_back({x, h, 0, 0.0});
+        raised = true;
+      }
+    if (raised) {
       const auto [a0, a1] = bounds_detail::min_norm_affine(attained);
-      if (std::hypot(a0, a1) > std::hypot(L0, L1)) {
-        L0 = a0;
-        L1 = a1;
-        r.alpha_Psi.witness = centre_witness(pb, layout, box, box.value);
+      if (std::hypot(a0, a1) > std::hypot(line.l0, line.l1)) {
+        line.l0 = a0;
+        line.l1 = a1;
+        double best = -kInf, speed = 0.0, value = 0.0;
+        for (const auto& [x, h] : box.samples)
+          if (h - (a0 + a1 * x) > best) {
+            best = h - (a0 + a1 * x);
+            speed = x;
+            value = h;
+          }
+        r.alpha_Psi.witness = centre_witness(pb, layout, box, value, speed);
         r.alpha_Psi.search_missed = true;
       }
     }
-    const double t_lo = (1.0 + tol) * (L0 + L1 * box.x), t_hi = (1.0 + tol) * (L0 + L1 * box.x2);
-    gap_now = std::max(box.upper / std::max(t_lo, 1e-300), box.upper2 / std::max(t_hi, 1e-300)) * (1.0 + tol) - 1.0;
-    return std::max(box.upper - t_lo, box.upper2 - t_hi);
+    double miss = -kInf, ratio = 0.0;
+    for (std::size_t k = 0; k < box.bound_x.size(); ++k) {
+      miss = std::max(miss, box.bound_u[k] - line.at(box.bound_x[k]));
+      ratio = std::max(ratio, box.bound_u[k] / std::max(line.at(box.bound_x[k]), 1e-300));
+    }
+    gap_now = ratio * (1.0 + line.tol) - 1.0;
+    if (!box.complete) return std::max(box.excess, std::max(miss, 1e-300));
+    return layout.dims() > 0 ? miss : -1.0;
   };
   std::function<void(const Box&)> retire = [&](const Box& box) {
-    constraints.push_back({box.x, box.upper, 0, 0.0});
-    constraints.push_back({box.x2, box.upper2, 0, 0.0});
+    for (std::size_t k = 0; k < box.bound_x.size(); ++k)
+      constraints.push_back({box.bound_x[k], box.bound_u[k], 0, 0.0});
   };
   const SearchStats st = proven::branch_and_bound<Workspace>(
       std::move(boxes), scale, [n] { return Workspace(n); }, evaluate, key, retire,
       budget_of(o, "alpha_Psi", &gap_now));
   r.alpha_Psi.proven = min_norm_constraints(constraints, &r.alpha0, &r.alpha1);
-  r.alpha_Psi.searched = std::hypot(L0, L1);
-  r.searched_alpha0 = L0;
-  r.searched_alpha1 = L1;
+  r.alpha_Psi.searched = std::hypot(line.l0, line.l1);
+  r.searched_alpha0 = line.l0;
+  r.searched_alpha1 = line.l1;
   r.alpha_Psi.gap = gap_of(r.alpha_Psi.proven, r.alpha_Psi.searched);
-  r.alpha_Psi.within_tolerance = r.alpha_Psi.gap <= tol;
+  r.alpha_Psi.within_tolerance = r.alpha_Psi.gap <= o.gap_tolerance;
   r.alpha_Psi.boxes = st.boxes;
   r.alpha_Psi.depth = st.depth;
   r.alpha_Psi.seconds = st.seconds;
@@ -284,8 +259,9 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
       [&](Box& box, Workspace& w) {
         const Interval p = decode<Interval>(pb, config, box, w.box, nullptr, nullptr);
         masses(pb, p, w.box);
-        const proven::Affine pa = decode_variables<proven::Affine>(pb, config, box, w.affine, nullptr);
-        masses(pb, pa, w.affine);
+        const proven::Taylor2 pt = decode_variables<proven::Taylor2>(pb, config, box, w.taylor, nullptr);
+        masses(pb, pt, w.taylor);
+        for (int k = 0; k < n * n; ++k) w.affine.M[k] = proven::to_affine(w.taylor.M[k]);
         box.split = most_sensitive(w.affine.M);
         const double lambda = std::max(proven::min_eigenvalue_lower(as_matrix(w.box.M, n, n)),
                                        proven::affine_min_eigenvalue_lower(w.affine.M, n));
@@ -311,16 +287,17 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
           const Interval p = decode<Interval>(pb, config, box, w.box, nullptr, nullptr);
           masses(pb, p, w.box);
           double bound = proven::solve_norm_upper(as_matrix(w.box.M, n, n), as_matrix(w.box.E, n, n));
-          // X = M^-1 E column by column in affine arithmetic, its norm at the cube's vertices.
-          const proven::Affine pa = decode_variables<proven::Affine>(pb, config, box, w.affine, nullptr);
-          masses(pb, pa, w.affine);
+          // X = M^-1 E column by column in second-order Taylor models, enclosed by affine forms
+          // for its norm at the cube's vertices.
+          const proven::Taylor2 pt = decode_variables<proven::Taylor2>(pb, config, box, w.taylor, nullptr);
+          masses(pb, pt, w.taylor);
+          for (int k = 0; k < n * n; ++k) w.affine.M[k] = proven::to_affine(w.taylor.M[k]);
           box.split = most_sensitive(w.affine.M);
           for (int j = 0; j < n; ++j) {
-            for (int i = 0; i < n; ++i) w.affine_column[i] = w.affine.E[i * n + j];
-            if (!proven::preconditioned_solve(n, w.affine.M.data(), w.affine_column.data(), w.affine_solve,
-                                              w.affine_x.data()))
+            for (int i = 0; i < n; ++i) w.rhs_a[i] = w.taylor.E[i * n + j];
+            if (!proven::preconditioned_solve(n, w.taylor.M.data(), w.rhs_a.data(), w.taylor_solve, w.A.data()))
               return bound;
-            for (int i = 0; i < n; ++i) w.affine_X[i * n + j] = w.affine_x[i];
+            for (int i = 0; i < n; ++i) w.affine_X[i * n + j] = proven::to_affine(w.A[i]);
           }
           return std::min(bound, proven::affine_spectral_norm_upper(w.affine_X, n, n));
         },

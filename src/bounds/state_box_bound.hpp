@@ -1,57 +1,72 @@
 #pragma once
-// One box of the proven bounds, evaluated: the workspace every scalar type needs (plain intervals,
-// interval derivatives, affine forms, the double centre), the majorant's bound on a state box, and
-// the coordinate a mass box is bisected along. Internal to the robot module
-// (src/bounds/proven_bounds.cpp drives the searches).
+// One box of the proven majorant, evaluated: the workspace every scalar type needs, and the bound
+// of ||P M^-1 n_tilde|| over a box of (joints, the direction's face coordinates, payload) for every
+// speed in [0, v_max] at once. Internal to the robot module (src/bounds/proven_bounds.cpp drives the
+// searches).
 
 #include <vector>
 
 #include "bounds/affine_arithmetic.hpp"
 #include "bounds/box_dynamics.hpp"
 #include "bounds/preconditioned_solve.hpp"
+#include "bounds/taylor_model.hpp"
 
 namespace dyra::proven::box {
 
 // Per-thread scratch of one box's evaluation, sized once for the chain.
 struct Workspace {
-  Evaluation<Interval> box, point;
-  Evaluation<Dual> dual;
+  Evaluation<Interval> box;
   Evaluation<double> centre;
-  std::vector<Interval> direction, point_direction;
-  std::vector<Dual> dual_direction;
-  std::vector<double> centre_direction, centre_coordinates;
-  Box centre_box;
-  SolveScratch<Dual> dual_solve;
-  SolveScratch<Interval> point_solve;
-  std::vector<Dual> dual_x;
-  std::vector<Interval> point_x, coulomb;
-  Evaluation<Affine> affine;
-  std::vector<Affine> affine_direction, affine_x, affine_column, affine_X;
-  SolveScratch<Affine> affine_solve;
+  std::vector<Interval> direction, coulomb;
+  std::vector<double> centre_direction;
+  Evaluation<Affine> affine;  // the mass bounds' M, enclosed from the Taylor models
+  std::vector<Affine> affine_X;
+  // The speed profile w(rho) = A + rho B + rho^2 C over the box (A0: A at rho = 0, no Coulomb).
+  Evaluation<Taylor2> taylor;
+  std::vector<Taylor2> taylor_direction, A, A0, B, C, rhs_a, rhs_a0, rhs_b, rhs_c;
+  SolveScratch<Taylor2> taylor_solve;
+  std::vector<double> a, a0, b, c;  // the profile at the box's centre
   explicit Workspace(int n)
       : box(n),
-        point(n),
-        dual(n),
         centre(n),
         direction(n),
-        point_direction(n),
-        dual_direction(n),
-        centre_direction(n),
-        dual_x(n),
-        point_x(n),
         coulomb(n),
+        centre_direction(n),
         affine(n),
-        affine_direction(n),
-        affine_x(n),
-        affine_column(n),
-        affine_X(static_cast<std::size_t>(n) * n) {}
+        affine_X(static_cast<std::size_t>(n) * n),
+        taylor(n),
+        taylor_direction(n),
+        A(n),
+        A0(n),
+        B(n),
+        C(n),
+        rhs_a(n),
+        rhs_a0(n),
+        rhs_b(n),
+        rhs_c(n),
+        a(n),
+        a0(n),
+        b(n),
+        c(n) {}
 };
 
-// The majorant's bound on the state box `box` (speed coordinate rho_index): u_lo >= ||P M^-1 n_tilde||
-// on its face rho = rho_lo and slope >= ||d/drho P M^-1 n_tilde|| over it; sets box.split. False
-// when M's enclosure is too wide to solve with.
-bool state_box_bound(const Problem& pb, const Layout& layout, int rho_index, Box& box, Workspace& w, double* u_lo,
-                     double* slope);
+// The line the majorant is held to: a box passes when its bound is at most (1 + tol)(l0 + l1 rho).
+struct SpeedLine {
+  double l0 = 0.0, l1 = 0.0, tol = 0.0, v_max = 0.0;
+  double at(double rho) const { return (1.0 + tol) * (l0 + l1 * rho); }
+};
+
+// Bounds ||P M^-1 n_tilde|| over the box for every speed: n_tilde = a + rho b + rho^2 c with
+// a = g_tilde + Coulomb error, b = viscous error . d, c = c_tilde(q, d) (q' = rho d, |d| = 1), so
+// w = M^-1 n_tilde = A + rho B + rho^2 C with A, B, C affine forms over the box, solved once. On a
+// speed interval [rho_a, rho_b], rho as one more symbol makes ||w||^2 <= s(rho), affine in rho, and
+// sqrt's tangent at the interval's middle bounds ||w|| by a line through (rho_a, u_a), (rho_b, u_b).
+// Intervals are halved where they miss the line; a box whose bound misses it at a single speed
+// needs splitting itself. Fills box.bound_x/bound_u (points every majorant above the line through
+// consecutive pairs must pass), box.complete, box.split, box.excess and box.samples (the exact
+// ||w|| at the box's centre over a grid of speeds, for the lower end). Widths are relative to `scale`.
+void evaluate_state_box(const Problem& pb, const Layout& layout, const SpeedLine& line,
+                        const std::vector<double>& scale, Box& box, Workspace& w);
 
 // The coordinate the affine M moves most with, or -1 (the widest) when its remainders dominate.
 int most_sensitive(const std::vector<Affine>& M);
