@@ -166,11 +166,6 @@ bool contains(const proven::Affine& x, double v) {
   return r.lower() <= v && v <= r.upper();
 }
 
-bool contains(const proven::Taylor2& x, double v) {
-  const Interval r = proven::range(x);
-  return r.lower() <= v && v <= r.upper();
-}
-
 TEST(ChainDynamics, IntervalsAffineFormsAndTaylorModelsEncloseEveryValueOverRandomBoxes) {
   using proven::Affine;
   using proven::Taylor2;
@@ -186,6 +181,7 @@ TEST(ChainDynamics, IntervalsAffineFormsAndTaylorModelsEncloseEveryValueOverRand
     std::vector<Affine> aq(n), asn(n), acs(n), aqdot(n), aM(n * n), ag(n), acor(n), azero(n, Affine(0.0));
     proven::ChainScratch<Taylor2> ts(n);
     std::vector<Taylor2> tq(n), tsn(n), tcs(n), tqdot(n), tM(n * n), tg(n), tcor(n), tzero(n, Taylor2(0.0));
+    std::vector<Interval> tMr(n * n), tMa(n * n), tgr(n), tcorr(n);  // their ranges, and M's affine view's
     long outside = 0, affine_outside = 0, taylor_outside = 0;
     // Taylor models in 2n + 1 symbols cost ~4 ms per box of a 6-joint arm here: a fifth of the
     // boxes under the sanitizers.
@@ -233,6 +229,14 @@ TEST(ChainDynamics, IntervalsAffineFormsAndTaylorModelsEncloseEveryValueOverRand
           proven::chain_mass_matrix(dyn.chain, tp, ts, tM.data());
           proven::chain_bias_torque(dyn.chain, tp, tzero.data(), true, ts, tg.data());
           proven::chain_bias_torque(dyn.chain, tp, tqdot.data(), false, ts, tcor.data());
+          for (int k = 0; k < n * n; ++k) {
+            tMr[k] = proven::range(tM[k]);
+            tMa[k] = proven::range(proven::to_affine(tM[k]));
+          }
+          for (int i = 0; i < n; ++i) {
+            tgr[i] = proven::range(tg[i]);
+            tcorr[i] = proven::range(tcor[i]);
+          }
         }
       }
       for (int k = 0; k < 500; ++k) {
@@ -248,13 +252,12 @@ TEST(ChainDynamics, IntervalsAffineFormsAndTaylorModelsEncloseEveryValueOverRand
         for (int i = 0; i < n; ++i) {
           outside += !contains(g[i], gx(i)) + !contains(cor[i], cx(i));
           affine_outside += !contains(ag[i], gx(i)) + !contains(acor[i], cx(i));
-          if (b < taylor_boxes) taylor_outside += !contains(tg[i], gx(i)) + !contains(tcor[i], cx(i));
+          if (b < taylor_boxes) taylor_outside += !contains(tgr[i], gx(i)) + !contains(tcorr[i], cx(i));
           for (int j = 0; j < n; ++j) {
             outside += !contains(M[i * n + j], Mx(i, j));
             affine_outside += !contains(aM[i * n + j], Mx(i, j));
             if (b >= taylor_boxes) continue;
-            taylor_outside += !contains(tM[i * n + j], Mx(i, j));
-            taylor_outside += !contains(proven::range(proven::to_affine(tM[i * n + j])), Mx(i, j));
+            taylor_outside += !contains(tMr[i * n + j], Mx(i, j)) + !contains(tMa[i * n + j], Mx(i, j));
           }
         }
       }

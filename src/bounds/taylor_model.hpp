@@ -90,28 +90,52 @@ inline double quadratic_magnitude(const Taylor2& x) {
 // |x - c| over the box.
 inline double radius(const Taylor2& x) { return add_up(add_up(linear_magnitude(x), quadratic_magnitude(x)), x.r); }
 
-// The range of x - c over the box, without the symbols in `skip` (a bit set): each symbol's own
-// a e + q e^2 exactly on [-1, 1], the mixed terms by their magnitudes.
+namespace taylor_detail {
+// The range of a e + qq e^2 over e in [-1, 1], rounded outward: at e = +-1, and at the vertex
+// -a / (2 qq) (value -a^2 / (4 qq)) when it lies inside.
+inline Interval univariate_range(double a, double qq) {
+  double lo = sub_down(qq, std::abs(a)), hi = add_up(qq, std::abs(a));
+  if (qq != 0.0 && std::abs(a) < 2.0 * std::abs(qq)) {
+    const double v = div_up(mul_up(a, a), 4.0 * std::abs(qq));  // |vertex value|, rounded up
+    if (qq < 0.0) hi = std::max(hi, v);
+    if (qq > 0.0) lo = std::min(lo, -v);
+  }
+  return Interval(lo, hi);
+}
+}  // namespace taylor_detail
+
+// The range of x - c over the box, without the symbols in `skip` (a bit set). Two bounds, the
+// tighter end of each kept: every symbol's own a e + q e^2 exactly on [-1, 1] with the mixed terms
+// by their magnitudes; and the mixed terms folded into the squares (|e_k e_j| <= (e_k^2 + e_j^2) / 2),
+// which is the tight one near a maximum or minimum of x, where the squares' coefficients carry the
+// curvature and the linear ones vanish.
 inline Interval centred_range(const Taylor2& x, unsigned skip = 0u) {
-  double lo = -x.r, hi = x.r;
+  std::array<double, kMaxTaylorSymbols> fold{};  // sum_j |q_kj| / 2 per symbol
+  double mixed = 0.0;
+  for (int j = 0; j < x.slots; ++j) {
+    if (skip >> j & 1u) continue;
+    const int base = j * (j + 1) / 2;
+    for (int k = 0; k < j; ++k) {
+      if (skip >> k & 1u) continue;
+      const double m = std::abs(x.q[base + k]);
+      mixed = add_up(mixed, m);
+      fold[k] = add_up(fold[k], 0.5 * m);
+      fold[j] = add_up(fold[j], 0.5 * m);
+    }
+  }
+  double lo = sub_down(-x.r, mixed), hi = add_up(x.r, mixed), lo2 = -x.r, hi2 = x.r;
   for (int k = 0; k < x.slots; ++k) {
     if (skip >> k & 1u) continue;
     const double a = x.a[k], qq = x.q[pair_index(k, k)];
-    // f(e) = qq e^2 + a e: at e = +-1, and at the vertex -a / (2 qq) when it lies inside.
-    Interval f = Interval(qq) + Interval(std::abs(a));
-    f = boost::numeric::hull(f, Interval(qq) - Interval(std::abs(a)));
-    if (qq != 0.0 && std::abs(a) < 2.0 * std::abs(qq))
-      f = boost::numeric::hull(f, -square(Interval(a)) / (4.0 * Interval(qq)));
+    const Interval f = taylor_detail::univariate_range(a, qq);
     lo = sub_down(lo, -f.lower());
     hi = add_up(hi, f.upper());
-    for (int j = k + 1; j < x.slots; ++j) {
-      if (skip >> j & 1u) continue;
-      const double m = std::abs(x.q[pair_index(k, j)]);
-      lo = sub_down(lo, m);
-      hi = add_up(hi, m);
-    }
+    if (mixed == 0.0) continue;
+    hi2 = add_up(hi2, taylor_detail::univariate_range(a, add_up(qq, fold[k])).upper());
+    lo2 = sub_down(lo2, -taylor_detail::univariate_range(a, sub_down(qq, fold[k])).lower());
   }
-  return Interval(lo, hi);
+  if (mixed == 0.0) return Interval(lo, hi);
+  return Interval(std::max(lo, lo2), std::min(hi, hi2));
 }
 
 inline Interval range(const Taylor2& x) {
