@@ -644,6 +644,24 @@ TEST(ProvenBounds, ProvenIsAtLeastSearchedOnEveryTableC1LoopWithinTheGap) {
   }
 }
 
+// Issue 35's elbow target on the loops whose n_tilde is one chain's Coriolis and friction error:
+// every bound, alpha_Psi included, closes to 0.1 % (measured: 1 496 boxes, 0.2 s on 2 cores).
+TEST(ProvenBounds, ElbowSidAndGcCloseEveryBoundToATenthOfAPercent) {
+  for (InnerLoop loop : {InnerLoop::kSID, InnerLoop::kGC}) {
+    SCOPED_TRACE(to_string(loop));
+    const Case& c = elbow_case(loop);
+    ProvenBoundsOptions o;
+    o.gap_tolerance = 1e-3;
+    o.max_boxes = 4000;
+    const ProvenBoundsSummary s = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
+    EXPECT_TRUE(s.complete);
+    EXPECT_TRUE(s.tightest_minv.alpha_Psi.within_tolerance) << s.tightest_minv.alpha_Psi.gap;
+    EXPECT_GE(s.alpha_Psi, c.searched.tightest_minv.alpha_Psi);
+    EXPECT_LE(s.alpha_Psi, c.searched.tightest_minv.alpha_Psi * 1.001);
+    EXPECT_FALSE(s.tightest_minv.alpha_Psi.search_missed);
+  }
+}
+
 // w_Psi = M^-1 n_tilde of the elbow's AID loop over a state box (q1, q2, the direction's face
 // coordinate, the speed), half-width h around a fixed state: its enclosure (affine forms or
 // second-order Taylor models, D) is above the box's sampled maximum, and the excess falls with h^2
