@@ -165,6 +165,7 @@ target_link_libraries(dyra_mpi PUBLIC dyra_core)
 if(DYRA_WITH_MPI)
   find_package(MPI REQUIRED COMPONENTS C)
   target_link_libraries(dyra_mpi PRIVATE MPI::MPI_C)
+  set(DYRA_MPI_C_LIBRARIES ${MPI_C_LIBRARIES})  # for dyraConfig.cmake in C++-only consumers
   target_compile_definitions(dyra_mpi PRIVATE DYRA_WITH_MPI)
   message(STATUS "dyra: MPI layer on (${MPI_C_LIBRARIES})")
 else()

@@ -16,10 +16,10 @@ struct PieceBound {
   double u_a = kInf, u_b = kInf;
 };
 
-PieceBound piece_bound(const Problem& pb, int slot, double rho_a, double rho_b, Workspace& w) {
+PieceBound piece_bound(const Problem& pb, int slot, double rho_a, double rho_b, Workspace& w, bool at_rest = false) {
   const Taylor2 rho = rho_a == rho_b ? Taylor2(rho_a) : Taylor2::variable(Interval(rho_a, rho_b), slot, slot + 1);
   const Taylor2 rho2 = square(rho);
-  const std::vector<Taylor2>& A = rho_a == 0.0 && rho_b == 0.0 ? w.A0 : w.A;
+  const std::vector<Taylor2>& A = at_rest ? w.A0 : w.A;
   Taylor2 s(0.0);
   for (int r : pb.rows) s += square(A[r] + rho * w.B[r] + rho2 * w.C[r]);
   // s <= base + a_rho e_rho: the other symbols' range, and the terms in e_rho^2 and e_k e_rho by
@@ -67,27 +67,34 @@ struct SpeedSearch {
       failed_at = rho;
     }
   }
-  // The bound on [rho_a, rho_b] (already evaluated as p): kept if it passes, else halved while the
-  // bound at single speeds passes.
+  // Whether the bound at the single speed rho (in motion) meets the line; false stops the search.
+  bool point_passes(double rho, double piece_miss) {
+    const PieceBound at = piece_bound(pb, slot, rho, rho, w, /*at_rest=*/false);
+    const double point_miss = at.u_a - line.at(rho);
+    if (point_miss <= 0.0) return true;
+    stopped = true;
+    fail(std::max(point_miss, piece_miss), rho);
+    return false;
+  }
+  // The bound on [rho_a, rho_b] (already evaluated as p, its ends' single speeds checked): kept if it
+  // passes, else halved while the bound at single speeds passes.
   void refine(double rho_a, double rho_b, const PieceBound& p, int depth) {
     const double m = miss(rho_a, rho_b, p);
-    if (m <= 0.0 || stopped) {
-      if (m > 0.0) fail(m, p.u_a - line.at(rho_a) > p.u_b - line.at(rho_b) ? rho_a : rho_b);
+    if (m <= 0.0 || stopped || depth == kMaxSpeedDepth) {
+      if (m > 0.0) {
+        stopped = true;
+        fail(m, p.u_a - line.at(rho_a) > p.u_b - line.at(rho_b) ? rho_a : rho_b);
+      }
       emit(rho_a, rho_b, p);
       return;
     }
-    for (double rho : {rho_a, rho_b}) {
-      const PieceBound at = piece_bound(pb, slot, rho, rho, w);
-      const double point_miss = at.u_a - line.at(rho);
-      if (point_miss > 0.0 || depth == kMaxSpeedDepth) {
-        stopped = true;
-        fail(std::max(point_miss, m), rho);
-        emit(rho_a, rho_b, p);
-        return;
-      }
-    }
     const double mid = 0.5 * (rho_a + rho_b);
     const PieceBound left = piece_bound(pb, slot, rho_a, mid, w), right = piece_bound(pb, slot, mid, rho_b, w);
+    if (!point_passes(mid, m)) {
+      emit(rho_a, mid, left);
+      emit(mid, rho_b, right);
+      return;
+    }
     refine(rho_a, mid, left, depth + 1);
     refine(mid, rho_b, right, depth + 1);
   }
@@ -260,10 +267,15 @@ void evaluate_state_box(const Problem& pb, const Layout& layout, const SpeedLine
   if (!coulomb) w.A0 = w.A;
 
   SpeedSearch search{pb, line, box, w, dims};
-  const PieceBound rest = piece_bound(pb, dims, 0.0, 0.0, w);
+  const PieceBound rest = piece_bound(pb, dims, 0.0, 0.0, w, /*at_rest=*/true);
   search.emit(0.0, 0.0, rest);
   if (rest.u_a > line.at(0.0)) search.fail(rest.u_a - line.at(0.0), 0.0);
-  search.refine(0.0, line.v_max, piece_bound(pb, dims, 0.0, line.v_max, w), 0);
+  const PieceBound all = piece_bound(pb, dims, 0.0, line.v_max, w);
+  const double m = search.miss(0.0, line.v_max, all);
+  if (m <= 0.0 || (search.point_passes(0.0, m) && search.point_passes(line.v_max, m)))
+    search.refine(0.0, line.v_max, all, 0);
+  else
+    search.emit(0.0, line.v_max, all);
   box.complete = search.excess <= 0.0;
   box.excess = std::max(0.0, search.excess);
   box.split = box.complete || dims == 0 ? -1 : split_coordinate(pb, box, scale, search.failed_at, w);

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Installs the build tree into a scratch prefix, builds examples/consumer against the installed
-# package (dyra::core only) and checks that it gives the installed dyra program's gamma_hat, bit for
-# bit, and that both load the installed libraries, not the build tree's.
+# Installs the build tree into a scratch prefix, builds examples/consumer (a C++-only project that
+# finds the whole package without COMPONENTS) against it, and checks that its programs (one linking
+# dyra::core only, one every module) give the installed dyra program's gamma_hat, bit for bit, and
+# load the installed libraries, not the build tree's; and that COMPONENTS core alone configures.
 # With PYTHON, the installed Python module too: import dyra from the prefix gives the same gamma_hat.
 #   consumer.sh BUILD_DIR SOURCE_DIR SCRATCH_DIR [PYTHON]
 set -euo pipefail
@@ -17,6 +18,11 @@ ls "$prefix"/lib*/cmake/dyra/dyraConfig.cmake >/dev/null || fail "install did no
 cmake -S "$source/examples/consumer" -B "$scratch/consumer" -DCMAKE_PREFIX_PATH="$prefix" \
   -DCMAKE_BUILD_TYPE=Release >"$scratch/configure.log" || { cat "$scratch/configure.log"; fail "configure failed"; }
 cmake --build "$scratch/consumer" >"$scratch/build.log" 2>&1 || { cat "$scratch/build.log"; fail "build failed"; }
+
+[[ -x "$scratch/consumer/elbow_gamma_all" ]] || fail "find_package(dyra) without COMPONENTS gave no dyra::dyra"
+cmake -S "$source/examples/consumer" -B "$scratch/consumer_core" -DCMAKE_PREFIX_PATH="$prefix" \
+  -DDYRA_CONSUMER_COMPONENTS=core >"$scratch/configure_core.log" ||
+  { cat "$scratch/configure_core.log"; fail "configure with COMPONENTS core failed"; }
 
 # The consumer compiled against the installed headers, not the source tree's.
 cmake --build "$scratch/consumer" --target clean >/dev/null
@@ -38,6 +44,8 @@ fi
 
 samples=3000
 ours=$("$scratch/consumer/elbow_gamma" $samples | awk '$1 == "gamma_hat" {print $2}')
+all=$("$scratch/consumer/elbow_gamma_all" $samples | awk '$1 == "gamma_hat" {print $2}')
+[[ "$all" == "$ours" ]] || fail "gamma_hat differs: dyra::core $ours, dyra::dyra '$all'"
 json=$("$prefix/bin/dyra" gamma --config "$source/configs/elbow_aid.toml" --samples $samples --json)
 theirs=$(sed -n 's/.*"gamma_hat": *\([^,}]*\).*/\1/p' <<<"$json")
 [[ -n "$ours" && -n "$theirs" ]] || fail "no gamma_hat (consumer: '$ours', dyra: '$theirs')"
