@@ -35,6 +35,8 @@ for loop in SID GC; do
   run_case "elbow_${loop}_minv_proven" 92099 --model models/elbow.toml --estimate "$loop" --psi-method tightest-minv \
     --proven on
 done
+run_case elbow_AID_minv_proven 92099 --model models/elbow.toml --estimate AID:models/elbow_aid_estimate.toml \
+  --psi-method tightest-minv --proven on
 # Table C1's own construction of alpha_Psi (see README): v_max = 9.8 reproduces its column.
 for loop in SID DS; do
   run_case "elbow_${loop}_table_c1" 92099 --model models/elbow.toml --estimate "$loop" --psi-method table-c1 --vmax 9.8
