@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "../local_search.hpp"
+#include "bounds/golden_section.hpp"
 #include "dyra/sobol.hpp"
 
 namespace dyra::bounds_detail {
@@ -44,29 +45,11 @@ std::pair<double, double> min_norm_affine(const std::vector<Point>& points) {
     if (x > 0.0) T = std::max(T, h / x);
   T = std::min(T, A(0.0));
   if (T <= 0.0) return {A(0.0), 0.0};
-  double lo = 0.0, hi = T;
-  const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
   auto F = [&](double t) {
     const double a = A(t);
     return a * a + t * t;
   };
-  double t1 = hi - phi * (hi - lo), t2 = lo + phi * (hi - lo);
-  double f1 = F(t1), f2 = F(t2);
-  for (int it = 0; it < 200 && hi - lo > 1e-15 * T; ++it) {
-    if (f1 <= f2) {
-      hi = t2;
-      t2 = t1;
-      f2 = f1;
-      t1 = hi - phi * (hi - lo);
-      f1 = F(t1);
-    } else {
-      lo = t1;
-      t1 = t2;
-      f1 = f2;
-      t2 = lo + phi * (hi - lo);
-      f2 = F(t2);
-    }
-  }
+  const auto [lo, hi] = golden_section_minimum(F, 0.0, T, 200, 1e-15 * T);
   double t = 0.5 * (lo + hi);
   for (double candidate : {0.0, T})
     if (F(candidate) < F(t)) t = candidate;

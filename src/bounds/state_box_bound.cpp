@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <tuple>
+
+#include "bounds/golden_section.hpp"
 
 namespace dyra::proven::box {
 namespace {
@@ -187,23 +190,7 @@ void centre_samples(const Problem& pb, const Layout& layout, const SpeedLine& li
   double lo = line.v_max * std::max(0, best - 1) / kCentreSpeeds,
          hi = line.v_max * std::min(kCentreSpeeds, best + 1) / kCentreSpeeds;
   auto ratio = [&](double rho) { return centre_norm(pb, w, rho, false) / std::max(line.l0 + line.l1 * rho, 1e-300); };
-  const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
-  double t1 = hi - phi * (hi - lo), t2 = lo + phi * (hi - lo), f1 = ratio(t1), f2 = ratio(t2);
-  for (int it = 0; it < 40; ++it) {
-    if (f1 >= f2) {
-      hi = t2;
-      t2 = t1;
-      f2 = f1;
-      t1 = hi - phi * (hi - lo);
-      f1 = ratio(t1);
-    } else {
-      lo = t1;
-      t1 = t2;
-      f1 = f2;
-      t2 = lo + phi * (hi - lo);
-      f2 = ratio(t2);
-    }
-  }
+  std::tie(lo, hi) = bounds_detail::golden_section_minimum([&](double rho) { return -ratio(rho); }, lo, hi, 40);
   const double rho = 0.5 * (lo + hi);
   if (rho > 0.0) box.samples.emplace_back(rho, centre_norm(pb, w, rho, false));
 }
