@@ -110,7 +110,10 @@ TEST(Certify, UpperBoundDominatesEverySampleOnRandomPoints) {
   std::mt19937_64 rng(17);
   std::uniform_real_distribution<double> am(0.02, 0.45), ap(0.5, 30.0);
   int certified = 0;
-  for (int point = 0; point < 10; ++point) {
+  // Each point is a full certificate search (its Monte Carlo check is cheap): half of them under
+  // the sanitizers, where the ten took 77 s.
+  const int points = sanitizer_scaled(10, 2);
+  for (int point = 0; point < points; ++point) {
     const double alpha_m = am(rng), alpha_psi = ap(rng);
     const Config c =
         elbow({fmt::format("uncertainty.alpha_M={}", alpha_m), fmt::format("uncertainty.alpha_Psi={}", alpha_psi)});
@@ -126,7 +129,7 @@ TEST(Certify, UpperBoundDominatesEverySampleOnRandomPoints) {
     EXPECT_GE(s.gamma_upper, sampled.gamma_hat) << alpha_m << ", " << alpha_psi;
     EXPECT_LT(s.hinf_scaled, 1.0);
   }
-  EXPECT_GE(certified, 8) << "the AID region should be certified at most of these points";
+  EXPECT_GE(certified, points - 2) << "the AID region should be certified at most of these points";
 }
 
 TEST(Certify, CertificateIsReverifiedBySlicot) {
