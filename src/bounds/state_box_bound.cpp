@@ -157,12 +157,11 @@ void centre_samples(const Problem& pb, const Layout& layout, const SpeedLine& li
   masses(pb, p, ev);
   for (int i = 0; i < n; ++i) ev.qdot[i] = w.centre_direction[i];
   bias_errors(pb, p, ev);
-  Vector rhs(n);
-  const Eigen::LLT<Matrix> llt(as_matrix(ev.M, n));
+  w.centre_llt.compute(as_matrix(ev.M, n));  // into the workspace's storage: no allocation per box
   auto solve = [&](auto&& fill, std::vector<double>& out) {
-    for (int i = 0; i < n; ++i) rhs(i) = fill(i);
-    const Vector x = llt.solve(rhs);
-    for (int i = 0; i < n; ++i) out[i] = x(i);
+    for (int i = 0; i < n; ++i) w.centre_rhs(i) = fill(i);
+    w.centre_x = w.centre_llt.solve(w.centre_rhs);
+    for (int i = 0; i < n; ++i) out[i] = w.centre_x(i);
   };
   // a at rho > 0 (with the Coulomb error of d's signs) and at rest (g_tilde alone, kept in ev.g).
   solve(

@@ -4,6 +4,7 @@
 // speed in [0, v_max] at once. Internal to the robot module (src/bounds/proven_bounds.cpp drives the
 // searches).
 
+#include <Eigen/Cholesky>
 #include <vector>
 
 #include "bounds/affine_arithmetic.hpp"
@@ -26,6 +27,8 @@ struct Workspace {
   std::vector<Taylor2> taylor_direction, A, A0, B, C, rhs_a, rhs_a0, rhs_b, rhs_c;
   SolveScratch<Taylor2> taylor_solve;
   std::vector<double> a, a0, b, c;  // the profile at the box's centre
+  Eigen::LLT<Matrix> centre_llt;
+  Vector centre_rhs, centre_x;
   explicit Workspace(int n)
       : box(n),
         centre(n),
@@ -47,7 +50,10 @@ struct Workspace {
         a(n),
         a0(n),
         b(n),
-        c(n) {}
+        c(n),
+        centre_llt(n),
+        centre_rhs(n),
+        centre_x(n) {}
 };
 
 // The line the majorant is held to: a box passes when its bound is at most (1 + tol)(l0 + l1 rho).
