@@ -14,12 +14,11 @@
 #include <array>
 #include <cmath>
 
-#include "bounds/dual.hpp"
 #include "bounds/interval.hpp"
 
 namespace dyra::proven {
 
-constexpr int kMaxAffineSymbols = kMaxDualSlots;
+constexpr int kMaxAffineSymbols = 16;  // a box's coordinates (and the speed symbol)
 
 // A bound on the rounding error of one operation whose rounded result is z.
 inline double rounding_error(double z) { return next_up(std::abs(z) * 0x1p-52 + 0x1p-1074); }

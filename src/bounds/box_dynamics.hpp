@@ -1,6 +1,6 @@
 #pragma once
 // The robot's quantities on a box of the proven bounds' search space, for every scalar the searches
-// use (double at a box's centre, Interval over it, Dual for its derivatives): the true robot and the
+// use (double at a box's centre, Interval, Affine and Taylor2 over it): the true robot and the
 // controller's model as chains (Problem), M and M_hat - M, g_hat - g and c_hat - c, the smooth part
 // of n_tilde, and the decoding of a box into joints, speed direction, speed and payload. Internal to
 // the robot module (src/bounds/proven_bounds.cpp).
@@ -16,7 +16,6 @@
 #include "bounds/affine_arithmetic.hpp"
 #include "bounds/branch_and_bound.hpp"
 #include "bounds/chain_dynamics.hpp"
-#include "bounds/dual.hpp"
 #include "bounds/interval.hpp"
 #include "bounds/interval_matrix.hpp"
 #include "bounds/robot_evaluator.hpp"
@@ -351,7 +350,7 @@ void smooth_n_tilde(const Problem& pb, const T& p, Evaluation<T>& ev, const T* d
     ev.n_tilde[i] = ev.g[i] + (rho * pb.viscous_error[i]) * direction[i] + (rho * rho) * ev.cor[i];
 }
 
-// A state box as variables of D (Dual: derivative slots; Affine, Taylor2: noise symbols), one per
+// A state box as variables of D (Affine, Taylor2: noise symbols), one per
 // coordinate; with `only` >= 0 just that coordinate is one (slot 0), the others plain intervals.
 template <class D>
 D decode_variables(const Problem& pb, const Layout& layout, const Box& box, Evaluation<D>& ev, D* direction,

@@ -1,7 +1,6 @@
 #include "bounds/chain_dynamics.hpp"
 
 #include "bounds/affine_arithmetic.hpp"
-#include "bounds/dual.hpp"
 #include "bounds/interval.hpp"
 #include "bounds/taylor_model.hpp"
 
@@ -277,7 +276,6 @@ void chain_bias_torque(const ChainData& chain, const T& payload, const T* qdot, 
   template void chain_bias_torque<T>(const ChainData&, const T&, const T*, bool, ChainScratch<T>&, T*);
 DYRA_CHAIN_INSTANTIATE(double)
 DYRA_CHAIN_INSTANTIATE(Interval)
-DYRA_CHAIN_INSTANTIATE(Dual)
 DYRA_CHAIN_INSTANTIATE(Affine)
 DYRA_CHAIN_INSTANTIATE(Taylor2)
 #undef DYRA_CHAIN_INSTANTIATE

@@ -1,21 +1,18 @@
 #pragma once
-// x = M^-1 b for a symmetric positive definite M given as intervals (or as intervals with interval
-// derivatives): Gaussian elimination on R M x = R b with R ~ mid(M)^-1, which makes the system near
-// the identity, so the interval elimination does not blow up. For T = Dual the elimination carries
-// the derivatives: x's value and its derivatives enclose those of M^-1 b over the whole box. Internal
-// to the robot module.
+// x = M^-1 b for a symmetric positive definite M given as intervals, affine forms or Taylor models:
+// Gaussian elimination on R M x = R b with R ~ mid(M)^-1, which makes the system near the identity,
+// so the elimination does not blow up; the forms' dependence on the box's coordinates goes through.
+// Internal to the robot module.
 
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <vector>
 
-#include "bounds/dual.hpp"
 #include "bounds/interval.hpp"
 
 namespace dyra::proven {
 
 inline const Interval& value_of(const Interval& x) { return x; }
-inline const Interval& value_of(const Dual& x) { return x.v; }
 
 template <class T>
 struct SolveScratch {

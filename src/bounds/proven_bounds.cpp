@@ -19,7 +19,6 @@
 #include "bounds/box_dynamics.hpp"
 #include "bounds/branch_and_bound.hpp"
 #include "bounds/chain_dynamics.hpp"
-#include "bounds/dual.hpp"
 #include "bounds/interval.hpp"
 #include "bounds/interval_matrix.hpp"
 #include "bounds/preconditioned_solve.hpp"
@@ -45,12 +44,12 @@ std::string proven_bounds_unsupported(const RobotDescription& truth, const Estim
                                       const BoundsOptions& options) {
   const int n = truth.dof();
   const int payload = estimate.payload ? 1 : 0;
-  if (2 * n + payload > proven::kMaxDualSlots)
+  if (2 * n + payload > proven::kMaxAffineSymbols)
     return fmt::format(
         "the robot has {} joints: a proven state box holds q, the direction of q' and the speed{} ({} coordinates), "
         "and the affine forms carry at most {}; expected at most {} joints{} (the searched bounds take up to {})",
-        n, payload ? " and the payload" : "", 2 * n + payload, proven::kMaxDualSlots,
-        (proven::kMaxDualSlots - payload) / 2, payload ? " with a payload range" : "",
+        n, payload ? " and the payload" : "", 2 * n + payload, proven::kMaxAffineSymbols,
+        (proven::kMaxAffineSymbols - payload) / 2, payload ? " with a payload range" : "",
         (SobolSequence::kMaxDimensions - payload) / 2);
   if (options.trajectory) return "the proven bounds cover the whole workspace; a --trajectory search has none";
   if (options.structure != Structure::kRevolute)
@@ -68,7 +67,6 @@ namespace {
 using proven::Box;
 using proven::ChainData;
 using proven::ChainScratch;
-using proven::Dual;
 using proven::Interval;
 using proven::IntervalMatrix;
 using proven::SearchBudget;
