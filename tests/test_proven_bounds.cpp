@@ -114,6 +114,86 @@ TEST(ChainDynamics, EqualsKdlOnEveryModelWithAndWithoutPayload) {
   }
 }
 
+// The last joint is dropped from the boxes only where M, c and g really do not depend on it: the
+// P560's and UR5's last bodies (and a payload on the axis) are symmetric about the joint's axis, and
+// the recursions give the same values for any last angle; a payload or centre of mass 1 mm off the
+// axis, or unequal inertias across it, make the values depend on it and the check says so.
+TEST(ChainDynamics, LastJointIsFreeExactlyWhenItsBodyIsSymmetricAboutItsAxis) {
+  std::mt19937_64 rng(41);
+  const Eigen::Vector3d on_axis(0.0, 0.0, 0.1), off_axis(0.001, 0.0, 0.1);
+  const RobotDescription p560 = load_robot_file(model_path("p560.toml")).robot;
+  RobotDescription off_com = p560, unequal = p560;
+  off_com.links.back().inertial.com.x() = 0.001;
+  unequal.links.back().inertial.inertia(0, 0) *= 1.0 + 1e-9;
+  struct Expectation {
+    std::string name;
+    RobotDescription robot;
+    Eigen::Vector3d offset;
+    bool free;
+  };
+  const std::vector<Expectation> cases = {
+      {"p560", p560, on_axis, true},
+      {"ur5_overlay", load_robot_file(model_path("ur5_overlay.toml")).robot, on_axis, true},
+      {"ur5.urdf", load_robot_file(model_path("ur5.urdf")).robot, on_axis, true},
+      {"panda_overlay", load_robot_file(model_path("panda_overlay.toml")).robot, on_axis, false},
+      {"elbow", load_robot_file(model_path("elbow.toml")).robot, on_axis, false},
+      {"p560, payload off the axis", p560, off_axis, false},
+      {"p560, centre of mass off the axis", p560, on_axis, false},
+      {"p560, unequal inertias", unequal, on_axis, false},
+  };
+  for (const Expectation& e : cases) {
+    SCOPED_TRACE(e.name);
+    const RobotDescription& robot = e.name == "p560, centre of mass off the axis" ? off_com : e.robot;
+    DoubleDynamics dyn(robot, e.offset);
+    EXPECT_EQ(proven::last_joint_is_free(dyn.chain), e.free);
+    const int n = robot.dof();
+    double moved = 0.0;
+    for (int k = 0; k < 20; ++k) {
+      Vector q = random_in_limits(robot, rng);
+      const Vector qdot = Vector::Random(n) * 3.0;
+      dyn.poses(q);
+      const Matrix M = dyn.M(1.2);
+      const Vector c = dyn.bias(1.2, qdot, false), g = dyn.bias(1.2, Vector::Zero(n), true);
+      q(n - 1) += std::uniform_real_distribution<double>(0.3, 3.0)(rng);
+      dyn.poses(q);
+      if (e.free) {
+        EXPECT_TRUE(MatrixNear(dyn.M(1.2), M, 1e-12, 1e-14));
+        EXPECT_TRUE(MatrixNear(dyn.bias(1.2, qdot, false), c, 1e-12, 1e-12));
+        EXPECT_TRUE(MatrixNear(dyn.bias(1.2, Vector::Zero(n), true), g, 1e-12, 1e-12));
+      }
+      moved = std::max({moved, (dyn.M(1.2) - M).cwiseAbs().maxCoeff(),
+                        (dyn.bias(1.2, Vector::Zero(n), true) - g).cwiseAbs().maxCoeff()});
+    }
+    if (!e.free) EXPECT_GT(moved, 1e-14);  // the check is not vacuous: the values do move
+  }
+}
+
+// A revolute joint with more than a full turn (the UR5's +-2 pi) is searched over one period, which
+// holds every value since M, c and g are 2 pi-periodic in its angle; a joint with less keeps its range.
+TEST(ProvenBounds, JointsTurningMoreThanOnceAreBoundedOverOnePeriod) {
+  const RobotDescription ur5 = load_robot_file(model_path("ur5_overlay.toml")).robot;
+  Estimate estimate;
+  estimate.payload = PayloadRange{};
+  const proven::box::Problem pb = proven::box::make_problem(ur5, estimate, BoundsOptions{}, Vector::Ones(ur5.dof()));
+  const long double two_pi = 6.283185307179586476925286766559L;
+  int turning = 0;
+  for (int j = 0; j < ur5.dof(); ++j) {
+    const LinkDescription& l = ur5.links[j];
+    SCOPED_TRACE(l.joint);
+    EXPECT_EQ(pb.lower[j], l.lower);
+    if (static_cast<long double>(l.upper) - l.lower > two_pi) {
+      ++turning;
+      EXPECT_GE(static_cast<long double>(pb.upper[j]) - pb.lower[j], two_pi);
+      EXPECT_LT(pb.upper[j] - pb.lower[j], 2.0 * M_PI + 1e-12);
+    } else {
+      EXPECT_EQ(pb.upper[j], l.upper);
+    }
+  }
+  EXPECT_EQ(turning, 5);  // all but the elbow
+  // The UR5's last body is symmetric about its axis: the boxes leave it out, with the first joint.
+  EXPECT_EQ(pb.mass_joints, (std::vector<int>{1, 2, 3, 4}));
+}
+
 bool contains(const Interval& x, double v) { return x.lower() <= v && v <= x.upper(); }
 
 // An estimate of the same arm with other inertial parameters (a model from CAD kinematics and
@@ -510,6 +590,51 @@ TEST(AffineMatrix, VertexBoundsHoldOverTheBoxAndTreatNanAsUnknown) {
   bad[1].r = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(proven::affine_spectral_norm_upper(bad, 2, 2), std::numeric_limits<double>::infinity());
   EXPECT_EQ(proven::affine_min_eigenvalue_lower(bad, 2), -std::numeric_limits<double>::infinity());
+}
+
+// lambda_min with the remainders as a diagonal shift: it holds for every matrix within the
+// remainders at random points of the box, and where a manipulator's remainder sits in a base
+// joint's large diagonal entry (weight 3, remainder 1.3) it keeps the wrist's small eigenvalue 0.2
+// that Weyl's bound (0.2 - 1.3 < 0) loses.
+TEST(AffineMatrix, RemaindersAsADiagonalShiftHoldAndKeepTheSmallEigenvalue) {
+  using proven::Affine;
+  std::mt19937_64 rng(43);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const int n = 4;
+  for (int trial = 0; trial < 40; ++trial) {
+    Matrix S0 = Matrix::Random(n, n);
+    S0 = S0 * S0.transpose() + 0.2 * Matrix::Identity(n, n);
+    S0(0, 0) += 3.0;
+    const Matrix A1 = 0.05 * Matrix::Random(n, n);
+    Matrix R = 0.01 * Matrix::Random(n, n).cwiseAbs();
+    R = 0.5 * (R + R.transpose()).eval();
+    R(0, 0) = 0.5;
+    std::vector<Affine> S(n * n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        Affine& m = S[i * n + j];
+        m.slots = 1;
+        m.c = S0(i, j);
+        m.a[0] = 0.5 * (A1(i, j) + A1(j, i));
+        m.r = R(i, j);
+      }
+    const double lambda = proven::affine_min_eigenvalue_lower(S, n);
+    for (int k = 0; k < 300; ++k) {
+      const double e = k < 2 ? (k ? 1.0 : -1.0) : unit(rng);
+      Matrix E(n, n);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j <= i; ++j) E(i, j) = E(j, i) = (k % 3 ? unit(rng) : (unit(rng) < 0.0 ? -1.0 : 1.0)) * R(i, j);
+      const Matrix Se = S0 + e * 0.5 * (A1 + A1.transpose()) + E;
+      ASSERT_LE(lambda, Eigen::SelfAdjointEigenSolver<Matrix>(Se).eigenvalues()(0)) << trial << " " << k;
+    }
+  }
+  std::vector<Affine> arm(4, Affine(0.0));
+  arm[0] = Affine(3.0);
+  arm[0].r = 1.3;
+  arm[3] = Affine(0.2);
+  const double lambda = proven::affine_min_eigenvalue_lower(arm, 2);
+  EXPECT_LE(lambda, 0.2);
+  EXPECT_GT(lambda, 0.2 * (1.0 - 1e-9));
 }
 
 TEST(IntervalMatrix, NormAndEigenvalueBoundsHoldAndAreTightOnPointMatrices) {

@@ -69,9 +69,13 @@ inline Problem make_problem(const RobotDescription& truth, const Estimate& estim
   if (pb.model && estimate.loop == InnerLoop::kAID && proven::same_kinematics(pb.truth, *pb.model))
     pb.difference = proven::inertia_difference(*pb.model, pb.truth);
   pb.rows = bounds_detail::all_or(options.psi_joints, pb.n);
+  // A revolute joint turning through more than a full turn: M, c and g are 2 pi-periodic in its
+  // angle, so one period (a window just wider than 2 pi, from the lower limit) holds every value.
+  const double period = next_up(2.0 * 3.141592653589793);  // > 2 pi (the double below pi, doubled)
   for (const LinkDescription& link : truth.links) {
     pb.lower.push_back(link.lower);
-    pb.upper.push_back(link.upper);
+    const bool turns = link.type == JointType::kRevolute && link.upper - link.lower > period;
+    pb.upper.push_back(turns ? add_up(link.lower, period) : link.upper);
   }
   // M and C do not depend on the first joint; g does not either when its axis is along gravity
   // (or it is prismatic). The estimate model's first joint must say the same.
@@ -86,7 +90,15 @@ inline Problem make_problem(const RobotDescription& truth, const Estimate& estim
       (estimate.loop == InnerLoop::kPFL || estimate.loop == InnerLoop::kSID || estimate.loop == InnerLoop::kGC);
   const bool gravity_free = no_gravity_error || (first_joint_free_of_gravity(truth) &&
                                                  (!estimate.model || first_joint_free_of_gravity(*estimate.model)));
+  // Nor on the last joint when every chain's last body is symmetric about its axis (the boxes hold
+  // it at 0).
+  const auto free = [](const std::optional<ChainData>& c) { return !c || proven::last_joint_is_free(*c); };
+  const int last =
+      pb.n > 1 && proven::last_joint_is_free(pb.truth) && free(pb.unit) && free(pb.model) && free(pb.difference)
+          ? pb.n - 1
+          : -1;
   for (int j = 0; j < pb.n; ++j) {
+    if (j == last) continue;
     if (j > 0) pb.mass_joints.push_back(j);
     if (j > 0 || !gravity_free) pb.state_joints.push_back(j);
   }

@@ -1,5 +1,7 @@
 #include "bounds/chain_dynamics.hpp"
 
+#include <cmath>
+
 #include "bounds/affine_arithmetic.hpp"
 #include "bounds/interval.hpp"
 #include "bounds/taylor_model.hpp"
@@ -143,6 +145,21 @@ bool same_kinematics(const ChainData& a, const ChainData& b) {
       return false;
   }
   return true;
+}
+
+bool last_joint_is_free(const ChainData& chain) {
+  if (chain.links.empty()) return false;
+  const ChainLink& l = chain.links.back();
+  if (!l.revolute || l.s_v != Eigen::Vector3d::Zero()) return false;
+  int k = -1;
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(l.s_w(i)) == 1.0) k = i;
+  if (k < 0) return false;
+  const int b = (k + 1) % 3, c = (k + 2) % 3;
+  if (l.s_w(b) != 0.0 || l.s_w(c) != 0.0) return false;
+  const Eigen::Vector3d& p = chain.payload_offset;
+  return l.h(b) == 0.0 && l.h(c) == 0.0 && p(b) == 0.0 && p(c) == 0.0 && l.J(b, b) == l.J(c, c) && l.J(k, b) == 0.0 &&
+         l.J(b, k) == 0.0 && l.J(k, c) == 0.0 && l.J(c, k) == 0.0 && l.J(b, c) == 0.0 && l.J(c, b) == 0.0;
 }
 
 ChainData inertia_difference(const ChainData& a, const ChainData& b) {

@@ -42,6 +42,12 @@ ChainData chain_data(const RobotDescription& robot, const Eigen::Vector3d& paylo
 // Whether two chains move alike: the same joints, fixed transforms and gravity, bit for bit.
 bool same_kinematics(const ChainData& a, const ChainData& b);
 
+// Whether M, c and g are free of the last joint's angle: its body (with the payload point) is
+// symmetric about the joint's axis, so the joint turns it into itself. Checked exactly on the data:
+// a revolute joint whose axis is a coordinate axis of the link through its origin, the first
+// moment and the payload offset on it, and the inertia diagonal with equal entries across it.
+bool last_joint_is_free(const ChainData& chain);
+
 // The chain with a's kinematics and the inertial parameters a - b (mass, first moment, inertia
 // about the origin, rotor). M, c and g are linear in those parameters, so for chains of the same
 // kinematics its M, c, g are exactly a's minus b's, with no cancellation left to the arithmetic.
