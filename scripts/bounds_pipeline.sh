@@ -3,6 +3,8 @@
 # and the P560 with its uncertain payload. Writes, per case, the bounds JSON, the emitted config and
 # the bracket JSON into OUT_DIR, and results/bounds/summary.csv (tidy: one row per case).
 # Usage: scripts/bounds_pipeline.sh [BUILD_DIR] [OUT_DIR]
+# DYRA_PIPELINE_CASES="regex" reruns only the cases whose whole name matches (the summary is then
+# rebuilt from every case's files in OUT_DIR), e.g. DYRA_PIPELINE_CASES='elbow_.*_proven'.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${1:-build}"
@@ -13,6 +15,7 @@ dyra="$build/dyra"
 run_case() {  # name, bracket samples, bounds arguments...
   local name="$1" samples="$2"
   shift 2
+  if [[ -n "${DYRA_PIPELINE_CASES:-}" && ! "$name" =~ ^(${DYRA_PIPELINE_CASES})$ ]]; then return 0; fi
   echo "== $name"
   "$dyra" bounds "$@" --json --force --emit-config "$out/$name.toml" --plot "$out/$name.png" > "$out/$name.bounds.json"
   "$dyra" gamma --bracket --config "$out/$name.toml" --samples "$samples" --json > "$out/$name.bracket.json"

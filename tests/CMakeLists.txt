@@ -63,6 +63,16 @@ foreach(name ${DYRA_TESTS})
     DYRA_CLI="$<TARGET_FILE:dyra_cli>")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
+# ctest -j starts the costliest tests first once it has timed them; a fresh clone has no timings,
+# so the slowest tests (seconds under the sanitizers, 2026-12-23) say so here, and the run does not
+# end on one long test left to a single core.
+set(DYRA_TEST_COSTS test_hinf 69 test_q_design 57 test_certify 54 test_cli_simulate 53 test_proven_bounds 52
+    test_bounds 36 test_cli_sweep 31 test_cli_files 30 test_simulation 29 test_montecarlo 26
+    test_generalized_plant 26 test_cli_search 24 test_cli_mpi 21 test_sweep 19 test_bracket 13 test_cli_plant 12)
+while(DYRA_TEST_COSTS)
+  list(POP_FRONT DYRA_TEST_COSTS name cost)
+  set_tests_properties(${name} PROPERTIES COST ${cost})
+endwhile()
 # Under the sanitizers the library keeps -O1, and so do the tests that compute their own oracles
 # (test_hinf's references, test_montecarlo's closed forms: at -O0 they ran 540 s and 481 s). The rest
 # only drive the library and read its answers: they compile at -O0, 2.8x faster with ASan
