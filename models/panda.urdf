@@ -7,7 +7,7 @@
      identification of the Franka Emika Panda robot with retrieval of feasible parameters using
      penalty-based optimization", IEEE RA-L 4(4), 2019. The massless self-collision (_sc) links, visual
      and collision geometry are left out. The hand's two fingers make the tree branch: pick the arm's
-     chain with --tip panda_hand (or the overlay, models/panda_overlay.toml). -->
+     chain with the tip option set to panda_hand (or the overlay, models/panda_overlay.toml). -->
 <robot name="panda">
   <link name="panda_link0"><inertial><origin xyz="-0.041018 -0.00014 0.049974" rpy="0.0 0.0 0.0"/><mass value="0.629769"/><inertia ixx="0.00315" ixy="8.2904e-07" ixz="0.00015" iyy="0.00388" iyz="8.2299e-06" izz="0.004285"/></inertial></link>
   <joint name="panda_joint1" type="revolute"><parent link="panda_link0"/><child link="panda_link1"/><origin xyz="0.0 0.0 0.333" rpy="0.0 0.0 0.0"/><axis xyz="0.0 0.0 1.0"/><limit lower="-2.8973" upper="2.8973" effort="87.0" velocity="2.175"/></joint>
