@@ -394,7 +394,8 @@ py::dict design(const std::string& path, std::optional<int> order, std::optional
   py::dict d = reported_fields(design_report_header(prepared));
   py::list designs;
   for (const QDesignSummary& s : sweep.designs) {
-    py::dict e = reported_fields(s);
+    py::dict e = reported_fields(reported_design(prepared, s));
+    e["certified_for_gamma"] = s.certified;
     e["certificate"] = design_certificate(prepared, s);
     designs.append(e);
   }

@@ -302,6 +302,9 @@ TEST(CliDesign, TheDesignedQRerunsToItsHeldOutErrorAndTheThreadCountDoesNotMatte
   EXPECT_EQ(ja["gamma_source"], "given");
   EXPECT_NE(d["certificate"].get<std::string>().find("not a certified upper bound"), std::string::npos);
   EXPECT_LE(d["loop_norm"].get<double>(), 0.95 * (1 + 1e-9));
+  // A given gamma certifies nothing: the JSON says so as the CSV does; the weaker claim has its own key.
+  EXPECT_EQ(d["certified"], false);
+  EXPECT_EQ(d["certified_for_gamma"], true);
   EXPECT_NE(read_text(csv).find("rho,q_norm_limit,q_norm,loop_norm,certified"), std::string::npos);
   const CliRun sim =
       run("simulate --config " + source_path("configs/p560.toml") + " --model " + source_path("models/p560.toml") +

@@ -129,7 +129,8 @@ int run_design(const DesignCliOptions& cli) {
     json list = json::array();
     for (const QDesignSummary& d : designs) {
       json e;
-      add_reported_fields(e, d);
+      add_reported_fields(e, reported_design(prepared, d));
+      e["certified_for_gamma"] = d.certified;
       e["certificate"] = design_certificate(prepared, d);
       list.push_back(e);
     }

@@ -147,8 +147,7 @@ DesignPartial read_design_partial(const std::string& path, const std::string& si
 }
 
 DesignPartial parse_design_partial(const std::string& text, const std::string& origin, const std::string& signature) {
-  const CheckpointRows c =
-      parse_checkpoint_rows(text, origin, "design", "design", signature, design_partial_columns());
+  const CheckpointRows c = parse_checkpoint_rows(text, origin, "design", "design", signature, design_partial_columns());
   DesignPartial p;
   p.valid_bytes = c.header_bytes;
   for (std::size_t i = 0; i < c.rows.size(); ++i) {
@@ -161,6 +160,12 @@ DesignPartial parse_design_partial(const std::string& text, const std::string& o
 
 bool design_is_certified(const PreparedDesign& design, const QDesignSummary& d) {
   return d.certified && design.file.gamma_source == "upper";
+}
+
+QDesignSummary reported_design(const PreparedDesign& design, const QDesignSummary& d) {
+  QDesignSummary r = d;
+  r.certified = design_is_certified(design, d);
+  return r;
 }
 
 std::string design_certificate(const PreparedDesign& design, const QDesignSummary& d) {

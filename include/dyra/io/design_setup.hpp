@@ -88,6 +88,10 @@ struct FieldTable<DesignReportHeader> {
 // needs gamma to be the certified upper bound.
 std::string design_certificate(const PreparedDesign& design, const QDesignSummary& d);
 bool design_is_certified(const PreparedDesign& design, const QDesignSummary& d);
+// A design as both front ends report it: `certified` only when the loop norm is below 1 against a
+// certified gamma_upper (design_is_certified); the weaker claim, ||Q||_inf gamma < 1 for the gamma
+// given, is the library's own flag, reported as `certified_for_gamma`.
+QDesignSummary reported_design(const PreparedDesign& design, const QDesignSummary& d);
 
 // The Q file of design d, its comment recording the search, the provenance and the held-out result.
 std::string design_q_file_text(const PreparedDesign& design, const QDesignSummary& d);
