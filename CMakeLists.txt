@@ -93,7 +93,7 @@ set(DYRA_CORE_SOURCES
   ${DYRA_VERSION_CPP})
 set(DYRA_SEARCH_SOURCES src/refine.cpp src/margin.cpp src/certify.cpp src/bracket.cpp src/sweep.cpp)
 set(DYRA_PROVEN_SOURCES src/bounds/interval.cpp src/bounds/chain_dynamics.cpp src/bounds/interval_matrix.cpp
-    src/bounds/affine_matrix.cpp src/bounds/state_box_bound.cpp
+    src/bounds/affine_matrix.cpp src/bounds/state_box_bound.cpp src/bounds/joint_box_bound.cpp
   src/bounds/proven_bounds.cpp)
 set(DYRA_ROBOT_SOURCES src/robot.cpp src/bounds.cpp src/bounds/global_search.cpp src/bounds/affine_majorant.cpp ${DYRA_PROVEN_SOURCES} src/inner_loop.cpp src/robot_plant.cpp
   src/robot_simulation.cpp src/q_study.cpp src/q_design.cpp)

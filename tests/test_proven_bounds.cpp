@@ -17,6 +17,7 @@
 #include "bounds/chain_dynamics.hpp"
 #include "bounds/interval.hpp"
 #include "bounds/interval_matrix.hpp"
+#include "bounds/joint_box_bound.hpp"
 #include "bounds/preconditioned_solve.hpp"
 #include "bounds/state_box_bound.hpp"
 #include "bounds/taylor_model.hpp"
@@ -784,6 +785,167 @@ TEST(ProvenBounds, ElbowSidAndGcCloseEveryBoundToATenthOfAPercent) {
     EXPECT_GE(s.alpha_Psi, c.searched.tightest_minv.alpha_Psi);
     EXPECT_LE(s.alpha_Psi, c.searched.tightest_minv.alpha_Psi * 1.001);
     EXPECT_FALSE(s.tightest_minv.alpha_Psi.search_missed);
+  }
+}
+
+// Issue 35's elbow target on the AID loop (the truth's and the estimate's gravity, Coriolis and
+// mass errors): the joint boxes for every direction close it to 0.1 % (measured: 19 543 boxes,
+// 1.6 s on 2 cores; over direction faces alone it took 197 140 boxes, 15 s).
+TEST(ProvenBounds, ElbowAidClosesAlphaPsiToATenthOfAPercentOverJointBoxes) {
+  const Case& c = elbow_case(InnerLoop::kAID);
+  ProvenBoundsOptions o;
+  o.gap_tolerance = DYRA_UNDER_ASAN ? 1e-2 : 1e-3;
+  o.max_boxes = 40000;
+  const ProvenBoundsSummary s = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
+  EXPECT_TRUE(s.tightest_minv.alpha_Psi.within_tolerance) << s.tightest_minv.alpha_Psi.gap;
+  EXPECT_GE(s.alpha_Psi, c.searched.tightest_minv.alpha_Psi);
+  EXPECT_LT(s.tightest_minv.alpha_Psi.boxes, 40000);
+}
+
+// ||P M^-1 n_tilde|| at a state, in double: the oracle the joint boxes' bound must stay above.
+double exact_w_norm(const proven::box::Problem& pb, const std::vector<double>& q, double p, const Vector& d,
+                    double rho) {
+  using namespace proven::box;
+  const int n = pb.n;
+  Evaluation<double> ev(n);
+  for (int i = 0; i < n; ++i) ev.q[i] = q[i];
+  masses(pb, p, ev);
+  for (int i = 0; i < n; ++i) ev.qdot[i] = d(i);
+  bias_errors(pb, p, ev);
+  Vector e(n);
+  for (int i = 0; i < n; ++i) e(i) = ev.g[i] + friction_error(pb, i, rho * d(i)) + rho * rho * ev.cor[i];
+  const Vector x = as_matrix(ev.M, n).llt().solve(e);
+  double s = 0.0;
+  for (int r : pb.rows) s += x(r) * x(r);
+  return std::sqrt(s);
+}
+
+// The joint box's bound (the Christoffel tensor by polarisation, u(rho) convex: its chord) holds
+// for every direction and speed at random points of random boxes: the P560 with its payload range,
+// the elbow's AID and DS loops (gravity, q1 searched) and a friction error (viscous and Coulomb).
+TEST(JointBoxBound, HoldsForEveryDirectionAndSpeedAtRandomPointsOfRandomBoxes) {
+  using namespace proven::box;
+  struct Setup {
+    std::string name;
+    RobotDescription truth;
+    Estimate estimate;
+  };
+  std::vector<Setup> setups;
+  {
+    Setup p560{"p560 payload", load_robot_file(model_path("p560.toml")).robot, {}};
+    p560.estimate.payload = PayloadRange{};
+    p560.estimate.payload->min = 0.5;
+    p560.estimate.payload->max = 1.5;
+    p560.estimate.payload->nominal = 1.0;
+    setups.push_back(p560);
+    const RobotDescription elbow = load_robot_file(model_path("elbow.toml")).robot;
+    Setup aid{"elbow AID", elbow, {}};
+    aid.estimate.loop = InnerLoop::kAID;
+    aid.estimate.model = load_robot_file(model_path("elbow_aid_estimate.toml")).robot;
+    setups.push_back(aid);
+    Setup ds{"elbow DS", elbow, {}};
+    ds.estimate.loop = InnerLoop::kDS;
+    setups.push_back(ds);
+    Setup friction{"pendulum AID with friction", pendulum(2.0, 0.5, 0.1, 1.0), {}};
+    friction.truth.links[0].coulomb_positive = 0.3;
+    friction.truth.links[0].coulomb_negative = -0.2;
+    friction.estimate.loop = InnerLoop::kAID;
+    friction.estimate.model = pendulum(2.4, 0.5, 0.12, 1.5);
+    setups.push_back(friction);
+  }
+  std::mt19937_64 rng(35);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> normal;
+  const int boxes = DYRA_UNDER_ASAN ? 3 : 12, points = DYRA_UNDER_ASAN ? 100 : 400;
+  for (const Setup& setup : setups) {
+    SCOPED_TRACE(setup.name);
+    BoundsOptions options;
+    const Problem pb = make_problem(setup.truth, setup.estimate, options, Vector::Ones(setup.truth.dof()));
+    const int n = pb.n;
+    Layout layout;
+    layout.joints = pb.state_joints;
+    layout.state = true;
+    layout.speed = false;
+    layout.payload = pb.payload.has_value();
+    layout.n = n;
+    SpeedLine line;
+    line.l0 = line.l1 = 1e300;  // every box passes: the test reads the bound itself
+    line.v_max = 5.0;
+    std::vector<double> scale(layout.dims(), 1.0);
+    JointBoxWorkspace w(n);
+    int checked = 0;
+    for (int b = 0; b < boxes; ++b) {
+      proven::Box box;
+      box.tag = -1;
+      const double h = 0.02 + 0.1 * unit(rng);
+      for (int j : layout.joints) {
+        const double lo = std::max(pb.lower[j], -3.0), hi = std::min(pb.upper[j], 3.0);
+        const double c = lo + h + (hi - lo - 2 * h) * unit(rng);
+        box.lo.push_back(c - h);
+        box.hi.push_back(c + h);
+      }
+      for (int i = 0; i + 1 < n; ++i) {
+        box.lo.push_back(-1.0);
+        box.hi.push_back(1.0);
+      }
+      if (layout.payload) {
+        box.lo.push_back(pb.payload->min);
+        box.hi.push_back(pb.payload->max);
+      }
+      evaluate_joint_box(pb, layout, line, scale, box, w);
+      ASSERT_EQ(box.bound_x.size(), 3u);
+      const double rest = box.bound_u[0], moving = box.bound_u[1], top = box.bound_u[2];
+      ASSERT_TRUE(std::isfinite(top)) << "box " << b;
+      for (int k = 0; k < points; ++k) {
+        std::vector<double> q(n, 0.0);
+        for (std::size_t a = 0; a < layout.joints.size(); ++a)
+          q[layout.joints[a]] = box.lo[a] + (box.hi[a] - box.lo[a]) * unit(rng);
+        const double p = layout.payload ? pb.payload->min + (pb.payload->max - pb.payload->min) * unit(rng) : 0.0;
+        Vector d(n);
+        for (int i = 0; i < n; ++i) d(i) = normal(rng);
+        d.normalize();
+        const double rho = k % 4 == 0 ? 0.0 : line.v_max * unit(rng);
+        const double value = exact_w_norm(pb, q, p, d, rho);
+        const double bound = rho == 0.0 ? rest : moving + (top - moving) * rho / line.v_max;
+        EXPECT_LE(value, bound) << "box " << b << " rho " << rho;
+        ++checked;
+      }
+    }
+    EXPECT_EQ(checked, boxes * points);
+    // Boxes of half-width 1e-6: the bound is the centre's, and the most a dense set of directions
+    // reaches at v_max must stay below it (without Gamma's off-diagonal columns it does not), and
+    // within a factor of it (the tensor's norm over unit m against unit d: measured 1.01-3.0).
+    for (int b = 0; b < 3; ++b) {
+      proven::Box box;
+      box.tag = -1;
+      std::vector<double> q(n, 0.0);
+      for (int j : layout.joints) {
+        const double lo = std::max(pb.lower[j], -3.0), hi = std::min(pb.upper[j], 3.0);
+        q[j] = lo + (hi - lo) * unit(rng);
+        box.lo.push_back(q[j] - 1e-6);
+        box.hi.push_back(q[j] + 1e-6);
+      }
+      for (int i = 0; i + 1 < n; ++i) {
+        box.lo.push_back(-1.0);
+        box.hi.push_back(1.0);
+      }
+      if (layout.payload) {
+        box.lo.push_back(pb.payload->min);
+        box.hi.push_back(pb.payload->max);
+      }
+      evaluate_joint_box(pb, layout, line, scale, box, w);
+      double reached = 0.0;
+      for (int k = 0; k < (DYRA_UNDER_ASAN ? 200 : 4000); ++k) {
+        Vector d(n);
+        for (int i = 0; i < n; ++i) d(i) = normal(rng);
+        d.normalize();
+        for (double p :
+             layout.payload ? std::vector<double>{pb.payload->min, pb.payload->max} : std::vector<double>{0.0})
+          reached = std::max(reached, exact_w_norm(pb, q, p, d, line.v_max));
+      }
+      EXPECT_LE(reached, box.bound_u[2]);
+      EXPECT_GE(reached, box.bound_u[2] / 4.0) << "the bound " << box.bound_u[2] << " is loose";
+    }
   }
 }
 

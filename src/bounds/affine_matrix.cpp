@@ -84,6 +84,11 @@ std::vector<double> remainder_shift(const std::vector<Affine>& M, int n) {
 
 }  // namespace
 
+void for_each_affine_vertex(const std::vector<Affine>& X, int rows, int cols,
+                            const std::function<bool(const IntervalMatrix&)>& f) {
+  for_each_vertex(X, rows, cols, nullptr, f);
+}
+
 double affine_spectral_norm_upper(const std::vector<Affine>& X, int rows, int cols) {
   double worst = 0.0;
   for_each_vertex(X, rows, cols, nullptr, [&](const IntervalMatrix& V) {

@@ -6,15 +6,24 @@
 // its radius. First-order dependence on the box is then exact, where the interval hull of the
 // entries loses it. Internal to the robot module.
 
+#include <functional>
 #include <vector>
 
 #include "bounds/affine_arithmetic.hpp"
+#include "bounds/interval_matrix.hpp"
 
 namespace dyra::proven {
 
 // The most noise symbols whose vertices are enumerated (2^12 verified decompositions); beyond it,
 // the interval hull of the entries is bounded instead.
 inline constexpr int kMaxVertexSymbols = 12;
+
+// Calls f with X (row-major rows x cols) at each vertex of the cube over the symbols its entries
+// use, each entry's remainder as its radius (beyond kMaxVertexSymbols symbols, once with the
+// entries' interval hulls); f returns false to stop. A function of X convex in its entries takes
+// its maximum over the box at a vertex.
+void for_each_affine_vertex(const std::vector<Affine>& X, int rows, int cols,
+                            const std::function<bool(const IntervalMatrix&)>& f);
 
 // Upper bound of max ||X||_2 over the box, X row-major rows x cols.
 double affine_spectral_norm_upper(const std::vector<Affine>& X, int rows, int cols);

@@ -213,64 +213,65 @@ void gravity_poses(const Problem& pb, Evaluation<T>& ev) {
   poses(pb, ev);
 }
 
-// The rigid-body parts of n_tilde after masses() (poses set): ev.g = g_hat - g and
-// ev.cor = (c_hat - c)(q, ev.qdot); for q' = rho d with ev.qdot = d the Coriolis part of n_tilde is
-// rho^2 ev.cor (it is quadratic in q').
+// The Coriolis part of n_tilde after masses() (poses set): ev.cor = (c_hat - c)(q, ev.qdot); for
+// q' = rho d with ev.qdot = d it is rho^2 ev.cor (quadratic in q').
 template <class T>
-void bias_errors(const Problem& pb, const T& p, Evaluation<T>& ev) {
+void coriolis_errors(const Problem& pb, const T& p, Evaluation<T>& ev) {
   const int n = pb.n;
-  const T* zero = ev.zero.data();
-  if (pb.unit) {
-    // Both scale with the payload error: (p_hat - p) g_unit, (p_hat - p) c_unit.
+  if (pb.unit) {  // scales with the payload error: (p_hat - p) c_unit
     proven::chain_bias_torque(*pb.unit, T(1.0), ev.qdot.data(), false, ev.truth, ev.cor.data());
-    gravity_poses(pb, ev);
-    proven::chain_bias_torque(*pb.unit, T(1.0), zero, true, ev.truth, ev.g.data());
     const T dp = pb.payload->nominal - p;
-    for (int i = 0; i < n; ++i) {
-      ev.g[i] = dp * ev.g[i];
-      ev.cor[i] = dp * ev.cor[i];
-    }
+    for (int i = 0; i < n; ++i) ev.cor[i] = dp * ev.cor[i];
     return;
   }
   if (pb.loop == InnerLoop::kPFL) {
-    for (int i = 0; i < n; ++i) ev.g[i] = ev.cor[i] = T(0.0);
+    for (int i = 0; i < n; ++i) ev.cor[i] = T(0.0);
     return;
   }
   if (pb.difference) {
     proven::chain_bias_torque(*pb.difference, T(0.0), ev.qdot.data(), false, ev.truth, ev.cor.data());
-    gravity_poses(pb, ev);
-    proven::chain_bias_torque(*pb.difference, T(0.0), zero, true, ev.truth, ev.g.data());
     return;
   }
   proven::chain_bias_torque(pb.truth, p, ev.qdot.data(), false, ev.truth, ev.cor.data());
   if (pb.model) proven::chain_bias_torque(*pb.model, T(0.0), ev.qdot.data(), false, ev.model, ev.corhat.data());
+  for (int i = 0; i < n; ++i) ev.cor[i] = pb.loop == InnerLoop::kAID ? ev.corhat[i] - ev.cor[i] : -ev.cor[i];
+}
+
+// The gravity part of n_tilde after masses(): ev.g = g_hat - g (the poses move to q1 when g
+// depends on it).
+template <class T>
+void gravity_errors(const Problem& pb, const T& p, Evaluation<T>& ev) {
+  const int n = pb.n;
+  const T* zero = ev.zero.data();
+  if (pb.unit) {  // (p_hat - p) g_unit
+    gravity_poses(pb, ev);
+    proven::chain_bias_torque(*pb.unit, T(1.0), zero, true, ev.truth, ev.g.data());
+    const T dp = pb.payload->nominal - p;
+    for (int i = 0; i < n; ++i) ev.g[i] = dp * ev.g[i];
+    return;
+  }
+  // SID, GC: g_hat = g; PFL: n_hat = n.
+  if (pb.loop == InnerLoop::kPFL || pb.loop == InnerLoop::kSID || pb.loop == InnerLoop::kGC) {
+    for (int i = 0; i < n; ++i) ev.g[i] = T(0.0);
+    return;
+  }
   gravity_poses(pb, ev);
+  if (pb.difference) {
+    proven::chain_bias_torque(*pb.difference, T(0.0), zero, true, ev.truth, ev.g.data());
+    return;
+  }
   proven::chain_bias_torque(pb.truth, p, zero, true, ev.truth, ev.g.data());
   if (pb.model) proven::chain_bias_torque(*pb.model, T(0.0), zero, true, ev.model, ev.ghat.data());
-  switch (pb.loop) {
-    case InnerLoop::kPFL:
-      break;
-    case InnerLoop::kAID:
-      for (int i = 0; i < n; ++i) {
-        ev.g[i] = ev.ghat[i] - ev.g[i];
-        ev.cor[i] = ev.corhat[i] - ev.cor[i];
-      }
-      break;
-    case InnerLoop::kSID:
-    case InnerLoop::kGC:  // g_hat = g, c_hat = 0
-      for (int i = 0; i < n; ++i) {
-        ev.g[i] = T(0.0);
-        ev.cor[i] = -ev.cor[i];
-      }
-      break;
-    case InnerLoop::kDS:
-    case InnerLoop::kNID:  // n_hat = 0
-      for (int i = 0; i < n; ++i) {
-        ev.g[i] = -ev.g[i];
-        ev.cor[i] = -ev.cor[i];
-      }
-      break;
-  }
+  for (int i = 0; i < n; ++i)
+    ev.g[i] = pb.loop == InnerLoop::kAID ? ev.ghat[i] - ev.g[i] : -ev.g[i];  // DS, NID: n_hat = 0
+}
+
+// The rigid-body parts of n_tilde after masses() (poses set): ev.g = g_hat - g and
+// ev.cor = (c_hat - c)(q, ev.qdot).
+template <class T>
+void bias_errors(const Problem& pb, const T& p, Evaluation<T>& ev) {
+  coriolis_errors(pb, p, ev);
+  gravity_errors(pb, p, ev);
 }
 
 inline IntervalMatrix as_matrix(const std::vector<Interval>& a, int rows, int cols) {
@@ -444,6 +445,12 @@ inline BoundWitness centre_witness(const Problem& pb, const Layout& layout, cons
   if (layout.state && !layout.speed) w.qdot *= speed;
   return w;
 }
+
+// The line the majorant is held to: a box passes when its bound is at most (1 + tol)(l0 + l1 rho).
+struct SpeedLine {
+  double l0 = 0.0, l1 = 0.0, tol = 0.0, v_max = 0.0;
+  double at(double rho) const { return (1.0 + tol) * (l0 + l1 * rho); }
+};
 
 // Friction error f_hat - f at q' (point value).
 inline double friction_error(const Problem& pb, int i, double qdot) {

@@ -35,6 +35,9 @@ struct Box {
   bool complete = true;
   double excess = 0.0;
   int split = -1;  // the coordinate to bisect, when the evaluation knows which helps most
+  // A box with tag < 0 spans every value of the discrete coordinate; fan_out > 0 splits it into
+  // fan_out copies tagged 0 .. fan_out - 1 instead of bisecting.
+  int fan_out = 0;
   double key = 0.0;
 };
 
@@ -97,6 +100,17 @@ SearchStats branch_and_bound(std::vector<Box> initial, const std::vector<double>
       b.key = key(b);  // what is acceptable may have moved since it was queued
       if (b.key <= 0.0) {
         retire(b);
+        continue;
+      }
+      if (b.tag < 0 && b.fan_out > 0) {
+        for (int t = 0; t < b.fan_out; ++t) {
+          Box child = b;
+          child.tag = t;
+          child.fan_out = 0;
+          child.depth = b.depth + 1;
+          child.id = next_id++;
+          children.push_back(std::move(child));
+        }
         continue;
       }
       int split = 0;

@@ -142,8 +142,9 @@ double min_norm_constraints(const std::vector<bounds_detail::Point>& constraints
   return proven::sqrt_up(proven::add_up(proven::mul_up(b0, b0), proven::mul_up(a1, a1)));
 }
 
-// The proven tightest-minv majorant: boxes over (joints, a face of the direction cube and its
-// coordinates, the payload), each bounding ||P M^-1 n_tilde|| for every speed at once by points the
+// The proven tightest-minv majorant: boxes over the joints and payload for every direction
+// (joint_box_bound.hpp), fanned out where needed into boxes over (joints, a face of the direction
+// cube and its coordinates, the payload), each bounding ||P M^-1 n_tilde|| for every speed at once by points the
 // majorant must lie above (evaluate_state_box). The boxes are refined until each meets (1 + tol)
 // times the lower majorant: the min-norm majorant of attained points (the search's, and the exact
 // values at box centres above it); the proven majorant is the min-norm one above every box's points.
@@ -171,6 +172,10 @@ ProvenMajorant prove_majorant(const Problem& pb, const ProvenBoundsOptions& o, c
   double gap_now = kInf;
   std::vector<double> scale;
   auto boxes = initial_boxes(pb, layout, &scale, v_max);
+  // One box over the joints for every direction first (tag -1): it fans out into the faces where
+  // the Christoffel bound cannot meet the line.
+  boxes.resize(1);
+  boxes.front().tag = -1;
   std::function<void(Box&, Workspace&)> evaluate = [&](Box& box, Workspace& w) {
     evaluate_state_box(pb, layout, line, scale, box, w);
   };

@@ -200,8 +200,13 @@ void centre_samples(const Problem& pb, const Layout& layout, const SpeedLine& li
 
 void evaluate_state_box(const Problem& pb, const Layout& layout, const SpeedLine& line,
                         const std::vector<double>& scale, Box& box, Workspace& w) {
+  if (box.tag < 0) {
+    evaluate_joint_box(pb, layout, line, scale, box, w.joint_box);
+    return;
+  }
   const int n = pb.n;
   const int dims = static_cast<int>(box.lo.size());
+  box.fan_out = 0;
   box.bound_x.clear();
   box.bound_u.clear();
   box.complete = true;

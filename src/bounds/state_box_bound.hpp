@@ -9,6 +9,7 @@
 
 #include "bounds/affine_arithmetic.hpp"
 #include "bounds/box_dynamics.hpp"
+#include "bounds/joint_box_bound.hpp"
 #include "bounds/preconditioned_solve.hpp"
 #include "bounds/taylor_model.hpp"
 
@@ -29,6 +30,7 @@ struct Workspace {
   std::vector<double> a, a0, b, c;  // the profile at the box's centre
   Eigen::LLT<Matrix> centre_llt;
   Vector centre_rhs, centre_x;
+  JointBoxWorkspace joint_box;
   explicit Workspace(int n)
       : box(n),
         centre(n),
@@ -53,13 +55,8 @@ struct Workspace {
         c(n),
         centre_llt(n),
         centre_rhs(n),
-        centre_x(n) {}
-};
-
-// The line the majorant is held to: a box passes when its bound is at most (1 + tol)(l0 + l1 rho).
-struct SpeedLine {
-  double l0 = 0.0, l1 = 0.0, tol = 0.0, v_max = 0.0;
-  double at(double rho) const { return (1.0 + tol) * (l0 + l1 * rho); }
+        centre_x(n),
+        joint_box(n) {}
 };
 
 // Bounds ||P M^-1 n_tilde|| over the box for every speed: n_tilde = a + rho b + rho^2 c with
