@@ -286,11 +286,19 @@ py::dict eval_dict(const DualYoulaModel& model, const Matrix& delta, const HinfO
   return d;
 }
 
+// What the model file holds that is not read literally (RobotFile::warnings), as the CLI's JSON.
+py::list model_warnings(const RobotFile& robot) {
+  py::list out;
+  for (const ModelWarning& w : robot.warnings) out.append(w.message);
+  return out;
+}
+
 // dyra bounds --json's keys for the bounds themselves.
 py::dict bounds_dict(const RobotFile& robot, const Estimate& estimate, const BoundsSummary& s) {
   py::dict d;
   d["model"] = robot.path;
   d["model_hash"] = robot.hash;
+  d["model_warnings"] = model_warnings(robot);
   d["robot"] = robot.robot.name;
   d["estimate"] = estimate.spec;
   d["inner_loop"] = to_string(estimate.loop);
@@ -459,6 +467,7 @@ py::dict simulate_scenario(const Config& config, const std::string& model_file, 
   py::dict d = provenance(config);
   merge(d, reported_fields(simulation_report(request, run, s)));
   merge(d, reported_fields(s));
+  d["model_warnings"] = model_warnings(run.loaded.robot);
   d["series"] = py::cast(s.series);
   return d;
 }

@@ -36,6 +36,9 @@ bool RobotDescription::IsValid(std::string* error) const {
   };
   if (links.empty()) return fail(fmt::format("robot '{}': no moving joints", name));
   if (!gravity.allFinite()) return fail(fmt::format("robot '{}': gravity is not finite", name));
+  if (gravity.stableNorm() > kMaxGravity)
+    return fail(fmt::format("robot '{}': gravity of magnitude {:.6g} m/s^2; expected at most {:g}", name,
+                            gravity.stableNorm(), kMaxGravity));
   for (const LinkDescription& link : links) {
     const std::string where = fmt::format("link '{}'", link.name);
     if (!finite(link.before_joint) || !finite(link.after_joint) || !link.axis.allFinite())
@@ -45,6 +48,23 @@ bool RobotDescription::IsValid(std::string* error) const {
     if (!std::isfinite(in.mass) || in.mass < 0.0)
       return fail(fmt::format("{}: mass {} is not a finite number >= 0", where, in.mass));
     if (!in.com.allFinite() || !in.inertia.allFinite()) return fail(where + ": centre of mass or inertia not finite");
+    if (in.mass > kMaxMass) return fail(fmt::format("{}: mass {:.6g} kg; expected at most {:g}", where, in.mass, kMaxMass));
+    if (in.com.stableNorm() > kMaxLength)
+      return fail(fmt::format("{}: centre of mass {:.6g} m from the link frame; expected at most {:g}", where,
+                              in.com.stableNorm(), kMaxLength));
+    for (const Eigen::Isometry3d* t : {&link.before_joint, &link.after_joint})
+      if (t->translation().stableNorm() > kMaxLength)
+        return fail(fmt::format("{}: a joint offset of {:.6g} m; expected at most {:g}", where,
+                                t->translation().stableNorm(), kMaxLength));
+    if (in.inertia.cwiseAbs().maxCoeff() > kMaxInertia || link.rotor_inertia > kMaxInertia)
+      return fail(fmt::format("{}: an inertia of {:.6g} kg m^2; expected at most {:g}", where,
+                              std::max(in.inertia.cwiseAbs().maxCoeff(), link.rotor_inertia), kMaxInertia));
+    if (link.viscous > kMaxFriction || std::abs(link.coulomb_positive) > kMaxFriction ||
+        std::abs(link.coulomb_negative) > kMaxFriction)
+      return fail(fmt::format("{}: a friction value above {:g}", where, kMaxFriction));
+    if (link.velocity_limit > kMaxVelocityLimit)
+      return fail(fmt::format("{}: velocity limit {:.6g}; expected at most {:g} (0: none)", where,
+                              link.velocity_limit, kMaxVelocityLimit));
     const double scale = std::max(1.0, in.inertia.cwiseAbs().maxCoeff());
     if ((in.inertia - in.inertia.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale)
       return fail(where + ": the rotational inertia is not symmetric");

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <random>
 
@@ -542,6 +543,35 @@ TEST(Robot, CombineInertialsIsTheParallelAxisTheorem) {
   EXPECT_TRUE(MatrixNear(s.com, Eigen::Vector3d::Zero(), 0.0, 1e-15));
   // Two 2 kg masses 1 m from the axis add 4 kg m^2 about y and z, nothing about x.
   EXPECT_TRUE(MatrixNear(Eigen::Vector3d(s.inertia.diagonal()), Eigen::Vector3d(0.2, 4.4, 4.6), 1e-15));
+}
+
+// Values past the documented physical ranges (a typo of 1e300 kg, or gravity 1e300) are refused
+// with the range, where they would overflow every bound to inf.
+TEST(Robot, ValuesPastThePhysicalRangesAreRefusedWithTheRange) {
+  const RobotDescription good = load_robot_file(model_path("elbow.toml")).robot;
+  std::string error;
+  ASSERT_TRUE(good.IsValid(&error)) << error;
+  struct Case {
+    std::function<void(RobotDescription&)> spoil;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {[](RobotDescription& r) { r.links[1].inertial.mass = 1e300; }, "mass 1e+300 kg; expected at most 1e+06"},
+      {[](RobotDescription& r) { r.gravity = Eigen::Vector3d(0, 0, -1e300); }, "gravity of magnitude 1e+300"},
+      {[](RobotDescription& r) { r.links[0].inertial.com = Eigen::Vector3d(5e3, 0, 0); }, "centre of mass 5000 m"},
+      {[](RobotDescription& r) { r.links[0].after_joint.translation() = Eigen::Vector3d(0, 2e3, 0); },
+       "a joint offset of 2000 m"},
+      {[](RobotDescription& r) { r.links[1].rotor_inertia = 1e7; }, "an inertia of 1e+07 kg m^2"},
+      {[](RobotDescription& r) { r.links[1].viscous = 1e12; }, "a friction value above 1e+09"},
+      {[](RobotDescription& r) { r.links[1].velocity_limit = 1e9; }, "velocity limit 1e+09"},
+  };
+  for (const Case& c : cases) {
+    RobotDescription r = good;
+    c.spoil(r);
+    error.clear();
+    EXPECT_FALSE(r.IsValid(&error)) << c.expected;
+    EXPECT_NE(error.find(c.expected), std::string::npos) << error;
+  }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <random>
 
 #include "dyra/io/robot_file.hpp"
@@ -228,7 +229,12 @@ TEST(UrdfOverlay, BadOverlaysSayWhat) {
       {"[urdf]\nfile = \"elbow_b.urdf\"\n[[joint]]\nname = \"elbow\"\narmature = -0.1\n",
        "key 'armature': expected a value >= 0"},
       {"[urdf]\nfile = \"elbow_b.urdf\"\n[[joint]]\nname = \"elbow\"\nrotor_inertia = 0.1\n",
-       "unknown key 'rotor_inertia'"},
+       "[[joint]] 'elbow': unknown key 'rotor_inertia'; expected one of 'armature', 'coulomb', 'gear_ratio', "
+       "'limits', 'limits_deg'"},
+      {"[urdf]\nfile = \"elbow_b.urdf\"\n[[joint]]\nname = \"elbow\"\nlimits_deg = [30, -30]\n",
+       "[[joint]] 'elbow': key 'limits_deg': expected [lower, upper] with lower <= upper"},
+      {"[urdf]\nfile = \"elbow_b.urdf\"\n[[joint]]\nname = \"elbow\"\nlimits = [-1, 1]\nlimits_deg = [-9, 9]\n",
+       "only one of limits and limits_deg"},
       {"[urdf]\nfile = \"elbow_b.urdf\"\n[[joint]]\nname = \"elbow\"\narmature = 0.1\n[[joint]]\nname = \"elbow\"\n",
        "listed twice"},
       {"[urdf]\nfile = \"elbow_b.urdf\"\n[link]\n", "unknown table 'link' in a URDF overlay"},
@@ -242,6 +248,55 @@ TEST(UrdfOverlay, BadOverlaysSayWhat) {
     } catch (const ConfigError& e) {
       EXPECT_NE(std::string(e.what()).find(c.expected), std::string::npos) << e.what();
     }
+  }
+}
+
+// <limit lower="0" upper="0"> and velocity="0" are the URDF's defaults, left as placeholders by
+// exporters: read as one full turn and as no velocity limit, each with a warning naming its joint,
+// which an overlay's limits or velocity_limit for the joint replaces. A prismatic joint has no
+// natural range: refused.
+TEST(UrdfChain, PlaceholderLimitsAreOneTurnAndNoVelocityLimitWithAWarning) {
+  RobotDescription dh = elbow();
+  for (LinkDescription& l : dh.links) l.lower = l.upper = 0.0;
+  const RobotFile bare = load_robot_file(write_scratch("elbow_placeholder.urdf", testing::urdf_of(dh, "", 0.0)));
+  ASSERT_EQ(bare.robot.dof(), 2);
+  for (const LinkDescription& l : bare.robot.links) {
+    EXPECT_EQ(l.lower, -std::numbers::pi);
+    EXPECT_EQ(l.upper, std::numbers::pi);
+    EXPECT_EQ(l.velocity_limit, 0.0);
+  }
+  ASSERT_EQ(bare.warnings.size(), 4u);
+  int position = 0;
+  for (const ModelWarning& w : bare.warnings) {
+    EXPECT_NE(w.message.find("joint '" + w.joint + "'"), std::string::npos) << w.message;
+    position += w.kind == ModelWarning::kPositionLimit;
+  }
+  EXPECT_EQ(position, 2);
+  const RobotFile fixed = load_robot_file(write_scratch("elbow_placeholder.toml", R"([urdf]
+file = "elbow_placeholder.urdf"
+[[joint]]
+name = "elbow"
+limits_deg = [-90, 90]
+velocity_limit = 2.0
+)"));
+  EXPECT_EQ(fixed.robot.links[1].lower, -std::numbers::pi / 2);
+  EXPECT_EQ(fixed.robot.links[1].upper, std::numbers::pi / 2);
+  EXPECT_EQ(fixed.robot.links[1].velocity_limit, 2.0);
+  ASSERT_EQ(fixed.warnings.size(), 2u);
+  for (const ModelWarning& w : fixed.warnings) EXPECT_EQ(w.joint, "shoulder");
+  // Real limits give no warning.
+  EXPECT_TRUE(load_robot_file(write_scratch("elbow_real.urdf", testing::urdf_of(elbow(), "", 3.0))).warnings.empty());
+
+  RobotDescription slider = elbow();
+  slider.links[1].type = JointType::kPrismatic;
+  slider.links[1].lower = slider.links[1].upper = 0.0;
+  try {
+    load_robot_file(write_scratch("slider_placeholder.urdf", testing::urdf_of(slider, "", 1.0)));
+    ADD_FAILURE() << "a prismatic joint with lower = upper was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("joint 'elbow' (prismatic) has <limit lower=\"0\" upper=\"0\">"),
+              std::string::npos)
+        << e.what();
   }
 }
 

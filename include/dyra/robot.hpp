@@ -56,8 +56,16 @@ struct RobotDescription {
   int dof() const { return static_cast<int>(links.size()); }
 
   // Names the first inconsistent link: non-finite numbers, a negative mass, a rotational inertia
-  // that is not symmetric positive semi-definite, a zero axis, or limits with lower > upper.
+  // that is not symmetric positive semi-definite, a zero axis, limits with lower > upper, or a
+  // value outside the physical ranges below (a typo such as 1e300 kg would otherwise overflow the
+  // bounds to inf).
   bool IsValid(std::string* error) const;
+  static constexpr double kMaxMass = 1e6;          // kg per link (and payload)
+  static constexpr double kMaxInertia = 1e6;       // kg m^2: rotational and rotor inertia
+  static constexpr double kMaxLength = 1e3;        // m: joint offsets and centres of mass
+  static constexpr double kMaxGravity = 1e3;       // m/s^2
+  static constexpr double kMaxFriction = 1e9;      // N m s/rad viscous, N m Coulomb
+  static constexpr double kMaxVelocityLimit = 1e6;  // rad/s or m/s
 };
 
 // ||(v_1, ..., v_n)|| of the joint velocity limits when every joint has one (a ball around their

@@ -126,6 +126,8 @@ int run_bounds(const BoundsCliOptions& cli) {
     j["version"] = version();
     j["model"] = robot.path;
     j["model_hash"] = robot.hash;
+    j["model_warnings"] = json::array();
+    for (const ModelWarning& w : robot.warnings) j["model_warnings"].push_back(w.message);
     j["robot"] = robot.robot.name;
     j["dof"] = truth.dof();
     j["estimate"] = estimate.spec;
@@ -162,6 +164,7 @@ int run_bounds(const BoundsCliOptions& cli) {
   fmt::print("dyra bounds: {} ({} joints), estimate {} ({}), v_max = {} rad/s (from {})\n", robot.robot.name,
              truth.dof(), estimate.spec, to_string(estimate.loop), format_number(s.options.v_max),
              cli.trajectory.empty() ? v_max_source : cli.trajectory);
+  for (const ModelWarning& w : robot.warnings) fmt::print("  warning: {}\n", w.message);
   auto line = [&](const char* what, const BoundWitness& w, bool with_qdot) {
     fmt::print("  {:<10} {:<14.8g} at q = {}{}{}\n", what, w.value, vector_text(w.q),
                with_qdot ? fmt::format(", q' = {}", vector_text(w.qdot)) : std::string(),
@@ -173,8 +176,8 @@ int run_bounds(const BoundsCliOptions& cli) {
   line("C_u", s.C_u, true);
   fmt::print("  {:<10} {:.8g}   (viscous; Coulomb part ||f_c|| <= {:.6g})\n", "F_u", s.F_u, s.coulomb_u);
   line("g_u", s.g_u, false);
-  fmt::print("  errors of the estimate on rows {}:\n",
-             joints_text(options.psi_joints.empty() ? std::vector<int>{} : options.psi_joints));
+  fmt::print("  errors of the estimate on {}:\n",
+             options.psi_joints.empty() ? std::string("every row") : "rows " + joints_text(options.psi_joints));
   line("g_err", s.g_err, false);
   line("C_err", s.C_err, true);
   fmt::print("  {:<10} {:.8g}   (Coulomb {:.6g})\n", "F_err", s.F_err, s.coulomb_err);

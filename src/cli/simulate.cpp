@@ -82,10 +82,13 @@ int run_simulate(const CommonOptions& common, const SimulateCliOptions& cli) {
     add_reported_fields(j, s);
     j["seconds"] = seconds;
     j["out"] = cli.out;
+    j["model_warnings"] = json::array();
+    for (const ModelWarning& w : robot.warnings) j["model_warnings"].push_back(w.message);
     std::cout << j.dump() << "\n";
     return 0;
   }
   fmt::print("dyra simulate  {} on {}  ({})\n", label(config), robot.robot.name, scenario.estimate.spec);
+  for (const ModelWarning& w : robot.warnings) fmt::print("  warning       {}\n", w.message);
   fmt::print("  controller    {} ({}), ||Q||_inf = {:.6g}, ts = {} s\n",
              cli.q.empty() ? std::string("K0") : "K(Q), Q from " + cli.q,
              options.continuous_controller ? "continuous" : "discrete, ZOH torque", run.controller.q_norm, options.ts);

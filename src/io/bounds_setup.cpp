@@ -113,6 +113,7 @@ std::string bounds_config_text(const PreparedBounds& b, const BoundsSummary& s, 
   out += fmt::format("# Written by dyra bounds {} on {}.\n", version(), utc_timestamp());
   out += fmt::format("# model {} (fnv1a {}), estimate '{}', v_max = {} rad/s, alpha_Psi by the {} bound.\n", robot.path,
                      robot.hash, b.estimate.spec, format_number(s.options.v_max), to_string(s.options.psi_method));
+  for (const ModelWarning& w : robot.warnings) out += fmt::format("# warning: {}\n", w.message);
   out += fmt::format("# alpha_M = {} at q = {}; M_u = {} at q = {}\n", format_number(s.alpha_M.value),
                      vector_text(s.alpha_M.q), format_number(s.M_u.value), vector_text(s.M_u.q));
   out +=

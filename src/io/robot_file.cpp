@@ -104,7 +104,8 @@ class LinkReader {
   void check_keys(const std::set<std::string>& allowed) const {
     for (const auto& [key, node] : table_) {
       if (!allowed.count(std::string(key.str())))
-        throw ConfigError(fmt::format("{}: {}: unknown key '{}'", path_, where_, key.str()));
+        throw ConfigError(fmt::format("{}: {}: unknown key '{}'; expected one of {}", path_, where_, key.str(),
+                                      name_list_of({allowed.begin(), allowed.end()}, 40)));
     }
   }
 
@@ -152,6 +153,25 @@ void read_actuator(const LinkReader& named, const std::string& inertia_key, Link
   if (named.has("velocity_limit")) link.velocity_limit = named.number("velocity_limit", 0.0);
 }
 
+// limits = [lower, upper] (rad or m) or limits_deg; false when neither is given.
+bool read_limits(const LinkReader& named, LinkDescription& link) {
+  if (named.has("limits") && named.has("limits_deg")) named.fail("limits_deg", "only one of limits and limits_deg");
+  if (named.has("limits_deg")) {
+    if (link.type == JointType::kPrismatic) named.fail("limits_deg", "limits = [lower, upper] in metres (a prismatic joint)");
+    const auto l = named.numbers("limits_deg", 2);
+    link.lower = l[0] * std::numbers::pi / 180.0;
+    link.upper = l[1] * std::numbers::pi / 180.0;
+  } else if (named.has("limits")) {
+    const auto l = named.numbers("limits", 2);
+    link.lower = l[0];
+    link.upper = l[1];
+  } else {
+    return false;
+  }
+  if (link.lower > link.upper) named.fail(named.has("limits") ? "limits" : "limits_deg", "[lower, upper] with lower <= upper");
+  return true;
+}
+
 LinkDescription read_toml_link(const std::string& path, const toml::table& table, int index, bool modified) {
   LinkReader in(path, table, fmt::format("[[link]] #{}", index + 1));
   in.check_keys({"name",          "joint",         "type",       "a",       "alpha",   "d",
@@ -180,15 +200,7 @@ LinkDescription read_toml_link(const std::string& path, const toml::table& table
   } else {
     link.after_joint = dh_after(a, alpha, d, theta);
   }
-  if (named.has("limits") && named.has("limits_deg")) named.fail("limits_deg", "only one of limits and limits_deg");
-  if (named.has("limits_deg")) {
-    const auto l = named.numbers("limits_deg", 2);
-    link.lower = l[0] * std::numbers::pi / 180.0;
-    link.upper = l[1] * std::numbers::pi / 180.0;
-  } else if (named.has("limits")) {
-    const auto l = named.numbers("limits", 2);
-    link.lower = l[0];
-    link.upper = l[1];
+  if (read_limits(named, link)) {
   } else if (link.type == JointType::kRevolute) {
     link.lower = -std::numbers::pi;
     link.upper = std::numbers::pi;
@@ -279,9 +291,10 @@ RobotFile parse_overlay(const toml::table& root, const std::string& text, const 
       const toml::table* table = node.as_table();
       if (!table) throw ConfigError(fmt::format("{}: [[joint]] #{} is not a table", path, index + 1));
       LinkReader entry(path, *table, fmt::format("[[joint]] #{}", ++index));
-      entry.check_keys({"name", "armature", "motor_inertia", "gear_ratio", "viscous", "coulomb", "motor_viscous",
-                        "motor_coulomb", "velocity_limit"});
       const std::string name = entry.text("name", "");
+      LinkReader(path, *table, name.empty() ? fmt::format("[[joint]] #{}", index) : fmt::format("[[joint]] '{}'", name))
+          .check_keys({"name", "armature", "motor_inertia", "gear_ratio", "viscous", "coulomb", "motor_viscous",
+                       "motor_coulomb", "velocity_limit", "limits", "limits_deg"});
       auto it = std::find_if(file.robot.links.begin(), file.robot.links.end(),
                              [&](const LinkDescription& l) { return l.joint == name; });
       if (it == file.robot.links.end()) {
@@ -290,7 +303,10 @@ RobotFile parse_overlay(const toml::table& root, const std::string& text, const 
         entry.fail("name", fmt::format("a joint of the chain, one of {}; got '{}'", name_list_of(names, 40), name));
       }
       if (!seen.insert(name).second) entry.fail("name", fmt::format("each joint once; '{}' is listed twice", name));
-      read_actuator(LinkReader(path, *table, fmt::format("[[joint]] '{}'", name)), "armature", *it);
+      const LinkReader named(path, *table, fmt::format("[[joint]] '{}'", name));
+      read_actuator(named, "armature", *it);
+      if (read_limits(named, *it)) std::erase_if(file.warnings, [&](const ModelWarning& w) { return w.joint == name && w.kind == ModelWarning::kPositionLimit; });
+      if (named.has("velocity_limit")) std::erase_if(file.warnings, [&](const ModelWarning& w) { return w.joint == name && w.kind == ModelWarning::kVelocityLimit; });
     }
   }
   if (const toml::table* payload = root["payload"].as_table()) read_payload(path, *payload, file);

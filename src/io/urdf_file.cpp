@@ -222,7 +222,7 @@ std::vector<urdf::JointConstSharedPtr> chain_joints(const std::string& path, con
 // chain link, and every branch off the chain with its joints frozen, are merged into the moving link
 // they hang from (what hangs before the first moving joint is on the ground).
 void walk_chain(const std::string& path, const urdf::ModelInterface& model, const UrdfChain& chain,
-                RobotDescription& robot) {
+                RobotDescription& robot, std::vector<ModelWarning>* warnings) {
   auto all_links = [&] {
     std::vector<std::string> names;
     for (const auto& [name, link] : model.links_) names.push_back(name);
@@ -323,14 +323,34 @@ void walk_chain(const std::string& path, const urdf::ModelInterface& model, cons
           fmt::format("{}: link '{}' has no <inertial> block; expected <mass> and <inertia> for every "
                       "link moved by a joint",
                       path, child->name));
-    if (next->type == urdf::Joint::CONTINUOUS || !next->limits) {
+    // <limit lower="0" upper="0"> (the URDF's defaults, which exporters leave as placeholders) is no
+    // range: a revolute joint is then searched over one full turn and a prismatic one refused;
+    // velocity="0" is no velocity limit. Each is a warning naming the joint.
+    const bool placeholder = next->type == urdf::Joint::REVOLUTE && next->limits &&
+                             next->limits->lower == next->limits->upper;
+    if (next->type == urdf::Joint::PRISMATIC && next->limits && next->limits->lower == next->limits->upper)
+      throw ConfigError(fmt::format(
+          "{}: joint '{}' (prismatic) has <limit lower=\"{}\" upper=\"{}\">: no range to search; expected "
+          "lower < upper, here or in an overlay's [[joint]] limits",
+          path, next->name, next->limits->lower, next->limits->upper));
+    if (next->type == urdf::Joint::CONTINUOUS || !next->limits || placeholder) {
       out.lower = -std::numbers::pi;
       out.upper = std::numbers::pi;
     } else {
       out.lower = next->limits->lower;
       out.upper = next->limits->upper;
     }
+    if (placeholder)
+      warnings->push_back({ModelWarning::kPositionLimit, next->name,
+                           fmt::format("joint '{}': <limit lower=\"{}\" upper=\"{}\"> is no range (the URDF defaults); "
+                                       "read as one full turn, [-pi, pi]; give its limits in an overlay's [[joint]]",
+                                       next->name, next->limits->lower, next->limits->upper)});
     if (next->limits && next->limits->velocity > 0.0) out.velocity_limit = next->limits->velocity;
+    if (next->type != urdf::Joint::FIXED && next->limits && next->limits->velocity == 0.0)
+      warnings->push_back({ModelWarning::kVelocityLimit, next->name,
+                           fmt::format("joint '{}': velocity=\"0\" read as no velocity limit (v_max then falls back to "
+                                       "its default); give velocity_limit in an overlay's [[joint]]",
+                                       next->name)});
     if (next->dynamics) {
       out.viscous = next->dynamics->damping;
       out.coulomb_positive = next->dynamics->friction;
@@ -430,7 +450,7 @@ RobotFile parse_robot_urdf(const std::string& text, const std::string& path, con
   file.robot.source = path;
   file.robot.gravity = Eigen::Vector3d(0.0, 0.0, -9.81);  // URDF has no gravity; the usual z-up world
 
-  walk_chain(path, *model, chain, file.robot);
+  walk_chain(path, *model, chain, file.robot, &file.warnings);
   check_robot(path, file.robot);
   return file;
 }

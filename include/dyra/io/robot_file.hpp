@@ -16,12 +16,13 @@
 // Overlay (models/ur5_overlay.toml, models/panda_overlay.toml):
 //   [urdf]    file (relative to the overlay), name, source, root, tip, freeze = { joint = value }
 //   [[joint]] name (a joint of the chain), armature (G^2 Jm at the joint) or motor_inertia with
-//             gear_ratio, viscous, coulomb, motor_viscous, motor_coulomb, velocity_limit: each key
-//             given replaces the URDF's value
+//             gear_ratio, viscous, coulomb, motor_viscous, motor_coulomb, velocity_limit,
+//             limits = [lo, hi] (rad or m) or limits_deg: each key given replaces the URDF's value
 //   [payload] as above
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include "dyra/bounds.hpp"
 #include "dyra/io/input_error.hpp"
@@ -29,8 +30,19 @@
 
 namespace dyra {
 
+// What a model file holds that dyra reads in a documented way rather than literally: a URDF's
+// placeholder <limit lower="0" upper="0"> on a revolute joint (one full turn) and velocity="0" (no
+// velocity limit). The commands print each; an overlay's [[joint]] limits or velocity_limit for the
+// joint replaces the placeholder and drops its warning.
+struct ModelWarning {
+  enum Kind { kPositionLimit, kVelocityLimit };
+  Kind kind = kPositionLimit;
+  std::string joint, message;
+};
+
 struct RobotFile {
   RobotDescription robot;
+  std::vector<ModelWarning> warnings;
   bool has_payload = false;
   double payload_mass = 0.0;
   Eigen::Vector3d payload_offset = Eigen::Vector3d::Zero();
