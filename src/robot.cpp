@@ -48,7 +48,8 @@ bool RobotDescription::IsValid(std::string* error) const {
     if (!std::isfinite(in.mass) || in.mass < 0.0)
       return fail(fmt::format("{}: mass {} is not a finite number >= 0", where, in.mass));
     if (!in.com.allFinite() || !in.inertia.allFinite()) return fail(where + ": centre of mass or inertia not finite");
-    if (in.mass > kMaxMass) return fail(fmt::format("{}: mass {:.6g} kg; expected at most {:g}", where, in.mass, kMaxMass));
+    if (in.mass > kMaxMass)
+      return fail(fmt::format("{}: mass {:.6g} kg; expected at most {:g}", where, in.mass, kMaxMass));
     if (in.com.stableNorm() > kMaxLength)
       return fail(fmt::format("{}: centre of mass {:.6g} m from the link frame; expected at most {:g}", where,
                               in.com.stableNorm(), kMaxLength));
@@ -63,8 +64,8 @@ bool RobotDescription::IsValid(std::string* error) const {
         std::abs(link.coulomb_negative) > kMaxFriction)
       return fail(fmt::format("{}: a friction value above {:g}", where, kMaxFriction));
     if (link.velocity_limit > kMaxVelocityLimit)
-      return fail(fmt::format("{}: velocity limit {:.6g}; expected at most {:g} (0: none)", where,
-                              link.velocity_limit, kMaxVelocityLimit));
+      return fail(fmt::format("{}: velocity limit {:.6g}; expected at most {:g} (0: none)", where, link.velocity_limit,
+                              kMaxVelocityLimit));
     const double scale = std::max(1.0, in.inertia.cwiseAbs().maxCoeff());
     if ((in.inertia - in.inertia.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale)
       return fail(where + ": the rotational inertia is not symmetric");

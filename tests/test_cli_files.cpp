@@ -75,6 +75,39 @@ TEST(CliFiles, OutputPathsAreCheckedBeforeAnyWork) {
   EXPECT_TRUE(r.out.empty());
 }
 
+// Every file a command reads is one of its inputs, however it is reached (the URDF an overlay
+// names); two outputs on one file, a directory, or an unwritable directory are refused before any
+// work (issue 37 items 1, 2 and 5).
+TEST(CliFiles, OutputsOnFilesReadThroughOthersOnEachOtherOrUnwritableAreRefused) {
+  const std::string urdf = write("through.urdf", read_text(source_path("models/ur5.urdf")));
+  const std::string overlay = write("through.toml", "[urdf]\nfile = \"through.urdf\"\n");
+  const std::string before = read_text(urdf);
+  const CliRun through =
+      run("bounds --model " + overlay + " --estimate PFL --points 64 --starts 1 --force --emit-config " + urdf);
+  EXPECT_EQ(through.status, 2) << through.err;
+  EXPECT_NE(through.err.find("read through another file"), std::string::npos) << through.err;
+  EXPECT_EQ(read_text(urdf), before);
+
+  const std::string twice = (scratch_dir() / "twice.csv").string();
+  std::filesystem::remove(twice);
+  const CliRun same = run("simulate --config " + elbow() + " --model " + source_path("models/elbow.toml") +
+                          " --estimate PFL --trajectory " + source_path("models/elbow_trajectory.toml") +
+                          " --duration 0.1 --out " + twice + " --plot " + twice);
+  EXPECT_EQ(same.status, 2);
+  EXPECT_NE(same.err.find("--plot " + twice + ": the same file as --out"), std::string::npos) << same.err;
+  EXPECT_FALSE(std::filesystem::exists(twice));
+
+  const CliRun directory = run("gamma --config " + elbow() + " --samples 100 --worst-delta " + scratch_dir().string());
+  EXPECT_EQ(directory.status, 2);
+  EXPECT_NE(directory.err.find("that is a directory; expected a file path"), std::string::npos) << directory.err;
+
+  // /proc/self takes no new files, for root too; the check comes before the 10^8 samples.
+  const CliRun unwritable = run("gamma --config " + source_path("configs/p560.toml") +
+                                " --samples 100000000 --worst-delta /proc/self/worst.txt");
+  EXPECT_EQ(unwritable.status, 2);
+  EXPECT_NE(unwritable.err.find("directory '/proc/self' is not writable"), std::string::npos) << unwritable.err;
+}
+
 TEST(CliFiles, InputsThatAreNotRegularFilesAreRefusedAtOnce) {
   const std::string fifo = (scratch_dir() / "input.fifo").string();
   std::filesystem::remove(fifo);

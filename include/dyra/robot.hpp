@@ -60,11 +60,11 @@ struct RobotDescription {
   // value outside the physical ranges below (a typo such as 1e300 kg would otherwise overflow the
   // bounds to inf).
   bool IsValid(std::string* error) const;
-  static constexpr double kMaxMass = 1e6;          // kg per link (and payload)
-  static constexpr double kMaxInertia = 1e6;       // kg m^2: rotational and rotor inertia
-  static constexpr double kMaxLength = 1e3;        // m: joint offsets and centres of mass
-  static constexpr double kMaxGravity = 1e3;       // m/s^2
-  static constexpr double kMaxFriction = 1e9;      // N m s/rad viscous, N m Coulomb
+  static constexpr double kMaxMass = 1e6;           // kg per link (and payload)
+  static constexpr double kMaxInertia = 1e6;        // kg m^2: rotational and rotor inertia
+  static constexpr double kMaxLength = 1e3;         // m: joint offsets and centres of mass
+  static constexpr double kMaxGravity = 1e3;        // m/s^2
+  static constexpr double kMaxFriction = 1e9;       // N m s/rad viscous, N m Coulomb
   static constexpr double kMaxVelocityLimit = 1e6;  // rad/s or m/s
 };
 

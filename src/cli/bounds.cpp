@@ -76,10 +76,10 @@ int run_bounds(const BoundsCliOptions& cli) {
   request.points = cli.points;
   request.starts = cli.starts;
   const std::vector<std::string> inputs = bounds_inputs(request);
-  check_output_path("--emit-config", cli.emit_config, cli.force, inputs);
-  check_output_path("--plot", cli.plot, cli.force, inputs);
   const std::string plot_csv = std::filesystem::path(cli.plot).replace_extension(".csv").string();
-  if (!cli.plot.empty()) check_output_path("--plot (its CSV)", plot_csv, cli.force, inputs);
+  const std::vector<OutputPath> outputs = {
+      {"--emit-config", cli.emit_config}, {"--plot", cli.plot}, {"--plot (its CSV)", cli.plot.empty() ? "" : plot_csv}};
+  check_output_paths(outputs, cli.force, inputs);
   // The joint lists are parsed before the model is read, so a typo costs nothing; the range is the
   // library's check.
   request.psi_joints = parse_joints("--psi-joints", cli.psi_joints);
@@ -88,6 +88,7 @@ int run_bounds(const BoundsCliOptions& cli) {
   const double kd = cli.kd ? *cli.kd : 2.0 * std::sqrt(cli.kp);  // critical damping of the double integrator
   if (!std::isfinite(kd) || kd <= 0.0) throw ConfigError(fmt::format("--kd {}: expected > 0", kd));
   const PreparedBounds prepared = prepare_bounds(request, kBoundsFlagNames);
+  check_outputs_not_read(outputs);
   const RobotFile& robot = prepared.robot;
   const Estimate& estimate = prepared.estimate;
   const RobotDescription& truth = prepared.truth;

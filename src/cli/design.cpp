@@ -34,10 +34,10 @@ extern "C" void on_design_signal(int) { g_design_interrupted.store(true); }
 int run_design(const DesignCliOptions& cli) {
   DesignFile file = load_design_file(cli.config);
   const std::vector<std::string> inputs = design_inputs(cli.config, file);
-  check_output_path("--out-q", cli.out_q, cli.force, inputs);
-  check_output_path("--out", cli.out, cli.force, inputs);
-  check_output_path("--plot", cli.plot, cli.force, inputs);
+  const std::vector<OutputPath> outputs = {{"--out-q", cli.out_q}, {"--out", cli.out}, {"--plot", cli.plot}};
+  check_output_paths(outputs, cli.force, inputs);
   PreparedDesign prepared = prepare_design(cli.config, std::move(file), cli.overrides);
+  check_outputs_not_read(outputs);
   const DesignFile& design = prepared.file;
   const QDesignOptions& o = prepared.sweep.design;
   QDesignSweepOptions& sweep_options = prepared.sweep;

@@ -34,10 +34,10 @@ extern "C" void on_study_signal(int) { g_study_interrupted.store(true); }
 int run_study(const StudyCliOptions& cli) {
   StudyFile file = load_study_file(cli.config);
   const std::vector<std::string> inputs = study_inputs(cli.config, file);
-  check_output_path("--out", cli.out, cli.force, inputs);
-  check_output_path("--plot", cli.plot, cli.force, inputs);
-  check_output_path("--best-q", cli.best_q, cli.force, inputs);
+  const std::vector<OutputPath> outputs = {{"--out", cli.out}, {"--plot", cli.plot}, {"--best-q", cli.best_q}};
+  check_output_paths(outputs, cli.force, inputs);
   PreparedStudy prepared = prepare_study(cli.config, std::move(file), cli.threads);
+  check_outputs_not_read(outputs);
   StudyFile& study = prepared.file;
 
   const bool show = cli.progress || (!cli.quiet && !cli.json && ::isatty(STDERR_FILENO));

@@ -55,9 +55,10 @@ int run_simulate(const CommonOptions& common, const SimulateCliOptions& cli) {
   request.options.integrator.absolute_tolerance = cli.atol;
   request.duration = cli.duration;
   const std::vector<std::string> inputs = simulation_inputs(common.config, request);
-  check_output_path("--out", cli.out, cli.force, inputs);
-  check_output_path("--plot", cli.plot, cli.force, inputs);
+  const std::vector<OutputPath> outputs = {{"--out", cli.out}, {"--plot", cli.plot}};
+  check_output_paths(outputs, cli.force, inputs);
   const PreparedSimulation run = prepare_simulation(config, model, request);
+  check_outputs_not_read(outputs);
   const RobotFile& robot = run.loaded.robot;
   const RobotScenario& scenario = run.loaded.scenario;
   const SimulationOptions& options = run.options;

@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 #include <system_error>
 
 #include "dyra/io/input_error.hpp"
@@ -17,7 +18,35 @@ namespace dyra {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// The files read so far in this process, for the output checks (a command's inputs, however reached).
+struct FilesRead {
+  std::mutex mutex;
+  std::vector<std::string> paths;
+};
+
+FilesRead& files_read_record() {
+  static FilesRead record;
+  return record;
+}
+
+void record_read(const std::string& path) {
+  FilesRead& r = files_read_record();
+  const std::lock_guard<std::mutex> lock(r.mutex);
+  if (std::find(r.paths.begin(), r.paths.end(), path) == r.paths.end()) r.paths.push_back(path);
+}
+
+}  // namespace
+
+std::vector<std::string> files_read() {
+  FilesRead& r = files_read_record();
+  const std::lock_guard<std::mutex> lock(r.mutex);
+  return r.paths;
+}
+
 std::string read_input_file(const std::string& path, const std::string& what) {
+  record_read(path);
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
   if (ec || !fs::exists(status)) throw ConfigError(fmt::format("{}: cannot open the {}: no such file", path, what));
@@ -110,6 +139,13 @@ void check_output_path(const std::string& option, const std::string& path, bool 
   if (!parent.empty() && !fs::is_directory(parent))
     throw ConfigError(fmt::format("{} {}: directory '{}' does not exist", option, path, parent.string()));
   std::error_code ec;
+  if (fs::is_directory(p, ec))
+    throw ConfigError(
+        fmt::format("{} {}: that is a directory; expected a file path (e.g. {}/NAME)", option, path, path));
+  // Writes are atomic (a temporary beside the file, then a rename): the directory must be writable.
+  const std::string dir = parent.empty() ? std::string(".") : parent.string();
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw ConfigError(fmt::format("{} {}: directory '{}' is not writable", option, path, dir));
   for (const std::string& input : inputs) {
     if (input.empty()) continue;
     if (fs::exists(p, ec) && fs::equivalent(p, input, ec))
@@ -121,6 +157,37 @@ void check_output_path(const std::string& option, const std::string& path, bool 
   if (fs::exists(p, ec) && !force)
     throw ConfigError(
         fmt::format("{} {}: the file exists; pass --force to replace it, or choose another path", option, path));
+}
+
+void check_output_paths(const std::vector<OutputPath>& outputs, bool force, const std::vector<std::string>& inputs) {
+  std::vector<std::string> all = inputs;
+  for (const std::string& f : files_read()) all.push_back(f);
+  std::error_code ec;
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    check_output_path(outputs[i].option, outputs[i].path, force, all);
+    if (outputs[i].path.empty()) continue;
+    for (std::size_t j = 0; j < i; ++j)
+      if (!outputs[j].path.empty() &&
+          fs::weakly_canonical(outputs[i].path, ec) == fs::weakly_canonical(outputs[j].path, ec))
+        throw ConfigError(fmt::format("{} {}: the same file as {}; give each output its own path", outputs[i].option,
+                                      outputs[i].path, outputs[j].option));
+  }
+}
+
+void check_outputs_not_read(const std::vector<OutputPath>& outputs) {
+  std::error_code ec;
+  for (const OutputPath& o : outputs) {
+    if (o.path.empty()) continue;
+    for (const std::string& input : files_read()) {
+      const bool same = (fs::exists(o.path, ec) && fs::equivalent(o.path, input, ec)) ||
+                        fs::weakly_canonical(o.path, ec) == fs::weakly_canonical(input, ec);
+      if (same)
+        throw ConfigError(
+            fmt::format("{} {}: that is an input of this command ({}, read through another file); "
+                        "choose another output",
+                        o.option, o.path, input));
+    }
+  }
 }
 
 }  // namespace dyra

@@ -157,7 +157,8 @@ void read_actuator(const LinkReader& named, const std::string& inertia_key, Link
 bool read_limits(const LinkReader& named, LinkDescription& link) {
   if (named.has("limits") && named.has("limits_deg")) named.fail("limits_deg", "only one of limits and limits_deg");
   if (named.has("limits_deg")) {
-    if (link.type == JointType::kPrismatic) named.fail("limits_deg", "limits = [lower, upper] in metres (a prismatic joint)");
+    if (link.type == JointType::kPrismatic)
+      named.fail("limits_deg", "limits = [lower, upper] in metres (a prismatic joint)");
     const auto l = named.numbers("limits_deg", 2);
     link.lower = l[0] * std::numbers::pi / 180.0;
     link.upper = l[1] * std::numbers::pi / 180.0;
@@ -168,7 +169,8 @@ bool read_limits(const LinkReader& named, LinkDescription& link) {
   } else {
     return false;
   }
-  if (link.lower > link.upper) named.fail(named.has("limits") ? "limits" : "limits_deg", "[lower, upper] with lower <= upper");
+  if (link.lower > link.upper)
+    named.fail(named.has("limits") ? "limits" : "limits_deg", "[lower, upper] with lower <= upper");
   return true;
 }
 
@@ -305,8 +307,12 @@ RobotFile parse_overlay(const toml::table& root, const std::string& text, const 
       if (!seen.insert(name).second) entry.fail("name", fmt::format("each joint once; '{}' is listed twice", name));
       const LinkReader named(path, *table, fmt::format("[[joint]] '{}'", name));
       read_actuator(named, "armature", *it);
-      if (read_limits(named, *it)) std::erase_if(file.warnings, [&](const ModelWarning& w) { return w.joint == name && w.kind == ModelWarning::kPositionLimit; });
-      if (named.has("velocity_limit")) std::erase_if(file.warnings, [&](const ModelWarning& w) { return w.joint == name && w.kind == ModelWarning::kVelocityLimit; });
+      if (read_limits(named, *it))
+        std::erase_if(file.warnings,
+                      [&](const ModelWarning& w) { return w.joint == name && w.kind == ModelWarning::kPositionLimit; });
+      if (named.has("velocity_limit"))
+        std::erase_if(file.warnings,
+                      [&](const ModelWarning& w) { return w.joint == name && w.kind == ModelWarning::kVelocityLimit; });
     }
   }
   if (const toml::table* payload = root["payload"].as_table()) read_payload(path, *payload, file);

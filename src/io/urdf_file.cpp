@@ -326,13 +326,13 @@ void walk_chain(const std::string& path, const urdf::ModelInterface& model, cons
     // <limit lower="0" upper="0"> (the URDF's defaults, which exporters leave as placeholders) is no
     // range: a revolute joint is then searched over one full turn and a prismatic one refused;
     // velocity="0" is no velocity limit. Each is a warning naming the joint.
-    const bool placeholder = next->type == urdf::Joint::REVOLUTE && next->limits &&
-                             next->limits->lower == next->limits->upper;
+    const bool placeholder =
+        next->type == urdf::Joint::REVOLUTE && next->limits && next->limits->lower == next->limits->upper;
     if (next->type == urdf::Joint::PRISMATIC && next->limits && next->limits->lower == next->limits->upper)
-      throw ConfigError(fmt::format(
-          "{}: joint '{}' (prismatic) has <limit lower=\"{}\" upper=\"{}\">: no range to search; expected "
-          "lower < upper, here or in an overlay's [[joint]] limits",
-          path, next->name, next->limits->lower, next->limits->upper));
+      throw ConfigError(
+          fmt::format("{}: joint '{}' (prismatic) has <limit lower=\"{}\" upper=\"{}\">: no range to search; expected "
+                      "lower < upper, here or in an overlay's [[joint]] limits",
+                      path, next->name, next->limits->lower, next->limits->upper));
     if (next->type == urdf::Joint::CONTINUOUS || !next->limits || placeholder) {
       out.lower = -std::numbers::pi;
       out.upper = std::numbers::pi;

@@ -30,9 +30,26 @@ int first_control_character(std::string_view text);
 std::string fnv1a_hex(const std::string& text);
 
 // Checks, before anything is computed, that `path` may be written by option `option`: its directory
-// exists; it is not one of `inputs` (the same file, even with --force); and it does not exist unless
-// `force`. Throws ConfigError saying which.
+// exists and is writable; it is not a directory, nor one of `inputs` (the same file, even with
+// --force); and it does not exist unless `force`. Throws ConfigError saying which.
 void check_output_path(const std::string& option, const std::string& path, bool force,
                        const std::vector<std::string>& inputs);
+
+// The files read through read_input_file so far in this process: every file a command reads,
+// however it is reached (the URDF an overlay names, the AID estimate inside a design file).
+std::vector<std::string> files_read();
+
+// One output of a command: the option that names it and its path (empty: not asked for).
+struct OutputPath {
+  std::string option, path;
+};
+
+// check_output_path for every output against `inputs` and every file read so far, and no two
+// outputs on one file (the second would silently replace the first). Before anything is computed.
+void check_output_paths(const std::vector<OutputPath>& outputs, bool force, const std::vector<std::string>& inputs);
+
+// Once the command's inputs are loaded (and before anything is computed or written): no output is
+// a file read on the way, however it was reached.
+void check_outputs_not_read(const std::vector<OutputPath>& outputs);
 
 }  // namespace dyra
