@@ -11,8 +11,9 @@ namespace dyra {
 
 StateSpace zoh_discretize(const StateSpace& sys, double ts) {
   sys.validate();
-  if (!(std::isfinite(ts) && ts > 0.0))
-    throw std::invalid_argument(fmt::format("zoh_discretize: ts = {}: expected a number > 0", ts));
+  if (!(std::isfinite(ts) && ts > 0.0 && ts <= kMaxSamplingTime))
+    throw std::invalid_argument(
+        fmt::format("zoh_discretize: ts = {}: expected a sampling time in (0, {}] s", ts, kMaxSamplingTime));
   const Index n = sys.states(), m = sys.inputs();
   Matrix augmented = Matrix::Zero(n + m, n + m);
   augmented.topLeftCorner(n, n) = sys.A * ts;

@@ -1,5 +1,7 @@
 #include "dyra/simulation.hpp"
 
+#include "dyra/discrete.hpp"
+
 #include <fmt/format.h>
 
 #include <Eigen/LU>
@@ -36,7 +38,8 @@ bool SimulationOptions::IsValid(std::string* error) const {
   };
   if (!(std::isfinite(duration) && duration > 0.0))
     return fail(fmt::format("duration T = {}: expected a number of seconds > 0", duration));
-  if (!(std::isfinite(ts) && ts > 0.0)) return fail(fmt::format("ts = {}: expected a sampling time > 0 s", ts));
+  if (!(std::isfinite(ts) && ts > 0.0 && ts <= kMaxSamplingTime))
+    return fail(fmt::format("ts = {}: expected a sampling time in (0, {}] s", ts, kMaxSamplingTime));
   if (duration / ts > 1e8) return fail(fmt::format("T / ts = {:.3g} samples: expected at most 1e8", duration / ts));
   if (!(speed_limit > 0.0)) return fail(fmt::format("speed_limit = {}: expected > 0", speed_limit));
   const IntegratorOptions& i = integrator;

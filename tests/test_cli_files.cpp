@@ -282,6 +282,22 @@ TEST(CliHardening, HugeSpeedBoundsAreRefused) {
   EXPECT_NE(r.err.find("at most 1e6 rad/s"), std::string::npos) << r.err;
 }
 
+// --ts 1e20 gave an all-zero discrete input map (issue 37 item 8): sampling times are in (0, 1] s.
+TEST(CliHardening, SamplingTimesPastOneSecondAreRefused) {
+  const std::string sim = "simulate --config " + elbow() + " --model " + source_path("models/elbow.toml") +
+                          " --estimate PFL --trajectory " + source_path("models/elbow_trajectory.toml") +
+                          " --duration 0.1 --ts ";
+  const std::string controller =
+      "controller --config " + elbow() + " --q " + source_path("results/design_elbow_q.toml") + " --ts 1e20";
+  for (const std::string& args : {controller, sim + "1e300", sim + "2"}) {
+    const CliRun r = run(args);
+    EXPECT_EQ(r.status, 2) << args;
+    EXPECT_NE(r.err.find("expected a sampling time in (0, 1] s"), std::string::npos) << args << "\n" << r.err;
+  }
+  const CliRun ok = run(sim + "0.01");
+  EXPECT_EQ(ok.status, 0) << ok.err;
+}
+
 TEST(CliHardening, InputsThatWouldBeSilentlyWrongAreErrors) {
   const CliRun unknown = run("gama --config " + elbow());
   EXPECT_EQ(unknown.status, 2);

@@ -11,6 +11,10 @@ namespace dyra {
 // A_d = e^{A ts}, B_d = int_0^ts e^{A t} dt B (one exponential of [A B; 0 0] ts), C and D unchanged.
 StateSpace zoh_discretize(const StateSpace& sys, double ts);
 
+// The longest sampling time dyra accepts (s): a robot's outer loop runs at 1 Hz or faster, and past
+// it exp(A ts) of a double integrator loses every digit of its input map.
+inline constexpr double kMaxSamplingTime = 1.0;
+
 // Largest |lambda| of a square matrix (0 for an empty one).
 double spectral_radius(ConstMatrixRef a);
 

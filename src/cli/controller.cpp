@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "common.hpp"
+#include "dyra/discrete.hpp"
 #include "dyra/certify.hpp"
 #include "dyra/io/q_file.hpp"
 #include "dyra/montecarlo.hpp"
@@ -31,8 +32,8 @@ int run_controller(const CommonOptions& common, const GammaOptions& gamma, const
   const DualYoulaModel model = config.make_model();
   const QFile qf = load_q_file(cli.q, model);
   const YoulaParameter& q = qf.q;
-  if (cli.ts && !(std::isfinite(*cli.ts) && *cli.ts > 0.0))
-    throw ConfigError(fmt::format("--ts {}: expected a sampling time > 0 s", *cli.ts));
+  if (cli.ts && !(std::isfinite(*cli.ts) && *cli.ts > 0.0 && *cli.ts <= kMaxSamplingTime))
+    throw ConfigError(fmt::format("--ts {}: expected a sampling time in (0, {}] s", *cli.ts, kMaxSamplingTime));
   const double ts = cli.ts.value_or(q.is_discrete() ? q.ts : 0.0);
   StateSpace continuous, discrete;
   if (!q.is_discrete()) continuous = augmented_controller(model, q);

@@ -1,3 +1,4 @@
+#include "dyra/discrete.hpp"
 #include "dyra/io/q_file.hpp"
 
 #include <fmt/format.h>
@@ -25,7 +26,8 @@ QFile parse_q_file(const std::string& text, const std::string& origin, const Dua
   YoulaParameter& q = f.q;
   if (r.has("q.ts")) {
     q.ts = r.number("q.ts");
-    if (!(q.ts > 0.0)) r.fail("q.ts", "a sampling time > 0 s (omit it for a continuous Q)");
+    if (!(q.ts > 0.0 && q.ts <= kMaxSamplingTime))
+      r.fail("q.ts", fmt::format("a sampling time in (0, {}] s (omit it for a continuous Q)", kMaxSamplingTime));
   }
   Matrix A = r.has("q.A") ? r.matrix("q.A") : Matrix(0, 0);
   if (A.rows() != A.cols()) r.fail("q.A", fmt::format("a square matrix, got {}x{}", A.rows(), A.cols()));
