@@ -3,6 +3,7 @@
 // same field tables write both). The GIL is released while a run computes; errors become Python
 // exceptions with the CLI's messages (ConfigError for a bad config, ValueError for a bad argument).
 
+#include <fmt/format.h>
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -149,8 +150,16 @@ void merge(py::dict& into, const py::dict& from) {
 }
 
 // The sampling options a call may change, as the CLI's --samples, --seed, --threads, --reference.
+// samples = 0 is the library's "from p and delta": as a keyword it must be None, as --samples is absent.
+void check_samples_keyword(std::optional<std::uint64_t> samples) {
+  if (samples && (*samples < 1 || *samples > kMaxSamples))
+    throw std::invalid_argument(fmt::format(
+        "samples={}: expected 1 to 2^40 = {}, or None for the count from p and delta", *samples, kMaxSamples));
+}
+
 Config with_sampling(Config c, std::optional<std::uint64_t> samples, std::optional<std::uint64_t> seed, int threads,
                      bool reference) {
+  check_samples_keyword(samples);
   if (samples) c.monte_carlo.samples = *samples;
   if (seed) c.monte_carlo.seed = *seed;
   c.monte_carlo.threads = threads;
@@ -195,6 +204,7 @@ PlantModel make_plant_model(const Matrix& A11, const Matrix& B11, const Matrix& 
 
 MonteCarloOptions sampling_options(std::optional<std::uint64_t> samples, double p, double delta, std::uint64_t seed,
                                    int threads, bool reference) {
+  check_samples_keyword(samples);
   MonteCarloOptions o;
   if (samples) o.samples = *samples;
   o.p = p;

@@ -41,7 +41,8 @@ bool MarginOptions::IsValid(std::string* error) const {
   if (screening_samples < 0) return fail(fmt::format("screening_samples: expected >= 0, got {}", screening_samples));
   if (starts < 1) return fail(fmt::format("starts: expected >= 1, got {}", starts));
   if (max_doublings < 1) return fail(fmt::format("max_doublings: expected >= 1, got {}", max_doublings));
-  if (threads < 0) return fail(fmt::format("threads: expected >= 0, got {}", threads));
+  if (threads < 0 || threads > kMaxThreads)
+    return fail(fmt::format("threads: expected 0 (every hardware thread) to {}, got {}", kMaxThreads, threads));
   if (initial && !std::isfinite(*initial))
     return fail(fmt::format("initial: expected a finite number, got {}", *initial));
   return local.IsValid(error);

@@ -38,7 +38,10 @@ bool MonteCarloOptions::IsValid(std::string* error) const {
     if (!(delta > 0.0 && delta < 1.0))
       return fail(fmt::format("sampling.delta: expected 0 < delta < 1, got {}", delta));
   }
-  if (threads < 0) return fail(fmt::format("threads: expected >= 0, got {}", threads));
+  if (threads < 0 || threads > kMaxThreads)
+    return fail(fmt::format("threads: expected 0 (every hardware thread) to {}, got {}", kMaxThreads, threads));
+  if (samples > kMaxSamples)
+    return fail(fmt::format("samples: expected at most 2^40 = {}, got {}", kMaxSamples, samples));
   if (range_end < range_begin || (range_end > 0 && range_end > sample_count()))
     return fail(fmt::format("range: expected 0 <= begin <= end <= {} samples, got [{}, {})", sample_count(),
                             range_begin, range_end));

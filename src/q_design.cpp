@@ -180,6 +180,8 @@ bool QDesignOptions::IsValid(std::string* error) const {
   if (!(std::isfinite(gamma) && gamma > 0.0))
     return fail(fmt::format("gamma = {}: expected a finite number > 0 (a robustly stable K0)", gamma));
   if (!(v_max > 0.0)) return fail(fmt::format("v_max = {}: expected > 0", v_max));
+  if (threads < 0 || threads > kMaxThreads)
+    return fail(fmt::format("threads: expected 0 (every hardware thread) to {}, got {}", kMaxThreads, threads));
   if (!(std::isfinite(rho) && rho > 0.0)) return fail(fmt::format("rho = {}: expected a number > 0", rho));
   if (rho >= 1.0 && !allow_uncertified)
     return fail(

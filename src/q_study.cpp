@@ -27,6 +27,8 @@ bool QStudyOptions::IsValid(std::string* error) const {
     if (error) *error = message;
     return false;
   };
+  if (threads < 0 || threads > kMaxThreads)
+    return fail(fmt::format("threads: expected 0 (every hardware thread) to {}, got {}", kMaxThreads, threads));
   if (thresholds.empty()) return fail("thresholds: expected at least one loop-norm threshold");
   for (std::size_t i = 0; i < thresholds.size(); ++i) {
     if (!(std::isfinite(thresholds[i]) && thresholds[i] > 0.0))

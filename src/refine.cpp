@@ -308,8 +308,8 @@ bool RefineOptions::IsValid(std::string* error) const {
                            random_starts);
     return false;
   }
-  if (threads < 0) {
-    if (error) *error = fmt::format("threads: expected >= 0, got {}", threads);
+  if (threads < 0 || threads > kMaxThreads) {
+    if (error) *error = fmt::format("threads: expected 0 (every hardware thread) to {}, got {}", kMaxThreads, threads);
     return false;
   }
   return local.IsValid(error);

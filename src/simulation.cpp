@@ -1,12 +1,12 @@
 #include "dyra/simulation.hpp"
 
-#include "dyra/discrete.hpp"
-
 #include <fmt/format.h>
 
 #include <Eigen/LU>
 #include <cmath>
 #include <stdexcept>
+
+#include "dyra/discrete.hpp"
 
 namespace dyra {
 

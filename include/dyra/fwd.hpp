@@ -16,6 +16,10 @@ using Vector = Eigen::VectorXd;
 using ComplexMatrix = Eigen::MatrixXcd;
 using ComplexVector = Eigen::VectorXcd;
 
+// The most worker threads a run takes (0 asks for every hardware thread), checked by every
+// analysis's IsValid whatever the front end.
+inline constexpr int kMaxThreads = 4096;
+
 using MatrixRef = Eigen::Ref<Matrix>;
 using ConstMatrixRef = const Eigen::Ref<const Matrix>&;
 using VectorRef = Eigen::Ref<Vector>;

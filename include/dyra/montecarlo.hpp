@@ -29,6 +29,9 @@ const char* to_string(MonteCarloMethod method);
 bool from_string(std::string_view text, MonteCarloMethod* method);  // false for an unknown name
 std::string name_list(MonteCarloMethod);                            // the names, for messages
 
+// The largest explicit sample count (2^40; the CLI's --samples and Python's samples= alike).
+inline constexpr std::uint64_t kMaxSamples = std::uint64_t{1} << 40;
+
 struct MonteCarloOptions {
   double p = 0.9999;          // probability level
   double delta = 1e-4;        // confidence 1 - delta

@@ -6,8 +6,8 @@
 #include <iostream>
 
 #include "common.hpp"
-#include "dyra/discrete.hpp"
 #include "dyra/certify.hpp"
+#include "dyra/discrete.hpp"
 #include "dyra/io/q_file.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/version.hpp"

@@ -1,12 +1,12 @@
-#include "dyra/discrete.hpp"
 #include "dyra/io/q_file.hpp"
 
 #include <fmt/format.h>
 
 #include <sstream>
 
-#include "dyra/io/input_error.hpp"
+#include "dyra/discrete.hpp"
 #include "dyra/io/csv.hpp"
+#include "dyra/io/input_error.hpp"
 #include "dyra/io/input_file.hpp"
 #include "dyra/io/toml_reader.hpp"
 

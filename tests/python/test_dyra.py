@@ -306,6 +306,18 @@ class Errors(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "Delta: expected"):
             dyra.eval(config, np.zeros((2, 2)))
 
+    def test_sampling_keywords_are_held_to_the_cli_ranges(self):
+        # threads=10**6 aborted the interpreter; samples=0 ran the default; 2**41 passed (issue 37 item 6).
+        config = dyra.load_config(config_path("elbow_aid"))
+        with self.assertRaisesRegex(ValueError, "threads: expected 0 .every hardware thread. to 4096"):
+            dyra.gamma(config, samples=100, threads=10**6)
+        for samples in (0, 2**41):
+            with self.assertRaisesRegex(ValueError, "samples=%d: expected 1 to 2\\^40" % samples):
+                dyra.gamma(config, samples=samples)
+        cli = subprocess.run([CLI, "gamma", "--config", config_path("elbow_aid"), "--samples", "0"],
+                             capture_output=True, text=True)
+        self.assertEqual(cli.returncode, 2)
+
 
 if __name__ == "__main__":
     unittest.main(verbosity=2)
