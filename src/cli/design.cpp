@@ -95,19 +95,21 @@ int run_design(const DesignCliOptions& cli) {
     return 130;
   }
   const std::optional<std::size_t> chosen = sweep.chosen;
-  if (!cli.out_q.empty()) {
-    if (!chosen) {
-      appender.reset();
-      if (!partial.empty()) std::filesystem::remove(partial);  // complete: a rerun computes the same
-      throw ConfigError(fmt::format("--out-q {}: no design has ||Q||_inf gamma < 1; nothing to write", cli.out_q));
-    }
-    write_file_atomically(cli.out_q, design_q_file_text(prepared, designs[*chosen]));
-  }
+  // No design qualifies: every other output is still written (the CSV and JSON say so), the
+  // checkpoint kept until they are, and the missing Q file is the error at the end.
+  const bool no_q = !cli.out_q.empty() && !chosen;
+  if (!cli.out_q.empty() && chosen) write_file_atomically(cli.out_q, design_q_file_text(prepared, designs[*chosen]));
   if (!cli.out.empty()) write_file_atomically(cli.out, design_csv(prepared, sweep, utc_timestamp()));
-  if (!partial.empty()) {
-    appender.reset();
-    std::filesystem::remove(partial);
-  }
+  auto finish = [&] {
+    if (!partial.empty()) {
+      appender.reset();
+      std::filesystem::remove(partial);  // complete: a rerun computes the same
+    }
+    if (no_q)
+      throw ConfigError(
+          fmt::format("--out-q {}: no design has ||Q||_inf gamma < 1, so no Q was written{}", cli.out_q,
+                      cli.out.empty() ? std::string() : fmt::format(" ({} lists every design)", cli.out)));
+  };
   if (!cli.plot.empty()) {
     DesignParetoPlot plot;
     plot.title = design.name;
@@ -137,6 +139,8 @@ int run_design(const DesignCliOptions& cli) {
     j["designs"] = list;
     j["chosen"] = chosen ? json(*chosen) : json(nullptr);
     std::cout << j.dump() << "\n";
+    std::cout.flush();
+    finish();
     return 0;
   }
   fmt::print("dyra design  {}\n", design.name);
@@ -159,9 +163,12 @@ int run_design(const DesignCliOptions& cli) {
     if (d.test_unstable > 0) fmt::print("; {} held-out runs not stable", d.test_unstable);
     fmt::print("; {} evaluations, {:.1f} s\n", d.evaluations, d.seconds);
   }
-  if (!cli.out_q.empty()) fmt::print("  wrote        {} (rho {})\n", cli.out_q, format_number(designs[*chosen].rho));
+  if (!cli.out_q.empty() && chosen)
+    fmt::print("  wrote        {} (rho {})\n", cli.out_q, format_number(designs[*chosen].rho));
   if (!cli.out.empty()) fmt::print("  wrote        {}\n", cli.out);
   if (!cli.plot.empty()) fmt::print("  wrote        {}\n", cli.plot);
+  std::fflush(stdout);
+  finish();
   return 0;
 }
 
