@@ -862,27 +862,19 @@ TEST(JointBoxBound, HoldsForEveryDirectionAndSpeedAtRandomPointsOfRandomBoxes) {
     BoundsOptions options;
     const Problem pb = make_problem(setup.truth, setup.estimate, options, Vector::Ones(setup.truth.dof()));
     const int n = pb.n;
-    Layout layout;
-    layout.joints = pb.state_joints;
-    layout.state = true;
-    layout.speed = false;
-    layout.payload = pb.payload.has_value();
-    layout.n = n;
+    const Layout layout = majorant_layout(pb);
     SpeedLine line;
     line.l0 = line.l1 = 1e300;  // every box passes: the test reads the bound itself
     line.v_max = 5.0;
     std::vector<double> scale(layout.dims(), 1.0);
     JointBoxWorkspace w(n);
-    int checked = 0;
-    for (int b = 0; b < boxes; ++b) {
+    // A box for every direction (tag -1) of half-width h around the joints' `centre`, the whole payload range.
+    auto joint_box = [&](const std::vector<double>& centre, double h) {
       proven::Box box;
       box.tag = -1;
-      const double h = 0.02 + 0.1 * unit(rng);
       for (int j : layout.joints) {
-        const double lo = std::max(pb.lower[j], -3.0), hi = std::min(pb.upper[j], 3.0);
-        const double c = lo + h + (hi - lo - 2 * h) * unit(rng);
-        box.lo.push_back(c - h);
-        box.hi.push_back(c + h);
+        box.lo.push_back(centre[j] - h);
+        box.hi.push_back(centre[j] + h);
       }
       for (int i = 0; i + 1 < n; ++i) {
         box.lo.push_back(-1.0);
@@ -892,6 +884,17 @@ TEST(JointBoxBound, HoldsForEveryDirectionAndSpeedAtRandomPointsOfRandomBoxes) {
         box.lo.push_back(pb.payload->min);
         box.hi.push_back(pb.payload->max);
       }
+      return box;
+    };
+    int checked = 0;
+    for (int b = 0; b < boxes; ++b) {
+      const double h = 0.02 + 0.1 * unit(rng);
+      std::vector<double> centre(n, 0.0);
+      for (int j : layout.joints) {
+        const double lo = std::max(pb.lower[j], -3.0), hi = std::min(pb.upper[j], 3.0);
+        centre[j] = lo + h + (hi - lo - 2 * h) * unit(rng);
+      }
+      proven::Box box = joint_box(centre, h);
       evaluate_joint_box(pb, layout, line, scale, box, w);
       ASSERT_EQ(box.bound_x.size(), 3u);
       const double rest = box.bound_u[0], moving = box.bound_u[1], top = box.bound_u[2];
@@ -916,23 +919,12 @@ TEST(JointBoxBound, HoldsForEveryDirectionAndSpeedAtRandomPointsOfRandomBoxes) {
     // reaches at v_max must stay below it (without Gamma's off-diagonal columns it does not), and
     // within a factor of it (the tensor's norm over unit m against unit d: measured 1.01-3.0).
     for (int b = 0; b < 3; ++b) {
-      proven::Box box;
-      box.tag = -1;
       std::vector<double> q(n, 0.0);
       for (int j : layout.joints) {
         const double lo = std::max(pb.lower[j], -3.0), hi = std::min(pb.upper[j], 3.0);
         q[j] = lo + (hi - lo) * unit(rng);
-        box.lo.push_back(q[j] - 1e-6);
-        box.hi.push_back(q[j] + 1e-6);
       }
-      for (int i = 0; i + 1 < n; ++i) {
-        box.lo.push_back(-1.0);
-        box.hi.push_back(1.0);
-      }
-      if (layout.payload) {
-        box.lo.push_back(pb.payload->min);
-        box.hi.push_back(pb.payload->max);
-      }
+      proven::Box box = joint_box(q, 1e-6);
       evaluate_joint_box(pb, layout, line, scale, box, w);
       double reached = 0.0;
       for (int k = 0; k < (DYRA_UNDER_ASAN ? 200 : 4000); ++k) {

@@ -295,6 +295,18 @@ struct Layout {
   }
 };
 
+// The majorant's state layout: the joints g, c and M depend on, a direction face, every speed at
+// once, the payload.
+inline Layout majorant_layout(const Problem& pb) {
+  Layout layout;
+  layout.joints = pb.state_joints;
+  layout.state = true;
+  layout.speed = false;
+  layout.payload = pb.payload.has_value();
+  layout.n = pb.n;
+  return layout;
+}
+
 template <class T>
 T mid_or_interval(double lo, double hi);
 template <>

@@ -151,12 +151,7 @@ double min_norm_constraints(const std::vector<bounds_detail::Point>& constraints
 ProvenMajorant prove_majorant(const Problem& pb, const ProvenBoundsOptions& o, const BoundsSummary& searched,
                               double v_max) {
   const int n = pb.n;
-  Layout layout;
-  layout.joints = pb.state_joints;
-  layout.state = true;
-  layout.speed = false;
-  layout.payload = pb.payload.has_value();
-  layout.n = n;
+  const Layout layout = majorant_layout(pb);
   ProvenMajorant r;
   const AffineBound& found = searched.tightest_minv;
   std::vector<bounds_detail::Point> attained;
