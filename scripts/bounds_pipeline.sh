@@ -65,7 +65,7 @@ run_case p560_trajectory 10000 --model models/p560.toml --estimate payload:min=0
   --psi-method tightest
 
 python3 - "$out" <<'PY'
-import json, os, sys
+import csv, json, os, sys
 out = sys.argv[1]
 rows = []
 for name in sorted(f[:-len(".bounds.json")] for f in os.listdir(out) if f.endswith(".bounds.json")):
@@ -84,10 +84,11 @@ for name in sorted(f[:-len(".bounds.json")] for f in os.listdir(out) if f.endswi
 header = ["case", "estimate", "psi_method", "v_max", "radii", "alpha_M", "M_u", "alpha0", "alpha1", "alpha_Psi",
           "gamma_lower", "gamma_hat", "gamma_upper", "q_bound_certified", "version"]
 tmp = os.path.join(out, "summary.csv.tmp")
-with open(tmp, "w") as f:
-    f.write(",".join(header) + "\n")
+with open(tmp, "w", newline="") as f:  # quoted where a field holds a comma (payload:min=..,max=..)
+    w = csv.writer(f, lineterminator="\n")
+    w.writerow(header)
     for r in rows:
-        f.write(",".join(str(v) for v in r) + "\n")
+        w.writerow(str(v) for v in r)
 os.replace(tmp, os.path.join(out, "summary.csv"))
 for r in rows:
     print(f"{r[0]:<28} {r[4]:<8} alpha_M {r[5]:<10.6g} alpha_Psi {r[9]:<10.6g} gamma_upper {str(r[12]):<14} ||Q|| < {r[13]}")
