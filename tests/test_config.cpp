@@ -122,7 +122,8 @@ Kd = 1
                {"controller.Kp", "\"fast\"", "number"});
   expect_error(kElbow, {"controller.Kp", "2 numbers"}, {"controller.Kp=[1, 2, 3]"});
   expect_error(kElbow, {"sampling.p", "1.5", "0 < p < 1"}, {"sampling.p=1.5"});
-  expect_error(kElbow, {"sampling.samples", "an integer >= 1"}, {"sampling.samples=0"});
+  expect_error(kElbow, {"sampling.samples", "an integer 1 to 2^40"}, {"sampling.samples=0"});
+  expect_error(kElbow, {"sampling.samples", "an integer 1 to 2^40"}, {"sampling.samples=2199023255552"});
   expect_error(kElbow, {"model.dof", "1..64"}, {"model.dof=0"});
   expect_error(kElbow, {"model.psi_joints", "1..2"}, {"model.psi_joints=[3]"});
   expect_error(kElbow, {"model.structure", "revolute"}, {"model.structure=prismatic"});

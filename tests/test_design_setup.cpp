@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "dyra/io/design_setup.hpp"
 #include "dyra/io/input_error.hpp"
@@ -57,6 +59,30 @@ TEST(DesignSetup, OverridesReplaceTheFilesValuesAndTheInputsListEveryFileRead) {
   EXPECT_NE(d.provenance.find(d.file.hash), std::string::npos) << d.provenance;
   EXPECT_NE(d.provenance.find(d.loaded.robot.hash), std::string::npos) << d.provenance;
   EXPECT_EQ(design_certificate(d, QDesignSummary{}), "none (gamma given is not a certified upper bound)");
+}
+
+// design.v_max was documented in design_file.hpp and refused as an unknown key.
+TEST(DesignSetup, VMaxIsAKeyOfTheDesignFile) {
+  const DesignFile file = load_design_file(write_scratch("setup_vmax.toml", design_text("v_max = 5.0\n")));
+  EXPECT_EQ(file.options.v_max, 5.0);
+}
+
+// gamma = nan said "expected a string" (the number's error swallowed, then the string's raised).
+TEST(DesignSetup, AGammaThatIsNeitherANumberNorANameQuotesItsValue) {
+  for (const auto& [value, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"nan", "key 'design.gamma' = nan: expected a finite number > 0, \"upper\" (certify) or \"hat\""},
+           {"true", "key 'design.gamma' = true: expected a finite number > 0"},
+           {"\"upperr\"", "key 'design.gamma' = \"upperr\": expected a number > 0, \"upper\" (certify) or \"hat\""},
+           {"-1.0", "key 'design.gamma' = -1.0: expected a number > 0"}}) {
+    std::string text = design_text("");
+    text.replace(text.find("gamma = 0.1137"), 14, "gamma = " + value);
+    try {
+      load_design_file(write_scratch("setup_gamma.toml", text));
+      ADD_FAILURE() << "accepted gamma = " << value;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(DesignSetup, BadOverridesAndValuesAreNamed) {

@@ -224,6 +224,8 @@ TEST(UrdfOverlay, BadOverlaysSayWhat) {
   const std::vector<Case> cases = {
       {"[urdf]\nfile = \"missing.urdf\"\n", "key 'file': expected an existing URDF file"},
       {"[urdf]\n", "key 'file': expected the URDF's path"},
+      {"[urdf]\nfile = \"/dev/zero\"\n", "'/dev/zero' is not a regular file"},
+      {"[urdf]\nfile = \"/tmp\"\n", "'/tmp' is not a regular file"},
       {"[urdf]\nfile = \"elbow_b.urdf\"\n[[joint]]\nname = \"wrist\"\narmature = 0.1\n",
        "a joint of the chain, one of 'shoulder', 'elbow'; got 'wrist'"},
       {"[urdf]\nfile = \"elbow_b.urdf\"\n[[joint]]\nname = \"elbow\"\narmature = -0.1\n",

@@ -447,9 +447,9 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
   c.monte_carlo.delta = r.number("sampling.delta", 1e-4, "a number 0 < delta < 1");
   if (!(c.monte_carlo.delta > 0 && c.monte_carlo.delta < 1))
     r.fail("sampling.delta", r.find("sampling.delta"), "a number 0 < delta < 1");
-  const std::int64_t samples = r.integer("sampling.samples", 0, "an integer >= 1");
-  if (samples < 0 || (r.find("sampling.samples") && samples < 1))
-    r.fail("sampling.samples", r.find("sampling.samples"), "an integer >= 1");
+  const std::int64_t samples = r.integer("sampling.samples", 0, "an integer 1 to 2^40");
+  if (samples < 0 || (r.find("sampling.samples") && samples < 1) || static_cast<std::uint64_t>(samples) > kMaxSamples)
+    r.fail("sampling.samples", r.find("sampling.samples"), "an integer 1 to 2^40 (as --samples)");
   c.monte_carlo.samples = static_cast<std::uint64_t>(samples);
   const std::int64_t seed = r.integer("sampling.seed", 1, "an integer >= 0");
   if (seed < 0) r.fail("sampling.seed", r.find("sampling.seed"), "an integer >= 0");

@@ -25,9 +25,26 @@ DesignFile parse_design_file(const std::string& text, const std::string& path) {
   f.hash = fnv1a_hex(f.text);
   TomlReader r(f.text, path);
   std::set<std::string> keys;
-  for (const char* key : {"name", "config", "gamma", "rho", "uncertified", "order", "structure", "method", "budget",
-                          "starts", "seed", "poles", "train_payloads", "test_payloads", "train_trajectories",
-                          "test_trajectories", "compare_q", "reference_labels", "reference_gammas"})
+  for (const char* key : {"name",
+                          "config",
+                          "gamma",
+                          "rho",
+                          "uncertified",
+                          "order",
+                          "structure",
+                          "method",
+                          "budget",
+                          "starts",
+                          "seed",
+                          "poles",
+                          "train_payloads",
+                          "test_payloads",
+                          "train_trajectories",
+                          "test_trajectories",
+                          "compare_q",
+                          "reference_labels",
+                          "reference_gammas",
+                          "v_max"})
     keys.insert(std::string("design.") + key);
   detail::add_scenario_keys(keys);
   r.check_keys(keys);

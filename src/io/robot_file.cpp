@@ -265,8 +265,11 @@ RobotFile parse_overlay(const toml::table& root, const std::string& text, const 
   const std::filesystem::path urdf_path = std::filesystem::path(file_key).is_absolute()
                                               ? std::filesystem::path(file_key)
                                               : std::filesystem::path(path).parent_path() / file_key;
-  if (!std::filesystem::is_regular_file(urdf_path))
+  if (!std::filesystem::exists(urdf_path))
     in.fail("file", fmt::format("an existing URDF file; '{}' does not exist", urdf_path.string()));
+  if (!std::filesystem::is_regular_file(urdf_path))
+    in.fail("file",
+            fmt::format("a URDF file; '{}' is not a regular file (a directory, FIFO or device)", urdf_path.string()));
   UrdfChain chain;
   chain.root = in.text("root", "");
   chain.tip = in.text("tip", "");

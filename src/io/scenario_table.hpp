@@ -52,14 +52,17 @@ inline ScenarioTable read_scenario_table(const TomlReader& r) {
 inline void read_gamma(const TomlReader& r, const std::string& key, double* gamma, std::string* source) {
   *source = "upper";
   if (!r.has(key)) return;
-  try {
-    *gamma = r.number(key);
-    *source = "given";
-  } catch (const ConfigError&) {
+  if (r.is_string(key)) {
     *source = r.string(key);
     if (*source != "upper" && *source != "hat") r.fail(key, "a number > 0, \"upper\" (certify) or \"hat\"");
     return;
   }
+  try {
+    *gamma = r.number(key);
+  } catch (const ConfigError&) {  // nan, inf, a boolean: the message quotes the value
+    r.fail(key, "a finite number > 0, \"upper\" (certify) or \"hat\"");
+  }
+  *source = "given";
   if (!(*gamma > 0.0)) r.fail(key, "a number > 0, \"upper\" or \"hat\"");
 }
 

@@ -29,6 +29,11 @@ TomlReader::~TomlReader() = default;
 
 bool TomlReader::has(const std::string& key) const { return impl_->find(key) != nullptr; }
 
+bool TomlReader::is_string(const std::string& key) const {
+  const toml::node* node = impl_->find(key);
+  return node && node->is_string();
+}
+
 std::string TomlReader::describe(const std::string& key) const {
   const toml::node* node = impl_->find(key);
   if (!node) return "";

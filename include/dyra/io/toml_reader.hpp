@@ -22,6 +22,7 @@ class TomlReader {
 
   const std::string& origin() const { return origin_; }
   bool has(const std::string& key) const;
+  bool is_string(const std::string& key) const;  // present and a TOML string
 
   [[noreturn]] void fail(const std::string& key, const std::string& expected) const;
 
