@@ -1,6 +1,5 @@
 #include "bounds/joint_box_bound.hpp"
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -149,11 +148,19 @@ Ends centre_bound(const Problem& pb, const Columns& col, double v_max, JointBoxW
     Matrix& X = w.centre_rows;
     X.resize(rows, m);
     for (int r = 0; r < rows; ++r) X.row(r) = w.centre_x.row(pb.rows[r]);
-    const Vector a = X.col(1);
-    const Matrix Y = X.rightCols(m - col.gamma());
-    const double gamma = Eigen::JacobiSVD<Matrix>(Y).singularValues()(0);
-    const double b = col.viscous ? Eigen::JacobiSVD<Matrix>(X.middleCols(2, col.viscous)).singularValues()(0) : 0.0;
-    const double alpha = a.squaredNorm(), beta = (Y.transpose() * a).norm();
+    const auto a = X.col(1);
+    const auto Y = X.rightCols(m - col.gamma());
+    // Largest singular values through the rows x rows Gram matrices (a heuristic: no rounding care),
+    // in the workspace's storage.
+    auto largest_singular_value = [&](const auto& part) {
+      w.centre_gram.noalias() = part * part.transpose();
+      w.centre_eigen.compute(w.centre_gram, Eigen::EigenvaluesOnly);
+      return std::sqrt(std::max(0.0, w.centre_eigen.eigenvalues().maxCoeff()));
+    };
+    const double gamma = largest_singular_value(Y);
+    const double b = col.viscous ? largest_singular_value(X.middleCols(2, col.viscous)) : 0.0;
+    w.centre_ya.noalias() = Y.transpose() * a;
+    const double alpha = a.squaredNorm(), beta = w.centre_ya.norm();
     worst.rest = std::max(worst.rest, X.col(0).norm());
     worst.moving = std::max(worst.moving, std::sqrt(alpha));
     worst.top = std::max(worst.top,

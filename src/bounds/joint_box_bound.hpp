@@ -13,6 +13,7 @@
 // maximum is at a vertex of the box's cube (affine_matrix.hpp).
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <vector>
 
 #include "bounds/affine_arithmetic.hpp"
@@ -35,7 +36,9 @@ struct JointBoxWorkspace {
   std::vector<Affine> W;        // the rows of P M^-1 [rhs], as affine forms
   IntervalMatrix Yt, B;         // one vertex's Y^T and B
   std::vector<double> centre_values;
-  Matrix centre_rhs, centre_x, centre_rows;
+  Matrix centre_rhs, centre_x, centre_rows, centre_gram;
+  Vector centre_ya;
+  Eigen::SelfAdjointEigenSolver<Matrix> centre_eigen;
   Eigen::LLT<Matrix> centre_llt;
   explicit JointBoxWorkspace(int n) : taylor(n), box(n), centre(n), centre_llt(n) {}
 };
