@@ -375,6 +375,49 @@ values = [5.0]
   const CliRun r = run("plot " + csv + " --out " + png);
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(std::filesystem::exists(png));
+
+  // The same point twice with another gamma_hat (two runs' rows in one file) is refused naming both
+  // lines; an identical repeat is drawn once; gamma_hat = NaN is drawn as its own class (issue 37 item 10).
+  const std::string text = read_text(csv);
+  const std::size_t row_start = text.rfind('\n', text.size() - 2) + 1;
+  std::string row = text.substr(row_start);
+  std::vector<std::string> fields;
+  for (std::size_t at = 0, next; at <= row.size(); at = next + 1) {
+    next = row.find_first_of(",\n", at);
+    if (next == std::string::npos) next = row.size();
+    fields.push_back(row.substr(at, next - at));
+    if (row[next] == '\n') break;
+  }
+  const auto header_start = text.rfind('\n', row_start - 2) + 1;
+  const std::string header = text.substr(header_start, row_start - header_start);
+  const int gamma_at = [&] {
+    int k = 0;
+    for (std::size_t at = 0; at < header.size(); ++k) {
+      const std::size_t next = std::min(header.find_first_of(",\n", at), header.size());
+      if (header.substr(at, next - at) == "gamma_hat") return k;
+      at = next + 1;
+    }
+    return -1;
+  }();
+  ASSERT_GE(gamma_at, 0);
+  auto with_gamma = [&](const std::string& value) {
+    std::vector<std::string> f = fields;
+    f[gamma_at] = value;
+    std::string out;
+    for (std::size_t k = 0; k < f.size(); ++k) out += (k ? "," : "") + f[k];
+    return out + "\n";
+  };
+  const std::string twice = write("twice.csv", text + with_gamma("123.5"));
+  const CliRun dup = run("plot " + twice + " --out " + twice + ".png");
+  EXPECT_EQ(dup.status, 2);
+  EXPECT_NE(dup.err.find("is on line"), std::string::npos) << dup.err;
+  EXPECT_NE(dup.err.find("with gamma_hat"), std::string::npos) << dup.err;
+  const std::string same = write("same.csv", text + row);
+  EXPECT_EQ(run("plot " + same + " --out " + same + ".png").status, 0);
+  const std::string nan = write("nan.csv", text.substr(0, row_start) + with_gamma("nan"));
+  const CliRun drawn = run("plot " + nan + " --out " + nan + ".png");
+  EXPECT_EQ(drawn.status, 0) << drawn.err;
+  EXPECT_TRUE(std::filesystem::exists(nan + ".png"));
 }
 
 }  // namespace

@@ -104,9 +104,12 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
   std::filesystem::create_directories(dir);
   const std::string finite_path = (dir / "finite.dat").string(), unstable_path = (dir / "unstable.dat").string();
   const std::string missed_path = (dir / "missed.dat").string(), lower_path = (dir / "lower.dat").string();
-  const std::string upper_path = (dir / "upper.dat").string();
-  std::ofstream finite(finite_path), unstable(unstable_path), missed(missed_path), lower(lower_path), upper(upper_path);
-  std::size_t n_upper = 0;
+  const std::string upper_path = (dir / "upper.dat").string(), nan_path = (dir / "nan.dat").string();
+  std::ofstream finite(finite_path), unstable(unstable_path), missed(missed_path), lower(lower_path), upper(upper_path),
+      not_evaluated(nan_path);
+  // gamma_hat = NaN (no sample evaluated to a norm) is neither stable nor unstable: its own class.
+  const std::string nan_title = "γ̂_S = NaN (not evaluated)";
+  std::size_t n_upper = 0, n_nan = 0;
   double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
   std::size_t n_unstable = 0, n_finite = 0, n_missed = 0, n_lower = 0;
   // Refinement found a destabilizing Delta where every sample was stable.
@@ -145,6 +148,9 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
       } else if (std::isinf(g)) {
         unstable << fmt::format("{:.17g} {:.17g}\n", x, hi * 3.0);
         ++n_unstable;
+      } else if (std::isnan(g)) {
+        not_evaluated << fmt::format("{:.17g} {:.17g}\n", x, lo / 2.0);
+        ++n_nan;
       }
     }
     script += fmt::format("set xlabel {}\nset ylabel {}\nset logscale y\n", quote(axis_label(t.axis_names[0])),
@@ -167,6 +173,9 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
     if (n_missed)
       parts.push_back(fmt::format("{} using 1:2 with points pt 9 ps 1.5 lc rgb '#7b3294' title {}", quote(missed_path),
                                   quote(missed_title)));
+    if (n_nan)
+      parts.push_back(fmt::format("{} using 1:2 with points pt 1 ps 1.5 lw 2 lc rgb '#808080' title {}",
+                                  quote(nan_path), quote(nan_title + ", bottom edge")));
     script += "plot " + fmt::format("{}", fmt::join(parts, ", ")) + "\n";
   } else {
     std::vector<double> xs, ys;
@@ -185,6 +194,9 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
       if (std::isfinite(g)) {
         finite << cell << fmt::format(" {:.17g}\n", std::max(g, lo));
         ++n_finite;
+      } else if (std::isnan(g)) {
+        not_evaluated << cell << "\n";
+        ++n_nan;
       } else {
         unstable << cell << "\n";
         ++n_unstable;
@@ -240,6 +252,12 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
       parts.push_back(fmt::format("{} using 1:2 with points pt 2 ps 0.7 lc rgb 'black' title {}", quote(unstable_path),
                                   quote("unstable S (x)")));
     }
+    if (n_nan) {
+      parts.push_back(
+          fmt::format("{} using 1:2:3:4:5:6 with boxxyerror fs pattern 4 lc rgb '#808080' notitle", quote(nan_path)));
+      parts.push_back(fmt::format("{} using 1:2 with points pt 1 ps 0.7 lc rgb '#404040' title {}", quote(nan_path),
+                                  quote(nan_title)));
+    }
     if (n_missed)
       parts.push_back(fmt::format("{} using 1:2 with points pt 9 ps 0.9 lc rgb '#7b3294' title {}", quote(missed_path),
                                   quote(missed_title)));
@@ -253,6 +271,7 @@ void plot_sweep(const SweepTable& t, const std::string& png, const PlotOptions& 
   missed.close();
   lower.close();
   upper.close();
+  not_evaluated.close();
   run_gnuplot(script, dir, tmp_png, png);
 }
 

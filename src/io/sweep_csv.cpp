@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "dyra/io/config.hpp"
@@ -203,6 +205,7 @@ SweepTable parse_sweep_table(const std::string& text, const std::string& path) {
   std::vector<std::string> header;
   int gamma_column = -1, lower_column = -1, destabilizing_column = -1, upper_column = -1;
   int line_number = 0;
+  std::map<std::vector<double>, std::pair<int, std::size_t>> first_line;  // a point's line and row
   while (std::getline(in, line)) {
     ++line_number;
     if (!header.empty() && !line.empty() && line[0] == '#')
@@ -259,6 +262,22 @@ SweepTable parse_sweep_table(const std::string& text, const std::string& path) {
       if (!parse_number(fields[upper_column], &upper))
         throw ConfigError(fmt::format("{}:{}: a row with a field that is not a number", path, line_number));
       table.gamma_upper.push_back(upper);
+    }
+    // One row per grid point: the same point twice with another gamma_hat (two runs' rows
+    // concatenated) has no single value to draw. An identical repeat is kept once.
+    const auto [seen, fresh] = first_line.try_emplace(coords, std::make_pair(line_number, table.gamma_hat.size()));
+    if (!fresh) {
+      const double before = table.gamma_hat[seen->second.second];
+      const bool same = before == gamma || (std::isnan(before) && std::isnan(gamma));
+      if (!same)
+        throw ConfigError(fmt::format(
+            "{}:{}: the point ({}) is on line {} too, with gamma_hat {} against {} here; expected one row per grid "
+            "point (rows of two runs in one file?)",
+            path, line_number, fmt::join(coords, ", "), seen->second.first, before, gamma));
+      if (table.gamma_lower.size() > table.gamma_hat.size())
+        table.gamma_lower.pop_back(), table.destabilizing.pop_back();
+      if (!table.gamma_upper.empty() && table.gamma_upper.size() > table.gamma_hat.size()) table.gamma_upper.pop_back();
+      continue;
     }
     table.coordinates.push_back(coords);
     table.gamma_hat.push_back(gamma);
