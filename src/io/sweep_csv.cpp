@@ -245,7 +245,8 @@ SweepTable parse_sweep_table(const std::string& text, const std::string& path) {
     }
     std::vector<double> coords(table.axis_names.size());
     bool ok = true;
-    for (std::size_t k = 0; k < coords.size(); ++k) ok = ok && parse_number(fields[1 + k], &coords[k]);
+    for (std::size_t k = 0; k < coords.size(); ++k)
+      ok = ok && parse_number(fields[1 + k], &coords[k]) && std::isfinite(coords[k]);  // a grid point
     double gamma = 0;
     ok = ok && parse_number(fields[gamma_column], &gamma);
     if (!ok) throw ConfigError(fmt::format("{}:{}: a row with a field that is not a number", path, line_number));
