@@ -228,17 +228,17 @@ void evaluate_joint_box(const Problem& pb, const Layout& layout, const SpeedLine
   if (box.complete) return;
 
   const int dims = static_cast<int>(w.joints.lo.size());
+  // The widest coordinate relative to its scale (as a full-box index), of the joints only or of all.
   auto widest = [&](bool joints_only) {
+    const int last = joints_only ? static_cast<int>(layout.joints.size()) : dims;
     int best = -1;
-    for (int k = 0; k < dims; ++k) {
-      if (joints_only && k >= static_cast<int>(layout.joints.size())) continue;
+    double best_width = -1.0;
+    for (int k = 0; k < last; ++k) {
       const int f = full_index(layout, box, k);
-      if (best < 0 || (box.hi[f] - box.lo[f]) / scale[f] >
-                          (box.hi[full_index(layout, box, best)] - box.lo[full_index(layout, box, best)]) /
-                              scale[full_index(layout, box, best)])
-        best = k;
+      const double width = (box.hi[f] - box.lo[f]) / scale[f];
+      if (width > best_width) best = f, best_width = width;
     }
-    return best < 0 ? -1 : full_index(layout, box, best);
+    return best;
   };
   if (!solved) {
     box.split = widest(true);

@@ -131,6 +131,16 @@ std::string fnv1a_hex(const std::string& text) {
   return fmt::format("{:016x}", h);
 }
 
+namespace {
+
+// Whether two paths name one file: the same inode when the output exists, else the same canonical path.
+bool same_file(const fs::path& a, const std::string& b) {
+  std::error_code ec;
+  return (fs::exists(a, ec) && fs::equivalent(a, b, ec)) || fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
+}
+
+}  // namespace
+
 void check_output_path(const std::string& option, const std::string& path, bool force,
                        const std::vector<std::string>& inputs) {
   if (path.empty()) return;
@@ -147,12 +157,9 @@ void check_output_path(const std::string& option, const std::string& path, bool 
   if (::access(dir.c_str(), W_OK) != 0)
     throw ConfigError(fmt::format("{} {}: directory '{}' is not writable", option, path, dir));
   for (const std::string& input : inputs) {
-    if (input.empty()) continue;
-    if (fs::exists(p, ec) && fs::equivalent(p, input, ec))
+    if (!input.empty() && same_file(p, input))
       throw ConfigError(
           fmt::format("{} {}: that is an input of this command ({}); choose another output", option, path, input));
-    if (fs::weakly_canonical(p, ec) == fs::weakly_canonical(input, ec))
-      throw ConfigError(fmt::format("{} {}: that is an input of this command; choose another output", option, path));
   }
   if (fs::exists(p, ec) && !force)
     throw ConfigError(
@@ -162,26 +169,21 @@ void check_output_path(const std::string& option, const std::string& path, bool 
 void check_output_paths(const std::vector<OutputPath>& outputs, bool force, const std::vector<std::string>& inputs) {
   std::vector<std::string> all = inputs;
   for (const std::string& f : files_read()) all.push_back(f);
-  std::error_code ec;
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     check_output_path(outputs[i].option, outputs[i].path, force, all);
     if (outputs[i].path.empty()) continue;
     for (std::size_t j = 0; j < i; ++j)
-      if (!outputs[j].path.empty() &&
-          fs::weakly_canonical(outputs[i].path, ec) == fs::weakly_canonical(outputs[j].path, ec))
+      if (!outputs[j].path.empty() && same_file(outputs[i].path, outputs[j].path))
         throw ConfigError(fmt::format("{} {}: the same file as {}; give each output its own path", outputs[i].option,
                                       outputs[i].path, outputs[j].option));
   }
 }
 
 void check_outputs_not_read(const std::vector<OutputPath>& outputs) {
-  std::error_code ec;
   for (const OutputPath& o : outputs) {
     if (o.path.empty()) continue;
     for (const std::string& input : files_read()) {
-      const bool same = (fs::exists(o.path, ec) && fs::equivalent(o.path, input, ec)) ||
-                        fs::weakly_canonical(o.path, ec) == fs::weakly_canonical(input, ec);
-      if (same)
+      if (same_file(o.path, input))
         throw ConfigError(
             fmt::format("{} {}: that is an input of this command ({}, read through another file); "
                         "choose another output",
