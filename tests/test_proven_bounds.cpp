@@ -195,6 +195,52 @@ TEST(ProvenBounds, JointsTurningMoreThanOnceAreBoundedOverOnePeriod) {
   EXPECT_EQ(pb.mass_joints, (std::vector<int>{1, 2, 3, 4}));
 }
 
+// M = diag(rotors) + sum_i J_i^T I_i J_i: a physical chain's lambda_min(M) never drops below its
+// least rotor inertia, for any payload >= 0. The floor is refused (0) where a link is not provably
+// physical, and there the inequality really fails.
+TEST(ChainDynamics, MassMatrixFloorIsTheLeastRotorOfAPhysicalChainAndHolds) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::mt19937_64 rng(35);
+  auto least_eigenvalue = [&](const RobotDescription& r, double payload, int points) {
+    DoubleDynamics d(r, Eigen::Vector3d(0.0, 0.0, 0.05));
+    double least = kInf;
+    for (int k = 0; k < points; ++k) {
+      d.poses(random_in_limits(r, rng));
+      least = std::min(least, Eigen::SelfAdjointEigenSolver<Matrix>(d.M(payload)).eigenvalues()(0));
+    }
+    return least;
+  };
+  for (const char* name : {"ur5_overlay.toml", "panda_overlay.toml", "p560.toml"}) {
+    SCOPED_TRACE(name);
+    const RobotDescription r = load_robot_file(model_path(name)).robot;
+    double rotor = kInf;
+    for (const LinkDescription& l : r.links) rotor = std::min(rotor, l.rotor_inertia);
+    const double floor = proven::mass_matrix_floor(proven::chain_data(r, Eigen::Vector3d(0.0, 0.0, 0.05)));
+    EXPECT_LE(floor, rotor);
+    EXPECT_GT(floor, rotor * (1.0 - 1e-9));
+    for (double payload : {0.0, 0.5, 3.0}) EXPECT_GE(least_eigenvalue(r, payload, 2000), floor);
+  }
+  RobotDescription ur5 = load_robot_file(model_path("ur5_overlay.toml")).robot;
+  // An inertia about the centre of mass with positive diagonal that is not positive semidefinite
+  // (|Ixy| > sqrt(Ixx Iyy)) is refused by its 2 x 2 minor.
+  RobotDescription bent = ur5;
+  Eigen::Matrix3d& inertia = bent.links[4].inertial.inertia;
+  inertia(0, 1) = inertia(1, 0) = 1.5 * std::sqrt(inertia(0, 0) * inertia(1, 1));
+  EXPECT_EQ(proven::mass_matrix_floor(proven::chain_data(bent)), 0.0);
+  // A negative inertia on the last link: refused, and M's least eigenvalue does go below the
+  // least rotor there.
+  RobotDescription hollow = ur5;
+  hollow.links.back().inertial.inertia = -0.05 * Eigen::Matrix3d::Identity();
+  EXPECT_EQ(proven::mass_matrix_floor(proven::chain_data(hollow)), 0.0);
+  EXPECT_LT(least_eigenvalue(hollow, 0.0, 200), 0.1);
+  RobotDescription negative_rotor = ur5;
+  negative_rotor.links[2].rotor_inertia = -1e-3;
+  EXPECT_EQ(proven::mass_matrix_floor(proven::chain_data(negative_rotor)), 0.0);
+  RobotDescription negative_mass = ur5;
+  negative_mass.links[1].inertial.mass = -1.0;
+  EXPECT_EQ(proven::mass_matrix_floor(proven::chain_data(negative_mass)), 0.0);
+}
+
 bool contains(const Interval& x, double v) { return x.lower() <= v && v <= x.upper(); }
 
 // An estimate of the same arm with other inertial parameters (a model from CAD kinematics and
@@ -768,6 +814,32 @@ TEST(ProvenBounds, ProvenIsAtLeastSearchedOnEveryTableC1LoopWithinTheGap) {
     const ProvenBoundsSummary m = prove_bounds(c.truth, c.estimate, c.options, c.searched, o);
     EXPECT_GE(m.alpha_Psi, c.searched.tightest_minv.alpha_Psi * (1.0 - 1e-12));
   }
+}
+
+// The gallery's UR5 (armature 0.1 on every joint, payload 0-0.5 kg): M_u is proven by the rotor
+// floor in one box (0.13 % above the searched 9.987 at full effort). Before the floor, 880 127
+// boxes (200 s) left it at 25.2, and alpha_M was infinite on every box.
+TEST(ProvenBounds, GalleryUr5MassBoundIsProvenByTheRotorFloorInOneBox) {
+  const RobotDescription ur5 = load_robot_file(model_path("ur5_overlay.toml")).robot;
+  Estimate estimate;
+  estimate.payload = PayloadRange{0.25, 0.0, 0.5, Eigen::Vector3d(0.0, 0.0, 0.05)};
+  BoundsOptions options;
+  options.sobol_points = 1 << 10;
+  options.starts = 2;
+  options.psi_method = PsiMethod::kTightestMinv;
+  const BoundsSummary searched = compute_bounds(ur5, estimate, options);
+  ProvenBoundsOptions o;
+  o.gap_tolerance = 0.01;
+  o.majorant = false;
+  o.max_boxes = DYRA_UNDER_ASAN ? 64 : 2048;
+  const ProvenBoundsSummary s = prove_bounds(ur5, estimate, options, searched, o);
+  EXPECT_GE(s.M_u.proven, searched.M_u.value);
+  EXPECT_LE(s.M_u.proven, 10.0 * (1.0 + 1e-9));
+  EXPECT_EQ(s.M_u.boxes, 1);
+  EXPECT_TRUE(s.M_u.within_tolerance) << s.M_u.gap;
+  // alpha_M is finite now (||E|| / floor where the solve fails), not yet within its gap.
+  EXPECT_TRUE(std::isfinite(s.alpha_M.proven));
+  EXPECT_GE(s.alpha_M.proven, searched.alpha_M.value);
 }
 
 // Issue 35's elbow target on the loops whose n_tilde is one chain's Coriolis and friction error:

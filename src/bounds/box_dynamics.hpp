@@ -48,6 +48,7 @@ struct Problem {
   Vector diagonal;
   std::vector<int> rows;
   std::vector<double> lower, upper;  // joint limits
+  double lambda_floor = 0.0;         // proven lambda_min(M) >= it everywhere (mass_matrix_floor)
   std::vector<int> mass_joints, state_joints;
   // Friction errors f_hat - f per joint: viscous, and Coulomb for q' > 0 and q' < 0.
   std::vector<double> viscous_error, coulomb_positive_error, coulomb_negative_error;
@@ -69,6 +70,7 @@ inline Problem make_problem(const RobotDescription& truth, const Estimate& estim
   if (pb.model && estimate.loop == InnerLoop::kAID && proven::same_kinematics(pb.truth, *pb.model))
     pb.difference = proven::inertia_difference(*pb.model, pb.truth);
   pb.rows = bounds_detail::all_or(options.psi_joints, pb.n);
+  pb.lambda_floor = proven::mass_matrix_floor(pb.truth);  // the payload is a point mass >= 0
   // A revolute joint turning through more than a full turn: M, c and g are 2 pi-periodic in its
   // angle, so one period (a window just wider than 2 pi, from the lower limit) holds every value.
   const double period = next_up(2.0 * 3.141592653589793);  // > 2 pi (the double below pi, doubled)

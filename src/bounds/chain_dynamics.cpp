@@ -1,6 +1,9 @@
 #include "bounds/chain_dynamics.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 
 #include "bounds/affine_arithmetic.hpp"
 #include "bounds/interval.hpp"
@@ -160,6 +163,60 @@ bool last_joint_is_free(const ChainData& chain) {
   const Eigen::Vector3d& p = chain.payload_offset;
   return l.h(b) == 0.0 && l.h(c) == 0.0 && p(b) == 0.0 && p(c) == 0.0 && l.J(b, b) == l.J(c, c) && l.J(k, b) == 0.0 &&
          l.J(b, k) == 0.0 && l.J(k, c) == 0.0 && l.J(c, k) == 0.0 && l.J(b, c) == 0.0 && l.J(c, b) == 0.0;
+}
+
+namespace {
+
+// An epsilon >= 0 with the link's spatial inertia about its origin, [J, S(h); S(h)^T, m I],
+// >= -epsilon diag(I, 0), proven; -1 when none is found. For m > 0 that is its Schur complement
+// K = J - (|h|^2 I - h h^T) / m plus epsilon I having nonnegative principal minors (enclosed);
+// for m = 0, h = 0 and J + epsilon I's. epsilon is a trace of rounding (2^-40 of K's size) that
+// covers the enclosure's width where K is singular (a rod, a massless link's inertia).
+double physical_slack(const ChainLink& l) {
+  if (!(l.mass >= 0.0) || (l.mass == 0.0 && l.h != Eigen::Vector3d::Zero())) return -1.0;
+  std::array<Interval, 9> K;
+  const Interval hh = square(Interval(l.h(0))) + square(Interval(l.h(1))) + square(Interval(l.h(2)));
+  double size = 0.0;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      Interval k(l.J(r, c));
+      if (l.mass > 0.0) k -= ((r == c ? hh : Interval(0.0)) - Interval(l.h(r)) * l.h(c)) / Interval(l.mass);
+      K[3 * r + c] = k;
+      size = std::max(size, magnitude(k));
+    }
+  if (!std::isfinite(size)) return -1.0;
+  const double epsilon = next_up(size * 0x1p-40 + 0x1p-1000);
+  auto at = [&](int r, int c) {  // the symmetric part's enclosure, shifted
+    const Interval v = hull(K[3 * r + c], K[3 * c + r]);
+    return r == c ? v + epsilon : v;
+  };
+  for (int i = 0; i < 3; ++i)
+    if (at(i, i).lower() < 0.0) return -1.0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = i + 1; j < 3; ++j)
+      if ((at(i, i) * at(j, j) - square(at(i, j))).lower() < 0.0) return -1.0;
+  const Interval det = at(0, 0) * (at(1, 1) * at(2, 2) - square(at(1, 2))) -
+                       at(0, 1) * (at(0, 1) * at(2, 2) - at(1, 2) * at(0, 2)) +
+                       at(0, 2) * (at(0, 1) * at(1, 2) - at(1, 1) * at(0, 2));
+  return det.lower() >= 0.0 ? epsilon : -1.0;
+}
+
+}  // namespace
+
+double mass_matrix_floor(const ChainData& chain) {
+  // M = diag(rotor) + sum_i J_i^T I_i J_i with I_i >= -epsilon_i diag(I, 0): the angular Jacobian of
+  // link i has at most n unit columns, so its part is >= -n epsilon_i I.
+  double rotor = std::numeric_limits<double>::infinity(), slack = 0.0;
+  const double n = chain.dof();
+  for (const ChainLink& l : chain.links) {
+    const double epsilon = physical_slack(l);
+    if (!(l.rotor >= 0.0) || epsilon < 0.0) return 0.0;
+    rotor = std::min(rotor, l.rotor);
+    slack = add_up(slack, mul_up(n, epsilon));
+  }
+  if (chain.links.empty()) return 0.0;
+  const double floor = sub_down(rotor, slack);
+  return floor > 0.0 ? floor : 0.0;
 }
 
 ChainData inertia_difference(const ChainData& a, const ChainData& b) {

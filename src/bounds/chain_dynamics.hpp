@@ -48,6 +48,13 @@ bool same_kinematics(const ChainData& a, const ChainData& b);
 // moment and the payload offset on it, and the inertia diagonal with equal entries across it.
 bool last_joint_is_free(const ChainData& chain);
 
+// A lower bound of lambda_min(M(q)) for every q and every payload >= 0: M is the rotors' diagonal
+// plus sum_i J_i^T I_i J_i, which is positive semidefinite when every link's spatial inertia I_i
+// is, so lambda_min(M) >= min_i rotor_i, less a trace of rounding. Proven on the chain's data (the
+// Schur complement J - Q(h) / m of each link checked by its principal minors in interval
+// arithmetic); 0 when a link cannot be proven physical or a rotor is negative.
+double mass_matrix_floor(const ChainData& chain);
+
 // The chain with a's kinematics and the inertial parameters a - b (mass, first moment, inertia
 // about the origin, rotor). M, c and g are linear in those parameters, so for chains of the same
 // kinematics its M, c, g are exactly a's minus b's, with no cancellation left to the arithmetic.

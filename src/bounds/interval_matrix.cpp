@@ -192,14 +192,15 @@ double vector_norm_upper(const IntervalMatrix& e, const std::vector<int>& rows) 
   return sqrt_up(sum);
 }
 
-double solve_vector_norm_upper(const IntervalMatrix& M, const IntervalMatrix& e, const std::vector<int>& rows) {
+double solve_vector_norm_upper(const IntervalMatrix& M, const IntervalMatrix& e, const std::vector<int>& rows,
+                               double lambda_floor) {
   Scratch& s = scratch();
   const int n = M.rows;
   std::vector<int> all(n);
   for (int i = 0; i < n; ++i) all[i] = i;
   const double delta = preconditioner(M, s.R);
   if (!(delta < 1.0)) {
-    const double lambda = min_eigenvalue_lower(M);
+    const double lambda = std::max(min_eigenvalue_lower(M), lambda_floor);
     return lambda > 0.0 ? div_up(vector_norm_upper(e, all), lambda) : kInf;
   }
   // x = R e + (I - R M) x: ||P x|| <= ||P R e|| + ||P (I - R M)|| ||R e|| / (1 - delta).
@@ -216,7 +217,7 @@ double solve_vector_norm_upper(const IntervalMatrix& M, const IntervalMatrix& e,
   const double delta_rows = nonnegative_norm_upper(rows_mag);
   const double krawczyk = add_up(re_rows, mul_up(delta_rows, div_up(re_all, sub_down(1.0, delta))));
   // On a wide box delta nears 1; ||M^-1 e|| <= ||e|| / lambda_min(M) does not blow up there.
-  const double lambda = min_eigenvalue_lower(M);
+  const double lambda = std::max(min_eigenvalue_lower(M), lambda_floor);
   if (!(lambda > 0.0)) return krawczyk;
   return std::min(krawczyk, div_up(vector_norm_upper(e, all), lambda));
 }

@@ -36,8 +36,10 @@ double min_eigenvalue_lower(const IntervalMatrix& M);
 double solve_norm_upper(const IntervalMatrix& M, const IntervalMatrix& E);
 
 // Upper bound of the Euclidean norm of the rows `rows` of the vector M^-1 e (e an n x 1 interval
-// matrix), the same way.
-double solve_vector_norm_upper(const IntervalMatrix& M, const IntervalMatrix& e, const std::vector<int>& rows);
+// matrix), the same way, or by ||e|| / lambda with lambda the better of lambda_min(M)'s bound and
+// `lambda_floor` (a proven lower bound of lambda_min(M) known otherwise; 0: none).
+double solve_vector_norm_upper(const IntervalMatrix& M, const IntervalMatrix& e, const std::vector<int>& rows,
+                               double lambda_floor = 0.0);
 
 // Upper bound of the Euclidean norm of the rows `rows` of an interval vector.
 double vector_norm_upper(const IntervalMatrix& e, const std::vector<int>& rows);

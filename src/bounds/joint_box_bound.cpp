@@ -169,7 +169,8 @@ Ends centre_bound(const Problem& pb, const Columns& col, double v_max, JointBoxW
   return worst;
 }
 
-// Plain intervals where M's Taylor solve fails: ||M^-1 e|| <= ||e|| / lambda_min(M) or the
+// Plain intervals where M's Taylor solve fails: ||M^-1 e|| <= ||e|| / lambda_min(M) (or the
+// problem's floor of it) or the
 // Krawczyk bound, d over the cube [-1, 1]^n (which holds the sphere), the triangle inequality in rho.
 Ends interval_bound(const Problem& pb, JointBoxWorkspace& w, double v_max) {
   const int n = pb.n;
@@ -183,7 +184,7 @@ Ends interval_bound(const Problem& pb, JointBoxWorkspace& w, double v_max) {
   auto norm = [&](auto&& fill) {
     IntervalMatrix e(n, 1);
     for (int i = 0; i < n; ++i) e.a[i] = fill(i);
-    const double v = proven::solve_vector_norm_upper(M, e, pb.rows);
+    const double v = proven::solve_vector_norm_upper(M, e, pb.rows, pb.lambda_floor);
     return std::isnan(v) ? kInf : v;
   };
   const double rest = norm([&](int i) { return iv.g[i]; });

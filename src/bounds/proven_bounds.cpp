@@ -261,8 +261,8 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
         masses(pb, pt, w.taylor);
         for (int k = 0; k < n * n; ++k) w.affine.M[k] = proven::to_affine(w.taylor.M[k]);
         box.split = most_sensitive(w.affine.M);
-        const double lambda = std::max(proven::min_eigenvalue_lower(as_matrix(w.box.M, n, n)),
-                                       proven::affine_min_eigenvalue_lower(w.affine.M, n));
+        const double lambda = std::max({proven::min_eigenvalue_lower(as_matrix(w.box.M, n, n)),
+                                        proven::affine_min_eigenvalue_lower(w.affine.M, n), pb.lambda_floor});
         return lambda > 0.0 ? proven::div_up(1.0, lambda) : kInf;
       },
       [&](const Box& box, Workspace& w) {
@@ -285,6 +285,10 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
           const Interval p = decode<Interval>(pb, config, box, w.box, nullptr, nullptr);
           masses(pb, p, w.box);
           double bound = proven::solve_norm_upper(as_matrix(w.box.M, n, n), as_matrix(w.box.E, n, n));
+          // ||M^-1 E|| <= ||E|| / lambda_min(M), lambda_min(M) >= the problem's floor.
+          if (pb.lambda_floor > 0.0)
+            bound =
+                std::min(bound, proven::div_up(proven::spectral_norm_upper(as_matrix(w.box.E, n, n)), pb.lambda_floor));
           // X = M^-1 E column by column in second-order Taylor models, enclosed by affine forms
           // for its norm at the cube's vertices.
           const proven::Taylor2 pt = decode_variables<proven::Taylor2>(pb, config, box, w.taylor, nullptr);

@@ -243,13 +243,13 @@ void evaluate_state_box(const Problem& pb, const Layout& layout, const SpeedLine
     const IntervalMatrix M = as_matrix(iv.M, n, n);
     // lambda_min(M) from its Taylor models too: the diagonal shift keeps it where intervals lose it.
     for (int k = 0; k < n * n; ++k) w.affine.M[k] = to_affine(ev.M[k]);
-    const double lambda = affine_min_eigenvalue_lower(w.affine.M, n);
+    const double lambda = std::max(affine_min_eigenvalue_lower(w.affine.M, n), pb.lambda_floor);
     std::vector<int> all(n);
     std::iota(all.begin(), all.end(), 0);
     auto norm = [&](auto&& fill) {
       IntervalMatrix e(n, 1);
       for (int i = 0; i < n; ++i) e.a[i] = fill(i);
-      const double krawczyk = proven::solve_vector_norm_upper(M, e, pb.rows);
+      const double krawczyk = proven::solve_vector_norm_upper(M, e, pb.rows, pb.lambda_floor);
       if (!(lambda > 0.0)) return krawczyk;
       const double by_lambda = div_up(proven::vector_norm_upper(e, all), lambda);
       return std::isnan(krawczyk) ? by_lambda : std::min(krawczyk, by_lambda);
