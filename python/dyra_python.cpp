@@ -37,6 +37,7 @@
 #include "dyra/margin.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/refine.hpp"
+#include "dyra/report.hpp"
 #include "dyra/trajectory.hpp"
 #include "dyra/version.hpp"
 
@@ -88,62 +89,51 @@ std::function<void(Args...)> python_progress(const py::object& callback) {
   };
 }
 
-// A field's value as Python sees it: numbers stay floats (inf and nan included), enums become their
-// names, matrices numpy arrays, described structs dicts.
-template <class T>
-py::object to_python(const T& value);
+// A report as Python sees it: numbers stay floats (inf and nan included), matrices numpy arrays,
+// objects dicts in the walk's order.
+py::object to_python(const ReportValue& v) {
+  using K = ReportValue::Kind;
+  switch (v.kind) {
+    case K::kNull:
+      return py::none();
+    case K::kBool:
+      return py::bool_(v.boolean);
+    case K::kInteger:
+      return py::int_(v.integer);
+    case K::kUnsigned:
+      return py::int_(v.unsigned_integer);
+    case K::kNumber:
+      return py::float_(v.number);
+    case K::kString:
+      return py::str(v.text);
+    case K::kList: {
+      py::list list;
+      for (const ReportValue& each : v.items) list.append(to_python(each));
+      return list;
+    }
+    case K::kObject: {
+      py::dict d;
+      for (std::size_t k = 0; k < v.keys.size(); ++k) d[py::str(v.keys[k])] = to_python(v.items[k]);
+      return d;
+    }
+    case K::kMatrix:
+      return py::cast(v.matrix);
+  }
+  return py::none();
+}
 
 template <class S>
 py::dict reported_fields(const S& s) {
-  py::dict d;
-  for_each_field<S>([&](const auto& f) {
-    using T = typename std::decay_t<decltype(f)>::Type;
-    if (!(f.roles & kReported)) return;
-    if constexpr (requires { FieldTable<T>::fields; }) {
-      if (f.roles & kInlined) {
-        for (auto item : reported_fields(s.*f.member)) d[item.first] = item.second;
-        return;
-      }
-    }
-    d[py::str(std::string(f.name))] = to_python(s.*f.member);
-  });
-  return d;
+  return to_python(report_of(s));
 }
 
 template <class T>
 py::object to_python(const T& value) {
-  if constexpr (std::is_enum_v<T>) {
-    return py::str(to_string(value));
-  } else if constexpr (std::is_same_v<T, Matrix>) {
-    return py::cast(value);
-  } else if constexpr (requires { FieldTable<T>::fields; }) {
-    return reported_fields(value);
-  } else if constexpr (requires {
-                         value.begin();
-                         value.size();
-                       } &&
-                       !std::is_same_v<T, std::string>) {
-    py::list list;
-    for (const auto& v : value) list.append(to_python(v));
-    return list;
-  } else {
-    return py::cast(value);
-  }
+  return to_python(report_value(value));
 }
 
 // What every result starts with, as the CLI's provenance_json.
-py::dict provenance(const Config& c) {
-  py::dict d;
-  d["config"] = c.path;
-  d["config_hash"] = c.hash;
-  d["name"] = c.name;
-  d["model_type"] = to_string(c.model_type);
-  const UncertaintyStructure blocks = c.uncertainty();
-  for (std::size_t k = 0; k < blocks.size(); ++k) d[py::str(radius_name(blocks.blocks[k]))] = c.bounds.radius[k];
-  d["radii_source"] = c.radii_source;
-  d["radii_provenance"] = c.radii_provenance();
-  return d;
-}
+py::dict provenance(const Config& c) { return to_python(c.provenance()); }
 
 void merge(py::dict& into, const py::dict& from) {
   for (auto item : from) into[item.first] = item.second;
@@ -346,11 +336,12 @@ py::dict bounds(const std::string& model, const std::string& estimate_spec, std:
   po.threads = threads;
   BoundsSummary s;
   ProvenBoundsSummary p;
-  {
-    py::gil_scoped_release release;
+  std::atomic<bool> cancel{false};
+  po.cancel = &cancel;  // Ctrl-C stops the proof between batches, then raises KeyboardInterrupt
+  run_interruptibly(cancel, [&] {
     s = compute_bounds(prepared);
     if (want_proven) p = prove_bounds(prepared, s, po);
-  }
+  });
   py::dict d = bounds_dict(prepared.robot, prepared.estimate, s);
   d["proven_run"] = p.run;
   d["radii_source"] = p.run ? "proven" : "searched";

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -124,6 +125,39 @@ armature = 0.01
     EXPECT_EQ(r.status, 2) << b.expected;
     EXPECT_NE(r.err.find(b.expected), std::string::npos) << r.err;
   }
+}
+
+// Ctrl-C during a proof stops it between batches: the values so far are still proven upper
+// bounds, the JSON says the run was cancelled, and the exit status is 130.
+TEST(CliBounds, SigintStopsAProofAndReportsWhatItProved) {
+  static const auto dir = scratch_dir();
+  const std::string args = "bounds --model " + model("p560.toml") +
+                           " --estimate payload:min=0.5,max=1.5 --points 1024 --starts 2 --threads 1 --json";
+  // The search runs first, without the handler: the signal must come after it.
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_EQ(run(args).status, 0);
+  const double search = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const std::string out = (dir / "sigint_bounds.json").string();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const std::string command = std::string(DYRA_CLI) + " " + args + " --proven on --proven-seconds 120 > " + out;
+    ::execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::usleep(static_cast<useconds_t>((2.0 * search + 1.0) * 1e6));
+  ::kill(pid, SIGINT);
+  int status = 0;
+  const auto sent = std::chrono::steady_clock::now();
+  ::waitpid(pid, &status, 0);
+  const double stop = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal: it came before the proof started";
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_LT(stop, 30.0);  // not the 3 x 120 s of the budget
+  const nlohmann::json j = nlohmann::json::parse(read_text(out));
+  EXPECT_TRUE(j["proven"]["cancelled"].get<bool>());
+  EXPECT_FALSE(j["proven"]["complete"].get<bool>());
+  const nlohmann::json& m = j["proven"]["M_u"];
+  if (m["proven"].is_number()) EXPECT_GE(m["proven"].get<double>(), m["searched"].get<double>());
 }
 
 TEST(CliBounds, BadInputExitsWithTwoAndSaysWhat) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "dyra/montecarlo.hpp"
 #include "dyra/q_design.hpp"
 #include "dyra/refine.hpp"
+#include "dyra/report.hpp"
 #include "dyra/simulation.hpp"
 
 namespace dyra {
@@ -130,6 +132,56 @@ TEST(Fields, EveryReportWritesEachKeyOnce) {
   EXPECT_TRUE(reported_names_are_unique<RefineSummary>(&n));
   EXPECT_TRUE(reported_names_are_unique<QDesignSummary>(&n));
   EXPECT_EQ(n, 21u);
+}
+
+// The one walk both front ends write from: reported fields only, in the table's order, with the
+// kinds a JSON writer and a Python converter need (integers apart from numbers, enums by name,
+// matrices whole, ranges and vectors as lists, described structs nested).
+TEST(Report, TheWalkKeepsTheTablesOrderReportedFieldsAndKinds) {
+  using K = ReportValue::Kind;
+  const MonteCarloSummary s = example();
+  const ReportValue r = report_of(s);
+  ASSERT_EQ(r.kind, K::kObject);
+  std::vector<std::string> reported;
+  for_each_field<MonteCarloSummary>([&](const auto& f) {
+    if (f.roles & kReported) reported.emplace_back(f.name);
+  });
+  EXPECT_EQ(r.keys, reported);
+  auto at = [&](const std::string& key) -> const ReportValue& {
+    const auto it = std::find(r.keys.begin(), r.keys.end(), key);
+    if (it == r.keys.end()) throw std::logic_error("no key " + key);
+    return r.items[static_cast<std::size_t>(it - r.keys.begin())];
+  };
+  EXPECT_EQ(at("status").kind, K::kString);
+  EXPECT_EQ(at("status").text, to_string(MonteCarloStatus::kFinite));
+  EXPECT_EQ(at("gamma_hat").kind, K::kNumber);
+  EXPECT_EQ(at("gamma_hat").number, 0.25);
+  EXPECT_EQ(at("samples").kind, K::kUnsigned);
+  EXPECT_EQ(at("samples").unsigned_integer, 100u);
+  EXPECT_EQ(std::count(r.keys.begin(), r.keys.end(), "worst_delta"), 0);  // not a reported field
+  const ReportValue m = report_value(s.worst_delta);
+  EXPECT_EQ(m.kind, K::kMatrix);
+  EXPECT_EQ(m.matrix, Matrix::Identity(2, 2));
+  BoundWitness w;
+  w.value = 2.5;
+  const ReportValue list = report_value(std::vector<BoundWitness>{w, w});
+  ASSERT_EQ(list.kind, K::kList);
+  ASSERT_EQ(list.items.size(), 2u);
+  ASSERT_EQ(list.items[1].kind, K::kObject);
+  EXPECT_EQ(list.items[1].items[0].kind, K::kNumber);
+
+  // set() replaces in place; merge() keeps the first object's order.
+  ReportValue a = ReportValue::object(), b = ReportValue::object();
+  a.set("x", report_value(1));
+  a.set("y", report_value(true));
+  b.set("y", report_value(std::string("text")));
+  b.set("z", report_value(Vector::Constant(2, std::numeric_limits<double>::infinity())));
+  a.merge(b);
+  EXPECT_EQ(a.keys, (std::vector<std::string>{"x", "y", "z"}));
+  EXPECT_EQ(a.items[0].kind, K::kInteger);
+  EXPECT_EQ(a.items[1].text, "text");
+  ASSERT_EQ(a.items[2].items.size(), 2u);
+  EXPECT_TRUE(std::isinf(a.items[2].items[0].number));  // the front ends spell inf and NaN
 }
 
 }  // namespace

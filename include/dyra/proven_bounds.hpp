@@ -20,6 +20,7 @@
 // rigid motion of the whole arm), and g does not when that joint's axis is along gravity: those
 // joints are held at 0 instead of searched.
 
+#include <atomic>
 #include <functional>
 #include <limits>
 #include <string>
@@ -37,7 +38,8 @@ struct ProvenBoundsOptions {
   bool majorant = true;         // false: alpha_M and M_u only
   // Called between batches: the bound's name, boxes so far, its current proven gap.
   std::function<void(const std::string& bound, long boxes, double gap)> progress;
-  const bool* cancel = nullptr;  // set to true from another thread: stop (the bounds then are loose)
+  // Set (e.g. by SIGINT) to stop between batches: the bounds so far still hold, above the gap.
+  const std::atomic<bool>* cancel = nullptr;
 
   bool IsValid(std::string* error) const;
 };
@@ -69,6 +71,7 @@ struct ProvenBoundsSummary {
   ProvenMajorant tightest_minv;
   double alpha_Psi = std::numeric_limits<double>::infinity();  // proven, of tightest-minv
   bool complete = false;                                       // every bound within the gap tolerance
+  bool cancelled = false;                                      // options.cancel fired
   double seconds = 0.0;
 };
 
@@ -95,10 +98,11 @@ struct FieldTable<ProvenMajorant> {
 template <>
 struct FieldTable<ProvenBoundsSummary> {
   using S = ProvenBoundsSummary;
-  static constexpr auto fields = std::make_tuple(
-      field("alpha_M", &S::alpha_M, kReported), field("M_u", &S::M_u, kReported),
-      field("tightest_minv", &S::tightest_minv, kReported), field("alpha_Psi", &S::alpha_Psi, kReported),
-      field("complete", &S::complete, kReported), field("seconds", &S::seconds, kReported));
+  static constexpr auto fields =
+      std::make_tuple(field("alpha_M", &S::alpha_M, kReported), field("M_u", &S::M_u, kReported),
+                      field("tightest_minv", &S::tightest_minv, kReported),
+                      field("alpha_Psi", &S::alpha_Psi, kReported), field("complete", &S::complete, kReported),
+                      field("cancelled", &S::cancelled, kReported), field("seconds", &S::seconds, kReported));
 };
 
 // Why the proven path cannot run for these options (empty when it can): it covers the whole

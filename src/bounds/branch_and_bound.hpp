@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -46,7 +47,7 @@ struct SearchBudget {
   double max_seconds = 1e300;  // wall clock, checked between batches
   int batch = 64;              // boxes refined per round (fixed: not the thread count)
   std::function<void(long boxes, double key)> progress;
-  const bool* cancel = nullptr;
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 struct SearchStats {
@@ -88,7 +89,7 @@ SearchStats branch_and_bound(std::vector<Box> initial, const std::vector<double>
   evaluate_all(initial);
   std::vector<Box> children;
   while (!open.empty()) {
-    if (stats.boxes >= budget.max_boxes || (budget.cancel && *budget.cancel) ||
+    if (stats.boxes >= budget.max_boxes || (budget.cancel && budget.cancel->load()) ||
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > budget.max_seconds) {
       stats.exhausted = true;
       break;

@@ -323,6 +323,7 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
   }
   s.complete = s.M_u.within_tolerance && s.alpha_M.within_tolerance &&
                (!proven_options.majorant || s.tightest_minv.alpha_Psi.within_tolerance);
+  s.cancelled = proven_options.cancel && proven_options.cancel->load();
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   s.run = true;
   return s;

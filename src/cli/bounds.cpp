@@ -17,6 +17,7 @@
 #include "dyra/io/plot.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/version.hpp"
+#include "interrupt.hpp"
 
 namespace dyra::cli {
 
@@ -98,7 +99,9 @@ int run_bounds(const BoundsCliOptions& cli) {
   const BoundsSummary s = compute_bounds(prepared);
   ProvenBoundsSummary proven;
   if (want_proven) {
+    const InterruptFlag interrupt;
     ProvenBoundsOptions po;
+    po.cancel = interrupt.cancel();
     po.gap_tolerance = cli.gap;
     po.max_boxes = cli.proven_boxes;
     po.max_seconds = cli.proven_seconds;
@@ -110,7 +113,10 @@ int run_bounds(const BoundsCliOptions& cli) {
       };
     proven = prove_bounds(prepared, s, po);
     if (tty) fmt::print(stderr, "\r{:60}\r", "");
+    if (proven.cancelled)
+      fmt::print(stderr, "dyra bounds: interrupted; the proven values below hold but stopped above the gap\n");
   }
+  const int exit_code = proven.cancelled ? 130 : 0;
 
   if (!cli.emit_config.empty())
     write_file_atomically(cli.emit_config, bounds_config_text(prepared, s, cli.kp, kd, cli.name,
@@ -159,7 +165,7 @@ int run_bounds(const BoundsCliOptions& cli) {
     j["emitted_config"] = cli.emit_config;
     j["command"] = rerun_command(cli, s, cli.kp, kd);
     fmt::print("{}\n", j.dump(2));
-    return 0;
+    return exit_code;
   }
 
   fmt::print("dyra bounds: {} ({} joints), estimate {} ({}), v_max = {} rad/s (from {})\n", robot.robot.name,
@@ -226,7 +232,7 @@ int run_bounds(const BoundsCliOptions& cli) {
              cli.emit_config.empty() ? std::string() : fmt::format("; config written to {}", cli.emit_config));
   if (s.alpha_M.value >= 1.0) fmt::print("  => {}\n", mass_bound_note(s.alpha_M.value));
   fmt::print("  {} evaluations, {:.2f} s\n", s.evaluations, s.seconds);
-  return 0;
+  return exit_code;
 }
 
 }  // namespace dyra::cli

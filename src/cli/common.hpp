@@ -17,6 +17,7 @@
 #include "dyra/io/design_setup.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/montecarlo.hpp"
+#include "dyra/report.hpp"
 #include "dyra/version.hpp"
 
 namespace dyra::cli {
@@ -32,61 +33,55 @@ inline json json_number(double value) {
   return value;
 }
 
-template <class S>
-void add_reported_fields(json& j, const S& s);
-
-// A described field's JSON value: numbers (inf and NaN as json_number writes them), counts, flags,
-// enums by name, vectors as lists, matrices as lists of rows, described structs as objects.
-template <class T>
-json json_value(const T& value) {
-  if constexpr (std::is_floating_point_v<T>) {
-    return json_number(value);
-  } else if constexpr (std::is_enum_v<T>) {
-    return to_string(value);  // found by ADL where the enum is declared
-  } else if constexpr (std::is_same_v<T, dyra::Vector>) {
-    json list = json::array();
-    for (dyra::Index i = 0; i < value.size(); ++i) list.push_back(json_number(value(i)));
-    return list;
-  } else if constexpr (std::is_same_v<T, dyra::Matrix>) {
-    json rows = json::array();
-    for (dyra::Index i = 0; i < value.rows(); ++i) {
-      json row = json::array();
-      for (dyra::Index k = 0; k < value.cols(); ++k) row.push_back(json_number(value(i, k)));
-      rows.push_back(row);
+// A report as JSON: numbers as json_number writes them, matrices as lists of rows.
+inline json to_json(const ReportValue& v) {
+  using K = ReportValue::Kind;
+  switch (v.kind) {
+    case K::kNull:
+      return nullptr;
+    case K::kBool:
+      return v.boolean;
+    case K::kInteger:
+      return v.integer;
+    case K::kUnsigned:
+      return v.unsigned_integer;
+    case K::kNumber:
+      return json_number(v.number);
+    case K::kString:
+      return v.text;
+    case K::kList: {
+      json list = json::array();
+      for (const ReportValue& each : v.items) list.push_back(to_json(each));
+      return list;
     }
-    return rows;
-  } else if constexpr (requires { dyra::FieldTable<T>::fields; }) {
-    json j = json::object();
-    add_reported_fields(j, value);
-    return j;
-  } else if constexpr (requires {
-                         value.begin();
-                         value.size();
-                       } &&
-                       !std::is_same_v<T, std::string>) {
-    json list = json::array();
-    for (const auto& each : value) list.push_back(json_value(each));
-    return list;
-  } else {
-    return value;
+    case K::kObject: {
+      json j = json::object();
+      for (std::size_t k = 0; k < v.keys.size(); ++k) j[v.keys[k]] = to_json(v.items[k]);
+      return j;
+    }
+    case K::kMatrix: {
+      json rows = json::array();
+      for (dyra::Index i = 0; i < v.matrix.rows(); ++i) {
+        json row = json::array();
+        for (dyra::Index k = 0; k < v.matrix.cols(); ++k) row.push_back(json_number(v.matrix(i, k)));
+        rows.push_back(row);
+      }
+      return rows;
+    }
   }
+  return nullptr;
 }
 
-// Writes every reported field of `s` (its FieldTable) into `j` under its name; an inlined struct's
-// fields go into `j` itself.
+template <class T>
+json json_value(const T& value) {
+  return to_json(report_value(value));
+}
+
+// Writes every reported field of `s` (its FieldTable) into `j` under its name.
 template <class S>
 void add_reported_fields(json& j, const S& s) {
-  dyra::for_each_field<S>([&](const auto& f) {
-    using T = typename std::decay_t<decltype(f)>::Type;
-    if (!(f.roles & dyra::kReported)) return;
-    if constexpr (requires { dyra::FieldTable<T>::fields; }) {
-      if (f.roles & dyra::kInlined) {
-        add_reported_fields(j, s.*f.member);
-        return;
-      }
-    }
-    j[std::string(f.name)] = json_value(s.*f.member);
-  });
+  const json fields = to_json(report_of(s));
+  for (auto it = fields.begin(); it != fields.end(); ++it) j[it.key()] = it.value();
 }
 
 struct CommonOptions {
@@ -119,18 +114,7 @@ inline Config load(const CommonOptions& common, const GammaOptions* gamma) {
 inline std::string label(const Config& config) { return config.name.empty() ? config.path : config.name; }
 
 // What every JSON output starts with: the config that produced it and its bounds.
-inline json provenance_json(const Config& config) {
-  json j;
-  j["config"] = config.path;
-  j["config_hash"] = config.hash;
-  j["name"] = config.name;
-  j["model_type"] = to_string(config.model_type);
-  const UncertaintyStructure blocks = config.uncertainty();
-  for (std::size_t k = 0; k < blocks.size(); ++k) j[radius_name(blocks.blocks[k])] = config.bounds.radius[k];
-  j["radii_source"] = config.radii_source;
-  j["radii_provenance"] = config.radii_provenance();
-  return j;
-}
+inline json provenance_json(const Config& config) { return to_json(config.provenance()); }
 
 int run_gamma(const CommonOptions& common, const GammaOptions& options);
 int run_eval(const CommonOptions& common, const std::string& delta_path);

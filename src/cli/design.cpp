@@ -21,15 +21,9 @@
 #include "dyra/io/plot.hpp"
 #include "dyra/q_design.hpp"
 #include "dyra/version.hpp"
+#include "interrupt.hpp"
 
 namespace dyra::cli {
-
-namespace {
-
-std::atomic<bool> g_design_interrupted{false};
-extern "C" void on_design_signal(int) { g_design_interrupted.store(true); }
-
-}  // namespace
 
 int run_design(const DesignCliOptions& cli) {
   DesignFile file = load_design_file(cli.config);
@@ -42,11 +36,9 @@ int run_design(const DesignCliOptions& cli) {
   const QDesignOptions& o = prepared.sweep.design;
   QDesignSweepOptions& sweep_options = prepared.sweep;
 
-  const bool show = cli.progress || (!cli.quiet && !cli.json && ::isatty(STDERR_FILENO));
-  g_design_interrupted.store(false);
-  sweep_options.design.cancel = &g_design_interrupted;
-  std::signal(SIGINT, on_design_signal);
-  std::signal(SIGTERM, on_design_signal);
+  const bool show = show_progress(cli.progress, cli.quiet, cli.json);
+  const InterruptFlag interrupt;
+  sweep_options.design.cancel = interrupt.cancel();
   auto start = std::chrono::steady_clock::now();
   std::size_t current = 0;
   sweep_options.progress = [&](std::size_t k, int done, int budget, double best) {

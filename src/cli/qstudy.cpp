@@ -21,15 +21,9 @@
 #include "dyra/io/study_setup.hpp"
 #include "dyra/q_study.hpp"
 #include "dyra/version.hpp"
+#include "interrupt.hpp"
 
 namespace dyra::cli {
-
-namespace {
-
-std::atomic<bool> g_study_interrupted{false};
-extern "C" void on_study_signal(int) { g_study_interrupted.store(true); }
-
-}  // namespace
 
 int run_study(const StudyCliOptions& cli) {
   StudyFile file = load_study_file(cli.config);
@@ -40,7 +34,7 @@ int run_study(const StudyCliOptions& cli) {
   check_outputs_not_read(outputs);
   StudyFile& study = prepared.file;
 
-  const bool show = cli.progress || (!cli.quiet && !cli.json && ::isatty(STDERR_FILENO));
+  const bool show = show_progress(cli.progress, cli.quiet, cli.json);
   const auto start = std::chrono::steady_clock::now();
   study.options.progress = [&](std::size_t done, std::size_t total) {
     if (!show) return;
@@ -49,10 +43,8 @@ int run_study(const StudyCliOptions& cli) {
                  elapsed / done * (total - done));
     std::fflush(stderr);
   };
-  g_study_interrupted.store(false);
-  study.options.cancel = &g_study_interrupted;
-  std::signal(SIGINT, on_study_signal);
-  std::signal(SIGTERM, on_study_signal);
+  const InterruptFlag interrupt;
+  study.options.cancel = interrupt.cancel();
   // Checkpoint: with --out, every finished run goes to OUT.partial at once (one write and fsync), so
   // an interrupted study resumes (--resume) where it stopped and ends with the same CSV.
   const std::string partial = cli.out.empty() ? std::string() : cli.out + ".partial";

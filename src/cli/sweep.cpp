@@ -33,32 +33,20 @@
 #include "dyra/io/sweep_file.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/version.hpp"
+#include "interrupt.hpp"
 
 namespace dyra::cli {
-
-namespace {
-
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint(int) { g_interrupted.store(true); }
-
-std::string duration_text(double seconds) {
-  if (!std::isfinite(seconds)) return "?";
-  const long s = static_cast<long>(seconds + 0.5);
-  if (s >= 3600) return fmt::format("{}h{:02}m", s / 3600, (s / 60) % 60);
-  if (s >= 60) return fmt::format("{}m{:02}s", s / 60, s % 60);
-  return fmt::format("{}s", s);
-}
-}  // namespace
 
 int run_sweep(const CommonOptions& common, const GammaOptions& options, const SweepCliOptions& cli) {
   const dyra::Config config = load(common, &options);
   dyra::SweepFileOptions sweep;
   sweep.out = cli.out.empty() ? "sweep.csv" : cli.out;
   sweep.resume = cli.resume;
-  sweep.cancel = &g_interrupted;
+  const InterruptFlag interrupt;
+  sweep.cancel = interrupt.cancel();
   // The directory and "never onto an input" only: an existing output is --resume's to decide.
   dyra::check_output_path("--out", sweep.out, /*force=*/true, {common.config});
-  const bool show = dyra::Cluster::rank() == 0 && (cli.progress || (!cli.quiet && ::isatty(STDERR_FILENO)));
+  const bool show = dyra::Cluster::rank() == 0 && show_progress(cli.progress, cli.quiet, false);
   if (show)
     sweep.on_point = [](const dyra::SweepPointResult&, const dyra::SweepProgress& p) {
       const double eta = p.elapsed_seconds / p.finished * (p.todo - p.finished);
@@ -67,8 +55,6 @@ int run_sweep(const CommonOptions& common, const GammaOptions& options, const Sw
                    duration_text(eta).c_str());
       std::fflush(stderr);
     };
-  std::signal(SIGINT, on_sigint);
-  std::signal(SIGTERM, on_sigint);
   const dyra::SweepFileSummary s = dyra::run_sweep_file(config, sweep);
   if (dyra::Cluster::rank() != 0) return s.complete ? 0 : 130;
   if (show) std::fprintf(stderr, "\n");

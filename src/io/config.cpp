@@ -584,6 +584,19 @@ UncertaintyStructure Config::uncertainty() const {
                                                     : make_manipulator_plant(plant).uncertainty;
 }
 
+ReportValue Config::provenance() const {
+  ReportValue r = ReportValue::object();
+  r.set("config", report_value(path));
+  r.set("config_hash", report_value(hash));
+  r.set("name", report_value(name));
+  r.set("model_type", report_value(model_type));
+  const UncertaintyStructure blocks = uncertainty();
+  for (std::size_t k = 0; k < blocks.size(); ++k) r.set(radius_name(blocks.blocks[k]), report_value(bounds.radius[k]));
+  r.set("radii_source", report_value(radii_source));
+  r.set("radii_provenance", report_value(radii_provenance()));
+  return r;
+}
+
 std::string Config::radii_provenance() const {
   if (radii_source == "given") return "given";
   return fmt::format("{} from {} (fnv1a {})", radii_source, radii_model, radii_model_hash);

@@ -13,6 +13,7 @@
 #include "dyra/io/input_error.hpp"
 #include "dyra/montecarlo.hpp"
 #include "dyra/plant.hpp"
+#include "dyra/report.hpp"
 #include "dyra/sampling.hpp"
 #include "dyra/sweep.hpp"
 
@@ -58,6 +59,9 @@ struct Config {
 
   // "proven from MODEL (fnv1a HASH)", "searched from MODEL (fnv1a HASH)" or "given": for reports.
   std::string radii_provenance() const;
+  // What every report starts with: the config (path, hash, name, model type), its radii by block
+  // name, and where they came from.
+  ReportValue provenance() const;
 
   // Builds the model; a K0 that does not stabilize the nominal loop becomes a ConfigError.
   DualYoulaModel make_model() const;
