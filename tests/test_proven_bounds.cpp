@@ -712,6 +712,63 @@ TEST(IntervalMatrix, NormAndEigenvalueBoundsHoldAndAreTightOnPointMatrices) {
   }
 }
 
+// The residual bound ||P X_c|| + ||E - M X_c|| / lambda, for M = 0.1 I + B B^T with B in a box (a
+// manipulator's M: rotors plus a positive semidefinite part, lambda = 0.1 known from the
+// structure), holds for every such M and E in theirs, also on wide boxes where the preconditioned
+// bound gives up, and is near ||P M^-1 E|| on narrow ones. A lambda above lambda_min(M) makes it
+// fail (a sabotage check).
+TEST(IntervalMatrix, ResidualSolveBoundHoldsOverWideIntervals) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int wide_failures = 0;
+  for (int k = 0; k < 100; ++k) {
+    const int n = 2 + k % 5, m = 1 + k % 3;
+    const Matrix B0 = Matrix::Random(n, n), E = Matrix::Random(n, m);
+    const double width = k % 2 ? 0.3 : 1e-7, floor = 0.1;
+    std::vector<Interval> B(n * n);
+    for (int i = 0; i < n * n; ++i) B[i] = Interval(B0.data()[i] - width, B0.data()[i] + width);
+    proven::IntervalMatrix IS(n, n), IE(n, m);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        Interval v(i == j ? floor : 0.0);
+        for (int t = 0; t < n; ++t) v += B[i + t * n] * B[j + t * n];  // column-major B0
+        IS(i, j) = v;
+      }
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < m; ++j) IE(i, j) = Interval(E(i, j) - width, E(i, j) + width);
+    const std::vector<int> rows = {0, n - 1};
+    const double bound = proven::residual_solve_norm_upper(IS, IE, &rows, floor);
+    if (k % 2 && !std::isfinite(proven::solve_norm_upper(IS, IE))) ++wide_failures;
+    double worst = 0.0;
+    for (int t = 0; t < 200; ++t) {
+      Matrix Bp = B0, Ep = E;
+      for (int i = 0; i < n * n; ++i) Bp.data()[i] += width * (2.0 * unit(rng) - 1.0);
+      for (int i = 0; i < n * m; ++i) Ep.data()[i] += width * (2.0 * unit(rng) - 1.0);
+      const Matrix Sp = floor * Matrix::Identity(n, n) + Bp * Bp.transpose();
+      const Matrix X = Sp.llt().solve(Ep);
+      Matrix P(rows.size(), m);
+      for (std::size_t a = 0; a < rows.size(); ++a) P.row(a) = X.row(rows[a]);
+      worst = std::max(worst, Eigen::JacobiSVD<Matrix>(P).singularValues()(0));
+    }
+    EXPECT_GE(bound, worst) << "n " << n << " width " << width;
+    if (width < 1e-3) {
+      EXPECT_LE(bound, worst * (1.0 + 1e-3) + 1e-9) << "n " << n;
+    }
+  }
+  EXPECT_GT(wide_failures, 10);  // the wide cases are ones the preconditioned bound cannot do
+  // Sabotage: lambda far above lambda_min(M) gives a value below the true norm.
+  Matrix S = Matrix::Identity(2, 2);
+  S(1, 1) = 0.01;
+  proven::IntervalMatrix IS(2, 2), IE(2, 1);
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 2; ++j) IS(i, j) = Interval(S(i, j));
+    IE(i, 0) = Interval(-0.1, 1.0);
+  }
+  const double true_norm = 1.0 / 0.01;  // e = (0, 1): x = (0, 100)
+  EXPECT_GE(proven::residual_solve_norm_upper(IS, IE, nullptr, 0.01), true_norm);
+  EXPECT_LT(proven::residual_solve_norm_upper(IS, IE, nullptr, 1.0), true_norm);
+}
+
 // The planar elbow in closed form (models/elbow.toml's header): M(q2) from its DH parameters.
 Eigen::Matrix2d elbow_mass(const RobotDescription& r, double q2) {
   const LinkDescription &l1 = r.links[0], &l2 = r.links[1];

@@ -16,8 +16,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Per-thread scratch, grown on first use and then reused (no allocation per box).
 struct Scratch {
-  Eigen::MatrixXd mid, rad, R, estimate;
-  IntervalMatrix A, B, L;
+  Eigen::MatrixXd mid, rad, R, estimate, centre, Xc;
+  IntervalMatrix A, B, L, residual;
   std::vector<Interval> x;
   void size(int r, int c) {
     if (mid.rows() != r || mid.cols() != c) {
@@ -168,10 +168,47 @@ double preconditioner(const IntervalMatrix& M, Eigen::MatrixXd& R) {
 
 }  // namespace
 
-double solve_norm_upper(const IntervalMatrix& M, const IntervalMatrix& E) {
+double residual_solve_norm_upper(const IntervalMatrix& M, const IntervalMatrix& E, const std::vector<int>* rows,
+                                 double lambda) {
+  if (!(lambda > 0.0)) return kInf;
+  Scratch& s = scratch();
+  const int n = M.rows, m = E.cols;
+  s.centre.resize(n, n);
+  s.Xc.resize(n, m);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) s.centre(i, j) = median(M(i, j));
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) s.Xc(i, j) = median(E(i, j));
+  s.Xc = s.centre.llt().solve(Eigen::MatrixXd(s.Xc));
+  if (!s.Xc.allFinite()) return kInf;
+  // E - M X_c over the box, enclosed.
+  reshape(s.residual, n, m);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      Interval v = E(i, j);
+      for (int k = 0; k < n; ++k) v -= M(i, k) * s.Xc(k, j);
+      s.residual(i, j) = v;
+    }
+  const double r = spectral_norm_upper(s.residual);
+  double centre = 0.0;
+  if (rows) {
+    Eigen::MatrixXd part(rows->size(), m);
+    for (std::size_t a = 0; a < rows->size(); ++a) part.row(static_cast<Eigen::Index>(a)) = s.Xc.row((*rows)[a]);
+    centre = point_norm_upper(part);
+  } else {
+    centre = point_norm_upper(s.Xc);
+  }
+  return add_up(centre, div_up(r, lambda));
+}
+
+double solve_norm_upper(const IntervalMatrix& M, const IntervalMatrix& E, double lambda_floor) {
   Scratch& s = scratch();
   const double delta = preconditioner(M, s.R);
-  if (!(delta < 1.0)) return kInf;
+  if (!(delta < 1.0)) {
+    const double lambda = std::max(min_eigenvalue_lower(M), lambda_floor);
+    if (!(lambda > 0.0)) return kInf;
+    return std::min(div_up(spectral_norm_upper(E), lambda), residual_solve_norm_upper(M, E, nullptr, lambda));
+  }
   IntervalMatrix RE(M.rows, E.cols);
   for (int i = 0; i < M.rows; ++i)
     for (int j = 0; j < E.cols; ++j) {
@@ -201,7 +238,8 @@ double solve_vector_norm_upper(const IntervalMatrix& M, const IntervalMatrix& e,
   const double delta = preconditioner(M, s.R);
   if (!(delta < 1.0)) {
     const double lambda = std::max(min_eigenvalue_lower(M), lambda_floor);
-    return lambda > 0.0 ? div_up(vector_norm_upper(e, all), lambda) : kInf;
+    if (!(lambda > 0.0)) return kInf;
+    return std::min(div_up(vector_norm_upper(e, all), lambda), residual_solve_norm_upper(M, e, &rows, lambda));
   }
   // x = R e + (I - R M) x: ||P x|| <= ||P R e|| + ||P (I - R M)|| ||R e|| / (1 - delta).
   IntervalMatrix Re(n, 1);

@@ -33,7 +33,16 @@ double min_eigenvalue_lower(const IntervalMatrix& M);
 // Upper bound of ||M^-1 E||_2 over M, E in their intervals (M symmetric positive definite), by
 // X = R E + (I - R M) X with R ~ mid(M)^-1: ||X|| <= ||R E|| / (1 - ||I - R M||). +inf when
 // ||I - R M|| is not verified below 1.
-double solve_norm_upper(const IntervalMatrix& M, const IntervalMatrix& E);
+// Where ||I - R M|| is not below 1 and lambda_floor (or M's own bound) gives lambda_min(M) > 0, the
+// residual bound below instead.
+double solve_norm_upper(const IntervalMatrix& M, const IntervalMatrix& E, double lambda_floor = 0.0);
+
+// Upper bound of ||P M^-1 E||_2 over M, E in their intervals, from a point X_c = mid(M)^-1 mid(E):
+// M^-1 E = X_c + M^-1 (E - M X_c), so it is at most ||P X_c|| + ||E - M X_c||_2 / lambda for any
+// lambda <= lambda_min(M) (the residual enclosed over the box). P: the rows `rows` (nullptr: all).
+// +inf for lambda <= 0.
+double residual_solve_norm_upper(const IntervalMatrix& M, const IntervalMatrix& E, const std::vector<int>* rows,
+                                 double lambda);
 
 // Upper bound of the Euclidean norm of the rows `rows` of the vector M^-1 e (e an n x 1 interval
 // matrix), the same way, or by ||e|| / lambda with lambda the better of lambda_min(M)'s bound and

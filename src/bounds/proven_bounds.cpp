@@ -284,11 +284,7 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
         [&](Box& box, Workspace& w) {
           const Interval p = decode<Interval>(pb, config, box, w.box, nullptr, nullptr);
           masses(pb, p, w.box);
-          double bound = proven::solve_norm_upper(as_matrix(w.box.M, n, n), as_matrix(w.box.E, n, n));
-          // ||M^-1 E|| <= ||E|| / lambda_min(M), lambda_min(M) >= the problem's floor.
-          if (pb.lambda_floor > 0.0)
-            bound =
-                std::min(bound, proven::div_up(proven::spectral_norm_upper(as_matrix(w.box.E, n, n)), pb.lambda_floor));
+          double bound = proven::solve_norm_upper(as_matrix(w.box.M, n, n), as_matrix(w.box.E, n, n), pb.lambda_floor);
           // X = M^-1 E column by column in second-order Taylor models, enclosed by affine forms
           // for its norm at the cube's vertices.
           const proven::Taylor2 pt = decode_variables<proven::Taylor2>(pb, config, box, w.taylor, nullptr);
