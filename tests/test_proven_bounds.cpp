@@ -241,6 +241,40 @@ TEST(ChainDynamics, MassMatrixFloorIsTheLeastRotorOfAPhysicalChainAndHolds) {
   EXPECT_EQ(proven::mass_matrix_floor(proven::chain_data(negative_mass)), 0.0);
 }
 
+// The payload point's Coriolis tensor from its kinematics equals the unit chain's Newton-Euler
+// Coriolis error at random states of every gallery arm (the joint boxes use the tensor in place
+// of n (n + 1) / 2 recursions).
+TEST(ChainDynamics, PayloadCoriolisTensorEqualsTheNewtonEulerPasses) {
+  std::mt19937_64 rng(36);
+  for (const char* name : {"p560.toml", "ur5_overlay.toml", "panda_overlay.toml"}) {
+    SCOPED_TRACE(name);
+    const RobotDescription r = load_robot_file(model_path(name)).robot;
+    Estimate estimate;
+    estimate.payload = PayloadRange{1.0, 0.5, 1.5, Eigen::Vector3d(0.02, -0.01, 0.1)};
+    const proven::box::Problem pb = proven::box::make_problem(r, estimate, BoundsOptions{}, Vector::Ones(r.dof()));
+    ASSERT_TRUE(pb.payload_tensor);
+    const int n = r.dof();
+    proven::box::Evaluation<double> ev(n);
+    double worst = 0.0, scale = 0.0;
+    for (int t = 0; t < 50; ++t) {
+      const Vector q = random_in_limits(r, rng), qdot = Vector::Random(n);
+      const double p = 0.5 + std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+      for (int i = 0; i < n; ++i) ev.q[i] = q(i);
+      proven::box::masses(pb, p, ev);
+      Vector tensor = Vector::Zero(n);
+      proven::box::payload_coriolis_tensor(
+          pb, p, ev, [&](int i, int j, int k, double v) { tensor(i) += (j == k ? 1.0 : 2.0) * v * qdot(j) * qdot(k); });
+      for (int i = 0; i < n; ++i) ev.qdot[i] = qdot(i);
+      proven::box::coriolis_errors(pb, p, ev);
+      const Vector recursion = Eigen::Map<const Vector>(ev.cor.data(), n);
+      worst = std::max(worst, (tensor - recursion).norm());
+      scale = std::max(scale, recursion.norm());
+    }
+    EXPECT_GT(scale, 1e-3);
+    EXPECT_LE(worst, 1e-12 * scale);
+  }
+}
+
 bool contains(const Interval& x, double v) { return x.lower() <= v && v <= x.upper(); }
 
 // An estimate of the same arm with other inertial parameters (a model from CAD kinematics and

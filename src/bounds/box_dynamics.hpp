@@ -49,6 +49,7 @@ struct Problem {
   std::vector<int> rows;
   std::vector<double> lower, upper;  // joint limits
   double lambda_floor = 0.0;         // proven lambda_min(M) >= it everywhere (mass_matrix_floor)
+  bool payload_tensor = false;       // a payload on an all-revolute chain: payload_coriolis_tensor
   std::vector<int> mass_joints, state_joints;
   // Friction errors f_hat - f per joint: viscous, and Coulomb for q' > 0 and q' < 0.
   std::vector<double> viscous_error, coulomb_positive_error, coulomb_negative_error;
@@ -66,6 +67,9 @@ inline Problem make_problem(const RobotDescription& truth, const Estimate& estim
   const Eigen::Vector3d offset = estimate.payload ? estimate.payload->offset : Eigen::Vector3d::Zero();
   pb.truth = proven::chain_data(truth, offset);
   if (estimate.payload) pb.unit = proven::chain_data(without_inertia(truth), offset);
+  pb.payload_tensor =
+      estimate.payload && std::all_of(truth.links.begin(), truth.links.end(),
+                                      [](const LinkDescription& l) { return l.type == JointType::kRevolute; });
   if (estimate.model) pb.model = proven::chain_data(*estimate.model);
   if (pb.model && estimate.loop == InnerLoop::kAID && proven::same_kinematics(pb.truth, *pb.model))
     pb.difference = proven::inertia_difference(*pb.model, pb.truth);
@@ -131,6 +135,7 @@ template <class T>
 struct Evaluation {
   ChainScratch<T> truth, model;
   std::vector<T> q, s, c, qdot, zero, M, Mhat, E, g, ghat, cor, corhat, n_tilde, slope;
+  std::vector<Vec3<T>> axis, jacobian, shift;  // payload_coriolis_tensor's
   explicit Evaluation(int n)
       : truth(n),
         model(n),
@@ -147,7 +152,10 @@ struct Evaluation {
         cor(n),
         corhat(n),
         n_tilde(n),
-        slope(n) {}
+        slope(n),
+        axis(n),
+        jacobian(n),
+        shift(n) {}
 };
 
 template <class T>
@@ -237,6 +245,59 @@ void coriolis_errors(const Problem& pb, const T& p, Evaluation<T>& ev) {
   proven::chain_bias_torque(pb.truth, p, ev.qdot.data(), false, ev.truth, ev.cor.data());
   if (pb.model) proven::chain_bias_torque(*pb.model, T(0.0), ev.qdot.data(), false, ev.model, ev.corhat.data());
   for (int i = 0; i < n; ++i) ev.cor[i] = pb.loop == InnerLoop::kAID ? ev.corhat[i] - ev.cor[i] : -ev.cor[i];
+}
+
+// The payload point's Coriolis error as Gamma's entries, for an all-revolute chain after masses()
+// (poses set), straight from its kinematics instead of n (n + 1) / 2 Newton-Euler passes: with z_k
+// joint k's axis, o_k its link's origin and P the point (all in the base frame of the posed chain),
+// J_k = z_k x (P - o_k) + v_k (v_k the origin's velocity per unit q'_k) and H_jk = d^2 P / dq_j dq_k = z_min(j,k) x
+// J_max(j,k), the unit mass's bias is c_unit(q, q') = J^T sum_jk H_jk q'_j q'_k. gamma(i, j, k) receives (p_hat - p)
+// J_i . H_jk for j <= k.
+template <class T, class Out>
+void payload_coriolis_tensor(const Problem& pb, const T& p, Evaluation<T>& ev, Out&& gamma) {
+  const int n = pb.n;
+  const ChainData& chain = *pb.unit;
+  auto times = [](const Mat3<T>& R, const auto& x) {  // R x, x a Vec3<T> or an Eigen vector
+    Vec3<T> y;
+    for (int r = 0; r < 3; ++r) y[r] = R[3 * r] * x[0] + R[3 * r + 1] * x[1] + R[3 * r + 2] * x[2];
+    return y;
+  };
+  auto cross = [](const Vec3<T>& a, const Vec3<T>& b) {
+    return Vec3<T>{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  };
+  auto dot = [](const Vec3<T>& a, const Vec3<T>& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  Mat3<T> R0;
+  for (int k = 0; k < 9; ++k) R0[k] = T(k % 4 == 0 ? 1.0 : 0.0);
+  Vec3<T> o0{T(0.0), T(0.0), T(0.0)};
+  std::vector<Vec3<T>>& origin = ev.jacobian;  // the origins first, then the Jacobian in place
+  for (int i = 0; i < n; ++i) {
+    const Vec3<T> step = times(R0, ev.truth.p[i]);
+    for (int r = 0; r < 3; ++r) o0[r] = o0[r] + step[r];
+    Mat3<T> next;
+    const Mat3<T>& Ri = ev.truth.R[i];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        next[3 * r + c] = R0[3 * r] * Ri[c] + R0[3 * r + 1] * Ri[3 + c] + R0[3 * r + 2] * Ri[6 + c];
+    R0 = next;
+    ev.axis[i] = times(R0, chain.links[i].s_w);
+    ev.shift[i] = times(R0, chain.links[i].s_v);  // the link origin's velocity per unit q'_i
+    origin[i] = o0;
+  }
+  const Vec3<T> tip = times(R0, chain.payload_offset);
+  Vec3<T> P;
+  for (int r = 0; r < 3; ++r) P[r] = o0[r] + tip[r];
+  for (int i = 0; i < n; ++i) {
+    Vec3<T> arm;
+    for (int r = 0; r < 3; ++r) arm[r] = P[r] - origin[i][r];
+    const Vec3<T> J = cross(ev.axis[i], arm);
+    for (int r = 0; r < 3; ++r) origin[i][r] = J[r] + ev.shift[i][r];
+  }
+  const T dp = pb.payload->nominal - p;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j <= k; ++j) {
+      const Vec3<T> H = cross(ev.axis[j], ev.jacobian[k]);
+      for (int i = 0; i < n; ++i) gamma(i, j, k, dp * dot(ev.jacobian[i], H));
+    }
 }
 
 // The gravity part of n_tilde after masses(): ev.g = g_hat - g (the poses move to q1 when g

@@ -52,26 +52,34 @@ int full_index(const Layout& layout, const Box& box, int k) {
 
 // n_tilde's parts as the right-hand side (row-major n x columns) for a scalar T: Gamma by
 // polarisation, c(e_j + e_k) - c(e_j) - c(e_k) = 2 Gamma_jk, scaled by an upper bound of
-// 1 / sqrt(2) (a larger factor on the column and the smaller monomial keep |m| <= 1).
+// 1 / sqrt(2) (a larger factor on the column and the smaller monomial keep |m| <= 1); for a
+// payload on a revolute chain from its point's kinematics (payload_coriolis_tensor).
 template <class T, class Coulomb>
 void fill_right_hand_side(const Problem& pb, const Columns& col, const T& p, Coulomb&& coulomb, Evaluation<T>& ev,
                           std::vector<T>& rhs) {
   const int n = pb.n, m = col.total;
   rhs.resize(static_cast<std::size_t>(n) * m);
   static const double half_root2 = sqrt_up(0.5);
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) ev.qdot[i] = T(i == j ? 1.0 : 0.0);
-    coriolis_errors(pb, p, ev);
-    for (int i = 0; i < n; ++i) rhs[i * m + col.pair(j, j)] = ev.cor[i];
-  }
-  for (int k = 1; k < n; ++k)
-    for (int j = 0; j < k; ++j) {
-      for (int i = 0; i < n; ++i) ev.qdot[i] = T(i == j || i == k ? 1.0 : 0.0);
+  if (pb.payload_tensor) {
+    // j < k: the monomial sqrt(2) d_j d_k carries 2 J_i . H_jk / sqrt(2).
+    payload_coriolis_tensor(pb, p, ev, [&](int i, int j, int k, const T& v) {
+      rhs[i * m + col.pair(j, k)] = j == k ? v : (2.0 * half_root2) * v;
+    });
+  } else {
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) ev.qdot[i] = T(i == j ? 1.0 : 0.0);
       coriolis_errors(pb, p, ev);
-      for (int i = 0; i < n; ++i)
-        rhs[i * m + col.pair(j, k)] =
-            half_root2 * (ev.cor[i] - rhs[i * m + col.pair(j, j)] - rhs[i * m + col.pair(k, k)]);
+      for (int i = 0; i < n; ++i) rhs[i * m + col.pair(j, j)] = ev.cor[i];
     }
+    for (int k = 1; k < n; ++k)
+      for (int j = 0; j < k; ++j) {
+        for (int i = 0; i < n; ++i) ev.qdot[i] = T(i == j || i == k ? 1.0 : 0.0);
+        coriolis_errors(pb, p, ev);
+        for (int i = 0; i < n; ++i)
+          rhs[i * m + col.pair(j, k)] =
+              half_root2 * (ev.cor[i] - rhs[i * m + col.pair(j, j)] - rhs[i * m + col.pair(k, k)]);
+      }
+  }
   gravity_errors(pb, p, ev);
   for (int i = 0; i < n; ++i) {
     rhs[i * m] = ev.g[i];
