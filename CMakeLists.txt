@@ -87,7 +87,7 @@ add_custom_target(dyra_version
 set(DYRA_MODULES core search robot io mpi)
 set(DYRA_CORE_SOURCES
   src/state_space.cpp src/enum_names.cpp src/uncertainty.cpp src/plant.cpp src/controller.cpp src/dual_youla.cpp
-  src/hinf.cpp src/sampling.cpp src/sample.cpp src/montecarlo.cpp src/discrete.cpp
+  src/hinf.cpp src/sampling.cpp src/sample.cpp src/delta_evaluation.cpp src/montecarlo.cpp src/discrete.cpp
   src/youla_controller.cpp src/integrator.cpp src/simulation.cpp src/trajectory.cpp src/random_system.cpp src/sobol.cpp
   src/q_parameterization.cpp
   ${DYRA_VERSION_CPP})

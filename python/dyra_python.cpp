@@ -22,6 +22,7 @@
 
 #include "dyra/bracket.hpp"
 #include "dyra/certify.hpp"
+#include "dyra/delta_evaluation.hpp"
 #include "dyra/dual_youla.hpp"
 #include "dyra/fields.hpp"
 #include "dyra/io/bounds_setup.hpp"
@@ -265,25 +266,15 @@ py::dict bracket_dict(const UncertaintyStructure& blocks, const BracketSummary& 
   return d;
 }
 
-py::dict eval_dict(const DualYoulaModel& model, const Matrix& delta, const HinfOptions& hinf) {
-  SampleEvaluation e;
-  std::vector<double> norms;
+// dyra eval --json's keys (the file's path and the version aside).
+py::dict eval_dict(const DualYoulaModel& model, const UncertaintyBounds& bounds, const Matrix& delta,
+                   const HinfOptions& hinf) {
+  DeltaEvaluation e;
   {
     py::gil_scoped_release release;
-    norms = block_norms(model.uncertainty(), delta);
-    SampleWorkspace ws(model, hinf);
-    e = evaluate_sample(model, delta, ws);
+    e = evaluate_delta(model, bounds, delta, hinf);
   }
-  const bool undecided = e.hinf.status == HinfStatus::kFailed;
-  py::dict d;
-  d["hinf"] = e.stable || undecided ? e.hinf.value : std::numeric_limits<double>::infinity();
-  d["peak_frequency"] = e.stable ? e.hinf.peak_frequency : std::nan("");
-  d["stable"] = e.stable;
-  d["well_posed"] = e.assembly == AssemblyStatus::kOk;
-  d["status"] = to_string(e.hinf.status);
-  d["spectral_abscissa"] = e.hinf.spectral_abscissa;
-  d["block_norms"] = norms;
-  return d;
+  return reported_fields(e);
 }
 
 // What the model file holds that is not read literally (RobotFile::warnings), as the CLI's JSON.
@@ -643,9 +634,16 @@ PYBIND11_MODULE(dyra, m) {
         "progress(rho_index, evaluations, budget, best) is called as the search goes, and Ctrl-C stops it");
 
   m.def(
-      "eval", [](const Config& c, const Matrix& delta) { return eval_dict(c.make_model(), delta, c.monte_carlo.hinf); },
+      "eval",
+      [](const Config& c, const Matrix& delta) {
+        py::dict d = eval_dict(c.make_model(), c.bounds, delta, c.monte_carlo.hinf);
+        d["config"] = c.path;
+        d["config_hash"] = c.hash;
+        return d;
+      },
       py::arg("config"), py::arg("delta"), "||S(Delta)||_inf and stability for one Delta");
   m.def(
-      "eval", [](const PlantModel& p, const Matrix& delta) { return eval_dict(p.model, delta, HinfOptions{}); },
+      "eval",
+      [](const PlantModel& p, const Matrix& delta) { return eval_dict(p.model, p.bounds, delta, HinfOptions{}); },
       py::arg("model"), py::arg("delta"));
 }

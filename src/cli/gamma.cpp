@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "dyra/delta_evaluation.hpp"
 #include "dyra/distributed.hpp"
 #include "dyra/dual_youla.hpp"
 #include "dyra/hinf.hpp"
@@ -89,54 +90,40 @@ int run_eval(const CommonOptions& common, const std::string& delta_path) {
   const dyra::Config config = load(common, nullptr);
   const dyra::DualYoulaModel model = config.make_model();
   const dyra::Matrix delta = dyra::read_delta_file(delta_path, model.uncertainty());
-  dyra::SampleWorkspace ws(model, config.monte_carlo.hinf);
-  const dyra::SampleEvaluation e = dyra::evaluate_sample(model, delta, ws);
+  const dyra::DeltaEvaluation e = dyra::evaluate_delta(model, config.bounds, delta, config.monte_carlo.hinf);
   const dyra::UncertaintyStructure& blocks = model.uncertainty();
-  const std::vector<double> norms = dyra::block_norms(blocks, delta);
-  // Relative slack for "inside the balls", so a witness written with 17 digits still counts.
-  const double slack = 1e-12;
-  bool within = true;
-  for (std::size_t k = 0; k < norms.size(); ++k) within = within && norms[k] <= config.bounds.radius[k] * (1 + slack);
-  const bool undecided = e.hinf.status == dyra::HinfStatus::kFailed;  // a failure, not a verdict (exit 1)
   if (common.json) {
     json j;
     j["config"] = config.path;
     j["config_hash"] = config.hash;
     j["delta_file"] = delta_path;
-    j["hinf"] = json_number(e.stable || undecided ? e.hinf.value : std::numeric_limits<double>::infinity());
-    j["peak_frequency"] = json_number(e.stable ? e.hinf.peak_frequency : std::nan(""));
-    j["stable"] = e.stable;
-    j["well_posed"] = e.assembly == dyra::AssemblyStatus::kOk;
-    j["status"] = dyra::to_string(e.hinf.status);
-    j["spectral_abscissa"] = json_number(e.hinf.spectral_abscissa);
-    j["block_norms"] = norms;
-    j["within_bounds"] = within;
+    add_reported_fields(j, e);
     j["version"] = dyra::version();
     std::cout << j.dump() << "\n";
   } else {
     fmt::print("dyra eval  {}  Delta from {}\n", label(config), delta_path);
     std::string text;
-    for (std::size_t k = 0; k < norms.size(); ++k)
-      text += fmt::format("{}||Delta_{}|| = {:.10g} (bound {})", k ? ", " : "", blocks.blocks[k].name, norms[k],
+    for (std::size_t k = 0; k < e.block_norms.size(); ++k)
+      text += fmt::format("{}||Delta_{}|| = {:.10g} (bound {})", k ? ", " : "", blocks.blocks[k].name, e.block_norms[k],
                           config.bounds.radius[k]);
-    fmt::print("  block norms   {}{}\n", text, within ? "" : "  OUTSIDE the bounds");
-    if (undecided) {
+    fmt::print("  block norms   {}{}\n", text, e.within_bounds ? "" : "  OUTSIDE the bounds");
+    if (e.undecided()) {
       fmt::print("  S(Delta)      not evaluated: A_bar is not finite (overflow) or its eigenvalues did not converge\n");
-    } else if (e.hinf.status == dyra::HinfStatus::kMarginal) {
+    } else if (e.status == dyra::HinfStatus::kMarginal) {
       fmt::print(
           "  S(Delta)      marginal: a pole within the stability margin of the axis (spectral abscissa {}); not "
           "robustly stable, not proven unstable\n",
-          format_number(e.hinf.spectral_abscissa));
+          format_number(e.spectral_abscissa));
     } else if (!e.stable) {
-      fmt::print("  S(Delta)      unstable{} (spectral abscissa {})\n",
-                 e.assembly == dyra::AssemblyStatus::kIllPosed ? ", loop not well posed" : "",
-                 format_number(e.hinf.spectral_abscissa));
+      fmt::print("  S(Delta)      unstable{} (spectral abscissa {})\n", e.well_posed ? "" : ", loop not well posed",
+                 format_number(e.spectral_abscissa));
     } else {
-      fmt::print("  ||S||_inf     {:.10g} at {:.6g} rad/s\n", e.hinf.value, e.hinf.peak_frequency);
+      fmt::print("  ||S||_inf     {:.10g} at {:.6g} rad/s\n", e.hinf, e.peak_frequency);
     }
   }
-  if (!within) std::fprintf(stderr, "dyra eval: warning: %s lies outside the configured bounds\n", delta_path.c_str());
-  if (undecided) {
+  if (!e.within_bounds)
+    std::fprintf(stderr, "dyra eval: warning: %s lies outside the configured bounds\n", delta_path.c_str());
+  if (e.undecided()) {
     std::fprintf(stderr, "dyra eval: error: S(Delta) could not be evaluated for %s\n", delta_path.c_str());
     return 1;
   }

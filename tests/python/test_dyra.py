@@ -220,6 +220,32 @@ class MatchesTheCli(unittest.TestCase):
         self.assertEqual(len(e["block_norms"]), 2)
 
 
+    def test_eval_is_the_cli_eval_with_its_block_checks(self):
+        # One library call for both (issue 39 item 1): the same keys and values as dyra eval --json,
+        # within_bounds included; a Delta off its blocks or not finite is refused as the CLI refuses
+        # its file (issue 37 item 6: Python returned another norm, or status "failed").
+        config = dyra.load_config(config_path("elbow_aid"))
+        delta = 1.2 * np.asarray(dyra.gamma(config, samples=500)["worst_delta"])  # outside the balls
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "delta.txt")
+            with open(path, "w") as f:
+                f.write("".join(" ".join(repr(float(v)) for v in row) + "\n" for row in delta))
+            theirs = cli_json("eval", "--config", config_path("elbow_aid"), "--delta", path)
+        ours = dyra.eval(config, delta)
+        for key in ("hinf", "peak_frequency", "stable", "well_posed", "status", "spectral_abscissa", "block_norms",
+                    "within_bounds", "config", "config_hash"):
+            self.assertIn(key, theirs)
+            self.assertEqual(ours[key], theirs[key], key)
+        self.assertFalse(ours["within_bounds"])
+        outside = delta.copy()
+        outside[0, -1] = 0.5  # row of Delta_M, column of Delta_Psi
+        with self.assertRaisesRegex(ValueError, "outside the blocks"):
+            dyra.eval(config, outside)
+        outside[0, -1] = float("nan")
+        with self.assertRaisesRegex(ValueError, "not finite"):
+            dyra.eval(config, outside)
+
+
 class ModelsFromArrays(unittest.TestCase):
     def spring(self, scale=1.0):
         return dyra.Model(
