@@ -120,6 +120,29 @@ TEST(CliSimulate, WritesATidyCsvWithProvenanceAndTheJsonContract) {
   EXPECT_EQ(run("simulate --config " + elbow_config() + kElbow + " --duration 2 --force --out " + out).status, 0);
 }
 
+// SID and DS hold M_hat diagonal: the report says which one ran and where it came from (issue 37
+// item 16: the workspace mean used without diag= was not reported).
+TEST(CliSimulate, SidReportsTheDiagonalItUsedAndWhereItCameFrom) {
+  const std::string base = " --model " + source_path("models/elbow.toml") + " --trajectory " +
+                           source_path("models/elbow_trajectory.toml") + " --duration 0.5 --json";
+  const CliRun mean = run("simulate --config " + source_path("configs/elbow_sid.toml") + base + " --estimate SID");
+  ASSERT_EQ(mean.status, 0) << mean.err;
+  const auto jm = nlohmann::json::parse(mean.out);
+  ASSERT_EQ(jm["inner_loop_diagonal"].size(), 2u);
+  EXPECT_GT(jm["inner_loop_diagonal"][0].get<double>(), jm["inner_loop_diagonal"][1].get<double>());
+  EXPECT_NE(jm["diagonal_source"].get<std::string>().find("mean of diag M(q)"), std::string::npos);
+  const CliRun given =
+      run("simulate --config " + source_path("configs/elbow_sid.toml") + base + " --estimate SID:diag=2.5,0.75");
+  ASSERT_EQ(given.status, 0) << given.err;
+  const auto jg = nlohmann::json::parse(given.out);
+  EXPECT_EQ(jg["inner_loop_diagonal"], nlohmann::json::parse("[2.5, 0.75]"));
+  EXPECT_NE(jg["diagonal_source"].get<std::string>().find("diag="), std::string::npos);
+  EXPECT_NE(jg["error_l2"], jm["error_l2"]);  // the diagonal is the one that ran
+  const CliRun aid = run("simulate --config " + elbow_config() + kElbow + " --duration 0.5 --json");
+  ASSERT_EQ(aid.status, 0) << aid.err;
+  EXPECT_TRUE(nlohmann::json::parse(aid.out)["inner_loop_diagonal"].empty());
+}
+
 TEST(CliSimulate, BadInputExitsWithTwoAndWritesNothing) {
   const std::string out = (scratch_dir() / "never.csv").string();
   std::filesystem::remove(out);

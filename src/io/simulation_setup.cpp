@@ -2,11 +2,24 @@
 
 #include <fmt/format.h>
 
+#include "dyra/bounds.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/input_error.hpp"
 #include "dyra/version.hpp"
 
 namespace dyra {
+
+namespace {
+
+// Where SID's and DS's M_hat diagonal comes from, for the report (empty for other loops).
+std::string diagonal_source(const Estimate& e) {
+  if (e.loop != InnerLoop::kSID && e.loop != InnerLoop::kDS) return {};
+  if (e.diagonal.size() > 0) return "given by the estimate (diag=)";
+  return fmt::format("the mean of diag M(q) over {} Sobol points of the joint ranges (no diag= given)",
+                     BoundsOptions{}.sobol_points);
+}
+
+}  // namespace
 
 std::vector<std::string> simulation_inputs(const std::string& config_path, const SimulationRequest& request) {
   std::vector<std::string> inputs = {config_path, request.scenario.model, request.scenario.trajectory, request.q_file};
@@ -41,6 +54,11 @@ std::string simulation_csv(const Config& config, const SimulationRequest& reques
                   format_number(run.controller.q_norm), format_number(run.loaded.scenario.payload), format_number(o.ts),
                   format_number(o.duration), o.continuous_controller ? "continuous" : "discrete (ZOH)",
                   format_number(integrator.relative_tolerance), format_number(integrator.absolute_tolerance));
+  if (const Vector& d = run.loaded.scenario.diagonal; d.size() > 0) {
+    std::string values;
+    for (Index i = 0; i < d.size(); ++i) values += (i ? "," : "") + format_number(d(i));
+    csv += fmt::format("# inner loop: M_hat = diag({}), {}\n", values, diagonal_source(run.loaded.scenario.estimate));
+  }
   csv += fmt::format("# verdict {}{}, error_l2 {}, error_peak {}\n", to_string(s.verdict),
                      s.reason.empty() ? "" : " (" + s.reason + ")", format_number(s.error_l2),
                      format_number(s.error_peak));
@@ -72,6 +90,8 @@ SimulationReport simulation_report(const SimulationRequest& request, const Prepa
   r.ts = run.options.ts;
   r.duration = run.options.duration;
   r.controller_mode = run.options.continuous_controller ? "continuous" : "discrete";
+  r.inner_loop_diagonal = run.loaded.scenario.diagonal;
+  r.diagonal_source = diagonal_source(run.loaded.scenario.estimate);
   r.stable = summary.stable();
   r.version = version();
   return r;

@@ -47,6 +47,10 @@ struct SimulationReport {
   std::string model, model_hash, estimate, trajectory, trajectory_hash, q_file, q_hash;
   double q_norm = 0.0, payload = 0.0, ts = 0.0, duration = 0.0;
   std::string controller_mode;  // "continuous" or "discrete"
+  // SID and DS: M_hat's diagonal the inner loop used, and where it came from ("diag=" of the
+  // estimate, or the workspace mean); empty for the other loops.
+  Vector inner_loop_diagonal;
+  std::string diagonal_source;
   bool stable = false;
   std::string version;
 };
@@ -63,7 +67,9 @@ struct FieldTable<SimulationReport> {
       field("q_hash", &S::q_hash, kReported), field("q_norm", &S::q_norm, kReported),
       field("payload", &S::payload, kReported), field("ts", &S::ts, kReported),
       field("duration", &S::duration, kReported), field("controller_mode", &S::controller_mode, kReported),
-      field("stable", &S::stable, kReported), field("version", &S::version, kReported));
+      field("inner_loop_diagonal", &S::inner_loop_diagonal, kReported),
+      field("diagonal_source", &S::diagonal_source, kReported), field("stable", &S::stable, kReported),
+      field("version", &S::version, kReported));
 };
 
 }  // namespace dyra
