@@ -73,6 +73,30 @@ std::vector<double> block_norms(const UncertaintyStructure& s, ConstMatrixRef de
   return norms;
 }
 
+bool is_block_name(const std::string& name) {
+  return !name.empty() &&
+         name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") == std::string::npos;
+}
+
+void check_structure(const UncertaintyStructure& s) {
+  if (s.blocks.empty()) throw std::invalid_argument("uncertainty: no blocks; expected at least one");
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const UncertaintyBlock& b = s.blocks[k];
+    if (!is_block_name(b.name))
+      throw std::invalid_argument(fmt::format(
+          "uncertainty block {} name \"{}\": expected letters, digits and _ (it names the radius, alpha_<name>)", k + 1,
+          b.name));
+    for (std::size_t j = 0; j < k; ++j)
+      if (s.blocks[j].name == b.name)
+        throw std::invalid_argument(
+            fmt::format("uncertainty block {} name \"{}\": block {} has it too; expected a name no other block has",
+                        k + 1, b.name, j + 1));
+    if (b.rows < 1 || b.rows > kMaxBlockSize || b.cols < 1 || b.cols > kMaxBlockSize)
+      throw std::invalid_argument(fmt::format("uncertainty block {} '{}' is {}x{}: expected 1..{} rows and columns",
+                                              k + 1, b.name, b.rows, b.cols, kMaxBlockSize));
+  }
+}
+
 void check_block_diagonal(const UncertaintyStructure& s, ConstMatrixRef delta) {
   check_size("Delta", s.rows(), s.cols(), delta);
   std::vector<int> row_block(static_cast<std::size_t>(delta.rows())), col_block(static_cast<std::size_t>(delta.cols()));

@@ -144,7 +144,7 @@ TEST(CliBounds, SigintStopsAProofAndReportsWhatItProved) {
     ::execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  ::usleep(static_cast<useconds_t>((2.0 * search + 1.0) * 1e6));
+  ::usleep(static_cast<useconds_t>((3.0 * search + 2.0) * 1e6));  // past the search, with room for load
   ::kill(pid, SIGINT);
   int status = 0;
   const auto sent = std::chrono::steady_clock::now();

@@ -28,6 +28,14 @@ struct UncertaintyStructure {
   std::size_t size() const { return blocks.size(); }
 };
 
+// The rules every front end holds a block to (config files, Python's dyra.Model): a name of
+// letters, digits and _ (it names the radius, alpha_<name>), no two alike, 1..kMaxBlockSize rows and
+// columns.
+inline constexpr Index kMaxBlockSize = 64;
+bool is_block_name(const std::string& name);
+// Throws std::invalid_argument naming the first block that breaks a rule, and what was expected.
+void check_structure(const UncertaintyStructure& structure);
+
 // Delta_M (n x n) then Delta_Psi (psi_rows x psi_cols).
 UncertaintyStructure manipulator_uncertainty(Index dof, Index psi_rows, Index psi_cols);
 

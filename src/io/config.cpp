@@ -267,16 +267,14 @@ void read_generalized_plant(const Reader& r, Config& c) {
     }
     UncertaintyBlock block;
     const toml::node* name = t->get("name");
-    if (!name || !name->as_string() || name->as_string()->get().empty() ||
-        name->as_string()->get().find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") !=
-            std::string::npos)
+    if (!name || !name->as_string() || !is_block_name(name->as_string()->get()))
       r.fail(prefix + ".name", name, "a name of letters, digits and _ (it names the block's radius, alpha_<name>)");
     block.name = name->as_string()->get();
     if (!names.insert(block.name).second) r.fail(prefix + ".name", name, "a name no other block has");
     auto size_of = [&](const char* key) {
       const toml::node* v = t->get(key);
-      if (!v || !v->as_integer() || v->as_integer()->get() < 1 || v->as_integer()->get() > 64)
-        r.fail(prefix + "." + key, v, "an integer 1..64");
+      if (!v || !v->as_integer() || v->as_integer()->get() < 1 || v->as_integer()->get() > kMaxBlockSize)
+        r.fail(prefix + "." + key, v, fmt::format("an integer 1..{}", kMaxBlockSize));
       return static_cast<Index>(v->as_integer()->get());
     };
     block.rows = size_of("rows");

@@ -247,14 +247,29 @@ class MatchesTheCli(unittest.TestCase):
 
 
 class ModelsFromArrays(unittest.TestCase):
-    def spring(self, scale=1.0):
+    def spring(self, scale=1.0, blocks=None, **extra):
         return dyra.Model(
             A11=np.array([[0.0, 1.0], [-1.0, -0.2]]), B11=np.array([[0.0, 0.0], [-1.0, 1.0]]),
             B13=np.array([[0.0], [1.0]]), C11=np.array([[1.0, 0.0], [0.0, 0.0]]),
             D13=np.array([[0.0], [1.0]]), C31=np.eye(2),
-            blocks=[("stiffness", 1, 1, 0.5 * scale), ("actuator", 1, 1, 0.5 * scale)],
+            blocks=blocks or [("stiffness", 1, 1, 0.5 * scale), ("actuator", 1, 1, 0.5 * scale)],
             K_A=np.array([[-20.0]]), K_B=np.array([[0.0, 20.0]]), K_C=np.array([[-1.0]]),
-            K_D=np.array([[-2.0, 0.0]]))
+            K_D=np.array([[-2.0, 0.0]]), **extra)
+
+    def test_blocks_and_loops_are_held_to_the_config_readers_rules(self):
+        # dyra.Model accepted what a config refuses (issue 37 item 6), and then eval said
+        # well_posed: True with a NaN norm for an ill-posed D11.
+        with self.assertRaisesRegex(ValueError, "name \"stiff ness\": expected letters, digits and _"):
+            self.spring(blocks=[("stiff ness", 1, 1, 0.5), ("actuator", 1, 1, 0.5)])
+        with self.assertRaisesRegex(ValueError, "block 1 has it too"):
+            self.spring(blocks=[("a", 1, 1, 0.5), ("a", 1, 1, 0.5)])
+        with self.assertRaisesRegex(ValueError, "expected 1..64 rows and columns"):
+            dyra.Model(A11=-np.eye(1), B11=np.zeros((1, 65)), B13=np.ones((1, 1)), C11=np.zeros((65, 1)),
+                       C31=np.eye(1), blocks=[("big", 65, 65, 0.1)], K_D=np.zeros((1, 1)))
+        with self.assertRaisesRegex(ValueError, "not well posed"):
+            self.spring(D11=np.array([[3.0, 0.0], [0.0, 0.0]]))
+        self.spring(D11=np.array([[1.5, 0.0], [0.0, 0.0]]))  # 0.5 * 1.5 < 1: well posed
+
 
     def test_arrays_give_the_configs_numbers(self):
         config = dyra.load_config(config_path("lft_spring"))
