@@ -466,7 +466,7 @@ py::dict simulate_scenario(const Config& config, const std::string& model_file, 
     SimulationWorkspace workspace;
     s = simulate_robot(run.loaded.scenario, run.controller.controller, run.options, workspace);
   }
-  py::dict d = provenance(config);
+  py::dict d = to_python(config.provenance(/*with_radii=*/false));  // as dyra simulate: radii unused
   merge(d, reported_fields(simulation_report(request, run, s)));
   merge(d, reported_fields(s));
   d["model_warnings"] = model_warnings(run.loaded.robot);

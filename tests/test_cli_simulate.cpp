@@ -106,6 +106,9 @@ TEST(CliSimulate, WritesATidyCsvWithProvenanceAndTheJsonContract) {
   EXPECT_EQ(j["controller_mode"], "discrete");
   for (const char* key : {"model_hash", "trajectory_hash", "q_hash", "config_hash", "version", "steps"})
     EXPECT_TRUE(j.contains(key)) << key;
+  // The config's radii play no part in a simulation (issue 37 item 14: they read as the estimate's).
+  for (const char* key : {"alpha_M", "alpha_Psi", "radii_source", "radii_provenance"})
+    EXPECT_FALSE(j.contains(key)) << key;
   const std::string csv = read_text(out);
   EXPECT_NE(csv.find("# dyra "), std::string::npos);
   EXPECT_NE(csv.find("\nt,joint,q,qdot,q_d,error,tau\n"), std::string::npos);

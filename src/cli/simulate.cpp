@@ -78,7 +78,9 @@ int run_simulate(const CommonOptions& common, const SimulateCliOptions& cli) {
     plot_simulation(plot, cli.plot);
   }
   if (common.json) {
-    json j = provenance_json(config);
+    // The config's radii are not used here (the estimate is): they are not reported, so they cannot
+    // be read as the estimate's.
+    json j = to_json(config.provenance(/*with_radii=*/false));
     add_reported_fields(j, simulation_report(request, run, s));
     add_reported_fields(j, s);
     j["seconds"] = seconds;

@@ -582,12 +582,13 @@ UncertaintyStructure Config::uncertainty() const {
                                                     : make_manipulator_plant(plant).uncertainty;
 }
 
-ReportValue Config::provenance() const {
+ReportValue Config::provenance(bool with_radii) const {
   ReportValue r = ReportValue::object();
   r.set("config", report_value(path));
   r.set("config_hash", report_value(hash));
   r.set("name", report_value(name));
   r.set("model_type", report_value(model_type));
+  if (!with_radii) return r;
   const UncertaintyStructure blocks = uncertainty();
   for (std::size_t k = 0; k < blocks.size(); ++k) r.set(radius_name(blocks.blocks[k]), report_value(bounds.radius[k]));
   r.set("radii_source", report_value(radii_source));

@@ -59,9 +59,9 @@ struct Config {
 
   // "proven from MODEL (fnv1a HASH)", "searched from MODEL (fnv1a HASH)" or "given": for reports.
   std::string radii_provenance() const;
-  // What every report starts with: the config (path, hash, name, model type), its radii by block
-  // name, and where they came from.
-  ReportValue provenance() const;
+  // What every report starts with: the config (path, hash, name, model type) and, unless the
+  // command does not use them (simulate), its radii by block name and where they came from.
+  ReportValue provenance(bool with_radii = true) const;
 
   // Builds the model; a K0 that does not stabilize the nominal loop becomes a ConfigError.
   DualYoulaModel make_model() const;
