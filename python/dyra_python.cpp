@@ -191,15 +191,7 @@ PlantModel make_plant_model(const Matrix& A11, const Matrix& B11, const Matrix& 
   UncertaintyBounds bounds(std::move(radii));
   DualYoulaModel model(std::move(p), std::move(k));
   check_bounds(model.uncertainty(), bounds);
-  // As a config's [[uncertainty.block]]: no radius may make w = Delta z ill-posed.
-  if (auto bad = find_ill_posed_block(model, bounds)) {
-    const UncertaintyBlock& b = model.uncertainty().blocks[bad->block];
-    throw std::invalid_argument(fmt::format(
-        "block '{}': the loop is not well posed: with radius {} a Delta_{} makes I - Delta M singular (radius * "
-        "sigma_max of M's block from w_{} to z_{} = {:.6g} >= 1, M = D11 + D13 D_K D31); expected a radius below "
-        "{:.6g}",
-        b.name, bounds.radius[bad->block], b.name, b.name, b.name, bad->gain, bounds.radius[bad->block] / bad->gain));
-  }
+  check_well_posed(model, bounds);  // as a config's [[uncertainty.block]]
   return {std::move(model), std::move(bounds)};
 }
 

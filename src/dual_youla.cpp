@@ -131,6 +131,17 @@ std::optional<IllPosedBlock> find_ill_posed_block(const DualYoulaModel& model, c
   return std::nullopt;
 }
 
+void check_well_posed(const DualYoulaModel& model, const UncertaintyBounds& bounds) {
+  const auto bad = find_ill_posed_block(model, bounds);
+  if (!bad) return;
+  const UncertaintyBlock& b = model.uncertainty().blocks[bad->block];
+  const double radius = bounds.radius[bad->block];
+  throw std::invalid_argument(fmt::format(
+      "block '{}': the loop is not well posed: with radius {} a Delta_{} makes I - Delta M singular (radius * "
+      "sigma_max of M's block from w_{} to z_{} = {:.6g} >= 1, M = D11 + D13 D_K D31); expected a radius below {:.6g}",
+      b.name, radius, b.name, b.name, b.name, bad->gain, radius / bad->gain));
+}
+
 namespace {
 // Relative reciprocal condition below which I - Delta M counts as singular.
 constexpr double kIllPosedRcond = 1e-13;

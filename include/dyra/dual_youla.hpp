@@ -78,6 +78,9 @@ struct IllPosedBlock {
   double gain = 0.0;  // radius_k sigma_max(M_kk), >= 1
 };
 std::optional<IllPosedBlock> find_ill_posed_block(const DualYoulaModel& model, const UncertaintyBounds& bounds);
+// Throws std::invalid_argument naming the block find_ill_posed_block finds, its gain and the
+// radius below which it is well posed ("block 'NAME': the loop is not well posed: ...").
+void check_well_posed(const DualYoulaModel& model, const UncertaintyBounds& bounds);
 
 enum class AssemblyStatus {
   kOk,

@@ -316,14 +316,10 @@ void read_generalized_plant(const Reader& r, Config& c) {
 // may make w = Delta z ill-posed at its radius.
 void check_generalized_loop(const Config& c) {
   const DualYoulaModel model = c.make_model();
-  if (auto bad = find_ill_posed_block(model, c.bounds)) {
-    const UncertaintyBlock& b = model.uncertainty().blocks[bad->block];
-    throw ConfigError(fmt::format(
-        "{}: uncertainty.block '{}': the loop is not well posed: with radius {} a Delta_{} makes I - Delta M "
-        "singular (radius * sigma_max of M's block from w_{} to z_{} = {:.6g} >= 1, M = D11 + D13 D_K D31); expected "
-        "a radius below {:.6g}",
-        c.path, b.name, c.bounds.radius[bad->block], b.name, b.name, b.name, bad->gain,
-        c.bounds.radius[bad->block] / bad->gain));
+  try {
+    check_well_posed(model, c.bounds);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(fmt::format("{}: uncertainty.{}", c.path, e.what()));
   }
 }
 
