@@ -16,7 +16,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Per-thread scratch, grown on first use and then reused (no allocation per box).
 struct Scratch {
-  Eigen::MatrixXd mid, rad, R, estimate, centre, Xc;
+  Eigen::MatrixXd mid, rad, R, estimate, centre, Xc, part;
   IntervalMatrix A, B, L, residual;
   std::vector<Interval> x;
   void size(int r, int c) {
@@ -179,7 +179,7 @@ double residual_solve_norm_upper(const IntervalMatrix& M, const IntervalMatrix& 
     for (int j = 0; j < n; ++j) s.centre(i, j) = median(M(i, j));
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < m; ++j) s.Xc(i, j) = median(E(i, j));
-  s.Xc = s.centre.llt().solve(Eigen::MatrixXd(s.Xc));
+  s.centre.llt().solveInPlace(s.Xc);
   if (!s.Xc.allFinite()) return kInf;
   // E - M X_c over the box, enclosed.
   reshape(s.residual, n, m);
@@ -192,9 +192,9 @@ double residual_solve_norm_upper(const IntervalMatrix& M, const IntervalMatrix& 
   const double r = spectral_norm_upper(s.residual);
   double centre = 0.0;
   if (rows) {
-    Eigen::MatrixXd part(rows->size(), m);
-    for (std::size_t a = 0; a < rows->size(); ++a) part.row(static_cast<Eigen::Index>(a)) = s.Xc.row((*rows)[a]);
-    centre = point_norm_upper(part);
+    s.part.resize(static_cast<Eigen::Index>(rows->size()), m);
+    for (std::size_t a = 0; a < rows->size(); ++a) s.part.row(static_cast<Eigen::Index>(a)) = s.Xc.row((*rows)[a]);
+    centre = point_norm_upper(s.part);
   } else {
     centre = point_norm_upper(s.Xc);
   }
