@@ -86,24 +86,28 @@ add_custom_target(dyra_version
 # fmt is a private dependency of every module (error messages); consumers need only Eigen.
 set(DYRA_MODULES core search robot io mpi)
 set(DYRA_CORE_SOURCES
-  src/state_space.cpp src/enum_names.cpp src/uncertainty.cpp src/plant.cpp src/controller.cpp src/dual_youla.cpp
-  src/hinf.cpp src/sampling.cpp src/sample.cpp src/delta_evaluation.cpp src/montecarlo.cpp src/discrete.cpp
-  src/youla_controller.cpp src/integrator.cpp src/simulation.cpp src/trajectory.cpp src/random_system.cpp src/sobol.cpp
-  src/q_parameterization.cpp
-  ${DYRA_VERSION_CPP})
-set(DYRA_SEARCH_SOURCES src/refine.cpp src/margin.cpp src/certify.cpp src/bracket.cpp src/sweep.cpp)
-set(DYRA_PROVEN_SOURCES src/bounds/interval.cpp src/bounds/chain_dynamics.cpp src/bounds/interval_matrix.cpp
-    src/bounds/affine_matrix.cpp src/bounds/state_box_bound.cpp src/bounds/joint_box_bound.cpp
-  src/bounds/proven_bounds.cpp)
-set(DYRA_ROBOT_SOURCES src/robot.cpp src/bounds.cpp src/bounds/global_search.cpp src/bounds/affine_majorant.cpp ${DYRA_PROVEN_SOURCES} src/inner_loop.cpp src/robot_plant.cpp
-  src/robot_simulation.cpp src/q_study.cpp src/q_design.cpp)
+  src/core/state_space.cpp src/core/core_names.cpp src/core/uncertainty.cpp src/core/plant.cpp src/core/controller.cpp
+  src/core/dual_youla.cpp src/core/hinf.cpp src/core/sampling.cpp src/core/sample.cpp src/core/delta_evaluation.cpp
+  src/core/montecarlo.cpp src/core/discrete.cpp src/core/youla_controller.cpp src/core/integrator.cpp
+  src/core/simulation.cpp src/core/trajectory.cpp src/core/random_system.cpp src/core/sobol.cpp
+  src/core/q_parameterization.cpp ${DYRA_VERSION_CPP})
+set(DYRA_SEARCH_SOURCES src/search/refine.cpp src/search/margin.cpp src/search/certify.cpp src/search/bracket.cpp
+  src/search/sweep.cpp src/search/search_names.cpp)
+set(DYRA_PROVEN_SOURCES src/robot/bounds/interval.cpp src/robot/bounds/chain_dynamics.cpp
+  src/robot/bounds/interval_matrix.cpp src/robot/bounds/affine_matrix.cpp src/robot/bounds/state_box_bound.cpp
+  src/robot/bounds/joint_box_bound.cpp src/robot/bounds/proven_bounds.cpp)
+set(DYRA_ROBOT_SOURCES src/robot/robot.cpp src/robot/bounds.cpp src/robot/bounds/global_search.cpp
+  src/robot/bounds/affine_majorant.cpp ${DYRA_PROVEN_SOURCES} src/robot/inner_loop.cpp src/robot/robot_plant.cpp
+  src/robot/robot_simulation.cpp src/robot/q_study.cpp src/robot/q_design.cpp src/robot/robot_names.cpp)
 set(DYRA_IO_SOURCES
-  src/io/config.cpp src/io/robot_file.cpp src/io/urdf_file.cpp src/io/delta_file.cpp src/io/csv.cpp src/io/sweep_csv.cpp
+  src/io/config.cpp src/io/robot_file.cpp src/io/urdf_file.cpp src/io/model_file_checks.cpp src/io/delta_file.cpp
+  src/io/csv.cpp src/io/sweep_csv.cpp
   src/io/plot.cpp src/io/input_file.cpp src/io/toml_reader.cpp src/io/q_file.cpp src/io/estimate_spec.cpp
   src/io/study_file.cpp src/io/q_study_csv.cpp src/io/sweep_file.cpp src/io/config_margin.cpp
   src/io/scenario_file.cpp src/io/design_file.cpp src/io/design_setup.cpp src/io/gamma_source.cpp
-  src/io/study_setup.cpp src/io/checkpoint_file.cpp src/io/bounds_setup.cpp src/io/simulation_setup.cpp)
-set(DYRA_MPI_SOURCES src/distributed.cpp)
+  src/io/study_setup.cpp src/io/checkpoint_file.cpp src/io/bounds_setup.cpp src/io/simulation_setup.cpp
+  src/io/io_names.cpp)
+set(DYRA_MPI_SOURCES src/mpi/distributed.cpp)
 
 foreach(module ${DYRA_MODULES})
   string(TOUPPER ${module} upper)
@@ -111,8 +115,10 @@ foreach(module ${DYRA_MODULES})
   add_library(dyra::${module} ALIAS dyra_${module})
   set_target_properties(dyra_${module} PROPERTIES EXPORT_NAME ${module} VERSION ${PROJECT_VERSION}
                         SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+  # src/ holds each module's internal headers (src/<module>/*.hpp): never installed.
   target_include_directories(dyra_${module} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(dyra_${module} PRIVATE fmt::fmt)
   target_compile_options(dyra_${module} PRIVATE -Wall -Wextra -Wpedantic)
   # -fPIC would otherwise let GCC assume any exported function may be replaced at load time, and stop
@@ -152,7 +158,7 @@ find_package(Boost 1.70 REQUIRED)
 target_link_libraries(dyra_core PUBLIC Eigen3::Eigen PRIVATE TBB::tbb Random123::Random123 Boost::headers)
 target_link_libraries(dyra_search PUBLIC dyra_core PRIVATE TBB::tbb NLopt::nlopt)
 target_link_libraries(dyra_robot PUBLIC dyra_core PRIVATE TBB::tbb NLopt::nlopt ${orocos_kdl_LIBRARIES})
-target_include_directories(dyra_robot PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(dyra_robot PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 # The proven bounds: Boost.Interval (header-only) and MPFR's correctly rounded sin/cos.
 find_library(DYRA_MPFR_LIBRARY mpfr REQUIRED)
 find_path(DYRA_MPFR_INCLUDE mpfr.h REQUIRED)
@@ -177,9 +183,10 @@ add_library(dyra::dyra ALIAS dyra)
 set_target_properties(dyra PROPERTIES EXPORT_NAME dyra)
 target_link_libraries(dyra INTERFACE dyra_core dyra_search dyra_robot dyra_io dyra_mpi)
 
-add_executable(dyra_cli src/cli/main.cpp src/cli/gamma.cpp src/cli/table.cpp src/cli/sweep.cpp src/cli/plot.cpp
-               src/cli/refine.cpp src/cli/margin.cpp src/cli/certify.cpp src/cli/bounds.cpp
-               src/cli/controller.cpp src/cli/simulate.cpp src/cli/qstudy.cpp src/cli/design.cpp)
+add_executable(dyra_cli src/cli/main.cpp src/cli/gamma_command.cpp src/cli/table_command.cpp src/cli/sweep_command.cpp
+               src/cli/plot_command.cpp src/cli/refine_command.cpp src/cli/margin_command.cpp
+               src/cli/certify_command.cpp src/cli/bounds_command.cpp src/cli/controller_command.cpp
+               src/cli/simulate_command.cpp src/cli/qstudy_command.cpp src/cli/design_command.cpp)
 set_target_properties(dyra_cli PROPERTIES OUTPUT_NAME dyra)
 if(DYRA_UNITY_BUILD)
   set_target_properties(dyra_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)

@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "dyra/hinf.hpp"
+#include "dyra/core/hinf.hpp"
 #include "random_systems.hpp"
 #include "slicot_oracle.hpp"
 

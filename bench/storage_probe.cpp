@@ -24,10 +24,10 @@
 #include <string>
 #include <vector>
 
-#include "dyra/certify.hpp"
+#include "dyra/core/sample.hpp"
+#include "dyra/core/sampling.hpp"
 #include "dyra/io/config.hpp"
-#include "dyra/sample.hpp"
-#include "dyra/sampling.hpp"
+#include "dyra/search/certify.hpp"
 
 namespace {
 using dyra::Index;

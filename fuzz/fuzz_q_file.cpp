@@ -1,7 +1,7 @@
 // Youla parameter files (dyra controller/simulate --q) for the planar elbow's model (n = 2); a Q that
 // loads is also closed around J into K(Q).
+#include "dyra/core/youla_controller.hpp"
 #include "dyra/io/q_file.hpp"
-#include "dyra/youla_controller.hpp"
 #include "fuzz_input.hpp"
 
 namespace {

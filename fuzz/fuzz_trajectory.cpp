@@ -1,7 +1,7 @@
 // Trajectory files (dyra bounds --trajectory, simulate, qstudy): the first byte picks dof = 1..6; a
 // trajectory that loads is also evaluated at its start, middle and end.
-#include "dyra/bounds.hpp"
 #include "dyra/io/robot_file.hpp"
+#include "dyra/robot/bounds.hpp"
 #include "fuzz_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -20,11 +20,13 @@
 #include <type_traits>
 #include <vector>
 
-#include "dyra/bracket.hpp"
-#include "dyra/certify.hpp"
-#include "dyra/delta_evaluation.hpp"
-#include "dyra/dual_youla.hpp"
-#include "dyra/fields.hpp"
+#include "dyra/core/delta_evaluation.hpp"
+#include "dyra/core/dual_youla.hpp"
+#include "dyra/core/fields.hpp"
+#include "dyra/core/montecarlo.hpp"
+#include "dyra/core/report.hpp"
+#include "dyra/core/trajectory.hpp"
+#include "dyra/core/version.hpp"
 #include "dyra/io/bounds_setup.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/config_margin.hpp"
@@ -35,12 +37,10 @@
 #include "dyra/io/scenario_file.hpp"
 #include "dyra/io/simulation_setup.hpp"
 #include "dyra/io/study_setup.hpp"
-#include "dyra/margin.hpp"
-#include "dyra/montecarlo.hpp"
-#include "dyra/refine.hpp"
-#include "dyra/report.hpp"
-#include "dyra/trajectory.hpp"
-#include "dyra/version.hpp"
+#include "dyra/search/bracket.hpp"
+#include "dyra/search/certify.hpp"
+#include "dyra/search/margin.hpp"
+#include "dyra/search/refine.hpp"
 
 namespace py = pybind11;
 

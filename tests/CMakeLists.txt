@@ -57,6 +57,8 @@ set(DYRA_TESTS
   test_cli_plant)
 foreach(name ${DYRA_TESTS})
   add_executable(${name} ${name}.cpp)
+  # White-box tests reach the modules' internal headers (src/<module>/), which are not installed.
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(${name} PRIVATE dyra_test_support GTest::gtest_main fmt::fmt)
   target_compile_definitions(${name} PRIVATE
     DYRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -105,11 +107,10 @@ if(DYRA_PRECOMPILE_HEADERS)
     endif()
   endforeach()
 endif()
-# The proven bounds' interval kernels are internal to the robot module (src/bounds).
-target_include_directories(test_proven_bounds PRIVATE ${PROJECT_SOURCE_DIR}/src ${DYRA_MPFR_INCLUDE})
+# The proven bounds' interval kernels are internal to the robot module (src/robot/bounds).
+target_include_directories(test_proven_bounds PRIVATE ${DYRA_MPFR_INCLUDE})
 target_link_libraries(test_proven_bounds PRIVATE Boost::headers ${DYRA_MPFR_LIBRARY})
-# The NLopt wrapper is internal to the library (src/), and NLopt a private dependency.
-target_include_directories(test_local_search PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# The NLopt wrapper is internal to the search module (src/search), and NLopt a private dependency.
 target_link_libraries(test_local_search PRIVATE NLopt::nlopt)
 if(DYRA_WITH_MPI)
   target_compile_definitions(test_cli_mpi PRIVATE DYRA_WITH_MPI)
@@ -125,15 +126,10 @@ endforeach()
 if(NOT DYRA_SANITIZE AND NOT DYRA_FUZZ)
   get_target_property(eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
   list(TRANSFORM DYRA_CORE_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ REGEX "^src/" OUTPUT_VARIABLE core_sources)
-  # The headers of the other modules, by the names of their sources.
-  set(other_headers)
-  foreach(source ${DYRA_SEARCH_SOURCES} ${DYRA_ROBOT_SOURCES} ${DYRA_IO_SOURCES} ${DYRA_MPI_SOURCES})
-    string(REGEX REPLACE "^src/(.*)\\.cpp$" "\\1" stem ${source})
-    list(APPEND other_headers ${stem})
-  endforeach()
-  list(JOIN other_headers "|" other_headers)
+  # Every other module's headers, public (include/dyra/<module>/) and internal (src/<module>/).
   add_test(NAME core_boundary COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/core_boundary.sh ${CMAKE_CXX_COMPILER}
-           $<TARGET_FILE:dyra_core> ${PROJECT_SOURCE_DIR} ${eigen_include} "include/dyra/(${other_headers})\\.hpp"
+           $<TARGET_FILE:dyra_core> ${PROJECT_SOURCE_DIR} ${eigen_include}
+           "(include/dyra|src)/(search|robot|io|mpi|cli)/"
            ${core_sources})
   set(consumer_python)
   if(DYRA_PYTHON_MODULE)

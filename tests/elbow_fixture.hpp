@@ -4,9 +4,9 @@
 
 #include <string>
 
-#include "dyra/dual_youla.hpp"
+#include "dyra/core/dual_youla.hpp"
 #include "dyra/io/robot_file.hpp"
-#include "dyra/robot_simulation.hpp"
+#include "dyra/robot/robot_simulation.hpp"
 
 namespace dyra::testing {
 

@@ -2,9 +2,9 @@
 // Independent references for S(Delta), evaluated pointwise at s = jw (note section 3). They use
 // dense complex solves of the plant and factor realizations, never the loop realization under test.
 
-#include "dyra/dual_youla.hpp"
-#include "dyra/fwd.hpp"
-#include "dyra/state_space.hpp"
+#include "dyra/core/dual_youla.hpp"
+#include "dyra/core/fwd.hpp"
+#include "dyra/core/state_space.hpp"
 
 namespace dyra::oracle {
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "dyra/robot.hpp"
+#include "dyra/robot/robot.hpp"
 
 namespace dyra::testing {
 

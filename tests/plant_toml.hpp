@@ -6,8 +6,8 @@
 
 #include <string>
 
-#include "dyra/dual_youla.hpp"
-#include "dyra/uncertainty.hpp"
+#include "dyra/core/dual_youla.hpp"
+#include "dyra/core/uncertainty.hpp"
 
 namespace dyra::testing {
 

@@ -4,7 +4,7 @@
 #include <random>
 #include <vector>
 
-#include "dyra/state_space.hpp"
+#include "dyra/core/state_space.hpp"
 
 namespace dyra::oracle {
 

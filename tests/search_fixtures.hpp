@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "dyra/dual_youla.hpp"
+#include "dyra/core/dual_youla.hpp"
 #include "dyra/io/config.hpp"
 
 namespace dyra::testing {

@@ -1,7 +1,7 @@
 #pragma once
 // SLICOT AB13DD, the reference H-infinity norm (test and benchmark oracle only).
 
-#include "dyra/state_space.hpp"
+#include "dyra/core/state_space.hpp"
 
 namespace dyra::oracle {
 

@@ -5,12 +5,12 @@
 
 #include <cstdlib>
 
-#include "dyra/inner_loop.hpp"
+#include "dyra/core/montecarlo.hpp"
+#include "dyra/core/youla_controller.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/robot_file.hpp"
-#include "dyra/montecarlo.hpp"
-#include "dyra/robot_plant.hpp"
-#include "dyra/youla_controller.hpp"
+#include "dyra/robot/inner_loop.hpp"
+#include "dyra/robot/robot_plant.hpp"
 #include "sanitizers.hpp"
 
 #if !DYRA_UNDER_ASAN

@@ -8,9 +8,9 @@
 #include <random>
 #include <set>
 
-#include "dyra/bounds.hpp"
 #include "dyra/io/estimate_spec.hpp"
 #include "dyra/io/robot_file.hpp"
+#include "dyra/robot/bounds.hpp"
 #include "pendulum_fixture.hpp"
 #include "test_helpers.hpp"
 

@@ -4,10 +4,10 @@
 #include <string>
 #include <vector>
 
-#include "dyra/bracket.hpp"
-#include "dyra/certify.hpp"
 #include "dyra/io/config.hpp"
-#include "dyra/refine.hpp"
+#include "dyra/search/bracket.hpp"
+#include "dyra/search/certify.hpp"
+#include "dyra/search/refine.hpp"
 
 namespace dyra {
 namespace {

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <random>
 
-#include "dyra/certify.hpp"
+#include "dyra/core/montecarlo.hpp"
 #include "dyra/io/config.hpp"
-#include "dyra/montecarlo.hpp"
-#include "dyra/refine.hpp"
+#include "dyra/search/certify.hpp"
+#include "dyra/search/refine.hpp"
 #include "oracles.hpp"
 #include "sanitizers.hpp"
 #include "slicot_oracle.hpp"

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "dyra/controller.hpp"
+#include "dyra/core/controller.hpp"
 #include "oracles.hpp"
 #include "test_helpers.hpp"
 

@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "dyra/discrete.hpp"
+#include "dyra/core/discrete.hpp"
 #include "oracles.hpp"
 #include "random_systems.hpp"
 #include "test_helpers.hpp"

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "dyra/distributed.hpp"
 #include "dyra/io/config.hpp"
+#include "dyra/mpi/distributed.hpp"
 
 namespace dyra {
 namespace {

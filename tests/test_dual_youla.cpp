@@ -2,10 +2,10 @@
 
 #include <random>
 
-#include "dyra/dual_youla.hpp"
-#include "dyra/hinf.hpp"
-#include "dyra/montecarlo.hpp"
-#include "dyra/sampling.hpp"
+#include "dyra/core/dual_youla.hpp"
+#include "dyra/core/hinf.hpp"
+#include "dyra/core/montecarlo.hpp"
+#include "dyra/core/sampling.hpp"
 #include "oracles.hpp"
 #include "test_helpers.hpp"
 

@@ -3,12 +3,12 @@
 #include <set>
 #include <string>
 
-#include "dyra/bounds.hpp"
+#include "dyra/core/montecarlo.hpp"
+#include "dyra/core/plant.hpp"
+#include "dyra/core/simulation.hpp"
 #include "dyra/io/config.hpp"
-#include "dyra/montecarlo.hpp"
-#include "dyra/plant.hpp"
-#include "dyra/simulation.hpp"
-#include "dyra/sweep.hpp"
+#include "dyra/robot/bounds.hpp"
+#include "dyra/search/sweep.hpp"
 
 namespace dyra {
 namespace {

@@ -6,14 +6,14 @@
 #include <string>
 #include <vector>
 
-#include "dyra/bounds.hpp"
-#include "dyra/certify.hpp"
-#include "dyra/fields.hpp"
-#include "dyra/montecarlo.hpp"
-#include "dyra/q_design.hpp"
-#include "dyra/refine.hpp"
-#include "dyra/report.hpp"
-#include "dyra/simulation.hpp"
+#include "dyra/core/fields.hpp"
+#include "dyra/core/montecarlo.hpp"
+#include "dyra/core/report.hpp"
+#include "dyra/core/simulation.hpp"
+#include "dyra/robot/bounds.hpp"
+#include "dyra/robot/q_design.hpp"
+#include "dyra/search/certify.hpp"
+#include "dyra/search/refine.hpp"
 
 namespace dyra {
 namespace {

@@ -6,11 +6,11 @@
 #include <cmath>
 #include <string>
 
-#include "dyra/certify.hpp"
+#include "dyra/core/montecarlo.hpp"
 #include "dyra/io/config.hpp"
-#include "dyra/margin.hpp"
-#include "dyra/montecarlo.hpp"
-#include "dyra/refine.hpp"
+#include "dyra/search/certify.hpp"
+#include "dyra/search/margin.hpp"
+#include "dyra/search/refine.hpp"
 #include "oracles.hpp"
 #include "plant_toml.hpp"
 #include "sanitizers.hpp"

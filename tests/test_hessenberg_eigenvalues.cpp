@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "dyra/hessenberg_eigenvalues.hpp"
+#include "core/hessenberg_eigenvalues.hpp"
 #include "random_systems.hpp"
 
 namespace dyra {

@@ -5,7 +5,7 @@
 #include <optional>
 #include <random>
 
-#include "dyra/hinf.hpp"
+#include "dyra/core/hinf.hpp"
 #include "oracles.hpp"
 #include "random_systems.hpp"
 #include "slicot_oracle.hpp"

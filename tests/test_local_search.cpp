@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "local_search.hpp"
+#include "search/local_search.hpp"
 
 namespace dyra::detail {
 namespace {

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "dyra/margin.hpp"
+#include "dyra/search/margin.hpp"
 #include "search_fixtures.hpp"
 #include "test_helpers.hpp"
 

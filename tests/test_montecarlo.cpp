@@ -3,8 +3,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "dyra/core/montecarlo.hpp"
 #include "dyra/io/config.hpp"
-#include "dyra/montecarlo.hpp"
 #include "random_systems.hpp"
 #include "sanitizers.hpp"
 #include "slicot_oracle.hpp"

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "dyra/plant.hpp"
+#include "dyra/core/plant.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {

@@ -9,9 +9,9 @@
 #include <cmath>
 #include <numbers>
 
+#include "dyra/core/sampling.hpp"
 #include "dyra/io/robot_file.hpp"
-#include "dyra/q_design.hpp"
-#include "dyra/sampling.hpp"
+#include "dyra/robot/q_design.hpp"
 #include "elbow_fixture.hpp"
 #include "test_helpers.hpp"
 

@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "dyra/io/robot_file.hpp"
-#include "dyra/q_study.hpp"
+#include "dyra/robot/q_study.hpp"
 #include "elbow_fixture.hpp"
 #include "test_helpers.hpp"
 

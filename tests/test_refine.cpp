@@ -5,7 +5,7 @@
 #include <random>
 
 #include "dyra/io/config.hpp"
-#include "dyra/refine.hpp"
+#include "dyra/search/refine.hpp"
 #include "search_fixtures.hpp"
 #include "test_helpers.hpp"
 

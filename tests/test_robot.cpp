@@ -13,7 +13,7 @@
 
 #include "dyra/io/config.hpp"
 #include "dyra/io/robot_file.hpp"
-#include "dyra/robot.hpp"
+#include "dyra/robot/robot.hpp"
 #include "scratch_files.hpp"
 #include "test_helpers.hpp"
 

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <random>
 
-#include "dyra/sampling.hpp"
+#include "dyra/core/sampling.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {

@@ -6,14 +6,14 @@
 
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "dyra/inner_loop.hpp"
+#include "dyra/core/random_system.hpp"
+#include "dyra/core/sampling.hpp"
+#include "dyra/core/simulation.hpp"
+#include "dyra/core/youla_controller.hpp"
 #include "dyra/io/robot_file.hpp"
-#include "dyra/random_system.hpp"
-#include "dyra/robot_plant.hpp"
-#include "dyra/robot_simulation.hpp"
-#include "dyra/sampling.hpp"
-#include "dyra/simulation.hpp"
-#include "dyra/youla_controller.hpp"
+#include "dyra/robot/inner_loop.hpp"
+#include "dyra/robot/robot_plant.hpp"
+#include "dyra/robot/robot_simulation.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <random>
 
-#include "dyra/skew_hamiltonian.hpp"
+#include "core/skew_hamiltonian.hpp"
 #include "random_systems.hpp"
 #include "test_helpers.hpp"
 

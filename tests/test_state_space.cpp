@@ -5,7 +5,7 @@
 #include <limits>
 #include <random>
 
-#include "dyra/state_space.hpp"
+#include "dyra/core/state_space.hpp"
 #include "oracles.hpp"
 #include "test_helpers.hpp"
 

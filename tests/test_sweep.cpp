@@ -8,7 +8,7 @@
 #include "dyra/io/config.hpp"
 #include "dyra/io/sweep_csv.hpp"
 #include "dyra/io/sweep_file.hpp"
-#include "dyra/sweep.hpp"
+#include "dyra/search/sweep.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {

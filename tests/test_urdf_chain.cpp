@@ -10,7 +10,7 @@
 #include <random>
 
 #include "dyra/io/robot_file.hpp"
-#include "dyra/robot.hpp"
+#include "dyra/robot/robot.hpp"
 #include "scratch_files.hpp"
 #include "test_helpers.hpp"
 #include "urdf_fixture.hpp"

@@ -6,11 +6,11 @@
 
 #include <random>
 
-#include "dyra/discrete.hpp"
+#include "dyra/core/discrete.hpp"
+#include "dyra/core/random_system.hpp"
+#include "dyra/core/youla_controller.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/q_file.hpp"
-#include "dyra/random_system.hpp"
-#include "dyra/youla_controller.hpp"
 #include "oracles.hpp"
 #include "test_helpers.hpp"
 

@@ -9,7 +9,7 @@
 #include <Eigen/Geometry>
 #include <string>
 
-#include "dyra/robot.hpp"
+#include "dyra/robot/robot.hpp"
 
 namespace dyra::testing {
 

@@ -5,11 +5,11 @@
 #include <cstdlib>
 #include <exception>
 
-#include "dyra/controller.hpp"
-#include "dyra/dual_youla.hpp"
-#include "dyra/montecarlo.hpp"
-#include "dyra/plant.hpp"
-#include "dyra/version.hpp"
+#include "dyra/core/controller.hpp"
+#include "dyra/core/dual_youla.hpp"
+#include "dyra/core/montecarlo.hpp"
+#include "dyra/core/plant.hpp"
+#include "dyra/core/version.hpp"
 
 int main(int argc, char** argv) {
   try {

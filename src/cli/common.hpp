@@ -12,13 +12,13 @@
 #include <type_traits>
 #include <vector>
 
+#include "dyra/core/montecarlo.hpp"
+#include "dyra/core/report.hpp"
+#include "dyra/core/version.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/delta_file.hpp"
 #include "dyra/io/design_setup.hpp"
 #include "dyra/io/robot_file.hpp"
-#include "dyra/montecarlo.hpp"
-#include "dyra/report.hpp"
-#include "dyra/version.hpp"
 
 namespace dyra::cli {
 

@@ -20,10 +20,10 @@
 #include <vector>
 
 #include "common.hpp"
-#include "dyra/bracket.hpp"
-#include "dyra/distributed.hpp"
-#include "dyra/dual_youla.hpp"
-#include "dyra/hinf.hpp"
+#include "dyra/core/dual_youla.hpp"
+#include "dyra/core/hinf.hpp"
+#include "dyra/core/montecarlo.hpp"
+#include "dyra/core/version.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/delta_file.hpp"
@@ -31,8 +31,8 @@
 #include "dyra/io/plot.hpp"
 #include "dyra/io/sweep_csv.hpp"
 #include "dyra/io/sweep_file.hpp"
-#include "dyra/montecarlo.hpp"
-#include "dyra/version.hpp"
+#include "dyra/mpi/distributed.hpp"
+#include "dyra/search/bracket.hpp"
 
 using namespace dyra::cli;
 

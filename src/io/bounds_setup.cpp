@@ -8,10 +8,10 @@
 #include <stdexcept>
 #include <utility>
 
+#include "dyra/core/version.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/estimate_spec.hpp"
 #include "dyra/io/input_error.hpp"
-#include "dyra/version.hpp"
 
 namespace dyra {
 

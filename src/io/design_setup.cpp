@@ -5,6 +5,7 @@
 #include <cmath>
 #include <utility>
 
+#include "dyra/core/version.hpp"
 #include "dyra/io/checkpoint_file.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/gamma_source.hpp"
@@ -12,7 +13,6 @@
 #include "dyra/io/input_file.hpp"
 #include "dyra/io/q_file.hpp"
 #include "dyra/io/robot_file.hpp"
-#include "dyra/version.hpp"
 
 namespace dyra {
 

@@ -2,9 +2,9 @@
 
 #include <fmt/format.h>
 
-#include "dyra/certify.hpp"
+#include "dyra/core/montecarlo.hpp"
 #include "dyra/io/input_error.hpp"
-#include "dyra/montecarlo.hpp"
+#include "dyra/search/certify.hpp"
 
 namespace dyra {
 

@@ -4,7 +4,7 @@
 
 #include <sstream>
 
-#include "dyra/discrete.hpp"
+#include "dyra/core/discrete.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/input_error.hpp"
 #include "dyra/io/input_file.hpp"

@@ -2,10 +2,10 @@
 
 #include <fmt/format.h>
 
+#include "dyra/core/youla_controller.hpp"
 #include "dyra/io/estimate_spec.hpp"
 #include "dyra/io/input_file.hpp"
 #include "dyra/io/q_file.hpp"
-#include "dyra/youla_controller.hpp"
 
 namespace dyra {
 

@@ -7,9 +7,9 @@
 #include <set>
 #include <string>
 
+#include "dyra/core/simulation.hpp"
 #include "dyra/io/input_error.hpp"
 #include "dyra/io/toml_reader.hpp"
-#include "dyra/simulation.hpp"
 
 namespace dyra::detail {
 

@@ -2,10 +2,10 @@
 
 #include <fmt/format.h>
 
-#include "dyra/bounds.hpp"
+#include "dyra/core/version.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/input_error.hpp"
-#include "dyra/version.hpp"
+#include "dyra/robot/bounds.hpp"
 
 namespace dyra {
 

@@ -7,7 +7,7 @@
 #include "dyra/io/input_error.hpp"
 #include "dyra/io/input_file.hpp"
 #include "dyra/io/toml_reader.hpp"
-#include "scenario_table.hpp"
+#include "io/scenario_table.hpp"
 
 namespace dyra {
 

@@ -4,13 +4,13 @@
 
 #include <utility>
 
+#include "dyra/core/version.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/estimate_spec.hpp"
 #include "dyra/io/gamma_source.hpp"
 #include "dyra/io/input_error.hpp"
 #include "dyra/io/q_file.hpp"
 #include "dyra/io/q_study_csv.hpp"
-#include "dyra/version.hpp"
 
 namespace dyra {
 

@@ -13,10 +13,10 @@
 #include <map>
 #include <sstream>
 
+#include "dyra/core/version.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/input_file.hpp"
-#include "dyra/version.hpp"
 
 namespace dyra {
 

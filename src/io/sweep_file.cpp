@@ -9,10 +9,10 @@
 #include <stdexcept>
 #include <vector>
 
-#include "dyra/distributed.hpp"
+#include "core/packing.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/sweep_csv.hpp"
-#include "dyra/packing.hpp"
+#include "dyra/mpi/distributed.hpp"
 
 namespace dyra {
 

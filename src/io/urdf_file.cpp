@@ -1,6 +1,8 @@
 // URDF models: the link tree checked, the arm's chain picked (root, tip, frozen branches) and read
 // into a RobotDescription, fixed and frozen links merged into the moving link they hang from.
 
+#include "dyra/io/urdf_file.hpp"
+
 #include <console_bridge/console.h>
 #include <fmt/format.h>
 #include <urdf_model/model.h>
@@ -16,12 +18,11 @@
 #include <sstream>
 
 #include "dyra/io/input_file.hpp"
-#include "dyra/io/robot_file.hpp"
-#include "robot_file_detail.hpp"
+#include "io/model_file_checks.hpp"
 
 namespace dyra {
 
-using namespace robot_file_detail;
+using namespace model_file_checks;
 
 namespace {
 

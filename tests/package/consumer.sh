@@ -12,7 +12,7 @@ rm -rf "$scratch"
 mkdir -p "$scratch"
 prefix=$scratch/prefix
 cmake --install "$build" --prefix "$prefix" >"$scratch/install.log"
-for f in include/dyra/montecarlo.hpp bin/dyra; do [[ -e "$prefix/$f" ]] || fail "install did not write $f"; done
+for f in include/dyra/core/montecarlo.hpp bin/dyra; do [[ -e "$prefix/$f" ]] || fail "install did not write $f"; done
 ls "$prefix"/lib*/cmake/dyra/dyraConfig.cmake >/dev/null || fail "install did not write dyraConfig.cmake"
 
 cmake -S "$source/examples/consumer" -B "$scratch/consumer" -DCMAKE_PREFIX_PATH="$prefix" \

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # dyra::core depends on Eigen, TBB and Random123 only (and fmt and Boost's headers, privately). Checks that no core
-# source includes, directly or through any header, KDL, urdfdom, toml++, NLopt or MPI, nor the
-# header of another dyra module (src/enum_names.cpp, the one table of enum names, reads their enum
-# declarations), and that the core library does not link those libraries.
+# source includes, directly or through any header, KDL, urdfdom, toml++, NLopt or MPI, nor a
+# header of another dyra module (public or internal), and that the core library does not link
+# those libraries.
 #   core_boundary.sh CXX CORE_LIBRARY SOURCE_DIR EIGEN_INCLUDE_DIR OTHER_MODULE_HEADERS_REGEX SOURCE...
 set -euo pipefail
 cxx=$1 library=$2 source=$3 eigen=$4 other_modules=$5
@@ -11,12 +11,11 @@ forbidden='/kdl/|urdf|console_bridge|toml\+\+|nlopt|/mpi\.h|openmpi'
 status=0
 for file in "$@"; do
   [[ "$file" == *.cpp ]] || continue
-  deps=$("$cxx" -std=c++20 -M -I"$source/include" -I"$eigen" "$file")
+  deps=$("$cxx" -std=c++20 -M -I"$source/include" -I"$source/src" -I"$eigen" "$file")
   if hits=$(tr ' \\' '\n\n' <<<"$deps" | grep -E "$forbidden"); then
     echo "core_boundary.sh: $file includes $(tr '\n' ' ' <<<"$hits")" >&2
     status=1
   fi
-  [[ "$file" == */enum_names.cpp ]] && continue
   if hits=$(tr ' \\' '\n\n' <<<"$deps" | grep -E "$other_modules"); then
     echo "core_boundary.sh: $file includes another module's header: $(tr '\n' ' ' <<<"$hits")" >&2
     status=1

@@ -17,7 +17,7 @@ for needed in libtbb libnlopt liborocos-kdl liburdfdom; do
   grep -q "$needed" <<<"$depends" || fail "Depends lacks $needed: $depends"
 done
 dpkg-deb -c "$deb" >"$scratch/contents.txt"
-for f in usr/bin/dyra cmake/dyra/dyraConfig.cmake include/dyra/montecarlo.hpp libdyra_core; do
+for f in usr/bin/dyra cmake/dyra/dyraConfig.cmake include/dyra/core/montecarlo.hpp libdyra_core; do
   grep -q -F "$f" "$scratch/contents.txt" || fail "the package has no $f"
 done
 dpkg-deb -x "$deb" "$scratch/root"

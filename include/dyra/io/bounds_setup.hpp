@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "dyra/bounds.hpp"
 #include "dyra/io/plot.hpp"
 #include "dyra/io/robot_file.hpp"
-#include "dyra/proven_bounds.hpp"
+#include "dyra/robot/bounds.hpp"
+#include "dyra/robot/proven_bounds.hpp"
 
 namespace dyra {
 

@@ -8,14 +8,14 @@
 #include <string_view>
 #include <vector>
 
-#include "dyra/controller.hpp"
-#include "dyra/dual_youla.hpp"
+#include "dyra/core/controller.hpp"
+#include "dyra/core/dual_youla.hpp"
+#include "dyra/core/montecarlo.hpp"
+#include "dyra/core/plant.hpp"
+#include "dyra/core/report.hpp"
+#include "dyra/core/sampling.hpp"
 #include "dyra/io/input_error.hpp"
-#include "dyra/montecarlo.hpp"
-#include "dyra/plant.hpp"
-#include "dyra/report.hpp"
-#include "dyra/sampling.hpp"
-#include "dyra/sweep.hpp"
+#include "dyra/search/sweep.hpp"
 
 namespace dyra {
 

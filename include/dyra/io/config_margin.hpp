@@ -5,7 +5,7 @@
 #include <optional>
 
 #include "dyra/io/config.hpp"
-#include "dyra/margin.hpp"
+#include "dyra/search/margin.hpp"
 
 namespace dyra {
 

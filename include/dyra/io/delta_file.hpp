@@ -5,8 +5,8 @@
 
 #include <string>
 
-#include "dyra/fwd.hpp"
-#include "dyra/plant.hpp"
+#include "dyra/core/fwd.hpp"
+#include "dyra/core/plant.hpp"
 
 namespace dyra {
 

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "dyra/q_design.hpp"
+#include "dyra/robot/q_design.hpp"
 
 namespace dyra {
 

@@ -8,12 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "dyra/dual_youla.hpp"
-#include "dyra/fields.hpp"
+#include "dyra/core/dual_youla.hpp"
+#include "dyra/core/fields.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/design_file.hpp"
 #include "dyra/io/scenario_file.hpp"
-#include "dyra/q_design.hpp"
+#include "dyra/robot/q_design.hpp"
 
 namespace dyra {
 

@@ -7,8 +7,8 @@
 
 #include <string>
 
-#include "dyra/bounds.hpp"
 #include "dyra/io/robot_file.hpp"
+#include "dyra/robot/bounds.hpp"
 
 namespace dyra {
 

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "dyra/dual_youla.hpp"
+#include "dyra/core/dual_youla.hpp"
 #include "dyra/io/config.hpp"
 
 namespace dyra {

@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "dyra/fwd.hpp"
+#include "dyra/core/fwd.hpp"
 #include "dyra/io/sweep_csv.hpp"
 
 namespace dyra {

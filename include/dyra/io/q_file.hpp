@@ -13,8 +13,8 @@
 
 #include <string>
 
-#include "dyra/dual_youla.hpp"
-#include "dyra/youla_controller.hpp"
+#include "dyra/core/dual_youla.hpp"
+#include "dyra/core/youla_controller.hpp"
 
 namespace dyra {
 

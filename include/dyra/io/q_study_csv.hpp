@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "dyra/q_study.hpp"
+#include "dyra/robot/q_study.hpp"
 
 namespace dyra {
 

@@ -7,7 +7,7 @@
 
 #include "dyra/io/config.hpp"
 #include "dyra/io/robot_file.hpp"
-#include "dyra/robot_simulation.hpp"
+#include "dyra/robot/robot_simulation.hpp"
 
 namespace dyra {
 

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "dyra/dual_youla.hpp"
-#include "dyra/fields.hpp"
+#include "dyra/core/dual_youla.hpp"
+#include "dyra/core/fields.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/scenario_file.hpp"
-#include "dyra/robot_simulation.hpp"
+#include "dyra/robot/robot_simulation.hpp"
 
 namespace dyra {
 

@@ -14,7 +14,7 @@
 #include <optional>
 #include <string>
 
-#include "dyra/q_study.hpp"
+#include "dyra/robot/q_study.hpp"
 
 namespace dyra {
 

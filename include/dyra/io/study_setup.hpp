@@ -7,12 +7,12 @@
 #include <string>
 #include <vector>
 
-#include "dyra/dual_youla.hpp"
-#include "dyra/fields.hpp"
+#include "dyra/core/dual_youla.hpp"
+#include "dyra/core/fields.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/io/study_file.hpp"
-#include "dyra/q_study.hpp"
+#include "dyra/robot/q_study.hpp"
 
 namespace dyra {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "dyra/io/config.hpp"
-#include "dyra/sweep.hpp"
+#include "dyra/search/sweep.hpp"
 
 namespace dyra {
 

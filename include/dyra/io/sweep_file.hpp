@@ -10,7 +10,7 @@
 #include <string>
 
 #include "dyra/io/config.hpp"
-#include "dyra/sweep.hpp"
+#include "dyra/search/sweep.hpp"
 
 namespace dyra {
 

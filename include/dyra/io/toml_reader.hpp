@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "dyra/fwd.hpp"
+#include "dyra/core/fwd.hpp"
 
 namespace dyra {
 

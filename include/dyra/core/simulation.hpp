@@ -1,0 +1,125 @@
+#pragma once
+// Closed-loop simulation of a plant under an outer-loop controller u = K y, y = col(q, q', q_d,
+// q'_d, q''_d), tracking a reference trajectory. The plant is the true robot under its inner loop
+// (robot_plant.hpp) or a linear one (LinearUncertainPlant, the oracle the robot must match).
+//
+// Discrete controller (the default, as the paper's Figure 9): at t_k = k ts the controller samples
+// y, updates its state and the plant's actuation (the inner loop's torque) is held until t_k+1 (ZOH).
+// Continuous controller: the controller's states are integrated with the plant's and the actuation
+// is evaluated at every stage (Theorem 3's setting). Either way the plant is integrated by the
+// Bogacki-Shampine 3(2) pair between the sampling instants, which also form the output grid.
+//
+// Verdict (checked at every sampling instant; the run stops at the first failure):
+//   diverged            the state is not finite, or some |q'_i| exceeds speed_limit
+//   left_joint_limits   some q_i left the model's joint range [lower_i, upper_i]
+//   integration_failed  the integrator's step fell below its minimum (the error test cannot be met)
+
+#include <string>
+#include <string_view>
+
+#include "dyra/core/fields.hpp"
+#include "dyra/core/integrator.hpp"
+#include "dyra/core/plant.hpp"
+#include "dyra/core/state_space.hpp"
+#include "dyra/core/trajectory.hpp"
+
+namespace dyra {
+
+class SimulatedPlant {
+ public:
+  virtual ~SimulatedPlant() = default;
+  virtual int dof() const = 0;
+  // The actuation held over a control period for the outer-loop command u at state x = (q, q').
+  virtual void actuate(ConstVectorRef x, ConstVectorRef u, VectorRef held) = 0;
+  // x' = f(x, held).
+  virtual void derivative(ConstVectorRef x, ConstVectorRef held, VectorRef xdot) = 0;
+  // Joint ranges checked for the verdict; empty vectors: none.
+  virtual const Vector& lower_limits() const { return no_limits_; }
+  virtual const Vector& upper_limits() const { return no_limits_; }
+
+ private:
+  Vector no_limits_;
+};
+
+// The uncertain double integrator F_u(G, Delta) of plant.hpp for a fixed Delta: x' = A11 x + B11 w +
+// B13 u, w = (I - Delta D11)^-1 Delta (C11 x + D13 u). Needs D31 = 0 (y = C31 x + references).
+class LinearUncertainPlant final : public SimulatedPlant {
+ public:
+  LinearUncertainPlant(const GeneralizedPlant& plant, ConstMatrixRef delta);
+  int dof() const override { return plant_.dof; }
+  void actuate(ConstVectorRef x, ConstVectorRef u, VectorRef held) override;
+  void derivative(ConstVectorRef x, ConstVectorRef held, VectorRef xdot) override;
+  // x' = A x + B u, the plant as one linear system (for the closed-form oracle).
+  const Matrix& a() const { return a_; }
+  const Matrix& b() const { return b_; }
+
+ private:
+  GeneralizedPlant plant_;
+  Matrix a_, b_;
+};
+
+enum class SimulationVerdict { kStable, kDiverged, kLeftJointLimits, kIntegrationFailed };
+const char* to_string(SimulationVerdict verdict);
+bool from_string(std::string_view text, SimulationVerdict* verdict);
+std::string name_list(SimulationVerdict);
+
+struct SimulationOptions {
+  double duration = 10.0;  // T (s)
+  double ts = 0.005;       // sampling time (s): the controller's period and the output grid
+  bool continuous_controller = false;
+  IntegratorOptions integrator;
+  double speed_limit = 50.0;  // rad/s (m/s): |q'_i| above it counts as divergence
+  bool check_joint_limits = true;
+  bool record = true;  // keep the time series
+
+  bool IsValid(std::string* error) const;
+};
+
+struct SimulationSummary {
+  SimulationVerdict verdict = SimulationVerdict::kStable;
+  std::string reason;     // for a failure: what left the region, where and when
+  double end_time = 0.0;  // T, or the sampling instant of the failure
+  // e = q_d - q on the sampling grid: error_l2 = sqrt(int_0^end ||e||^2 dt) (trapezoidal rule),
+  // error_peak = max |e_i|.
+  double error_l2 = 0.0, error_peak = 0.0;
+  double max_speed = 0.0;   // max ||q'||_2 over the samples
+  double max_torque = 0.0;  // max |actuation_i|
+  IntegratorStatistics integrator;
+  // One row per sampling instant: t, q (n), q' (n), q_d (n), e (n), actuation (n).
+  Matrix series;
+
+  bool stable() const { return verdict == SimulationVerdict::kStable; }
+};
+
+template <>
+struct FieldTable<IntegratorStatistics> {
+  using S = IntegratorStatistics;
+  static constexpr auto fields =
+      std::make_tuple(field("steps", &S::steps, kReported), field("rejected_steps", &S::rejected, kReported),
+                      field("evaluations", &S::evaluations, kReported));
+};
+
+// The run's outcome as dyra simulate --json and the Python module report it (series goes to CSV).
+template <>
+struct FieldTable<SimulationSummary> {
+  using S = SimulationSummary;
+  static constexpr auto fields = std::make_tuple(
+      field("verdict", &S::verdict, kReported), field("reason", &S::reason, kReported),
+      field("end_time", &S::end_time, kReported), field("error_l2", &S::error_l2, kReported),
+      field("error_peak", &S::error_peak, kReported), field("max_speed", &S::max_speed, kReported),
+      field("max_torque", &S::max_torque, kReported), field("integrator", &S::integrator, kReported | kInlined));
+};
+
+// Scratch of one thread; sized on first use, then reused.
+struct SimulationWorkspace {
+  BogackiShampine stepper;
+  Vector z, xc, xc_next, y, u, held, ref_q, ref_qd, ref_qdd, xdot;
+};
+
+// Simulates `plant` from x0 = (q0, q'0) under `controller` (continuous, or discrete at options.ts
+// per options.continuous_controller; inputs y = 5n, outputs u = n), its state starting at 0.
+// Throws std::invalid_argument for sizes that do not fit or invalid options.
+SimulationSummary simulate(SimulatedPlant& plant, const StateSpace& controller, const SinusoidTrajectory& reference,
+                           ConstVectorRef x0, const SimulationOptions& options, SimulationWorkspace& workspace);
+
+}  // namespace dyra

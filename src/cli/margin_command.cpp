@@ -1,0 +1,118 @@
+// dyra margin: the robust stability margin along one parameter, with the witness at its upper end.
+
+#include <fmt/format.h>
+
+#include <array>
+#include <cmath>
+#include <iostream>
+#include <limits>
+
+#include "common.hpp"
+#include "dyra/core/version.hpp"
+#include "dyra/io/config_margin.hpp"
+#include "dyra/io/csv.hpp"
+#include "dyra/io/delta_file.hpp"
+#include "dyra/io/input_file.hpp"
+#include "dyra/search/margin.hpp"
+#include "dyra/search/refine.hpp"
+
+namespace dyra::cli {
+
+int run_margin(const CommonOptions& common, const GammaOptions& gamma, const MarginCliOptions& cli) {
+  ParameterKey key{};
+  if (!from_string(cli.axis, &key))
+    throw ConfigError(
+        fmt::format("--axis '{}': expected a numeric config key, one of {}", cli.axis, name_list(ParameterKey{})));
+  check_output_path("--out-delta", cli.out_delta, common.force, {common.config});
+  const Config base = load(common, &gamma);
+  ConfigMarginOptions options;
+  options.from = cli.from;
+  options.to = cli.to;
+  options.search.relative_tolerance = cli.tolerance;
+  options.search.screening_samples = cli.screening_samples;
+  options.search.starts = cli.starts;
+  options.search.threads = gamma.threads;
+  const MarginSummary m = find_config_margin(base, key, options);
+  // The --set flags that reproduce a value, for the witness file and eval.
+  auto overrides_at = [&](double value) {
+    std::vector<std::string> overrides;
+    // A scale is relative to the base's bounds, which may carry a scale already.
+    overrides.push_back(
+        fmt::format("{}={:.17g}", cli.axis, key == ParameterKey::kScale ? value * base.bound_scale : value));
+    return overrides;
+  };
+  std::string sets;  // the --set flags that reproduce the upper end
+  if (m.witness.size() > 0) {
+    std::vector<std::string> all = common.overrides;
+    for (const std::string& o : overrides_at(m.upper)) {
+      all.push_back(o);
+      sets += " --set " + o;
+    }
+    // The witness records the config it holds for, so that one is read with its overrides.
+    write_witness(cli.out_delta, m.witness, load_config(common.config, all),
+                  fmt::format("margin: destabilizing Delta at {} = {:.17g}", cli.axis, m.upper), sets);
+  }
+  if (common.json) {
+    json j = provenance_json(base);
+    j["axis"] = cli.axis;
+    j["from"] = m.options.from;
+    j["to"] = m.options.to ? json(*m.options.to) : json(nullptr);
+    j["status"] = to_string(m.status);
+    j["lower"] = json_number(m.lower);
+    j["upper"] = json_number(m.upper);
+    j["margin"] = json_number(m.status == MarginStatus::kBracketed ? m.upper : std::nan(""));
+    j["relative_tolerance"] = m.options.relative_tolerance;
+    j["witness_abscissa"] = json_number(m.witness_abscissa);
+    j["lower_certified"] = m.lower_certified;
+    j["lower_certificate_value"] = json_number(m.lower_certificate_value);
+    j["witness"] = m.witness.size() > 0 ? matrix_json(m.witness) : json(nullptr);
+    j["witness_bounds"] = m.witness.size() > 0 ? json(m.witness_bounds.radius) : json(nullptr);
+    j["eval_overrides"] = sets;
+    j["delta_file"] = cli.out_delta.empty() || m.witness.size() == 0 ? json(nullptr) : json(cli.out_delta);
+    j["evaluations"] = m.evaluations;
+    j["searches"] = m.searches;
+    j["seconds"] = m.seconds;
+    j["seed"] = m.options.seed;
+    j["version"] = version();
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  fmt::print("dyra margin  {} along {}\n", label(base), cli.axis);
+  switch (m.status) {
+    case MarginStatus::kBracketed:
+      fmt::print("  margin        {} in [{:.10g}, {:.10g}] (relative width {:.1e})\n", cli.axis, m.lower, m.upper,
+                 (m.upper - m.lower) / m.upper);
+      fmt::print("  upper end     a destabilizing Delta exists at {:.10g} (witness abscissa {:.3e})\n", m.upper,
+                 m.witness_abscissa);
+      if (m.lower_certified)
+        fmt::print(
+            "  lower end     robustly stable at {:.10g}, proven: scaled small gain {:.6g} < 1 (time-varying\n"
+            "                Delta too), so the margin lies in the bracket for certain\n",
+            m.lower, m.lower_certificate_value);
+      else
+        fmt::print(
+            "  lower end     no destabilizing Delta found at {:.10g} (a search result, not a proof: the\n"
+            "                scaled small-gain test gives {:.6g} >= 1)\n",
+            m.lower, m.lower_certificate_value);
+      break;
+    case MarginStatus::kUnstableAtFrom:
+      fmt::print("  margin        <= {:.10g}: a destabilizing Delta exists already at --from\n", m.upper);
+      break;
+    case MarginStatus::kNotFound:
+      fmt::print("  margin        none found up to {:.10g}: no destabilizing Delta turned up{}\n", m.lower,
+                 m.lower_certified ? "; robust stability there is proven (scaled small gain)"
+                                   : " (a search result, not a proof of robust stability)");
+      break;
+    case MarginStatus::kNotRun:
+      break;
+  }
+  if (m.witness.size() > 0 && !cli.out_delta.empty()) {
+    fmt::print("  witness       {} (check: dyra eval --config {}{} --delta {})\n", cli.out_delta, base.path, sets,
+               cli.out_delta);
+  }
+  fmt::print("  searches      {} parameter values, {} abscissa evaluations\n", m.searches, m.evaluations);
+  fmt::print("  time          {:.3f} s\n", m.seconds);
+  return 0;
+}
+
+}  // namespace dyra::cli

@@ -1,0 +1,197 @@
+#include "dyra/core/simulation.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/LU>
+#include <cmath>
+#include <stdexcept>
+
+#include "dyra/core/discrete.hpp"
+
+namespace dyra {
+
+LinearUncertainPlant::LinearUncertainPlant(const GeneralizedPlant& plant, ConstMatrixRef delta) : plant_(plant) {
+  plant_.validate();
+  check_block_diagonal(plant_.uncertainty, delta);
+  if (plant_.D31.size() > 0 && plant_.D31.cwiseAbs().maxCoeff() != 0.0)
+    throw std::invalid_argument("LinearUncertainPlant: D31 != 0 (y would depend on w); not supported");
+  const Index nw = plant_.uncertainty_inputs();
+  const Matrix loop = Matrix::Identity(nw, nw) - delta * plant_.D11;
+  Eigen::FullPivLU<Matrix> lu(loop);
+  if (!lu.isInvertible()) throw std::invalid_argument("LinearUncertainPlant: I - Delta D11 is singular (ill posed)");
+  const Matrix gain = lu.solve(Matrix(delta));  // (I - Delta D11)^-1 Delta
+  a_ = plant_.A11 + plant_.B11 * gain * plant_.C11;
+  b_ = plant_.B13 + plant_.B11 * gain * plant_.D13;
+}
+
+void LinearUncertainPlant::actuate(ConstVectorRef, ConstVectorRef u, VectorRef held) { held = u; }
+
+void LinearUncertainPlant::derivative(ConstVectorRef x, ConstVectorRef held, VectorRef xdot) {
+  xdot.noalias() = a_ * x;
+  xdot.noalias() += b_ * held;
+}
+
+bool SimulationOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (!(std::isfinite(duration) && duration > 0.0))
+    return fail(fmt::format("duration T = {}: expected a number of seconds > 0", duration));
+  if (!(std::isfinite(ts) && ts > 0.0 && ts <= kMaxSamplingTime))
+    return fail(fmt::format("ts = {}: expected a sampling time in (0, {}] s", ts, kMaxSamplingTime));
+  if (duration / ts > 1e8) return fail(fmt::format("T / ts = {:.3g} samples: expected at most 1e8", duration / ts));
+  if (!(speed_limit > 0.0)) return fail(fmt::format("speed_limit = {}: expected > 0", speed_limit));
+  const IntegratorOptions& i = integrator;
+  if (!(i.relative_tolerance > 0.0 && i.relative_tolerance < 1.0))
+    return fail(fmt::format("relative tolerance {}: expected in (0, 1)", i.relative_tolerance));
+  if (!(i.absolute_tolerance > 0.0))
+    return fail(fmt::format("absolute tolerance {}: expected > 0", i.absolute_tolerance));
+  return true;
+}
+
+namespace {
+
+// y = col(x, q_d, q'_d, q''_d).
+void measurements(ConstVectorRef x, const SimulationWorkspace& w, Vector& y) {
+  const Index n = w.ref_q.size();
+  y.head(2 * n) = x;
+  y.segment(2 * n, n) = w.ref_q;
+  y.segment(3 * n, n) = w.ref_qd;
+  y.segment(4 * n, n) = w.ref_qdd;
+}
+
+}  // namespace
+
+SimulationSummary simulate(SimulatedPlant& plant, const StateSpace& k, const SinusoidTrajectory& reference,
+                           ConstVectorRef x0, const SimulationOptions& options, SimulationWorkspace& w) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("simulation: " + error);
+  k.validate();
+  const int n = plant.dof();
+  const Index nx = 2 * n, nc = k.states();
+  if (k.inputs() != 5 * n || k.outputs() != n)
+    throw std::invalid_argument(
+        fmt::format("simulation: the controller maps {} inputs to {} outputs; expected {} to {}", k.inputs(),
+                    k.outputs(), 5 * n, n));
+  if (x0.size() != nx)
+    throw std::invalid_argument(fmt::format("simulation: x0 has {} entries, expected {}", x0.size(), nx));
+  if (!reference.IsValid(n, &error)) throw std::invalid_argument("simulation: reference: " + error);
+  const bool continuous = options.continuous_controller;
+  const Index nz = continuous ? nx + nc : nx;
+  if (w.stepper.size() != nz) w.stepper.resize(nz);
+  w.z.setZero(nz);
+  w.z.head(nx) = x0;
+  w.xc.setZero(nc);
+  w.xc_next.setZero(nc);
+  w.y.setZero(5 * n);
+  w.u.setZero(n);
+  w.held.setZero(n);
+  w.ref_q.setZero(n);
+  w.ref_qd.setZero(n);
+  w.ref_qdd.setZero(n);
+  w.xdot.setZero(nz);
+
+  const long samples = std::max(1L, static_cast<long>(std::ceil(options.duration / options.ts - 1e-9)));
+  auto time_of = [&](long i) { return i == samples ? options.duration : static_cast<double>(i) * options.ts; };
+  SimulationSummary s;
+  if (options.record) s.series.setZero(samples + 1, 1 + 5 * n);
+  const Vector& lower = plant.lower_limits();
+  const Vector& upper = plant.upper_limits();
+  const bool limits = options.check_joint_limits && lower.size() == n && upper.size() == n;
+
+  // The ODE right-hand side: plant only (discrete: `held` fixed), or plant and controller.
+  auto rhs = [&](double t, const Vector& z, Vector& dz) {
+    if (continuous) {
+      reference.at(t, w.ref_q, w.ref_qd, w.ref_qdd);
+      measurements(z.head(nx), w, w.y);
+      w.u.noalias() = k.D * w.y;
+      if (nc > 0) w.u.noalias() += k.C * z.tail(nc);
+      plant.actuate(z.head(nx), w.u, w.held);
+      plant.derivative(z.head(nx), w.held, dz.head(nx));
+      if (nc > 0) {
+        dz.tail(nc).noalias() = k.A * z.tail(nc);
+        dz.tail(nc).noalias() += k.B * w.y;
+      }
+    } else {
+      plant.derivative(z, w.held, dz);
+    }
+  };
+
+  double h = std::min(options.ts, 1e-3);
+  double squared_previous = 0.0;
+  for (long i = 0; i <= samples; ++i) {
+    const double t = time_of(i);
+    // The sample: references, measurements, the controller's output and the held actuation.
+    reference.at(t, w.ref_q, w.ref_qd, w.ref_qdd);
+    measurements(w.z.head(nx), w, w.y);
+    const auto xc = continuous ? Eigen::Ref<const Vector>(w.z.tail(nc)) : Eigen::Ref<const Vector>(w.xc);
+    w.u.noalias() = k.D * w.y;
+    if (nc > 0) w.u.noalias() += k.C * xc;
+    plant.actuate(w.z.head(nx), w.u, w.held);
+
+    const auto q = w.z.head(n);
+    const auto qdot = w.z.segment(n, n);
+    double squared = 0.0, peak = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const double e = w.ref_q(j) - q(j);
+      squared += e * e;
+      peak = std::max(peak, std::abs(e));
+    }
+    if (options.record) {
+      auto row = s.series.row(i);
+      row(0) = t;
+      row.segment(1, n) = q.transpose();
+      row.segment(1 + n, n) = qdot.transpose();
+      row.segment(1 + 2 * n, n) = w.ref_q.transpose();
+      row.segment(1 + 3 * n, n) = (w.ref_q - q).transpose();
+      row.segment(1 + 4 * n, n) = w.held.transpose();
+    }
+    s.end_time = t;
+    // The region.
+    if (!w.z.allFinite() || !w.held.allFinite()) {
+      s.verdict = SimulationVerdict::kDiverged;
+      s.reason = fmt::format("the state or the actuation is not finite at t = {:.6g} s", t);
+    } else {
+      if (i > 0) s.error_l2 += 0.5 * (t - time_of(i - 1)) * (squared + squared_previous);
+      squared_previous = squared;
+      s.error_peak = std::max(s.error_peak, peak);
+      s.max_speed = std::max(s.max_speed, qdot.norm());
+      s.max_torque = std::max(s.max_torque, w.held.cwiseAbs().maxCoeff());
+      for (int j = 0; j < n && s.verdict == SimulationVerdict::kStable; ++j) {
+        if (std::abs(qdot(j)) > options.speed_limit) {
+          s.verdict = SimulationVerdict::kDiverged;
+          s.reason = fmt::format("|q'_{}| = {:.6g} > speed limit {} at t = {:.6g} s", j + 1, std::abs(qdot(j)),
+                                 options.speed_limit, t);
+        } else if (limits && (q(j) < lower(j) || q(j) > upper(j))) {
+          s.verdict = SimulationVerdict::kLeftJointLimits;
+          s.reason = fmt::format("q_{} = {:.6g} left the joint range [{:.6g}, {:.6g}] at t = {:.6g} s", j + 1, q(j),
+                                 lower(j), upper(j), t);
+        }
+      }
+    }
+    if (s.verdict != SimulationVerdict::kStable || i == samples) {
+      if (options.record) s.series.conservativeResize(i + 1, Eigen::NoChange);
+      break;
+    }
+    // The step to the next sampling instant.
+    if (!continuous && nc > 0) {
+      w.xc_next.noalias() = k.A * w.xc;
+      w.xc_next.noalias() += k.B * w.y;
+      w.xc.swap(w.xc_next);
+    }
+    const IntegrationStatus status =
+        w.stepper.integrate(rhs, t, time_of(i + 1), w.z, h, options.integrator, s.integrator);
+    if (status != IntegrationStatus::kOk) {
+      s.verdict = status == IntegrationStatus::kNonFinite ? SimulationVerdict::kDiverged
+                                                          : SimulationVerdict::kIntegrationFailed;
+      s.reason = fmt::format("integration from t = {:.6g} s: {}", t, to_string(status));
+      if (options.record) s.series.conservativeResize(i + 1, Eigen::NoChange);
+      break;
+    }
+  }
+  s.error_l2 = std::sqrt(s.error_l2);
+  return s;
+}
+
+}  // namespace dyra

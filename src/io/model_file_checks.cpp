@@ -1,0 +1,36 @@
+#include "io/model_file_checks.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "dyra/io/input_file.hpp"
+
+namespace dyra {
+
+namespace model_file_checks {
+
+std::string read_text(const std::string& path) { return read_text_file(path, "robot model or trajectory file"); }
+
+void check_robot(const std::string& path, const RobotDescription& robot) {
+  if (const int ch = first_control_character(robot.name); ch >= 0)
+    throw ConfigError(fmt::format("{}: robot name '{}' has a control character (code {}); expected one line", path,
+                                  printable(robot.name), ch));
+  std::string error;
+  if (!robot.IsValid(&error)) throw ConfigError(fmt::format("{}: {}", path, error));
+}
+
+std::string name_list_of(const std::vector<std::string>& names, std::size_t most) {
+  std::vector<std::string> shown;
+  for (const auto& n : names) {
+    if (shown.size() == most) {
+      shown.push_back(fmt::format("... ({} in all)", names.size()));
+      break;
+    }
+    shown.push_back("'" + std::string(n) + "'");
+  }
+  return fmt::format("{}", fmt::join(shown, ", "));
+}
+
+}  // namespace model_file_checks
+
+}  // namespace dyra

@@ -1,0 +1,34 @@
+#pragma once
+// Bounds on matrices of affine forms, X(e) = X_lin(e) + [-R, R] entrywise over the box's cube
+// e in [-1, 1]^d: the spectral norm is convex and lambda_min (of a symmetric matrix) concave in the
+// entries, and X_lin is affine in e, so their extremes over the cube are at its vertices; each
+// vertex is a point matrix, verified as in interval_matrix.hpp with R and the vertex's rounding as
+// its radius. First-order dependence on the box is then exact, where the interval hull of the
+// entries loses it. Internal to the robot module.
+
+#include <functional>
+#include <vector>
+
+#include "robot/bounds/affine_arithmetic.hpp"
+#include "robot/bounds/interval_matrix.hpp"
+
+namespace dyra::proven {
+
+// The most noise symbols whose vertices are enumerated (2^12 verified decompositions); beyond it,
+// the interval hull of the entries is bounded instead.
+inline constexpr int kMaxVertexSymbols = 12;
+
+// Calls f with X (row-major rows x cols) at each vertex of the cube over the symbols its entries
+// use, each entry's remainder as its radius (beyond kMaxVertexSymbols symbols, once with the
+// entries' interval hulls); f returns false to stop. A function of X convex in its entries takes
+// its maximum over the box at a vertex.
+void for_each_affine_vertex(const std::vector<Affine>& X, int rows, int cols,
+                            const std::function<bool(const IntervalMatrix&)>& f);
+
+// Upper bound of max ||X||_2 over the box, X row-major rows x cols.
+double affine_spectral_norm_upper(const std::vector<Affine>& X, int rows, int cols);
+
+// Lower bound of min lambda_min(M) over the box, M symmetric n x n.
+double affine_min_eigenvalue_lower(const std::vector<Affine>& M, int n);
+
+}  // namespace dyra::proven
