@@ -1,0 +1,81 @@
+#pragma once
+// What the dyra Python module's files share (python/*.cpp): running a call interruptibly, progress
+// callables, reports as Python objects, a config's sampling keywords, and the array-built Model.
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "dyra/core/dual_youla.hpp"
+#include "dyra/core/montecarlo.hpp"
+#include "dyra/core/report.hpp"
+#include "dyra/io/config.hpp"
+
+namespace dyra::python {
+
+namespace py = pybind11;
+
+// Runs `work` on its own thread while this one, holding the GIL between waits, checks for Python
+// signals every 50 ms: Ctrl-C (KeyboardInterrupt) sets `cancel`, waits for the run to stop at its
+// next sample or evaluation, and raises. The work's own exception is rethrown here.
+void run_interruptibly(std::atomic<bool>& cancel, const std::function<void()>& work);
+
+// A Python progress callable (None: none), called from the run's threads with the GIL taken. The
+// function holds a pointer, not a reference count: copies of it are made without the GIL, and
+// `callback` outlives the run.
+template <class... Args>
+std::function<void(Args...)> python_progress(const py::object& callback) {
+  if (callback.is_none()) return {};
+  const py::object* function = &callback;
+  return [function](Args... args) {
+    py::gil_scoped_acquire acquire;
+    (*function)(args...);
+  };
+}
+
+// A report as Python sees it: numbers stay floats (inf and nan included), matrices numpy arrays,
+// objects dicts in the walk's order.
+py::object to_python(const ReportValue& v);
+
+template <class S>
+py::dict reported_fields(const S& s) {
+  return to_python(report_of(s));
+}
+
+template <class T>
+py::object to_python(const T& value) {
+  return to_python(report_value(value));
+}
+
+// What every result starts with, as the CLI's provenance_json.
+py::dict provenance(const Config& c);
+void merge(py::dict& into, const py::dict& from);
+
+// The sampling options a call may change, as the CLI's --samples, --seed, --threads, --reference.
+// samples = 0 is the library's "from p and delta": as a keyword it must be None, as --samples is absent.
+void check_samples_keyword(std::optional<std::uint64_t> samples);
+Config with_sampling(Config c, std::optional<std::uint64_t> samples, std::optional<std::uint64_t> seed, int threads,
+                     bool reference);
+MonteCarloOptions sampling_options(std::optional<std::uint64_t> samples, double p, double delta, std::uint64_t seed,
+                                   int threads, bool reference);
+
+// A model built from arrays in Python, with its bounds: what a config holds, without a file.
+struct PlantModel {
+  DualYoulaModel model;
+  UncertaintyBounds bounds;
+};
+
+// The module's parts: configs and models; the analyses of a config or model (gamma, eval,
+// certify, refine, bracket, margin); the robot commands (bounds, simulate, study, design).
+void bind_configs(py::module_& m);
+void bind_analyses(py::module_& m);
+void bind_robot(py::module_& m);
+
+}  // namespace dyra::python

@@ -1,0 +1,215 @@
+// The robot commands: bounds (searched and proven), simulate, study (Figure 9) and design, each
+// from the files the CLI reads, returning the CLI's JSON keys.
+
+#include <fmt/format.h>
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bindings.hpp"
+#include "dyra/core/trajectory.hpp"
+#include "dyra/core/version.hpp"
+#include "dyra/io/bounds_setup.hpp"
+#include "dyra/io/csv.hpp"
+#include "dyra/io/design_setup.hpp"
+#include "dyra/io/estimate_spec.hpp"
+#include "dyra/io/robot_file.hpp"
+#include "dyra/io/scenario_file.hpp"
+#include "dyra/io/simulation_setup.hpp"
+#include "dyra/io/study_setup.hpp"
+
+namespace dyra::python {
+namespace {
+
+// What the model file holds that is not read literally (RobotFile::warnings), as the CLI's JSON.
+py::list model_warnings(const RobotFile& robot) {
+  py::list out;
+  for (const ModelWarning& w : robot.warnings) out.append(w.message);
+  return out;
+}
+
+// dyra bounds --json's keys for the bounds themselves.
+py::dict bounds_dict(const RobotFile& robot, const Estimate& estimate, const BoundsSummary& s) {
+  py::dict d;
+  d["model"] = robot.path;
+  d["model_hash"] = robot.hash;
+  d["model_warnings"] = model_warnings(robot);
+  d["robot"] = robot.robot.name;
+  d["estimate"] = estimate.spec;
+  d["inner_loop"] = to_string(estimate.loop);
+  d["v_max"] = s.options.v_max;
+  d["structure"] = to_string(s.options.structure);
+  d["psi_method"] = to_string(s.options.psi_method);
+  merge(d, reported_fields(s));
+  d["version"] = version();
+  return d;
+}
+
+py::dict bounds(const std::string& model, const std::string& estimate_spec, std::optional<double> v_max,
+                const std::string& structure, const std::string& psi_method, const std::vector<int>& psi_joints,
+                const std::vector<int>& psi_velocities, int points, int starts, const std::string& trajectory,
+                const std::string& root, const std::string& tip, const std::map<std::string, double>& freeze,
+                const std::string& proven, double gap, long proven_boxes, double proven_seconds, int threads) {
+  BoundsRequest request;
+  request.model = model;
+  request.estimate = estimate_spec;
+  request.trajectory = trajectory;
+  request.chain = UrdfChain{root, tip, freeze};
+  request.v_max = v_max;  // resolved as dyra bounds resolves --vmax
+  request.structure = structure;
+  request.psi_method = psi_method;
+  request.psi_joints = psi_joints;  // 1-based, as the CLI and configs
+  request.psi_velocities = psi_velocities;
+  request.points = points;
+  request.starts = starts;
+  const PreparedBounds prepared = prepare_bounds(request, kBoundsKeywordNames);
+  const bool want_proven = proven_bounds_wanted(prepared, proven, "proven");
+  ProvenBoundsOptions po;
+  po.gap_tolerance = gap;
+  po.max_boxes = proven_boxes;
+  po.max_seconds = proven_seconds;
+  po.threads = threads;
+  BoundsSummary s;
+  ProvenBoundsSummary p;
+  std::atomic<bool> cancel{false};
+  po.cancel = &cancel;  // Ctrl-C stops the proof between batches, then raises KeyboardInterrupt
+  run_interruptibly(cancel, [&] {
+    s = compute_bounds(prepared);
+    if (want_proven) p = prove_bounds(prepared, s, po);
+  });
+  py::dict d = bounds_dict(prepared.robot, prepared.estimate, s);
+  d["proven_run"] = p.run;
+  d["radii_source"] = p.run ? "proven" : "searched";
+  if (p.run) d["proven"] = reported_fields(p);
+  return d;
+}
+
+// dyra design's search from a design file, with its flags as keywords: the CLI's JSON keys, and the
+// chosen design's Q file text (None when no design is certified) to write or pass on.
+py::dict design(const std::string& path, std::optional<int> order, std::optional<int> budget, std::optional<double> rho,
+                const std::string& method, int threads, const py::object& progress) {
+  DesignOverrides overrides;
+  overrides.order = order;
+  overrides.budget = budget;
+  overrides.rho = rho;
+  overrides.method = method;
+  overrides.threads = threads;
+  std::optional<PreparedDesign> loaded;
+  QDesignSweepSummary sweep;
+  std::atomic<bool> cancel{false};
+  run_interruptibly(cancel, [&] {  // gamma = "upper" runs dyra certify while preparing
+    loaded.emplace(prepare_design(path, load_design_file(path), overrides));
+    loaded->sweep.design.cancel = &cancel;
+    loaded->sweep.progress = python_progress<std::size_t, int, int, double>(progress);
+    sweep = design_q_sweep(loaded->model, loaded->loaded.scenario, loaded->sweep);
+  });
+  const PreparedDesign& prepared = *loaded;
+  py::dict d = reported_fields(design_report_header(prepared));
+  py::list designs;
+  for (const QDesignSummary& s : sweep.designs) {
+    py::dict e = reported_fields(reported_design(prepared, s));
+    e["certified_for_gamma"] = s.certified;
+    e["certificate"] = design_certificate(prepared, s);
+    designs.append(e);
+  }
+  d["designs"] = designs;
+  d["chosen"] = sweep.chosen ? py::object(py::int_(*sweep.chosen)) : py::object(py::none());
+  d["q_file_text"] = sweep.chosen ? py::object(py::str(design_q_file_text(prepared, sweep.designs[*sweep.chosen])))
+                                  : py::object(py::none());
+  return d;
+}
+
+// dyra qstudy from a study file (Figure 9's random Q): the CLI's JSON keys, the tidy CSV as text, and
+// the best Q inside K_R as Q file text (None when no run inside K_R is stable). No checkpoint.
+py::dict study(const std::string& path, int threads, const py::object& progress) {
+  std::optional<PreparedStudy> prepared;
+  QStudySummary s;
+  std::atomic<bool> cancel{false};
+  run_interruptibly(cancel, [&] {  // gamma = "upper" runs dyra certify while preparing
+    prepared.emplace(prepare_study(path, load_study_file(path), threads));
+    QStudyOptions& options = prepared->file.options;
+    options.cancel = &cancel;
+    options.progress = python_progress<std::size_t, std::size_t>(progress);
+    s = run_q_study(prepared->model, prepared->scenario, options);
+  });
+  py::dict d = reported_fields(study_report(*prepared, s));
+  d["csv"] = study_csv(*prepared, s, utc_timestamp());
+  d["best_q_text"] = s.facts.inside > s.facts.inside_unstable ? py::object(py::str(study_best_q_text(*prepared, s)))
+                                                              : py::object(py::none());
+  return d;
+}
+
+// dyra simulate --json's keys, and the time series: one row per sampling instant, columns t, q, q',
+// q_d, e = q_d - q, tau (n each).
+py::dict simulate_scenario(const Config& config, const std::string& model_file, const std::string& estimate,
+                           const std::string& trajectory, const std::string& q_file, std::optional<double> payload,
+                           std::optional<Vector> q0, double ts, std::optional<double> duration, bool continuous,
+                           double rtol, double atol, double speed_limit, bool joint_limits, double coulomb_smoothing,
+                           const std::string& root, const std::string& tip,
+                           const std::map<std::string, double>& freeze) {
+  const DualYoulaModel model = config.make_model();
+  SimulationRequest request;
+  request.scenario.model = model_file;
+  request.scenario.chain = UrdfChain{root, tip, freeze};
+  request.scenario.estimate = estimate;
+  request.scenario.trajectory = trajectory;
+  request.scenario.payload = payload;
+  request.scenario.q0 = q0;
+  request.scenario.coulomb_smoothing = coulomb_smoothing;
+  request.q_file = q_file;
+  request.options.ts = ts;
+  request.options.continuous_controller = continuous;
+  request.options.speed_limit = speed_limit;
+  request.options.check_joint_limits = joint_limits;
+  request.options.integrator.relative_tolerance = rtol;
+  request.options.integrator.absolute_tolerance = atol;
+  request.duration = duration;
+  const PreparedSimulation run = prepare_simulation(config, model, request);
+  SimulationSummary s;
+  {
+    py::gil_scoped_release release;
+    SimulationWorkspace workspace;
+    s = simulate_robot(run.loaded.scenario, run.controller.controller, run.options, workspace);
+  }
+  py::dict d = to_python(config.provenance(/*with_radii=*/false));  // as dyra simulate: radii unused
+  merge(d, reported_fields(simulation_report(request, run, s)));
+  merge(d, reported_fields(s));
+  d["model_warnings"] = model_warnings(run.loaded.robot);
+  d["series"] = py::cast(s.series);
+  return d;
+}
+
+}  // namespace
+
+void bind_robot(py::module_& m) {
+  m.def("bounds", &bounds, py::arg("model"), py::arg("estimate"), py::kw_only(), py::arg("v_max") = py::none(),
+        py::arg("structure") = "revolute", py::arg("psi_method") = "tightest-minv",
+        py::arg("psi_joints") = std::vector<int>{}, py::arg("psi_velocities") = std::vector<int>{},
+        py::arg("points") = 1 << 14, py::arg("starts") = 8, py::arg("trajectory") = "", py::arg("root") = "",
+        py::arg("tip") = "", py::arg("freeze") = std::map<std::string, double>{}, py::arg("proven") = "off",
+        py::arg("gap") = 0.01, py::arg("proven_boxes") = 4000000L, py::arg("proven_seconds") = 900.0,
+        py::arg("threads") = 0,
+        "alpha_M and alpha_Psi from a robot model file and the controller's estimate (as dyra bounds); "
+        "proven='on' adds the proven upper bounds (interval branch-and-bound)");
+
+  m.def("simulate", &simulate_scenario, py::arg("config"), py::arg("model"), py::arg("estimate"), py::arg("trajectory"),
+        py::kw_only(), py::arg("q") = "", py::arg("payload") = py::none(), py::arg("q0") = py::none(),
+        py::arg("ts") = 0.005, py::arg("duration") = py::none(), py::arg("continuous") = false, py::arg("rtol") = 1e-6,
+        py::arg("atol") = 1e-8, py::arg("speed_limit") = 50.0, py::arg("joint_limits") = true,
+        py::arg("coulomb_smoothing") = 1e-3, py::arg("root") = "", py::arg("tip") = "",
+        py::arg("freeze") = std::map<std::string, double>{},
+        "The true robot under its inner loop and K(Q) (K0 without a Q file), as dyra simulate");
+
+  m.def("study", &study, py::arg("path"), py::kw_only(), py::arg("threads") = 0, py::arg("progress") = py::none(),
+        "Random stable Q over loop-norm thresholds in nonlinear simulation (Figure 9), as dyra qstudy; "
+        "progress(done, total) is called as runs complete, and Ctrl-C stops the study");
+  m.def("design", &design, py::arg("path"), py::kw_only(), py::arg("order") = py::none(),
+        py::arg("budget") = py::none(), py::arg("rho") = py::none(), py::arg("method") = "", py::arg("threads") = 0,
+        py::arg("progress") = py::none(),
+        "The best certified Q of a design file for the nonlinear loop's tracking error, as dyra design; "
+        "progress(rho_index, evaluations, budget, best) is called as the search goes, and Ctrl-C stops it");
+}
+
+}  // namespace dyra::python
