@@ -6,7 +6,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text = dyra::fuzz::text_of(data, size);
   dyra::fuzz::expect_clear_outcome(
-      [&] { (void)dyra::parse_q_study_partial(text, "fuzz.partial", "# dyra qstudy partial: fuzz"); });
+      [&] { (void)dyra::parse_q_study_partial(text, "fuzz.partial", "# dyra qstudy partial: fuzz", 10.0); });
   dyra::fuzz::expect_clear_outcome(
       [&] { (void)dyra::parse_design_partial(text, "fuzz.partial", "# dyra design partial: fuzz"); });
   return 0;

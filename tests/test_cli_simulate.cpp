@@ -271,6 +271,42 @@ TEST(CliQStudy, ResumeAfterSigkillEqualsAnUninterruptedRun) {
   const CliRun other = run("qstudy --config " + cfg + " --quiet --resume --out " + cut);
   EXPECT_EQ(other.status, 2);
   EXPECT_NE(other.err.find("written for another study run"), std::string::npos) << other.err;
+  // Damage anywhere but a row cut short at the end is an error that leaves the file as it is: a
+  // garbage line in the middle, an edited drawn column (order), an edited derived one (in_KR).
+  const std::string kept = read_text(cut + ".partial");
+  auto line_start = [&](int line) {  // 1-based
+    std::size_t at = 0;
+    for (int k = 1; k < line; ++k) at = kept.find('\n', at) + 1;
+    return at;
+  };
+  auto cell_start = [&](int line, int cell) {  // 0-based cell of a row
+    std::size_t at = line_start(line);
+    for (int k = 0; k < cell; ++k) at = kept.find(',', at) + 1;
+    return at;
+  };
+  auto edited = [&](std::size_t at, std::size_t length, const std::string& with) {
+    std::string t = kept;
+    return t.replace(at, length, with);
+  };
+  const std::size_t order_at = cell_start(4, 3), in_kr_at = cell_start(3, 7);
+  const std::string order = kept.substr(order_at, kept.find(',', order_at) - order_at);
+  const struct {
+    std::string text, expect;
+  } damaged[] = {
+      {edited(line_start(4), 0, "garbage\n"), "line 4: not a row of the study's columns"},
+      {edited(line_start(4), 0, "\n"), "line 4: not a row"},
+      {edited(order_at, order.size(), order == "1" ? "2" : "1"), "line 4: run"},
+      {edited(in_kr_at, 1, kept[in_kr_at] == '1' ? "0" : "1"), "line 3: not as this study writes it"},
+  };
+  for (const auto& d : damaged) {
+    { std::ofstream(cut + ".partial", std::ios::binary | std::ios::trunc) << d.text; }
+    const CliRun r = run("qstudy --config " + slow_cfg + " --threads 2 --quiet --resume --out " + cut);
+    EXPECT_EQ(r.status, 2) << d.expect;
+    EXPECT_NE(r.err.find(d.expect), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("left as it is"), std::string::npos) << r.err;
+    EXPECT_EQ(read_text(cut + ".partial"), d.text) << d.expect;
+  }
+  { std::ofstream(cut + ".partial", std::ios::binary | std::ios::trunc) << kept; }
   const CliRun resumed = run("qstudy --config " + slow_cfg + " --threads 2 --quiet --resume --out " + cut);
   ASSERT_EQ(resumed.status, 0) << resumed.err;
   auto body = [](const std::string& text) { return text.substr(text.find("\nrun,")); };

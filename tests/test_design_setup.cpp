@@ -136,7 +136,7 @@ TEST(DesignSetup, TheQFileReadsBackToTheDesignsQAndTheCsvHasARowPerHeldOutRun) {
 
 // The checkpoint's rows read back exactly; a torn or inconsistent row ends what is kept; another
 // design's signature is refused.
-TEST(DesignSetup, ThePartialFileReadsBackItsRowsAndDropsATornOrInconsistentOne) {
+TEST(DesignSetup, ThePartialFileReadsBackItsRowsDropsATornOneAndRefusesAnyOtherDamage) {
   const std::string path = write_scratch("setup_partial.toml", design_text("rho = [0.5, 0.9]\n"));
   const PreparedDesign d = prepare_design(path, load_design_file(path), DesignOverrides{});
   const std::string signature = design_partial_signature(d);
@@ -146,7 +146,7 @@ TEST(DesignSetup, ThePartialFileReadsBackItsRowsAndDropsATornOrInconsistentOne) 
   std::string text = signature + "\n" + design_partial_columns() + design_partial_row(0, 1, a) +
                      design_partial_row(0, 2, b) + design_partial_row(1, 1, a);
   const std::size_t consistent = text.size();
-  const std::string partial = write_scratch("setup.partial", text + design_partial_row(1, 3, b) + "1,2,0.5,1;2");
+  const std::string partial = write_scratch("setup.partial", text + "1,2,0.5,1;2");  // torn: no newline
   const DesignPartial p = read_design_partial(partial, signature);
   ASSERT_EQ(p.replay.size(), 2u);
   ASSERT_EQ(p.replay[0].size(), 2u);
@@ -157,6 +157,27 @@ TEST(DesignSetup, ThePartialFileReadsBackItsRowsAndDropsATornOrInconsistentOne) 
   EXPECT_EQ(p.replay[0][0].value, a.value);
   EXPECT_EQ(p.replay[0][1].theta, b.theta);
   EXPECT_EQ(p.replay[1][0].value, a.value);
+
+  // A complete row that is not the next evaluation, garbage, a blank line or an edited spelling of a
+  // number, anywhere: an error naming the line (the reader never decides to cut it).
+  const std::string head = signature + "\n" + design_partial_columns() + design_partial_row(0, 1, a);
+  const struct {
+    std::string text, expect;
+  } damaged[] = {
+      {text + design_partial_row(1, 3, b), "line 6: not the next evaluation"},
+      {head + "garbage\n" + design_partial_row(0, 2, b), "line 4: not the next evaluation"},
+      {head + "\n" + design_partial_row(0, 2, b), "line 4: not the next evaluation"},
+      {head + std::string("0,2,1.0,-0.75;0.6666666666666666;0\n"), "line 4: not as this design writes it"},
+  };
+  for (const auto& c : damaged) {
+    const std::string file = write_scratch("setup_damaged.partial", c.text);
+    try {
+      read_design_partial(file, signature);
+      ADD_FAILURE() << "accepted: " << c.expect;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.expect), std::string::npos) << e.what();
+    }
+  }
 
   const std::string other = write_scratch("setup_other.partial", "# dyra design partial: another\n");
   try {

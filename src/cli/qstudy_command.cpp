@@ -51,7 +51,7 @@ int run_study(const StudyCliOptions& cli) {
   std::unique_ptr<SweepCsvAppender> appender;
   if (!partial.empty()) {
     appender = open_checkpoint(partial, "study", signature, q_study_columns(), cli.resume, [&] {
-      const QStudyPartial previous = read_q_study_partial(partial, signature);
+      const QStudyPartial previous = read_study_checkpoint(prepared, partial);
       completed = previous.runs;
       return previous.valid_bytes;
     });

@@ -151,7 +151,14 @@ DesignPartial parse_design_partial(const std::string& text, const std::string& o
   DesignPartial p;
   p.valid_bytes = c.header_bytes;
   for (std::size_t i = 0; i < c.rows.size(); ++i) {
-    if (!parse_design_partial_row(c.rows[i], p.replay)) break;  // a torn row: everything from it on is dropped
+    const bool read = parse_design_partial_row(c.rows[i], p.replay);
+    if (!read || design_partial_row(p.replay.size() - 1, static_cast<int>(p.replay.back().size()),
+                                    p.replay.back().back()) != c.rows[i] + "\n")
+      throw ConfigError(
+          fmt::format("{}: line {}: {}; the file is left as it is: restore the line, or delete the file to start over",
+                      origin, checkpoint_line(c, i),
+                      read ? "not as this design writes it (an edited value?)"
+                           : "not the next evaluation of the design's columns (rho_index, evaluation, value, theta)"));
     ++p.rows;
     p.valid_bytes = c.ends[i];
   }

@@ -112,18 +112,25 @@ bool parse_q_study_row(const std::string& line, QStudyRun* run) {
   return true;
 }
 
-QStudyPartial read_q_study_partial(const std::string& path, const std::string& signature) {
-  return parse_q_study_partial(read_input_file(path, "partial qstudy file"), path, signature);
+QStudyPartial read_q_study_partial(const std::string& path, const std::string& signature, double v_max) {
+  return parse_q_study_partial(read_input_file(path, "partial qstudy file"), path, signature, v_max);
 }
 
-QStudyPartial parse_q_study_partial(const std::string& text, const std::string& origin, const std::string& signature) {
+QStudyPartial parse_q_study_partial(const std::string& text, const std::string& origin, const std::string& signature,
+                                    double v_max) {
   const CheckpointRows c = parse_checkpoint_rows(text, origin, "qstudy", "study", signature, q_study_columns());
   QStudyPartial p;
   p.valid_bytes = c.header_bytes;
   for (std::size_t i = 0; i < c.rows.size(); ++i) {
     QStudyRun r;
-    if (!parse_q_study_row(c.rows[i], &r)) break;  // a torn row: everything from it on is dropped
+    const bool read = parse_q_study_row(c.rows[i], &r);
+    if (!read || q_study_row(r, v_max) != c.rows[i] + "\n")
+      throw ConfigError(
+          fmt::format("{}: line {}: {}; the file is left as it is: restore the line, or delete the file to start over",
+                      origin, checkpoint_line(c, i),
+                      read ? "not as this study writes it (an edited value?)" : "not a row of the study's columns"));
     p.runs.push_back(r);
+    p.lines.push_back(checkpoint_line(c, i));
     p.valid_bytes = c.ends[i];
   }
   return p;

@@ -63,6 +63,31 @@ std::string study_partial_signature(const PreparedStudy& study) {
                      study.config.hash, format_number(f.gamma), f.options.seed, f.options.runs(), version());
 }
 
+QStudyPartial read_study_checkpoint(const PreparedStudy& study, const std::string& path) {
+  const QStudyPartial p = read_q_study_partial(path, study_partial_signature(study), study.file.options.v_max);
+  std::vector<std::size_t> line_of(study.file.options.runs(), 0);  // 0: not yet seen
+  for (std::size_t k = 0; k < p.runs.size(); ++k) {
+    const QStudyRun& r = p.runs[k];
+    if (r.run >= study.file.options.runs())
+      throw ConfigError(
+          fmt::format("{}: line {}: run {} is not one of the study's {} runs; the file is left as it is: "
+                      "restore the line, or delete the file to start over",
+                      path, p.lines[k], r.run, study.file.options.runs()));
+    if (const std::string why = completed_run_mismatch(study.model, study.file.options, r); !why.empty())
+      throw ConfigError(
+          fmt::format("{}: line {}: run {} has {}; the file is left as it is: restore the line, or "
+                      "delete the file to start over",
+                      path, p.lines[k], r.run, why));
+    if (line_of[r.run] != 0)
+      throw ConfigError(
+          fmt::format("{}: line {}: run {} is already on line {}; the file is left as it is: restore "
+                      "the line, or delete the file to start over",
+                      path, p.lines[k], r.run, line_of[r.run]));
+    line_of[r.run] = p.lines[k];
+  }
+  return p;
+}
+
 std::string study_csv(const PreparedStudy& study, const QStudySummary& s, const std::string& timestamp) {
   const StudyFile& study_file = study.file;
   const QStudyOptions& o = study_file.options;

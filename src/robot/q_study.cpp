@@ -73,6 +73,40 @@ YoulaParameter study_parameter(const DualYoulaModel& model, const QStudyOptions&
   }
 }
 
+QStudyRun study_draw(const DualYoulaModel& model, const QStudyOptions& options, std::size_t run, YoulaParameter* q) {
+  QStudyRun r;
+  r.run = run;
+  r.group = static_cast<int>(run / static_cast<std::size_t>(options.runs_per_threshold));
+  r.threshold = options.thresholds[static_cast<std::size_t>(r.group)];
+  const YoulaParameter drawn = study_parameter(model, options, run, &r.loop_norm);
+  r.order = static_cast<int>(drawn.order());
+  r.q_norm = r.loop_norm / options.gamma;
+  RandomStream payload_stream(options.seed, run, kPayloadStream);
+  r.payload = options.payload_min + (options.payload_max - options.payload_min) * payload_stream.uniform();
+  if (q) *q = drawn;
+  return r;
+}
+
+std::string completed_run_mismatch(const DualYoulaModel& model, const QStudyOptions& options,
+                                   const QStudyRun& completed) {
+  if (completed.run >= options.runs()) return "";
+  const QStudyRun d = study_draw(model, options, completed.run);
+  auto differs = [](double a, double b) { return !(a == b) && !(std::isnan(a) && std::isnan(b)); };
+  auto text = [](double v) { return fmt::format("{}", v); };
+  if (completed.group != d.group)
+    return fmt::format("group {}, where the study draws {}", completed.group + 1, d.group + 1);
+  if (differs(completed.threshold, d.threshold))
+    return fmt::format("threshold {}, where the study draws {}", text(completed.threshold), text(d.threshold));
+  if (completed.order != d.order) return fmt::format("order {}, where the study draws {}", completed.order, d.order);
+  if (differs(completed.payload, d.payload))
+    return fmt::format("payload {}, where the study draws {}", text(completed.payload), text(d.payload));
+  if (differs(completed.q_norm, d.q_norm))
+    return fmt::format("q_norm {}, where the study draws {}", text(completed.q_norm), text(d.q_norm));
+  if (differs(completed.loop_norm, d.loop_norm))
+    return fmt::format("loop_norm {}, where the study draws {}", text(completed.loop_norm), text(d.loop_norm));
+  return "";
+}
+
 QStudyFacts count_facts(const std::vector<QStudyRun>& runs, double v_max) {
   QStudyFacts f;
   f.first_unstable_loop_norm = std::numeric_limits<double>::infinity();
@@ -135,6 +169,8 @@ QStudySummary run_q_study(const DualYoulaModel& model, const RobotScenario& scen
   for (const QStudyRun& r : completed) {
     if (r.run >= total || done[r.run])
       throw std::invalid_argument(fmt::format("study: completed run {} is out of range or repeated", r.run));
+    if (const std::string why = completed_run_mismatch(model, options, r); !why.empty())
+      throw std::invalid_argument(fmt::format("study: completed run {} has {}", r.run, why));
     summary.runs[r.run] = r;
     done[r.run] = 1;
   }
@@ -148,40 +184,34 @@ QStudySummary run_q_study(const DualYoulaModel& model, const RobotScenario& scen
   tbb::task_arena arena(threads);
   tbb::enumerable_thread_specific<SimulationWorkspace> workspaces;
   arena.execute([&] {
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, todo.size(), 1), [&](const tbb::blocked_range<std::size_t>& range) {
-          for (std::size_t k = range.begin(); k != range.end(); ++k) {
-            const std::size_t i = todo[k];
-            if (options.cancel && options.cancel->load()) return;
-            QStudyRun& r = summary.runs[i];
-            r.run = i;
-            r.group = static_cast<int>(i / static_cast<std::size_t>(options.runs_per_threshold));
-            r.threshold = options.thresholds[static_cast<std::size_t>(r.group)];
-            const YoulaParameter q = study_parameter(model, options, i, &r.loop_norm);
-            r.order = static_cast<int>(q.order());
-            r.q_norm = r.loop_norm / options.gamma;
-            RandomStream payload_stream(options.seed, i, kPayloadStream);
-            RobotScenario run = scenario;
-            run.payload = options.payload_min + (options.payload_max - options.payload_min) * payload_stream.uniform();
-            r.payload = run.payload;
-            SimulationWorkspace& ws = workspaces.local();
-            const SimulationSummary with_q =
-                simulate_robot(run, implemented_controller(model, q, continuous, sim.ts), sim, ws);
-            r.verdict = with_q.verdict;
-            r.error_l2 = with_q.error_l2;
-            r.error_peak = with_q.error_peak;
-            r.end_time = with_q.end_time;
-            r.max_speed = with_q.max_speed;
-            const SimulationSummary without = simulate_robot(run, k0, sim, ws);
-            r.verdict_q0 = without.verdict;
-            r.error_l2_q0 = without.error_l2;
-            done[i] = 1;
-            const std::size_t count = ++finished;
-            std::lock_guard<std::mutex> lock(progress_mutex);
-            if (options.on_run) options.on_run(r);
-            if (options.progress) options.progress(count, total);
-          }
-        });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, todo.size(), 1),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                        for (std::size_t k = range.begin(); k != range.end(); ++k) {
+                          const std::size_t i = todo[k];
+                          if (options.cancel && options.cancel->load()) return;
+                          QStudyRun& r = summary.runs[i];
+                          YoulaParameter q;
+                          r = study_draw(model, options, i, &q);
+                          RobotScenario run = scenario;
+                          run.payload = r.payload;
+                          SimulationWorkspace& ws = workspaces.local();
+                          const SimulationSummary with_q =
+                              simulate_robot(run, implemented_controller(model, q, continuous, sim.ts), sim, ws);
+                          r.verdict = with_q.verdict;
+                          r.error_l2 = with_q.error_l2;
+                          r.error_peak = with_q.error_peak;
+                          r.end_time = with_q.end_time;
+                          r.max_speed = with_q.max_speed;
+                          const SimulationSummary without = simulate_robot(run, k0, sim, ws);
+                          r.verdict_q0 = without.verdict;
+                          r.error_l2_q0 = without.error_l2;
+                          done[i] = 1;
+                          const std::size_t count = ++finished;
+                          std::lock_guard<std::mutex> lock(progress_mutex);
+                          if (options.on_run) options.on_run(r);
+                          if (options.progress) options.progress(count, total);
+                        }
+                      });
   });
   std::size_t kept = 0;
   for (std::size_t i = 0; i < total; ++i)

@@ -17,6 +17,8 @@ struct CheckpointRows {
   std::vector<std::size_t> ends;  // the byte offset after each row
   std::size_t header_bytes = 0;   // the signature and column lines
 };
+// The file's line number (1-based) of row i.
+inline std::size_t checkpoint_line(const CheckpointRows&, std::size_t i) { return i + 3; }
 
 // Reads `path`, a checkpoint of `kind` ("qstudy", "design") whose runs are called `run` ("study",
 // "design"). Throws ConfigError when it is not such a file, its signature is not `signature` or its
@@ -29,7 +31,8 @@ CheckpointRows parse_checkpoint_rows(const std::string& text, const std::string&
 
 // The appender of checkpoint `path` of a `run` ("study", "design"). Absent: creates it, complete with `signature` and
 // `columns`, at once. Present: an error unless `resume`; then takes the lock, calls `read` (which returns the bytes to
-// keep: up to the last row it accepts) and cuts the rest.
+// keep: all its complete rows; it throws for any it cannot accept, and the file stays as it is) and cuts
+// what is left after them, a row torn by a kill.
 std::unique_ptr<SweepCsvAppender> open_checkpoint(const std::string& path, const std::string& run,
                                                   const std::string& signature, const std::string& columns, bool resume,
                                                   const std::function<std::size_t()>& read);

@@ -53,9 +53,11 @@ std::string design_partial_row(std::size_t rho_index, int evaluation, const Reco
 struct DesignPartial {
   std::vector<std::vector<RecordedEvaluation>> replay;  // per rho index, in evaluation order
   std::size_t rows = 0;
-  std::size_t valid_bytes = 0;  // up to the last complete, consistent row (the rest is dropped)
+  std::size_t valid_bytes = 0;  // up to the last complete row (a row cut short after it is dropped)
 };
-// Throws ConfigError when the file's signature is not `signature` or it is not a design partial.
+// Throws ConfigError when the file's signature is not `signature`, it is not a design partial, or a
+// complete line is not the next evaluation as this design writes it (damage or an edit anywhere;
+// the file is then left as it is). The replay itself checks each recorded point against the search's.
 DesignPartial read_design_partial(const std::string& path, const std::string& signature);
 DesignPartial parse_design_partial(const std::string& text, const std::string& origin, const std::string& signature);
 

@@ -22,11 +22,16 @@ bool parse_q_study_row(const std::string& line, QStudyRun* run);
 // column line, then rows appended in completion order, each one write() and fsync.
 struct QStudyPartial {
   std::vector<QStudyRun> runs;
-  std::size_t valid_bytes = 0;  // up to the last complete row (a torn row after it is dropped)
+  std::vector<std::size_t> lines;  // each run's line in the file (1-based)
+  std::size_t valid_bytes = 0;     // up to the last complete row (a torn row after it is dropped)
 };
 // Throws ConfigError when the file's signature is not `signature` (another study, config, gamma,
-// seed or version of the generator) or it is not a dyra qstudy partial file.
-QStudyPartial read_q_study_partial(const std::string& path, const std::string& signature);
-QStudyPartial parse_q_study_partial(const std::string& text, const std::string& origin, const std::string& signature);
+// seed or version of the generator), it is not a dyra qstudy partial file, or a complete line is
+// not a row as this study writes it (damage or an edit anywhere, a derived column included; with
+// `v_max` the bounds' speed limit its above_v_max column is written for). Only a row cut short at the
+// end (no newline) is dropped: the file is never cut before a row it could not read.
+QStudyPartial read_q_study_partial(const std::string& path, const std::string& signature, double v_max);
+QStudyPartial parse_q_study_partial(const std::string& text, const std::string& origin, const std::string& signature,
+                                    double v_max);
 
 }  // namespace dyra

@@ -10,6 +10,7 @@
 #include "dyra/core/dual_youla.hpp"
 #include "dyra/core/fields.hpp"
 #include "dyra/io/config.hpp"
+#include "dyra/io/q_study_csv.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/io/study_file.hpp"
 #include "dyra/robot/q_study.hpp"
@@ -34,6 +35,11 @@ PreparedStudy prepare_study(const std::string& path, StudyFile file, int threads
 
 // The first line of the study's checkpoint: what its rows were computed for.
 std::string study_partial_signature(const PreparedStudy& study);
+
+// The runs of the study's checkpoint at `path` (read_q_study_partial), each also checked against
+// what the study draws for it (completed_run_mismatch: group, threshold, order, payload, q_norm,
+// loop_norm): a ConfigError names the line and the column, and the file is left as it is.
+QStudyPartial read_study_checkpoint(const PreparedStudy& study, const std::string& path);
 
 // The tidy CSV: a commented header (version, name, `timestamp`, provenance, the facts), the column
 // line, one row per run.

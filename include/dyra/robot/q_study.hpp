@@ -101,9 +101,21 @@ struct QStudySummary {
 YoulaParameter study_parameter(const DualYoulaModel& model, const QStudyOptions& options, std::size_t run,
                                double* loop_norm = nullptr);
 
+// What run `run` draws before it simulates: run, group, threshold, Q's order, q_norm, loop_norm and
+// the payload (the rest of the run left at its defaults); its Q into `q` when given.
+QStudyRun study_draw(const DualYoulaModel& model, const QStudyOptions& options, std::size_t run,
+                     YoulaParameter* q = nullptr);
+
+// Which drawn field of `completed` differs from what this study draws for its run ("order 3, where
+// the study draws 4"); empty when none does, or the run is out of range.
+std::string completed_run_mismatch(const DualYoulaModel& model, const QStudyOptions& options,
+                                   const QStudyRun& completed);
+
 // `model` gives K0 and the sizes; `scenario` the robot, the estimate and the task (its payload is
 // replaced per run). `completed` are runs of an interrupted study with the same inputs: they are kept
-// as they are and not simulated again (a resumed study equals an uninterrupted one).
+// as they are and not simulated again (a resumed study equals an uninterrupted one). A completed run
+// out of range, repeated, or whose drawn fields are not this study's (completed_run_mismatch) is a
+// std::invalid_argument.
 QStudySummary run_q_study(const DualYoulaModel& model, const RobotScenario& scenario, const QStudyOptions& options,
                           const std::vector<QStudyRun>& completed = {});
 
