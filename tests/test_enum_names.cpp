@@ -42,7 +42,7 @@ TEST(EnumNames, EveryNameParsesBackAndIsListed) {
                      ParameterKey::kKff, ParameterKey::kTau, ParameterKey::kScale});
   expect_round_trip({ControllerType::kPd, ControllerType::kPdFiltered, ControllerType::kStateSpace});
   expect_round_trip({ModelType::kManipulator, ModelType::kGeneralizedPlant});
-  expect_round_trip({SimulationVerdict::kStable, SimulationVerdict::kDiverged, SimulationVerdict::kLeftJointLimits,
+  expect_round_trip({SimulationVerdict::kStable, SimulationVerdict::kDiverged, SimulationVerdict::kAboveSpeedLimit, SimulationVerdict::kLeftJointLimits,
                      SimulationVerdict::kIntegrationFailed});
 }
 

@@ -4,12 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "dyra/core/random_system.hpp"
 #include "dyra/core/sampling.hpp"
 #include "dyra/core/simulation.hpp"
 #include "dyra/core/youla_controller.hpp"
+#include "dyra/io/input_file.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/robot/inner_loop.hpp"
 #include "dyra/robot/robot_plant.hpp"
@@ -124,6 +126,53 @@ TEST(Simulation, FreeRobotConservesEnergy) {
     const double e0 = energy(0);
     for (Index row = 1; row < s.series.rows(); row += 10) EXPECT_NEAR(energy(row), e0, 1e-7 * e0) << name << " " << row;
   }
+}
+
+// The free elbow (no gravity, no friction, no control) spinning at q' = 2 rad/s from q = 3: each
+// verdict names what ended the run, and a continuous joint is never stopped or wrapped.
+SimulationSummary spin_elbow(const RobotDescription& d, double speed_limit) {
+  RobotDescription free = d;
+  free.gravity.setZero();
+  for (LinkDescription& link : free.links) link.viscous = link.coulomb_positive = link.coulomb_negative = 0.0;
+  const RobotModel model(free);
+  Estimate nid;
+  nid.loop = InnerLoop::kNID;
+  const InverseDynamicsLaw law(free, free, nid, Vector(), 0.0);
+  RobotPlant plant(model, law, 0.0);
+  const StateSpace zero(Matrix(0, 0), Matrix(0, 10), Matrix(2, 0), Matrix::Zero(2, 10));
+  const SinusoidTrajectory still{Vector::Zero(2), Vector::Zero(2), Vector::Zero(2), 2.0};
+  Vector x0(4);
+  x0 << 3.0, 0.0, 2.0, 0.0;
+  SimulationOptions options;
+  options.duration = 2.0;
+  options.ts = 0.01;
+  options.speed_limit = speed_limit;
+  SimulationWorkspace ws;
+  return simulate(plant, zero, still, x0, options, ws);
+}
+
+TEST(Simulation, VerdictsSayWhatHappenedAndContinuousJointsAreNeverStopped) {
+  const RobotDescription limited = load_robot_file(source("models/elbow.toml")).robot;  // [-pi, pi] given
+  const SimulationSummary fast = spin_elbow(limited, 1.0);
+  EXPECT_EQ(fast.verdict, SimulationVerdict::kAboveSpeedLimit) << fast.reason;
+  EXPECT_STREQ(to_string(fast.verdict), "above_speed_limit");
+  EXPECT_NE(fast.reason.find("speed limit 1"), std::string::npos) << fast.reason;
+  const SimulationSummary out = spin_elbow(limited, 50.0);
+  EXPECT_EQ(out.verdict, SimulationVerdict::kLeftJointLimits) << out.reason;
+  EXPECT_LT(out.end_time, 0.2);  // pi - 3 at about 2 rad/s
+
+  // The same arm without limits in its TOML: continuous joints, one turn for the bounds, no stop.
+  std::string text = read_text_file(source("models/elbow.toml"), "test model");
+  for (std::size_t at; (at = text.find("limits = [")) != std::string::npos;) text.erase(at, text.find('\n', at) - at);
+  const RobotDescription free = parse_robot_toml(text, "elbow without limits").robot;
+  for (const LinkDescription& link : free.links) {
+    EXPECT_TRUE(link.continuous);
+    EXPECT_EQ(link.upper, std::numbers::pi);
+  }
+  for (const LinkDescription& link : limited.links) EXPECT_FALSE(link.continuous);
+  const SimulationSummary spun = spin_elbow(free, 50.0);
+  ASSERT_TRUE(spun.stable()) << spun.reason;
+  EXPECT_GT(spun.series(spun.series.rows() - 1, 1), std::numbers::pi + 1.0);  // q_1 unwrapped past pi
 }
 
 RobotScenario p560_scenario() {

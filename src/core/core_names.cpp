@@ -36,6 +36,7 @@ constexpr enum_table::Named<Structure> kStructure[] = {{Structure::kRevolute, "r
 constexpr enum_table::Named<SimulationVerdict> kSimulationVerdict[] = {
     {SimulationVerdict::kStable, "stable"},
     {SimulationVerdict::kDiverged, "diverged"},
+    {SimulationVerdict::kAboveSpeedLimit, "above_speed_limit"},
     {SimulationVerdict::kLeftJointLimits, "left_joint_limits"},
     {SimulationVerdict::kIntegrationFailed, "integration_failed"}};
 

@@ -160,7 +160,7 @@ SimulationSummary simulate(SimulatedPlant& plant, const StateSpace& k, const Sin
       s.max_torque = std::max(s.max_torque, w.held.cwiseAbs().maxCoeff());
       for (int j = 0; j < n && s.verdict == SimulationVerdict::kStable; ++j) {
         if (std::abs(qdot(j)) > options.speed_limit) {
-          s.verdict = SimulationVerdict::kDiverged;
+          s.verdict = SimulationVerdict::kAboveSpeedLimit;
           s.reason = fmt::format("|q'_{}| = {:.6g} > speed limit {} at t = {:.6g} s", j + 1, std::abs(qdot(j)),
                                  options.speed_limit, t);
         } else if (limits && (q(j) < lower(j) || q(j) > upper(j))) {

@@ -143,6 +143,7 @@ bool read_limits(const LinkReader& named, LinkDescription& link) {
   } else {
     return false;
   }
+  link.continuous = false;
   if (link.lower > link.upper)
     named.fail(named.has("limits") ? "limits" : "limits_deg", "[lower, upper] with lower <= upper");
   return true;
@@ -180,6 +181,7 @@ LinkDescription read_toml_link(const std::string& path, const toml::table& table
   } else if (link.type == JointType::kRevolute) {
     link.lower = -std::numbers::pi;
     link.upper = std::numbers::pi;
+    link.continuous = true;
   } else {
     named.fail("limits", "[lower, upper] in metres for a prismatic joint (missing)");
   }

@@ -337,6 +337,7 @@ void walk_chain(const std::string& path, const urdf::ModelInterface& model, cons
     if (next->type == urdf::Joint::CONTINUOUS || !next->limits || placeholder) {
       out.lower = -std::numbers::pi;
       out.upper = std::numbers::pi;
+      out.continuous = next->type != urdf::Joint::PRISMATIC;
     } else {
       out.lower = next->limits->lower;
       out.upper = next->limits->upper;

@@ -17,8 +17,8 @@ RobotPlant::RobotPlant(const RobotModel& truth, const InverseDynamicsLaw& law, d
   bool any = false;
   for (int i = 0; i < n; ++i) {
     const LinkDescription& link = truth.description().links[i];
-    lower_(i) = link.lower;
-    upper_(i) = link.upper;
+    lower_(i) = link.continuous ? -std::numeric_limits<double>::infinity() : link.lower;
+    upper_(i) = link.continuous ? std::numeric_limits<double>::infinity() : link.upper;
     any = any || link.lower < link.upper;
   }
   // A model without limits (all lower = upper = 0) has no joint range to check.

@@ -10,8 +10,10 @@
 // Bogacki-Shampine 3(2) pair between the sampling instants, which also form the output grid.
 //
 // Verdict (checked at every sampling instant; the run stops at the first failure):
-//   diverged            the state is not finite, or some |q'_i| exceeds speed_limit
-//   left_joint_limits   some q_i left the model's joint range [lower_i, upper_i]
+//   diverged            the state or the actuation is not finite
+//   above_speed_limit   some |q'_i| exceeds speed_limit
+//   left_joint_limits   some q_i left the model's joint range [lower_i, upper_i] (a continuous joint
+//                       has none: the plant's limits are infinite there, and q_i is never wrapped)
 //   integration_failed  the integrator's step fell below its minimum (the error test cannot be met)
 
 #include <string>
@@ -58,7 +60,7 @@ class LinearUncertainPlant final : public SimulatedPlant {
   Matrix a_, b_;
 };
 
-enum class SimulationVerdict { kStable, kDiverged, kLeftJointLimits, kIntegrationFailed };
+enum class SimulationVerdict { kStable, kDiverged, kAboveSpeedLimit, kLeftJointLimits, kIntegrationFailed };
 const char* to_string(SimulationVerdict verdict);
 bool from_string(std::string_view text, SimulationVerdict* verdict);
 std::string name_list(SimulationVerdict);
@@ -68,7 +70,7 @@ struct SimulationOptions {
   double ts = 0.005;       // sampling time (s): the controller's period and the output grid
   bool continuous_controller = false;
   IntegratorOptions integrator;
-  double speed_limit = 50.0;  // rad/s (m/s): |q'_i| above it counts as divergence
+  double speed_limit = 50.0;  // rad/s (m/s): |q'_i| above it ends the run (above_speed_limit)
   bool check_joint_limits = true;
   bool record = true;  // keep the time series
 

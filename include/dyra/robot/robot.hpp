@@ -44,7 +44,10 @@ struct LinkDescription {
   double viscous = 0.0;        // joint-side viscous friction: f = viscous q' + Coulomb
   double coulomb_positive = 0.0, coulomb_negative = 0.0;  // joint-side Coulomb torque for q' > 0 and q' < 0
   double lower = 0.0, upper = 0.0;                        // joint limits (rad or m)
-  double velocity_limit = 0.0;                            // |q'_i| limit (rad/s or m/s); 0: not given
+  // A revolute joint without limits: [lower, upper] is one turn, the workspace the bounds search (M, g
+  // and c are 2 pi-periodic in q_i), and a simulation does not stop it anywhere.
+  bool continuous = false;
+  double velocity_limit = 0.0;  // |q'_i| limit (rad/s or m/s); 0: not given
 };
 
 struct RobotDescription {
