@@ -145,10 +145,10 @@ py::dict study(const std::string& path, int threads, const py::object& progress)
 // q_d, e = q_d - q, tau (n each).
 py::dict simulate_scenario(const Config& config, const std::string& model_file, const std::string& estimate,
                            const std::string& trajectory, const std::string& q_file, std::optional<double> payload,
-                           std::optional<Vector> q0, double ts, std::optional<double> duration, bool continuous,
-                           double rtol, double atol, double speed_limit, bool joint_limits, double coulomb_smoothing,
-                           const std::string& root, const std::string& tip,
-                           const std::map<std::string, double>& freeze) {
+                           std::optional<Vector> q0, std::optional<Vector> qdot0, double ts,
+                           std::optional<double> duration, bool continuous, double rtol, double atol,
+                           double speed_limit, bool joint_limits, double coulomb_smoothing, const std::string& root,
+                           const std::string& tip, const std::map<std::string, double>& freeze) {
   const DualYoulaModel model = config.make_model();
   SimulationRequest request;
   request.scenario.model = model_file;
@@ -157,6 +157,7 @@ py::dict simulate_scenario(const Config& config, const std::string& model_file, 
   request.scenario.trajectory = trajectory;
   request.scenario.payload = payload;
   request.scenario.q0 = q0;
+  request.scenario.qdot0 = qdot0;
   request.scenario.coulomb_smoothing = coulomb_smoothing;
   request.q_file = q_file;
   request.options.ts = ts;
@@ -196,9 +197,9 @@ void bind_robot(py::module_& m) {
 
   m.def("simulate", &simulate_scenario, py::arg("config"), py::arg("model"), py::arg("estimate"), py::arg("trajectory"),
         py::kw_only(), py::arg("q") = "", py::arg("payload") = py::none(), py::arg("q0") = py::none(),
-        py::arg("ts") = 0.005, py::arg("duration") = py::none(), py::arg("continuous") = false, py::arg("rtol") = 1e-6,
-        py::arg("atol") = 1e-8, py::arg("speed_limit") = 50.0, py::arg("joint_limits") = true,
-        py::arg("coulomb_smoothing") = 1e-3, py::arg("root") = "", py::arg("tip") = "",
+        py::arg("qdot0") = py::none(), py::arg("ts") = 0.005, py::arg("duration") = py::none(),
+        py::arg("continuous") = false, py::arg("rtol") = 1e-6, py::arg("atol") = 1e-8, py::arg("speed_limit") = 50.0,
+        py::arg("joint_limits") = true, py::arg("coulomb_smoothing") = 1e-3, py::arg("root") = "", py::arg("tip") = "",
         py::arg("freeze") = std::map<std::string, double>{},
         "The true robot under its inner loop and K(Q) (K0 without a Q file), as dyra simulate");
 

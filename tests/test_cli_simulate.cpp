@@ -94,6 +94,31 @@ TEST(CliController, BadQFilesExitWithTwoAndNameTheFile) {
   EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
 }
 
+// One unit convention (SI, with _deg forms) and an initial velocity, both in the report.
+TEST(CliSimulate, TheInitialStateIsInRadiansOrDegreesAndReported) {
+  const std::string base = "simulate --config " + elbow_config() + kElbow + " --duration 0.5 --json";
+  const CliRun rad = run(base + " --q0 1,-0.5 --qdot0 0.2,0");
+  ASSERT_EQ(rad.status, 0) << rad.err;
+  const CliRun deg = run(base + " --q0-deg 57.29577951308232,-28.64788975654116 --qdot0-deg 11.459155902616464,0");
+  ASSERT_EQ(deg.status, 0) << deg.err;
+  const auto jr = nlohmann::json::parse(rad.out), jd = nlohmann::json::parse(deg.out);
+  EXPECT_EQ(jr["q0"], nlohmann::json::parse("[1.0, -0.5]"));
+  EXPECT_EQ(jr["qdot0"], nlohmann::json::parse("[0.2, 0.0]"));
+  EXPECT_NEAR(jd["q0"][0].get<double>(), 1.0, 1e-15);
+  EXPECT_NEAR(jd["qdot0"][0].get<double>(), 0.2, 1e-15);
+  EXPECT_NEAR(jd["error_l2"].get<double>(), jr["error_l2"].get<double>(), 1e-9 * jr["error_l2"].get<double>());
+  const CliRun rest = run(base + " --q0 1,-0.5");
+  ASSERT_EQ(rest.status, 0) << rest.err;
+  const auto js = nlohmann::json::parse(rest.out);
+  EXPECT_EQ(js["qdot0"], nlohmann::json::parse("[0.0, 0.0]"));
+  EXPECT_NE(js["error_l2"], jr["error_l2"]);  // the velocity is used
+  const CliRun wrong = run(base + " --qdot0 1,2,3");
+  EXPECT_EQ(wrong.status, 2);
+  EXPECT_NE(wrong.err.find("--qdot0 '1,2,3': 3 values; expected 2 (one per joint, rad/s)"), std::string::npos)
+      << wrong.err;
+  EXPECT_NE(run(base + " --q0 1,0 --q0-deg 1,0").status, 0);
+}
+
 TEST(CliSimulate, WritesATidyCsvWithProvenanceAndTheJsonContract) {
   const std::string out = (scratch_dir() / "sim.csv").string();
   std::filesystem::remove(out);

@@ -211,7 +211,7 @@ struct ControllerCliOptions {
 int run_controller(const CommonOptions& common, const GammaOptions& gamma, const ControllerCliOptions& options);
 
 struct SimulateCliOptions {
-  std::string model, estimate, trajectory, q, out, plot, q0;
+  std::string model, estimate, trajectory, q, out, plot, q0, q0_deg, qdot0, qdot0_deg;
   ChainCliOptions chain;
   std::optional<double> payload, duration;
   double ts = 0.005, speed_limit = 50.0, rtol = 1e-6, atol = 1e-8, coulomb_smoothing = 1e-3;

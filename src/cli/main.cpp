@@ -230,7 +230,11 @@ int main(int argc, char** argv) {
   simulate->add_option("--ts", simulate_cli.ts, "sampling time of the controller and of the output (s, default 0.005)");
   simulate->add_option("--duration", simulate_cli.duration, "simulated time T (s, default: the trajectory's)");
   simulate->add_option("--q0", simulate_cli.q0,
-                       "initial joint positions q1,q2,.. in rad (default: the trajectory's q0)");
+                       "initial joint positions q1,q2,.. in rad (m) (default: the trajectory's q0)");
+  simulate->add_option("--q0-deg", simulate_cli.q0_deg, "--q0 in degrees (revolute joints)")->excludes("--q0");
+  simulate->add_option("--qdot0", simulate_cli.qdot0, "initial joint velocities in rad/s (m/s) (default: at rest)");
+  simulate->add_option("--qdot0-deg", simulate_cli.qdot0_deg, "--qdot0 in degrees/s (revolute joints)")
+      ->excludes("--qdot0");
   simulate->add_flag("--continuous-controller", simulate_cli.continuous,
                      "integrate K(Q) with the robot instead of sampling it (Theorem 3's continuous setting)");
   simulate->add_option("--speed-limit", simulate_cli.speed_limit,

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <iostream>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -19,7 +20,7 @@ namespace dyra::cli {
 
 namespace {
 
-Vector parse_list(const std::string& option, const std::string& text, int size) {
+Vector parse_list(const std::string& option, const std::string& text, int size, const char* unit) {
   std::vector<double> values;
   for (const std::string& part : split_text(text, ',')) {
     double v = 0.0;
@@ -29,7 +30,7 @@ Vector parse_list(const std::string& option, const std::string& text, int size) 
   }
   if (static_cast<int>(values.size()) != size)
     throw ConfigError(
-        fmt::format("{} '{}': {} values; expected {} (one per joint, rad)", option, text, values.size(), size));
+        fmt::format("{} '{}': {} values; expected {} (one per joint, {})", option, text, values.size(), size, unit));
   return Eigen::Map<const Vector>(values.data(), size);
 }
 
@@ -44,7 +45,13 @@ int run_simulate(const CommonOptions& common, const SimulateCliOptions& cli) {
   request.scenario.estimate = cli.estimate;
   request.scenario.trajectory = cli.trajectory;
   request.scenario.payload = cli.payload;
-  if (!cli.q0.empty()) request.scenario.q0 = parse_list("--q0", cli.q0, config.plant.dof);
+  constexpr double kRadPerDegree = std::numbers::pi / 180.0;
+  if (!cli.q0.empty()) request.scenario.q0 = parse_list("--q0", cli.q0, config.plant.dof, "rad");
+  if (!cli.q0_deg.empty())
+    request.scenario.q0 = parse_list("--q0-deg", cli.q0_deg, config.plant.dof, "degrees") * kRadPerDegree;
+  if (!cli.qdot0.empty()) request.scenario.qdot0 = parse_list("--qdot0", cli.qdot0, config.plant.dof, "rad/s");
+  if (!cli.qdot0_deg.empty())
+    request.scenario.qdot0 = parse_list("--qdot0-deg", cli.qdot0_deg, config.plant.dof, "degrees/s") * kRadPerDegree;
   request.scenario.coulomb_smoothing = cli.coulomb_smoothing;
   request.q_file = cli.q;
   request.options.ts = cli.ts;

@@ -9,8 +9,8 @@
 #include <sstream>
 #include <vector>
 
-#include "dyra/io/input_error.hpp"
 #include "dyra/io/csv.hpp"
+#include "dyra/io/input_error.hpp"
 #include "dyra/io/input_file.hpp"
 
 namespace dyra {

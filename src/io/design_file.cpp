@@ -109,6 +109,7 @@ DesignFile parse_design_file(const std::string& text, const std::string& path) {
   f.estimate = scenario.estimate;
   f.trajectory = scenario.trajectory;
   f.q0 = scenario.q0;
+  f.qdot0 = scenario.qdot0;
   f.duration = scenario.duration;
   o.simulation = scenario.simulation;
   f.coulomb_smoothing = scenario.coulomb_smoothing;

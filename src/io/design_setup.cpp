@@ -41,6 +41,7 @@ PreparedDesign prepare_design(const std::string& path, DesignFile file, const De
   spec.estimate = file.estimate;
   spec.trajectory = file.trajectory;
   spec.q0 = file.q0;
+  spec.qdot0 = file.qdot0;
   spec.coulomb_smoothing = file.coulomb_smoothing;
   LoadedScenario loaded = load_scenario(config, spec);
   const int n = loaded.robot.robot.dof();

@@ -37,7 +37,10 @@ LoadedScenario load_scenario(const Config& config, const ScenarioSpec& spec) {
   scenario.x0 = Vector::Zero(2 * n);
   if (spec.q0 && spec.q0->size() != n)
     throw ConfigError(fmt::format("q0: {} values; expected {} (one per joint, rad)", spec.q0->size(), n));
+  if (spec.qdot0 && spec.qdot0->size() != n)
+    throw ConfigError(fmt::format("qdot0: {} values; expected {} (one per joint, rad/s)", spec.qdot0->size(), n));
   scenario.x0.head(n) = spec.q0 ? *spec.q0 : scenario.reference.q0;
+  if (spec.qdot0) scenario.x0.tail(n) = *spec.qdot0;
   std::string error;
   if (!scenario.IsValid(&error)) throw ConfigError(error);
   scenario.diagonal = resolve_diagonal(scenario.truth(), scenario.estimate);

@@ -15,15 +15,15 @@ namespace dyra::detail {
 
 struct ScenarioTable {
   std::string model, estimate, trajectory;
-  std::optional<Vector> q0;
+  std::optional<Vector> q0, qdot0;
   std::optional<double> duration;
   double coulomb_smoothing = 1e-3;
   SimulationOptions simulation;
 };
 
 inline void add_scenario_keys(std::set<std::string>& keys) {
-  for (const char* key : {"model", "estimate", "trajectory", "q0", "q0_deg", "duration", "ts", "continuous_controller",
-                          "speed_limit", "joint_limits", "coulomb_smoothing", "rtol", "atol"})
+  for (const char* key : {"model", "estimate", "trajectory", "q0", "q0_deg", "qdot0", "qdot0_deg", "duration", "ts",
+                          "continuous_controller", "speed_limit", "joint_limits", "coulomb_smoothing", "rtol", "atol"})
     keys.insert(std::string("scenario.") + key);
 }
 
@@ -35,6 +35,10 @@ inline ScenarioTable read_scenario_table(const TomlReader& r) {
   if (r.has("scenario.q0") && r.has("scenario.q0_deg")) r.fail("scenario.q0_deg", "only one of q0 and q0_deg");
   if (r.has("scenario.q0")) t.q0 = r.numbers("scenario.q0");
   if (r.has("scenario.q0_deg")) t.q0 = r.numbers("scenario.q0_deg") * (std::numbers::pi / 180.0);
+  if (r.has("scenario.qdot0") && r.has("scenario.qdot0_deg"))
+    r.fail("scenario.qdot0_deg", "only one of qdot0 and qdot0_deg");
+  if (r.has("scenario.qdot0")) t.qdot0 = r.numbers("scenario.qdot0");
+  if (r.has("scenario.qdot0_deg")) t.qdot0 = r.numbers("scenario.qdot0_deg") * (std::numbers::pi / 180.0);
   if (r.has("scenario.duration")) t.duration = r.number("scenario.duration");
   SimulationOptions& s = t.simulation;
   s.ts = r.number("scenario.ts", 0.005);

@@ -54,6 +54,16 @@ std::string simulation_csv(const Config& config, const SimulationRequest& reques
                   format_number(run.controller.q_norm), format_number(run.loaded.scenario.payload), format_number(o.ts),
                   format_number(o.duration), o.continuous_controller ? "continuous" : "discrete (ZOH)",
                   format_number(integrator.relative_tolerance), format_number(integrator.absolute_tolerance));
+  {
+    const Vector& x0 = run.loaded.scenario.x0;
+    const Index n = x0.size() / 2;
+    std::string q0, qdot0;
+    for (Index i = 0; i < n; ++i) {
+      q0 += (i ? "," : "") + format_number(x0(i));
+      qdot0 += (i ? "," : "") + format_number(x0(n + i));
+    }
+    csv += fmt::format("# initial state: q0 = [{}] rad, qdot0 = [{}] rad/s\n", q0, qdot0);
+  }
   if (const Vector& d = run.loaded.scenario.diagonal; d.size() > 0) {
     std::string values;
     for (Index i = 0; i < d.size(); ++i) values += (i ? "," : "") + format_number(d(i));
@@ -87,6 +97,9 @@ SimulationReport simulation_report(const SimulationRequest& request, const Prepa
   r.q_hash = run.controller.q_hash;
   r.q_norm = run.controller.q_norm;
   r.payload = run.loaded.scenario.payload;
+  const Index n = run.loaded.scenario.x0.size() / 2;
+  r.q0 = run.loaded.scenario.x0.head(n);
+  r.qdot0 = run.loaded.scenario.x0.tail(n);
   r.ts = run.options.ts;
   r.duration = run.options.duration;
   r.controller_mode = run.options.continuous_controller ? "continuous" : "discrete";

@@ -42,7 +42,10 @@ PreparedStudy prepare_study(const std::string& path, StudyFile file, int threads
   scenario.x0 = Vector::Zero(2 * n);
   if (file.q0 && file.q0->size() != n)
     throw ConfigError(fmt::format("{}: scenario.q0: {} values, expected {}", path, file.q0->size(), n));
+  if (file.qdot0 && file.qdot0->size() != n)
+    throw ConfigError(fmt::format("{}: scenario.qdot0: {} values, expected {}", path, file.qdot0->size(), n));
   scenario.x0.head(n) = file.q0 ? *file.q0 : scenario.reference.q0;
+  if (file.qdot0) scenario.x0.tail(n) = *file.qdot0;
   o.simulation.duration = file.duration.value_or(scenario.reference.duration);
   scenario.payload = o.payload_min;
   std::string error;

@@ -158,6 +158,15 @@ class MatchesTheCli(unittest.TestCase):
         self.assertAlmostEqual(series[-1, 0], 2.0)
         with self.assertRaisesRegex(dyra.ConfigError, "q0: 3 values; expected 2"):
             dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], q0=np.zeros(3))
+        # The initial velocity, in rad/s as the CLI's --qdot0, and both in the report.
+        moving = dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], duration=0.5,
+                               q0=np.array([1.0, -0.5]), qdot0=np.array([0.2, 0.0]))
+        cli = cli_json("simulate", "--config", config_path("elbow_aid"), "--model", args["model"], "--estimate",
+                       args["estimate"], "--trajectory", args["trajectory"], "--duration", "0.5", "--q0", "1,-0.5",
+                       "--qdot0", "0.2,0")
+        self.compare(moving, cli, ["error_l2", "error_peak", "verdict", "steps"])
+        np.testing.assert_array_equal(moving["qdot0"], [0.2, 0.0])
+        np.testing.assert_array_equal(moving["q0"], [1.0, -0.5])
 
     def test_design(self):
         source = lambda *parts: os.path.join(SOURCE, *parts)

@@ -27,8 +27,8 @@ struct DesignFile {
   std::string name, config_path, gamma_source, model, estimate, trajectory, compare_q, hash, text;
   double gamma = 0.0;  // when gamma_source is "given"
   std::vector<double> rho;
-  QDesignOptions options;  // everything but gamma, rho and the comparison Q
-  std::optional<Vector> q0;
+  QDesignOptions options;           // everything but gamma, rho and the comparison Q
+  std::optional<Vector> q0, qdot0;  // rad, rad/s (q0_deg, qdot0_deg in the file)
   std::optional<double> duration;
   double coulomb_smoothing = 1e-3;
   std::vector<std::string> train_trajectories, test_trajectories;

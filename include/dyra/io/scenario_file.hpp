@@ -15,7 +15,9 @@ struct ScenarioSpec {
   std::string model, estimate, trajectory;  // files, and the --estimate text
   UrdfChain chain;                          // of a URDF model
   std::optional<double> payload;            // unset: a payload estimate's nominal, else the file's payload
-  std::optional<Vector> q0;                 // unset: the trajectory's start
+  // The initial state, SI units as everywhere in dyra (rad and rad/s, m and m/s; every front end
+  // also takes degrees under a _deg name): q0 unset is the trajectory's start, qdot0 unset rest.
+  std::optional<Vector> q0, qdot0;
   double coulomb_smoothing = 1e-3;
 };
 

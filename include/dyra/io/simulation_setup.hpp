@@ -46,6 +46,7 @@ std::string simulation_csv(const Config& config, const SimulationRequest& reques
 struct SimulationReport {
   std::string model, model_hash, estimate, trajectory, trajectory_hash, q_file, q_hash;
   double q_norm = 0.0, payload = 0.0, ts = 0.0, duration = 0.0;
+  Vector q0, qdot0;             // the initial state (rad, rad/s)
   std::string controller_mode;  // "continuous" or "discrete"
   // SID and DS: M_hat's diagonal the inner loop used, and where it came from ("diag=" of the
   // estimate, or the workspace mean); empty for the other loops.
@@ -65,8 +66,9 @@ struct FieldTable<SimulationReport> {
       field("estimate", &S::estimate, kReported), field("trajectory", &S::trajectory, kReported),
       field("trajectory_hash", &S::trajectory_hash, kReported), field("q_file", &S::q_file, kReported),
       field("q_hash", &S::q_hash, kReported), field("q_norm", &S::q_norm, kReported),
-      field("payload", &S::payload, kReported), field("ts", &S::ts, kReported),
-      field("duration", &S::duration, kReported), field("controller_mode", &S::controller_mode, kReported),
+      field("payload", &S::payload, kReported), field("q0", &S::q0, kReported), field("qdot0", &S::qdot0, kReported),
+      field("ts", &S::ts, kReported), field("duration", &S::duration, kReported),
+      field("controller_mode", &S::controller_mode, kReported),
       field("inner_loop_diagonal", &S::inner_loop_diagonal, kReported),
       field("diagonal_source", &S::diagonal_source, kReported), field("stable", &S::stable, kReported),
       field("version", &S::version, kReported));
