@@ -68,6 +68,25 @@ TEST(CliBounds, PlotWritesAPngAndItsDataWithProvenance) {
   EXPECT_NE(text.str().find("quantity,x_norm,largest_value\nn_tilde,0,0\n"), std::string::npos) << text.str();
 }
 
+// Where the payload sits is printed: the estimate's range, or the model's own [payload].
+TEST(CliBounds, TheReportSaysWhereThePayloadSits) {
+  CliRun r = run("bounds --model " + model("p560.toml") +
+                 " --estimate payload:min=0.5,max=1.5,offset=0.2 --points 64 "
+                 "--starts 1");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("payload 0.5 .. 1.5 kg (the controller's 1 kg), a point mass at [0, 0, 0.2] m in the frame of "
+                       "joint 'link6' (link 'link6')"),
+            std::string::npos)
+      << r.out;
+  r = run("bounds --model " + model("p560.toml") + " --estimate PFL --points 64 --starts 1");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("payload 1 kg (the model's [payload]), a point mass at [0, 0, 0.1] m"), std::string::npos)
+      << r.out;
+  r = run("bounds --model " + model("elbow.toml") + " --estimate PFL --points 64 --starts 1");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out.find("a point mass"), std::string::npos) << r.out;
+}
+
 // A URDF with a gripper: the chain is picked with --tip, the fingers frozen; its velocity limits give
 // v_max; an overlay adds armature; a loop with alpha_M >= 1 says why nothing can be certified.
 TEST(CliBounds, UrdfChainsOverlaysAndUncertifiableBounds) {

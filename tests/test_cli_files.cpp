@@ -217,6 +217,18 @@ TEST(CliHardening, SweepResumeRefusesOtherRunsAndDamagedRows) {
     EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
     EXPECT_EQ(read_text(out), text);
   }
+  // Windows line endings: named as such (not a comparison quoting an invisible \r), for resume and plot.
+  std::string crlf;
+  for (const std::string& line : lines) crlf += line + "\r\n";
+  std::ofstream(out, std::ios::trunc | std::ios::binary) << crlf;
+  for (const std::string& command : {"sweep --config " + cfg + " --out " + out + " --resume --quiet",
+                                     "plot " + out + " --out " + (scratch_dir() / "crlf.png").string()}) {
+    r = run(command);
+    EXPECT_EQ(r.status, 2) << command;
+    EXPECT_NE(r.err.find("line 1 ends in CR LF (Windows line endings)"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+    EXPECT_EQ(read_text(out), crlf);
+  }
   // A torn last row is dropped and recomputed.
   auto torn = lines;
   torn.pop_back();

@@ -129,7 +129,7 @@ TEST(CliSimulate, WritesATidyCsvWithProvenanceAndTheJsonContract) {
   EXPECT_EQ(j["verdict"], "stable");
   EXPECT_GT(j["error_l2"].get<double>(), 0.0);
   EXPECT_EQ(j["controller_mode"], "discrete");
-  for (const char* key : {"model_hash", "trajectory_hash", "q_hash", "config_hash", "version", "steps"})
+  for (const char* key : {"model_hash", "trajectory_hash", "q_hash", "config_hash", "version", "steps", "error_grid"})
     EXPECT_TRUE(j.contains(key)) << key;
   // The config's radii play no part in a simulation (issue 37 item 14: they read as the estimate's).
   for (const char* key : {"alpha_M", "alpha_Psi", "radii_source", "radii_provenance"})

@@ -248,6 +248,21 @@ TEST(Config, ScaleAxesDoNotMixWithBoundAxes) {
   EXPECT_NE(error_of(tau).find("pd_filtered"), std::string::npos) << error_of(tau);
 }
 
+// A grid past kMaxSweepPoints is refused as the file is read, with its shape, before any point is
+// built (10^8 points spent minutes checking them, deaf to SIGINT); the limit itself passes.
+TEST(Config, SweepGridsPastTheLimitAreRefusedAtOnce) {
+  auto grid = [](int a, int b, int c) {
+    return std::string(kElbow) +
+           "[[sweep.axis]]\nkey = \"uncertainty.alpha_M\"\nfrom = 0.1\nto = 0.2\nsteps = " + std::to_string(a) +
+           "\n[[sweep.axis]]\nkey = \"controller.Kp\"\nfrom = 100\nto = 200\nsteps = " + std::to_string(b) +
+           "\n[[sweep.axis]]\nkey = \"controller.Kd\"\nfrom = 10\nto = 20\nsteps = " + std::to_string(c) + "\n";
+  };
+  expect_error(grid(100000, 100000, 100000),
+               {"sweep.axis", "1000000000000000 points (100000 x 100000 x 100000)", "at most 1000000", "split it"});
+  expect_error(grid(1000, 1000, 2), {"2000000 points (1000 x 1000 x 2)"});
+  EXPECT_EQ(parse_config(grid(1000, 1000, 1), "limit.toml").sweep.size(), kMaxSweepPoints);
+}
+
 TEST(StudyFile, OrdersAndRunCountsOutsideTheirRangeNameTheKey) {
   const std::string head = "[study]\nname = \"s\"\nconfig = \"c.toml\"\ngamma = 0.01\nthresholds = [1.0]\n";
   const std::string tail =

@@ -172,6 +172,7 @@ int run_bounds(const BoundsCliOptions& cli) {
              truth.dof(), estimate.spec, to_string(estimate.loop), format_number(s.options.v_max),
              cli.trajectory.empty() ? v_max_source : cli.trajectory);
   for (const ModelWarning& w : robot.warnings) fmt::print("  warning: {}\n", w.message);
+  if (const std::string p = payload_text(prepared); !p.empty()) fmt::print("  {}\n", p);
   auto line = [&](const char* what, const BoundWitness& w, bool with_qdot) {
     fmt::print("  {:<10} {:<14.8g} at q = {}{}{}\n", what, w.value, vector_text(w.q),
                with_qdot ? fmt::format(", q' = {}", vector_text(w.qdot)) : std::string(),

@@ -15,6 +15,21 @@
 
 namespace dyra {
 
+std::string payload_text(const PreparedBounds& bounds) {
+  const RobotFile& robot = bounds.robot;
+  const std::optional<PayloadRange>& range = bounds.estimate.payload;
+  if (!range && !(robot.has_payload && robot.payload_mass > 0.0)) return "";
+  const Eigen::Vector3d& at = range ? range->offset : robot.payload_offset;
+  const LinkDescription& last = robot.robot.links.back();
+  const std::string where =
+      fmt::format("a point mass at [{}, {}, {}] m in the frame of joint '{}' (link '{}'), the last moving one",
+                  format_number(at.x()), format_number(at.y()), format_number(at.z()), last.joint, last.name);
+  if (range)
+    return fmt::format("payload {} .. {} kg (the controller's {} kg), {}", format_number(range->min),
+                       format_number(range->max), format_number(range->nominal), where);
+  return fmt::format("payload {} kg (the model's [payload]), {}", format_number(robot.payload_mass), where);
+}
+
 std::string vector_text(const Vector& v) {
   std::vector<std::string> parts;
   for (Index i = 0; i < v.size(); ++i) parts.push_back(fmt::format("{:.4f}", v(i)));

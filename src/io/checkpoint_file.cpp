@@ -18,6 +18,7 @@ CheckpointRows read_checkpoint_rows(const std::string& path, const std::string& 
 
 CheckpointRows parse_checkpoint_rows(const std::string& text, const std::string& path, const std::string& kind,
                                      const std::string& run, const std::string& signature, const std::string& columns) {
+  check_lf_line_endings(text, path);
   CheckpointRows c;
   std::size_t at = 0;
   auto next_line = [&](std::string* line) {
@@ -32,7 +33,7 @@ CheckpointRows parse_checkpoint_rows(const std::string& text, const std::string&
     throw ConfigError(fmt::format("{}: not a dyra {} partial file; expected its signature line", path, kind));
   if (line != signature)
     throw ConfigError(fmt::format("{}: written for another {} run ({}), not this one ({}); delete it to start over",
-                                  path, run, line.substr(2), signature.substr(2)));
+                                  path, run, printable(line.substr(2)), signature.substr(2)));
   if (!next_line(&line) || line + "\n" != columns)
     throw ConfigError(fmt::format("{}: its column line is not {}'s; delete it to start over", path, kind));
   c.header_bytes = at;

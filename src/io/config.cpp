@@ -541,6 +541,18 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
           fmt::format("{}: sweep.axis: an uncertainty.scale axis scales both bounds, so it cannot be "
                       "combined with an alpha_M or alpha_Psi axis",
                       origin));
+    // Counted in double: the product of four axes of up to 100000 values each overflows no double.
+    double points = 1.0;
+    std::string shape;
+    for (const SweepAxis& a : c.sweep.axes) {
+      points *= static_cast<double>(a.values.size());
+      shape += fmt::format("{}{}", shape.empty() ? "" : " x ", a.values.size());
+    }
+    if (points > static_cast<double>(kMaxSweepPoints))
+      throw ConfigError(
+          fmt::format("{}: sweep.axis: the grid has {:.0f} points ({}); expected at most {} "
+                      "(one Monte Carlo run each): split it into several sweeps or coarsen an axis",
+                      origin, points, shape, kMaxSweepPoints));
   }
 
   if (general) check_generalized_loop(c);

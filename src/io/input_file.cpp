@@ -98,6 +98,16 @@ std::string read_text_file(const std::string& path, const std::string& what) {
   return text;
 }
 
+void check_lf_line_endings(const std::string& text, const std::string& path) {
+  const std::size_t cr = text.find("\r\n");
+  if (cr == std::string::npos) return;
+  const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + cr, '\n'));
+  throw ConfigError(
+      fmt::format("{}: line {} ends in CR LF (Windows line endings); dyra writes and reads this file "
+                  "with LF line endings: convert it back (e.g. dos2unix) and run again",
+                  path, line));
+}
+
 std::string printable(std::string_view text) {
   std::string out;
   for (const char ch : text) {

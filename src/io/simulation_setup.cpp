@@ -19,6 +19,11 @@ std::string diagonal_source(const Estimate& e) {
                      BoundsOptions{}.sobol_points);
 }
 
+// What the error norms are computed on (the report's error_grid and the CSV header).
+std::string error_grid_text(double ts) {
+  return fmt::format("the {} s sampling grid (trapezoidal rule; the peak over its instants)", format_number(ts));
+}
+
 }  // namespace
 
 std::vector<std::string> simulation_inputs(const std::string& config_path, const SimulationRequest& request) {
@@ -64,6 +69,7 @@ std::string simulation_csv(const Config& config, const SimulationRequest& reques
     }
     csv += fmt::format("# initial state: q0 = [{}] rad, qdot0 = [{}] rad/s\n", q0, qdot0);
   }
+  csv += fmt::format("# error_l2 and error_peak on {}\n", error_grid_text(o.ts));
   if (const Vector& d = run.loaded.scenario.diagonal; d.size() > 0) {
     std::string values;
     for (Index i = 0; i < d.size(); ++i) values += (i ? "," : "") + format_number(d(i));
@@ -103,6 +109,7 @@ SimulationReport simulation_report(const SimulationRequest& request, const Prepa
   r.ts = run.options.ts;
   r.duration = run.options.duration;
   r.controller_mode = run.options.continuous_controller ? "continuous" : "discrete";
+  r.error_grid = error_grid_text(run.options.ts);
   r.inner_loop_diagonal = run.loaded.scenario.diagonal;
   r.diagonal_source = diagonal_source(run.loaded.scenario.estimate);
   r.stable = summary.stable();

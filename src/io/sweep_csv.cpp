@@ -78,6 +78,7 @@ SweepCsvState read_sweep_csv(const std::string& path, const Config& config) {
 }
 
 SweepCsvState parse_sweep_csv(const std::string& text, const std::string& path, const Config& config) {
+  check_lf_line_endings(text, path);
   SweepCsvState state;
   state.done.assign(config.sweep.size(), false);
   const std::string columns = sweep_csv_columns(config);
@@ -124,13 +125,14 @@ SweepCsvState parse_sweep_csv(const std::string& text, const std::string& path, 
       if (columns_ok) throw damaged("a header line after the rows");
     } else if (!columns_ok) {
       if (line + "\n" != columns)
-        throw ConfigError(fmt::format("{}: columns '{}' differ from this sweep's '{}'", path, line,
+        throw ConfigError(fmt::format("{}: columns '{}' differ from this sweep's '{}'", path, printable(line),
                                       columns.substr(0, columns.size() - 1)));
       columns_ok = true;
     } else {
       const auto fields = split(line, ',');
       if (fields.size() != expected)
-        throw damaged(fmt::format("{} fields, expected {} ('{}')", fields.size(), expected, line.substr(0, 80)));
+        throw damaged(
+            fmt::format("{} fields, expected {} ('{}')", fields.size(), expected, printable(line.substr(0, 80))));
       std::vector<double> values(fields.size());
       for (std::size_t k = 0; k < fields.size(); ++k)
         if (!parse_number(fields[k], &values[k]))
@@ -199,6 +201,7 @@ SweepTable read_sweep_table(const std::string& path) {
 }
 
 SweepTable parse_sweep_table(const std::string& text, const std::string& path) {
+  check_lf_line_endings(text, path);
   std::istringstream in(text);
   SweepTable table;
   std::string line, name = "-", config_path;

@@ -57,6 +57,9 @@ SweepFileSummary run_sweep_file(const Config& config, const SweepFileOptions& op
   const std::string& out = options.out;
   // Every point's model is checked before anything is written (every rank: each builds its own).
   const std::size_t n = config.sweep.size();
+  if (n > kMaxSweepPoints)  // a grid built in memory; the config reader refuses it first
+    throw ConfigError(
+        fmt::format("{}: the sweep grid has {} points; expected at most {}", config.path, n, kMaxSweepPoints));
   for (std::size_t i = 0; i < n; ++i) (void)config.at(config.sweep.coordinates(i)).make_model();
 
   SweepFileSummary summary;

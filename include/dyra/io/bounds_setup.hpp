@@ -75,6 +75,11 @@ std::string bounds_config_text(const PreparedBounds& bounds, const BoundsSummary
 AffineBoundPlot bounds_plot(const PreparedBounds& bounds, const BoundsSummary& s);
 std::string bounds_envelope_csv(const PreparedBounds& bounds, const BoundsSummary& s);
 
+// Where the payload of the prepared bounds sits and what it weighs, for the report: "payload 0 .. 0.5
+// kg (the controller's 0.25 kg), a point mass at [0, 0, 0.05] m in the frame of joint 'wrist_3_joint'
+// (link 'wrist_3_link')"; empty when there is none.
+std::string payload_text(const PreparedBounds& bounds);
+
 // How the config's comments and dyra bounds' report print a witness configuration ("[0.1000, -2.0000]")
 // and a 0-based joint list (as 1-based "[1, 3]").
 std::string vector_text(const Vector& v);

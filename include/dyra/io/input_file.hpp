@@ -19,6 +19,11 @@ std::string read_input_file(const std::string& path, const std::string& what);
 // error naming its line, since the C-string parsers underneath would stop there without a word.
 std::string read_text_file(const std::string& path, const std::string& what);
 
+// A ConfigError naming `path` and the line when a line of `text` ends in CR LF: dyra's CSV files and
+// checkpoints are written with LF, and a file converted to Windows line endings would otherwise
+// fail a comparison with an invisible character in its message.
+void check_lf_line_endings(const std::string& text, const std::string& path);
+
 // `text` with control characters escaped (\n, \t, \xHH), for quoting user input in a message.
 std::string printable(std::string_view text);
 

@@ -48,6 +48,9 @@ struct SimulationReport {
   double q_norm = 0.0, payload = 0.0, ts = 0.0, duration = 0.0;
   Vector q0, qdot0;             // the initial state (rad, rad/s)
   std::string controller_mode;  // "continuous" or "discrete"
+  // What error_l2 and error_peak are computed on: the ts grid in either mode (a continuous controller
+  // is integrated with the robot, but the norms are still read at the sampling instants).
+  std::string error_grid;
   // SID and DS: M_hat's diagonal the inner loop used, and where it came from ("diag=" of the
   // estimate, or the workspace mean); empty for the other loops.
   Vector inner_loop_diagonal;
@@ -68,7 +71,7 @@ struct FieldTable<SimulationReport> {
       field("q_hash", &S::q_hash, kReported), field("q_norm", &S::q_norm, kReported),
       field("payload", &S::payload, kReported), field("q0", &S::q0, kReported), field("qdot0", &S::qdot0, kReported),
       field("ts", &S::ts, kReported), field("duration", &S::duration, kReported),
-      field("controller_mode", &S::controller_mode, kReported),
+      field("controller_mode", &S::controller_mode, kReported), field("error_grid", &S::error_grid, kReported),
       field("inner_loop_diagonal", &S::inner_loop_diagonal, kReported),
       field("diagonal_source", &S::diagonal_source, kReported), field("stable", &S::stable, kReported),
       field("version", &S::version, kReported));

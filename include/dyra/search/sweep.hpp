@@ -32,6 +32,11 @@ struct SweepAxis {
   bool logarithmic = false;  // how the values were spaced (plots use it)
 };
 
+// The most points a sweep grid may have: each is one Monte Carlo run (at the paper's sampling level
+// 0.05 to 1 s), so a million is days of work; past it a typo is likelier than a plan, and the
+// checks before the first row (every point's model, the resume state) would take minutes.
+inline constexpr std::size_t kMaxSweepPoints = 1000000;
+
 // The Cartesian product of the axes; point i runs the last axis fastest.
 struct SweepGrid {
   std::vector<SweepAxis> axes;
