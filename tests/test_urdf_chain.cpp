@@ -266,6 +266,7 @@ TEST(UrdfChain, PlaceholderLimitsAreOneTurnAndNoVelocityLimitWithAWarning) {
     EXPECT_EQ(l.lower, -std::numbers::pi);
     EXPECT_EQ(l.upper, std::numbers::pi);
     EXPECT_EQ(l.velocity_limit, 0.0);
+    EXPECT_TRUE(l.continuous);  // one turn for the bounds; a simulation never stops it
   }
   ASSERT_EQ(bare.warnings.size(), 4u);
   int position = 0;
@@ -284,10 +285,14 @@ velocity_limit = 2.0
   EXPECT_EQ(fixed.robot.links[1].lower, -std::numbers::pi / 2);
   EXPECT_EQ(fixed.robot.links[1].upper, std::numbers::pi / 2);
   EXPECT_EQ(fixed.robot.links[1].velocity_limit, 2.0);
+  EXPECT_FALSE(fixed.robot.links[1].continuous);  // the overlay's limits are limits
+  EXPECT_TRUE(fixed.robot.links[0].continuous);
   ASSERT_EQ(fixed.warnings.size(), 2u);
   for (const ModelWarning& w : fixed.warnings) EXPECT_EQ(w.joint, "shoulder");
-  // Real limits give no warning.
-  EXPECT_TRUE(load_robot_file(write_scratch("elbow_real.urdf", testing::urdf_of(elbow(), "", 3.0))).warnings.empty());
+  // Real limits give no warning, and are limits.
+  const RobotFile real = load_robot_file(write_scratch("elbow_real.urdf", testing::urdf_of(elbow(), "", 3.0)));
+  EXPECT_TRUE(real.warnings.empty());
+  for (const LinkDescription& l : real.robot.links) EXPECT_FALSE(l.continuous);
 
   RobotDescription slider = elbow();
   slider.links[1].type = JointType::kPrismatic;
