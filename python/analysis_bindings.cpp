@@ -11,6 +11,7 @@
 #include "dyra/core/fields.hpp"
 #include "dyra/core/version.hpp"
 #include "dyra/io/config_margin.hpp"
+#include "dyra/io/controller_check.hpp"
 #include "dyra/search/bracket.hpp"
 #include "dyra/search/certify.hpp"
 #include "dyra/search/margin.hpp"
@@ -224,6 +225,23 @@ void bind_analyses(py::module_& m) {
       "eval",
       [](const PlantModel& p, const Matrix& delta) { return eval_dict(p.model, p.bounds, delta, HinfOptions{}); },
       py::arg("model"), py::arg("delta"));
+
+  m.def(
+      "controller",
+      [](const Config& c, const std::string& q, std::optional<double> ts) {
+        const DualYoulaModel model = c.make_model();
+        ControllerCheck check;
+        {
+          py::gil_scoped_release release;
+          check = check_controller(c, model, ControllerRequest{q, ts, "ts"});
+        }
+        py::dict d = provenance(c);
+        merge(d, py::dict(to_python(controller_report(check))));
+        return d;
+      },
+      py::arg("config"), py::arg("q"), py::kw_only(), py::arg("ts") = py::none(),
+      "K(Q) from a config and a Q file, ||Q||_inf, and whether K(Q) is in the certified set K_R and in the "
+      "probabilistic one (as dyra controller)");
 }
 
 }  // namespace dyra::python

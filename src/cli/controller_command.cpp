@@ -6,82 +6,28 @@
 #include <iostream>
 
 #include "common.hpp"
-#include "dyra/core/discrete.hpp"
-#include "dyra/core/montecarlo.hpp"
-#include "dyra/core/version.hpp"
-#include "dyra/core/youla_controller.hpp"
-#include "dyra/io/q_file.hpp"
-#include "dyra/search/certify.hpp"
+#include "dyra/io/controller_check.hpp"
 
 namespace dyra::cli {
-
-namespace {
-json system_json(const StateSpace& k) {
-  json j;
-  j["A"] = matrix_json(k.A);
-  j["B"] = matrix_json(k.B);
-  j["C"] = matrix_json(k.C);
-  j["D"] = matrix_json(k.D);
-  j["states"] = k.states();
-  return j;
-}
-}  // namespace
 
 int run_controller(const CommonOptions& common, const GammaOptions& gamma, const ControllerCliOptions& cli) {
   const Config config = load(common, &gamma);
   const DualYoulaModel model = config.make_model();
-  const QFile qf = load_q_file(cli.q, model);
-  const YoulaParameter& q = qf.q;
-  if (cli.ts && !(std::isfinite(*cli.ts) && *cli.ts > 0.0 && *cli.ts <= kMaxSamplingTime))
-    throw ConfigError(fmt::format("--ts {}: expected a sampling time in (0, {}] s", *cli.ts, kMaxSamplingTime));
-  const double ts = cli.ts.value_or(q.is_discrete() ? q.ts : 0.0);
-  StateSpace continuous, discrete;
-  if (!q.is_discrete()) continuous = augmented_controller(model, q);
-  if (ts > 0.0) {
-    try {
-      discrete = discrete_augmented_controller(model, q, ts);
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError(fmt::format("{}: {}", cli.q, e.what()));
-    }
-  }
-  const double q_norm = parameter_norm(q);
-  const CertifySummary cert = certify_upper_bound(model, config.bounds);
-  const MonteCarloSummary mc = run_monte_carlo(model, config.bounds, config.monte_carlo);
-  const double loop_upper = q_norm * cert.gamma_upper;
-  const double loop_hat = q_norm * mc.gamma_hat;
-  // Theorem 3 is a continuous-time statement: a discrete Q is reported, not certified.
-  const bool certified_for_radii = !q.is_discrete() && cert.status == CertifyStatus::kCertified && loop_upper < 1.0;
-  // End to end only when the radii themselves are proven from the robot model.
-  const bool certified = certified_for_radii && config.radii_source == "proven";
-  const bool probabilistic = mc.status == MonteCarloStatus::kFinite && loop_hat < 1.0;
-
+  const ControllerCheck check = check_controller(config, model, ControllerRequest{cli.q, cli.ts});
   if (common.json) {
     json j = provenance_json(config);
-    j["q_file"] = qf.path;
-    j["q_hash"] = qf.hash;
-    j["q_order"] = q.order();
-    j["q_discrete"] = q.is_discrete();
-    j["q_ts"] = q.is_discrete() ? json(q.ts) : json(nullptr);
-    j["q_norm"] = json_number(q_norm);
-    j["order"] = q.is_discrete() ? discrete.states() : continuous.states();
-    if (!q.is_discrete()) j["realization"] = system_json(continuous);
-    if (ts > 0.0) {
-      j["discrete_realization"] = system_json(discrete);
-      j["ts"] = ts;
-    }
-    j["gamma_upper"] = json_number(cert.gamma_upper);
-    j["loop_norm_upper"] = json_number(loop_upper);
-    j["gamma_hat"] = json_number(mc.gamma_hat);
-    j["gamma_hat_samples"] = mc.samples;
-    j["seed"] = mc.options.seed;
-    j["loop_norm_hat"] = json_number(loop_hat);
-    j["certified"] = certified;
-    j["certified_for_radii"] = certified_for_radii;
-    j["in_probabilistic_set"] = probabilistic;
-    j["version"] = version();
+    j.update(to_json(controller_report(check)));
     std::cout << j.dump() << "\n";
     return 0;
   }
+  const QFile& qf = check.q;
+  const YoulaParameter& q = qf.q;
+  const StateSpace &continuous = check.continuous, &discrete = check.discrete;
+  const CertifySummary& cert = check.certificate;
+  const MonteCarloSummary& mc = check.monte_carlo;
+  const double q_norm = check.q_norm, ts = check.ts, loop_upper = check.loop_norm_upper, loop_hat = check.loop_norm_hat;
+  const bool certified = check.certified, certified_for_radii = check.certified_for_radii,
+             probabilistic = check.in_probabilistic_set;
   fmt::print("dyra controller  {}  Q from {}\n", label(config), qf.path);
   fmt::print("  Q             order {}, {}, ||Q||_inf = {:.10g}\n", q.order(),
              q.is_discrete() ? fmt::format("discrete at ts = {} s", q.ts) : std::string("continuous"), q_norm);

@@ -131,6 +131,20 @@ class MatchesTheCli(unittest.TestCase):
         self.assertEqual(ours["v_max"], theirs["v_max"])  # both from the URDF's velocity limits
         self.assertGreater(ours["alpha_M"]["value"], dyra.bounds(overlay, "SID", points=256, starts=1)["alpha_M"]["value"])
 
+    def test_controller(self):
+        q = os.path.join(SOURCE, "results", "design_elbow_q.toml")
+        config = dyra.load_config(config_path("elbow_aid"), ["sampling.samples=3000"])
+        for ts in (None, 0.002):
+            ours = dyra.controller(config, q, ts=ts)
+            theirs = cli_json("controller", "--config", config_path("elbow_aid"), "--set", "sampling.samples=3000",
+                              "--q", q, *(["--ts", str(ts)] if ts else []))
+            self.compare(ours, theirs, ["q_norm", "gamma_upper", "loop_norm_upper", "gamma_hat", "certified",
+                                        "certified_for_radii", "in_probabilistic_set", "realization"])
+            self.assertEqual(set(ours), set(theirs))
+            self.assertEqual("discrete_realization" in ours, ts is not None)
+        with self.assertRaisesRegex(dyra.ConfigError, "ts 5: expected a sampling time"):
+            dyra.controller(config, q, ts=5.0)
+
     def test_margin(self):
         config = dyra.load_config(config_path("lft_spring"))
         ours = dyra.margin(config, "uncertainty.scale")
