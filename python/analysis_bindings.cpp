@@ -92,7 +92,7 @@ py::dict eval_dict(const DualYoulaModel& model, const UncertaintyBounds& bounds,
 }
 
 py::dict margin(const Config& base, const std::string& axis, std::optional<double> from, std::optional<double> to,
-                double tolerance, int threads) {
+                double tolerance, int screening_samples, int starts, int threads) {
   ParameterKey key{};
   if (!from_string(axis, &key))
     throw ConfigError("axis '" + axis + "': expected a numeric config key, one of " + name_list(ParameterKey{}));
@@ -100,6 +100,8 @@ py::dict margin(const Config& base, const std::string& axis, std::optional<doubl
   options.from = from;
   options.to = to;
   options.search.relative_tolerance = tolerance;
+  options.search.screening_samples = screening_samples;
+  options.search.starts = starts;
   options.search.threads = threads;
   MarginSummary m;
   {
@@ -107,16 +109,7 @@ py::dict margin(const Config& base, const std::string& axis, std::optional<doubl
     m = find_config_margin(base, key, options);
   }
   py::dict d = provenance(base);
-  d["axis"] = axis;
-  d["status"] = to_string(m.status);
-  d["lower"] = m.lower;
-  d["upper"] = m.upper;
-  d["lower_certified"] = m.lower_certified;
-  d["witness"] = py::cast(m.witness);
-  d["witness_bounds"] = m.witness_bounds.radius;
-  d["evaluations"] = m.evaluations;
-  d["seconds"] = m.seconds;
-  d["version"] = version();
+  merge(d, py::dict(to_python(margin_report(base, key, m, ""))));
   return d;
 }
 
@@ -209,7 +202,9 @@ void bind_analyses(py::module_& m) {
       py::arg("config"), py::kw_only(), py::arg("samples") = py::none(), py::arg("seed") = py::none(),
       py::arg("threads") = 0, "gamma_lower <= gamma_S <= gamma_upper, with gamma_hat and the Q bound each admits");
   m.def("margin", &margin, py::arg("config"), py::arg("axis"), py::kw_only(), py::arg("from_") = py::none(),
-        py::arg("to") = py::none(), py::arg("tolerance") = 1e-4, py::arg("threads") = 0,
+        py::arg("to") = py::none(), py::arg("tolerance") = MarginOptions{}.relative_tolerance,
+        py::arg("screening_samples") = MarginOptions{}.screening_samples, py::arg("starts") = MarginOptions{}.starts,
+        py::arg("threads") = 0,
         "The robust stability margin along one config key, with its destabilizing witness (as dyra margin)");
 
   m.def(

@@ -19,6 +19,7 @@
 #include "dyra/io/delta_file.hpp"
 #include "dyra/io/design_setup.hpp"
 #include "dyra/io/robot_file.hpp"
+#include "dyra/search/margin.hpp"
 
 namespace dyra::cli {
 
@@ -148,9 +149,9 @@ int run_refine(const CommonOptions& common, const GammaOptions& gamma, const Ref
 struct MarginCliOptions {
   std::string axis;
   std::optional<double> from, to;
-  double tolerance = 1e-4;
-  int screening_samples = 2000;
-  int starts = 32;
+  double tolerance = MarginOptions{}.relative_tolerance;
+  int screening_samples = MarginOptions{}.screening_samples;
+  int starts = MarginOptions{}.starts;
   std::string out_delta;
 };
 int run_margin(const CommonOptions& common, const GammaOptions& gamma, const MarginCliOptions& options);

@@ -33,18 +33,10 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
   options.search.starts = cli.starts;
   options.search.threads = gamma.threads;
   const MarginSummary m = find_config_margin(base, key, options);
-  // The --set flags that reproduce a value, for the witness file and eval.
-  auto overrides_at = [&](double value) {
-    std::vector<std::string> overrides;
-    // A scale is relative to the base's bounds, which may carry a scale already.
-    overrides.push_back(
-        fmt::format("{}={:.17g}", cli.axis, key == ParameterKey::kScale ? value * base.bound_scale : value));
-    return overrides;
-  };
   std::string sets;  // the --set flags that reproduce the upper end
   if (m.witness.size() > 0) {
     std::vector<std::string> all = common.overrides;
-    for (const std::string& o : overrides_at(m.upper)) {
+    for (const std::string& o : margin_overrides_at(base, key, m.upper)) {
       all.push_back(o);
       sets += " --set " + o;
     }
@@ -54,26 +46,7 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
   }
   if (common.json) {
     json j = provenance_json(base);
-    j["axis"] = cli.axis;
-    j["from"] = m.options.from;
-    j["to"] = m.options.to ? json(*m.options.to) : json(nullptr);
-    j["status"] = to_string(m.status);
-    j["lower"] = json_number(m.lower);
-    j["upper"] = json_number(m.upper);
-    j["margin"] = json_number(m.status == MarginStatus::kBracketed ? m.upper : std::nan(""));
-    j["relative_tolerance"] = m.options.relative_tolerance;
-    j["witness_abscissa"] = json_number(m.witness_abscissa);
-    j["lower_certified"] = m.lower_certified;
-    j["lower_certificate_value"] = json_number(m.lower_certificate_value);
-    j["witness"] = m.witness.size() > 0 ? matrix_json(m.witness) : json(nullptr);
-    j["witness_bounds"] = m.witness.size() > 0 ? json(m.witness_bounds.radius) : json(nullptr);
-    j["eval_overrides"] = sets;
-    j["delta_file"] = cli.out_delta.empty() || m.witness.size() == 0 ? json(nullptr) : json(cli.out_delta);
-    j["evaluations"] = m.evaluations;
-    j["searches"] = m.searches;
-    j["seconds"] = m.seconds;
-    j["seed"] = m.options.seed;
-    j["version"] = version();
+    j.update(to_json(margin_report(base, key, m, cli.out_delta)));
     std::cout << j.dump() << "\n";
     return 0;
   }

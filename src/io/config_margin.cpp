@@ -2,7 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <string>
+
+#include "dyra/core/version.hpp"
 
 namespace dyra {
 
@@ -24,6 +27,39 @@ MarginSummary find_config_margin(const Config& base, ParameterKey key, const Con
         return AnalysisPoint{c.make_model(), c.bounds};
       },
       options);
+}
+
+std::vector<std::string> margin_overrides_at(const Config& base, ParameterKey key, double value) {
+  return {fmt::format("{}={:.17g}", to_string(key), key == ParameterKey::kScale ? value * base.bound_scale : value)};
+}
+
+ReportValue margin_report(const Config& base, ParameterKey key, const MarginSummary& m, const std::string& delta_file) {
+  const bool witness = m.witness.size() > 0;
+  std::string sets;
+  if (witness)
+    for (const std::string& o : margin_overrides_at(base, key, m.upper)) sets += " --set " + o;
+  ReportValue r = ReportValue::object();
+  r.set("axis", report_value(to_string(key)));
+  r.set("from", report_value(m.options.from));
+  r.set("to", m.options.to ? report_value(*m.options.to) : ReportValue{});
+  r.set("status", report_value(m.status));
+  r.set("lower", report_value(m.lower));
+  r.set("upper", report_value(m.upper));
+  r.set("margin", report_value(m.status == MarginStatus::kBracketed ? m.upper : std::nan("")));
+  r.set("relative_tolerance", report_value(m.options.relative_tolerance));
+  r.set("witness_abscissa", report_value(m.witness_abscissa));
+  r.set("lower_certified", report_value(m.lower_certified));
+  r.set("lower_certificate_value", report_value(m.lower_certificate_value));
+  r.set("witness", witness ? report_value(m.witness) : ReportValue{});
+  r.set("witness_bounds", witness ? report_value(m.witness_bounds.radius) : ReportValue{});
+  r.set("eval_overrides", report_value(sets));
+  r.set("delta_file", delta_file.empty() || !witness ? ReportValue{} : report_value(delta_file));
+  r.set("evaluations", report_value(m.evaluations));
+  r.set("searches", report_value(m.searches));
+  r.set("seconds", report_value(m.seconds));
+  r.set("seed", report_value(m.options.seed));
+  r.set("version", report_value(version()));
+  return r;
 }
 
 }  // namespace dyra

@@ -149,7 +149,9 @@ class MatchesTheCli(unittest.TestCase):
         config = dyra.load_config(config_path("lft_spring"))
         ours = dyra.margin(config, "uncertainty.scale")
         theirs = cli_json("margin", "--config", config_path("lft_spring"), "--axis", "uncertainty.scale")
-        self.compare(ours, theirs, ["status", "lower", "upper", "lower_certified", "witness_bounds"])
+        self.compare(ours, theirs, ["status", "lower", "upper", "lower_certified", "witness_bounds", "margin",
+                                    "eval_overrides", "lower_certificate_value", "searches"])
+        self.assertEqual(set(ours), set(theirs))  # one report: every key of dyra margin --json
         self.assertLessEqual(ours["lower"], 2.0)
         self.assertGreaterEqual(ours["upper"], 2.0)
         self.assertFalse(dyra.eval(config.with_value("uncertainty.scale", ours["upper"]), ours["witness"])["stable"])
