@@ -112,7 +112,7 @@ inline Config load(const CommonOptions& common, const GammaOptions* gamma) {
   return config;
 }
 
-inline std::string label(const Config& config) { return config.name.empty() ? config.path : config.name; }
+inline std::string label(const Config& config) { return config_label(config); }
 
 // What every JSON output starts with: the config that produced it and its bounds.
 inline json provenance_json(const Config& config) { return to_json(config.provenance()); }

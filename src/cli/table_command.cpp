@@ -31,30 +31,18 @@
 #include "dyra/io/plot.hpp"
 #include "dyra/io/sweep_csv.hpp"
 #include "dyra/io/sweep_file.hpp"
+#include "dyra/io/table_csv.hpp"
 #include "dyra/mpi/distributed.hpp"
 #include "dyra/search/bracket.hpp"
 
 namespace dyra::cli {
-
-namespace {
-
-std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
-  std::string out = "\"";
-  for (char ch : text) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-  return out + "\"";
-}
-
-}  // namespace
 
 // One row per config: Algorithm 1, and with `bracket` also gamma_lower, gamma_upper and the certified
 // ||Q|| bound (dyra::bracket_gamma). Algorithm 1's columns are the same either way.
 int run_table(const std::vector<std::string>& configs, const std::vector<std::string>& overrides,
               const GammaOptions& options, bool bracket, const std::string& out, bool force) {
   dyra::check_output_path("--out", out, force, configs);
-  std::string csv;
-  csv += fmt::format("# dyra {} table, written {}\n", dyra::version(), dyra::utc_timestamp());
-  std::vector<std::string> rows;
+  std::vector<TableEntry> entries;
   auto gamma_text = [](double g) { return std::isinf(g) ? std::string("inf") : fmt::format("{:.6g}", g); };
   if (bracket)
     fmt::print("{:<6} {:>8} {:>8} {:>12} {:>12} {:>12} {:>9} {:>12} {:>12} {:>8}\n", "inner", "alpha_M", "alpha_Psi",
@@ -89,26 +77,9 @@ int run_table(const std::vector<std::string>& configs, const std::vector<std::st
                  s.bounds.alpha_Psi(), gamma_text(s.gamma_hat), s.unstable, fmt::format("{:.6g}", s.q_bound), seconds);
     }
     std::fflush(stdout);
-    csv += fmt::format("# config {} hash {} seed {} samples {} p {} delta {}\n", path, config.hash, s.options.seed,
-                       s.samples, s.options.p, s.options.delta);
-    std::string flat = config.canonical;
-    for (char& ch : flat)
-      if (ch == '\n') ch = ' ';
-    csv += fmt::format("#   {}\n", flat);
-    std::string row =
-        fmt::format("{},{},{},{},{},{},{},{},{},{},{}", csv_field(label(config)), format_number(s.bounds.alpha_M()),
-                    format_number(s.bounds.alpha_Psi()), format_number(s.gamma_hat), s.samples, s.unstable,
-                    format_number(s.q_bound), format_number(s.peak_frequency), s.worst_index, s.options.seed,
-                    fmt::format("{:.3f}", seconds));
-    if (bracket)
-      row += fmt::format(",{},{},{}", format_number(b.gamma_lower), format_number(b.gamma_upper),
-                         format_number(b.q_bound_certified));
-    rows.push_back(std::move(row));
+    entries.push_back({config, s, bracket, b, seconds});
   }
-  csv += "controller,alpha_M,alpha_Psi,gamma_hat,samples,unstable,q_bound,peak_frequency,worst_index,seed,seconds";
-  csv += bracket ? ",gamma_lower,gamma_upper,q_bound_certified\n" : "\n";
-  for (const auto& r : rows) csv += r + "\n";
-  if (!out.empty()) dyra::write_file_atomically(out, csv);
+  if (!out.empty()) dyra::write_file_atomically(out, table_csv(entries, dyra::utc_timestamp()));
   return 0;
 }
 

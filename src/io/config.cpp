@@ -566,6 +566,8 @@ Config build_config(toml::table& root, const std::string& origin, const std::vec
 
 }  // namespace
 
+std::string config_label(const Config& config) { return config.name.empty() ? config.path : config.name; }
+
 DualYoulaModel Config::make_model() const {
   try {
     GeneralizedPlant p = model_type == ModelType::kGeneralizedPlant ? general_plant : make_manipulator_plant(plant);

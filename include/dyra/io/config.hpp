@@ -31,6 +31,10 @@ const char* to_string(ModelType type);
 bool from_string(std::string_view text, ModelType* type);  // false for an unknown name
 std::string name_list(ModelType);                          // the names, for messages
 
+struct Config;
+// How outputs name a config: its model.name, or its path without one.
+std::string config_label(const Config& config);
+
 struct Config {
   std::string path;  // where it was read from
   std::string name;  // model.name, a label for tables and plots

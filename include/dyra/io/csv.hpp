@@ -28,6 +28,10 @@ bool parse_number(std::string_view text, double* value);
 // The pieces of `text` between separators ("a,,b" gives "a", "", "b"; "" gives none).
 std::vector<std::string> split_text(const std::string& text, char separator);
 
+// `text` as one CSV field: as it is, or in double quotes (with "" for a quote) when it holds a comma,
+// a quote or a line break (RFC 4180).
+std::string csv_field(const std::string& text);
+
 // ISO 8601 UTC time of now, for output headers.
 std::string utc_timestamp();
 
