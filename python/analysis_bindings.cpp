@@ -10,6 +10,7 @@
 #include "dyra/core/delta_evaluation.hpp"
 #include "dyra/core/fields.hpp"
 #include "dyra/core/version.hpp"
+#include "dyra/io/analysis_reports.hpp"
 #include "dyra/io/config_margin.hpp"
 #include "dyra/io/controller_check.hpp"
 #include "dyra/search/bracket.hpp"
@@ -39,26 +40,8 @@ MonteCarloSummary run_gamma(const DualYoulaModel& model, const UncertaintyBounds
   return s;
 }
 
-// The certificate's fields, with its scalings named by block as in the CLI ({"d_M": ..., ...}).
-py::dict certificate_fields(const UncertaintyStructure& blocks, const CertifySummary& s) {
-  py::dict d = reported_fields(s);
-  for (const char* key : {"scalings", "robust_stability_scalings"}) {
-    const std::vector<double>& v = std::string(key) == "scalings" ? s.scalings : s.robust_stability_scalings;
-    if (v.size() != blocks.size()) {
-      d[key] = py::none();
-      continue;
-    }
-    py::dict named;
-    for (std::size_t k = 0; k < v.size(); ++k) named[py::str("d_" + blocks.blocks[k].name)] = v[k];
-    d[key] = named;
-  }
-  return d;
-}
-
 py::dict certify_dict(const UncertaintyStructure& blocks, const CertifySummary& s) {
-  py::dict d = certificate_fields(blocks, s);
-  d["version"] = version();
-  return d;
+  return py::dict(to_python(certify_report(blocks, s)));
 }
 
 py::dict refine_dict(const RefineSummary& r) {
@@ -69,15 +52,7 @@ py::dict refine_dict(const RefineSummary& r) {
 }
 
 py::dict bracket_dict(const UncertaintyStructure& blocks, const BracketSummary& b) {
-  py::dict d = reported_fields(b);
-  const MonteCarloSummary& mc = b.refine.monte_carlo;
-  d["p"] = mc.options.p;
-  d["delta"] = mc.options.delta;
-  d["samples"] = mc.samples;
-  d["seed"] = mc.options.seed;
-  d["certify"] = certificate_fields(blocks, b.certify);
-  d["version"] = version();
-  return d;
+  return py::dict(to_python(bracket_report(blocks, b)));
 }
 
 // dyra eval --json's keys (the file's path and the version aside).

@@ -6,7 +6,7 @@
 #include <iostream>
 
 #include "common.hpp"
-#include "dyra/core/version.hpp"
+#include "dyra/io/analysis_reports.hpp"
 #include "dyra/robot/bounds.hpp"
 #include "dyra/search/bracket.hpp"
 #include "dyra/search/certify.hpp"
@@ -15,23 +15,6 @@
 namespace dyra::cli {
 
 namespace {
-
-// {"d_M": ..., "d_Psi": ...}: one scaling per block, named after it.
-json scalings_json(const UncertaintyStructure& blocks, const std::vector<double>& d) {
-  if (d.size() != blocks.size()) return nullptr;
-  json j = json::object();
-  for (std::size_t k = 0; k < d.size(); ++k) j["d_" + blocks.blocks[k].name] = d[k];
-  return j;
-}
-
-json certify_json(const UncertaintyStructure& blocks, const CertifySummary& s) {
-  json j;
-  add_reported_fields(j, s);
-  j["scalings"] = scalings_json(blocks, s.scalings);
-  j["robust_stability_scalings"] = scalings_json(blocks, s.robust_stability_scalings);
-  j["relative_tolerance"] = s.options.relative_tolerance;
-  return j;
-}
 
 void print_certificate(const UncertaintyStructure& blocks, const CertifySummary& s) {
   if (s.status == CertifyStatus::kCertified) {
@@ -60,8 +43,7 @@ int run_certify(const CommonOptions& common) {
   const CertifySummary s = certify_upper_bound(model, config.bounds);
   if (common.json) {
     json j = provenance_json(config);
-    j.update(certify_json(model.uncertainty(), s));
-    j["version"] = version();
+    j.update(to_json(certify_report(model.uncertainty(), s)));
     std::cout << j.dump() << "\n";
     return 0;
   }
@@ -94,14 +76,7 @@ int run_bracket(const CommonOptions& common, const GammaOptions& gamma) {
   const MonteCarloSummary& mc = r.monte_carlo;
   if (common.json) {
     json j = provenance_json(config);
-    j["p"] = mc.options.p;
-    j["delta"] = mc.options.delta;
-    j["samples"] = mc.samples;
-    j["seed"] = mc.options.seed;
-    add_reported_fields(j, b);
-    j["certify"] = certify_json(model.uncertainty(), c);
-    j["refine_seconds"] = r.seconds;
-    j["version"] = version();
+    j.update(to_json(bracket_report(model.uncertainty(), b)));
     std::cout << j.dump() << "\n";
     return 0;
   }

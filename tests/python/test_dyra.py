@@ -83,6 +83,8 @@ class MatchesTheCli(unittest.TestCase):
         ours = dyra.bracket(config, samples=3000)
         theirs = cli_json("gamma", "--bracket", "--config", config_path("elbow_aid"), "--samples", "3000")
         self.compare(ours, theirs, ["gamma_lower", "gamma_hat", "gamma_upper", "q_bound_certified"])
+        self.assertEqual(set(ours), set(theirs))  # one report: every key of dyra gamma --bracket --json
+        self.assertEqual(set(ours["certify"]), set(theirs["certify"]))
 
     def test_certify_and_refine(self):
         config = dyra.load_config(config_path("lft_spring"))
@@ -92,6 +94,7 @@ class MatchesTheCli(unittest.TestCase):
         self.assertEqual(ours["status"], theirs["status"])
         self.assertEqual(ours["scalings"], theirs["scalings"])
         self.assertEqual(list(ours["scalings"]), ["d_stiffness", "d_actuator"])
+        self.assertEqual(set(ours), set(theirs))  # one report: every key of dyra certify --json
         ours = dyra.refine(config, samples=3000)
         theirs = cli_json("refine", "--config", config_path("lft_spring"), "--samples", "3000")
         self.compare(ours, theirs, ["gamma_lower", "gamma_mc", "destabilizing", "delta"])
