@@ -17,6 +17,7 @@
 #include "dyra/core/montecarlo.hpp"
 #include "dyra/core/report.hpp"
 #include "dyra/io/config.hpp"
+#include "dyra/io/request_options.hpp"
 
 namespace dyra::python {
 
@@ -65,6 +66,14 @@ Config with_sampling(Config c, std::optional<std::uint64_t> samples, std::option
                      bool reference);
 MonteCarloOptions sampling_options(std::optional<std::uint64_t> samples, double p, double delta, std::uint64_t seed,
                                    int threads, bool reference);
+
+// A request filled from a call: the positional arguments fill its required options in order, the
+// keywords the rest by their keyword names; then the ranges and choices are checked as the CLI checks
+// them (a ConfigError naming the keyword). An unknown keyword is a TypeError listing the known ones.
+void set_from_arguments(const std::vector<BoundOption>& options, const py::args& args, const py::kwargs& kwargs,
+                        const char* function);
+// "name(model, estimate, *, v_max=None, ...)" and one line per keyword with its help: the docstring.
+std::string request_doc(const std::vector<BoundOption>& options, const char* function, const char* summary);
 
 // A model built from arrays in Python, with its bounds: what a config holds, without a file.
 struct PlantModel {

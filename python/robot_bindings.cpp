@@ -30,60 +30,16 @@ py::list model_warnings(const RobotFile& robot) {
   return out;
 }
 
-// dyra bounds --json's keys for the bounds themselves.
-py::dict bounds_dict(const RobotFile& robot, const Estimate& estimate, const BoundsSummary& s) {
-  py::dict d;
-  d["model"] = robot.path;
-  d["model_hash"] = robot.hash;
-  d["model_warnings"] = model_warnings(robot);
-  d["robot"] = robot.robot.name;
-  d["estimate"] = estimate.spec;
-  d["inner_loop"] = to_string(estimate.loop);
-  d["v_max"] = s.options.v_max;
-  d["structure"] = to_string(s.options.structure);
-  d["psi_method"] = to_string(s.options.psi_method);
-  merge(d, reported_fields(s));
-  d["version"] = version();
-  return d;
-}
-
-py::dict bounds(const std::string& model, const std::string& estimate_spec, std::optional<double> v_max,
-                const std::string& structure, const std::string& psi_method, const std::vector<int>& psi_joints,
-                const std::vector<int>& psi_velocities, int points, int starts, const std::string& trajectory,
-                const std::string& root, const std::string& tip, const std::map<std::string, double>& freeze,
-                const std::string& proven, double gap, long proven_boxes, double proven_seconds, int threads) {
+// dyra bounds from its request's keywords: the CLI's report.
+py::dict bounds(const py::args& args, const py::kwargs& kwargs) {
   BoundsRequest request;
-  request.model = model;
-  request.estimate = estimate_spec;
-  request.trajectory = trajectory;
-  request.chain = UrdfChain{root, tip, freeze};
-  request.v_max = v_max;  // resolved as dyra bounds resolves --vmax
-  request.structure = structure;
-  request.psi_method = psi_method;
-  request.psi_joints = psi_joints;  // 1-based, as the CLI and configs
-  request.psi_velocities = psi_velocities;
-  request.points = points;
-  request.starts = starts;
-  const PreparedBounds prepared = prepare_bounds(request, kBoundsKeywordNames);
-  const bool want_proven = proven_bounds_wanted(prepared, proven, "proven");
-  ProvenBoundsOptions po;
-  po.gap_tolerance = gap;
-  po.max_boxes = proven_boxes;
-  po.max_seconds = proven_seconds;
-  po.threads = threads;
-  BoundsSummary s;
-  ProvenBoundsSummary p;
+  set_from_arguments(bind_bounds_request(request), args, kwargs, "bounds");
+  BoundsRun run;
   std::atomic<bool> cancel{false};
-  po.cancel = &cancel;  // Ctrl-C stops the proof between batches, then raises KeyboardInterrupt
-  run_interruptibly(cancel, [&] {
-    s = compute_bounds(prepared);
-    if (want_proven) p = prove_bounds(prepared, s, po);
-  });
-  py::dict d = bounds_dict(prepared.robot, prepared.estimate, s);
-  d["proven_run"] = p.run;
-  d["radii_source"] = p.run ? "proven" : "searched";
-  if (p.run) d["proven"] = reported_fields(p);
-  return d;
+  ProvenBoundsOptions hooks;
+  hooks.cancel = &cancel;  // Ctrl-C stops the proof between batches, then raises KeyboardInterrupt
+  run_interruptibly(cancel, [&] { run = run_bounds_request(request, OptionSpelling::kKeyword, hooks); });
+  return to_python(bounds_report(request, run));
 }
 
 // dyra design's search from a design file, with its flags as keywords: the CLI's JSON keys, and the
@@ -185,15 +141,15 @@ py::dict simulate_scenario(const Config& config, const std::string& model_file, 
 }  // namespace
 
 void bind_robot(py::module_& m) {
-  m.def("bounds", &bounds, py::arg("model"), py::arg("estimate"), py::kw_only(), py::arg("v_max") = py::none(),
-        py::arg("structure") = "revolute", py::arg("psi_method") = "tightest-minv",
-        py::arg("psi_joints") = std::vector<int>{}, py::arg("psi_velocities") = std::vector<int>{},
-        py::arg("points") = 1 << 14, py::arg("starts") = 8, py::arg("trajectory") = "", py::arg("root") = "",
-        py::arg("tip") = "", py::arg("freeze") = std::map<std::string, double>{}, py::arg("proven") = "off",
-        py::arg("gap") = 0.01, py::arg("proven_boxes") = 4000000L, py::arg("proven_seconds") = 900.0,
-        py::arg("threads") = 0,
-        "alpha_M and alpha_Psi from a robot model file and the controller's estimate (as dyra bounds); "
-        "proven='on' adds the proven upper bounds (interval branch-and-bound)");
+  {
+    BoundsRequest defaults;
+    m.def("bounds", &bounds,
+          request_doc(bind_bounds_request(defaults), "bounds",
+                      "alpha_M and alpha_Psi from a robot model file and the controller's estimate, as dyra bounds "
+                      "with the same options and report; proven='on' adds the proven upper bounds (interval "
+                      "branch-and-bound)")
+              .c_str());
+  }
 
   m.def("simulate", &simulate_scenario, py::arg("config"), py::arg("model"), py::arg("estimate"), py::arg("trajectory"),
         py::kw_only(), py::arg("q") = "", py::arg("payload") = py::none(), py::arg("q0") = py::none(),

@@ -40,6 +40,7 @@ set(DYRA_TESTS
   test_q_design
   test_design_setup
   test_bounds_setup
+  test_request_options
   test_bounds
   test_proven_bounds
   test_allocation

@@ -26,7 +26,7 @@ BoundsRequest elbow_request() {
   return r;
 }
 
-std::string error_of(const BoundsRequest& request, const BoundsInputNames& names) {
+std::string error_of(const BoundsRequest& request, OptionSpelling names) {
   try {
     prepare_bounds(request, names);
   } catch (const ConfigError& e) {
@@ -36,7 +36,7 @@ std::string error_of(const BoundsRequest& request, const BoundsInputNames& names
 }
 
 TEST(BoundsSetup, TheEmittedConfigReadsBackToTheBoundsAndGains) {
-  const PreparedBounds prepared = prepare_bounds(elbow_request(), kBoundsFlagNames);
+  const PreparedBounds prepared = prepare_bounds(elbow_request(), OptionSpelling::kFlag);
   EXPECT_EQ(prepared.options.v_max, 5.1);
   EXPECT_EQ(prepared.truth.dof(), 2);
   const BoundsSummary s = compute_bounds(prepared);
@@ -63,16 +63,16 @@ TEST(BoundsSetup, TheEmittedConfigReadsBackToTheBoundsAndGains) {
 TEST(BoundsSetup, MessagesNameTheCallersFlagOrKeyword) {
   BoundsRequest both = elbow_request();
   both.trajectory = source_path("models/elbow_trajectory.toml");
-  EXPECT_NE(error_of(both, kBoundsFlagNames).find("--vmax and --trajectory: give one"), std::string::npos);
-  EXPECT_NE(error_of(both, kBoundsKeywordNames).find("v_max and trajectory: give one"), std::string::npos);
+  EXPECT_NE(error_of(both, OptionSpelling::kFlag).find("--vmax and --trajectory: give one"), std::string::npos);
+  EXPECT_NE(error_of(both, OptionSpelling::kKeyword).find("v_max and trajectory: give one"), std::string::npos);
   BoundsRequest method = elbow_request();
   method.psi_method = "loose";
-  EXPECT_NE(error_of(method, kBoundsFlagNames).find("--psi-method 'loose': expected"), std::string::npos);
+  EXPECT_NE(error_of(method, OptionSpelling::kFlag).find("--psi-method 'loose': expected"), std::string::npos);
   BoundsRequest joints = elbow_request();
   joints.psi_joints = {1, 1};
-  EXPECT_NE(error_of(joints, kBoundsFlagNames).find("psi_joints: joint 1 listed twice"), std::string::npos);
+  EXPECT_NE(error_of(joints, OptionSpelling::kFlag).find("psi_joints: joint 1 listed twice"), std::string::npos);
   joints.psi_joints = {0};
-  EXPECT_NE(error_of(joints, kBoundsFlagNames).find("joint 0 outside 1..2"), std::string::npos);
+  EXPECT_NE(error_of(joints, OptionSpelling::kFlag).find("joint 0 outside 1..2"), std::string::npos);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "dyra/core/montecarlo.hpp"
 #include "dyra/core/report.hpp"
 #include "dyra/core/version.hpp"
+#include "dyra/io/bounds_setup.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/delta_file.hpp"
 #include "dyra/io/design_setup.hpp"
@@ -173,23 +174,7 @@ struct ChainCliOptions {
   }
 };
 
-struct BoundsCliOptions {
-  std::string model, estimate, emit_config, name, plot;
-  ChainCliOptions chain;
-  std::optional<double> v_max;
-  std::string trajectory;
-  std::string structure = "revolute", psi_method = "tightest-minv", psi_joints, psi_velocities;
-  int points = 1 << 14, starts = 8;
-  double kp = 1000.0;
-  std::optional<double> kd;
-  bool json = false, force = false;
-  // The proven bounds: "on", "off" or "auto"; gap tolerance and budgets.
-  std::string proven = "off";
-  double gap = 0.01, proven_seconds = 900.0;
-  long proven_boxes = 4000000;
-  int threads = 0;
-};
-int run_bounds(const BoundsCliOptions& options);
+int run_bounds(const BoundsRequest& request, bool json_output);
 
 }  // namespace dyra::cli
 

@@ -24,6 +24,7 @@
 #include "dyra/core/hinf.hpp"
 #include "dyra/core/montecarlo.hpp"
 #include "dyra/core/version.hpp"
+#include "dyra/io/bounds_setup.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/delta_file.hpp"
@@ -33,6 +34,7 @@
 #include "dyra/io/sweep_file.hpp"
 #include "dyra/mpi/distributed.hpp"
 #include "dyra/search/bracket.hpp"
+#include "request_flags.hpp"
 
 using namespace dyra::cli;
 
@@ -161,48 +163,10 @@ int main(int argc, char** argv) {
 
   CLI::App* bounds = app.add_subcommand(
       "bounds", "robot model + the controller's estimate -> alpha_M, alpha_Psi (Assumption 1, (A1), (B3))");
-  BoundsCliOptions bounds_cli;
-  bounds->add_option("--model", bounds_cli.model, "robot model: DH table in TOML, URDF, or a URDF overlay (TOML)")
-      ->required();
-  add_chain(bounds, bounds_cli.chain);
-  bounds
-      ->add_option("--estimate", bounds_cli.estimate,
-                   "PFL | SID[:diag=..] | DS[:diag=..] | GC | NID | [AID:]FILE | payload:nominal=..,min=..,max=..")
-      ->required();
-  bounds->add_option("--vmax", bounds_cli.v_max,
-                     "joint speed bound ||q'|| <= v_max in rad/s (default: the norm of the model's joint velocity "
-                     "limits when every joint has one, else 10)");
-  bounds->add_option("--trajectory", bounds_cli.trajectory,
-                     "bounds along a sinusoidal task trajectory (TOML [trajectory]) instead of the workspace");
-  bounds->add_option("--psi-method", bounds_cli.psi_method,
-                     "alpha0, alpha1 for alpha_Psi: tightest-minv (default; never looser), tightest, A1, table-c1");
-  bounds->add_option("--structure", bounds_cli.structure, "revolute (||x|| = ||q'||, default) or general");
-  bounds->add_option("--psi-joints", bounds_cli.psi_joints, "joints where w_Psi enters, e.g. 1,2,3 (default all)");
-  bounds->add_option("--psi-velocities", bounds_cli.psi_velocities, "joints whose q' is in x (default all)");
-  bounds->add_option("--points", bounds_cli.points, "Sobol points per search (default 16384)")
-      ->check(CLI::Range(16, 1 << 24));
-  bounds->add_option("--starts", bounds_cli.starts, "local refinements per search (default 8)")
-      ->check(CLI::Range(1, 1000));
-  bounds->add_option("--kp", bounds_cli.kp, "Kp of the emitted config (default 1000)");
-  bounds->add_option("--kd", bounds_cli.kd, "Kd of the emitted config (default 2 sqrt(Kp))");
-  bounds->add_option("--name", bounds_cli.name, "model name in the emitted config");
-  bounds->add_option("--emit-config", bounds_cli.emit_config, "write a dyra config with these bounds");
-  bounds->add_option("--plot", bounds_cli.plot,
-                     "PNG of ||n_tilde|| against ||x|| with the affine bounds (and its data as a CSV beside it)");
-  bounds
-      ->add_option("--proven", bounds_cli.proven,
-                   "prove upper bounds by interval branch-and-bound: on, off (default), or auto (on for up to 3 "
-                   "joints)")
-      ->check(CLI::IsMember({"auto", "on", "off"}));
-  bounds->add_option("--gap", bounds_cli.gap, "proven bounds: stop at this relative gap to the search (default 0.01)");
-  bounds->add_option("--proven-seconds", bounds_cli.proven_seconds,
-                     "proven bounds: wall-clock budget per bound (default 900 s; a run it stops depends on the "
-                     "machine)");
-  bounds->add_option("--proven-boxes", bounds_cli.proven_boxes,
-                     "proven bounds: boxes per bound (default 4000000; deterministic)");
-  bounds->add_option("--threads", bounds_cli.threads, "proven bounds: threads (default all cores; same result)");
-  bounds->add_flag("--json", bounds_cli.json, "print one JSON object");
-  bounds->add_flag("--force", bounds_cli.force, "replace existing --emit-config and --plot files");
+  dyra::BoundsRequest bounds_request;
+  bool bounds_json = false;
+  add_request_flags(bounds, dyra::bind_bounds_request(bounds_request));
+  bounds->add_flag("--json", bounds_json, "print one JSON object");
 
   CLI::App* controller = app.add_subcommand(
       "controller", "K(Q) = F_l(J, Q) from a Q file, ||Q||_inf, and whether K(Q) is in the certified set K_R");
@@ -348,7 +312,7 @@ int main(int argc, char** argv) {
     if (*plot) return delivered(run_plot(plot_csv, plot_png, plot_title, plot_force));
     if (*refine) return delivered(run_refine(common, gamma_options, refine_cli));
     if (*margin) return delivered(run_margin(common, gamma_options, margin_cli));
-    if (*bounds) return delivered(run_bounds(bounds_cli));
+    if (*bounds) return delivered(run_bounds(bounds_request, bounds_json));
     if (*controller) return delivered(run_controller(common, gamma_options, controller_cli));
     if (*simulate) return delivered(run_simulate(common, simulate_cli));
     if (*qstudy) return delivered(run_study(study_cli));

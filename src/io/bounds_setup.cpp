@@ -49,7 +49,8 @@ std::vector<std::string> bounds_inputs(const BoundsRequest& request) {
   return inputs;
 }
 
-PreparedBounds prepare_bounds(const BoundsRequest& request, const BoundsInputNames& names) {
+PreparedBounds prepare_bounds(const BoundsRequest& request, OptionSpelling spelling) {
+  const auto name = [&](auto member) { return option_name(bounds_request_options(), member, spelling); };
   PreparedBounds b;
   b.robot = load_robot_file(request.model, request.chain);
   b.estimate = parse_estimate(request.estimate, b.robot);
@@ -57,18 +58,20 @@ PreparedBounds prepare_bounds(const BoundsRequest& request, const BoundsInputNam
   BoundsOptions& o = b.options;
   if (!request.trajectory.empty()) {
     if (request.v_max)
-      throw ConfigError(
-          fmt::format("{} and {}: give one (a trajectory sets its own top speed)", names.v_max, names.trajectory));
+      throw ConfigError(fmt::format("{} and {}: give one (a trajectory sets its own top speed)",
+                                    name(&BoundsRequest::v_max), name(&BoundsRequest::trajectory)));
     o.trajectory = load_trajectory_toml(request.trajectory, b.truth.dof());
   }
-  const SpeedLimit speed = resolve_v_max(b.truth, request.v_max, !request.trajectory.empty(), names.v_max);
+  const SpeedLimit speed =
+      resolve_v_max(b.truth, request.v_max, !request.trajectory.empty(), name(&BoundsRequest::v_max));
   o.v_max = speed.v_max;
   b.v_max_source = speed.source;
   if (!from_string(request.structure, &o.structure))
-    throw ConfigError(fmt::format("{} '{}': expected {}", names.structure, request.structure, name_list(Structure{})));
+    throw ConfigError(fmt::format("{} '{}': expected {}", name(&BoundsRequest::structure), request.structure,
+                                  name_list(Structure{})));
   if (!from_string(request.psi_method, &o.psi_method))
-    throw ConfigError(
-        fmt::format("{} '{}': expected {}", names.psi_method, request.psi_method, name_list(PsiMethod{})));
+    throw ConfigError(fmt::format("{} '{}': expected {}", name(&BoundsRequest::psi_method), request.psi_method,
+                                  name_list(PsiMethod{})));
   for (int j : request.psi_joints) o.psi_joints.push_back(j - 1);
   for (int j : request.psi_velocities) o.psi_velocities.push_back(j - 1);
   o.sobol_points = request.points;

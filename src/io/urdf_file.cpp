@@ -483,4 +483,20 @@ std::map<std::string, double> parse_freeze_list(const std::string& text, const s
   return freeze;
 }
 
+const RequestOptions<UrdfChain>& urdf_chain_options() {
+  static const RequestOptions<UrdfChain> options = {
+      {{.flag = "--root", .keyword = "root", .help = "URDF model: the chain's first link (default: the URDF's root)"},
+       &UrdfChain::root},
+      {{.flag = "--tip",
+        .keyword = "tip",
+        .help = "URDF model: the chain's last link (default: the end of the only moving chain)"},
+       &UrdfChain::tip},
+      {{.flag = "--freeze",
+        .keyword = "freeze",
+        .help = "URDF model: joints off the chain at these values, joint=value,... (rad or m; default 0)"},
+       &UrdfChain::freeze},
+  };
+  return options;
+}
+
 }  // namespace dyra

@@ -61,11 +61,14 @@ VOLATILE = {"seconds", "threads", "certified", "norms_computed", "refine_seconds
 
 
 class MatchesTheCli(unittest.TestCase):
-    def compare(self, ours, theirs, required):
+    def compare(self, ours, theirs, required, spelled=()):
+        """Every key both hold is equal, except those naming an option as each front end spells it."""
+        for key in spelled:
+            self.assertNotEqual(ours[key], theirs[key])
         for key in required:
             self.assertIn(key, ours)
             self.assertIn(key, theirs)
-        common = [k for k in ours if k in theirs and k not in VOLATILE]
+        common = [k for k in ours if k in theirs and k not in VOLATILE and k not in spelled]
         self.assertGreaterEqual(len(common), len(required))
         for key in common:
             self.assertTrue(same(ours[key], theirs[key]), f"{key}: module {ours[key]!r}, CLI {theirs[key]!r}")
@@ -105,14 +108,16 @@ class MatchesTheCli(unittest.TestCase):
         ours = dyra.bounds(model, estimate, v_max=5.1, points=4096)
         theirs = cli_json("bounds", "--model", model, "--estimate", estimate, "--vmax", "5.1", "--points", "4096")
         self.compare(ours, theirs, ["alpha_M", "alpha_Psi", "M_u", "alpha0", "alpha1", "tightest", "tightest_minv",
-                                    "model_hash", "inner_loop"])
+                                    "model_hash", "inner_loop", "command", "Kd", "certifiable"], spelled=["v_max_source"])
+        self.assertEqual(set(ours), set(theirs))  # one report: every key of dyra bounds --json
+        self.assertEqual((ours["v_max_source"], theirs["v_max_source"]), ("v_max", "--vmax"))
         with self.assertRaisesRegex(dyra.ConfigError, "psi_method 'loose': expected"):
             dyra.bounds(model, estimate, psi_method="loose")
         # The proven bounds: the same numbers as dyra bounds --proven on, above the searched ones.
         ours = dyra.bounds(model, estimate, v_max=5.1, points=4096, proven="on", proven_boxes=3000)
         theirs = cli_json("bounds", "--model", model, "--estimate", estimate, "--vmax", "5.1", "--points", "4096",
                           "--proven", "on", "--proven-boxes", "3000")
-        self.compare(ours, theirs, ["proven", "radii_source", "proven_run"])
+        self.compare(ours, theirs, ["proven", "radii_source", "proven_run"], spelled=["v_max_source"])
         self.assertGreaterEqual(ours["proven"]["alpha_M"]["proven"], ours["alpha_M"]["value"])
         self.assertEqual(ours["radii_source"], "proven")
         trajectory = os.path.join(SOURCE, "models", "elbow_trajectory.toml")

@@ -8,30 +8,37 @@
 #include <string>
 #include <vector>
 
+#include "dyra/core/report.hpp"
 #include "dyra/io/plot.hpp"
+#include "dyra/io/request_options.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/robot/bounds.hpp"
 #include "dyra/robot/proven_bounds.hpp"
 
 namespace dyra {
 
-// What the caller asks for, as dyra bounds' flags give it (joints 1-based).
+// What the caller asks dyra bounds for: every option, listed once in bounds_request_options() (joints
+// 1-based). The initializers are the defaults.
 struct BoundsRequest {
   std::string model, estimate;
-  std::string trajectory;  // empty: every configuration with ||q'|| <= v_max
-  UrdfChain chain;
-  std::optional<double> v_max;
-  std::string structure = "revolute", psi_method = "tightest-minv";
+  UrdfChain chain;              // --root, --tip, --freeze (urdf_chain_options)
+  std::optional<double> v_max;  // absent: from the model's velocity limits
+  std::string trajectory;       // empty: every configuration with ||q'|| <= v_max
+  std::string psi_method = "tightest-minv", structure = "revolute";
   std::vector<int> psi_joints, psi_velocities;
   int points = 1 << 14, starts = 8;
+  double kp = 1000.0;
+  std::optional<double> kd;  // absent: 2 sqrt(kp), critical damping of the double integrator
+  std::string name, emit_config, plot;
+  std::string proven = "off";
+  double gap = 0.01, proven_seconds = 900.0;
+  long proven_boxes = 4000000;
+  int threads = 0;
+  bool force = false;  // replace existing --emit-config and --plot files
 };
-
-// How the caller spells the request's inputs in its messages.
-struct BoundsInputNames {
-  std::string v_max, trajectory, structure, psi_method;
-};
-inline const BoundsInputNames kBoundsFlagNames{"--vmax", "--trajectory", "--structure", "--psi-method"};
-inline const BoundsInputNames kBoundsKeywordNames{"v_max", "trajectory", "structure", "psi_method"};
+const RequestOptions<BoundsRequest>& bounds_request_options();
+// The request's options and its chain's, bound to `request`, as a front end fills them.
+std::vector<BoundOption> bind_bounds_request(BoundsRequest& request);
 
 struct PreparedBounds {
   RobotFile robot;
@@ -44,8 +51,9 @@ struct PreparedBounds {
 // The files the request reads, for the output-path checks before anything runs.
 std::vector<std::string> bounds_inputs(const BoundsRequest& request);
 
-// Throws ConfigError naming the file, the flag or keyword and what was expected.
-PreparedBounds prepare_bounds(const BoundsRequest& request, const BoundsInputNames& names);
+// Throws ConfigError naming the file, the flag or keyword (as `spelling` spells it) and what was
+// expected.
+PreparedBounds prepare_bounds(const BoundsRequest& request, OptionSpelling spelling);
 
 // compute_bounds on the prepared robot; an estimate the searches reject is a ConfigError naming the
 // model and the estimate, and a bound that comes out as inf or NaN a std::runtime_error.
@@ -59,6 +67,25 @@ ProvenBoundsSummary prove_bounds(const PreparedBounds& bounds, const BoundsSumma
 // Whether the proven path runs: "on", "off", or "auto" (on for at most 3 joints and a whole-workspace
 // search it covers). Throws ConfigError for "on" with options it does not cover.
 bool proven_bounds_wanted(const PreparedBounds& bounds, const std::string& mode, const std::string& flag);
+
+// dyra bounds whole, as both front ends run it: the output paths checked before anything runs, the
+// search, the proof when `request.proven` asks for it (`hooks` gives its cancel flag and progress), and
+// the --emit-config and --plot files written. Interrupted (proven.cancelled): the files are written,
+// their proven values hold but stopped above the gap.
+struct BoundsRun {
+  PreparedBounds prepared;
+  BoundsSummary searched;
+  ProvenBoundsSummary proven;
+  double kd = 0.0;      // as used
+  std::string command;  // the dyra bounds command line that reproduces this run
+};
+BoundsRun run_bounds_request(const BoundsRequest& request, OptionSpelling spelling,
+                             const ProvenBoundsOptions& hooks = {});
+
+// dyra bounds --json and the Python dict: one report.
+ReportValue bounds_report(const BoundsRequest& request, const BoundsRun& run);
+// The report as dyra bounds prints it for a reader.
+std::string bounds_text(const BoundsRequest& request, const BoundsRun& run);
 
 // A dyra config with the bounds, PD gains (kp, kd) and the paper's sampling level; its comments
 // record the model with its hash, the estimate, where each bound is attained and `rerun`, the

@@ -7,6 +7,7 @@
 
 #include "dyra/io/input_error.hpp"
 #include "dyra/io/model_file.hpp"
+#include "dyra/io/request_options.hpp"
 
 namespace dyra {
 
@@ -28,5 +29,8 @@ RobotFile parse_robot_urdf(const std::string& text, const std::string& origin, c
 
 // "joint=value,joint=value" (the --freeze flag) as a UrdfChain::freeze map; `option` names the flag.
 std::map<std::string, double> parse_freeze_list(const std::string& text, const std::string& option);
+
+// --root, --tip and --freeze (root, tip, freeze): the chain options of every command that reads a model.
+const RequestOptions<UrdfChain>& urdf_chain_options();
 
 }  // namespace dyra
