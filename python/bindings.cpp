@@ -129,7 +129,7 @@ const char* python_type_name(const OptionTarget& target) {
           return "a float";
         else if constexpr (std::is_same_v<T, std::vector<int>>)
           return "a list of int";
-        else if constexpr (std::is_same_v<T, std::vector<double>>)
+        else if constexpr (std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::optional<Vector>>)
           return "a list of float";
         else if constexpr (std::is_same_v<T, JointValues>)
           return "a dict of joint name to float";
@@ -159,6 +159,8 @@ std::string python_value_text(const BoundOption& option) {
           return fmt::format("'{}'", text);
         else if constexpr (std::is_same_v<T, std::vector<int>> || std::is_same_v<T, std::vector<double>>)
           return fmt::format("[{}]", text);
+        else if constexpr (std::is_same_v<T, std::optional<Vector>>)
+          return text.empty() ? "None" : fmt::format("[{}]", text);
         else if constexpr (std::is_same_v<T, JointValues>)
           return "{}";
         else
@@ -204,14 +206,14 @@ void set_from_arguments(const std::vector<BoundOption>& options, const py::args&
   check_options(options, OptionSpelling::kKeyword);
 }
 
-std::string request_doc(const std::vector<BoundOption>& options, const char* function, const char* summary) {
+std::string request_doc(const std::vector<BoundOption>& options, const char* opening, const char* summary) {
   std::vector<std::string> positional, keywords;
   for (const BoundOption& o : options)
     (o.info->required ? positional : keywords)
         .push_back(o.info->required ? std::string(o.info->keyword)
                                     : fmt::format("{}={}", o.info->keyword, python_value_text(o)));
   std::string doc =
-      fmt::format("{}({}, *, {})\n\n{}\n\n", function, fmt::join(positional, ", "), fmt::join(keywords, ", "), summary);
+      fmt::format("{}{}, *, {})\n\n{}\n\n", opening, fmt::join(positional, ", "), fmt::join(keywords, ", "), summary);
   for (const BoundOption& o : options) doc += fmt::format("{}: {}\n", o.info->keyword, option_help(o));
   return doc;
 }

@@ -72,8 +72,9 @@ MonteCarloOptions sampling_options(std::optional<std::uint64_t> samples, double 
 // them (a ConfigError naming the keyword). An unknown keyword is a TypeError listing the known ones.
 void set_from_arguments(const std::vector<BoundOption>& options, const py::args& args, const py::kwargs& kwargs,
                         const char* function);
-// "name(model, estimate, *, v_max=None, ...)" and one line per keyword with its help: the docstring.
-std::string request_doc(const std::vector<BoundOption>& options, const char* function, const char* summary);
+// "bounds(model, estimate, *, v_max=None, ...)" (`opening` is "bounds(") and one line per keyword
+// with its help: the docstring.
+std::string request_doc(const std::vector<BoundOption>& options, const char* opening, const char* summary);
 
 // A model built from arrays in Python, with its bounds: what a config holds, without a file.
 struct PlantModel {

@@ -23,13 +23,6 @@
 namespace dyra::python {
 namespace {
 
-// What the model file holds that is not read literally (RobotFile::warnings), as the CLI's JSON.
-py::list model_warnings(const RobotFile& robot) {
-  py::list out;
-  for (const ModelWarning& w : robot.warnings) out.append(w.message);
-  return out;
-}
-
 // dyra bounds from its request's keywords: the CLI's report.
 py::dict bounds(const py::args& args, const py::kwargs& kwargs) {
   BoundsRequest request;
@@ -97,44 +90,19 @@ py::dict study(const std::string& path, int threads, const py::object& progress)
   return d;
 }
 
-// dyra simulate --json's keys, and the time series: one row per sampling instant, columns t, q, q',
-// q_d, e = q_d - q, tau (n each).
-py::dict simulate_scenario(const Config& config, const std::string& model_file, const std::string& estimate,
-                           const std::string& trajectory, const std::string& q_file, std::optional<double> payload,
-                           std::optional<Vector> q0, std::optional<Vector> qdot0, double ts,
-                           std::optional<double> duration, bool continuous, double rtol, double atol,
-                           double speed_limit, bool joint_limits, double coulomb_smoothing, const std::string& root,
-                           const std::string& tip, const std::map<std::string, double>& freeze) {
+// dyra simulate from its request's keywords: the CLI's report, and the time series (one row per
+// sampling instant, columns t, q, q', q_d, e = q_d - q, tau; n each).
+py::dict simulate(const Config& config, const py::args& args, const py::kwargs& kwargs) {
   const DualYoulaModel model = config.make_model();
   SimulationRequest request;
-  request.scenario.model = model_file;
-  request.scenario.chain = UrdfChain{root, tip, freeze};
-  request.scenario.estimate = estimate;
-  request.scenario.trajectory = trajectory;
-  request.scenario.payload = payload;
-  request.scenario.q0 = q0;
-  request.scenario.qdot0 = qdot0;
-  request.scenario.coulomb_smoothing = coulomb_smoothing;
-  request.q_file = q_file;
-  request.options.ts = ts;
-  request.options.continuous_controller = continuous;
-  request.options.speed_limit = speed_limit;
-  request.options.check_joint_limits = joint_limits;
-  request.options.integrator.relative_tolerance = rtol;
-  request.options.integrator.absolute_tolerance = atol;
-  request.duration = duration;
-  const PreparedSimulation run = prepare_simulation(config, model, request);
-  SimulationSummary s;
+  set_from_arguments(bind_simulation_request(request), args, kwargs, "simulate");
+  SimulationRun run;
   {
     py::gil_scoped_release release;
-    SimulationWorkspace workspace;
-    s = simulate_robot(run.loaded.scenario, run.controller.controller, run.options, workspace);
+    run = run_simulation_request(config, model, request, OptionSpelling::kKeyword);
   }
-  py::dict d = to_python(config.provenance(/*with_radii=*/false));  // as dyra simulate: radii unused
-  merge(d, reported_fields(simulation_report(request, run, s)));
-  merge(d, reported_fields(s));
-  d["model_warnings"] = model_warnings(run.loaded.robot);
-  d["series"] = py::cast(s.series);
+  py::dict d = to_python(simulation_json(config, request, run));
+  d["series"] = py::cast(run.summary.series);
   return d;
 }
 
@@ -144,20 +112,21 @@ void bind_robot(py::module_& m) {
   {
     BoundsRequest defaults;
     m.def("bounds", &bounds,
-          request_doc(bind_bounds_request(defaults), "bounds",
+          request_doc(bind_bounds_request(defaults), "bounds(",
                       "alpha_M and alpha_Psi from a robot model file and the controller's estimate, as dyra bounds "
                       "with the same options and report; proven='on' adds the proven upper bounds (interval "
                       "branch-and-bound)")
               .c_str());
   }
 
-  m.def("simulate", &simulate_scenario, py::arg("config"), py::arg("model"), py::arg("estimate"), py::arg("trajectory"),
-        py::kw_only(), py::arg("q") = "", py::arg("payload") = py::none(), py::arg("q0") = py::none(),
-        py::arg("qdot0") = py::none(), py::arg("ts") = 0.005, py::arg("duration") = py::none(),
-        py::arg("continuous") = false, py::arg("rtol") = 1e-6, py::arg("atol") = 1e-8, py::arg("speed_limit") = 50.0,
-        py::arg("joint_limits") = true, py::arg("coulomb_smoothing") = 1e-3, py::arg("root") = "", py::arg("tip") = "",
-        py::arg("freeze") = std::map<std::string, double>{},
-        "The true robot under its inner loop and K(Q) (K0 without a Q file), as dyra simulate");
+  {
+    SimulationRequest defaults;
+    m.def("simulate", &simulate, py::arg("config"),
+          request_doc(bind_simulation_request(defaults), "simulate(config, ",
+                      "The true robot under its inner loop and K(Q) (K0 without a Q file), as dyra simulate with "
+                      "the same options and report, and the time series")
+              .c_str());
+  }
 
   m.def("study", &study, py::arg("path"), py::kw_only(), py::arg("threads") = 0, py::arg("progress") = py::none(),
         "Random stable Q over loop-norm thresholds in nonlinear simulation (Figure 9), as dyra qstudy; "

@@ -20,6 +20,7 @@
 #include "dyra/io/delta_file.hpp"
 #include "dyra/io/design_setup.hpp"
 #include "dyra/io/robot_file.hpp"
+#include "dyra/io/simulation_setup.hpp"
 #include "dyra/search/margin.hpp"
 
 namespace dyra::cli {
@@ -162,18 +163,6 @@ int run_certify(const CommonOptions& common);
 // fraction with its Clopper-Pearson interval, together.
 int run_bracket(const CommonOptions& common, const GammaOptions& gamma);
 
-// --root, --tip, --freeze: the chain of a URDF --model.
-struct ChainCliOptions {
-  std::string root, tip, freeze;
-  UrdfChain chain() const {
-    UrdfChain c;
-    c.root = root;
-    c.tip = tip;
-    if (!freeze.empty()) c.freeze = parse_freeze_list(freeze, "--freeze");
-    return c;
-  }
-};
-
 int run_bounds(const BoundsRequest& request, bool json_output);
 
 }  // namespace dyra::cli
@@ -196,14 +185,7 @@ struct ControllerCliOptions {
 };
 int run_controller(const CommonOptions& common, const GammaOptions& gamma, const ControllerCliOptions& options);
 
-struct SimulateCliOptions {
-  std::string model, estimate, trajectory, q, out, plot, q0, q0_deg, qdot0, qdot0_deg;
-  ChainCliOptions chain;
-  std::optional<double> payload, duration;
-  double ts = 0.005, speed_limit = 50.0, rtol = 1e-6, atol = 1e-8, coulomb_smoothing = 1e-3;
-  bool continuous = false, no_joint_limits = false, force = false;
-};
-int run_simulate(const CommonOptions& common, const SimulateCliOptions& options);
+int run_simulate(const CommonOptions& common, const SimulationRequest& request);
 
 struct StudyCliOptions {
   std::string config, out, plot, best_q;

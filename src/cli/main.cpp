@@ -30,6 +30,7 @@
 #include "dyra/io/delta_file.hpp"
 #include "dyra/io/input_file.hpp"
 #include "dyra/io/plot.hpp"
+#include "dyra/io/simulation_setup.hpp"
 #include "dyra/io/sweep_csv.hpp"
 #include "dyra/io/sweep_file.hpp"
 #include "dyra/mpi/distributed.hpp"
@@ -68,13 +69,6 @@ int main(int argc, char** argv) {
   auto add_common = [&](CLI::App* sub, bool with_config) {
     if (with_config) sub->add_option("--config", common.config, "TOML config file")->required();
     sub->add_option("--set", common.overrides, "override a config key: TABLE.KEY=VALUE (repeatable)");
-  };
-  auto add_chain = [](CLI::App* sub, ChainCliOptions& chain) {
-    sub->add_option("--root", chain.root, "URDF model: the chain's first link (default: the URDF's root)");
-    sub->add_option("--tip", chain.tip,
-                    "URDF model: the chain's last link (default: the end of the only moving chain)");
-    sub->add_option("--freeze", chain.freeze,
-                    "URDF model: joints off the chain at these values, joint=value,... (rad or m; default 0)");
   };
   auto add_sampling = [&](CLI::App* sub) {
     sub->add_option("--samples", gamma_options.samples, "explicit sample count (overrides p, delta)")
@@ -179,38 +173,9 @@ int main(int argc, char** argv) {
 
   CLI::App* simulate = app.add_subcommand(
       "simulate", "nonlinear closed loop: the robot model under its inner loop and K(Q) (K0 without --q)");
-  SimulateCliOptions simulate_cli;
+  dyra::SimulationRequest simulate_request;
   add_common(simulate, true);
-  simulate->add_option("--model", simulate_cli.model, "the true robot: DH table in TOML, URDF, or a URDF overlay")
-      ->required();
-  add_chain(simulate, simulate_cli.chain);
-  simulate
-      ->add_option("--estimate", simulate_cli.estimate,
-                   "the inner loop: PFL | SID[:diag=..] | DS[:diag=..] | GC | NID | [AID:]FILE | payload:...")
-      ->required();
-  simulate->add_option("--trajectory", simulate_cli.trajectory, "reference trajectory (TOML [trajectory])")->required();
-  simulate->add_option("--q", simulate_cli.q, "Q file (default: Q = 0, the nominal K0)");
-  simulate->add_option("--payload", simulate_cli.payload, "true payload mass in kg (default: the estimate's nominal)");
-  simulate->add_option("--ts", simulate_cli.ts, "sampling time of the controller and of the output (s, default 0.005)");
-  simulate->add_option("--duration", simulate_cli.duration, "simulated time T (s, default: the trajectory's)");
-  simulate->add_option("--q0", simulate_cli.q0,
-                       "initial joint positions q1,q2,.. in rad (m) (default: the trajectory's q0)");
-  simulate->add_option("--q0-deg", simulate_cli.q0_deg, "--q0 in degrees (revolute joints)")->excludes("--q0");
-  simulate->add_option("--qdot0", simulate_cli.qdot0, "initial joint velocities in rad/s (m/s) (default: at rest)");
-  simulate->add_option("--qdot0-deg", simulate_cli.qdot0_deg, "--qdot0 in degrees/s (revolute joints)")
-      ->excludes("--qdot0");
-  simulate->add_flag("--continuous-controller", simulate_cli.continuous,
-                     "integrate K(Q) with the robot instead of sampling it (Theorem 3's continuous setting)");
-  simulate->add_option("--speed-limit", simulate_cli.speed_limit,
-                       "|q'_i| above this is divergence (rad/s, default 50)");
-  simulate->add_flag("--no-joint-limits", simulate_cli.no_joint_limits, "do not stop when a joint leaves its range");
-  simulate->add_option("--rtol", simulate_cli.rtol, "integrator relative tolerance (default 1e-6)");
-  simulate->add_option("--atol", simulate_cli.atol, "integrator absolute tolerance (default 1e-8)");
-  simulate->add_option("--coulomb-smoothing", simulate_cli.coulomb_smoothing,
-                       "Coulomb friction as tanh(|q'|/v) with this v in rad/s (default 1e-3; 0: discontinuous)");
-  simulate->add_option("--out", simulate_cli.out, "tidy CSV time series (t, joint, q, qdot, q_d, error, tau)");
-  simulate->add_option("--plot", simulate_cli.plot, "PNG of the errors and torques");
-  simulate->add_flag("--force", simulate_cli.force, "replace existing output files");
+  add_request_flags(simulate, dyra::bind_simulation_request(simulate_request));
   simulate->add_flag("--json", common.json, "print one JSON object");
 
   CLI::App* qstudy =
@@ -314,7 +279,7 @@ int main(int argc, char** argv) {
     if (*margin) return delivered(run_margin(common, gamma_options, margin_cli));
     if (*bounds) return delivered(run_bounds(bounds_request, bounds_json));
     if (*controller) return delivered(run_controller(common, gamma_options, controller_cli));
-    if (*simulate) return delivered(run_simulate(common, simulate_cli));
+    if (*simulate) return delivered(run_simulate(common, simulate_request));
     if (*qstudy) return delivered(run_study(study_cli));
     if (*design) return delivered(run_design(design_cli));
   } catch (const dyra::ConfigError& e) {

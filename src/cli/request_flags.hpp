@@ -16,7 +16,12 @@ inline void add_request_flags(CLI::App* sub, const std::vector<BoundOption>& opt
     const std::string flag(option.info->flag);
     CLI::Option* added = nullptr;
     if (bool* const* flag_value = std::get_if<bool*>(&option.target)) {
-      added = sub->add_flag(flag, **flag_value, option_help(option));
+      bool* const value = *flag_value;
+      if (*value)  // a flag whose default is true turns it off (--no-joint-limits)
+        added = sub->add_flag_function(
+            flag, [value](std::int64_t) { *value = false; }, option_help(option));
+      else
+        added = sub->add_flag(flag, *value, option_help(option));
     } else {
       added = sub->add_option_function<std::string>(
           flag,

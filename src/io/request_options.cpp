@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Core>
 #include <charconv>
 #include <cmath>
 #include <type_traits>
@@ -81,6 +82,10 @@ void set_option_from_text(const BoundOption& option, const std::string& text, Op
             if (!parse_integer(part, &v)) throw fail(part, "a whole number");
             p->push_back(v);
           }
+        } else if constexpr (std::is_same_v<T, std::optional<Vector>>) {
+          std::vector<double> values;
+          for (const std::string& part : split_text(text, ',')) values.push_back(real(part));
+          *p = Eigen::Map<const Vector>(values.data(), static_cast<Index>(values.size()));
         } else if constexpr (std::is_same_v<T, JointValues>) {
           *p = parse_freeze_list(text, name);
         } else if constexpr (std::is_same_v<T, std::optional<int>> || std::is_same_v<T, std::optional<std::uint64_t>>) {
@@ -104,7 +109,7 @@ const char* option_type_name(const OptionTarget& target) {
           return "FLOAT";
         else if constexpr (std::is_same_v<T, std::vector<int>>)
           return "INT,...";
-        else if constexpr (std::is_same_v<T, std::vector<double>>)
+        else if constexpr (std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::optional<Vector>>)
           return "FLOAT,...";
         else if constexpr (std::is_same_v<T, JointValues>)
           return "JOINT=VALUE,...";
@@ -124,7 +129,10 @@ std::string option_value_text(const OptionTarget& target) {
           return *p ? "true" : "";
         else if constexpr (std::is_same_v<T, std::vector<int>> || std::is_same_v<T, std::vector<double>>)
           return list_text(*p);
-        else if constexpr (std::is_same_v<T, JointValues>) {
+        else if constexpr (std::is_same_v<T, std::optional<Vector>>) {
+          if (!*p) return std::string();
+          return list_text(std::vector<double>((*p)->data(), (*p)->data() + (*p)->size()));
+        } else if constexpr (std::is_same_v<T, JointValues>) {
           std::string text;
           for (const auto& [joint, value] : *p)
             text += fmt::format("{}{}={}", text.empty() ? "" : ",", joint, format_number(value));
@@ -171,6 +179,13 @@ void check_options(const std::vector<BoundOption>& options, OptionSpelling spell
               if (!in_range(info, static_cast<double>(v)))
                 throw ConfigError(fmt::format("{} {}: {} is outside; expected {}", name, list_text(*p), number_text(v),
                                               range_text(info)));
+          } else if constexpr (std::is_same_v<T, std::optional<Vector>>) {
+            if (!*p) return;
+            const std::vector<double> values((*p)->data(), (*p)->data() + (*p)->size());
+            for (const double v : values)
+              if (!in_range(info, v))
+                throw ConfigError(fmt::format("{} {}: {} is outside; expected {}", name, list_text(values),
+                                              number_text(v), range_text(info)));
           } else if constexpr (std::is_same_v<T, std::optional<double>> || std::is_same_v<T, std::optional<int>> ||
                                std::is_same_v<T, std::optional<std::uint64_t>>) {
             if (*p && !in_range(info, static_cast<double>(**p))) throw bad(number_text(**p));

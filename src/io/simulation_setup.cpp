@@ -2,9 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <numbers>
+
 #include "dyra/core/version.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/input_error.hpp"
+#include "dyra/io/urdf_file.hpp"
 #include "dyra/robot/bounds.hpp"
 
 namespace dyra {
@@ -24,7 +27,116 @@ std::string error_grid_text(double ts) {
   return fmt::format("the {} s sampling grid (trapezoidal rule; the peak over its instants)", format_number(ts));
 }
 
+const RequestOptions<SimulationRequest>& request_options() {
+  using R = SimulationRequest;
+  static const RequestOptions<R> options = {
+      {{.flag = "--q", .keyword = "q", .help = "Q file (default: Q = 0, the nominal K0)"}, &R::q_file},
+      {{.flag = "--duration", .keyword = "duration", .help = "simulated time T (s, default: the trajectory's)"},
+       &R::duration},
+      {{.flag = "--q0-deg",
+        .keyword = "q0_deg",
+        .help = "the initial joint positions in degrees (revolute joints)",
+        .excludes = "--q0"},
+       &R::q0_deg},
+      {{.flag = "--qdot0-deg",
+        .keyword = "qdot0_deg",
+        .help = "the initial joint velocities in degrees/s (revolute joints)",
+        .excludes = "--qdot0"},
+       &R::qdot0_deg},
+      {{.flag = "--out", .keyword = "out", .help = "tidy CSV time series (t, joint, q, qdot, q_d, error, tau)"},
+       &R::out},
+      {{.flag = "--plot", .keyword = "plot", .help = "PNG of the errors and torques"}, &R::plot},
+      {{.flag = "--force", .keyword = "force", .help = "replace existing output files"}, &R::force},
+  };
+  return options;
+}
+
+const RequestOptions<ScenarioSpec>& scenario_options() {
+  using R = ScenarioSpec;
+  static const RequestOptions<R> options = {
+      {{.flag = "--model",
+        .keyword = "model",
+        .help = "the true robot: DH table in TOML, URDF, or a URDF overlay",
+        .required = true},
+       &R::model},
+      {{.flag = "--estimate",
+        .keyword = "estimate",
+        .help = "the inner loop: PFL | SID[:diag=..] | DS[:diag=..] | GC | NID | [AID:]FILE | payload:...",
+        .required = true},
+       &R::estimate},
+      {{.flag = "--trajectory",
+        .keyword = "trajectory",
+        .help = "reference trajectory (TOML [trajectory])",
+        .required = true},
+       &R::trajectory},
+      {{.flag = "--payload", .keyword = "payload", .help = "true payload mass in kg (default: the estimate's nominal)"},
+       &R::payload},
+      {{.flag = "--q0",
+        .keyword = "q0",
+        .help = "initial joint positions q1,q2,.. in rad (m) (default: the "
+                "trajectory's q0)"},
+       &R::q0},
+      {{.flag = "--qdot0", .keyword = "qdot0", .help = "initial joint velocities in rad/s (m/s) (default: at rest)"},
+       &R::qdot0},
+      {{.flag = "--coulomb-smoothing",
+        .keyword = "coulomb_smoothing",
+        .help = "Coulomb friction as tanh(|q'|/v) with this v in rad/s (0: discontinuous)"},
+       &R::coulomb_smoothing},
+  };
+  return options;
+}
+
+const RequestOptions<SimulationOptions>& simulation_options() {
+  using R = SimulationOptions;
+  static const RequestOptions<R> options = {
+      {{.flag = "--ts", .keyword = "ts", .help = "sampling time of the controller and of the output (s)"}, &R::ts},
+      {{.flag = "--continuous-controller",
+        .keyword = "continuous",
+        .help = "integrate K(Q) with the robot instead of sampling it (Theorem 3's continuous setting)"},
+       &R::continuous_controller},
+      {{.flag = "--speed-limit", .keyword = "speed_limit", .help = "|q'_i| above this is divergence (rad/s)"},
+       &R::speed_limit},
+      {{.flag = "--no-joint-limits",
+        .keyword = "joint_limits",
+        .help = "do not stop when a joint leaves its range (keyword: joint_limits=False)"},
+       &R::check_joint_limits},
+  };
+  return options;
+}
+
+const RequestOptions<IntegratorOptions>& integrator_options() {
+  using R = IntegratorOptions;
+  static const RequestOptions<R> options = {
+      {{.flag = "--rtol", .keyword = "rtol", .help = "integrator relative tolerance"}, &R::relative_tolerance},
+      {{.flag = "--atol", .keyword = "atol", .help = "integrator absolute tolerance"}, &R::absolute_tolerance},
+  };
+  return options;
+}
+
+// A list of per-joint values given in degrees, in radians; a ConfigError naming the option otherwise.
+std::optional<Vector> checked_state(const std::optional<Vector>& value, const std::string& name, int dof,
+                                    const char* unit, double scale) {
+  if (!value) return value;
+  if (value->size() != dof)
+    throw ConfigError(fmt::format("{} '{}': {} values; expected {} (one per joint, {})", name,
+                                  option_value_text(const_cast<std::optional<Vector>*>(&value)), value->size(), dof,
+                                  unit));
+  return *value * scale;
+}
+
 }  // namespace
+
+std::vector<BoundOption> bind_simulation_request(SimulationRequest& request) {
+  std::vector<BoundOption> bound = bind_options(request.scenario, scenario_options());
+  const auto append = [&](const std::vector<BoundOption>& more) {
+    bound.insert(bound.end(), more.begin(), more.end());
+  };
+  append(bind_options(request.scenario.chain, urdf_chain_options()));
+  append(bind_options(request, request_options()));
+  append(bind_options(request.options, simulation_options()));
+  append(bind_options(request.options.integrator, integrator_options()));
+  return bound;
+}
 
 std::vector<std::string> simulation_inputs(const std::string& config_path, const SimulationRequest& request) {
   std::vector<std::string> inputs = {config_path, request.scenario.model, request.scenario.trajectory, request.q_file};
@@ -33,10 +145,30 @@ std::vector<std::string> simulation_inputs(const std::string& config_path, const
 }
 
 PreparedSimulation prepare_simulation(const Config& config, const DualYoulaModel& model,
-                                      const SimulationRequest& request) {
+                                      const SimulationRequest& request, OptionSpelling spelling) {
   config.require_manipulator("a robot simulation (the robot closes the loop)");
+  SimulationRequest named = request;
+  const std::vector<BoundOption> bound = bind_simulation_request(named);
+  check_options(bound, spelling);
+  ScenarioSpec scenario = request.scenario;
+  const auto exclusive = [&](const auto& rad, const auto& deg, const std::string& rad_name,
+                             const std::string& deg_name) {
+    if (rad && deg) throw ConfigError(fmt::format("{} and {}: give one", rad_name, deg_name));
+  };
+  const int dof = config.plant.dof;
+  constexpr double kRadPerDegree = std::numbers::pi / 180.0;
+  const std::string q0 = option_name(bound, &named.scenario.q0, spelling),
+                    qdot0 = option_name(bound, &named.scenario.qdot0, spelling),
+                    q0_deg = option_name(bound, &named.q0_deg, spelling),
+                    qdot0_deg = option_name(bound, &named.qdot0_deg, spelling);
+  exclusive(scenario.q0, request.q0_deg, q0, q0_deg);
+  exclusive(scenario.qdot0, request.qdot0_deg, qdot0, qdot0_deg);
+  scenario.q0 = checked_state(scenario.q0, q0, dof, "rad", 1.0);
+  scenario.qdot0 = checked_state(scenario.qdot0, qdot0, dof, "rad/s", 1.0);
+  if (request.q0_deg) scenario.q0 = checked_state(request.q0_deg, q0_deg, dof, "degrees", kRadPerDegree);
+  if (request.qdot0_deg) scenario.qdot0 = checked_state(request.qdot0_deg, qdot0_deg, dof, "degrees/s", kRadPerDegree);
   PreparedSimulation run;
-  run.loaded = load_scenario(config, request.scenario);
+  run.loaded = load_scenario(config, scenario);
   run.options = request.options;
   run.options.duration = request.duration.value_or(run.loaded.scenario.reference.duration);
   std::string error;

@@ -174,13 +174,12 @@ class MatchesTheCli(unittest.TestCase):
                           args["estimate"], "--trajectory", args["trajectory"], "--duration", "2")
         self.compare(ours, theirs, ["error_l2", "error_peak", "max_speed", "max_torque", "verdict", "steps",
                                     "trajectory_hash", "model_hash", "payload"])
-        # One report: the same keys, but for what only one side can give (the time series; the
-        # CLI's wall time and output path).
-        self.assertEqual(set(ours) - {"series"}, set(theirs) - {"seconds", "out"})
+        # One report: the same keys, and the time series besides.
+        self.assertEqual(set(ours) - {"series"}, set(theirs))
         series = ours["series"]
         self.assertEqual(series.shape[1], 1 + 5 * 2)
         self.assertAlmostEqual(series[-1, 0], 2.0)
-        with self.assertRaisesRegex(dyra.ConfigError, "q0: 3 values; expected 2"):
+        with self.assertRaisesRegex(dyra.ConfigError, "q0 .0,0,0.: 3 values; expected 2"):
             dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], q0=np.zeros(3))
         # The initial velocity, in rad/s as the CLI's --qdot0, and both in the report.
         moving = dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], duration=0.5,
@@ -191,6 +190,23 @@ class MatchesTheCli(unittest.TestCase):
         self.compare(moving, cli, ["error_l2", "error_peak", "verdict", "steps"])
         np.testing.assert_array_equal(moving["qdot0"], [0.2, 0.0])
         np.testing.assert_array_equal(moving["q0"], [1.0, -0.5])
+        # The CLI's options are the module's keywords (one list): degrees, outputs, the flags.
+        with tempfile.TemporaryDirectory() as scratch:
+            csv_path = os.path.join(scratch, "run.csv")
+            degrees = dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], duration=0.5,
+                                    q0_deg=[57.29577951308232, -28.64788975654116], joint_limits=False, out=csv_path)
+            self.assertAlmostEqual(degrees["q0"][0], 1.0, places=15)
+            self.assertEqual(degrees["out"], csv_path)
+            with open(csv_path) as f:
+                self.assertIn("t,joint,q,qdot,q_d,error,tau", f.read())
+            with self.assertRaisesRegex(dyra.ConfigError, "out .*exists"):
+                dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], out=csv_path)
+        with self.assertRaisesRegex(dyra.ConfigError, "q0 and q0_deg: give one"):
+            dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], q0=[0, 0], q0_deg=[0, 0])
+        with self.assertRaisesRegex(TypeError, "unexpected keyword argument 'duraton'; expected one of model,"):
+            dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], duraton=1.0)
+        with self.assertRaisesRegex(TypeError, "argument 'ts': 'fast' is not a float"):
+            dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], ts="fast")
 
     def test_design(self):
         source = lambda *parts: os.path.join(SOURCE, *parts)

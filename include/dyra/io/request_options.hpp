@@ -15,6 +15,8 @@
 #include <variant>
 #include <vector>
 
+#include "dyra/core/fwd.hpp"
+
 namespace dyra {
 
 // How a front end names an option in its messages: "--vmax" or "v_max".
@@ -37,16 +39,17 @@ struct OptionInfo {
 using JointValues = std::map<std::string, double>;  // "joint=value,..." on the command line (parse_freeze_list)
 
 // Where an option's value lives: a member of one request object.
-using OptionTarget =
-    std::variant<std::string*, bool*, int*, long*, double*, std::uint64_t*, std::optional<double>*, std::optional<int>*,
-                 std::optional<std::uint64_t>*, std::vector<int>*, std::vector<double>*, JointValues*>;
+using OptionTarget = std::variant<std::string*, bool*, int*, long*, double*, std::uint64_t*, std::optional<double>*,
+                                  std::optional<int>*, std::optional<std::uint64_t>*, std::vector<int>*,
+                                  std::vector<double>*, JointValues*, std::optional<Vector>*>;
 
 template <class Request>
 struct RequestOption {
-  using Member = std::variant<std::string Request::*, bool Request::*, int Request::*, long Request::*,
-                              double Request::*, std::uint64_t Request::*, std::optional<double> Request::*,
-                              std::optional<int> Request::*, std::optional<std::uint64_t> Request::*,
-                              std::vector<int> Request::*, std::vector<double> Request::*, JointValues Request::*>;
+  using Member =
+      std::variant<std::string Request::*, bool Request::*, int Request::*, long Request::*, double Request::*,
+                   std::uint64_t Request::*, std::optional<double> Request::*, std::optional<int> Request::*,
+                   std::optional<std::uint64_t> Request::*, std::vector<int> Request::*, std::vector<double> Request::*,
+                   JointValues Request::*, std::optional<Vector> Request::*>;
   OptionInfo info;
   Member member;
 };
@@ -75,6 +78,15 @@ std::string option_name(const RequestOptions<Request>& options, T Request::*memb
   for (const RequestOption<Request>& o : options)
     if (const auto* m = std::get_if<T Request::*>(&o.member); m && *m == member) return o.info.name(spelling);
   throw std::logic_error("option_name: no option fills this member");
+}
+
+// The option bound to the member at `member` (an address inside the bound request), as `spelling`
+// names it. Throws std::logic_error when none is.
+template <class T>
+std::string option_name(const std::vector<BoundOption>& bound, const T* member, OptionSpelling spelling) {
+  for (const BoundOption& o : bound)
+    if (const auto* p = std::get_if<T*>(&o.target); p && *p == member) return o.info->name(spelling);
+  throw std::logic_error("option_name: no option is bound to this member");
 }
 
 // Each option's value against its range and choices: a ConfigError naming the option, its value and

@@ -10,17 +10,27 @@
 #include "dyra/core/dual_youla.hpp"
 #include "dyra/core/fields.hpp"
 #include "dyra/io/config.hpp"
+#include "dyra/io/request_options.hpp"
 #include "dyra/io/scenario_file.hpp"
 #include "dyra/robot/robot_simulation.hpp"
 
 namespace dyra {
 
+// What the caller asks dyra simulate for; every option is listed once (bind_simulation_request), the
+// initializers being the defaults.
 struct SimulationRequest {
   ScenarioSpec scenario;
   std::string q_file;              // empty: K0
   SimulationOptions options;       // its duration is replaced by `duration`
   std::optional<double> duration;  // unset: the trajectory's
+  // The initial state in degrees and degrees/s (revolute joints), instead of scenario.q0 and qdot0.
+  std::optional<Vector> q0_deg, qdot0_deg;
+  std::string out, plot;  // the tidy CSV time series and its PNG
+  bool force = false;     // replace existing output files
 };
+// Every option of the request (its scenario's, chain's, simulation's and integrator's members
+// included), bound to `request`, as a front end fills them.
+std::vector<BoundOption> bind_simulation_request(SimulationRequest& request);
 
 struct PreparedSimulation {
   LoadedScenario loaded;
@@ -32,9 +42,11 @@ struct PreparedSimulation {
 std::vector<std::string> simulation_inputs(const std::string& config_path, const SimulationRequest& request);
 
 // Loads the scenario and the controller; `config` must be a manipulator config (model.dof = the
-// robot's joints). Throws ConfigError naming the file, the flag or the value, and what was expected.
+// robot's joints). Throws ConfigError naming the file, the flag or keyword (as `spelling` spells it)
+// or the value, and what was expected.
 PreparedSimulation prepare_simulation(const Config& config, const DualYoulaModel& model,
-                                      const SimulationRequest& request);
+                                      const SimulationRequest& request,
+                                      OptionSpelling spelling = OptionSpelling::kFlag);
 
 // The tidy time series: a commented header (version, `timestamp`, provenance, verdict and error
 // norms, units), the column line, one row per sample time and joint.
@@ -60,6 +72,22 @@ struct SimulationReport {
 };
 SimulationReport simulation_report(const SimulationRequest& request, const PreparedSimulation& run,
                                    const SimulationSummary& summary);
+
+// dyra simulate whole, as both front ends run it: the output paths checked before anything runs
+// (against `config.path` and every input), the run, and the --out CSV and --plot PNG written.
+struct SimulationRun {
+  PreparedSimulation prepared;
+  SimulationSummary summary;
+  double seconds = 0.0;  // the integration's wall-clock time
+};
+SimulationRun run_simulation_request(const Config& config, const DualYoulaModel& model,
+                                     const SimulationRequest& request, OptionSpelling spelling);
+
+// dyra simulate --json and the Python dict (which adds the time series): the config's provenance
+// without its radii (the estimate is used, not them), the report, the summary and the run's facts.
+ReportValue simulation_json(const Config& config, const SimulationRequest& request, const SimulationRun& run);
+// The report as dyra simulate prints it for a reader.
+std::string simulation_text(const Config& config, const SimulationRequest& request, const SimulationRun& run);
 
 template <>
 struct FieldTable<SimulationReport> {

@@ -1,0 +1,81 @@
+// dyra simulate's whole run, its report and its text, for both front ends.
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <iterator>
+
+#include "dyra/io/csv.hpp"
+#include "dyra/io/input_file.hpp"
+#include "dyra/io/plot.hpp"
+#include "dyra/io/simulation_setup.hpp"
+
+namespace dyra {
+
+SimulationRun run_simulation_request(const Config& config, const DualYoulaModel& model,
+                                     const SimulationRequest& request, OptionSpelling spelling) {
+  SimulationRequest named = request;
+  const std::vector<BoundOption> bound = bind_simulation_request(named);
+  const std::vector<std::string> inputs = simulation_inputs(config.path, request);
+  const std::vector<OutputPath> outputs = {{option_name(bound, &named.out, spelling), request.out},
+                                           {option_name(bound, &named.plot, spelling), request.plot}};
+  check_output_paths(outputs, request.force, inputs);
+  SimulationRun run;
+  run.prepared = prepare_simulation(config, model, request, spelling);
+  check_outputs_not_read(outputs);
+  const RobotScenario& scenario = run.prepared.loaded.scenario;
+  SimulationWorkspace workspace;
+  const auto start = std::chrono::steady_clock::now();
+  run.summary = simulate_robot(scenario, run.prepared.controller.controller, run.prepared.options, workspace);
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!request.out.empty())
+    write_file_atomically(request.out, simulation_csv(config, request, run.prepared, run.summary, utc_timestamp()));
+  if (!request.plot.empty()) {
+    SimulationPlot plot;
+    plot.title = fmt::format("{} — {} — {}", run.prepared.loaded.robot.robot.name, scenario.estimate.spec,
+                             request.q_file.empty() ? std::string("K0 (Q = 0)") : "K(Q), Q from " + request.q_file);
+    plot.series = run.summary.series;
+    plot.dof = run.prepared.loaded.robot.robot.dof();
+    plot_simulation(plot, request.plot);
+  }
+  return run;
+}
+
+ReportValue simulation_json(const Config& config, const SimulationRequest& request, const SimulationRun& run) {
+  ReportValue j = config.provenance(/*with_radii=*/false);
+  add_reported_fields(j, simulation_report(request, run.prepared, run.summary));
+  add_reported_fields(j, run.summary);
+  j.set("seconds", report_value(run.seconds));
+  j.set("out", report_value(request.out));
+  ReportValue warnings = ReportValue::list();
+  for (const ModelWarning& w : run.prepared.loaded.robot.warnings) warnings.items.push_back(report_value(w.message));
+  j.set("model_warnings", warnings);
+  return j;
+}
+
+std::string simulation_text(const Config& config, const SimulationRequest& request, const SimulationRun& run) {
+  std::string text;
+  const auto out = std::back_inserter(text);
+  const RobotFile& robot = run.prepared.loaded.robot;
+  const RobotScenario& scenario = run.prepared.loaded.scenario;
+  const SimulationOptions& options = run.prepared.options;
+  const SimulationSummary& s = run.summary;
+  fmt::format_to(out, "dyra simulate  {} on {}  ({})\n", config_label(config), robot.robot.name,
+                 scenario.estimate.spec);
+  for (const ModelWarning& w : robot.warnings) fmt::format_to(out, "  warning       {}\n", w.message);
+  fmt::format_to(out, "  controller    {} ({}), ||Q||_inf = {:.6g}, ts = {} s\n",
+                 request.q_file.empty() ? std::string("K0") : "K(Q), Q from " + request.q_file,
+                 options.continuous_controller ? "continuous" : "discrete, ZOH torque", run.prepared.controller.q_norm,
+                 options.ts);
+  fmt::format_to(out, "  payload       {} kg; T = {} s\n", scenario.payload, options.duration);
+  fmt::format_to(out, "  verdict       {}{}\n", to_string(s.verdict), s.reason.empty() ? "" : ": " + s.reason);
+  fmt::format_to(out, "  error         ||e||_L2 = {:.6g} rad s^0.5 over [0, {:.4g}] s, peak |e_i| = {:.6g} rad\n",
+                 s.error_l2, s.end_time, s.error_peak);
+  fmt::format_to(out, "  max ||q'||    {:.6g} rad/s; max |tau_i| = {:.6g}\n", s.max_speed, s.max_torque);
+  fmt::format_to(out, "  integrator    {} steps ({} rejected), {} evaluations, {:.3f} s\n", s.integrator.steps,
+                 s.integrator.rejected, s.integrator.evaluations, run.seconds);
+  if (!request.out.empty()) fmt::format_to(out, "  wrote         {}\n", request.out);
+  return text;
+}
+
+}  // namespace dyra
