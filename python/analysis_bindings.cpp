@@ -11,6 +11,7 @@
 #include "dyra/core/fields.hpp"
 #include "dyra/core/version.hpp"
 #include "dyra/io/analysis_reports.hpp"
+#include "dyra/io/analysis_requests.hpp"
 #include "dyra/io/config_margin.hpp"
 #include "dyra/io/controller_check.hpp"
 #include "dyra/search/bracket.hpp"
@@ -66,22 +67,26 @@ py::dict eval_dict(const DualYoulaModel& model, const UncertaintyBounds& bounds,
   return reported_fields(e);
 }
 
-py::dict margin(const Config& base, const std::string& axis, std::optional<double> from, std::optional<double> to,
-                double tolerance, int screening_samples, int starts, int threads) {
-  ParameterKey key{};
-  if (!from_string(axis, &key))
-    throw ConfigError("axis '" + axis + "': expected a numeric config key, one of " + name_list(ParameterKey{}));
-  ConfigMarginOptions options;
-  options.from = from;
-  options.to = to;
-  options.search.relative_tolerance = tolerance;
-  options.search.screening_samples = screening_samples;
-  options.search.starts = starts;
-  options.search.threads = threads;
+// A config with the sampling keywords of a call (samples, seed, threads, reference,
+// stop_at_first_unstable) applied, and the request bound in `more` filled from the rest.
+Config sampled(const Config& config, const std::vector<BoundOption>& more, const py::args& args,
+               const py::kwargs& kwargs, const char* function) {
+  SamplingRequest sampling;
+  set_from_arguments(with_sampling_options(sampling, more), args, kwargs, function);
+  return with_sampling(config, sampling, {}, OptionSpelling::kKeyword);
+}
+
+py::dict margin(const Config& config, const py::args& args, const py::kwargs& kwargs) {
+  MarginRequest request;
+  set_from_arguments(bind_margin_request(request), args, kwargs, "margin");
+  const ParameterKey key = margin_axis(request, OptionSpelling::kKeyword);
+  SamplingRequest sampling;
+  sampling.seed = request.seed;
+  const Config base = with_sampling(config, sampling, {}, OptionSpelling::kKeyword);
   MarginSummary m;
   {
     py::gil_scoped_release release;
-    m = find_config_margin(base, key, options);
+    m = find_config_margin(base, key, request.options);
   }
   py::dict d = provenance(base);
   merge(d, py::dict(to_python(margin_report(base, key, m, ""))));
@@ -91,19 +96,25 @@ py::dict margin(const Config& base, const std::string& axis, std::optional<doubl
 }  // namespace
 
 void bind_analyses(py::module_& m) {
+  SamplingRequest sampling;  // the defaults, for the docstrings
+  RefineRequest refine_defaults;
+  ControllerRequest controller_defaults;
   // Each analysis takes a Config (its bounds and sampling options, as the CLI) or a Model.
   m.def(
       "gamma",
-      [](const Config& config, std::optional<std::uint64_t> samples, std::optional<std::uint64_t> seed, int threads,
-         bool reference) {
-        const Config c = with_sampling(config, samples, seed, threads, reference);
+      [](const Config& config, const py::kwargs& kwargs) {
+        const Config c = sampled(config, {}, py::args(), kwargs, "gamma");
         const DualYoulaModel model = c.make_model();
+        const MonteCarloSummary s = run_gamma(model, c.bounds, c.monte_carlo);
         py::dict d = provenance(c);
-        merge(d, gamma_dict(run_gamma(model, c.bounds, c.monte_carlo)));
+        merge(d, py::dict(to_python(gamma_report(s, 1))));
+        d["worst_delta"] = py::cast(s.worst_delta);
         return d;
       },
-      py::arg("config"), py::kw_only(), py::arg("samples") = py::none(), py::arg("seed") = py::none(),
-      py::arg("threads") = 0, py::arg("reference") = false, "Algorithm 1: gamma_hat and the sampled worst Delta");
+      py::arg("config"),
+      request_doc(bind_options(sampling, sampling_request_options()), "gamma", {"config"},
+                  "Algorithm 1: gamma_hat and the sampled worst Delta, as dyra gamma")
+          .c_str());
   m.def(
       "gamma",
       [](const PlantModel& p, std::optional<std::uint64_t> samples, double prob, double delta, std::uint64_t seed,
@@ -140,31 +151,37 @@ void bind_analyses(py::module_& m) {
 
   m.def(
       "refine",
-      [](const Config& config, std::optional<std::uint64_t> samples, std::optional<std::uint64_t> seed, int threads) {
-        const Config c = with_sampling(config, samples, seed, 0, false);
+      [](const Config& config, const py::kwargs& kwargs) {
+        RefineRequest request;
+        const Config c = sampled(config, bind_refine_request(request), py::args(), kwargs, "refine");
+        RefineOptions options = request.options;
+        options.threads = c.monte_carlo.threads;
+        if (std::string error; !options.IsValid(&error))
+          throw ConfigError(fmt::format("starts/random_starts: {}", error));
         const DualYoulaModel model = c.make_model();
-        RefineOptions options;
-        options.threads = threads;
         RefineSummary r;
         {
           py::gil_scoped_release release;
           r = refine_worst_case(model, c.bounds, c.monte_carlo, options);
         }
         py::dict d = provenance(c);
-        merge(d, refine_dict(r));
+        merge(d, py::dict(to_python(refine_report(r, options, ""))));
+        d["delta"] = py::cast(r.delta);
         return d;
       },
-      py::arg("config"), py::kw_only(), py::arg("samples") = py::none(), py::arg("seed") = py::none(),
-      py::arg("threads") = 0, "Worst-case refinement: gamma_lower and its witness Delta");
+      py::arg("config"),
+      request_doc(with_sampling_options(sampling, bind_refine_request(refine_defaults)), "refine", {"config"},
+                  "Worst-case refinement: gamma_lower and its witness Delta, as dyra refine")
+          .c_str());
 
   m.def(
       "bracket",
-      [](const Config& config, std::optional<std::uint64_t> samples, std::optional<std::uint64_t> seed, int threads) {
-        const Config c = with_sampling(config, samples, seed, threads, false);
+      [](const Config& config, const py::kwargs& kwargs) {
+        const Config c = sampled(config, {}, py::args(), kwargs, "bracket");
         const DualYoulaModel model = c.make_model();
         BracketOptions options;
         options.monte_carlo = c.monte_carlo;
-        options.refine.threads = threads;
+        options.refine.threads = c.monte_carlo.threads;
         BracketSummary b;
         {
           py::gil_scoped_release release;
@@ -174,20 +191,33 @@ void bind_analyses(py::module_& m) {
         merge(d, bracket_dict(model.uncertainty(), b));
         return d;
       },
-      py::arg("config"), py::kw_only(), py::arg("samples") = py::none(), py::arg("seed") = py::none(),
-      py::arg("threads") = 0, "gamma_lower <= gamma_S <= gamma_upper, with gamma_hat and the Q bound each admits");
-  m.def("margin", &margin, py::arg("config"), py::arg("axis"), py::kw_only(), py::arg("from_") = py::none(),
-        py::arg("to") = py::none(), py::arg("tolerance") = MarginOptions{}.relative_tolerance,
-        py::arg("screening_samples") = MarginOptions{}.screening_samples, py::arg("starts") = MarginOptions{}.starts,
-        py::arg("threads") = 0,
-        "The robust stability margin along one config key, with its destabilizing witness (as dyra margin)");
+      py::arg("config"),
+      request_doc(bind_options(sampling, sampling_request_options()), "bracket", {"config"},
+                  "gamma_lower <= gamma_S <= gamma_upper, with gamma_hat and the Q bound each admits, as dyra gamma "
+                  "--bracket")
+          .c_str());
+  {
+    MarginRequest defaults;
+    m.def("margin", &margin, py::arg("config"),
+          request_doc(bind_margin_request(defaults), "margin", {"config"},
+                      "The robust stability margin along one config key, with its destabilizing witness, as dyra "
+                      "margin")
+              .c_str());
+  }
 
   m.def(
       "eval",
       [](const Config& c, const Matrix& delta) {
-        py::dict d = eval_dict(c.make_model(), c.bounds, delta, c.monte_carlo.hinf);
+        DeltaEvaluation e;
+        {
+          const DualYoulaModel model = c.make_model();
+          py::gil_scoped_release release;
+          e = evaluate_delta(model, c.bounds, delta, c.monte_carlo.hinf);
+        }
+        py::dict d;
         d["config"] = c.path;
         d["config_hash"] = c.hash;
+        merge(d, py::dict(to_python(eval_report(e, ""))));
         return d;
       },
       py::arg("config"), py::arg("delta"), "||S(Delta)||_inf and stability for one Delta");
@@ -198,20 +228,25 @@ void bind_analyses(py::module_& m) {
 
   m.def(
       "controller",
-      [](const Config& c, const std::string& q, std::optional<double> ts) {
+      [](const Config& config, const py::args& args, const py::kwargs& kwargs) {
+        ControllerRequest request;
+        const Config c = sampled(config, bind_controller_request(request), args, kwargs, "controller");
         const DualYoulaModel model = c.make_model();
         ControllerCheck check;
         {
           py::gil_scoped_release release;
-          check = check_controller(c, model, ControllerRequest{q, ts, "ts"});
+          check = check_controller(c, model, request, OptionSpelling::kKeyword);
         }
         py::dict d = provenance(c);
         merge(d, py::dict(to_python(controller_report(check))));
         return d;
       },
-      py::arg("config"), py::arg("q"), py::kw_only(), py::arg("ts") = py::none(),
-      "K(Q) from a config and a Q file, ||Q||_inf, and whether K(Q) is in the certified set K_R and in the "
-      "probabilistic one (as dyra controller)");
+      py::arg("config"),
+      request_doc(with_sampling_options(sampling, bind_controller_request(controller_defaults)), "controller",
+                  {"config"},
+                  "K(Q) from a config and a Q file, ||Q||_inf, and whether K(Q) is in the certified set K_R and in "
+                  "the probabilistic one, as dyra controller")
+          .c_str());
 }
 
 }  // namespace dyra::python

@@ -206,14 +206,15 @@ void set_from_arguments(const std::vector<BoundOption>& options, const py::args&
   check_options(options, OptionSpelling::kKeyword);
 }
 
-std::string request_doc(const std::vector<BoundOption>& options, const char* opening, const char* summary) {
-  std::vector<std::string> positional, keywords;
+std::string request_doc(const std::vector<BoundOption>& options, const char* function,
+                        const std::vector<std::string>& leading, const char* summary) {
+  std::vector<std::string> parameters = leading;
   for (const BoundOption& o : options)
-    (o.info->required ? positional : keywords)
-        .push_back(o.info->required ? std::string(o.info->keyword)
-                                    : fmt::format("{}={}", o.info->keyword, python_value_text(o)));
-  std::string doc =
-      fmt::format("{}{}, *, {})\n\n{}\n\n", opening, fmt::join(positional, ", "), fmt::join(keywords, ", "), summary);
+    if (o.info->required) parameters.emplace_back(o.info->keyword);
+  parameters.emplace_back("*");
+  for (const BoundOption& o : options)
+    if (!o.info->required) parameters.push_back(fmt::format("{}={}", o.info->keyword, python_value_text(o)));
+  std::string doc = fmt::format("{}({})\n\n{}\n\n", function, fmt::join(parameters, ", "), summary);
   for (const BoundOption& o : options) doc += fmt::format("{}: {}\n", o.info->keyword, option_help(o));
   return doc;
 }

@@ -16,6 +16,7 @@
 #include "dyra/core/dual_youla.hpp"
 #include "dyra/core/montecarlo.hpp"
 #include "dyra/core/report.hpp"
+#include "dyra/io/analysis_requests.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/request_options.hpp"
 
@@ -72,9 +73,16 @@ MonteCarloOptions sampling_options(std::optional<std::uint64_t> samples, double 
 // them (a ConfigError naming the keyword). An unknown keyword is a TypeError listing the known ones.
 void set_from_arguments(const std::vector<BoundOption>& options, const py::args& args, const py::kwargs& kwargs,
                         const char* function);
-// "bounds(model, estimate, *, v_max=None, ...)" (`opening` is "bounds(") and one line per keyword
-// with its help: the docstring.
-std::string request_doc(const std::vector<BoundOption>& options, const char* opening, const char* summary);
+// "bounds(model, estimate, *, v_max=None, ...)" (after `leading`, the arguments outside the
+// request) and one line per keyword with its help: the docstring.
+std::string request_doc(const std::vector<BoundOption>& options, const char* function,
+                        const std::vector<std::string>& leading, const char* summary);
+// The sampling request's options and `more`, for a docstring.
+inline std::vector<BoundOption> with_sampling_options(SamplingRequest& sampling, std::vector<BoundOption> more) {
+  std::vector<BoundOption> all = bind_options(sampling, sampling_request_options());
+  all.insert(all.end(), more.begin(), more.end());
+  return all;
+}
 
 // A model built from arrays in Python, with its bounds: what a config holds, without a file.
 struct PlantModel {

@@ -55,16 +55,7 @@ py::dict design(const std::string& path, std::optional<int> order, std::optional
     sweep = design_q_sweep(loaded->model, loaded->loaded.scenario, loaded->sweep);
   });
   const PreparedDesign& prepared = *loaded;
-  py::dict d = reported_fields(design_report_header(prepared));
-  py::list designs;
-  for (const QDesignSummary& s : sweep.designs) {
-    py::dict e = reported_fields(reported_design(prepared, s));
-    e["certified_for_gamma"] = s.certified;
-    e["certificate"] = design_certificate(prepared, s);
-    designs.append(e);
-  }
-  d["designs"] = designs;
-  d["chosen"] = sweep.chosen ? py::object(py::int_(*sweep.chosen)) : py::object(py::none());
+  py::dict d = to_python(design_sweep_report(prepared, sweep));
   d["q_file_text"] = sweep.chosen ? py::object(py::str(design_q_file_text(prepared, sweep.designs[*sweep.chosen])))
                                   : py::object(py::none());
   return d;
@@ -112,7 +103,7 @@ void bind_robot(py::module_& m) {
   {
     BoundsRequest defaults;
     m.def("bounds", &bounds,
-          request_doc(bind_bounds_request(defaults), "bounds(",
+          request_doc(bind_bounds_request(defaults), "bounds", {},
                       "alpha_M and alpha_Psi from a robot model file and the controller's estimate, as dyra bounds "
                       "with the same options and report; proven='on' adds the proven upper bounds (interval "
                       "branch-and-bound)")
@@ -122,7 +113,7 @@ void bind_robot(py::module_& m) {
   {
     SimulationRequest defaults;
     m.def("simulate", &simulate, py::arg("config"),
-          request_doc(bind_simulation_request(defaults), "simulate(config, ",
+          request_doc(bind_simulation_request(defaults), "simulate", {"config"},
                       "The true robot under its inner loop and K(Q) (K0 without a Q file), as dyra simulate with "
                       "the same options and report, and the time series")
               .c_str());

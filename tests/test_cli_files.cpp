@@ -316,7 +316,11 @@ TEST(CliHardening, InputsThatWouldBeSilentlyWrongAreErrors) {
   EXPECT_NE(unknown.err.find("unknown command 'gama'; expected one of gamma, eval"), std::string::npos) << unknown.err;
   const CliRun to_nan = run("margin --config " + elbow() + " --axis uncertainty.alpha_M --to nan");
   EXPECT_EQ(to_nan.status, 2);
-  EXPECT_NE(to_nan.err.find("to: expected a finite number"), std::string::npos) << to_nan.err;
+  EXPECT_NE(to_nan.err.find("--to 'nan': expected a finite number"), std::string::npos) << to_nan.err;
+  // --samples and --set sampling.samples both set the count: neither silently wins.
+  const CliRun count = run("gamma --config " + elbow() + " --set sampling.samples=100 --samples 200");
+  EXPECT_EQ(count.status, 2);
+  EXPECT_NE(count.err.find("--samples and --set sampling.samples: give one"), std::string::npos) << count.err;
   const CliRun twice =
       run("bounds --model " + source_path("models/elbow.toml") + " --estimate SID --psi-joints 1,1 --points 16");
   EXPECT_EQ(twice.status, 2);

@@ -24,7 +24,7 @@ int run_bounds(const BoundsRequest& request, bool json_output) {
   if (run.proven.cancelled)
     fmt::print(stderr, "dyra bounds: interrupted; the proven values below hold but stopped above the gap\n");
   if (json_output)
-    fmt::print("{}\n", to_json(bounds_report(request, run)).dump(2));
+    print_json(bounds_report(request, run), nullptr, 2);
   else
     fmt::print("{}", bounds_text(request, run));
   return run.proven.cancelled ? 130 : 0;

@@ -42,9 +42,7 @@ int run_certify(const CommonOptions& common) {
   const DualYoulaModel model = config.make_model();
   const CertifySummary s = certify_upper_bound(model, config.bounds);
   if (common.json) {
-    json j = provenance_json(config);
-    j.update(to_json(certify_report(model.uncertainty(), s)));
-    std::cout << j.dump() << "\n";
+    print_json(certify_report(model.uncertainty(), s), &config);
     return 0;
   }
   fmt::print("dyra certify  {}\n", label(config));
@@ -64,20 +62,18 @@ int run_certify(const CommonOptions& common) {
   return 0;
 }
 
-int run_bracket(const CommonOptions& common, const GammaOptions& gamma) {
-  const Config config = load(common, &gamma);
+int run_bracket(const CommonOptions& common, const SamplingRequest& sampling) {
+  const Config config = load(common, &sampling);
   const DualYoulaModel model = config.make_model();
   BracketOptions options;
   options.monte_carlo = config.monte_carlo;
-  options.refine.threads = gamma.threads;
+  options.refine.threads = sampling.threads;
   const BracketSummary b = bracket_gamma(model, config.bounds, options);
   const RefineSummary& r = b.refine;
   const CertifySummary& c = b.certify;
   const MonteCarloSummary& mc = r.monte_carlo;
   if (common.json) {
-    json j = provenance_json(config);
-    j.update(to_json(bracket_report(model.uncertainty(), b)));
-    std::cout << j.dump() << "\n";
+    print_json(bracket_report(model.uncertainty(), b), &config);
     return 0;
   }
   fmt::print("dyra gamma --bracket  {}\n", label(config));

@@ -10,14 +10,12 @@
 
 namespace dyra::cli {
 
-int run_controller(const CommonOptions& common, const GammaOptions& gamma, const ControllerCliOptions& cli) {
-  const Config config = load(common, &gamma);
+int run_controller(const CommonOptions& common, const SamplingRequest& sampling, const ControllerRequest& request) {
+  const Config config = load(common, &sampling);
   const DualYoulaModel model = config.make_model();
-  const ControllerCheck check = check_controller(config, model, ControllerRequest{cli.q, cli.ts});
+  const ControllerCheck check = check_controller(config, model, request);
   if (common.json) {
-    json j = provenance_json(config);
-    j.update(to_json(controller_report(check)));
-    std::cout << j.dump() << "\n";
+    print_json(controller_report(check), &config);
     return 0;
   }
   const QFile& qf = check.q;

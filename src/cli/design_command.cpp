@@ -100,35 +100,9 @@ int run_design(const DesignCliOptions& cli) {
           fmt::format("--out-q {}: no design has ||Q||_inf gamma < 1, so no Q was written{}", cli.out_q,
                       cli.out.empty() ? std::string() : fmt::format(" ({} lists every design)", cli.out)));
   };
-  if (!cli.plot.empty()) {
-    DesignParetoPlot plot;
-    plot.title = design.name;
-    for (const QDesignSummary& d : designs)
-      plot.points.push_back({d.rho / d.gamma, d.improvement, design_is_certified(prepared, d)});
-    plot.borders.push_back(
-        {design.gamma, fmt::format("this design's γ_{{{}}} = {:.4g}", design.gamma_source, design.gamma)});
-    for (std::size_t i = 0; i < design.reference_gammas.size(); ++i)
-      plot.borders.push_back({design.reference_gammas[i],
-                              fmt::format("{} = {:.4g}", design.reference_labels[i], design.reference_gammas[i])});
-    if (o.compare)
-      plot.compare =
-          std::make_pair(designs.front().compare_loop_norm / design.gamma, designs.front().compare_improvement);
-    plot_design_pareto(plot, cli.plot);
-  }
+  if (!cli.plot.empty()) plot_design_pareto(design_pareto_plot(prepared, sweep), cli.plot);
   if (cli.json) {
-    json j;
-    add_reported_fields(j, design_report_header(prepared));
-    json list = json::array();
-    for (const QDesignSummary& d : designs) {
-      json e;
-      add_reported_fields(e, reported_design(prepared, d));
-      e["certified_for_gamma"] = d.certified;
-      e["certificate"] = design_certificate(prepared, d);
-      list.push_back(e);
-    }
-    j["designs"] = list;
-    j["chosen"] = chosen ? json(*chosen) : json(nullptr);
-    std::cout << j.dump() << "\n";
+    print_json(design_sweep_report(prepared, sweep));
     std::cout.flush();
     finish();
     return 0;

@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <iostream>
 #include <limits>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -19,40 +18,27 @@
 #include "dyra/core/version.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/csv.hpp"
+#include "dyra/io/analysis_reports.hpp"
 #include "dyra/io/delta_file.hpp"
 #include "dyra/io/input_file.hpp"
 #include "dyra/mpi/distributed.hpp"
 
 namespace dyra::cli {
 
-namespace {
 
-json gamma_json(const dyra::Config& config, const dyra::MonteCarloSummary& s) {
-  json j = provenance_json(config);
-  j["p"] = s.options.p;
-  j["delta"] = s.options.delta;
-  add_reported_fields(j, s);  // threads: per rank
-  j["method"] = dyra::to_string(s.options.method);
-  j["ranks"] = dyra::Cluster::size();
-  j["seed"] = s.options.seed;
-  j["version"] = dyra::version();
-  return j;
-}
-}  // namespace
-
-int run_gamma(const CommonOptions& common, const GammaOptions& options) {
-  dyra::check_output_path("--worst-delta", options.worst_delta, common.force, {common.config});
-  const dyra::Config config = load(common, &options);
+int run_gamma(const CommonOptions& common, const SamplingRequest& sampling, const std::string& worst_delta) {
+  dyra::check_output_path("--worst-delta", worst_delta, common.force, {common.config});
+  const dyra::Config config = load(common, &sampling);
   const dyra::DualYoulaModel model = config.make_model();
   const dyra::MonteCarloSummary s = dyra::run_monte_carlo_distributed(model, config.bounds, config.monte_carlo);
   if (dyra::Cluster::rank() != 0) return 0;  // rank 0 reports the merged run
-  if (!options.worst_delta.empty()) {
-    dyra::write_delta_file(options.worst_delta, s.worst_delta,
+  if (!worst_delta.empty()) {
+    dyra::write_delta_file(worst_delta, s.worst_delta,
                            fmt::format("dyra {} worst sample {} of {} (seed {})\nconfig {} (hash {})", dyra::version(),
                                        s.worst_index, s.samples, s.options.seed, config.path, config.hash));
   }
   if (common.json) {
-    std::cout << gamma_json(config, s).dump() << "\n";
+    print_json(gamma_report(s, dyra::Cluster::size()), &config);
     return 0;
   }
   fmt::print("dyra gamma  {}\n", label(config));
@@ -93,13 +79,11 @@ int run_eval(const CommonOptions& common, const std::string& delta_path) {
   const dyra::DeltaEvaluation e = dyra::evaluate_delta(model, config.bounds, delta, config.monte_carlo.hinf);
   const dyra::UncertaintyStructure& blocks = model.uncertainty();
   if (common.json) {
-    json j;
-    j["config"] = config.path;
-    j["config_hash"] = config.hash;
-    j["delta_file"] = delta_path;
-    add_reported_fields(j, e);
-    j["version"] = dyra::version();
-    std::cout << j.dump() << "\n";
+    ReportValue j = ReportValue::object();
+    j.set("config", report_value(config.path));
+    j.set("config_hash", report_value(config.hash));
+    j.merge(eval_report(e, delta_path));
+    print_json(j);
   } else {
     fmt::print("dyra eval  {}  Delta from {}\n", label(config), delta_path);
     std::string text;

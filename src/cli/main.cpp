@@ -65,27 +65,21 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   CommonOptions common;
-  GammaOptions gamma_options;
+  dyra::SamplingRequest sampling;
   auto add_common = [&](CLI::App* sub, bool with_config) {
     if (with_config) sub->add_option("--config", common.config, "TOML config file")->required();
     sub->add_option("--set", common.overrides, "override a config key: TABLE.KEY=VALUE (repeatable)");
   };
   auto add_sampling = [&](CLI::App* sub) {
-    sub->add_option("--samples", gamma_options.samples, "explicit sample count (overrides p, delta)")
-        ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 40));
-    sub->add_option("--threads", gamma_options.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 4096));
-    sub->add_option("--seed", gamma_options.seed, "random seed");
-    sub->add_flag("--reference", gamma_options.reference,
-                  "compute every sample's norm (the exactness reference; same results, slower)");
-    sub->add_flag("--stop-at-first-unstable", gamma_options.stop_at_first_unstable,
-                  "stop at the first destabilizing sample (gamma_hat = inf is final; unstable fraction not counted)");
+    add_request_flags(sub, dyra::bind_options(sampling, dyra::sampling_request_options()));
   };
 
   CLI::App* gamma = app.add_subcommand("gamma", "Algorithm 1: gamma_hat = max ||S(Delta)||_inf over uniform samples");
   add_common(gamma, true);
   add_sampling(gamma);
   gamma->add_flag("--json", common.json, "print one JSON object");
-  gamma->add_option("--worst-delta", gamma_options.worst_delta, "write the worst sample's Delta (eval format)");
+  std::string worst_delta;
+  gamma->add_option("--worst-delta", worst_delta, "write the worst sample's Delta (eval format)");
   gamma->add_flag("--force", common.force, "replace an existing --worst-delta file");
   bool bracket = false;
   gamma->add_flag("--bracket", bracket,
@@ -120,34 +114,17 @@ int main(int argc, char** argv) {
 
   CLI::App* refine = app.add_subcommand(
       "refine", "Algorithm 1, then L-BFGS searches for the worst ||S(Delta)||_inf and for a destabilizing Delta");
-  RefineCliOptions refine_cli;
+  dyra::RefineRequest refine_request;
   add_common(refine, true);
   add_sampling(refine);
-  refine->add_option("--starts", refine_cli.starts, "local searches from the best samples, per objective (default 8)");
-  refine->add_option("--random-starts", refine_cli.random_starts, "plus searches from fresh samples (default 4)");
-  refine->add_option("--out-delta", refine_cli.out_delta, "write the witness Delta (eval format)");
-  refine->add_flag("--force", common.force, "replace an existing --out-delta file");
+  add_request_flags(refine, dyra::bind_refine_request(refine_request));
   refine->add_flag("--json", common.json, "print one JSON object");
 
   CLI::App* margin = app.add_subcommand(
       "margin", "robust stability margin along one config key: the smallest value with a destabilizing Delta");
-  MarginCliOptions margin_cli;
+  dyra::MarginRequest margin_request;
   add_common(margin, true);
-  margin->add_option("--axis", margin_cli.axis, "config key, e.g. uncertainty.alpha_M")->required();
-  margin->add_option("--from", margin_cli.from, "start of the search (default 0 for bounds)");
-  margin->add_option("--to", margin_cli.to, "end of the search (default: bracket by doubling)");
-  margin->add_option("--tolerance", margin_cli.tolerance, "relative width of the final bracket (default 1e-4)")
-      ->check(CLI::Range(1e-12, 0.5));
-  margin
-      ->add_option("--screening-samples", margin_cli.screening_samples,
-                   "uniform samples screened per value for search starts (default 2000)")
-      ->check(CLI::Range(0, 100000000));
-  margin->add_option("--starts", margin_cli.starts, "local searches per value (default 32)")
-      ->check(CLI::Range(1, 1000));
-  margin->add_option("--threads", gamma_options.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 4096));
-  margin->add_option("--seed", gamma_options.seed, "random seed of the screening samples");
-  margin->add_option("--out-delta", margin_cli.out_delta, "write the witness Delta at the upper end (eval format)");
-  margin->add_flag("--force", common.force, "replace an existing --out-delta file");
+  add_request_flags(margin, dyra::bind_margin_request(margin_request));
   margin->add_flag("--json", common.json, "print one JSON object");
 
   CLI::App* certify = app.add_subcommand(
@@ -164,11 +141,10 @@ int main(int argc, char** argv) {
 
   CLI::App* controller = app.add_subcommand(
       "controller", "K(Q) = F_l(J, Q) from a Q file, ||Q||_inf, and whether K(Q) is in the certified set K_R");
-  ControllerCliOptions controller_cli;
+  dyra::ControllerRequest controller_request;
   add_common(controller, true);
   add_sampling(controller);
-  controller->add_option("--q", controller_cli.q, "Q file (TOML [q] with A, B, C, D; ts for a discrete Q)")->required();
-  controller->add_option("--ts", controller_cli.ts, "also give the discrete implementation at this sampling time (s)");
+  add_request_flags(controller, dyra::bind_controller_request(controller_request));
   controller->add_flag("--json", common.json, "print one JSON object (with the realizations)");
 
   CLI::App* simulate = app.add_subcommand(
@@ -267,18 +243,18 @@ int main(int argc, char** argv) {
     return status;
   };
   try {
-    if (*gamma) return delivered(bracket ? run_bracket(common, gamma_options) : run_gamma(common, gamma_options));
+    if (*gamma) return delivered(bracket ? run_bracket(common, sampling) : run_gamma(common, sampling, worst_delta));
     if (*certify) return delivered(run_certify(common));
     if (*eval) return delivered(run_eval(common, delta_path));
     if (*table)
       return delivered(
-          run_table(table_configs, common.overrides, gamma_options, table_bracket, table_out, common.force));
-    if (*sweep) return delivered(run_sweep(common, gamma_options, sweep_cli));
+          run_table(table_configs, common.overrides, sampling, table_bracket, table_out, common.force));
+    if (*sweep) return delivered(run_sweep(common, sampling, sweep_cli));
     if (*plot) return delivered(run_plot(plot_csv, plot_png, plot_title, plot_force));
-    if (*refine) return delivered(run_refine(common, gamma_options, refine_cli));
-    if (*margin) return delivered(run_margin(common, gamma_options, margin_cli));
+    if (*refine) return delivered(run_refine(common, sampling, refine_request));
+    if (*margin) return delivered(run_margin(common, margin_request));
     if (*bounds) return delivered(run_bounds(bounds_request, bounds_json));
-    if (*controller) return delivered(run_controller(common, gamma_options, controller_cli));
+    if (*controller) return delivered(run_controller(common, sampling, controller_request));
     if (*simulate) return delivered(run_simulate(common, simulate_request));
     if (*qstudy) return delivered(run_study(study_cli));
     if (*design) return delivered(run_design(design_cli));

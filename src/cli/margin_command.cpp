@@ -18,21 +18,13 @@
 
 namespace dyra::cli {
 
-int run_margin(const CommonOptions& common, const GammaOptions& gamma, const MarginCliOptions& cli) {
-  ParameterKey key{};
-  if (!from_string(cli.axis, &key))
-    throw ConfigError(
-        fmt::format("--axis '{}': expected a numeric config key, one of {}", cli.axis, name_list(ParameterKey{})));
-  check_output_path("--out-delta", cli.out_delta, common.force, {common.config});
-  const Config base = load(common, &gamma);
-  ConfigMarginOptions options;
-  options.from = cli.from;
-  options.to = cli.to;
-  options.search.relative_tolerance = cli.tolerance;
-  options.search.screening_samples = cli.screening_samples;
-  options.search.starts = cli.starts;
-  options.search.threads = gamma.threads;
-  const MarginSummary m = find_config_margin(base, key, options);
+int run_margin(const CommonOptions& common, const MarginRequest& request) {
+  const ParameterKey key = margin_axis(request, OptionSpelling::kFlag);
+  check_output_path("--out-delta", request.out_delta, request.force, {common.config});
+  SamplingRequest sampling;
+  sampling.seed = request.seed;
+  const Config base = load(common, &sampling);
+  const MarginSummary m = find_config_margin(base, key, request.options);
   std::string sets;  // the --set flags that reproduce the upper end
   if (m.witness.size() > 0) {
     std::vector<std::string> all = common.overrides;
@@ -41,19 +33,17 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
       sets += " --set " + o;
     }
     // The witness records the config it holds for, so that one is read with its overrides.
-    write_witness(cli.out_delta, m.witness, load_config(common.config, all),
-                  fmt::format("margin: destabilizing Delta at {} = {:.17g}", cli.axis, m.upper), sets);
+    write_witness(request.out_delta, m.witness, load_config(common.config, all),
+                  fmt::format("margin: destabilizing Delta at {} = {:.17g}", request.axis, m.upper), sets);
   }
   if (common.json) {
-    json j = provenance_json(base);
-    j.update(to_json(margin_report(base, key, m, cli.out_delta)));
-    std::cout << j.dump() << "\n";
+    print_json(margin_report(base, key, m, request.out_delta), &base);
     return 0;
   }
-  fmt::print("dyra margin  {} along {}\n", label(base), cli.axis);
+  fmt::print("dyra margin  {} along {}\n", label(base), request.axis);
   switch (m.status) {
     case MarginStatus::kBracketed:
-      fmt::print("  margin        {} in [{:.10g}, {:.10g}] (relative width {:.1e})\n", cli.axis, m.lower, m.upper,
+      fmt::print("  margin        {} in [{:.10g}, {:.10g}] (relative width {:.1e})\n", request.axis, m.lower, m.upper,
                  (m.upper - m.lower) / m.upper);
       fmt::print("  upper end     a destabilizing Delta exists at {:.10g} (witness abscissa {:.3e})\n", m.upper,
                  m.witness_abscissa);
@@ -79,9 +69,9 @@ int run_margin(const CommonOptions& common, const GammaOptions& gamma, const Mar
     case MarginStatus::kNotRun:
       break;
   }
-  if (m.witness.size() > 0 && !cli.out_delta.empty()) {
-    fmt::print("  witness       {} (check: dyra eval --config {}{} --delta {})\n", cli.out_delta, base.path, sets,
-               cli.out_delta);
+  if (m.witness.size() > 0 && !request.out_delta.empty()) {
+    fmt::print("  witness       {} (check: dyra eval --config {}{} --delta {})\n", request.out_delta, base.path, sets,
+               request.out_delta);
   }
   fmt::print("  searches      {} parameter values, {} abscissa evaluations\n", m.searches, m.evaluations);
   fmt::print("  time          {:.3f} s\n", m.seconds);

@@ -92,9 +92,7 @@ int run_study(const StudyCliOptions& cli) {
     plot_q_study(plot, cli.plot);
   }
   if (cli.json) {
-    json j;
-    add_reported_fields(j, study_report(prepared, s));
-    std::cout << j.dump() << "\n";
+    print_json(report_of(study_report(prepared, s)));
     return 0;
   }
   fmt::print("dyra qstudy  {}\n", study.name);

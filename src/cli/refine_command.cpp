@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "common.hpp"
+#include "dyra/io/analysis_reports.hpp"
 #include "dyra/core/version.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/delta_file.hpp"
@@ -16,41 +17,21 @@
 
 namespace dyra::cli {
 
-namespace {
 
-RefineOptions refine_options(const RefineCliOptions& cli, const GammaOptions& gamma) {
-  RefineOptions o;
-  o.starts = cli.starts;
-  o.random_starts = cli.random_starts;
-  o.threads = gamma.threads;
-  std::string error;
-  if (!o.IsValid(&error)) throw ConfigError(fmt::format("--starts/--random-starts: {}", error));
-  return o;
-}
-
-}  // namespace
-
-int run_refine(const CommonOptions& common, const GammaOptions& gamma, const RefineCliOptions& cli) {
-  check_output_path("--out-delta", cli.out_delta, common.force, {common.config});
-  const Config config = load(common, &gamma);
-  const RefineOptions options = refine_options(cli, gamma);
+int run_refine(const CommonOptions& common, const SamplingRequest& sampling, const RefineRequest& request) {
+  check_output_path("--out-delta", request.out_delta, request.force, {common.config});
+  const Config config = load(common, &sampling);
+  RefineOptions options = request.options;
+  options.threads = sampling.threads;
+  if (std::string error; !options.IsValid(&error)) throw ConfigError(fmt::format("--starts/--random-starts: {}", error));
   const DualYoulaModel model = config.make_model();
   const RefineSummary r = refine_worst_case(model, config.bounds, config.monte_carlo, options);
   const MonteCarloSummary& mc = r.monte_carlo;
-  write_witness(cli.out_delta, r.delta, config,
+  write_witness(request.out_delta, r.delta, config,
                 r.destabilizing ? "refine: destabilizing Delta"
                                 : fmt::format("refine: Delta with ||S||_inf = {:.17g}", r.gamma_lower));
   if (common.json) {
-    json j = provenance_json(config);
-    j["seed"] = mc.options.seed;
-    j["samples"] = mc.samples;
-    j["unstable_samples"] = mc.unstable;
-    add_reported_fields(j, r);
-    j["delta_file"] = cli.out_delta.empty() ? json(nullptr) : json(cli.out_delta);
-    j["starts"] = options.starts;
-    j["random_starts"] = options.random_starts;
-    j["version"] = version();
-    std::cout << j.dump() << "\n";
+    print_json(refine_report(r, options, request.out_delta), &config);
     return 0;
   }
   fmt::print("dyra refine  {}\n", label(config));
@@ -75,9 +56,9 @@ int run_refine(const CommonOptions& common, const GammaOptions& gamma, const Ref
                1.0 / r.gamma_lower);
   }
   fmt::print("  max Re(eig)   {:.6g} (largest spectral abscissa of A_bar found; > 0 is unstable)\n", r.max_real_part);
-  if (!cli.out_delta.empty()) {
-    fmt::print("  witness       {} (check: dyra eval --config {} --delta {})\n", cli.out_delta, config.path,
-               cli.out_delta);
+  if (!request.out_delta.empty()) {
+    fmt::print("  witness       {} (check: dyra eval --config {} --delta {})\n", request.out_delta, config.path,
+               request.out_delta);
   } else {
     fmt::print("  witness       pass --out-delta FILE to save it for dyra eval\n");
   }

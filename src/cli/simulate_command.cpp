@@ -15,7 +15,7 @@ int run_simulate(const CommonOptions& common, const SimulationRequest& request) 
   const DualYoulaModel model = config.make_model();
   const SimulationRun run = run_simulation_request(config, model, request, OptionSpelling::kFlag);
   if (common.json)
-    std::cout << to_json(simulation_json(config, request, run)).dump() << "\n";
+    print_json(simulation_json(config, request, run));
   else
     fmt::print("{}", simulation_text(config, request, run));
   return 0;

@@ -35,7 +35,7 @@
 
 namespace dyra::cli {
 
-int run_sweep(const CommonOptions& common, const GammaOptions& options, const SweepCliOptions& cli) {
+int run_sweep(const CommonOptions& common, const SamplingRequest& options, const SweepCliOptions& cli) {
   const dyra::Config config = load(common, &options);
   dyra::SweepFileOptions sweep;
   sweep.out = cli.out.empty() ? "sweep.csv" : cli.out;

@@ -40,7 +40,7 @@ namespace dyra::cli {
 // One row per config: Algorithm 1, and with `bracket` also gamma_lower, gamma_upper and the certified
 // ||Q|| bound (dyra::bracket_gamma). Algorithm 1's columns are the same either way.
 int run_table(const std::vector<std::string>& configs, const std::vector<std::string>& overrides,
-              const GammaOptions& options, bool bracket, const std::string& out, bool force) {
+              const SamplingRequest& options, bool bracket, const std::string& out, bool force) {
   dyra::check_output_path("--out", out, force, configs);
   std::vector<TableEntry> entries;
   auto gamma_text = [](double g) { return std::isinf(g) ? std::string("inf") : fmt::format("{:.6g}", g); };

@@ -46,4 +46,38 @@ ReportValue bracket_report(const UncertaintyStructure& blocks, const BracketSumm
   return r;
 }
 
+ReportValue gamma_report(const MonteCarloSummary& s, int ranks) {
+  ReportValue r = ReportValue::object();
+  r.set("p", report_value(s.options.p));
+  r.set("delta", report_value(s.options.delta));
+  r.merge(report_of(s));  // threads: per rank
+  r.set("method", report_value(s.options.method));
+  r.set("ranks", report_value(ranks));
+  r.set("seed", report_value(s.options.seed));
+  r.set("version", report_value(version()));
+  return r;
+}
+
+ReportValue eval_report(const DeltaEvaluation& e, const std::string& delta_file) {
+  ReportValue r = ReportValue::object();
+  r.set("delta_file", report_value(delta_file));
+  r.merge(report_of(e));
+  r.set("version", report_value(version()));
+  return r;
+}
+
+ReportValue refine_report(const RefineSummary& r, const RefineOptions& options, const std::string& delta_file) {
+  const MonteCarloSummary& mc = r.monte_carlo;
+  ReportValue j = ReportValue::object();
+  j.set("seed", report_value(mc.options.seed));
+  j.set("samples", report_value(mc.samples));
+  j.set("unstable_samples", report_value(mc.unstable));
+  j.merge(report_of(r));
+  j.set("delta_file", delta_file.empty() ? ReportValue{} : report_value(delta_file));
+  j.set("starts", report_value(options.starts));
+  j.set("random_starts", report_value(options.random_starts));
+  j.set("version", report_value(version()));
+  return j;
+}
+
 }  // namespace dyra

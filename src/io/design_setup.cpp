@@ -225,4 +225,35 @@ std::string design_csv(const PreparedDesign& design, const QDesignSweepSummary& 
   return csv;
 }
 
+ReportValue design_sweep_report(const PreparedDesign& design, const QDesignSweepSummary& sweep) {
+  ReportValue j = report_of(design_report_header(design));
+  ReportValue list = ReportValue::list();
+  for (const QDesignSummary& d : sweep.designs) {
+    ReportValue e = report_of(reported_design(design, d));
+    e.set("certified_for_gamma", report_value(d.certified));
+    e.set("certificate", report_value(design_certificate(design, d)));
+    list.items.push_back(std::move(e));
+  }
+  j.set("designs", list);
+  j.set("chosen", sweep.chosen ? report_value(*sweep.chosen) : ReportValue{});
+  return j;
+}
+
+DesignParetoPlot design_pareto_plot(const PreparedDesign& prepared, const QDesignSweepSummary& sweep) {
+  const DesignFile& design = prepared.file;
+  DesignParetoPlot plot;
+  plot.title = design.name;
+  for (const QDesignSummary& d : sweep.designs)
+    plot.points.push_back({d.rho / d.gamma, d.improvement, design_is_certified(prepared, d)});
+  plot.borders.push_back(
+      {design.gamma, fmt::format("this design's γ_{{{}}} = {:.4g}", design.gamma_source, design.gamma)});
+  for (std::size_t i = 0; i < design.reference_gammas.size(); ++i)
+    plot.borders.push_back({design.reference_gammas[i],
+                            fmt::format("{} = {:.4g}", design.reference_labels[i], design.reference_gammas[i])});
+  if (prepared.sweep.design.compare)
+    plot.compare = std::make_pair(sweep.designs.front().compare_loop_norm / design.gamma,
+                                  sweep.designs.front().compare_improvement);
+  return plot;
+}
+
 }  // namespace dyra

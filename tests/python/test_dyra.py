@@ -399,11 +399,14 @@ class Errors(unittest.TestCase):
     def test_sampling_keywords_are_held_to_the_cli_ranges(self):
         # threads=10**6 aborted the interpreter; samples=0 ran the default; 2**41 passed (issue 37 item 6).
         config = dyra.load_config(config_path("elbow_aid"))
-        with self.assertRaisesRegex(ValueError, "threads: expected 0 .every hardware thread. to 4096"):
+        # The ranges are the CLI's own (one option list), named as keywords.
+        with self.assertRaisesRegex(ValueError, "threads 1000000: expected 0 to 4096"):
             dyra.gamma(config, samples=100, threads=10**6)
         for samples in (0, 2**41):
-            with self.assertRaisesRegex(ValueError, "samples=%d: expected 1 to 2\\^40" % samples):
+            with self.assertRaisesRegex(ValueError, "samples %d: expected 1 to 1099511627776" % samples):
                 dyra.gamma(config, samples=samples)
+        with self.assertRaisesRegex(TypeError, "gamma.. got an unexpected keyword argument 'sample'; expected one of samples, threads, seed"):
+            dyra.gamma(config, sample=100)
         cli = subprocess.run([CLI, "gamma", "--config", config_path("elbow_aid"), "--samples", "0"],
                              capture_output=True, text=True)
         self.assertEqual(cli.returncode, 2)

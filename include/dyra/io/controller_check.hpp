@@ -5,12 +5,14 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "dyra/core/montecarlo.hpp"
 #include "dyra/core/report.hpp"
 #include "dyra/core/state_space.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/q_file.hpp"
+#include "dyra/io/request_options.hpp"
 #include "dyra/search/certify.hpp"
 
 namespace dyra {
@@ -20,8 +22,9 @@ struct ControllerRequest {
   // The discrete K(Q)'s sampling time, in (0, kMaxSamplingTime] s; unset: a discrete Q's own, and no
   // discrete K(Q) for a continuous Q.
   std::optional<double> ts;
-  std::string ts_name = "--ts";  // how the caller spells ts in its messages ("ts" in Python)
 };
+// --q (required) and --ts, as a front end fills them.
+std::vector<BoundOption> bind_controller_request(ControllerRequest& request);
 
 struct ControllerCheck {
   QFile q;
@@ -39,7 +42,9 @@ struct ControllerCheck {
 };
 
 // Throws ConfigError naming the Q file or the ts and what was expected.
-ControllerCheck check_controller(const Config& config, const DualYoulaModel& model, const ControllerRequest& request);
+// Messages name the options as `spelling` spells them.
+ControllerCheck check_controller(const Config& config, const DualYoulaModel& model, const ControllerRequest& request,
+                                 OptionSpelling spelling = OptionSpelling::kFlag);
 
 // dyra controller --json's keys after the config's provenance: q_file, q_hash, q_order, q_discrete,
 // q_ts (null for a continuous Q), q_norm, order, realization (A, B, C, D, states; a continuous Q),

@@ -11,7 +11,9 @@
 #include "dyra/core/dual_youla.hpp"
 #include "dyra/core/fields.hpp"
 #include "dyra/io/config.hpp"
+#include "dyra/core/report.hpp"
 #include "dyra/io/design_file.hpp"
+#include "dyra/io/plot.hpp"
 #include "dyra/io/scenario_file.hpp"
 #include "dyra/robot/q_design.hpp"
 
@@ -97,6 +99,13 @@ QDesignSummary reported_design(const PreparedDesign& design, const QDesignSummar
 
 // The Q file of design d, its comment recording the search, the provenance and the held-out result.
 std::string design_q_file_text(const PreparedDesign& design, const QDesignSummary& d);
+
+// dyra design --json and the Python dict: the header, every design (reported_design, with
+// certified_for_gamma and its certificate text) and the chosen one's index (null: none).
+ReportValue design_sweep_report(const PreparedDesign& design, const QDesignSweepSummary& sweep);
+
+// The Pareto plot's data: held-out improvement against the loop norm allowed, with the gamma borders.
+DesignParetoPlot design_pareto_plot(const PreparedDesign& design, const QDesignSweepSummary& sweep);
 
 // The tidy CSV: a commented header (version, name, `timestamp`, provenance, the search), then one
 // row per design and held-out run.
