@@ -35,48 +35,60 @@ py::dict bounds(const py::args& args, const py::kwargs& kwargs) {
   return to_python(bounds_report(request, run));
 }
 
-// dyra design's search from a design file, with its flags as keywords: the CLI's JSON keys, and the
-// chosen design's Q file text (None when no design is certified) to write or pass on.
-py::dict design(const std::string& path, std::optional<int> order, std::optional<int> budget, std::optional<double> rho,
-                const std::string& method, int threads, const py::object& progress) {
-  DesignOverrides overrides;
-  overrides.order = order;
-  overrides.budget = budget;
-  overrides.rho = rho;
-  overrides.method = method;
-  overrides.threads = threads;
-  std::optional<PreparedDesign> loaded;
-  QDesignSweepSummary sweep;
+// Splits the progress callable off a call's keywords (it is not an option of the request).
+py::object take_progress(py::kwargs& kwargs) {
+  if (!kwargs.contains("progress")) return py::none();
+  py::object progress = kwargs["progress"];
+  PyDict_DelItemString(kwargs.ptr(), "progress");
+  return progress;
+}
+
+// dyra design from a design file with its options as keywords (order, rho, budget, method, out_q,
+// out, plot, resume... as the CLI's flags): the CLI's JSON keys, and the chosen design's Q file text
+// (None when no design is certified) to write or pass on.
+py::dict design(const py::args& args, const py::kwargs& kwargs) {
+  py::kwargs rest = kwargs;
+  const py::object progress = take_progress(rest);
+  DesignRequest request;
+  set_from_arguments(bind_design_request(request), args, rest, "design");
+  const auto call = python_progress<std::size_t, int, int, double>(progress);
+  DesignRun run;
   std::atomic<bool> cancel{false};
   run_interruptibly(cancel, [&] {  // gamma = "upper" runs dyra certify while preparing
-    loaded.emplace(prepare_design(path, load_design_file(path), overrides));
-    loaded->sweep.design.cancel = &cancel;
-    loaded->sweep.progress = python_progress<std::size_t, int, int, double>(progress);
-    sweep = design_q_sweep(loaded->model, loaded->loaded.scenario, loaded->sweep);
+    run = run_design_request(
+        request, OptionSpelling::kKeyword,
+        call ? [&](const PreparedDesign&, std::size_t k, int done, int budget, double best) { call(k, done, budget, best); }
+             : std::function<void(const PreparedDesign&, std::size_t, int, int, double)>(),
+        &cancel);
   });
-  const PreparedDesign& prepared = *loaded;
+  check_design_q_written(request, run, OptionSpelling::kKeyword);
+  const PreparedDesign& prepared = *run.prepared;
+  const QDesignSweepSummary& sweep = run.sweep;
   py::dict d = to_python(design_sweep_report(prepared, sweep));
   d["q_file_text"] = sweep.chosen ? py::object(py::str(design_q_file_text(prepared, sweep.designs[*sweep.chosen])))
                                   : py::object(py::none());
   return d;
 }
 
-// dyra qstudy from a study file (Figure 9's random Q): the CLI's JSON keys, the tidy CSV as text, and
-// the best Q inside K_R as Q file text (None when no run inside K_R is stable). No checkpoint.
-py::dict study(const std::string& path, int threads, const py::object& progress) {
-  std::optional<PreparedStudy> prepared;
-  QStudySummary s;
+// dyra qstudy from a study file (Figure 9's random Q) with its options as keywords (out, plot, best_q,
+// resume... as the CLI's flags): the CLI's JSON keys, the tidy CSV as text, and the best Q inside K_R as
+// Q file text (None when no run inside K_R is stable).
+py::dict study(const py::args& args, const py::kwargs& kwargs) {
+  py::kwargs rest = kwargs;
+  const py::object progress = take_progress(rest);
+  StudyRequest request;
+  set_from_arguments(bind_study_request(request), args, rest, "study");
+  StudyRun run;
   std::atomic<bool> cancel{false};
   run_interruptibly(cancel, [&] {  // gamma = "upper" runs dyra certify while preparing
-    prepared.emplace(prepare_study(path, load_study_file(path), threads));
-    QStudyOptions& options = prepared->file.options;
-    options.cancel = &cancel;
-    options.progress = python_progress<std::size_t, std::size_t>(progress);
-    s = run_q_study(prepared->model, prepared->scenario, options);
+    run = run_study_request(request, OptionSpelling::kKeyword, python_progress<std::size_t, std::size_t>(progress),
+                            &cancel);
   });
-  py::dict d = reported_fields(study_report(*prepared, s));
-  d["csv"] = study_csv(*prepared, s, utc_timestamp());
-  d["best_q_text"] = s.facts.inside > s.facts.inside_unstable ? py::object(py::str(study_best_q_text(*prepared, s)))
+  const PreparedStudy& prepared = *run.prepared;
+  const QStudySummary& s = run.summary;
+  py::dict d = reported_fields(study_report(prepared, s));
+  d["csv"] = study_csv(prepared, s, utc_timestamp());
+  d["best_q_text"] = s.facts.inside > s.facts.inside_unstable ? py::object(py::str(study_best_q_text(prepared, s)))
                                                               : py::object(py::none());
   return d;
 }
@@ -119,14 +131,27 @@ void bind_robot(py::module_& m) {
               .c_str());
   }
 
-  m.def("study", &study, py::arg("path"), py::kw_only(), py::arg("threads") = 0, py::arg("progress") = py::none(),
-        "Random stable Q over loop-norm thresholds in nonlinear simulation (Figure 9), as dyra qstudy; "
-        "progress(done, total) is called as runs complete, and Ctrl-C stops the study");
-  m.def("design", &design, py::arg("path"), py::kw_only(), py::arg("order") = py::none(),
-        py::arg("budget") = py::none(), py::arg("rho") = py::none(), py::arg("method") = "", py::arg("threads") = 0,
-        py::arg("progress") = py::none(),
-        "The best certified Q of a design file for the nonlinear loop's tracking error, as dyra design; "
-        "progress(rho_index, evaluations, budget, best) is called as the search goes, and Ctrl-C stops it");
+  {
+    StudyRequest defaults;
+    m.def("study", &study,
+          (request_doc(bind_study_request(defaults), "study", {},
+                       "Random stable Q over loop-norm thresholds in nonlinear simulation (Figure 9), as dyra qstudy "
+                       "with the same options and report; progress(done, total), a keyword, is called as runs "
+                       "complete, and Ctrl-C stops the study (with out, resume=True continues it)") +
+           "progress: a callable, or None\n")
+              .c_str());
+  }
+  {
+    DesignRequest defaults;
+    m.def("design", &design,
+          (request_doc(bind_design_request(defaults), "design", {},
+                       "The best certified Q of a design file for the nonlinear loop's tracking error, as dyra design "
+                       "with the same options and report; progress(rho_index, evaluations, budget, best), a keyword, "
+                       "is called as the search goes, and Ctrl-C stops it (with out or out_q, resume=True continues "
+                       "it)") +
+           "progress: a callable, or None\n")
+              .c_str());
+  }
 }
 
 }  // namespace dyra::python

@@ -18,6 +18,7 @@
 #include "dyra/io/design_setup.hpp"
 #include "dyra/io/report_json.hpp"
 #include "dyra/io/simulation_setup.hpp"
+#include "dyra/io/study_setup.hpp"
 
 namespace dyra::cli {
 
@@ -78,18 +79,12 @@ int run_controller(const CommonOptions& common, const SamplingRequest& sampling,
 int run_bounds(const BoundsRequest& request, bool json_output);
 int run_simulate(const CommonOptions& common, const SimulationRequest& request);
 
-struct StudyCliOptions {
-  std::string config, out, plot, best_q;
-  int threads = 0;
-  bool force = false, quiet = false, progress = false, json = false, resume = false;
+// --quiet, --progress and --json of the long runs.
+struct ProgressFlags {
+  bool quiet = false, progress = false, json = false;
 };
-int run_study(const StudyCliOptions& options);
+int run_study(const StudyRequest& request, const ProgressFlags& flags);
 
-struct DesignCliOptions {
-  std::string config, out_q, out, plot;
-  DesignOverrides overrides;  // --order, --budget, --rho, --method, --threads
-  bool force = false, quiet = false, progress = false, json = false, resume = false;
-};
-int run_design(const DesignCliOptions& options);
+int run_design(const DesignRequest& request, const ProgressFlags& flags);
 
 }  // namespace dyra::cli

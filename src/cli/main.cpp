@@ -156,40 +156,21 @@ int main(int argc, char** argv) {
 
   CLI::App* qstudy =
       app.add_subcommand("qstudy", "Figure 9: closed-loop simulations with random stable Q over loop-norm thresholds");
-  StudyCliOptions study_cli;
-  qstudy->add_option("--config", study_cli.config, "study TOML ([study], [scenario]; e.g. configs/fig9.toml)")
-      ->required();
-  qstudy->add_option("--out", study_cli.out, "tidy CSV, one row per run");
-  qstudy->add_option("--plot", study_cli.plot, "PNG: error norm against loop norm, and the magnified panel");
-  qstudy->add_option("--best-q", study_cli.best_q, "write the best Q inside K_R as a Q file");
-  qstudy->add_option("--threads", study_cli.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 4096));
-  qstudy->add_flag("--force", study_cli.force, "replace existing output files");
-  qstudy->add_flag("--resume", study_cli.resume, "continue an interrupted study from its --out file's .partial");
-  qstudy->add_flag("--quiet", study_cli.quiet, "no progress line");
-  qstudy->add_flag("--progress", study_cli.progress, "progress line even when stderr is not a terminal");
-  qstudy->add_flag("--json", study_cli.json, "print the facts as one JSON object");
+  dyra::StudyRequest study_request;
+  ProgressFlags study_flags;
+  add_request_flags(qstudy, dyra::bind_study_request(study_request));
+  qstudy->add_flag("--quiet", study_flags.quiet, "no progress line");
+  qstudy->add_flag("--progress", study_flags.progress, "progress line even when stderr is not a terminal");
+  qstudy->add_flag("--json", study_flags.json, "print the facts as one JSON object");
 
   CLI::App* design = app.add_subcommand(
       "design", "step 5: design Q inside the certified set for the nonlinear loop's tracking error (NLopt)");
-  DesignCliOptions design_cli;
-  design->add_option("--config", design_cli.config, "design TOML ([design], [scenario]; e.g. configs/design_p560.toml)")
-      ->required();
-  design->add_option("--out-q", design_cli.out_q, "write the designed Q (the certified one of least training error)");
-  design->add_option("--out", design_cli.out, "tidy CSV, one row per design and held-out payload");
-  design->add_option("--plot", design_cli.plot, "PNG: held-out improvement against the norm allowed (Pareto)");
-  design->add_option("--order", design_cli.overrides.order, "poles of Q per joint (decentralized) or in all (full)")
-      ->check(CLI::Range(0, 20));
-  design->add_option("--rho", design_cli.overrides.rho, "the loop norm allowed, ||Q||_inf gamma <= rho (one design)");
-  design->add_option("--budget", design_cli.overrides.budget, "objective evaluations")->check(CLI::Range(1, 10000000));
-  design->add_option("--method", design_cli.overrides.method, "multistart (BOBYQA) or global (CRS2, then BOBYQA)");
-  design->add_option("--threads", design_cli.overrides.threads, "worker threads (0: all cores)")
-      ->check(CLI::Range(0, 4096));
-  design->add_flag("--force", design_cli.force, "replace existing output files");
-  design->add_flag("--quiet", design_cli.quiet, "no progress line");
-  design->add_flag("--progress", design_cli.progress, "progress line even when stderr is not a terminal");
-  design->add_flag("--json", design_cli.json, "print the designs as one JSON object");
-  design->add_flag("--resume", design_cli.resume,
-                   "continue an interrupted design from its checkpoint (--out's, else --out-q's .partial)");
+  dyra::DesignRequest design_request;
+  ProgressFlags design_flags;
+  add_request_flags(design, dyra::bind_design_request(design_request));
+  design->add_flag("--quiet", design_flags.quiet, "no progress line");
+  design->add_flag("--progress", design_flags.progress, "progress line even when stderr is not a terminal");
+  design->add_flag("--json", design_flags.json, "print the designs as one JSON object");
 
   CLI::App* plot = app.add_subcommand("plot", "PNG of a sweep CSV (line plot for one axis, heatmap for two)");
   std::string plot_csv, plot_png, plot_title;
@@ -256,8 +237,8 @@ int main(int argc, char** argv) {
     if (*bounds) return delivered(run_bounds(bounds_request, bounds_json));
     if (*controller) return delivered(run_controller(common, sampling, controller_request));
     if (*simulate) return delivered(run_simulate(common, simulate_request));
-    if (*qstudy) return delivered(run_study(study_cli));
-    if (*design) return delivered(run_design(design_cli));
+    if (*qstudy) return delivered(run_study(study_request, study_flags));
+    if (*design) return delivered(run_design(design_request, design_flags));
   } catch (const dyra::ConfigError& e) {
     // Under MPI a rank that just returned would wait in MPI_Finalize for ranks waiting for it.
     if (dyra::Cluster::distributed())

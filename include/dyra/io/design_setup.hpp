@@ -4,6 +4,8 @@
 // overrides applied), and the text of its outputs: the chosen design's Q file and the tidy CSV.
 
 #include <cstdint>
+#include <atomic>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +16,7 @@
 #include "dyra/core/report.hpp"
 #include "dyra/io/design_file.hpp"
 #include "dyra/io/plot.hpp"
+#include "dyra/io/request_options.hpp"
 #include "dyra/io/scenario_file.hpp"
 #include "dyra/robot/q_design.hpp"
 
@@ -106,6 +109,35 @@ ReportValue design_sweep_report(const PreparedDesign& design, const QDesignSweep
 
 // The Pareto plot's data: held-out improvement against the loop norm allowed, with the gamma borders.
 DesignParetoPlot design_pareto_plot(const PreparedDesign& design, const QDesignSweepSummary& sweep);
+
+// What the caller asks dyra design for, every option listed once (bind_design_request).
+struct DesignRequest {
+  std::string config;             // the design file
+  std::string out_q, out, plot;   // the designed Q file, the tidy CSV, the Pareto PNG
+  DesignOverrides overrides;      // --order, --budget, --rho, --method, --threads
+  bool force = false;             // replace existing output files
+  bool resume = false;            // continue from the checkpoint (--out's, else --out-q's .partial)
+};
+std::vector<BoundOption> bind_design_request(DesignRequest& request);
+
+// dyra design whole, as both front ends run it: the output paths checked before anything runs, the
+// search (with out or out_q, every evaluation is kept in a .partial checkpoint at once, one write and
+// fsync, so an interrupted design resumes with `resume` by replaying them and ends with the same
+// files), and the outputs written once it is complete (with no design qualifying for out_q, every
+// other one). `progress` and `cancel` are the caller's (either may be empty).
+struct DesignRun {
+  std::optional<PreparedDesign> prepared;
+  QDesignSweepSummary sweep;  // complete == false: interrupted, nothing but the checkpoint written
+  std::string partial;        // the checkpoint's path (empty without out and out_q)
+};
+DesignRun run_design_request(const DesignRequest& request, OptionSpelling spelling,
+                             const std::function<void(const PreparedDesign&, std::size_t rho_index, int done,
+                                                      int budget, double best)>& progress,
+                             const std::atomic<bool>* cancel);
+// Once the report is out: a ConfigError when out_q was asked for and no design qualified.
+void check_design_q_written(const DesignRequest& request, const DesignRun& run, OptionSpelling spelling);
+// The report as dyra design prints it for a reader.
+std::string design_text(const DesignRequest& request, const DesignRun& run);
 
 // The tidy CSV: a commented header (version, name, `timestamp`, provenance, the search), then one
 // row per design and held-out run.

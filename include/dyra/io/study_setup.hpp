@@ -3,13 +3,17 @@
 // model, the robot scenario and gamma), and the text of its outputs: the tidy CSV, the best Q inside
 // K_R as a Q file, the report's header, and the signature of its checkpoint.
 
+#include <atomic>
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "dyra/core/dual_youla.hpp"
 #include "dyra/core/fields.hpp"
 #include "dyra/io/config.hpp"
+#include "dyra/io/request_options.hpp"
 #include "dyra/io/q_study_csv.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/io/study_file.hpp"
@@ -62,6 +66,31 @@ struct StudyReport {
   std::string version;
 };
 StudyReport study_report(const PreparedStudy& study, const QStudySummary& summary);
+
+// What the caller asks dyra qstudy for, every option listed once (bind_study_request).
+struct StudyRequest {
+  std::string config;              // the study file
+  std::string out, plot, best_q;   // the tidy CSV (and its .partial checkpoint), the PNG, the best Q file
+  int threads = 0;                 // 0: all cores; the result does not depend on it
+  bool force = false;              // replace existing output files
+  bool resume = false;             // continue from --out's .partial
+};
+std::vector<BoundOption> bind_study_request(StudyRequest& request);
+
+// dyra qstudy whole, as both front ends run it: the output paths checked before anything runs, the
+// study (with `out`, every finished run is kept in OUT.partial at once, one write and fsync, so an
+// interrupted study resumes with `resume` where it stopped and ends with the same CSV), and its
+// outputs written once it is complete. `progress` and `cancel` are the caller's (either may be empty).
+struct StudyRun {
+  std::optional<PreparedStudy> prepared;
+  QStudySummary summary;  // complete == false: interrupted, nothing but the checkpoint written
+  std::string partial;    // the checkpoint's path (empty without `out`)
+};
+StudyRun run_study_request(const StudyRequest& request, OptionSpelling spelling,
+                           const std::function<void(std::size_t, std::size_t)>& progress,
+                           const std::atomic<bool>* cancel);
+// The report as dyra qstudy prints it for a reader.
+std::string study_text(const StudyRequest& request, const StudyRun& run);
 
 template <>
 struct FieldTable<StudyReport> {
