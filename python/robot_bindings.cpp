@@ -55,11 +55,11 @@ py::dict design(const py::args& args, const py::kwargs& kwargs) {
   DesignRun run;
   std::atomic<bool> cancel{false};
   run_interruptibly(cancel, [&] {  // gamma = "upper" runs dyra certify while preparing
-    run = run_design_request(
-        request, OptionSpelling::kKeyword,
-        call ? [&](const PreparedDesign&, std::size_t k, int done, int budget, double best) { call(k, done, budget, best); }
-             : std::function<void(const PreparedDesign&, std::size_t, int, int, double)>(),
-        &cancel);
+    run = run_design_request(request, OptionSpelling::kKeyword,
+                             call ? [&](const PreparedDesign&, std::size_t k, int done, int budget,
+                                        double best) { call(k, done, budget, best); }
+                                  : std::function<void(const PreparedDesign&, std::size_t, int, int, double)>(),
+                             &cancel);
   });
   check_design_q_written(request, run, OptionSpelling::kKeyword);
   const PreparedDesign& prepared = *run.prepared;

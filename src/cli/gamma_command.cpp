@@ -16,15 +16,14 @@
 #include "dyra/core/montecarlo.hpp"
 #include "dyra/core/sample.hpp"
 #include "dyra/core/version.hpp"
+#include "dyra/io/analysis_reports.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/csv.hpp"
-#include "dyra/io/analysis_reports.hpp"
 #include "dyra/io/delta_file.hpp"
 #include "dyra/io/input_file.hpp"
 #include "dyra/mpi/distributed.hpp"
 
 namespace dyra::cli {
-
 
 int run_gamma(const CommonOptions& common, const SamplingRequest& sampling, const std::string& worst_delta) {
   dyra::check_output_path("--worst-delta", worst_delta, common.force, {common.config});

@@ -228,8 +228,7 @@ int main(int argc, char** argv) {
     if (*certify) return delivered(run_certify(common));
     if (*eval) return delivered(run_eval(common, delta_path));
     if (*table)
-      return delivered(
-          run_table(table_configs, common.overrides, sampling, table_bracket, table_out, common.force));
+      return delivered(run_table(table_configs, common.overrides, sampling, table_bracket, table_out, common.force));
     if (*sweep) return delivered(run_sweep(common, sampling, sweep_cli));
     if (*plot) return delivered(run_plot(plot_csv, plot_png, plot_title, plot_force));
     if (*refine) return delivered(run_refine(common, sampling, refine_request));

@@ -14,7 +14,10 @@ namespace dyra {
 
 std::vector<BoundOption> bind_controller_request(ControllerRequest& request) {
   static const RequestOptions<ControllerRequest> options = {
-      {{.flag = "--q", .keyword = "q", .help = "Q file (TOML [q] with A, B, C, D; ts for a discrete Q)", .required = true},
+      {{.flag = "--q",
+        .keyword = "q",
+        .help = "Q file (TOML [q] with A, B, C, D; ts for a discrete Q)",
+        .required = true},
        &ControllerRequest::q_file},
       {{.flag = "--ts", .keyword = "ts", .help = "also give the discrete implementation at this sampling time (s)"},
        &ControllerRequest::ts},
@@ -31,8 +34,8 @@ ControllerCheck check_controller(const Config& config, const DualYoulaModel& mod
   c.q = load_q_file(request.q_file, model);
   const YoulaParameter& q = c.q.q;
   if (request.ts && !(std::isfinite(*request.ts) && *request.ts > 0.0 && *request.ts <= kMaxSamplingTime))
-    throw ConfigError(
-        fmt::format("{} {}: expected a sampling time in (0, {}] s", option_name(bound, &named.ts, spelling), *request.ts, kMaxSamplingTime));
+    throw ConfigError(fmt::format("{} {}: expected a sampling time in (0, {}] s",
+                                  option_name(bound, &named.ts, spelling), *request.ts, kMaxSamplingTime));
   c.ts = request.ts.value_or(q.is_discrete() ? q.ts : 0.0);
   if (!q.is_discrete()) c.continuous = augmented_controller(model, q);
   if (c.ts > 0.0) {

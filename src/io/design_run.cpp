@@ -23,7 +23,9 @@ std::vector<BoundOption> bind_design_request(DesignRequest& request) {
         .help = "design TOML ([design], [scenario]; e.g. configs/design_p560.toml)",
         .required = true},
        &R::config},
-      {{.flag = "--out-q", .keyword = "out_q", .help = "write the designed Q (the certified one of least training error)"},
+      {{.flag = "--out-q",
+        .keyword = "out_q",
+        .help = "write the designed Q (the certified one of least training error)"},
        &R::out_q},
       {{.flag = "--out", .keyword = "out", .help = "tidy CSV, one row per design and held-out payload"}, &R::out},
       {{.flag = "--plot", .keyword = "plot", .help = "PNG: held-out improvement against the norm allowed (Pareto)"},
@@ -56,7 +58,11 @@ std::vector<BoundOption> bind_design_request(DesignRequest& request) {
         .keyword = "method",
         .help = "multistart (BOBYQA) or global (CRS2, then BOBYQA) (default: the file's)"},
        &O::method},
-      {{.flag = "--threads", .keyword = "threads", .help = "worker threads (0: all cores)", .min = 0, .max = kMaxThreads},
+      {{.flag = "--threads",
+        .keyword = "threads",
+        .help = "worker threads (0: all cores)",
+        .min = 0,
+        .max = kMaxThreads},
        &O::threads},
   };
   std::vector<BoundOption> bound = bind_options(request, files);
@@ -124,10 +130,10 @@ DesignRun run_design_request(const DesignRequest& request, OptionSpelling spelli
 void check_design_q_written(const DesignRequest& request, const DesignRun& run, OptionSpelling spelling) {
   if (request.out_q.empty() || run.sweep.chosen || !run.sweep.complete) return;
   DesignRequest named = request;
-  throw ConfigError(fmt::format("{} {}: no design has ||Q||_inf gamma < 1, so no Q was written{}",
-                                option_name(bind_design_request(named), &named.out_q, spelling), request.out_q,
-                                request.out.empty() ? std::string()
-                                                    : fmt::format(" ({} lists every design)", request.out)));
+  throw ConfigError(
+      fmt::format("{} {}: no design has ||Q||_inf gamma < 1, so no Q was written{}",
+                  option_name(bind_design_request(named), &named.out_q, spelling), request.out_q,
+                  request.out.empty() ? std::string() : fmt::format(" ({} lists every design)", request.out)));
 }
 
 std::string design_text(const DesignRequest& request, const DesignRun& run) {

@@ -26,10 +26,16 @@ std::vector<BoundOption> bind_study_request(StudyRequest& request) {
       {{.flag = "--plot", .keyword = "plot", .help = "PNG: error norm against loop norm, and the magnified panel"},
        &R::plot},
       {{.flag = "--best-q", .keyword = "best_q", .help = "write the best Q inside K_R as a Q file"}, &R::best_q},
-      {{.flag = "--threads", .keyword = "threads", .help = "worker threads (0: all cores)", .min = 0, .max = kMaxThreads},
+      {{.flag = "--threads",
+        .keyword = "threads",
+        .help = "worker threads (0: all cores)",
+        .min = 0,
+        .max = kMaxThreads},
        &R::threads},
       {{.flag = "--force", .keyword = "force", .help = "replace existing output files"}, &R::force},
-      {{.flag = "--resume", .keyword = "resume", .help = "continue an interrupted study from its --out file's .partial"},
+      {{.flag = "--resume",
+        .keyword = "resume",
+        .help = "continue an interrupted study from its --out file's .partial"},
        &R::resume},
   };
   return bind_options(request, options);
@@ -100,8 +106,8 @@ std::string study_text(const StudyRequest& request, const StudyRun& run) {
   const QStudySummary& s = run.summary;
   const QStudyFacts& f = s.facts;
   fmt::format_to(out, "dyra qstudy  {}\n", study.name);
-  fmt::format_to(out, "  gamma         {:.10g} ({}); {} runs, {} threads, {:.1f} s\n", study.gamma,
-                 study.gamma_source, s.runs.size(), s.threads, s.seconds);
+  fmt::format_to(out, "  gamma         {:.10g} ({}); {} runs, {} threads, {:.1f} s\n", study.gamma, study.gamma_source,
+                 s.runs.size(), s.threads, s.seconds);
   fmt::format_to(out, "  K0 (Q = 0)    error_l2 {:.6g} at the nominal payload {} kg\n", s.nominal_error_l2,
                  s.nominal_payload);
   fmt::format_to(out,

@@ -4,13 +4,13 @@
 
 #include <string>
 
+#include "dyra/core/delta_evaluation.hpp"
+#include "dyra/core/montecarlo.hpp"
 #include "dyra/core/report.hpp"
 #include "dyra/core/uncertainty.hpp"
 #include "dyra/search/bracket.hpp"
 #include "dyra/search/certify.hpp"
 #include "dyra/search/refine.hpp"
-#include "dyra/core/delta_evaluation.hpp"
-#include "dyra/core/montecarlo.hpp"
 
 namespace dyra {
 

@@ -3,8 +3,8 @@
 // model, the robot scenario, the trajectories, the comparison Q and gamma, with the caller's
 // overrides applied), and the text of its outputs: the chosen design's Q file and the tidy CSV.
 
-#include <cstdint>
 #include <atomic>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -12,8 +12,8 @@
 
 #include "dyra/core/dual_youla.hpp"
 #include "dyra/core/fields.hpp"
-#include "dyra/io/config.hpp"
 #include "dyra/core/report.hpp"
+#include "dyra/io/config.hpp"
 #include "dyra/io/design_file.hpp"
 #include "dyra/io/plot.hpp"
 #include "dyra/io/request_options.hpp"
@@ -112,11 +112,11 @@ DesignParetoPlot design_pareto_plot(const PreparedDesign& design, const QDesignS
 
 // What the caller asks dyra design for, every option listed once (bind_design_request).
 struct DesignRequest {
-  std::string config;             // the design file
-  std::string out_q, out, plot;   // the designed Q file, the tidy CSV, the Pareto PNG
-  DesignOverrides overrides;      // --order, --budget, --rho, --method, --threads
-  bool force = false;             // replace existing output files
-  bool resume = false;            // continue from the checkpoint (--out's, else --out-q's .partial)
+  std::string config;            // the design file
+  std::string out_q, out, plot;  // the designed Q file, the tidy CSV, the Pareto PNG
+  DesignOverrides overrides;     // --order, --budget, --rho, --method, --threads
+  bool force = false;            // replace existing output files
+  bool resume = false;           // continue from the checkpoint (--out's, else --out-q's .partial)
 };
 std::vector<BoundOption> bind_design_request(DesignRequest& request);
 

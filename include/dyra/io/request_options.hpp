@@ -28,9 +28,9 @@ struct OptionInfo {
   std::string_view help;                                  // without the default, which comes from the request
   double min = -std::numeric_limits<double>::infinity();  // numbers (every element of a list)
   double max = std::numeric_limits<double>::infinity();
-  std::vector<std::string_view> choices;  // strings: the values allowed (empty: any)
+  std::vector<std::string_view> choices = {};  // strings: the values allowed (empty: any)
   bool required = false;
-  std::string_view excludes;  // the flag of an option this one cannot be given with
+  std::string_view excludes = {};  // the flag of an option this one cannot be given with
   std::string name(OptionSpelling spelling) const {
     return std::string(spelling == OptionSpelling::kFlag ? flag : keyword);
   }

@@ -13,8 +13,8 @@
 #include "dyra/core/dual_youla.hpp"
 #include "dyra/core/fields.hpp"
 #include "dyra/io/config.hpp"
-#include "dyra/io/request_options.hpp"
 #include "dyra/io/q_study_csv.hpp"
+#include "dyra/io/request_options.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/io/study_file.hpp"
 #include "dyra/robot/q_study.hpp"
@@ -69,11 +69,11 @@ StudyReport study_report(const PreparedStudy& study, const QStudySummary& summar
 
 // What the caller asks dyra qstudy for, every option listed once (bind_study_request).
 struct StudyRequest {
-  std::string config;              // the study file
-  std::string out, plot, best_q;   // the tidy CSV (and its .partial checkpoint), the PNG, the best Q file
-  int threads = 0;                 // 0: all cores; the result does not depend on it
-  bool force = false;              // replace existing output files
-  bool resume = false;             // continue from --out's .partial
+  std::string config;             // the study file
+  std::string out, plot, best_q;  // the tidy CSV (and its .partial checkpoint), the PNG, the best Q file
+  int threads = 0;                // 0: all cores; the result does not depend on it
+  bool force = false;             // replace existing output files
+  bool resume = false;            // continue from --out's .partial
 };
 std::vector<BoundOption> bind_study_request(StudyRequest& request);
 
