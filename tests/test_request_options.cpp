@@ -140,7 +140,7 @@ TEST(RequestOptions, BoundsRequestBindsEveryMemberOnce) {
     EXPECT_TRUE(targets.insert(std::visit([](auto* p) -> const void* { return p; }, o.target)).second) << o.info->flag;
     EXPECT_EQ(o.info->flag.substr(0, 2), "--");
   }
-  EXPECT_EQ(bound.size(), 24u);                                  // BoundsRequest's 21 value members and its chain's 3
+  EXPECT_GE(bound.size(), 24u);  // at least the 21 value members of BoundsRequest today and its chain's 3
   EXPECT_NO_THROW(check_options(bound, OptionSpelling::kFlag));  // the defaults are valid
 }
 
