@@ -30,8 +30,9 @@ std::string rerun_command(BoundsRequest r, const BoundsSummary& s, double kd) {
       fmt::format(" --psi-method {} --structure {}", to_string(s.options.psi_method), to_string(s.options.structure));
   if (!r.psi_joints.empty()) command += fmt::format(" --psi-joints {}", option_value_text(&r.psi_joints));
   if (!r.psi_velocities.empty()) command += fmt::format(" --psi-velocities {}", option_value_text(&r.psi_velocities));
-  command += fmt::format(" --points {} --starts {} --kp {} --kd {}", r.points, r.starts, format_number(r.kp),
-                         format_number(kd));
+  command += fmt::format(" --points {} --starts {}", r.points, r.starts);
+  if (r.radii != BoundsRequest{}.radii) command += fmt::format(" --radii {}", r.radii);
+  command += fmt::format(" --kp {} --kd {}", format_number(r.kp), format_number(kd));
   command += fmt::format(" --proven {}", r.proven);
   if (r.proven != "off")
     command += fmt::format(" --gap {} --proven-boxes {} --proven-seconds {}", format_number(r.gap), r.proven_boxes,
@@ -76,6 +77,12 @@ const RequestOptions<BoundsRequest>& bounds_request_options() {
        &R::points},
       {{.flag = "--starts", .keyword = "starts", .help = "local refinements per search", .min = 1, .max = 1000},
        &R::starts},
+      {{.flag = "--radii",
+        .keyword = "radii",
+        .help = "radii per Sobol direction in the searches over ||x|| (alpha0, alpha1)",
+        .min = 1,
+        .max = 1024},
+       &R::radii},
       {{.flag = "--kp", .keyword = "kp", .help = "Kp of the emitted config"}, &R::kp},
       {{.flag = "--kd", .keyword = "kd", .help = "Kd of the emitted config (default 2 sqrt(Kp))"}, &R::kd},
       {{.flag = "--name", .keyword = "name", .help = "model name in the emitted config"}, &R::name},

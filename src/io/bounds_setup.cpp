@@ -76,6 +76,7 @@ PreparedBounds prepare_bounds(const BoundsRequest& request, OptionSpelling spell
   for (int j : request.psi_velocities) o.psi_velocities.push_back(j - 1);
   o.sobol_points = request.points;
   o.starts = request.starts;
+  o.radii = request.radii;
   std::string error;
   if (!o.IsValid(b.truth.dof(), &error)) throw ConfigError(error);
   return b;

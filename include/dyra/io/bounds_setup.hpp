@@ -27,6 +27,7 @@ struct BoundsRequest {
   std::string psi_method = "tightest-minv", structure = "revolute";
   std::vector<int> psi_joints, psi_velocities;
   int points = 1 << 14, starts = 8;
+  int radii = BoundsOptions{}.radii;
   double kp = 1000.0;
   std::optional<double> kd;  // absent: 2 sqrt(kp), critical damping of the double integrator
   std::string name, emit_config, plot;
