@@ -208,6 +208,8 @@ inertia = [0.1, 0.1, -0.1, 0.0, 0.0, 0.0]
       {elbow + " --estimate SID --psi-joints 3", "joint 3 outside 1..2"},
       {elbow + " --estimate SID --vmax -1", "v_max = -1"},
       {elbow + " --estimate SID --psi-method best", "--psi-method 'best'"},
+      {elbow + " --estimate SID --radii 0", "--radii 0: expected 1 to 1024"},
+      {elbow + " --estimate SID --points 12x", "--points '12x': expected a whole number"},
       {elbow + " --estimate AID:" + model("p560.toml"), "the estimate model has 6 joints, the robot 2"},
       {"--model " + broken + " --estimate SID", "does not parse"},
       {"--model /nonexistent.toml --estimate SID", "cannot open"},
