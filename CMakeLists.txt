@@ -109,7 +109,8 @@ set(DYRA_IO_SOURCES
   src/io/controller_check.cpp src/io/table_csv.cpp src/io/analysis_reports.cpp src/io/io_names.cpp
   src/io/request_options.cpp src/io/bounds_request.cpp src/io/bounds_report.cpp
   src/io/simulation_run.cpp src/io/analysis_requests.cpp src/io/report_json.cpp
-  src/io/study_run.cpp src/io/design_run.cpp src/io/analysis_text.cpp)
+  src/io/study_run.cpp src/io/design_run.cpp src/io/analysis_text.cpp
+  src/io/config_model.cpp)
 set(DYRA_MPI_SOURCES src/mpi/distributed.cpp)
 
 foreach(module ${DYRA_MODULES})
