@@ -153,3 +153,11 @@ if(DYRA_PYTHON_MODULE)
   set_tests_properties(python_module PROPERTIES ENVIRONMENT
     "PYTHONPATH=${PROJECT_BINARY_DIR}/python;DYRA_CLI=$<TARGET_FILE:dyra_cli>;DYRA_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
+
+# Every command in README.md and docs/*.md runs (tests/docs_commands.py): the pages cannot drift.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND AND TARGET dyra_cli AND NOT DYRA_SANITIZE)  # the Release build runs them
+  add_test(NAME docs_commands COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs_commands.py)
+  set_tests_properties(docs_commands PROPERTIES ENVIRONMENT
+    "DYRA_CLI=$<TARGET_FILE:dyra_cli>;DYRA_SOURCE_DIR=${PROJECT_SOURCE_DIR}" TIMEOUT 900)
+endif()
