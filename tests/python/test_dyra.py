@@ -237,6 +237,12 @@ class MatchesTheCli(unittest.TestCase):
             self.assertAlmostEqual(rerun["error_l2"], design, delta=1e-12 * design)
             with self.assertRaisesRegex(dyra.ConfigError, "--method annealing: expected"):
                 dyra.design(path, method="annealing")
+            # out_q and out as the CLI's --out-q and --out, from the same run.
+            py_q, py_csv = os.path.join(scratch, "py_q.toml"), os.path.join(scratch, "py.csv")
+            written = dyra.design(path, threads=1, out_q=py_q, out=py_csv)
+            with open(py_q) as f:
+                self.assertEqual(f.read(), written["q_file_text"])
+            self.assertTrue(os.path.exists(py_csv) and not os.path.exists(py_csv + ".partial"))
 
     def test_study(self):
         source = lambda *parts: os.path.join(SOURCE, *parts)
@@ -259,6 +265,15 @@ class MatchesTheCli(unittest.TestCase):
                 cli_rows = [line for line in f if not line.startswith("# dyra")]
             ours_rows = [line + "\n" for line in ours["csv"].splitlines() if not line.startswith("# dyra")]
             self.assertEqual(ours_rows, cli_rows)
+            # The CLI's outputs are the module's keywords too (one option list, one run).
+            py_csv, best_q = os.path.join(scratch, "py.csv"), os.path.join(scratch, "best.toml")
+            written = dyra.study(path, threads=1, out=py_csv, best_q=best_q)
+            with open(py_csv) as f:
+                self.assertEqual([line for line in f if not line.startswith("# dyra")], cli_rows)
+            self.assertFalse(os.path.exists(py_csv + ".partial"))  # removed once complete
+            self.assertEqual(os.path.exists(best_q), written["best_q_text"] is not None)
+            with self.assertRaisesRegex(dyra.ConfigError, "out .*exists"):
+                dyra.study(path, out=py_csv)
 
     def test_eval_of_the_worst_sample(self):
         config = dyra.load_config(config_path("elbow_aid"))
