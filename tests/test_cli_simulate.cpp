@@ -119,6 +119,21 @@ TEST(CliSimulate, TheInitialStateIsInRadiansOrDegreesAndReported) {
   EXPECT_NE(run(base + " --q0 1,0 --q0-deg 1,0").status, 0);
 }
 
+// The flags that switch a default: --no-joint-limits turns the range check off (its default is on),
+// --continuous-controller turns the continuous controller on.
+TEST(CliSimulate, FlagsSwitchTheirDefaults) {
+  const std::string base = "simulate --config " + elbow_config() + kElbow + " --duration 0.5 --json";
+  const auto verdict = [&](const std::string& flags) {
+    const CliRun r = run(base + flags);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  EXPECT_EQ(verdict(" --q0 10,0")["verdict"], "left_joint_limits");
+  EXPECT_NE(verdict(" --q0 10,0 --no-joint-limits")["verdict"], "left_joint_limits");
+  EXPECT_EQ(verdict("")["controller_mode"], "discrete");
+  EXPECT_EQ(verdict(" --continuous-controller")["controller_mode"], "continuous");
+}
+
 TEST(CliSimulate, WritesATidyCsvWithProvenanceAndTheJsonContract) {
   const std::string out = (scratch_dir() / "sim.csv").string();
   std::filesystem::remove(out);
