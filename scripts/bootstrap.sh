@@ -11,7 +11,7 @@ packages=(
   libtbb-dev librandom123-dev libgtest-dev libgmock-dev libbenchmark-dev
   libslicot-dev liblapack-dev libblas-dev gnuplot-nox
   libopenmpi-dev openmpi-bin
-  liborocos-kdl-dev liburdfdom-dev libboost-dev libmpfr-dev
+  liborocos-kdl-dev liburdfdom-dev libboost-dev libmpfr-dev libmujoco-dev
   pybind11-dev python3-numpy python3-dev
 )
 # Extra packages for one job (scripts/fuzz.sh asks for clang and its libFuzzer runtime).

@@ -154,6 +154,21 @@ if(DYRA_PYTHON_MODULE)
     "PYTHONPATH=${PROJECT_BINARY_DIR}/python;DYRA_CLI=$<TARGET_FILE:dyra_cli>;DYRA_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
 
+# MuJoCo as a second rigid-body engine for dyra's dynamics (Debian: libmujoco-dev 2.2.2). Found by
+# header and library: Debian's mujocoConfig.cmake names /usr/include/libqhull_r, which libmujoco-dev
+# does not install.
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+find_library(MUJOCO_LIBRARY mujoco)
+if(MUJOCO_INCLUDE_DIR AND MUJOCO_LIBRARY)
+  add_executable(test_mujoco_oracle test_mujoco_oracle.cpp)
+  target_include_directories(test_mujoco_oracle PRIVATE ${PROJECT_SOURCE_DIR}/src ${MUJOCO_INCLUDE_DIR})
+  target_link_libraries(test_mujoco_oracle PRIVATE dyra_test_support GTest::gtest_main fmt::fmt ${MUJOCO_LIBRARY})
+  target_compile_definitions(test_mujoco_oracle PRIVATE DYRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_test(NAME test_mujoco_oracle COMMAND test_mujoco_oracle)
+else()
+  message(STATUS "dyra: MuJoCo not found: the test against its dynamics is skipped (Debian: libmujoco-dev)")
+endif()
+
 # Every command in README.md and docs/*.md runs (tests/docs_commands.py): the pages cannot drift.
 find_package(Python3 COMPONENTS Interpreter QUIET)
 if(Python3_Interpreter_FOUND AND TARGET dyra_cli AND NOT DYRA_SANITIZE)  # the Release build runs them
