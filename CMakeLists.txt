@@ -68,6 +68,11 @@ find_package(Random123 REQUIRED)
 # used: its Debian package pulls in ROS (98 packages); the URDF-to-chain step is in urdf_file.cpp.
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
+# MuJoCo (Debian: libmujoco-dev 2.2.2): MJCF models through its own compiler, and the second engine.
+# Found by header and library: Debian's mujocoConfig.cmake names /usr/include/libqhull_r, which
+# libmujoco-dev does not install.
+find_path(DYRA_MUJOCO_INCLUDE mujoco/mujoco.h REQUIRED)
+find_library(DYRA_MUJOCO_LIBRARY mujoco REQUIRED)
 
 # Version string recorded in every output: project version plus git revision, refreshed at every build.
 set(DYRA_VERSION_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
@@ -80,8 +85,8 @@ add_custom_target(dyra_version
 # The library, in modules that a program links one by one (README, "Layout"):
 #   dyra_core    S(Delta), H-infinity, the sampler, Monte Carlo, simulation, K(Q)   Eigen, TBB, Random123, Boost
 #   dyra_search  refine, certify, margin, sweep                                    + NLopt
-#   dyra_robot   rigid-body models, bounds from them, the inner loops, Q studies, Q design + KDL, NLopt
-#   dyra_io      configs, model and result files, CSV, plots, the sweep into a file + toml++, urdfdom
+#   dyra_robot   rigid-body models, bounds from them, the inner loops, Q studies, Q design + KDL, NLopt, MuJoCo
+#   dyra_io      configs, model and result files, CSV, plots, the sweep into a file + toml++, urdfdom, MuJoCo
 #   dyra_mpi     process-level parallelism                                          + MPI (when on)
 # fmt is a private dependency of every module (error messages); consumers need only Eigen.
 set(DYRA_MODULES core search robot io mpi)
@@ -98,7 +103,8 @@ set(DYRA_PROVEN_SOURCES src/robot/bounds/interval.cpp src/robot/bounds/chain_dyn
   src/robot/bounds/joint_box_bound.cpp src/robot/bounds/proven_bounds.cpp)
 set(DYRA_ROBOT_SOURCES src/robot/robot.cpp src/robot/bounds.cpp src/robot/bounds/global_search.cpp
   src/robot/bounds/affine_majorant.cpp ${DYRA_PROVEN_SOURCES} src/robot/inner_loop.cpp src/robot/robot_plant.cpp
-  src/robot/robot_simulation.cpp src/robot/q_study.cpp src/robot/q_design.cpp src/robot/robot_names.cpp)
+  src/robot/robot_simulation.cpp src/robot/q_study.cpp src/robot/q_design.cpp src/robot/robot_names.cpp
+  src/robot/mujoco_model.cpp)
 set(DYRA_IO_SOURCES
   src/io/config.cpp src/io/robot_file.cpp src/io/urdf_file.cpp src/io/model_file_checks.cpp src/io/delta_file.cpp
   src/io/csv.cpp src/io/sweep_csv.cpp
@@ -110,7 +116,7 @@ set(DYRA_IO_SOURCES
   src/io/request_options.cpp src/io/bounds_request.cpp src/io/bounds_report.cpp
   src/io/simulation_run.cpp src/io/analysis_requests.cpp src/io/report_json.cpp
   src/io/study_run.cpp src/io/design_run.cpp src/io/analysis_text.cpp
-  src/io/config_model.cpp)
+  src/io/config_model.cpp src/io/mjcf_file.cpp src/io/mjcf_writer.cpp)
 set(DYRA_MPI_SOURCES src/mpi/distributed.cpp)
 
 foreach(module ${DYRA_MODULES})
@@ -167,10 +173,12 @@ target_include_directories(dyra_robot PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 find_library(DYRA_MPFR_LIBRARY mpfr REQUIRED)
 find_path(DYRA_MPFR_INCLUDE mpfr.h REQUIRED)
 target_include_directories(dyra_robot PRIVATE ${DYRA_MPFR_INCLUDE})
-target_link_libraries(dyra_robot PRIVATE Boost::headers ${DYRA_MPFR_LIBRARY})
+target_link_libraries(dyra_robot PRIVATE Boost::headers ${DYRA_MPFR_LIBRARY} ${DYRA_MUJOCO_LIBRARY})
+target_include_directories(dyra_robot PRIVATE ${DYRA_MUJOCO_INCLUDE})
 target_link_libraries(dyra_io PUBLIC dyra_core dyra_search dyra_robot dyra_mpi
                       PRIVATE tomlplusplus::tomlplusplus ${urdfdom_LIBRARIES} console_bridge)
-target_include_directories(dyra_io PRIVATE ${urdfdom_INCLUDE_DIRS})
+target_include_directories(dyra_io PRIVATE ${urdfdom_INCLUDE_DIRS} ${DYRA_MUJOCO_INCLUDE})
+target_link_libraries(dyra_io PRIVATE ${DYRA_MUJOCO_LIBRARY})
 target_link_libraries(dyra_mpi PUBLIC dyra_core)
 if(DYRA_WITH_MPI)
   find_package(MPI REQUIRED COMPONENTS C)

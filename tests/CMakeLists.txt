@@ -33,6 +33,7 @@ set(DYRA_TESTS
   test_enum_names
   test_robot
   test_urdf_chain
+  test_mjcf_file
   test_discrete
   test_youla_controller
   test_simulation

@@ -227,4 +227,31 @@ inertia = [0.1, 0.1, -0.1, 0.0, 0.0, 0.0]
   }
 }
 
+// An MJCF arm through the CLI: the gallery's iiwa through its overlay, and bad MJCF exits 2 naming
+// the file and the element, with nothing written.
+TEST(CliBounds, MjcfModelsAndTheirErrors) {
+  const CliRun ok = run("bounds --model " + model("iiwa14_overlay.toml") +
+                        " --estimate payload:min=0,max=2,offset=0.145 --points 256 --starts 2 --json");
+  ASSERT_EQ(ok.status, 0) << ok.err;
+  EXPECT_NE(ok.out.find("\"iiwa14\""), std::string::npos) << ok.out;
+  const std::string free_joint =
+      write("free_joint.xml",
+            "<mujoco><worldbody><body name=\"box\"><freejoint name=\"float\"/><inertial "
+            "pos=\"0 0 0\" mass=\"1\" diaginertia=\"0.1 0.1 0.1\"/></body></worldbody></mujoco>");
+  const std::string rejected = write("rejected.xml", "<mujoco><option integrator=\"implicitfast\"/></mujoco>");
+  const std::string out = (std::filesystem::path(free_joint).parent_path() / "never_written.toml").string();
+  const std::pair<std::string, std::string> cases[] = {
+      {free_joint, "joint 'float' (body 'box') is a free joint"},
+      {rejected, "MuJoCo 2.2.2 rejected the file: \"XML Error: invalid keyword: 'implicitfast' Element 'option'"},
+      {model("iiwa14.xml") + " --tip link9", "tip body 'link9' does not exist"},
+  };
+  for (const auto& [args, expected] : cases) {
+    const CliRun r = run("bounds --model " + args + " --estimate SID --emit-config " + out);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(expected), std::string::npos) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(args.substr(0, args.find(' '))), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
+}
+
 }  // namespace

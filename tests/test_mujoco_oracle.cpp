@@ -1,8 +1,11 @@
-// MuJoCo as a second rigid-body engine for dyra's own (KDL) dynamics: every model in models/ is written
-// as MJCF from its RobotDescription (each joint's fixed transforms as body frames, the rotor inertia as
-// MuJoCo's armature, the link inertia in the body frame), loaded by MuJoCo's own compiler, and M(q),
-// g(q) and c(q, q') = C(q, q') q' compared at random states: mj_fullM against mass_matrix, the bias
-// force at rest against gravity_torque, and the bias at q' minus the one at rest against
+// MuJoCo as a second rigid-body engine for dyra's own (KDL) dynamics, both ways:
+// - every TOML and URDF model in models/ written as MJCF by robot_mjcf (each joint's fixed transforms
+//   as body frames, the rotor inertia as MuJoCo's armature, the link inertia in the body frame) and
+//   compiled by MuJoCo;
+// - every MJCF file (the gallery's iiwa14.xml and gen3.xml, tests/models/mjcf_features.xml) compiled
+//   by MuJoCo and read by dyra's MJCF reader into KDL.
+// M(q), g(q) and c(q, q') = C(q, q') q' are compared at random states: mj_fullM against mass_matrix,
+// the bias force at rest against gravity_torque, and the bias at q' minus the one at rest against
 // coriolis_torque. Tolerance 1e-10 relative to the largest entry of each (the engines' own
 // rounding is about 1e-15; issue 38 asks for 1e-10).
 
@@ -18,57 +21,13 @@
 #include <string>
 #include <utility>
 
+#include "dyra/io/mjcf_file.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/robot/robot.hpp"
 #include "scratch_files.hpp"
 
 namespace dyra {
 namespace {
-
-std::string numbers(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  std::ostringstream out;
-  out.precision(17);
-  for (Eigen::Index i = 0; i < v.size(); ++i) out << (i ? " " : "") << v(i);
-  return out.str();
-}
-
-std::string frame(const Eigen::Isometry3d& t) {
-  const Eigen::Quaterniond q(t.linear());
-  return "pos=\"" + numbers(t.translation()) + "\" quat=\"" + numbers(Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())) +
-         "\"";
-}
-
-// The chain as nested bodies: body i's frame is the one its joint moves in (parent link frame times
-// before_joint), so body i sits at after_joint(i-1) * before_joint(i) in body i-1.
-std::string mjcf(const RobotDescription& robot) {
-  std::ostringstream xml;
-  // boundmass: the P560's base link has mass 0, which MuJoCo refuses for a moving body; 1e-12 kg
-  // moves no entry by more than 1e-11 of its size.
-  xml << "<mujoco model=\"dyra\">\n  <compiler boundmass=\"1e-12\" boundinertia=\"1e-12\"/>\n";
-  xml << "  <option gravity=\"" << numbers(robot.gravity) << "\"/>\n  <worldbody>\n";
-  Eigen::Isometry3d previous_after = Eigen::Isometry3d::Identity();
-  for (const LinkDescription& link : robot.links) {
-    xml << "<body name=\"" << link.name << "\" " << frame(previous_after * link.before_joint) << ">\n";
-    xml << "<joint name=\"" << link.joint << "\" type=\"" << (link.type == JointType::kPrismatic ? "slide" : "hinge")
-        << "\" axis=\"" << numbers(link.axis.normalized()) << "\" armature=\""
-        << numbers(Eigen::VectorXd::Constant(1, link.rotor_inertia)) << "\" limited=\"false\"/>\n";
-    // The inertia in the body frame, given to MuJoCo in its principal axes: MuJoCo's own
-    // diagonalization of a fullinertia is iterative and moved the Panda's M by 3e-8.
-    const Eigen::Matrix3d r = link.after_joint.linear();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(r * link.inertial.inertia * r.transpose());
-    Eigen::Matrix3d axes = eig.eigenvectors();
-    if (axes.determinant() < 0.0) axes.col(2) *= -1.0;
-    const Eigen::Quaterniond principal(axes);
-    xml << "<inertial pos=\"" << numbers(link.after_joint * link.inertial.com) << "\" quat=\""
-        << numbers(Eigen::Vector4d(principal.w(), principal.x(), principal.y(), principal.z())) << "\" mass=\""
-        << numbers(Eigen::VectorXd::Constant(1, link.inertial.mass)) << "\" diaginertia=\""
-        << numbers(eig.eigenvalues().cwiseMax(0.0)) << "\"/>\n";
-    previous_after = link.after_joint;
-  }
-  for (std::size_t i = 0; i < robot.links.size(); ++i) xml << "</body>\n";
-  xml << "  </worldbody>\n</mujoco>\n";
-  return xml.str();
-}
 
 struct MujocoModel {
   std::unique_ptr<mjModel, void (*)(mjModel*)> model{nullptr, mj_deleteModel};
@@ -101,19 +60,22 @@ struct Differences {
   double m = 0.0, g = 0.0, c = 0.0;
 };
 
-Differences compare_with_mujoco(const RobotDescription& robot, int samples) {
+// dyra's `robot` against MuJoCo's `mj`, whose first n degrees of freedom are the robot's joints and
+// the rest (a gripper's) stand at `others` (qpos beyond the robot's), at rest.
+Differences compare_engines(const RobotDescription& robot, MujocoModel& mj, int samples,
+                            const std::vector<double>& others = {}) {
   const RobotModel model(robot);
   RobotWorkspace workspace(model);
-  MujocoModel mj = load(mjcf(robot));
   Differences worst;
   if (!mj.model) return {1.0, 1.0, 1.0};
-  const int n = model.dof();
-  EXPECT_EQ(mj.model->nv, n);
+  const int n = model.dof(), nv = mj.model->nv;
+  EXPECT_EQ(mj.model->nq, nv);
+  EXPECT_EQ(nv, n + static_cast<int>(others.size()));
   std::mt19937_64 rng(38);
   std::uniform_real_distribution<double> angle(-3.0, 3.0), speed(-2.0, 2.0);
   Eigen::VectorXd q(n), qdot(n), g(n), c(n);
   Eigen::MatrixXd m(n, n);
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> mujoco_m(n, n);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> full_m(nv, nv);
   for (int sample = 0; sample < samples; ++sample) {
     for (int i = 0; i < n; ++i) {
       q(i) = angle(rng);
@@ -124,9 +86,11 @@ Differences compare_with_mujoco(const RobotDescription& robot, int samples) {
     coriolis_torque(model, workspace, q, qdot, c);
     mjData* d = mj.data.get();
     std::copy(q.data(), q.data() + n, d->qpos);
-    std::fill(d->qvel, d->qvel + n, 0.0);
+    std::copy(others.begin(), others.end(), d->qpos + n);
+    std::fill(d->qvel, d->qvel + nv, 0.0);
     mj_forward(mj.model.get(), d);
-    mj_fullM(mj.model.get(), mujoco_m.data(), d->qM);
+    mj_fullM(mj.model.get(), full_m.data(), d->qM);
+    const Eigen::MatrixXd mujoco_m = full_m.topLeftCorner(n, n);
     const Eigen::VectorXd mujoco_g = Eigen::Map<const Eigen::VectorXd>(d->qfrc_bias, n);
     std::copy(qdot.data(), qdot.data() + n, d->qvel);
     mj_forward(mj.model.get(), d);
@@ -136,6 +100,11 @@ Differences compare_with_mujoco(const RobotDescription& robot, int samples) {
     worst.c = std::max(worst.c, relative_error(c, mujoco_c));
   }
   return worst;
+}
+
+Differences compare_with_mujoco(const RobotDescription& robot, int samples) {
+  MujocoModel mj = load(robot_mjcf(robot));
+  return compare_engines(robot, mj, samples);
 }
 
 // The model with every link's principal moments raised, where needed, to A + B >= C (the same
@@ -163,7 +132,9 @@ TEST_P(MujocoOracle, MassMatrixGravityAndCoriolisAgreeWithMujoco) {
   const auto [name, links_to_balance] = GetParam();
   const RobotFile file = load_robot_file(testing::source_path(std::string("models/") + name));
   int changed = 0;
-  const RobotDescription robot = with_rigid_body_inertias(file.robot, &changed);
+  RobotDescription robot = with_rigid_body_inertias(file.robot, &changed);
+  for (LinkDescription& link : robot.links)
+    link.coulomb_positive = link.coulomb_negative = 0.0;  // P560's is asymmetric
   EXPECT_EQ(changed, links_to_balance) << name;
   const Differences d = compare_with_mujoco(robot, 20);
   RecordProperty("max_relative_differences", fmt::format("M {:.2g}, g {:.2g}, c {:.2g}", d.m, d.g, d.c));
@@ -181,7 +152,7 @@ TEST(MujocoOracle, AWrongArmatureIsSeen) {
   const RobotFile file = load_robot_file(testing::source_path("models/elbow.toml"));
   RobotDescription wrong = file.robot;
   wrong.links[1].rotor_inertia *= 1.01;
-  MujocoModel mj = load(mjcf(wrong));
+  MujocoModel mj = load(robot_mjcf(wrong));
   ASSERT_TRUE(mj.model);
   const RobotModel model(file.robot);
   RobotWorkspace workspace(model);
@@ -194,6 +165,53 @@ TEST(MujocoOracle, AWrongArmatureIsSeen) {
   mj_fullM(mj.model.get(), mujoco_m.data(), mj.data->qM);
   EXPECT_GT(relative_error(m, mujoco_m), 1e-3);
 }
+
+MujocoModel load_file(const std::string& path) {
+  MujocoModel m;
+  char error[1000] = "";
+  m.model.reset(mj_loadXML(path.c_str(), nullptr, error, sizeof error));
+  EXPECT_TRUE(m.model) << path << ": " << error;
+  if (m.model) m.data.reset(mj_makeData(m.model.get()));
+  return m;
+}
+
+// An MJCF file as MuJoCo compiles it against dyra's reading of it: the gallery's arms, and the
+// features file's welded mount and plate, off-origin anchors, reference positions, two hinges in
+// one body, a slide, and its two fingers frozen (finger_b at 0.3 rad, finger_a at its reference).
+struct MjcfCase {
+  const char* file;
+  UrdfChain chain;
+  std::vector<double> others;  // MuJoCo's qpos beyond the chain's: the frozen fingers
+};
+
+class MjcfEngines : public ::testing::TestWithParam<MjcfCase> {};
+
+TEST_P(MjcfEngines, DyrasReadingOfTheFileAgreesWithMujocosOwn) {
+  const MjcfCase& c = GetParam();
+  const std::string path = testing::source_path(c.file);
+  const RobotFile file = load_robot_file(path, c.chain);
+  MujocoModel mj = load_file(path);
+  const Differences d = compare_engines(file.robot, mj, 20, c.others);
+  RecordProperty("max_relative_differences", fmt::format("M {:.2g}, g {:.2g}, c {:.2g}", d.m, d.g, d.c));
+  EXPECT_LT(d.m, 1e-10) << c.file;
+  EXPECT_LT(d.g, 1e-10) << c.file;
+  EXPECT_LT(d.c, 1e-10) << c.file;
+  // Armature, damping and frictionloss are read per joint.
+  for (int i = 0; i < file.robot.dof(); ++i) {
+    const int j = mj_name2id(mj.model.get(), mjOBJ_JOINT, file.robot.links[i].joint.c_str());
+    ASSERT_GE(j, 0) << file.robot.links[i].joint;
+    const int dof = mj.model->jnt_dofadr[j];
+    EXPECT_EQ(file.robot.links[i].rotor_inertia, mj.model->dof_armature[dof]);
+    EXPECT_EQ(file.robot.links[i].viscous, mj.model->dof_damping[dof]);
+    EXPECT_EQ(file.robot.links[i].coulomb_positive, mj.model->dof_frictionloss[dof]);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryMjcfFile, MjcfEngines,
+    ::testing::Values(MjcfCase{"models/iiwa14.xml", {}, {}}, MjcfCase{"models/gen3.xml", {}, {}},
+                      MjcfCase{"tests/models/mjcf_features.xml", UrdfChain{"", "l4", {{"fb", 0.3}}}, {0.0, 0.3}},
+                      MjcfCase{"tests/models/mjcf_features.xml", UrdfChain{"mount", "l4", {{"fb", 0.3}}}, {0.0, 0.3}}));
 
 }  // namespace
 }  // namespace dyra

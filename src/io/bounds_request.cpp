@@ -47,7 +47,7 @@ const RequestOptions<BoundsRequest>& bounds_request_options() {
   static const RequestOptions<BoundsRequest> options = {
       {{.flag = "--model",
         .keyword = "model",
-        .help = "robot model: DH table in TOML, URDF, or a URDF overlay (TOML)",
+        .help = "robot model: DH table in TOML, URDF, MJCF (.xml), or an overlay (TOML) on a URDF or MJCF",
         .required = true},
        &R::model},
       {{.flag = "--estimate",

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "dyra/io/input_file.hpp"
+#include "dyra/io/mjcf_file.hpp"
 #include "io/model_file_checks.hpp"
 
 namespace dyra {
@@ -225,27 +226,34 @@ void read_payload(const std::string& path, const toml::table& table, RobotFile& 
   file.payload_offset = Eigen::Vector3d(o[0], o[1], o[2]);
 }
 
-// A URDF and what it cannot carry: [urdf] file (relative to the overlay), name, source, root, tip,
-// freeze = { joint = value }; [[joint]] name with the actuator keys (armature for G^2 Jm); [payload].
+// A URDF or MJCF arm and what it cannot carry: [urdf] or [mjcf] file (relative to the overlay), name,
+// source, root, tip, freeze = { joint = value }; [[joint]] name with the actuator keys (armature for
+// G^2 Jm); [payload].
 RobotFile parse_overlay(const toml::table& root, const std::string& text, const std::string& path) {
+  const bool mjcf = root.contains("mjcf");
+  const std::string base = mjcf ? "mjcf" : "urdf";
+  const std::string table_name = "[" + base + "]";
+  const char* format = mjcf ? "MJCF" : "URDF";
+  if (root.contains("mjcf") && root.contains("urdf"))
+    throw ConfigError(fmt::format("{}: both [urdf] and [mjcf]; an overlay names one model file", path));
   for (const auto& [key, node] : root)
-    if (key.str() != "urdf" && key.str() != "joint" && key.str() != "payload")
-      throw ConfigError(fmt::format(
-          "{}: unknown table '{}' in a URDF overlay; expected [urdf], [[joint]] and [payload]", path, key.str()));
-  const toml::table* urdf_table = root["urdf"].as_table();
-  if (!urdf_table) throw ConfigError(fmt::format("{}: [urdf] is not a table", path));
-  LinkReader in(path, *urdf_table, "[urdf]");
+    if (key.str() != base && key.str() != "joint" && key.str() != "payload")
+      throw ConfigError(fmt::format("{}: unknown table '{}' in a {} overlay; expected {}, [[joint]] and [payload]",
+                                    path, key.str(), format, table_name));
+  const toml::table* urdf_table = root[base].as_table();
+  if (!urdf_table) throw ConfigError(fmt::format("{}: {} is not a table", path, table_name));
+  LinkReader in(path, *urdf_table, table_name);
   in.check_keys({"file", "name", "source", "root", "tip", "freeze"});
   const std::string file_key = in.text("file", "");
-  if (file_key.empty()) in.fail("file", "the URDF's path, relative to this file (missing)");
+  if (file_key.empty()) in.fail("file", fmt::format("the {}'s path, relative to this file (missing)", format));
   const std::filesystem::path urdf_path = std::filesystem::path(file_key).is_absolute()
                                               ? std::filesystem::path(file_key)
                                               : std::filesystem::path(path).parent_path() / file_key;
   if (!std::filesystem::exists(urdf_path))
-    in.fail("file", fmt::format("an existing URDF file; '{}' does not exist", urdf_path.string()));
+    in.fail("file", fmt::format("an existing {} file; '{}' does not exist", format, urdf_path.string()));
   if (!std::filesystem::is_regular_file(urdf_path))
-    in.fail("file",
-            fmt::format("a URDF file; '{}' is not a regular file (a directory, FIFO or device)", urdf_path.string()));
+    in.fail("file", fmt::format("a {} file; '{}' is not a regular file (a directory, FIFO or device)", format,
+                                urdf_path.string()));
   UrdfChain chain;
   chain.root = in.text("root", "");
   chain.tip = in.text("tip", "");
@@ -258,7 +266,7 @@ RobotFile parse_overlay(const toml::table& root, const std::string& text, const 
       chain.freeze[std::string(joint.str())] = *v;
     }
   }
-  RobotFile file = load_robot_urdf(urdf_path.string(), chain);
+  RobotFile file = mjcf ? load_robot_mjcf(urdf_path.string(), chain) : load_robot_urdf(urdf_path.string(), chain);
   file.path = path;
   file.hash = fnv1a_hex(text + "\n" + file.hash);  // the overlay and the URDF it names
   if (in.has("name")) file.robot.name = in.text("name", "");
@@ -301,7 +309,7 @@ RobotFile parse_overlay(const toml::table& root, const std::string& text, const 
 
 RobotFile parse_robot_toml(const std::string& text, const std::string& path) {
   toml::table root = parse_toml(path, text);
-  if (root.contains("urdf")) return parse_overlay(root, text, path);
+  if (root.contains("urdf") || root.contains("mjcf")) return parse_overlay(root, text, path);
   for (const auto& [key, node] : root)
     if (key.str() != "robot" && key.str() != "link" && key.str() != "payload")
       throw ConfigError(
@@ -339,11 +347,13 @@ RobotFile parse_robot_toml(const std::string& text, const std::string& path) {
 }
 
 RobotFile load_robot_file(const std::string& path, const UrdfChain& chain) {
-  if (ends_with(path, ".urdf") || ends_with(path, ".xml")) return load_robot_urdf(path, chain);
+  if (ends_with(path, ".urdf")) return load_robot_urdf(path, chain);
+  if (ends_with(path, ".xml") || ends_with(path, ".mjcf"))
+    return is_mjcf_text(read_text(path)) ? load_robot_mjcf(path, chain) : load_robot_urdf(path, chain);
   if (!chain.empty())
     throw ConfigError(
-        fmt::format("{}: --root, --tip and --freeze select a URDF's chain; this is a TOML model (an "
-                    "overlay names its URDF's chain in its [urdf] table)",
+        fmt::format("{}: --root, --tip and --freeze select a URDF's or MJCF's chain; this is a TOML model (an "
+                    "overlay names its model's chain in its [urdf] or [mjcf] table)",
                     path));
   return load_robot_toml(path);
 }

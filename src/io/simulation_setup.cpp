@@ -56,7 +56,7 @@ const RequestOptions<ScenarioSpec>& scenario_options() {
   static const RequestOptions<R> options = {
       {{.flag = "--model",
         .keyword = "model",
-        .help = "the true robot: DH table in TOML, URDF, or a URDF overlay",
+        .help = "the true robot: DH table in TOML, URDF, MJCF (.xml), or an overlay on a URDF or MJCF",
         .required = true},
        &R::model},
       {{.flag = "--estimate",

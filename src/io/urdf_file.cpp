@@ -485,15 +485,18 @@ std::map<std::string, double> parse_freeze_list(const std::string& text, const s
 
 const RequestOptions<UrdfChain>& urdf_chain_options() {
   static const RequestOptions<UrdfChain> options = {
-      {{.flag = "--root", .keyword = "root", .help = "URDF model: the chain's first link (default: the URDF's root)"},
+      {{.flag = "--root",
+        .keyword = "root",
+        .help = "URDF or MJCF model: the chain's first link or body (default: the root, MJCF's world)"},
        &UrdfChain::root},
       {{.flag = "--tip",
         .keyword = "tip",
-        .help = "URDF model: the chain's last link (default: the end of the only moving chain)"},
+        .help = "URDF or MJCF model: the chain's last link or body (default: the end of the only moving chain)"},
        &UrdfChain::tip},
       {{.flag = "--freeze",
         .keyword = "freeze",
-        .help = "URDF model: joints off the chain at these values, joint=value,... (rad or m; default 0)"},
+        .help = "URDF or MJCF model: joints off the chain at these values, joint=value,... (rad or m; default 0, MJCF: "
+                "the joint's ref)"},
        &UrdfChain::freeze},
   };
   return options;

@@ -14,7 +14,7 @@ namespace dyra {
 // velocity limit). The commands print each; an overlay's [[joint]] limits or velocity_limit for the
 // joint replaces the placeholder and drops its warning.
 struct ModelWarning {
-  enum Kind { kPositionLimit, kVelocityLimit };
+  enum Kind { kPositionLimit, kVelocityLimit, kEngine };  // kEngine: what MuJoCo's compiler warned of
   Kind kind = kPositionLimit;
   std::string joint, message;
 };

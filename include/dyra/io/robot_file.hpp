@@ -13,8 +13,9 @@
 //             at the motor (scaled by G^2 and |G|), velocity_limit (rad/s or m/s)
 //   [payload] mass, offset = [x, y, z] in the last link frame (optional)
 //
-// Overlay (models/ur5_overlay.toml, models/panda_overlay.toml):
+// Overlay (models/ur5_overlay.toml, models/panda_overlay.toml, models/iiwa14_overlay.toml):
 //   [urdf]    file (relative to the overlay), name, source, root, tip, freeze = { joint = value }
+//   or [mjcf] the same keys for an MJCF file (root, tip name bodies)
 //   [[joint]] name (a joint of the chain), armature (G^2 Jm at the joint) or motor_inertia with
 //             gear_ratio, viscous, coulomb, motor_viscous, motor_coulomb, velocity_limit,
 //             limits = [lo, hi] (rad or m) or limits_deg: each key given replaces the URDF's value
@@ -32,8 +33,9 @@
 
 namespace dyra {
 
-// By extension: .urdf (or .xml) is read as URDF, anything else as TOML (a DH model, or an overlay
-// on a URDF when it has a [urdf] table). `chain` applies to a URDF given directly.
+// By extension: .urdf is read as URDF; .xml (or .mjcf) as MJCF when its root element is <mujoco>
+// (mjcf_file.hpp), else as URDF; anything else as TOML (a DH model, or an overlay on a URDF or an
+// MJCF when it has a [urdf] or [mjcf] table). `chain` applies to a URDF or MJCF given directly.
 RobotFile load_robot_file(const std::string& path, const UrdfChain& chain = {});
 RobotFile load_robot_toml(const std::string& path);
 // The same from text already in memory; `origin` names it in messages and in RobotFile::path.
