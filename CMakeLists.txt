@@ -104,7 +104,7 @@ set(DYRA_PROVEN_SOURCES src/robot/bounds/interval.cpp src/robot/bounds/chain_dyn
 set(DYRA_ROBOT_SOURCES src/robot/robot.cpp src/robot/bounds.cpp src/robot/bounds/global_search.cpp
   src/robot/bounds/affine_majorant.cpp ${DYRA_PROVEN_SOURCES} src/robot/inner_loop.cpp src/robot/robot_plant.cpp
   src/robot/robot_simulation.cpp src/robot/q_study.cpp src/robot/q_design.cpp src/robot/robot_names.cpp
-  src/robot/mujoco_model.cpp)
+  src/robot/mujoco_model.cpp src/robot/robot_mjcf.cpp src/robot/mujoco_plant.cpp)
 set(DYRA_IO_SOURCES
   src/io/config.cpp src/io/robot_file.cpp src/io/urdf_file.cpp src/io/model_file_checks.cpp src/io/delta_file.cpp
   src/io/csv.cpp src/io/sweep_csv.cpp
@@ -116,7 +116,7 @@ set(DYRA_IO_SOURCES
   src/io/request_options.cpp src/io/bounds_request.cpp src/io/bounds_report.cpp
   src/io/simulation_run.cpp src/io/analysis_requests.cpp src/io/report_json.cpp
   src/io/study_run.cpp src/io/design_run.cpp src/io/analysis_text.cpp
-  src/io/config_model.cpp src/io/mjcf_file.cpp src/io/mjcf_writer.cpp)
+  src/io/config_model.cpp src/io/mjcf_file.cpp)
 set(DYRA_MPI_SOURCES src/mpi/distributed.cpp)
 
 foreach(module ${DYRA_MODULES})

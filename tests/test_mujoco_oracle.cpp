@@ -19,6 +19,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <utility>
 
 #include "dyra/io/mjcf_file.hpp"
@@ -212,6 +213,32 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(MjcfCase{"models/iiwa14.xml", {}, {}}, MjcfCase{"models/gen3.xml", {}, {}},
                       MjcfCase{"tests/models/mjcf_features.xml", UrdfChain{"", "l4", {{"fb", 0.3}}}, {0.0, 0.3}},
                       MjcfCase{"tests/models/mjcf_features.xml", UrdfChain{"mount", "l4", {{"fb", 0.3}}}, {0.0, 0.3}}));
+
+// The gallery's URDFs through MuJoCo's own URDF import, with the overlays' armature given to MuJoCo
+// (URDF cannot carry it) and the Panda's fingers at the overlay's freeze values (0, MuJoCo's
+// qpos0), against dyra's URDF + overlay: 1e-10 for the UR5 (measured 1e-14). The Panda's links have
+// full inertia tensors, which MuJoCo's importer diagonalizes by an iterative eigensolver (robot_mjcf
+// gives it principal axes instead): its M and c differ by 3e-8 while g (masses and centres only)
+// agrees to 1e-15, so 1e-7 for its M and c.
+TEST(MujocoOracle, TheGallerysUrdfsThroughMujocosUrdfImportAgree) {
+  for (const auto& [urdf, overlay, fingers, tolerance] :
+       {std::tuple{"models/ur5.urdf", "models/ur5_overlay.toml", 0, 1e-10},
+        std::tuple{"models/panda.urdf", "models/panda_overlay.toml", 2, 1e-7}}) {
+    const RobotFile file = load_robot_file(testing::source_path(overlay));
+    MujocoModel mj = load_file(testing::source_path(urdf));
+    ASSERT_TRUE(mj.model) << urdf;
+    for (const LinkDescription& link : file.robot.links) {
+      const int j = mj_name2id(mj.model.get(), mjOBJ_JOINT, link.joint.c_str());
+      ASSERT_GE(j, 0) << link.joint;
+      mj.model->dof_armature[mj.model->jnt_dofadr[j]] = link.rotor_inertia;
+    }
+    const Differences d = compare_engines(file.robot, mj, 20, std::vector<double>(fingers, 0.0));
+    RecordProperty(urdf, fmt::format("M {:.2g}, g {:.2g}, c {:.2g}", d.m, d.g, d.c));
+    EXPECT_LT(d.m, tolerance) << urdf;
+    EXPECT_LT(d.g, 1e-10) << urdf;
+    EXPECT_LT(d.c, tolerance) << urdf;
+  }
+}
 
 }  // namespace
 }  // namespace dyra

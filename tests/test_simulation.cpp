@@ -2,6 +2,7 @@
 // K(Q = 0) against the plain K0 loop, the linear uncertain plant against the closed-form solution of
 // the linear closed loop (and its stability), and PFL with large Q.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <numbers>
@@ -14,8 +15,10 @@
 #include "dyra/io/input_file.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/robot/inner_loop.hpp"
+#include "dyra/robot/robot_mjcf.hpp"
 #include "dyra/robot/robot_plant.hpp"
 #include "dyra/robot/robot_simulation.hpp"
+#include "elbow_fixture.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {
@@ -206,6 +209,71 @@ TEST(Simulation, ZeroQGivesExactlyTheNominalLoop) {
     EXPECT_TRUE(MatrixNear(kq.series.rightCols(6), plain.series.rightCols(6), 1e-14)) << continuous;  // torques
     EXPECT_TRUE(MatrixNear(kq.series, plain.series, 1e-14)) << continuous;
   }
+}
+
+// MuJoCo as the engine that integrates the robot (RK4 at 0.25 ms) against dyra's own (KDL, adaptive
+// Bogacki-Shampine at rtol 1e-8) on the same truth and the same sampled K0: the elbow (viscous friction,
+// MuJoCo's damping), the P560 with its inertias balanced for MuJoCo in both runs and its Coulomb
+// friction in each engine's own law (MuJoCo's frictionloss against dyra's tanh-smoothed law), and an
+// unstable gain that both must call unstable.
+struct EngineCase {
+  const char* name;
+  RobotScenario scenario;
+  double kp, kd, error_tolerance;
+  bool stable;
+};
+
+SimulationSummary run_engine(const EngineCase& c, RobotEngine engine) {
+  const int n = c.scenario.unloaded.dof();
+  const DualYoulaModel model = pd_model(n, c.kp, std::abs(c.kd));
+  Matrix d = model.controller().D;
+  if (c.kd < 0.0) d.middleCols(n, n) *= -1.0, d.middleCols(3 * n, n) *= -1.0;  // negative damping
+  const StateSpace k0(Matrix(0, 0), Matrix(0, 5 * n), Matrix(n, 0), d);
+  SimulationOptions options;
+  options.duration = 3.0;
+  options.integrator.relative_tolerance = 1e-8;
+  options.integrator.absolute_tolerance = 1e-10;
+  SimulationWorkspace ws;
+  EngineOptions e;
+  e.engine = engine;
+  return simulate_robot(c.scenario, k0, options, ws, e);
+}
+
+TEST(Simulation, MujocoAndDyraIntegrateTheSameLoopAlike) {
+  RobotScenario elbow = testing::elbow_scenario();
+  RobotScenario p560 = p560_scenario();
+  EXPECT_EQ(balance_inertias_for_mujoco(p560.unloaded).size(), 2u);  // links 1 and 3
+  RobotScenario p560_smooth = p560;  // Coulomb friction off: the engines' friction laws then agree too
+  for (LinkDescription& link : p560_smooth.unloaded.links) link.coulomb_positive = link.coulomb_negative = 0.0;
+  const EngineCase cases[] = {
+      {"elbow", elbow, 1000.0, 63.3, 1e-5, true},
+      {"p560_no_coulomb", p560_smooth, 900.0, 60.0, 1e-5, true},
+      {"p560", p560, 900.0, 60.0, 0.05, true},
+      // Kd < 0: the loop is unstable whatever integrates it.
+      {"elbow_unstable", elbow, 100.0, -5.0, 1.0, false},
+  };
+  for (const EngineCase& c : cases) {
+    const SimulationSummary dyra = run_engine(c, RobotEngine::kDyra);
+    const SimulationSummary mujoco = run_engine(c, RobotEngine::kMujoco);
+    EXPECT_EQ(dyra.stable(), c.stable) << c.name << ": " << dyra.reason;
+    EXPECT_EQ(mujoco.verdict, dyra.verdict) << c.name << ": " << mujoco.reason << " / " << dyra.reason;
+    if (c.stable) {
+      EXPECT_TRUE(testing::RelativeNear(mujoco.error_l2, dyra.error_l2, c.error_tolerance))
+          << c.name << ": " << mujoco.error_l2 << " vs " << dyra.error_l2;
+      EXPECT_EQ(mujoco.series.rows(), dyra.series.rows());
+    }
+    RecordProperty(c.name, fmt::format("error_l2 dyra {:.9g}, mujoco {:.9g}", dyra.error_l2, mujoco.error_l2));
+  }
+}
+
+TEST(Simulation, MujocoNeedsADiscreteController) {
+  const EngineCase c{"elbow", testing::elbow_scenario(), 1000.0, 63.3, 0.0, true};
+  const DualYoulaModel model = pd_model(2, c.kp, c.kd);
+  const StateSpace k0(Matrix(0, 0), Matrix(0, 10), Matrix(2, 0), model.controller().D);
+  SimulationOptions options;
+  options.continuous_controller = true;
+  SimulationWorkspace ws;
+  EXPECT_THROW(simulate_robot(c.scenario, k0, options, ws, {RobotEngine::kMujoco, 2.5e-4}), std::invalid_argument);
 }
 
 // The linear uncertain plant under continuous K(Q), against exp(A t) of the closed loop with the

@@ -78,6 +78,10 @@ SimulationSummary simulate(SimulatedPlant& plant, const StateSpace& k, const Sin
     throw std::invalid_argument(fmt::format("simulation: x0 has {} entries, expected {}", x0.size(), nx));
   if (!reference.IsValid(n, &error)) throw std::invalid_argument("simulation: reference: " + error);
   const bool continuous = options.continuous_controller;
+  if (continuous && plant.integrates_itself())
+    throw std::invalid_argument(
+        "simulation: this plant is integrated by another engine, which cannot integrate the controller's states: "
+        "expected a discrete controller");
   const Index nz = continuous ? nx + nc : nx;
   if (w.stepper.size() != nz) w.stepper.resize(nz);
   w.z.setZero(nz);
@@ -181,7 +185,9 @@ SimulationSummary simulate(SimulatedPlant& plant, const StateSpace& k, const Sin
       w.xc.swap(w.xc_next);
     }
     const IntegrationStatus status =
-        w.stepper.integrate(rhs, t, time_of(i + 1), w.z, h, options.integrator, s.integrator);
+        plant.integrates_itself()
+            ? plant.advance(t, time_of(i + 1), w.z, w.held, s.integrator)
+            : w.stepper.integrate(rhs, t, time_of(i + 1), w.z, h, options.integrator, s.integrator);
     if (status != IntegrationStatus::kOk) {
       s.verdict = status == IntegrationStatus::kNonFinite ? SimulationVerdict::kDiverged
                                                           : SimulationVerdict::kIntegrationFailed;

@@ -26,7 +26,7 @@ std::string name_list_of(const std::vector<std::string>& names, std::size_t most
       shown.push_back(fmt::format("... ({} in all)", names.size()));
       break;
     }
-    shown.push_back("'" + std::string(n) + "'");
+    shown.push_back(fmt::format("'{}'", n));
   }
   return fmt::format("{}", fmt::join(shown, ", "));
 }

@@ -26,7 +26,8 @@ SimulationRun run_simulation_request(const Config& config, const DualYoulaModel&
   const RobotScenario& scenario = run.prepared.loaded.scenario;
   SimulationWorkspace workspace;
   const auto start = std::chrono::steady_clock::now();
-  run.summary = simulate_robot(scenario, run.prepared.controller.controller, run.prepared.options, workspace);
+  run.summary = simulate_robot(scenario, run.prepared.controller.controller, run.prepared.options, workspace,
+                               run.prepared.engine);
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!request.out.empty())
     write_file_atomically(request.out, simulation_csv(config, request, run.prepared, run.summary, utc_timestamp()));
@@ -72,8 +73,9 @@ std::string simulation_text(const Config& config, const SimulationRequest& reque
   fmt::format_to(out, "  error         ||e||_L2 = {:.6g} rad s^0.5 over [0, {:.4g}] s, peak |e_i| = {:.6g} rad\n",
                  s.error_l2, s.end_time, s.error_peak);
   fmt::format_to(out, "  max ||q'||    {:.6g} rad/s; max |tau_i| = {:.6g}\n", s.max_speed, s.max_torque);
-  fmt::format_to(out, "  integrator    {} steps ({} rejected), {} evaluations, {:.3f} s\n", s.integrator.steps,
-                 s.integrator.rejected, s.integrator.evaluations, run.seconds);
+  fmt::format_to(out, "  integrator    {}: {} steps ({} rejected), {} evaluations, {:.3f} s\n",
+                 simulation_report(request, run.prepared, s).engine, s.integrator.steps, s.integrator.rejected,
+                 s.integrator.evaluations, run.seconds);
   if (!request.out.empty()) fmt::format_to(out, "  wrote         {}\n", request.out);
   return text;
 }

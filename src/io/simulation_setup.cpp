@@ -9,6 +9,7 @@
 #include "dyra/io/input_error.hpp"
 #include "dyra/io/urdf_file.hpp"
 #include "dyra/robot/bounds.hpp"
+#include "dyra/robot/robot_mjcf.hpp"
 
 namespace dyra {
 
@@ -47,6 +48,18 @@ const RequestOptions<SimulationRequest>& request_options() {
        &R::out},
       {{.flag = "--plot", .keyword = "plot", .help = "PNG of the errors and torques"}, &R::plot},
       {{.flag = "--force", .keyword = "force", .help = "replace existing output files"}, &R::force},
+      {{.flag = "--engine",
+        .keyword = "engine",
+        .help = "what integrates the robot: dyra (KDL, adaptive Bogacki-Shampine) or mujoco (MuJoCo's dynamics "
+                "and RK4; a discrete controller)",
+        .choices = {"dyra", "mujoco"}},
+       &R::engine},
+      {{.flag = "--mujoco-timestep",
+        .keyword = "mujoco_timestep",
+        .help = "--engine mujoco: MuJoCo's largest step (s; whole steps per sampling period)",
+        .min = 1e-7,
+        .max = 1.0},
+       &R::mujoco_timestep},
   };
   return options;
 }
@@ -174,6 +187,20 @@ PreparedSimulation prepare_simulation(const Config& config, const DualYoulaModel
   std::string error;
   if (!run.options.IsValid(&error)) throw ConfigError(error);
   run.controller = load_controller(config, model, request.q_file, run.options);
+  from_string(request.engine, &run.engine.engine);  // checked against its choices above
+  run.engine.mujoco_timestep = request.mujoco_timestep;
+  if (run.engine.engine == RobotEngine::kMujoco)
+    for (const std::string& change : balance_inertias_for_mujoco(run.loaded.scenario.unloaded))
+      run.loaded.robot.warnings.push_back({ModelWarning::kEngine, "", "--engine mujoco: " + change});
+  if (run.engine.engine == RobotEngine::kMujoco && run.options.continuous_controller) {
+    SimulationRequest named = request;
+    const std::vector<BoundOption> names = bind_simulation_request(named);
+    throw ConfigError(fmt::format(
+        "{} mujoco with {}: MuJoCo integrates the robot only, not a continuous controller's states; expected a "
+        "discrete controller (without {})",
+        option_name(names, &named.engine, spelling), option_name(names, &named.options.continuous_controller, spelling),
+        option_name(names, &named.options.continuous_controller, spelling)));
+  }
   return run;
 }
 
@@ -196,15 +223,18 @@ std::string simulation_csv(const Config& config, const SimulationRequest& reques
     const Index n = x0.size() / 2;
     std::string q0, qdot0;
     for (Index i = 0; i < n; ++i) {
-      q0 += (i ? "," : "") + format_number(x0(i));
-      qdot0 += (i ? "," : "") + format_number(x0(n + i));
+      q0 += fmt::format("{}{}", i ? "," : "", format_number(x0(i)));
+      qdot0 += fmt::format("{}{}", i ? "," : "", format_number(x0(n + i)));
     }
     csv += fmt::format("# initial state: q0 = [{}] rad, qdot0 = [{}] rad/s\n", q0, qdot0);
   }
   csv += fmt::format("# error_l2 and error_peak on {}\n", error_grid_text(o.ts));
+  if (run.engine.engine == RobotEngine::kMujoco)
+    csv += fmt::format("# robot integrated by MuJoCo {} (RK4, at most {} s per step)\n", mujoco_version(),
+                       format_number(run.engine.mujoco_timestep));
   if (const Vector& d = run.loaded.scenario.diagonal; d.size() > 0) {
     std::string values;
-    for (Index i = 0; i < d.size(); ++i) values += (i ? "," : "") + format_number(d(i));
+    for (Index i = 0; i < d.size(); ++i) values += fmt::format("{}{}", i ? "," : "", format_number(d(i)));
     csv += fmt::format("# inner loop: M_hat = diag({}), {}\n", values, diagonal_source(run.loaded.scenario.estimate));
   }
   csv += fmt::format("# verdict {}{}, error_l2 {}, error_peak {}\n", to_string(s.verdict),
@@ -241,6 +271,9 @@ SimulationReport simulation_report(const SimulationRequest& request, const Prepa
   r.ts = run.options.ts;
   r.duration = run.options.duration;
   r.controller_mode = run.options.continuous_controller ? "continuous" : "discrete";
+  r.engine = run.engine.engine == RobotEngine::kMujoco
+                 ? fmt::format("mujoco {}, RK4 at most {} s per step", mujoco_version(), run.engine.mujoco_timestep)
+                 : std::string("dyra");
   r.error_grid = error_grid_text(run.options.ts);
   r.inner_loop_diagonal = run.loaded.scenario.diagonal;
   r.diagonal_source = diagonal_source(run.loaded.scenario.estimate);

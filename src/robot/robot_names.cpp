@@ -5,6 +5,7 @@
 #include "dyra/robot/bounds.hpp"
 #include "dyra/robot/q_design.hpp"
 #include "dyra/robot/robot.hpp"
+#include "dyra/robot/robot_simulation.hpp"
 
 namespace dyra {
 namespace {
@@ -18,6 +19,8 @@ constexpr enum_table::Named<PsiMethod> kPsiMethod[] = {{PsiMethod::kTightest, "t
                                                        {PsiMethod::kTightestMinv, "tightest-minv"},
                                                        {PsiMethod::kA1, "A1"},
                                                        {PsiMethod::kTableC1, "table-c1"}};
+constexpr enum_table::Named<RobotEngine> kRobotEngine[] = {{RobotEngine::kDyra, "dyra"},
+                                                           {RobotEngine::kMujoco, "mujoco"}};
 constexpr enum_table::Named<JointType> kJointType[] = {{JointType::kRevolute, "revolute"},
                                                        {JointType::kPrismatic, "prismatic"}};
 
@@ -33,5 +36,8 @@ bool from_string(std::string_view text, PsiMethod* v) { return enum_table::parse
 std::string name_list(DesignMethod) { return enum_table::list_in(kDesignMethod); }
 std::string name_list(InnerLoop) { return enum_table::list_in(kInnerLoop); }
 std::string name_list(PsiMethod) { return enum_table::list_in(kPsiMethod); }
+const char* to_string(RobotEngine v) { return enum_table::name_in(kRobotEngine, v); }
+bool from_string(std::string_view text, RobotEngine* v) { return enum_table::parse_in(kRobotEngine, text, v); }
+std::string name_list(RobotEngine) { return enum_table::list_in(kRobotEngine); }
 
 }  // namespace dyra

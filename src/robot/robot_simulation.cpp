@@ -6,6 +6,7 @@
 
 #include "dyra/robot/inner_loop.hpp"
 #include "dyra/robot/robot_plant.hpp"
+#include "robot/mujoco_plant.hpp"
 
 namespace dyra {
 
@@ -39,13 +40,20 @@ Vector resolve_diagonal(const RobotDescription& truth, const Estimate& estimate)
   return workspace_mean_diagonal(truth, estimate, BoundsOptions{});
 }
 
+std::string mujoco_version() { return mujoco::version(); }
+
 SimulationSummary simulate_robot(const RobotScenario& scenario, const StateSpace& controller,
-                                 const SimulationOptions& options, SimulationWorkspace& workspace) {
+                                 const SimulationOptions& options, SimulationWorkspace& workspace,
+                                 const EngineOptions& engine) {
   std::string error;
   if (!scenario.IsValid(&error)) throw std::invalid_argument("scenario: " + error);
   const RobotModel truth(scenario.truth());
   const InverseDynamicsLaw law(truth.description(), scenario.unloaded, scenario.estimate, scenario.diagonal,
                                scenario.coulomb_smoothing);
+  if (engine.engine == RobotEngine::kMujoco) {
+    MujocoPlant plant(truth.description(), law, scenario.coulomb_smoothing, engine.mujoco_timestep);
+    return simulate(plant, controller, scenario.reference, scenario.x0, options, workspace);
+  }
   RobotPlant plant(truth, law, scenario.coulomb_smoothing);
   return simulate(plant, controller, scenario.reference, scenario.x0, options, workspace);
 }

@@ -38,6 +38,14 @@ class SimulatedPlant {
   // Joint ranges checked for the verdict; empty vectors: none.
   virtual const Vector& lower_limits() const { return no_limits_; }
   virtual const Vector& upper_limits() const { return no_limits_; }
+  // A plant simulated by another engine integrates itself between sampling instants: advance moves
+  // x from t0 to t1 with `held` applied (a discrete controller only). The default, dyra's own
+  // integrator, calls derivative.
+  virtual bool integrates_itself() const { return false; }
+  virtual IntegrationStatus advance(double /*t0*/, double /*t1*/, VectorRef /*x*/, ConstVectorRef /*held*/,
+                                    IntegratorStatistics& /*statistics*/) {
+    return IntegrationStatus::kOk;
+  }
 
  private:
   Vector no_limits_;

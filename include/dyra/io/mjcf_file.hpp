@@ -1,6 +1,6 @@
 #pragma once
 // MJCF arms (MuJoCo's XML, e.g. MuJoCo Menagerie's), read through MuJoCo's own compiler (libmujoco,
-// Debian's 2.2.2), and a RobotDescription written as MJCF that MuJoCo compiles to the same dynamics.
+// Debian's 2.2.2).
 // Every error is a ConfigError naming the file and the body, joint, tendon or constraint; a file
 // MuJoCo rejects gives MuJoCo's message, quoted.
 //
@@ -23,6 +23,7 @@
 #include "dyra/io/model_file.hpp"
 #include "dyra/io/urdf_file.hpp"
 #include "dyra/robot/robot.hpp"
+#include "dyra/robot/robot_mjcf.hpp"
 
 namespace dyra {
 
@@ -36,11 +37,6 @@ RobotFile parse_robot_mjcf(const std::string& text, const std::string& origin, c
 // Whether XML text is MJCF: its root element is <mujoco> (a URDF's is <robot>).
 bool is_mjcf_text(const std::string& text);
 
-// `robot` as MJCF: nested bodies in the frames its joints move in, the link inertia in its
-// principal axes, the rotor inertia as armature, viscous friction as damping and a symmetric
-// Coulomb torque as frictionloss (MuJoCo's is symmetric: an asymmetric one is an error), the limits
-// as range (limited unless continuous), gravity in <option>. Reading it back with parse_robot_mjcf
-// gives the same M, c, g (to rounding). Throws std::invalid_argument for an invalid description.
-std::string robot_mjcf(const RobotDescription& robot);
+// robot_mjcf (dyra/robot/robot_mjcf.hpp) writes a RobotDescription as MJCF that this reads back.
 
 }  // namespace dyra

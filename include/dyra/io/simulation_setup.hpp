@@ -25,8 +25,10 @@ struct SimulationRequest {
   std::optional<double> duration;  // unset: the trajectory's
   // The initial state in degrees and degrees/s (revolute joints), instead of scenario.q0 and qdot0.
   std::optional<Vector> q0_deg, qdot0_deg;
-  std::string out, plot;  // the tidy CSV time series and its PNG
-  bool force = false;     // replace existing output files
+  std::string out, plot;                                   // the tidy CSV time series and its PNG
+  bool force = false;                                      // replace existing output files
+  std::string engine = to_string(EngineOptions{}.engine);  // what integrates the robot (RobotEngine's names)
+  double mujoco_timestep = EngineOptions{}.mujoco_timestep;
 };
 // Every option of the request (its scenario's, chain's, simulation's and integrator's members
 // included), bound to `request`, as a front end fills them.
@@ -36,6 +38,7 @@ struct PreparedSimulation {
   LoadedScenario loaded;
   LoadedController controller;
   SimulationOptions options;  // valid, with the duration resolved
+  EngineOptions engine;
 };
 
 // Every file the simulation reads, for the output-path checks before anything runs.
@@ -60,6 +63,7 @@ struct SimulationReport {
   double q_norm = 0.0, payload = 0.0, ts = 0.0, duration = 0.0;
   Vector q0, qdot0;             // the initial state (rad, rad/s)
   std::string controller_mode;  // "continuous" or "discrete"
+  std::string engine;           // "dyra" or "mujoco MuJoCo-version, RK4 at most DT s per step"
   // What error_l2 and error_peak are computed on: the ts grid in either mode (a continuous controller
   // is integrated with the robot, but the norms are still read at the sampling instants).
   std::string error_grid;
@@ -99,8 +103,8 @@ struct FieldTable<SimulationReport> {
       field("q_hash", &S::q_hash, kReported), field("q_norm", &S::q_norm, kReported),
       field("payload", &S::payload, kReported), field("q0", &S::q0, kReported), field("qdot0", &S::qdot0, kReported),
       field("ts", &S::ts, kReported), field("duration", &S::duration, kReported),
-      field("controller_mode", &S::controller_mode, kReported), field("error_grid", &S::error_grid, kReported),
-      field("inner_loop_diagonal", &S::inner_loop_diagonal, kReported),
+      field("controller_mode", &S::controller_mode, kReported), field("engine", &S::engine, kReported),
+      field("error_grid", &S::error_grid, kReported), field("inner_loop_diagonal", &S::inner_loop_diagonal, kReported),
       field("diagonal_source", &S::diagonal_source, kReported), field("stable", &S::stable, kReported),
       field("version", &S::version, kReported));
 };

@@ -3,6 +3,8 @@
 // simulation under an outer-loop controller: one library call for `dyra simulate` and the studies.
 
 #include <Eigen/Core>
+#include <string>
+#include <string_view>
 
 #include "dyra/core/simulation.hpp"
 #include "dyra/robot/bounds.hpp"
@@ -30,8 +32,24 @@ struct RobotScenario {
 // dyra bounds computes it (default BoundsOptions). Empty for the other loops.
 Vector resolve_diagonal(const RobotDescription& truth, const Estimate& estimate);
 
+// What integrates the true robot. kDyra: KDL's dynamics with dyra's Bogacki-Shampine integrator
+// (simulation.hpp). kMujoco: MuJoCo's (libmujoco 2.2.2) dynamics and RK4 integrator, on the truth
+// written as MJCF (robot_mjcf.hpp), at most `mujoco_timestep` per step; MuJoCo's friction law
+// (frictionloss) for the symmetric Coulomb part; a discrete controller only.
+enum class RobotEngine { kDyra, kMujoco };
+const char* to_string(RobotEngine engine);
+bool from_string(std::string_view text, RobotEngine* engine);
+std::string name_list(RobotEngine);
+struct EngineOptions {
+  RobotEngine engine = RobotEngine::kDyra;
+  double mujoco_timestep = 2.5e-4;  // s
+};
+// The MuJoCo library's version ("2.2.2"), for outputs that used it.
+std::string mujoco_version();
+
 // The closed loop of `scenario` under `controller` (K(Q) or K0; continuous or discrete per options).
 SimulationSummary simulate_robot(const RobotScenario& scenario, const StateSpace& controller,
-                                 const SimulationOptions& options, SimulationWorkspace& workspace);
+                                 const SimulationOptions& options, SimulationWorkspace& workspace,
+                                 const EngineOptions& engine = {});
 
 }  // namespace dyra

@@ -2,14 +2,14 @@
 // the one its joint moves in (link i-1's frame times before_joint(i)) and the link frame sits at
 // after_joint(i) in it.
 
+#include "dyra/robot/robot_mjcf.hpp"
+
 #include <fmt/format.h>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <sstream>
 #include <stdexcept>
-
-#include "dyra/io/mjcf_file.hpp"
 
 namespace dyra {
 
@@ -106,6 +106,23 @@ std::string robot_mjcf(const RobotDescription& robot) {
   }
   xml << "  </worldbody>\n</mujoco>\n";
   return xml.str();
+}
+
+std::vector<std::string> balance_inertias_for_mujoco(RobotDescription& robot) {
+  std::vector<std::string> changes;
+  for (LinkDescription& link : robot.links) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(link.inertial.inertia);
+    Eigen::Vector3d moments = eig.eigenvalues();  // ascending
+    const double deficit = moments(2) - moments(0) - moments(1);
+    if (!(deficit > 0.0)) continue;
+    moments.head<2>().array() += deficit / 2;
+    link.inertial.inertia = eig.eigenvectors() * moments.asDiagonal() * eig.eigenvectors().transpose();
+    changes.push_back(fmt::format(
+        "link '{}': its principal moments violate A + B >= C (no rigid body does), which MuJoCo refuses; the two "
+        "smaller raised by {:.6g} kg m^2 each for MuJoCo",
+        link.name, deficit / 2));
+  }
+  return changes;
 }
 
 }  // namespace dyra
