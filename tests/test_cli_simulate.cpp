@@ -186,6 +186,25 @@ TEST(CliSimulate, SidReportsTheDiagonalItUsedAndWhereItCameFrom) {
   EXPECT_TRUE(nlohmann::json::parse(aid.out)["inner_loop_diagonal"].empty());
 }
 
+// --engine mujoco: MuJoCo integrates the robot; the CSV and the JSON say so, and the P560's inertias
+// MuJoCo cannot hold are balanced with a warning that names the links.
+TEST(CliSimulate, TheMujocoEngineIsRecordedAndItsChangesSaid) {
+  const std::string out = (scratch_dir() / "mujoco.csv").string();
+  const CliRun r = run("simulate --config " + elbow_config() + kElbow +
+                       " --duration 0.5 --engine mujoco --json --force --out " + out);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("\"engine\":\"mujoco 2.2.2, RK4 at most 0.00025 s per step\""), std::string::npos) << r.out;
+  std::ifstream csv(out);
+  const std::string text((std::istreambuf_iterator<char>(csv)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("# robot integrated by MuJoCo 2.2.2 (RK4, at most 0.00025 s per step)"), std::string::npos);
+  const CliRun p560 = run("simulate --config " + source_path("configs/p560.toml") + " --model " +
+                          source_path("models/p560.toml") + " --estimate payload:min=0.5,max=1.5 --trajectory " +
+                          source_path("models/p560_trajectory.toml") + " --duration 0.2 --engine mujoco");
+  ASSERT_EQ(p560.status, 0) << p560.err;
+  EXPECT_NE(p560.out.find("--engine mujoco: link 'link1'"), std::string::npos) << p560.out;
+  EXPECT_NE(p560.out.find("--engine mujoco: link 'link3'"), std::string::npos) << p560.out;
+}
+
 TEST(CliSimulate, BadInputExitsWithTwoAndWritesNothing) {
   const std::string out = (scratch_dir() / "never.csv").string();
   std::filesystem::remove(out);
@@ -207,6 +226,9 @@ TEST(CliSimulate, BadInputExitsWithTwoAndWritesNothing) {
       {base + " --q0 1,2,3", "--q0"},
       {"simulate --config " + elbow_config() + kElbow + " --out " + elbow_config() + " --force",
        "input of this command"},
+      {base + " --engine mujoco --continuous-controller", "--engine mujoco with --continuous-controller"},
+      {base + " --engine bullet", "--engine 'bullet'"},
+      {base + " --engine mujoco --mujoco-timestep 0", "--mujoco-timestep 0"},
   };
   for (const auto& [args, message] : cases) {
     const CliRun r = run(args);

@@ -136,7 +136,7 @@ TEST(MjcfFile, AnOverlayAddsVelocityLimitsAndPayloadToAnMjcf) {
   EXPECT_EQ(overlay.robot.links[3].rotor_inertia, 0.1);
   EXPECT_NE(overlay.hash, bare.hash);
   EXPECT_EQ(bare.robot.links[1].lower, -2.0944);
-  EXPECT_TRUE(overlay.has_payload);
+  EXPECT_FALSE(overlay.has_payload);  // the payload is the estimate's to give
 }
 
 // Each bad file: the error names the file and what is wrong.

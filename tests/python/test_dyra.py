@@ -188,6 +188,18 @@ class MatchesTheCli(unittest.TestCase):
                        args["estimate"], "--trajectory", args["trajectory"], "--duration", "0.5", "--q0", "1,-0.5",
                        "--qdot0", "0.2,0")
         self.compare(moving, cli, ["error_l2", "error_peak", "verdict", "steps"])
+        # MuJoCo as the engine: the same keyword as --engine, the same run as the CLI's.
+        in_mujoco = dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], duration=0.5,
+                                  engine="mujoco")
+        cli = cli_json("simulate", "--config", config_path("elbow_aid"), "--model", args["model"], "--estimate",
+                       args["estimate"], "--trajectory", args["trajectory"], "--duration", "0.5", "--engine", "mujoco")
+        self.compare(in_mujoco, cli, ["error_l2", "error_peak", "verdict", "steps", "engine"])
+        self.assertTrue(in_mujoco["engine"].startswith("mujoco 2.2.2"))
+        self.assertAlmostEqual(in_mujoco["error_l2"], dyra.simulate(config, args["model"], args["estimate"],
+                                                                    args["trajectory"], duration=0.5)["error_l2"],
+                               delta=1e-5 * in_mujoco["error_l2"])  # dyra at its default rtol 1e-6
+        with self.assertRaisesRegex(dyra.ConfigError, "engine 'bullet'"):
+            dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], engine="bullet")
         np.testing.assert_array_equal(moving["qdot0"], [0.2, 0.0])
         np.testing.assert_array_equal(moving["q0"], [1.0, -0.5])
         # The CLI's options are the module's keywords (one list): degrees, outputs, the flags.
