@@ -64,6 +64,11 @@ run_case iiwa14_payload 10000 --model models/iiwa14_overlay.toml --estimate payl
   --kp 900 --kd 60
 run_case gen3_payload 10000 --model models/gen3_overlay.toml --estimate payload:min=0,max=0.5,offset=-0.12 \
   --kp 900 --kd 60
+run_case ur5e_payload 10000 --model models/ur5e_overlay.toml --estimate payload:min=0,max=0.5,offset=0.05 \
+  --kp 900 --kd 60
+# Menagerie's Panda, the same arm as panda_payload's URDF: the same bounds.
+run_case panda_menagerie_payload 10000 --model models/panda_menagerie_overlay.toml \
+  --estimate payload:min=0,max=1,offset=0.21 --kp 900 --kd 60
 # Along the section 5.2 task trajectory only (as the paper's step 2 obtains its numbers).
 run_case p560_trajectory 10000 --model models/p560.toml --estimate payload:min=0.5,max=1.5 \
   --psi-joints 1,2,3 --psi-velocities 1,2,3 --kp 900 --kd 60 --trajectory models/p560_trajectory.toml \

@@ -125,6 +125,22 @@ TEST(MjcfFile, AnMjcfArmAndTheSameArmAsUrdfGiveTheSameBounds) {
   EXPECT_GT(a.alpha_Psi, 0.0);
 }
 
+// Two publications of one arm: MuJoCo Menagerie's Panda (MJCF, Menagerie's inertials and frames) and
+// models/panda.urdf (franka_ros kinematics, the same Gaz et al. inertials) with its overlay's armature.
+// Their M, c and g agree to 1e-7 (Menagerie writes the hand's 45-degree quaternion to 7 digits) and so
+// do their bounds. The joint damping differs (Menagerie's 1 N m s/rad, none in the URDF).
+TEST(MjcfFile, MenageriesPandaIsTheUrdfsPanda) {
+  const RobotFile menagerie = load_robot_file(model_path("panda_menagerie.xml"), UrdfChain{"", "hand", {}});
+  RobotFile urdf = load_robot_file(model_path("panda_overlay.toml"));
+  ASSERT_EQ(menagerie.robot.dof(), 7);
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_EQ(menagerie.robot.links[i].viscous, 1.0);
+    EXPECT_EQ(menagerie.robot.links[i].rotor_inertia, urdf.robot.links[i].rotor_inertia);
+    urdf.robot.links[i].viscous = 1.0;
+  }
+  expect_same_dynamics(urdf.robot, menagerie.robot, 1e-7);
+}
+
 TEST(MjcfFile, AnOverlayAddsVelocityLimitsAndPayloadToAnMjcf) {
   const RobotFile bare = load_robot_file(model_path("iiwa14.xml"));
   const RobotFile overlay = load_robot_file(model_path("iiwa14_overlay.toml"));
