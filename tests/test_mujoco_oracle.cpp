@@ -2,7 +2,7 @@
 // - every TOML and URDF model in models/ written as MJCF by robot_mjcf (each joint's fixed transforms
 //   as body frames, the rotor inertia as MuJoCo's armature, the link inertia in the body frame) and
 //   compiled by MuJoCo;
-// - every MJCF file (the gallery's iiwa14.xml and gen3.xml, tests/models/mjcf_features.xml) compiled
+// - every MJCF file (the gallery's in models/, tests/models/mjcf_features.xml) compiled
 //   by MuJoCo and read by dyra's MJCF reader into KDL.
 // M(q), g(q) and c(q, q') = C(q, q') q' are compared at random states: mj_fullM against mass_matrix,
 // the bias force at rest against gravity_torque, and the bias at q' minus the one at rest against
@@ -211,6 +211,8 @@ TEST_P(MjcfEngines, DyrasReadingOfTheFileAgreesWithMujocosOwn) {
 INSTANTIATE_TEST_SUITE_P(
     EveryMjcfFile, MjcfEngines,
     ::testing::Values(MjcfCase{"models/iiwa14.xml", {}, {}}, MjcfCase{"models/gen3.xml", {}, {}},
+                      MjcfCase{"models/ur5e.xml", {}, {}},
+                      MjcfCase{"models/panda_menagerie.xml", UrdfChain{"", "hand", {}}, {0.0, 0.0}},
                       MjcfCase{"tests/models/mjcf_features.xml", UrdfChain{"", "l4", {{"fb", 0.3}}}, {0.0, 0.3}},
                       MjcfCase{"tests/models/mjcf_features.xml", UrdfChain{"mount", "l4", {{"fb", 0.3}}}, {0.0, 0.3}}));
 
