@@ -14,6 +14,7 @@
 #include <optional>
 #include <set>
 
+#include "dyra/io/input_file.hpp"
 #include "io/model_file_checks.hpp"
 #include "robot/mujoco_model.hpp"
 
@@ -238,7 +239,9 @@ class MjcfChain {
     for (int j = 0; j < m_.njnt; ++j)
       if (!chain_joints_.count(j)) off.push_back(joint(j));
     const std::string off_list = off.empty() ? std::string("none") : name_list_of(off, 40);
-    for (const auto& [name, value] : chain_.freeze) {
+    for (const auto& frozen : chain_.freeze) {
+      const std::string& name = frozen.first;
+      const double value = frozen.second;
       const int j = mj_name2id(&m_, mjOBJ_JOINT, name.c_str());
       auto fail = [&](const std::string& problem) {
         return ConfigError(fmt::format("{}: --freeze: joint '{}' {}", path_, name, problem));
