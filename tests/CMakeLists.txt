@@ -37,6 +37,7 @@ set(DYRA_TESTS
   test_discrete
   test_youla_controller
   test_simulation
+  test_sampled_parameter
   test_q_study
   test_q_design
   test_design_setup

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "dyra/core/discrete.hpp"
+#include "dyra/core/sampled_parameter.hpp"
 
 namespace dyra {
 
@@ -63,26 +64,40 @@ void measurements(ConstVectorRef x, const SimulationWorkspace& w, Vector& y) {
 
 }  // namespace
 
-SimulationSummary simulate(SimulatedPlant& plant, const StateSpace& k, const SinusoidTrajectory& reference,
-                           ConstVectorRef x0, const SimulationOptions& options, SimulationWorkspace& w) {
+namespace {
+
+// The loop of simulate (sampled == nullptr: k is K(Q), continuous or discrete per options) and of
+// simulate_sampled_q (k is J, integrated with the plant, closed with `sampled` at the instants; the
+// last state integrates ||r||^2).
+SimulationSummary run_loop(SimulatedPlant& plant, const StateSpace& k, SampledParameter* sampled,
+                           const SinusoidTrajectory& reference, ConstVectorRef x0, const SimulationOptions& options,
+                           SimulationWorkspace& w) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("simulation: " + error);
   k.validate();
   const int n = plant.dof();
+  const Index ny = 5 * n;
   const Index nx = 2 * n, nc = k.states();
-  if (k.inputs() != 5 * n || k.outputs() != n)
+  if (!sampled && (k.inputs() != ny || k.outputs() != n))
+    throw std::invalid_argument(fmt::format(
+        "simulation: the controller maps {} inputs to {} outputs; expected {} to {}", k.inputs(), k.outputs(), ny, n));
+  if (sampled && (k.inputs() != ny + n || k.outputs() != n + ny || sampled->inputs() != ny || sampled->outputs() != n))
     throw std::invalid_argument(
-        fmt::format("simulation: the controller maps {} inputs to {} outputs; expected {} to {}", k.inputs(),
-                    k.outputs(), 5 * n, n));
+        fmt::format("simulation: J maps {} inputs to {} outputs and Q {} to {}; expected (y, s) = {} to (u, r) = {}, "
+                    "and Q {} to {}",
+                    k.inputs(), k.outputs(), sampled ? sampled->inputs() : 0, sampled ? sampled->outputs() : 0, ny + n,
+                    n + ny, ny, n));
+  if (sampled && plant.integrates_itself())
+    throw std::invalid_argument("simulation: J runs in continuous time with the plant: expected dyra's integrator");
   if (x0.size() != nx)
     throw std::invalid_argument(fmt::format("simulation: x0 has {} entries, expected {}", x0.size(), nx));
   if (!reference.IsValid(n, &error)) throw std::invalid_argument("simulation: reference: " + error);
-  const bool continuous = options.continuous_controller;
+  const bool continuous = options.continuous_controller || sampled;
   if (continuous && plant.integrates_itself())
     throw std::invalid_argument(
         "simulation: this plant is integrated by another engine, which cannot integrate the controller's states: "
         "expected a discrete controller");
-  const Index nz = continuous ? nx + nc : nx;
+  const Index nz = sampled ? nx + nc + 1 : continuous ? nx + nc : nx;
   if (w.stepper.size() != nz) w.stepper.resize(nz);
   w.z.setZero(nz);
   w.z.head(nx) = x0;
@@ -95,6 +110,12 @@ SimulationSummary simulate(SimulatedPlant& plant, const StateSpace& k, const Sin
   w.ref_qd.setZero(n);
   w.ref_qdd.setZero(n);
   w.xdot.setZero(nz);
+  if (sampled) {
+    sampled->reset();
+    w.s.setZero(n);
+    w.ext.setZero(ny + n);
+    w.jout.setZero(n + ny);
+  }
 
   const long samples = std::max(1L, static_cast<long>(std::ceil(options.duration / options.ts - 1e-9)));
   auto time_of = [&](long i) { return i == samples ? options.duration : static_cast<double>(i) * options.ts; };
@@ -106,7 +127,21 @@ SimulationSummary simulate(SimulatedPlant& plant, const StateSpace& k, const Sin
 
   // The ODE right-hand side: plant only (discrete: `held` fixed), or plant and controller.
   auto rhs = [&](double t, const Vector& z, Vector& dz) {
-    if (continuous) {
+    if (sampled) {
+      reference.at(t, w.ref_q, w.ref_qd, w.ref_qdd);
+      measurements(z.head(nx), w, w.y);
+      w.ext.head(ny) = w.y;
+      w.ext.tail(n) = w.s;
+      w.jout.noalias() = k.D * w.ext;
+      if (nc > 0) w.jout.noalias() += k.C * z.segment(nx, nc);
+      plant.actuate(z.head(nx), w.jout.head(n), w.held);
+      plant.derivative(z.head(nx), w.held, dz.head(nx));
+      if (nc > 0) {
+        dz.segment(nx, nc).noalias() = k.A * z.segment(nx, nc);
+        dz.segment(nx, nc).noalias() += k.B * w.ext;
+      }
+      dz(nx + nc) = w.jout.tail(ny).squaredNorm();
+    } else if (continuous) {
       reference.at(t, w.ref_q, w.ref_qd, w.ref_qdd);
       measurements(z.head(nx), w, w.y);
       w.u.noalias() = k.D * w.y;
@@ -129,9 +164,22 @@ SimulationSummary simulate(SimulatedPlant& plant, const StateSpace& k, const Sin
     // The sample: references, measurements, the controller's output and the held actuation.
     reference.at(t, w.ref_q, w.ref_qd, w.ref_qdd);
     measurements(w.z.head(nx), w, w.y);
-    const auto xc = continuous ? Eigen::Ref<const Vector>(w.z.tail(nc)) : Eigen::Ref<const Vector>(w.xc);
-    w.u.noalias() = k.D * w.y;
-    if (nc > 0) w.u.noalias() += k.C * xc;
+    if (sampled) {
+      // r_k (J's r has no feedthrough from s), then s_k, held to the next instant, then u_k.
+      w.ext.head(ny) = w.y;
+      w.ext.tail(n).setZero();
+      w.jout.noalias() = k.D * w.ext;
+      if (nc > 0) w.jout.noalias() += k.C * w.z.segment(nx, nc);
+      const SampleInstant at{t, i < samples ? time_of(i + 1) - t : 0.0, w.z(nx + nc)};
+      sampled->step(at, w.jout.tail(ny), w.s);
+      w.ext.tail(n) = w.s;
+      w.u.noalias() = k.D.topRows(n) * w.ext;
+      if (nc > 0) w.u.noalias() += k.C.topRows(n) * w.z.segment(nx, nc);
+    } else {
+      const auto xc = continuous ? Eigen::Ref<const Vector>(w.z.tail(nc)) : Eigen::Ref<const Vector>(w.xc);
+      w.u.noalias() = k.D * w.y;
+      if (nc > 0) w.u.noalias() += k.C * xc;
+    }
     plant.actuate(w.z.head(nx), w.u, w.held);
 
     const auto q = w.z.head(n);
@@ -198,6 +246,19 @@ SimulationSummary simulate(SimulatedPlant& plant, const StateSpace& k, const Sin
   }
   s.error_l2 = std::sqrt(s.error_l2);
   return s;
+}
+
+}  // namespace
+
+SimulationSummary simulate(SimulatedPlant& plant, const StateSpace& k, const SinusoidTrajectory& reference,
+                           ConstVectorRef x0, const SimulationOptions& options, SimulationWorkspace& w) {
+  return run_loop(plant, k, nullptr, reference, x0, options, w);
+}
+
+SimulationSummary simulate_sampled_q(SimulatedPlant& plant, const StateSpace& central, SampledParameter& q,
+                                     const SinusoidTrajectory& reference, ConstVectorRef x0,
+                                     const SimulationOptions& options, SimulationWorkspace& w) {
+  return run_loop(plant, central, &q, reference, x0, options, w);
 }
 
 }  // namespace dyra

@@ -117,6 +117,33 @@ StateSpace augmented_controller(const DualYoulaModel& model, const YoulaParamete
   return close_with_q(model, p, q.system);
 }
 
+StateSpace central_system(const DualYoulaModel& model) {
+  const GeneralizedPlant& plant = model.plant();
+  const Controller& k0 = model.controller();
+  const Matrix& C31 = plant.C31;
+  const Index na = plant.states(), nk = k0.states(), ny = plant.measurements(), nu = plant.controls();
+  StateSpace j;
+  j.A = Matrix::Zero(na + nk, na + nk);
+  j.A.topLeftCorner(na, na) = model.factor_dynamics();
+  j.B = Matrix::Zero(na + nk, ny + nu);
+  j.B.topRightCorner(na, nu) = plant.B13;
+  j.C = Matrix::Zero(nu + ny, na + nk);
+  j.C.topLeftCorner(nu, na) = model.gains().FG - k0.D * C31;
+  j.C.bottomLeftCorner(ny, na) = -C31;
+  j.D = Matrix::Zero(nu + ny, ny + nu);
+  j.D.topLeftCorner(nu, ny) = k0.D;
+  j.D.topRightCorner(nu, nu).setIdentity();
+  j.D.bottomLeftCorner(ny, ny).setIdentity();
+  if (nk > 0) {
+    j.A.block(na, 0, nk, na) = -k0.B * C31;
+    j.A.bottomRightCorner(nk, nk) = k0.A;
+    j.B.bottomLeftCorner(nk, ny) = k0.B;
+    j.C.block(0, na, nu, nk) = k0.C;
+    j.C.bottomRightCorner(ny, nk) = -model.gains().FK;
+  }
+  return j;
+}
+
 StateSpace discrete_augmented_controller(const DualYoulaModel& model, const YoulaParameter& q, double ts) {
   if (!(std::isfinite(ts) && ts > 0.0))
     throw std::invalid_argument(fmt::format("sampling time ts = {}: expected a number > 0", ts));

@@ -22,6 +22,7 @@
 #include "dyra/core/fields.hpp"
 #include "dyra/core/integrator.hpp"
 #include "dyra/core/plant.hpp"
+#include "dyra/core/sampled_parameter.hpp"
 #include "dyra/core/state_space.hpp"
 #include "dyra/core/trajectory.hpp"
 
@@ -124,6 +125,7 @@ struct FieldTable<SimulationSummary> {
 struct SimulationWorkspace {
   BogackiShampine stepper;
   Vector z, xc, xc_next, y, u, held, ref_q, ref_qd, ref_qdd, xdot;
+  Vector s, ext, jout;  // simulate_sampled_q: s held, (y, s), (u, r)
 };
 
 // Simulates `plant` from x0 = (q0, q'0) under `controller` (continuous, or discrete at options.ts
@@ -131,5 +133,14 @@ struct SimulationWorkspace {
 // Throws std::invalid_argument for sizes that do not fit or invalid options.
 SimulationSummary simulate(SimulatedPlant& plant, const StateSpace& controller, const SinusoidTrajectory& reference,
                            ConstVectorRef x0, const SimulationOptions& options, SimulationWorkspace& workspace);
+
+// K(Q) with J in continuous time and Q at the sampling instants (the setting of the certificate for a
+// nonlinear or learning Q, docs/learning-inside-the-certified-set.md): `central` is J (inputs (y, s),
+// outputs (u, r); central_system in youla_controller.hpp), integrated with the plant together with
+// int_0^t ||r||^2; at each t_k, s_k = q(r_k) is held to t_k+1 (options.continuous_controller is
+// implied). Throws std::invalid_argument for sizes that do not fit or a plant that integrates itself.
+SimulationSummary simulate_sampled_q(SimulatedPlant& plant, const StateSpace& central, SampledParameter& q,
+                                     const SinusoidTrajectory& reference, ConstVectorRef x0,
+                                     const SimulationOptions& options, SimulationWorkspace& workspace);
 
 }  // namespace dyra

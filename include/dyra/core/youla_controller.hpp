@@ -46,6 +46,11 @@ StateSpace augmented_controller(const DualYoulaModel& model, const YoulaParamete
 // sampled nominal loop or the sampled factor dynamics are not stable, or the ts do not match.
 StateSpace discrete_augmented_controller(const DualYoulaModel& model, const YoulaParameter& q, double ts);
 
+// J itself in continuous time: inputs (y, s), outputs (u, r), states (x_a, x_K), so that closing it
+// with s = Q r gives augmented_controller(model, Q). For a Q that is not a linear system (sampled,
+// nonlinear, learning: simulate_sampled_q).
+StateSpace central_system(const DualYoulaModel& model);
+
 // The realization a simulation runs: augmented_controller (continuous) or
 // discrete_augmented_controller at ts.
 StateSpace implemented_controller(const DualYoulaModel& model, const YoulaParameter& q, bool continuous, double ts);
