@@ -205,6 +205,27 @@ TEST(CliSimulate, TheMujocoEngineIsRecordedAndItsChangesSaid) {
   EXPECT_NE(p560.out.find("--engine mujoco: link 'link3'"), std::string::npos) << p560.out;
 }
 
+// --tank-gain: J in continuous time, Q sampled behind the tank; the JSON reports what the tank did,
+// and its energy inequality held at every instant.
+TEST(CliSimulate, TheGainTankReportsWhatItDid) {
+  const std::string q = write_q("tank_q.toml", 10.0);
+  const CliRun r = run("simulate --config " + elbow_config() + kElbow + " --duration 1 --q " + q +
+                       " --tank-gain 5 --tank-budget 0.001 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["controller_mode"], "J continuous, Q sampled behind a gain tank");
+  EXPECT_EQ(j["tank"]["gain"], 5.0);
+  EXPECT_EQ(j["tank"]["budget"], 0.001);
+  EXPECT_EQ(j["tank"]["samples"], 201);
+  EXPECT_LE(j["tank"]["worst_excess"].get<double>(), 1e-12);
+  EXPECT_GE(j["tank"]["final_level"].get<double>(), -1e-12);
+  const CliRun mujoco =
+      run("simulate --config " + elbow_config() + kElbow + " --q " + q + " --tank-gain 5 --engine mujoco");
+  EXPECT_EQ(mujoco.status, 2);
+  EXPECT_NE(mujoco.err.find("--tank-gain with --engine mujoco"), std::string::npos) << mujoco.err;
+  EXPECT_EQ(run("simulate --config " + elbow_config() + kElbow + " --tank-gain -1").status, 2);
+}
+
 TEST(CliSimulate, BadInputExitsWithTwoAndWritesNothing) {
   const std::string out = (scratch_dir() / "never.csv").string();
   std::filesystem::remove(out);

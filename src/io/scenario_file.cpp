@@ -62,6 +62,7 @@ LoadedController load_controller(const Config& config, const DualYoulaModel& mod
     throw ConfigError(fmt::format("{}: {}", q_path.empty() ? config.path : q_path, e.what()));
   }
   out.q_norm = parameter_norm(q);
+  out.q = std::move(q);
   return out;
 }
 

@@ -2,9 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <iterator>
+#include <limits>
 
+#include "dyra/core/discrete.hpp"
+#include "dyra/core/sampled_parameter.hpp"
 #include "dyra/io/csv.hpp"
 #include "dyra/io/input_file.hpp"
 #include "dyra/io/plot.hpp"
@@ -26,8 +31,34 @@ SimulationRun run_simulation_request(const Config& config, const DualYoulaModel&
   const RobotScenario& scenario = run.prepared.loaded.scenario;
   SimulationWorkspace workspace;
   const auto start = std::chrono::steady_clock::now();
-  run.summary = simulate_robot(scenario, run.prepared.controller.controller, run.prepared.options, workspace,
-                               run.prepared.engine);
+  if (request.tank_gain) {
+    const YoulaParameter& q = run.prepared.controller.q;
+    const double ts = run.prepared.options.ts;
+    LinearSampledParameter inner(q.is_discrete() ? q.system : zoh_discretize(q.system, ts));
+    GainTank tank(inner, *request.tank_gain, request.tank_budget);
+    tank.reserve(static_cast<std::size_t>(std::ceil(run.prepared.options.duration / ts)) + 2);
+    run.summary = simulate_robot_sampled_q(scenario, central_system(model), tank, run.prepared.options, workspace);
+    TankReport t;
+    t.gain = tank.gain();
+    t.budget = tank.budget();
+    t.samples = static_cast<long>(tank.records().size());
+    t.scaled_samples = tank.scaled_samples();
+    t.min_scale = tank.min_scale();
+    t.worst_excess = -std::numeric_limits<double>::infinity();
+    for (const GainTankRecord& r : tank.records()) {
+      const double allowed = t.gain * t.gain * r.input_energy + t.budget;
+      t.worst_excess = std::max(t.worst_excess, (r.output_energy - allowed) / std::max(allowed, 1e-300));
+    }
+    if (!tank.records().empty()) {
+      t.input_energy = tank.records().back().input_energy;
+      t.output_energy = tank.records().back().output_energy;
+      t.final_level = t.gain * t.gain * t.input_energy + t.budget - t.output_energy;
+    }
+    run.tank = t;
+  } else {
+    run.summary = simulate_robot(scenario, run.prepared.controller.controller, run.prepared.options, workspace,
+                                 run.prepared.engine);
+  }
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!request.out.empty())
     write_file_atomically(request.out, simulation_csv(config, request, run.prepared, run.summary, utc_timestamp()));
@@ -47,6 +78,11 @@ ReportValue simulation_json(const Config& config, const SimulationRequest& reque
   add_reported_fields(j, simulation_report(request, run.prepared, run.summary));
   add_reported_fields(j, run.summary);
   j.set("seconds", report_value(run.seconds));
+  if (run.tank) {
+    ReportValue tank = ReportValue::object();
+    add_reported_fields(tank, *run.tank);
+    j.set("tank", tank);
+  }
   j.set("out", report_value(request.out));
   ReportValue warnings = ReportValue::list();
   for (const ModelWarning& w : run.prepared.loaded.robot.warnings) warnings.items.push_back(report_value(w.message));
@@ -66,9 +102,18 @@ std::string simulation_text(const Config& config, const SimulationRequest& reque
   for (const ModelWarning& w : robot.warnings) fmt::format_to(out, "  warning       {}\n", w.message);
   fmt::format_to(out, "  controller    {} ({}), ||Q||_inf = {:.6g}, ts = {} s\n",
                  request.q_file.empty() ? std::string("K0") : "K(Q), Q from " + request.q_file,
-                 options.continuous_controller ? "continuous" : "discrete, ZOH torque", run.prepared.controller.q_norm,
-                 options.ts);
+                 run.tank                        ? "J continuous, Q sampled at ts behind a gain tank"
+                 : options.continuous_controller ? "continuous"
+                                                 : "discrete, ZOH torque",
+                 run.prepared.controller.q_norm, options.ts);
   fmt::format_to(out, "  payload       {} kg; T = {} s\n", scenario.payload, options.duration);
+  if (run.tank)
+    fmt::format_to(out,
+                   "  gain tank     gamma_Q = {}, budget {}: s scaled at {} of {} instants (smallest scale {:.3g}); "
+                   "int ||s||^2 = {:.6g} <= gamma_Q^2 int ||r||^2 + budget = {:.6g}\n",
+                   run.tank->gain, run.tank->budget, run.tank->scaled_samples, run.tank->samples, run.tank->min_scale,
+                   run.tank->output_energy,
+                   run.tank->gain * run.tank->gain * run.tank->input_energy + run.tank->budget);
   fmt::format_to(out, "  verdict       {}{}\n", to_string(s.verdict), s.reason.empty() ? "" : ": " + s.reason);
   fmt::format_to(out, "  error         ||e||_L2 = {:.6g} rad s^0.5 over [0, {:.4g}] s, peak |e_i| = {:.6g} rad\n",
                  s.error_l2, s.end_time, s.error_peak);

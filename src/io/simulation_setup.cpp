@@ -54,6 +54,17 @@ const RequestOptions<SimulationRequest>& request_options() {
                 "and RK4; a discrete controller)",
         .choices = {"dyra", "mujoco"}},
        &R::engine},
+      {{.flag = "--tank-gain",
+        .keyword = "tank_gain",
+        .help = "run J in continuous time and Q at the sampling instants behind a gain tank: int ||s||^2 <= "
+                "gamma_Q^2 int ||r||^2 + budget at every instant (gamma_Q; certified when gamma_Q gamma_upper < 1)",
+        .min = 0.0},
+       &R::tank_gain},
+      {{.flag = "--tank-budget",
+        .keyword = "tank_budget",
+        .help = "--tank-gain: the tank's initial energy beta",
+        .min = 0.0},
+       &R::tank_budget},
       {{.flag = "--mujoco-timestep",
         .keyword = "mujoco_timestep",
         .help = "--engine mujoco: MuJoCo's largest step (s; whole steps per sampling period)",
@@ -189,6 +200,15 @@ PreparedSimulation prepare_simulation(const Config& config, const DualYoulaModel
   run.controller = load_controller(config, model, request.q_file, run.options);
   from_string(request.engine, &run.engine.engine);  // checked against its choices above
   run.engine.mujoco_timestep = request.mujoco_timestep;
+  if (request.tank_gain && run.engine.engine == RobotEngine::kMujoco) {
+    SimulationRequest named = request;
+    const std::vector<BoundOption> names = bind_simulation_request(named);
+    throw ConfigError(
+        fmt::format("{} with {} mujoco: the tank's J runs in continuous time with the robot, which "
+                    "needs dyra's integrator",
+                    option_name(names, &named.tank_gain, spelling), option_name(names, &named.engine, spelling)));
+  }
+  if (request.tank_gain) run.options.continuous_controller = true;  // J runs in continuous time
   if (run.engine.engine == RobotEngine::kMujoco)
     for (const std::string& change : balance_inertias_for_mujoco(run.loaded.scenario.unloaded))
       run.loaded.robot.warnings.push_back({ModelWarning::kEngine, "", "--engine mujoco: " + change});
@@ -270,7 +290,9 @@ SimulationReport simulation_report(const SimulationRequest& request, const Prepa
   r.qdot0 = run.loaded.scenario.x0.tail(n);
   r.ts = run.options.ts;
   r.duration = run.options.duration;
-  r.controller_mode = run.options.continuous_controller ? "continuous" : "discrete";
+  r.controller_mode = request.tank_gain                   ? "J continuous, Q sampled behind a gain tank"
+                      : run.options.continuous_controller ? "continuous"
+                                                          : "discrete";
   r.engine = run.engine.engine == RobotEngine::kMujoco
                  ? fmt::format("mujoco {}, RK4 at most {} s per step", mujoco_version(), run.engine.mujoco_timestep)
                  : std::string("dyra");

@@ -42,6 +42,18 @@ Vector resolve_diagonal(const RobotDescription& truth, const Estimate& estimate)
 
 std::string mujoco_version() { return mujoco::version(); }
 
+SimulationSummary simulate_robot_sampled_q(const RobotScenario& scenario, const StateSpace& central,
+                                           SampledParameter& q, const SimulationOptions& options,
+                                           SimulationWorkspace& workspace) {
+  std::string error;
+  if (!scenario.IsValid(&error)) throw std::invalid_argument("scenario: " + error);
+  const RobotModel truth(scenario.truth());
+  const InverseDynamicsLaw law(truth.description(), scenario.unloaded, scenario.estimate, scenario.diagonal,
+                               scenario.coulomb_smoothing);
+  RobotPlant plant(truth, law, scenario.coulomb_smoothing);
+  return simulate_sampled_q(plant, central, q, scenario.reference, scenario.x0, options, workspace);
+}
+
 SimulationSummary simulate_robot(const RobotScenario& scenario, const StateSpace& controller,
                                  const SimulationOptions& options, SimulationWorkspace& workspace,
                                  const EngineOptions& engine) {

@@ -198,6 +198,14 @@ class MatchesTheCli(unittest.TestCase):
         self.assertAlmostEqual(in_mujoco["error_l2"], dyra.simulate(config, args["model"], args["estimate"],
                                                                     args["trajectory"], duration=0.5)["error_l2"],
                                delta=1e-5 * in_mujoco["error_l2"])  # dyra at its default rtol 1e-6
+        # The gain tank: the same keyword as --tank-gain, the same report.
+        tanked = dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], duration=0.5,
+                               tank_gain=5.0, tank_budget=1e-3)
+        cli = cli_json("simulate", "--config", config_path("elbow_aid"), "--model", args["model"], "--estimate",
+                       args["estimate"], "--trajectory", args["trajectory"], "--duration", "0.5", "--tank-gain", "5",
+                       "--tank-budget", "0.001")
+        self.compare(tanked, cli, ["error_l2", "verdict", "steps", "controller_mode"])
+        self.assertEqual(tanked["tank"], cli["tank"])
         with self.assertRaisesRegex(dyra.ConfigError, "engine 'bullet'"):
             dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], engine="bullet")
         np.testing.assert_array_equal(moving["qdot0"], [0.2, 0.0])

@@ -2,6 +2,7 @@
 // A robot run as dyra simulate and the Python module read it: the scenario from a model file, an
 // estimate and a trajectory file, and the outer loop K(Q) from a Q file (K0 without one).
 
+#include "dyra/core/youla_controller.hpp"
 #include <optional>
 #include <string>
 
@@ -33,6 +34,7 @@ LoadedScenario load_scenario(const Config& config, const ScenarioSpec& spec);
 
 struct LoadedController {
   StateSpace controller;  // K(Q) as implemented (continuous, or discrete at options.ts)
+  YoulaParameter q;       // the Q it closes (zero for K0)
   std::string q_hash = "none";
   double q_norm = 0.0;
 };

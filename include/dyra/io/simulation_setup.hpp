@@ -28,6 +28,10 @@ struct SimulationRequest {
   std::string out, plot;                                   // the tidy CSV time series and its PNG
   bool force = false;                                      // replace existing output files
   std::string engine = to_string(EngineOptions{}.engine);  // what integrates the robot (RobotEngine's names)
+  // Set: J runs in continuous time, Q at the sampling instants behind a gain tank of this gain
+  // gamma_Q and budget beta (sampled_parameter.hpp).
+  std::optional<double> tank_gain;
+  double tank_budget = 0.0;
   double mujoco_timestep = EngineOptions{}.mujoco_timestep;
 };
 // Every option of the request (its scenario's, chain's, simulation's and integrator's members
@@ -79,10 +83,33 @@ SimulationReport simulation_report(const SimulationRequest& request, const Prepa
 
 // dyra simulate whole, as both front ends run it: the output paths checked before anything runs
 // (against `config.path` and every input), the run, and the --out CSV and --plot PNG written.
+// What the gain tank did over a run (--tank-gain).
+struct TankReport {
+  double gain = 0.0, budget = 0.0;
+  long samples = 0, scaled_samples = 0;
+  double min_scale = 1.0;
+  double input_energy = 0.0, output_energy = 0.0;  // int ||r||^2 and sum ||s_k||^2 h at the end
+  double final_level = 0.0;                        // E at the last instant
+  // max over the instants of sum ||s||^2 h - (gamma_Q^2 int ||r||^2 + beta), relative to the right side:
+  // <= 0 up to rounding.
+  double worst_excess = 0.0;
+};
+template <>
+struct FieldTable<TankReport> {
+  using S = TankReport;
+  static constexpr auto fields = std::make_tuple(
+      field("gain", &S::gain, kReported), field("budget", &S::budget, kReported),
+      field("samples", &S::samples, kReported), field("scaled_samples", &S::scaled_samples, kReported),
+      field("min_scale", &S::min_scale, kReported), field("input_energy", &S::input_energy, kReported),
+      field("output_energy", &S::output_energy, kReported), field("final_level", &S::final_level, kReported),
+      field("worst_excess", &S::worst_excess, kReported));
+};
+
 struct SimulationRun {
   PreparedSimulation prepared;
   SimulationSummary summary;
   double seconds = 0.0;  // the integration's wall-clock time
+  std::optional<TankReport> tank;
 };
 SimulationRun run_simulation_request(const Config& config, const DualYoulaModel& model,
                                      const SimulationRequest& request, OptionSpelling spelling);

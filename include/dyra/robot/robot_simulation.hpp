@@ -44,6 +44,12 @@ struct EngineOptions {
   RobotEngine engine = RobotEngine::kDyra;
   double mujoco_timestep = 2.5e-4;  // s
 };
+// The closed loop with J in continuous time and `q` at the sampling instants (simulate_sampled_q;
+// dyra's engine).
+SimulationSummary simulate_robot_sampled_q(const RobotScenario& scenario, const StateSpace& central,
+                                           SampledParameter& q, const SimulationOptions& options,
+                                           SimulationWorkspace& workspace);
+
 // The MuJoCo library's version ("2.2.2"), for outputs that used it.
 std::string mujoco_version();
 
