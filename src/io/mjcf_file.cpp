@@ -51,14 +51,6 @@ LinkInertial body_inertial(const mjModel& m, int b) {
   return out;
 }
 
-LinkInertial moved(const LinkInertial& part, const Eigen::Isometry3d& at) {
-  LinkInertial out;
-  out.mass = part.mass;
-  out.com = at * part.com;
-  out.inertia = at.linear() * part.inertia * at.linear().transpose();
-  return out;
-}
-
 // The body frame after joint j moved by `value` from its reference: MuJoCo's hinge turns about the
 // axis through the anchor pos by value - qpos0, a slide moves along the axis by as much.
 Eigen::Isometry3d joint_motion(const mjModel& m, int j, double value) {
@@ -118,7 +110,7 @@ class MjcfChain {
     auto merge = [&](int b, const Eigen::Isometry3d& at) {
       if (moving)
         robot.links[*moving].inertial =
-            combine_inertials(robot.links[*moving].inertial, moved(body_inertial(m_, b), at));
+            combine_inertials(robot.links[*moving].inertial, moved_inertial(body_inertial(m_, b), at));
     };
     auto merge_branches = [&](int b, int next) {
       for (int c : children_[b])
@@ -307,7 +299,7 @@ class MjcfChain {
       const auto frozen = chain_.freeze.find(joint(j));
       frame = frame * joint_motion(m_, j, frozen == chain_.freeze.end() ? m_.qpos0[m_.jnt_qposadr[j]] : frozen->second);
     }
-    if (inertial) *inertial = combine_inertials(*inertial, moved(body_inertial(m_, b), frame));
+    if (inertial) *inertial = combine_inertials(*inertial, moved_inertial(body_inertial(m_, b), frame));
     for (int c : children_[b]) merge_frozen_subtree(c, frame, inertial);
   }
 

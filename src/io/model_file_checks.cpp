@@ -19,6 +19,14 @@ void check_robot(const std::string& path, const RobotDescription& robot) {
   if (!robot.IsValid(&error)) throw ConfigError(fmt::format("{}: {}", path, error));
 }
 
+LinkInertial moved_inertial(const LinkInertial& part, const Eigen::Isometry3d& pose) {
+  LinkInertial out;
+  out.mass = part.mass;
+  out.com = pose * part.com;
+  out.inertia = pose.linear() * part.inertia * pose.linear().transpose();
+  return out;
+}
+
 std::string name_list_of(const std::vector<std::string>& names, std::size_t most) {
   std::vector<std::string> shown;
   for (const auto& n : names) {

@@ -46,15 +46,6 @@ bool link_inertial(const urdf::Link& link, LinkInertial* out) {
   return true;
 }
 
-// `part` (in a frame placed at `pose` in the link frame) expressed in the link frame.
-LinkInertial moved(const LinkInertial& part, const Eigen::Isometry3d& pose) {
-  LinkInertial out;
-  out.mass = part.mass;
-  out.com = pose * part.com;
-  out.inertia = pose.linear() * part.inertia * pose.linear().transpose();
-  return out;
-}
-
 // Whether a moving joint lies below `link` (iterative: a validated tree of bounded size).
 bool has_moving_joint(const urdf::Link& link) {
   std::vector<const urdf::Link*> stack = {&link};
@@ -175,7 +166,7 @@ void merge_subtree(const urdf::Link& link, const Eigen::Isometry3d& pose, const 
       const Eigen::Isometry3d child_pose = l_pose * to_eigen(joint->parent_to_joint_origin_transform) *
                                            joint_motion(*joint, frozen == freeze.end() ? 0.0 : frozen->second);
       LinkInertial part;
-      if (link_inertial(*child, &part)) *inertial = combine_inertials(*inertial, moved(part, child_pose));
+      if (link_inertial(*child, &part)) *inertial = combine_inertials(*inertial, moved_inertial(part, child_pose));
       stack.emplace_back(child.get(), child_pose);
     }
   }
@@ -288,7 +279,7 @@ void walk_chain(const std::string& path, const urdf::ModelInterface& model, cons
       const Eigen::Isometry3d pose = pending * to_eigen(joint->parent_to_joint_origin_transform) *
                                      joint_motion(*joint, frozen == chain.freeze.end() ? 0.0 : frozen->second);
       LinkInertial part;
-      if (link_inertial(*child, &part)) current() = combine_inertials(current(), moved(part, pose));
+      if (link_inertial(*child, &part)) current() = combine_inertials(current(), moved_inertial(part, pose));
       merge_subtree(*child, pose, chain.freeze, &current());
     }
   };
@@ -302,7 +293,8 @@ void walk_chain(const std::string& path, const urdf::ModelInterface& model, cons
     if (next->type == urdf::Joint::FIXED) {
       pending = pending * origin;
       LinkInertial part;
-      if (moving && link_inertial(*child, &part)) current() = combine_inertials(current(), moved(part, pending));
+      if (moving && link_inertial(*child, &part))
+        current() = combine_inertials(current(), moved_inertial(part, pending));
       continue;
     }
     if (!movable(*next))
