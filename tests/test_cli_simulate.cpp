@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.hpp"
@@ -209,8 +212,10 @@ TEST(CliSimulate, TheMujocoEngineIsRecordedAndItsChangesSaid) {
 // and its energy inequality held at every instant.
 TEST(CliSimulate, TheGainTankReportsWhatItDid) {
   const std::string q = write_q("tank_q.toml", 10.0);
+  const std::string tank_out = (scratch_dir() / "tank.csv").string();
+  std::filesystem::remove(tank_out);
   const CliRun r = run("simulate --config " + elbow_config() + kElbow + " --duration 1 --q " + q +
-                       " --tank-gain 5 --tank-budget 0.001 --json");
+                       " --tank-gain 5 --tank-budget 0.001 --json --tank-out " + tank_out);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["controller_mode"], "J continuous, Q sampled behind a gain tank");
@@ -219,6 +224,28 @@ TEST(CliSimulate, TheGainTankReportsWhatItDid) {
   EXPECT_EQ(j["tank"]["samples"], 201);
   EXPECT_LE(j["tank"]["worst_excess"].get<double>(), 1e-12);
   EXPECT_GE(j["tank"]["final_level"].get<double>(), -1e-12);
+  // The record per instant: a header, then one row per instant whose energies keep the inequality.
+  std::ifstream csv(tank_out);
+  std::string line;
+  int rows = 0;
+  bool header = false;
+  while (std::getline(csv, line)) {
+    if (line.rfind('#', 0) == 0) continue;
+    if (!header) {
+      EXPECT_EQ(line, "t,scale,level,s_norm,input_energy,output_energy");
+      header = true;
+      continue;
+    }
+    double t, scale, level, s_norm, in, out;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", &t, &scale, &level, &s_norm, &in, &out), 6) << line;
+    EXPECT_LE(out, (25.0 * in + 0.001) * (1 + 1e-12)) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 201);
+  const CliRun again = run("simulate --config " + elbow_config() + kElbow + " --duration 1 --q " + q +
+                           " --tank-gain 5 --tank-out " + tank_out);
+  EXPECT_EQ(again.status, 2);  // an existing file is kept without --force
+  EXPECT_EQ(run("simulate --config " + elbow_config() + kElbow + " --tank-out " + tank_out + "x").status, 2);
   const CliRun mujoco =
       run("simulate --config " + elbow_config() + kElbow + " --q " + q + " --tank-gain 5 --engine mujoco");
   EXPECT_EQ(mujoco.status, 2);

@@ -62,6 +62,7 @@ void GainTank::step(const SampleInstant& at, ConstVectorRef r, VectorRef s) {
       s *= scale;
   }
   spent_ += s.squaredNorm() * at.h;
+  rec.output_norm = s.norm();
   rec.scale = scale;
   rec.output_energy = spent_;
   records_.push_back(rec);

@@ -318,11 +318,18 @@ void plot_simulation(const SimulationPlot& data, const std::string& png) {
       out << "\n";
     }
   }
+  const bool tank = data.tank.rows() > 0;
+  const std::string tank_path = (dir / "tank.dat").string();
+  if (tank) {
+    std::ofstream out(tank_path);
+    for (Index i = 0; i < data.tank.rows(); ++i)
+      out << fmt::format("{:.10g} {:.10g} {:.10g}\n", data.tank(i, 0), data.tank(i, 1), data.tank(i, 2));
+  }
   const std::string tmp_png = png + fmt::format(".tmp.{}.png", ::getpid());
   std::string script = fmt::format(
-      "set terminal pngcairo size 1100,900 enhanced font 'Sans,11'\nset output {}\nset encoding utf8\n"
-      "set multiplot layout 2,1 title {}\nset grid\nset key outside right\nset xlabel 't (s)'\n",
-      quote(tmp_png), quote(escape_enhanced(data.title)));
+      "set terminal pngcairo size 1100,{} enhanced font 'Sans,11'\nset output {}\nset encoding utf8\n"
+      "set multiplot layout {},1 title {}\nset grid\nset key outside right\nset xlabel 't (s)'\n",
+      tank ? 1500 : 900, quote(tmp_png), tank ? 4 : 2, quote(escape_enhanced(data.title)));
   auto panel = [&](const char* ylabel, int first_column) {
     std::vector<std::string> parts;
     for (int j = 0; j < n; ++j)
@@ -332,6 +339,13 @@ void plot_simulation(const SimulationPlot& data, const std::string& png) {
   };
   script += panel("tracking error q_d - q (rad)", 1 + 3 * n);
   script += panel("inner-loop torque {/Symbol t} (N m)", 1 + 4 * n);
+  if (tank) {
+    script += fmt::format(
+        "set ylabel 'Youla output ||s||'\nplot {} using 1:2 with steps lw 1.5 title 's = {{/Symbol s}} ŝ'\n",
+        quote(tank_path));
+    script += fmt::format("set ylabel 'tank level E'\nplot {} using 1:3 with lines lw 1.5 title 'E(t_k)'\n",
+                          quote(tank_path));
+  }
   script += "unset multiplot\n";
   run_gnuplot(script, dir, tmp_png, png);
 }

@@ -23,7 +23,8 @@ SimulationRun run_simulation_request(const Config& config, const DualYoulaModel&
   const std::vector<BoundOption> bound = bind_simulation_request(named);
   const std::vector<std::string> inputs = simulation_inputs(config.path, request);
   const std::vector<OutputPath> outputs = {{option_name(bound, &named.out, spelling), request.out},
-                                           {option_name(bound, &named.plot, spelling), request.plot}};
+                                           {option_name(bound, &named.plot, spelling), request.plot},
+                                           {option_name(bound, &named.tank_out, spelling), request.tank_out}};
   check_output_paths(outputs, request.force, inputs);
   SimulationRun run;
   run.prepared = prepare_simulation(config, model, request, spelling);
@@ -55,6 +56,7 @@ SimulationRun run_simulation_request(const Config& config, const DualYoulaModel&
       t.final_level = t.gain * t.gain * t.input_energy + t.budget - t.output_energy;
     }
     run.tank = t;
+    run.tank_records = tank.records();
   } else {
     run.summary = simulate_robot(scenario, run.prepared.controller.controller, run.prepared.options, workspace,
                                  run.prepared.engine);
@@ -62,12 +64,22 @@ SimulationRun run_simulation_request(const Config& config, const DualYoulaModel&
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!request.out.empty())
     write_file_atomically(request.out, simulation_csv(config, request, run.prepared, run.summary, utc_timestamp()));
+  if (!request.tank_out.empty())
+    write_file_atomically(request.tank_out, tank_csv(config, request, run, utc_timestamp()));
   if (!request.plot.empty()) {
     SimulationPlot plot;
     plot.title = fmt::format("{} — {} — {}", run.prepared.loaded.robot.robot.name, scenario.estimate.spec,
                              request.q_file.empty() ? std::string("K0 (Q = 0)") : "K(Q), Q from " + request.q_file);
     plot.series = run.summary.series;
     plot.dof = run.prepared.loaded.robot.robot.dof();
+    if (run.tank) {
+      plot.title += fmt::format(", behind a gain tank (gamma_Q = {})", run.tank->gain);
+      plot.tank.resize(static_cast<Index>(run.tank_records.size()), 3);
+      for (std::size_t k = 0; k < run.tank_records.size(); ++k) {
+        const GainTankRecord& r = run.tank_records[k];
+        plot.tank.row(static_cast<Index>(k)) << r.t, r.output_norm, r.level;
+      }
+    }
     plot_simulation(plot, request.plot);
   }
   return run;

@@ -65,6 +65,10 @@ const RequestOptions<SimulationRequest>& request_options() {
         .help = "--tank-gain: the tank's initial energy beta",
         .min = 0.0},
        &R::tank_budget},
+      {{.flag = "--tank-out",
+        .keyword = "tank_out",
+        .help = "--tank-gain: the tank per instant as tidy CSV (t, scale, level, s_norm, energies)"},
+       &R::tank_out},
       {{.flag = "--mujoco-timestep",
         .keyword = "mujoco_timestep",
         .help = "--engine mujoco: MuJoCo's largest step (s; whole steps per sampling period)",
@@ -209,6 +213,12 @@ PreparedSimulation prepare_simulation(const Config& config, const DualYoulaModel
                     option_name(names, &named.tank_gain, spelling), option_name(names, &named.engine, spelling)));
   }
   if (request.tank_gain) run.options.continuous_controller = true;  // J runs in continuous time
+  if (!request.tank_gain && !request.tank_out.empty()) {
+    SimulationRequest named = request;
+    const std::vector<BoundOption> names = bind_simulation_request(named);
+    throw ConfigError(fmt::format("{} needs {}", option_name(names, &named.tank_out, spelling),
+                                  option_name(names, &named.tank_gain, spelling)));
+  }
   if (run.engine.engine == RobotEngine::kMujoco)
     for (const std::string& change : balance_inertias_for_mujoco(run.loaded.scenario.unloaded))
       run.loaded.robot.warnings.push_back({ModelWarning::kEngine, "", "--engine mujoco: " + change});
@@ -222,6 +232,24 @@ PreparedSimulation prepare_simulation(const Config& config, const DualYoulaModel
         option_name(names, &named.options.continuous_controller, spelling)));
   }
   return run;
+}
+
+std::string tank_csv(const Config& config, const SimulationRequest& request, const SimulationRun& run,
+                     const std::string& timestamp) {
+  std::string csv = fmt::format("# dyra {} simulate --tank-gain, written {}\n", version(), timestamp);
+  csv += fmt::format("# config {} (hash {}), model {} (fnv1a {}), Q {} (fnv1a {}), ts {} s\n", config.path, config.hash,
+                     request.scenario.model, run.prepared.loaded.robot.hash,
+                     request.q_file.empty() ? "none (K0)" : request.q_file, run.prepared.controller.q_hash,
+                     format_number(run.prepared.options.ts));
+  csv += fmt::format(
+      "# gain tank: gamma_Q {}, budget {}; level = budget + gamma_Q^2 input_energy - (output energy before t); s held "
+      "over [t, t + ts) is scale times the candidate\n",
+      format_number(request.tank_gain.value_or(0.0)), format_number(request.tank_budget));
+  csv += "t,scale,level,s_norm,input_energy,output_energy\n";
+  for (const GainTankRecord& r : run.tank_records)
+    csv += fmt::format("{},{},{},{},{},{}\n", format_number(r.t), format_number(r.scale), format_number(r.level),
+                       format_number(r.output_norm), format_number(r.input_energy), format_number(r.output_energy));
+  return csv;
 }
 
 std::string simulation_csv(const Config& config, const SimulationRequest& request, const PreparedSimulation& run,

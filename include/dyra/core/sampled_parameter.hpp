@@ -47,6 +47,7 @@ struct GainTankRecord {
   double level = 0.0;           // E(t_k) before s_k is spent
   double output_energy = 0.0;   // sum_{j<=k} ||s_j||^2 h_j
   double input_energy = 0.0;    // int_0^t_k ||r||^2
+  double output_norm = 0.0;     // ||s_k|| after scaling
 };
 
 class GainTank final : public SampledParameter {

@@ -39,6 +39,8 @@ struct SimulationPlot {
   std::string title;
   Matrix series;  // SimulationSummary::series
   int dof = 0;
+  // With a gain tank: rows t, ||s||, the tank level E (two more panels); empty otherwise.
+  Matrix tank;
 };
 void plot_simulation(const SimulationPlot& data, const std::string& png);
 

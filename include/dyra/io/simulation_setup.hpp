@@ -9,6 +9,7 @@
 
 #include "dyra/core/dual_youla.hpp"
 #include "dyra/core/fields.hpp"
+#include "dyra/core/sampled_parameter.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/request_options.hpp"
 #include "dyra/io/scenario_file.hpp"
@@ -32,6 +33,7 @@ struct SimulationRequest {
   // gamma_Q and budget beta (sampled_parameter.hpp).
   std::optional<double> tank_gain;
   double tank_budget = 0.0;
+  std::string tank_out;  // the tank's record per instant, tidy CSV
   double mujoco_timestep = EngineOptions{}.mujoco_timestep;
 };
 // Every option of the request (its scenario's, chain's, simulation's and integrator's members
@@ -110,7 +112,13 @@ struct SimulationRun {
   SimulationSummary summary;
   double seconds = 0.0;  // the integration's wall-clock time
   std::optional<TankReport> tank;
+  std::vector<GainTankRecord> tank_records;  // one per sampling instant
 };
+
+// The tank's records as tidy CSV (t, scale, level, s_norm, input_energy, output_energy) under a
+// commented header with the version, `timestamp`, the config, model, Q and the tank's gain and budget.
+std::string tank_csv(const Config& config, const SimulationRequest& request, const SimulationRun& run,
+                     const std::string& timestamp);
 SimulationRun run_simulation_request(const Config& config, const DualYoulaModel& model,
                                      const SimulationRequest& request, OptionSpelling spelling);
 
