@@ -45,13 +45,6 @@ py::dict certify_dict(const UncertaintyStructure& blocks, const CertifySummary& 
   return py::dict(to_python(certify_report(blocks, s)));
 }
 
-py::dict refine_dict(const RefineSummary& r) {
-  py::dict d = reported_fields(r);
-  d["delta"] = py::cast(r.delta);
-  d["version"] = version();
-  return d;
-}
-
 py::dict bracket_dict(const UncertaintyStructure& blocks, const BracketSummary& b) {
   return py::dict(to_python(bracket_report(blocks, b)));
 }
