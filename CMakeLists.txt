@@ -95,7 +95,8 @@ set(DYRA_CORE_SOURCES
   src/core/dual_youla.cpp src/core/hinf.cpp src/core/sampling.cpp src/core/sample.cpp src/core/delta_evaluation.cpp
   src/core/montecarlo.cpp src/core/discrete.cpp src/core/youla_controller.cpp src/core/integrator.cpp
   src/core/simulation.cpp src/core/trajectory.cpp src/core/random_system.cpp src/core/sobol.cpp
-  src/core/q_parameterization.cpp src/core/sampled_parameter.cpp ${DYRA_VERSION_CPP})
+  src/core/q_parameterization.cpp src/core/sampled_parameter.cpp src/core/network_parameter.cpp
+  ${DYRA_VERSION_CPP})
 set(DYRA_SEARCH_SOURCES src/search/refine.cpp src/search/margin.cpp src/search/certify.cpp src/search/bracket.cpp
   src/search/sweep.cpp src/search/search_names.cpp)
 set(DYRA_PROVEN_SOURCES src/robot/bounds/interval.cpp src/robot/bounds/chain_dynamics.cpp
@@ -108,7 +109,7 @@ set(DYRA_ROBOT_SOURCES src/robot/robot.cpp src/robot/bounds.cpp src/robot/bounds
 set(DYRA_IO_SOURCES
   src/io/config.cpp src/io/robot_file.cpp src/io/urdf_file.cpp src/io/model_file_checks.cpp src/io/delta_file.cpp
   src/io/csv.cpp src/io/sweep_csv.cpp
-  src/io/plot.cpp src/io/input_file.cpp src/io/toml_reader.cpp src/io/q_file.cpp src/io/estimate_spec.cpp
+  src/io/plot.cpp src/io/input_file.cpp src/io/toml_reader.cpp src/io/q_file.cpp src/io/network_file.cpp src/io/estimate_spec.cpp
   src/io/study_file.cpp src/io/q_study_csv.cpp src/io/sweep_file.cpp src/io/config_margin.cpp
   src/io/scenario_file.cpp src/io/design_file.cpp src/io/design_setup.cpp src/io/gamma_source.cpp
   src/io/study_setup.cpp src/io/checkpoint_file.cpp src/io/bounds_setup.cpp src/io/simulation_setup.cpp

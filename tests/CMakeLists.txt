@@ -38,6 +38,7 @@ set(DYRA_TESTS
   test_youla_controller
   test_simulation
   test_sampled_parameter
+  test_network_parameter
   test_q_study
   test_q_design
   test_design_setup

@@ -6,6 +6,7 @@
 #include "dyra/core/hinf.hpp"
 #include "dyra/core/integrator.hpp"
 #include "dyra/core/montecarlo.hpp"
+#include "dyra/core/network_parameter.hpp"
 #include "dyra/core/plant.hpp"
 #include "dyra/core/q_parameterization.hpp"
 #include "dyra/core/simulation.hpp"
@@ -39,6 +40,8 @@ constexpr enum_table::Named<SimulationVerdict> kSimulationVerdict[] = {
     {SimulationVerdict::kAboveSpeedLimit, "above_speed_limit"},
     {SimulationVerdict::kLeftJointLimits, "left_joint_limits"},
     {SimulationVerdict::kIntegrationFailed, "integration_failed"}};
+constexpr enum_table::Named<Activation> kActivation[] = {
+    {Activation::kTanh, "tanh"}, {Activation::kRelu, "relu"}, {Activation::kIdentity, "identity"}};
 
 }  // namespace
 
@@ -62,5 +65,8 @@ std::string name_list(QStructure) { return enum_table::list_in(kQStructure); }
 std::string name_list(MonteCarloMethod) { return enum_table::list_in(kMonteCarloMethod); }
 std::string name_list(Structure) { return enum_table::list_in(kStructure); }
 std::string name_list(SimulationVerdict) { return enum_table::list_in(kSimulationVerdict); }
+const char* to_string(Activation v) { return enum_table::name_in(kActivation, v); }
+bool from_string(std::string_view text, Activation* v) { return enum_table::parse_in(kActivation, text, v); }
+std::string name_list(Activation) { return enum_table::list_in(kActivation); }
 
 }  // namespace dyra

@@ -66,38 +66,42 @@ void measurements(ConstVectorRef x, const SimulationWorkspace& w, Vector& y) {
 
 namespace {
 
-// The loop of simulate (sampled == nullptr: k is K(Q), continuous or discrete per options) and of
+// The loop of simulate (sampled == cq == nullptr: k is K(Q), continuous or discrete per options), of
 // simulate_sampled_q (k is J, integrated with the plant, closed with `sampled` at the instants; the
-// last state integrates ||r||^2).
+// last state integrates ||r||^2) and of simulate_continuous_q (k is J, closed with `cq`, whose states
+// follow J's).
 SimulationSummary run_loop(SimulatedPlant& plant, const StateSpace& k, SampledParameter* sampled,
-                           const SinusoidTrajectory& reference, ConstVectorRef x0, const SimulationOptions& options,
-                           SimulationWorkspace& w) {
+                           ContinuousParameter* cq, const SinusoidTrajectory& reference, ConstVectorRef x0,
+                           const SimulationOptions& options, SimulationWorkspace& w, ParameterEnergies* energies) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("simulation: " + error);
   k.validate();
   const int n = plant.dof();
   const Index ny = 5 * n;
   const Index nx = 2 * n, nc = k.states();
-  if (!sampled && (k.inputs() != ny || k.outputs() != n))
+  const bool closes_j = sampled || cq;
+  if (!closes_j && (k.inputs() != ny || k.outputs() != n))
     throw std::invalid_argument(fmt::format(
         "simulation: the controller maps {} inputs to {} outputs; expected {} to {}", k.inputs(), k.outputs(), ny, n));
-  if (sampled && (k.inputs() != ny + n || k.outputs() != n + ny || sampled->inputs() != ny || sampled->outputs() != n))
+  const Index q_inputs = sampled ? sampled->inputs() : cq ? cq->inputs() : 0;
+  const Index q_outputs = sampled ? sampled->outputs() : cq ? cq->outputs() : 0;
+  if (closes_j && (k.inputs() != ny + n || k.outputs() != n + ny || q_inputs != ny || q_outputs != n))
     throw std::invalid_argument(
         fmt::format("simulation: J maps {} inputs to {} outputs and Q {} to {}; expected (y, s) = {} to (u, r) = {}, "
                     "and Q {} to {}",
-                    k.inputs(), k.outputs(), sampled ? sampled->inputs() : 0, sampled ? sampled->outputs() : 0, ny + n,
-                    n + ny, ny, n));
-  if (sampled && plant.integrates_itself())
+                    k.inputs(), k.outputs(), q_inputs, q_outputs, ny + n, n + ny, ny, n));
+  if (closes_j && plant.integrates_itself())
     throw std::invalid_argument("simulation: J runs in continuous time with the plant: expected dyra's integrator");
   if (x0.size() != nx)
     throw std::invalid_argument(fmt::format("simulation: x0 has {} entries, expected {}", x0.size(), nx));
   if (!reference.IsValid(n, &error)) throw std::invalid_argument("simulation: reference: " + error);
-  const bool continuous = options.continuous_controller || sampled;
+  const bool continuous = options.continuous_controller || closes_j;
   if (continuous && plant.integrates_itself())
     throw std::invalid_argument(
         "simulation: this plant is integrated by another engine, which cannot integrate the controller's states: "
         "expected a discrete controller");
-  const Index nz = sampled ? nx + nc + 1 : continuous ? nx + nc : nx;
+  const Index nq = cq ? cq->states() : 0;
+  const Index nz = sampled ? nx + nc + 1 : continuous ? nx + nc + nq : nx;
   if (w.stepper.size() != nz) w.stepper.resize(nz);
   w.z.setZero(nz);
   w.z.head(nx) = x0;
@@ -110,12 +114,14 @@ SimulationSummary run_loop(SimulatedPlant& plant, const StateSpace& k, SampledPa
   w.ref_qd.setZero(n);
   w.ref_qdd.setZero(n);
   w.xdot.setZero(nz);
-  if (sampled) {
-    sampled->reset();
+  if (sampled) sampled->reset();
+  if (closes_j) {
     w.s.setZero(n);
     w.ext.setZero(ny + n);
     w.jout.setZero(n + ny);
   }
+  if (energies) *energies = {};
+  double input_previous = 0.0, output_previous = 0.0;
 
   const long samples = std::max(1L, static_cast<long>(std::ceil(options.duration / options.ts - 1e-9)));
   auto time_of = [&](long i) { return i == samples ? options.duration : static_cast<double>(i) * options.ts; };
@@ -127,7 +133,22 @@ SimulationSummary run_loop(SimulatedPlant& plant, const StateSpace& k, SampledPa
 
   // The ODE right-hand side: plant only (discrete: `held` fixed), or plant and controller.
   auto rhs = [&](double t, const Vector& z, Vector& dz) {
-    if (sampled) {
+    if (cq) {
+      reference.at(t, w.ref_q, w.ref_qd, w.ref_qdd);
+      measurements(z.head(nx), w, w.y);
+      cq->output(z.tail(nq), w.s);
+      w.ext.head(ny) = w.y;
+      w.ext.tail(n) = w.s;
+      w.jout.noalias() = k.D * w.ext;
+      if (nc > 0) w.jout.noalias() += k.C * z.segment(nx, nc);
+      plant.actuate(z.head(nx), w.jout.head(n), w.held);
+      plant.derivative(z.head(nx), w.held, dz.head(nx));
+      if (nc > 0) {
+        dz.segment(nx, nc).noalias() = k.A * z.segment(nx, nc);
+        dz.segment(nx, nc).noalias() += k.B * w.ext;
+      }
+      cq->derivative(z.tail(nq), w.jout.tail(ny), dz.tail(nq));
+    } else if (sampled) {
       reference.at(t, w.ref_q, w.ref_qd, w.ref_qdd);
       measurements(z.head(nx), w, w.y);
       w.ext.head(ny) = w.y;
@@ -164,7 +185,24 @@ SimulationSummary run_loop(SimulatedPlant& plant, const StateSpace& k, SampledPa
     // The sample: references, measurements, the controller's output and the held actuation.
     reference.at(t, w.ref_q, w.ref_qd, w.ref_qdd);
     measurements(w.z.head(nx), w, w.y);
-    if (sampled) {
+    if (cq) {
+      cq->output(w.z.tail(nq), w.s);
+      w.ext.head(ny) = w.y;
+      w.ext.tail(n) = w.s;
+      w.jout.noalias() = k.D * w.ext;
+      if (nc > 0) w.jout.noalias() += k.C * w.z.segment(nx, nc);
+      w.u = w.jout.head(n);
+      if (energies) {
+        const double input = w.jout.tail(ny).squaredNorm(), output = w.s.squaredNorm();
+        if (i > 0) {
+          const double dt = t - time_of(i - 1);
+          energies->input += 0.5 * dt * (input + input_previous);
+          energies->output += 0.5 * dt * (output + output_previous);
+        }
+        input_previous = input;
+        output_previous = output;
+      }
+    } else if (sampled) {
       // r_k (J's r has no feedthrough from s), then s_k, held to the next instant, then u_k.
       w.ext.head(ny) = w.y;
       w.ext.tail(n).setZero();
@@ -252,13 +290,20 @@ SimulationSummary run_loop(SimulatedPlant& plant, const StateSpace& k, SampledPa
 
 SimulationSummary simulate(SimulatedPlant& plant, const StateSpace& k, const SinusoidTrajectory& reference,
                            ConstVectorRef x0, const SimulationOptions& options, SimulationWorkspace& w) {
-  return run_loop(plant, k, nullptr, reference, x0, options, w);
+  return run_loop(plant, k, nullptr, nullptr, reference, x0, options, w, nullptr);
 }
 
 SimulationSummary simulate_sampled_q(SimulatedPlant& plant, const StateSpace& central, SampledParameter& q,
                                      const SinusoidTrajectory& reference, ConstVectorRef x0,
                                      const SimulationOptions& options, SimulationWorkspace& w) {
-  return run_loop(plant, central, &q, reference, x0, options, w);
+  return run_loop(plant, central, &q, nullptr, reference, x0, options, w, nullptr);
+}
+
+SimulationSummary simulate_continuous_q(SimulatedPlant& plant, const StateSpace& central, ContinuousParameter& q,
+                                        const SinusoidTrajectory& reference, ConstVectorRef x0,
+                                        const SimulationOptions& options, SimulationWorkspace& w,
+                                        ParameterEnergies* energies) {
+  return run_loop(plant, central, nullptr, &q, reference, x0, options, w, energies);
 }
 
 }  // namespace dyra

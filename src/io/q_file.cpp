@@ -53,8 +53,7 @@ QFile load_q_file(const std::string& path, const DualYoulaModel& model) {
   return parse_q_file(read_text_file(path, "Q file"), path, model);
 }
 
-namespace {
-std::string matrix_text(const Matrix& m) {
+std::string toml_matrix_text(const Matrix& m) {
   std::string out = "[";
   for (Index i = 0; i < m.rows(); ++i) {
     out += i == 0 ? "[" : ",\n     [";
@@ -63,7 +62,6 @@ std::string matrix_text(const Matrix& m) {
   }
   return out + "]";
 }
-}  // namespace
 
 std::string q_file_text(const YoulaParameter& q, int dof, const std::string& comment) {
   std::string out;
@@ -77,11 +75,11 @@ std::string q_file_text(const YoulaParameter& q, int dof, const std::string& com
   if (q.is_discrete()) out += fmt::format("ts = {}\n", format_number(q.ts));
   out += fmt::format("inputs = \"{}\"\n", feedback ? "feedback" : "all");
   if (q.order() > 0) {
-    out += "A = " + matrix_text(q.system.A) + "\n";
-    out += "B = " + matrix_text(q.system.B.leftCols(cols)) + "\n";
-    out += "C = " + matrix_text(q.system.C) + "\n";
+    out += "A = " + toml_matrix_text(q.system.A) + "\n";
+    out += "B = " + toml_matrix_text(q.system.B.leftCols(cols)) + "\n";
+    out += "C = " + toml_matrix_text(q.system.C) + "\n";
   }
-  out += "D = " + matrix_text(q.system.D.leftCols(cols)) + "\n";
+  out += "D = " + toml_matrix_text(q.system.D.leftCols(cols)) + "\n";
   return out;
 }
 

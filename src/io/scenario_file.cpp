@@ -52,7 +52,16 @@ LoadedController load_controller(const Config& config, const DualYoulaModel& mod
   LoadedController out;
   YoulaParameter q = zero_parameter(model);
   if (!q_path.empty()) {
-    const QFile qf = load_q_file(q_path, model);
+    const std::string text = read_text_file(q_path, "Q file");
+    if (is_network_file_text(text, q_path)) {
+      out.network = parse_network_file(text, q_path, model);
+      out.q_hash = out.network->hash;
+      out.q_norm = out.network->recorded_bound;
+      out.controller = central_system(model);
+      out.q = std::move(q);
+      return out;
+    }
+    const QFile qf = parse_q_file(text, q_path, model);
     q = qf.q;
     out.q_hash = qf.hash;
   }

@@ -57,6 +57,20 @@ SimulationRun run_simulation_request(const Config& config, const DualYoulaModel&
     }
     run.tank = t;
     run.tank_records = tank.records();
+  } else if (const std::optional<NetworkFile>& net = run.prepared.controller.network) {
+    NetworkOperator q(net->q);
+    ParameterEnergies energies;
+    run.summary = simulate_robot_continuous_q(scenario, run.prepared.controller.controller, q, run.prepared.options,
+                                              workspace, &energies);
+    NetworkReport r;
+    r.gain_bound = net->recorded_bound;
+    r.computed_gain = net->bound.gain;
+    r.lipschitz = net->bound.lipschitz;
+    r.filter_norm = net->bound.filter_norm;
+    r.input_energy = energies.input;
+    r.output_energy = energies.output;
+    r.measured_gain = energies.input > 0.0 ? std::sqrt(energies.output / energies.input) : 0.0;
+    run.network = r;
   } else {
     run.summary = simulate_robot(scenario, run.prepared.controller.controller, run.prepared.options, workspace,
                                  run.prepared.engine);
@@ -95,6 +109,11 @@ ReportValue simulation_json(const Config& config, const SimulationRequest& reque
     add_reported_fields(tank, *run.tank);
     j.set("tank", tank);
   }
+  if (run.network) {
+    ReportValue network = ReportValue::object();
+    add_reported_fields(network, *run.network);
+    j.set("network", network);
+  }
   j.set("out", report_value(request.out));
   ReportValue warnings = ReportValue::list();
   for (const ModelWarning& w : run.prepared.loaded.robot.warnings) warnings.items.push_back(report_value(w.message));
@@ -112,12 +131,19 @@ std::string simulation_text(const Config& config, const SimulationRequest& reque
   fmt::format_to(out, "dyra simulate  {} on {}  ({})\n", config_label(config), robot.robot.name,
                  scenario.estimate.spec);
   for (const ModelWarning& w : robot.warnings) fmt::format_to(out, "  warning       {}\n", w.message);
-  fmt::format_to(out, "  controller    {} ({}), ||Q||_inf = {:.6g}, ts = {} s\n",
+  fmt::format_to(out, "  controller    {} ({}), {} = {:.6g}, ts = {} s\n",
                  request.q_file.empty() ? std::string("K0") : "K(Q), Q from " + request.q_file,
                  run.tank                        ? "J continuous, Q sampled at ts behind a gain tank"
+                 : run.network                   ? "J and the network Q in continuous time"
                  : options.continuous_controller ? "continuous"
                                                  : "discrete, ZOH torque",
-                 run.prepared.controller.q_norm, options.ts);
+                 run.network ? "gain bound gamma_Q" : "||Q||_inf", run.prepared.controller.q_norm, options.ts);
+  if (run.network)
+    fmt::format_to(out,
+                   "  network       gamma_Q <= {:.6g} (Lipschitz bound {:.6g} x ||F||_inf {:.6g}); measured "
+                   "sqrt(int ||s||^2 / int ||r||^2) = {:.6g}\n",
+                   run.network->computed_gain, run.network->lipschitz, run.network->filter_norm,
+                   run.network->measured_gain);
   fmt::format_to(out, "  payload       {} kg; T = {} s\n", scenario.payload, options.duration);
   if (run.tank)
     fmt::format_to(out,

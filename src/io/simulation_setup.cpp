@@ -203,6 +203,21 @@ PreparedSimulation prepare_simulation(const Config& config, const DualYoulaModel
   if (!run.options.IsValid(&error)) throw ConfigError(error);
   run.controller = load_controller(config, model, request.q_file, run.options);
   from_string(request.engine, &run.engine.engine);  // checked against its choices above
+  if (run.controller.network) {
+    SimulationRequest named = request;
+    const std::vector<BoundOption> names = bind_simulation_request(named);
+    if (request.tank_gain)
+      throw ConfigError(
+          fmt::format("{} with the network Q file {}: the network carries its own gain bound; a tank "
+                      "runs a linear Q file's Q at the sampling instants",
+                      option_name(names, &named.tank_gain, spelling), request.q_file));
+    if (run.engine.engine == RobotEngine::kMujoco)
+      throw ConfigError(
+          fmt::format("{} mujoco with the network Q file {}: J and the network run in continuous time "
+                      "with the robot, which needs dyra's integrator",
+                      option_name(names, &named.engine, spelling), request.q_file));
+    run.options.continuous_controller = true;  // J and the network run in continuous time
+  }
   run.engine.mujoco_timestep = request.mujoco_timestep;
   if (request.tank_gain && run.engine.engine == RobotEngine::kMujoco) {
     SimulationRequest named = request;
@@ -261,8 +276,9 @@ std::string simulation_csv(const Config& config, const SimulationRequest& reques
                      config.path, config.hash, request.scenario.model, run.loaded.robot.hash,
                      run.loaded.scenario.estimate.spec, request.scenario.trajectory, run.loaded.trajectory_hash);
   csv +=
-      fmt::format("# Q {} (fnv1a {}), ||Q||_inf {}, payload {} kg, ts {} s, T {} s, {} controller, rtol {}, atol {}\n",
+      fmt::format("# Q {} (fnv1a {}), {} {}, payload {} kg, ts {} s, T {} s, {} controller, rtol {}, atol {}\n",
                   request.q_file.empty() ? "none (K0)" : request.q_file, run.controller.q_hash,
+                  run.controller.network ? "network, gain bound gamma_Q" : "||Q||_inf",
                   format_number(run.controller.q_norm), format_number(run.loaded.scenario.payload), format_number(o.ts),
                   format_number(o.duration), o.continuous_controller ? "continuous" : "discrete (ZOH)",
                   format_number(integrator.relative_tolerance), format_number(integrator.absolute_tolerance));
@@ -319,6 +335,7 @@ SimulationReport simulation_report(const SimulationRequest& request, const Prepa
   r.ts = run.options.ts;
   r.duration = run.options.duration;
   r.controller_mode = request.tank_gain                   ? "J continuous, Q sampled behind a gain tank"
+                      : run.controller.network            ? "J and the network Q in continuous time"
                       : run.options.continuous_controller ? "continuous"
                                                           : "discrete";
   r.engine = run.engine.engine == RobotEngine::kMujoco

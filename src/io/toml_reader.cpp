@@ -4,6 +4,7 @@
 #include <toml++/toml.h>
 
 #include <cmath>
+#include <functional>
 #include <sstream>
 
 #include "dyra/io/input_error.hpp"
@@ -158,23 +159,26 @@ Matrix TomlReader::matrix(const std::string& key, Index rows, Index cols) const 
 }
 
 void TomlReader::check_keys(const std::set<std::string>& allowed) const {
-  for (auto&& [table_key, node] : impl_->root) {
-    const std::string table(table_key.str());
-    if (allowed.count(table)) continue;
-    auto* t = node.as_table();
-    if (!t) throw ConfigError(fmt::format("{}: unknown key '{}'", origin_, table));
-    for (auto&& [key, value] : *t) {
-      const std::string full = table + "." + std::string(key.str());
-      if (!allowed.count(full)) {
-        std::vector<std::string> options;
-        for (const std::string& a : allowed)
-          if (a.rfind(table + ".", 0) == 0) options.push_back(a);
-        throw ConfigError(fmt::format(
-            "{}: unknown key '{}'; expected one of {}", origin_, full,
-            options.empty() ? std::string("(no keys in this table)") : fmt::format("{}", fmt::join(options, ", "))));
+  // Tables are walked down to the keys `allowed` names (a table named whole is taken as it is).
+  const std::function<void(const toml::table&, const std::string&)> check = [&](const toml::table& table,
+                                                                                const std::string& prefix) {
+    for (auto&& [key, node] : table) {
+      const std::string full = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
+      if (allowed.count(full)) continue;
+      if (auto* sub = node.as_table()) {
+        check(*sub, full);
+        continue;
       }
+      if (prefix.empty()) throw ConfigError(fmt::format("{}: unknown key '{}'", origin_, full));
+      std::vector<std::string> options;
+      for (const std::string& a : allowed)
+        if (a.rfind(prefix + ".", 0) == 0 && a.find('.', prefix.size() + 1) == std::string::npos) options.push_back(a);
+      throw ConfigError(fmt::format(
+          "{}: unknown key '{}'; expected one of {}", origin_, full,
+          options.empty() ? std::string("(no keys in this table)") : fmt::format("{}", fmt::join(options, ", "))));
     }
-  }
+  };
+  check(impl_->root, "");
 }
 
 }  // namespace dyra

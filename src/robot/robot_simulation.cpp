@@ -54,6 +54,18 @@ SimulationSummary simulate_robot_sampled_q(const RobotScenario& scenario, const 
   return simulate_sampled_q(plant, central, q, scenario.reference, scenario.x0, options, workspace);
 }
 
+SimulationSummary simulate_robot_continuous_q(const RobotScenario& scenario, const StateSpace& central,
+                                              ContinuousParameter& q, const SimulationOptions& options,
+                                              SimulationWorkspace& workspace, ParameterEnergies* energies) {
+  std::string error;
+  if (!scenario.IsValid(&error)) throw std::invalid_argument("scenario: " + error);
+  const RobotModel truth(scenario.truth());
+  const InverseDynamicsLaw law(truth.description(), scenario.unloaded, scenario.estimate, scenario.diagonal,
+                               scenario.coulomb_smoothing);
+  RobotPlant plant(truth, law, scenario.coulomb_smoothing);
+  return simulate_continuous_q(plant, central, q, scenario.reference, scenario.x0, options, workspace, energies);
+}
+
 SimulationSummary simulate_robot(const RobotScenario& scenario, const StateSpace& controller,
                                  const SimulationOptions& options, SimulationWorkspace& workspace,
                                  const EngineOptions& engine) {

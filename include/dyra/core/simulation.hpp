@@ -19,6 +19,7 @@
 #include <string>
 #include <string_view>
 
+#include "dyra/core/continuous_parameter.hpp"
 #include "dyra/core/fields.hpp"
 #include "dyra/core/integrator.hpp"
 #include "dyra/core/plant.hpp"
@@ -142,5 +143,21 @@ SimulationSummary simulate(SimulatedPlant& plant, const StateSpace& controller, 
 SimulationSummary simulate_sampled_q(SimulatedPlant& plant, const StateSpace& central, SampledParameter& q,
                                      const SinusoidTrajectory& reference, ConstVectorRef x0,
                                      const SimulationOptions& options, SimulationWorkspace& workspace);
+
+// Q's input and output energies over a run, int ||r||^2 and int ||s||^2, by the trapezoidal rule on the
+// sampling grid (simulate_continuous_q).
+struct ParameterEnergies {
+  double input = 0.0, output = 0.0;
+};
+
+// K(Q) with J and Q both in continuous time, integrated with the plant (the certificate's setting for
+// a nonlinear Q with a gain bound, network_parameter.hpp): `central` is J, `q` a ContinuousParameter
+// whose states follow J's in the integrated state. With a linear strictly proper Q
+// (network_from_linear) it is simulate with augmented_controller and a continuous controller.
+// `energies` (optional) receives Q's signal energies. Throws as simulate_sampled_q.
+SimulationSummary simulate_continuous_q(SimulatedPlant& plant, const StateSpace& central, ContinuousParameter& q,
+                                        const SinusoidTrajectory& reference, ConstVectorRef x0,
+                                        const SimulationOptions& options, SimulationWorkspace& workspace,
+                                        ParameterEnergies* energies = nullptr);
 
 }  // namespace dyra

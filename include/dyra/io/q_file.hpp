@@ -31,4 +31,7 @@ QFile parse_q_file(const std::string& text, const std::string& origin, const Dua
 // Written with inputs = "feedback" when Q_ff = 0.
 std::string q_file_text(const YoulaParameter& q, int dof, const std::string& comment);
 
+// A matrix as a TOML list of rows, 17 significant digits (reads back bit for bit).
+std::string toml_matrix_text(const Matrix& m);
+
 }  // namespace dyra

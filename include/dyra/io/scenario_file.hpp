@@ -2,11 +2,12 @@
 // A robot run as dyra simulate and the Python module read it: the scenario from a model file, an
 // estimate and a trajectory file, and the outer loop K(Q) from a Q file (K0 without one).
 
-#include "dyra/core/youla_controller.hpp"
 #include <optional>
 #include <string>
 
+#include "dyra/core/youla_controller.hpp"
 #include "dyra/io/config.hpp"
+#include "dyra/io/network_file.hpp"
 #include "dyra/io/robot_file.hpp"
 #include "dyra/robot/robot_simulation.hpp"
 
@@ -33,13 +34,15 @@ struct LoadedScenario {
 LoadedScenario load_scenario(const Config& config, const ScenarioSpec& spec);
 
 struct LoadedController {
-  StateSpace controller;  // K(Q) as implemented (continuous, or discrete at options.ts)
-  YoulaParameter q;       // the Q it closes (zero for K0)
+  StateSpace controller;  // K(Q) as implemented (continuous, or discrete at options.ts); J for a network
+  YoulaParameter q;       // the Q it closes (zero for K0 and for a network)
   std::string q_hash = "none";
-  double q_norm = 0.0;
+  double q_norm = 0.0;                 // ||Q||_inf, or a network's recorded gain bound gamma_Q
+  std::optional<NetworkFile> network;  // a network Q file: J and the network run in continuous time
 };
 
-// K(Q) for the Q file at `q_path`, or K0 when it is empty. Throws ConfigError.
+// K(Q) for the Q file at `q_path` (a linear [q] file or a [network] one), or K0 when it is empty.
+// Throws ConfigError.
 LoadedController load_controller(const Config& config, const DualYoulaModel& model, const std::string& q_path,
                                  const SimulationOptions& options);
 

@@ -107,12 +107,31 @@ struct FieldTable<TankReport> {
       field("worst_excess", &S::worst_excess, kReported));
 };
 
+// What a network Q did over a run (a [network] Q file): its bound and its signals' energies.
+struct NetworkReport {
+  double gain_bound = 0.0;     // the file's gamma_Q (what certification uses)
+  double computed_gain = 0.0;  // Lipschitz bound x ||F||_inf from the weights, <= gain_bound
+  double lipschitz = 0.0, filter_norm = 0.0;
+  double input_energy = 0.0, output_energy = 0.0;  // int ||r||^2, int ||s||^2 (trapezoidal, ts grid)
+  double measured_gain = 0.0;                      // sqrt(output / input): <= computed_gain
+};
+template <>
+struct FieldTable<NetworkReport> {
+  using S = NetworkReport;
+  static constexpr auto fields = std::make_tuple(
+      field("gain_bound", &S::gain_bound, kReported), field("computed_gain", &S::computed_gain, kReported),
+      field("lipschitz", &S::lipschitz, kReported), field("filter_norm", &S::filter_norm, kReported),
+      field("input_energy", &S::input_energy, kReported), field("output_energy", &S::output_energy, kReported),
+      field("measured_gain", &S::measured_gain, kReported));
+};
+
 struct SimulationRun {
   PreparedSimulation prepared;
   SimulationSummary summary;
   double seconds = 0.0;  // the integration's wall-clock time
   std::optional<TankReport> tank;
   std::vector<GainTankRecord> tank_records;  // one per sampling instant
+  std::optional<NetworkReport> network;
 };
 
 // The tank's records as tidy CSV (t, scale, level, s_norm, input_energy, output_energy) under a

@@ -50,6 +50,11 @@ SimulationSummary simulate_robot_sampled_q(const RobotScenario& scenario, const 
                                            SampledParameter& q, const SimulationOptions& options,
                                            SimulationWorkspace& workspace);
 
+// The closed loop with J and `q` both in continuous time (simulate_continuous_q; dyra's engine).
+SimulationSummary simulate_robot_continuous_q(const RobotScenario& scenario, const StateSpace& central,
+                                              ContinuousParameter& q, const SimulationOptions& options,
+                                              SimulationWorkspace& workspace, ParameterEnergies* energies = nullptr);
+
 // The MuJoCo library's version ("2.2.2"), for outputs that used it.
 std::string mujoco_version();
 
