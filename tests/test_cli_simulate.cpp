@@ -208,6 +208,61 @@ TEST(CliSimulate, TheMujocoEngineIsRecordedAndItsChangesSaid) {
   EXPECT_NE(p560.out.find("--engine mujoco: link 'link3'"), std::string::npos) << p560.out;
 }
 
+// A network Q of the planar elbow: z = 1 / (s + 2) (q1 - x_a,1), s = (2 (tanh(3 z + 0.5) - tanh(0.5)), 0):
+// gamma_Q <= 2 * 3 * 1/2 = 3. `recorded` is the file's gain_bound.
+std::string write_network(const std::string& name, double recorded) {
+  return write(name, "[network]\ninputs = \"feedback\"\ngain_bound = " + std::to_string(recorded) +
+                         "\n[network.filter]\nA = [[-2]]\nB = [[1, 0, 0, 0]]\nC = [[1]]\n"
+                         "[network.layer1]\nW = [[3]]\nb = [0.5]\nactivation = \"tanh\"\n"
+                         "[network.layer2]\nW = [[2], [0]]\nactivation = \"identity\"\n");
+}
+
+TEST(CliNetworkQ, ControllerCertifiesItsGainBoundAndSimulateRunsIt) {
+  const std::string net = write_network("net.toml", 3.001);
+  const CliRun c = run("controller --config " + elbow_config() + " --q " + net + " --samples 2000 --json");
+  ASSERT_EQ(c.status, 0) << c.err;
+  const auto cj = nlohmann::json::parse(c.out);
+  EXPECT_EQ(cj["q_kind"], "network");
+  EXPECT_EQ(cj["q_norm"], 3.001);
+  EXPECT_NEAR(cj["network"]["computed_gain"].get<double>(), 3.0, 1e-8);
+  EXPECT_NEAR(cj["loop_norm_upper"].get<double>(), 3.001 * cj["gamma_upper"].get<double>(), 1e-12);
+  EXPECT_TRUE(cj["certified_for_radii"].get<bool>());
+  EXPECT_FALSE(cj.contains("realization"));
+  const CliRun text = run("controller --config " + elbow_config() + " --q " + net + " --samples 2000");
+  ASSERT_EQ(text.status, 0) << text.err;
+  EXPECT_NE(text.out.find("gamma_Q gamma_upper"), std::string::npos) << text.out;
+
+  const CliRun s = run("simulate --config " + elbow_config() + kElbow + " --duration 1 --q " + net + " --json");
+  ASSERT_EQ(s.status, 0) << s.err;
+  const auto sj = nlohmann::json::parse(s.out);
+  EXPECT_EQ(sj["controller_mode"], "J and the network Q in continuous time");
+  EXPECT_EQ(sj["verdict"], "stable");
+  EXPECT_EQ(sj["q_norm"], 3.001);
+  EXPECT_GT(sj["network"]["output_energy"].get<double>(), 0.0);
+  EXPECT_LE(sj["network"]["measured_gain"].get<double>(), sj["network"]["computed_gain"].get<double>());
+}
+
+TEST(CliNetworkQ, WeightsPastTheRecordedBoundAndOptionsThatCannotApplyAreRefused) {
+  const std::string out = (scratch_dir() / "net_out.csv").string();
+  std::filesystem::remove(out);
+  const CliRun low = run("simulate --config " + elbow_config() + kElbow + " --q " + write_network("net_low.toml", 2.5) +
+                         " --out " + out);
+  EXPECT_EQ(low.status, 2);
+  EXPECT_NE(low.err.find("exceed the recorded bound"), std::string::npos) << low.err;
+  EXPECT_NE(low.err.find("net_low.toml"), std::string::npos) << low.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  const std::string net = write_network("net_ok.toml", 3.001);
+  const CliRun ts = run("controller --config " + elbow_config() + " --q " + net + " --ts 0.005");
+  EXPECT_EQ(ts.status, 2);
+  EXPECT_NE(ts.err.find("no discrete implementation"), std::string::npos) << ts.err;
+  const CliRun tank = run("simulate --config " + elbow_config() + kElbow + " --q " + net + " --tank-gain 5");
+  EXPECT_EQ(tank.status, 2);
+  EXPECT_NE(tank.err.find("--tank-gain with the network Q file"), std::string::npos) << tank.err;
+  const CliRun mujoco = run("simulate --config " + elbow_config() + kElbow + " --q " + net + " --engine mujoco");
+  EXPECT_EQ(mujoco.status, 2);
+  EXPECT_NE(mujoco.err.find("--engine mujoco with the network Q file"), std::string::npos) << mujoco.err;
+}
+
 // --tank-gain: J in continuous time, Q sampled behind the tank; the JSON reports what the tank did,
 // and its energy inequality held at every instant.
 TEST(CliSimulate, TheGainTankReportsWhatItDid) {

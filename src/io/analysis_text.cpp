@@ -215,9 +215,19 @@ std::string controller_text(const Config& config, const DualYoulaModel& model, c
   const bool certified = check.certified, certified_for_radii = check.certified_for_radii,
              probabilistic = check.in_probabilistic_set;
   fmt::format_to(out, "dyra controller  {}  Q from {}\n", config_label(config), qf.path);
-  fmt::format_to(out, "  Q             order {}, {}, ||Q||_inf = {:.10g}\n", q.order(),
-                 q.is_discrete() ? fmt::format("discrete at ts = {} s", q.ts) : std::string("continuous"), q_norm);
-  if (!q.is_discrete())
+  const char* norm = check.network ? "gamma_Q" : "||Q||_inf";
+  if (check.network)
+    fmt::format_to(out,
+                   "  Q             a network: a filter bank of {} states and {} layers, continuous; gain bound "
+                   "gamma_Q = {:.10g} (the weights give {:.10g} = Lipschitz bound {:.6g} x ||F||_inf {:.6g})\n",
+                   check.network->q.states(), check.network->q.layers.size(), q_norm, check.network->bound.gain,
+                   check.network->bound.lipschitz, check.network->bound.filter_norm);
+  else
+    fmt::format_to(out, "  Q             order {}, {}, ||Q||_inf = {:.10g}\n", q.order(),
+                   q.is_discrete() ? fmt::format("discrete at ts = {} s", q.ts) : std::string("continuous"), q_norm);
+  if (check.network)
+    fmt::format_to(out, "  K(Q)          J and the network in continuous time (dyra simulate --q runs them)\n");
+  else if (!q.is_discrete())
     fmt::format_to(out, "  K(Q)          {} states (x_a {}, K0 {}, Q {}); inputs y ({}), outputs u ({})\n",
                    continuous.states(), model.plant().states(), model.controller().states(), q.order(),
                    continuous.inputs(), continuous.outputs());
@@ -226,7 +236,7 @@ std::string controller_text(const Config& config, const DualYoulaModel& model, c
                    discrete.states(), ts);
   if (cert.status == CertifyStatus::kCertified)
     fmt::format_to(
-        out, "  certified     ||Q||_inf gamma_upper = {:.6g} (gamma_upper = {:.10g}): {}\n", loop_upper,
+        out, "  certified     {} gamma_upper = {:.6g} (gamma_upper = {:.10g}): {}\n", norm, loop_upper,
         cert.gamma_upper,
         certified ? std::string("K(Q) is in K_R, robustly stabilizing for certain")
         : certified_for_radii
@@ -239,11 +249,11 @@ std::string controller_text(const Config& config, const DualYoulaModel& model, c
     fmt::format_to(out, "  certified     no certificate for these bounds (gamma_upper = inf)\n");
   fmt::format_to(out, "  radii         alpha_M, alpha_Psi {}\n", config.radii_provenance());
   if (mc.status == MonteCarloStatus::kFinite)
-    fmt::format_to(out, "  probabilistic ||Q||_inf gamma_hat = {:.6g} (gamma_hat = {:.10g}, {} samples): {}\n",
-                   loop_hat, mc.gamma_hat, mc.samples, probabilistic ? "< 1" : ">= 1");
+    fmt::format_to(out, "  probabilistic {} gamma_hat = {:.6g} (gamma_hat = {:.10g}, {} samples): {}\n", norm, loop_hat,
+                   mc.gamma_hat, mc.samples, probabilistic ? "< 1" : ">= 1");
   else
     fmt::format_to(out, "  probabilistic gamma_hat = inf: a sample destabilizes the loop\n");
-  fmt::format_to(out, "  realization   dyra controller --json prints A, B, C, D\n");
+  if (!check.network) fmt::format_to(out, "  realization   dyra controller --json prints A, B, C, D\n");
   return text;
 }
 

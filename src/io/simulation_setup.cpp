@@ -31,7 +31,11 @@ std::string error_grid_text(double ts) {
 const RequestOptions<SimulationRequest>& request_options() {
   using R = SimulationRequest;
   static const RequestOptions<R> options = {
-      {{.flag = "--q", .keyword = "q", .help = "Q file (default: Q = 0, the nominal K0)"}, &R::q_file},
+      {{.flag = "--q",
+        .keyword = "q",
+        .help = "Q file, linear ([q]) or a network ([network]; J and Q then run in continuous time) (default: Q = 0, "
+                "the nominal K0)"},
+       &R::q_file},
       {{.flag = "--duration", .keyword = "duration", .help = "simulated time T (s, default: the trajectory's)"},
        &R::duration},
       {{.flag = "--q0-deg",

@@ -11,6 +11,7 @@
 #include "dyra/core/report.hpp"
 #include "dyra/core/state_space.hpp"
 #include "dyra/io/config.hpp"
+#include "dyra/io/network_file.hpp"
 #include "dyra/io/q_file.hpp"
 #include "dyra/io/request_options.hpp"
 #include "dyra/search/certify.hpp"
@@ -27,7 +28,8 @@ struct ControllerRequest {
 std::vector<BoundOption> bind_controller_request(ControllerRequest& request);
 
 struct ControllerCheck {
-  QFile q;
+  QFile q;                             // a linear Q file (empty for a network)
+  std::optional<NetworkFile> network;  // a network Q file: q_norm is its recorded gain bound gamma_Q
   double q_norm = 0.0;
   StateSpace continuous;  // K(Q) (a continuous Q)
   StateSpace discrete;    // K(Q) at ts (ts > 0)
@@ -46,7 +48,11 @@ struct ControllerCheck {
 ControllerCheck check_controller(const Config& config, const DualYoulaModel& model, const ControllerRequest& request,
                                  OptionSpelling spelling = OptionSpelling::kFlag);
 
-// dyra controller --json's keys after the config's provenance: q_file, q_hash, q_order, q_discrete,
+// For a network Q file the small-gain argument of docs/learning-inside-the-certified-set.md: certified
+// when gamma_Q gamma_upper < 1 (J and the network run in continuous time; no realization, no --ts).
+//
+// dyra controller --json's keys after the config's provenance: q_file, q_hash, q_kind ("linear" or
+// "network"; a network adds `network`: gain_bound, computed_gain, lipschitz, filter_norm), q_order, q_discrete,
 // q_ts (null for a continuous Q), q_norm, order, realization (A, B, C, D, states; a continuous Q),
 // discrete_realization and ts (when ts > 0), gamma_upper, loop_norm_upper, gamma_hat,
 // gamma_hat_samples, seed, loop_norm_hat, certified, certified_for_radii, in_probabilistic_set,
