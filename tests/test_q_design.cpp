@@ -175,6 +175,42 @@ TEST(QDesign, EveryCandidateIsStableAndCertifiedAndThreadsDoNotChangeTheQ) {
   EXPECT_TRUE(std::isnan(one.compare_improvement));
 }
 
+// A network design: every number of the loop certified (gamma_Q gamma <= rho from the weights), the
+// same network for 1 and 2 threads, never worse than K0 on the training cases (its first point is
+// K0: output weights 0), and its held-out error is what a plain simulation of the network gives.
+TEST(QDesign, ANetworkDesignIsCertifiedDeterministicAndReproducible) {
+  const DualYoulaModel model = elbow_model();
+  QDesignOptions o = small_design();
+  o.family = DesignFamily::kNetwork;
+  o.network.hidden = 2;
+  o.budget = 80;
+  o.starts = 1;
+  o.threads = 1;
+  const QDesignSummary one = design_q(model, elbow_scenario(), o);
+  o.threads = 2;
+  const QDesignSummary two = design_q(model, elbow_scenario(), o);
+  ASSERT_TRUE(one.network.has_value());
+  EXPECT_EQ(one.theta, two.theta);
+  EXPECT_EQ(one.test_error_design, two.test_error_design);
+  EXPECT_EQ(one.dimension, 2 * 10 + 2 + 2 * 2);  // every row of r moves under K0 on the elbow's task
+  const NetworkGainBound bound = network_gain_bound(*one.network);
+  EXPECT_TRUE(testing::RelativeNear(bound.gain, one.q_norm, 1e-12));
+  EXPECT_LE(bound.gain * o.gamma, o.rho);
+  EXPECT_TRUE(one.certified);
+  EXPECT_LE(one.max_candidate_loop_norm, o.rho);
+  EXPECT_LE(one.train_objective, 1.0 + 1e-6);
+  EXPECT_LT(one.train_objective, 0.99);  // it found something better than K0
+  RobotScenario test = elbow_scenario();
+  test.payload = 0.2;
+  SimulationOptions sim = o.simulation;
+  sim.continuous_controller = true;
+  sim.record = false;
+  NetworkOperator q(*one.network);
+  SimulationWorkspace ws;
+  const SimulationSummary s = simulate_robot_continuous_q(test, central_system(model), q, sim, ws);
+  EXPECT_EQ(s.error_l2, one.test_error_design);
+}
+
 // A Pareto sweep's warm start: the next rho starts from the design before it, whose Q it rebuilds
 // exactly, so the larger set's design is never worse on the training cases.
 TEST(QDesign, AWarmStartAtALargerRhoRebuildsThePreviousDesign) {

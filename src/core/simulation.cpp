@@ -120,8 +120,12 @@ SimulationSummary run_loop(SimulatedPlant& plant, const StateSpace& k, SampledPa
     w.ext.setZero(ny + n);
     w.jout.setZero(n + ny);
   }
-  if (energies) *energies = {};
-  double input_previous = 0.0, output_previous = 0.0;
+  if (energies) {
+    *energies = {};
+    energies->input_rows.setZero(ny);
+    w.r_previous.setZero(ny);
+  }
+  double output_previous = 0.0;
 
   const long samples = std::max(1L, static_cast<long>(std::ceil(options.duration / options.ts - 1e-9)));
   auto time_of = [&](long i) { return i == samples ? options.duration : static_cast<double>(i) * options.ts; };
@@ -193,13 +197,13 @@ SimulationSummary run_loop(SimulatedPlant& plant, const StateSpace& k, SampledPa
       if (nc > 0) w.jout.noalias() += k.C * w.z.segment(nx, nc);
       w.u = w.jout.head(n);
       if (energies) {
-        const double input = w.jout.tail(ny).squaredNorm(), output = w.s.squaredNorm();
+        const double output = w.s.squaredNorm();
         if (i > 0) {
           const double dt = t - time_of(i - 1);
-          energies->input += 0.5 * dt * (input + input_previous);
+          energies->input_rows += (0.5 * dt) * (w.jout.tail(ny).array().square() + w.r_previous.array().square()).matrix();
           energies->output += 0.5 * dt * (output + output_previous);
         }
-        input_previous = input;
+        w.r_previous = w.jout.tail(ny);
         output_previous = output;
       }
     } else if (sampled) {
@@ -283,6 +287,7 @@ SimulationSummary run_loop(SimulatedPlant& plant, const StateSpace& k, SampledPa
     }
   }
   s.error_l2 = std::sqrt(s.error_l2);
+  if (energies) energies->input = energies->input_rows.sum();
   return s;
 }
 

@@ -30,6 +30,10 @@ DesignFile parse_design_file(const std::string& text, const std::string& path) {
                           "gamma",
                           "rho",
                           "uncertified",
+                          "family",
+                          "hidden",
+                          "filter_pole",
+                          "network_inputs",
                           "order",
                           "structure",
                           "method",
@@ -74,6 +78,20 @@ DesignFile parse_design_file(const std::string& text, const std::string& path) {
   p.order = static_cast<int>(order);
   const std::string structure = r.string("design.structure", "decentralized");
   if (!from_string(structure, &p.structure)) r.fail("design.structure", name_list(QStructure{}));
+  const std::string family = r.string("design.family", "linear");
+  if (!from_string(family, &o.family)) r.fail("design.family", name_list(DesignFamily{}));
+  const std::int64_t hidden = r.integer("design.hidden", 6);
+  if (hidden < 1 || hidden > 256) r.fail("design.hidden", "a number of hidden units from 1 to 256");
+  o.network.hidden = static_cast<int>(hidden);
+  o.network.filter_pole = r.number("design.filter_pole", 50.0);
+  if (!(o.network.filter_pole > 0.0)) r.fail("design.filter_pole", "a pole in rad/s > 0");
+  const std::string inputs = r.string("design.network_inputs", "all");
+  if (inputs != "all" && inputs != "feedback")
+    r.fail("design.network_inputs", "\"all\" (r_fb and r_ff) or \"feedback\" (r_fb)");
+  o.network.feedback_only = inputs == "feedback";
+  if (o.family == DesignFamily::kNetwork)
+    for (const char* key : {"design.order", "design.structure", "design.poles"})
+      if (r.has(key)) r.fail(key, "no linear parameterization with family = \"network\" (hidden, filter_pole, network_inputs)");
   const std::string method = r.string("design.method", "multistart");
   if (!from_string(method, &o.method)) r.fail("design.method", name_list(DesignMethod{}));
   const std::int64_t budget = r.integer("design.budget", 1000), starts = r.integer("design.starts", 4);

@@ -58,6 +58,12 @@ std::vector<BoundOption> bind_design_request(DesignRequest& request) {
         .keyword = "method",
         .help = "multistart (BOBYQA) or global (CRS2, then BOBYQA) (default: the file's)"},
        &O::method},
+      {{.flag = "--family",
+        .keyword = "family",
+        .help = "linear (a stable linear Q) or network (a network Q with its gain bound; J and Q in continuous "
+                "time) (default: the file's)",
+        .choices = {"linear", "network"}},
+       &O::family},
       {{.flag = "--threads",
         .keyword = "threads",
         .help = "worker threads (0: all cores)",
@@ -144,14 +150,13 @@ std::string design_text(const DesignRequest& request, const DesignRun& run) {
   const QDesignOptions& o = prepared.sweep.design;
   const std::vector<QDesignSummary>& designs = run.sweep.designs;
   fmt::format_to(out, "dyra design  {}\n", design.name);
-  fmt::format_to(out, "  gamma        {:.10g} ({}); {} Q of order {} ({} numbers), {} search, budget {}\n",
-                 design.gamma, design.gamma_source, to_string(o.parameterization.structure), o.parameterization.order,
-                 designs.front().dimension, to_string(o.method), o.budget);
+  fmt::format_to(out, "  gamma        {:.10g} ({}); {} ({} numbers), {} search, budget {}\n", design.gamma,
+                 design.gamma_source, design_family_text(o), designs.front().dimension, to_string(o.method), o.budget);
   for (const QDesignSummary& d : designs) {
     fmt::format_to(out,
-                   "  rho {:<8g} ||Q||_inf {:.6g} (loop norm {:.6g}, {}); train {:.6f}; held out: K0 {:.6g}, design "
+                   "  rho {:<8g} {} {:.6g} (loop norm {:.6g}, {}); train {:.6f}; held out: K0 {:.6g}, design "
                    "{:.6g} ({:+.3f} %)",
-                   d.rho, d.q_norm, d.loop_norm, design_certificate(prepared, d), d.train_objective, d.test_error_q0,
+                   d.rho, d.network ? "gamma_Q" : "||Q||_inf", d.q_norm, d.loop_norm, design_certificate(prepared, d), d.train_objective, d.test_error_q0,
                    d.test_error_design, 100 * d.improvement);
     if (o.compare)
       fmt::format_to(out, ", random Q {:.6g} ({:+.3f} %, loop norm {:.4g})", d.test_error_compare,

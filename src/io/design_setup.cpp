@@ -11,6 +11,7 @@
 #include "dyra/io/gamma_source.hpp"
 #include "dyra/io/input_error.hpp"
 #include "dyra/io/input_file.hpp"
+#include "dyra/io/network_file.hpp"
 #include "dyra/io/q_file.hpp"
 #include "dyra/io/robot_file.hpp"
 
@@ -31,6 +32,8 @@ PreparedDesign prepare_design(const std::string& path, DesignFile file, const De
   if (overrides.rho) file.rho = {*overrides.rho};
   if (!overrides.method.empty() && !from_string(overrides.method, &o.method))
     throw ConfigError(fmt::format("--method {}: expected {}", overrides.method, name_list(DesignMethod{})));
+  if (!overrides.family.empty() && !from_string(overrides.family, &o.family))
+    throw ConfigError(fmt::format("--family {}: expected {}", overrides.family, name_list(DesignFamily{})));
   o.threads = overrides.threads;
 
   Config config = load_config(file.config_path);
@@ -83,7 +86,8 @@ DesignReportHeader design_report_header(const PreparedDesign& design) {
   h.config = design.config.path;
   h.config_hash = design.config.hash;
   h.gamma_source = design.file.gamma_source;
-  h.structure = to_string(o.parameterization.structure);
+  h.family = to_string(o.family);
+  h.structure = o.family == DesignFamily::kNetwork ? design_family_text(o) : to_string(o.parameterization.structure);
   h.order = o.parameterization.order;
   h.method = to_string(o.method);
   h.budget = o.budget;
@@ -98,11 +102,11 @@ std::string design_partial_signature(const PreparedDesign& design) {
   std::string rho;
   for (double r : design.sweep.rho) rho += (rho.empty() ? "" : ";") + format_number(r);
   return fmt::format(
-      "# dyra design partial: design {} config {} model {} gamma {} rho {} structure {} order {} poles {};{} "
+      "# dyra design partial: design {} config {} model {} gamma {} rho {} {} poles {};{} "
       "method {} budget {} starts {} seed {} version {}",
       design.file.hash, design.config.hash, design.loaded.robot.hash, format_number(o.gamma), rho,
-      to_string(o.parameterization.structure), o.parameterization.order, format_number(o.parameterization.pole_min),
-      format_number(o.parameterization.pole_max), to_string(o.method), o.budget, o.starts, o.seed, version());
+      design_family_text(o), format_number(o.parameterization.pole_min), format_number(o.parameterization.pole_max),
+      to_string(o.method), o.budget, o.starts, o.seed, version());
 }
 
 std::string design_partial_columns() { return "rho_index,evaluation,value,theta\n"; }
@@ -179,21 +183,29 @@ QDesignSummary reported_design(const PreparedDesign& design, const QDesignSummar
 std::string design_certificate(const PreparedDesign& design, const QDesignSummary& d) {
   if (design.file.gamma_source != "upper")
     return fmt::format("none (gamma {} is not a certified upper bound)", design.file.gamma_source);
+  if (d.network) return d.certified ? "certified (gamma_Q gamma_upper < 1)" : "none (gamma_Q gamma_upper >= 1)";
   return d.certified ? "certified (||Q||_inf gamma_upper < 1)" : "none (||Q||_inf gamma_upper >= 1)";
+}
+
+std::string design_family_text(const QDesignOptions& o) {
+  if (o.family == DesignFamily::kNetwork)
+    return fmt::format("network Q ({} tanh units, filter pole {} rad/s, inputs {})", o.network.hidden,
+                       format_number(o.network.filter_pole), o.network.feedback_only ? "feedback" : "all");
+  return fmt::format("{} Q of order {}", to_string(o.parameterization.structure), o.parameterization.order);
 }
 
 std::string design_q_file_text(const PreparedDesign& design, const QDesignSummary& d) {
   const QDesignOptions& o = design.sweep.design;
-  return q_file_text(
-      d.q, design.loaded.robot.robot.dof(),
-      fmt::format("dyra {} design: rho {}, {} {} of order {}, {} evaluations ({}, seed {})\n{}\n"
-                  "loop norm ||Q||_inf gamma = {} with gamma = {} ({}): {}\n"
-                  "held out: error {} against K0's {} ({:.4g} % better)",
-                  version(), format_number(d.rho), to_string(o.parameterization.structure), "Q",
-                  o.parameterization.order, d.evaluations, to_string(o.method), o.seed, design.provenance,
-                  format_number(d.loop_norm), format_number(d.gamma), design.file.gamma_source,
-                  design_certificate(design, d), format_number(d.test_error_design), format_number(d.test_error_q0),
-                  100 * d.improvement));
+  const std::string comment = fmt::format(
+      "dyra {} design: rho {}, {}, {} evaluations ({}, seed {})\n{}\n"
+      "loop norm {} gamma = {} with gamma = {} ({}): {}\n"
+      "held out: error {} against K0's {} ({:.4g} % better)",
+      version(), format_number(d.rho), design_family_text(o), d.evaluations, to_string(o.method), o.seed,
+      design.provenance, d.network ? "gamma_Q" : "||Q||_inf", format_number(d.loop_norm), format_number(d.gamma),
+      design.file.gamma_source, design_certificate(design, d), format_number(d.test_error_design),
+      format_number(d.test_error_q0), 100 * d.improvement);
+  if (d.network) return network_file_text(*d.network, d.network_bound.gain, design.loaded.robot.robot.dof(), comment);
+  return q_file_text(d.q, design.loaded.robot.robot.dof(), comment);
 }
 
 std::string design_csv(const PreparedDesign& design, const QDesignSweepSummary& sweep, const std::string& timestamp) {
@@ -201,10 +213,16 @@ std::string design_csv(const PreparedDesign& design, const QDesignSweepSummary& 
   const QDesignOptions& o = design.sweep.design;
   std::string csv =
       fmt::format("# dyra {} design '{}', written {}\n# {}\n", version(), f.name, timestamp, design.provenance);
-  csv += fmt::format("# gamma {} ({}); {} Q of order {}, poles [{}, {}] rad/s; {} from seed {}, budget {}, {} starts\n",
-                     format_number(f.gamma), f.gamma_source, to_string(o.parameterization.structure),
-                     o.parameterization.order, format_number(o.parameterization.pole_min),
-                     format_number(o.parameterization.pole_max), to_string(o.method), o.seed, o.budget, o.starts);
+  if (o.family == DesignFamily::kNetwork)
+    csv += fmt::format("# gamma {} ({}); {}; {} from seed {}, budget {}, {} starts; q_norm is gamma_Q\n",
+                       format_number(f.gamma), f.gamma_source, design_family_text(o), to_string(o.method), o.seed,
+                       o.budget, o.starts);
+  else
+    csv += fmt::format(
+        "# gamma {} ({}); {} Q of order {}, poles [{}, {}] rad/s; {} from seed {}, budget {}, {} starts\n",
+        format_number(f.gamma), f.gamma_source, to_string(o.parameterization.structure), o.parameterization.order,
+        format_number(o.parameterization.pole_min), format_number(o.parameterization.pole_max), to_string(o.method),
+        o.seed, o.budget, o.starts);
   csv += fmt::format("# v_max {} rad/s (the bounds' speed limit)\n", format_number(o.v_max));
   csv += "# test trajectories: ";
   if (f.test_trajectories.empty()) csv += "1 = " + f.trajectory;

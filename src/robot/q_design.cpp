@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "dyra/core/sampling.hpp"
@@ -49,6 +50,10 @@ class DesignObjective {
       : model_(model), scenario_(scenario), options_(options), parameterization_(parameterization), arena_(arena) {
     sim_ = options.simulation;
     sim_.record = false;
+    if (options.family == DesignFamily::kNetwork) {
+      sim_.continuous_controller = true;  // J and the network run in continuous time
+      central_ = central_system(model);
+    }
     train_ = cases_of(options.train_payloads, options.train_trajectories);
     std::vector<SimulationVerdict> verdicts;
     reference_ = simulate_all(implemented_controller(model, zero_parameter(model), sim_.continuous_controller, sim_.ts),
@@ -62,14 +67,30 @@ class DesignObjective {
     best_theta_.assign(static_cast<std::size_t>(parameterization.dimension()), 0.0);
   }
 
+  // The network family, once its row scales are known (network designs; before the first evaluation).
+  void set_network(const NetworkFamily& family, double filter_norm) {
+    family_ = &family;
+    filter_norm_ = filter_norm;
+    best_theta_.assign(static_cast<std::size_t>(family.dimension()), 0.0);
+  }
+  ProjectedNetwork network_of(const double* theta) const {
+    return project_onto_certified_set(family_->build(theta), filter_norm_, options_.gamma, options_.rho);
+  }
+
   double operator()(const double* theta) {
     if (options_.cancel && options_.cancel->load()) throw nlopt::forced_stop();
     if (evaluations_ >= options_.budget) throw nlopt::forced_stop();
-    const ProjectedParameter p =
-        project_onto_certified_set(parameterization_.build(theta), options_.gamma, options_.rho);
-    assert(p.loop_norm <= options_.rho * (1.0 + 1e-9));
-    max_loop_norm_ = std::max(max_loop_norm_, p.loop_norm);
-    if (options_.on_candidate) options_.on_candidate(p.q, p.loop_norm);
+    std::optional<ProjectedParameter> p;
+    std::optional<ProjectedNetwork> net;
+    if (family_) {
+      net = network_of(theta);
+      max_loop_norm_ = std::max(max_loop_norm_, net->loop_norm);
+    } else {
+      p = project_onto_certified_set(parameterization_.build(theta), options_.gamma, options_.rho);
+      assert(p->loop_norm <= options_.rho * (1.0 + 1e-9));
+      max_loop_norm_ = std::max(max_loop_norm_, p->loop_norm);
+      if (options_.on_candidate) options_.on_candidate(p->q, p->loop_norm);
+    }
     const std::size_t dims = best_theta_.size();
     const std::size_t k = static_cast<std::size_t>(evaluations_);
     double value = 0.0;
@@ -84,7 +105,9 @@ class DesignObjective {
     } else {
       std::vector<SimulationVerdict> verdicts;
       const std::vector<double> errors =
-          simulate_all(implemented_controller(model_, p.q, sim_.continuous_controller, sim_.ts), train_, &verdicts);
+          net ? simulate_network(net->q, train_, &verdicts)
+              : simulate_all(implemented_controller(model_, p->q, sim_.continuous_controller, sim_.ts), train_,
+                             &verdicts);
       for (std::size_t i = 0; i < errors.size(); ++i)
         value += verdicts[i] == SimulationVerdict::kStable ? errors[i] / reference_[i] : kUnstablePenalty;
       value /= static_cast<double>(errors.size());
@@ -108,13 +131,7 @@ class DesignObjective {
     std::vector<SimulationVerdict> v(cases.size());
     arena_.execute([&] {
       tbb::parallel_for(std::size_t{0}, cases.size(), [&](std::size_t i) {
-        RobotScenario run = scenario_;
-        run.payload = cases[i].payload;
-        if (cases[i].trajectory) {
-          run.reference = *cases[i].trajectory;
-          run.x0.setZero();
-          run.x0.head(run.reference.q0.size()) = run.reference.q0;
-        }
+        const RobotScenario run = case_scenario(cases[i]);
         const SimulationSummary s = simulate_robot(run, controller, sim_, workspaces_.local());
         errors[i] = s.error_l2;
         v[i] = s.verdict;
@@ -124,6 +141,41 @@ class DesignObjective {
     if (verdicts) *verdicts = std::move(v);
     return errors;
   }
+
+  // The same for J closed with a network; `energies` (optional) per case.
+  std::vector<double> simulate_network(const NetworkParameter& net, const std::vector<DesignCase>& cases,
+                                       std::vector<SimulationVerdict>* verdicts, std::vector<double>* speeds = nullptr,
+                                       std::vector<ParameterEnergies>* energies = nullptr) {
+    std::vector<double> errors(cases.size());
+    if (speeds) speeds->assign(cases.size(), 0.0);
+    if (energies) energies->assign(cases.size(), ParameterEnergies{});
+    std::vector<SimulationVerdict> v(cases.size());
+    arena_.execute([&] {
+      tbb::parallel_for(std::size_t{0}, cases.size(), [&](std::size_t i) {
+        const RobotScenario run = case_scenario(cases[i]);
+        NetworkOperator q(net);
+        const SimulationSummary s = simulate_robot_continuous_q(run, central_, q, sim_, workspaces_.local(),
+                                                                energies ? &(*energies)[i] : nullptr);
+        errors[i] = s.error_l2;
+        v[i] = s.verdict;
+        if (speeds) (*speeds)[i] = s.max_speed;
+      });
+    });
+    if (verdicts) *verdicts = std::move(v);
+    return errors;
+  }
+
+  RobotScenario case_scenario(const DesignCase& c) const {
+    RobotScenario run = scenario_;
+    run.payload = c.payload;
+    if (c.trajectory) {
+      run.reference = *c.trajectory;
+      run.x0.setZero();
+      run.x0.head(run.reference.q0.size()) = run.reference.q0;
+    }
+    return run;
+  }
+  const std::vector<DesignCase>& training_cases() const { return train_; }
 
   int evaluations() const { return evaluations_; }
   int replay_mismatch() const { return replay_mismatch_; }  // the 1-based evaluation that left the replay; 0: none
@@ -139,6 +191,9 @@ class DesignObjective {
   const QParameterization& parameterization_;
   tbb::task_arena& arena_;
   SimulationOptions sim_;
+  StateSpace central_;                     // J (network designs)
+  const NetworkFamily* family_ = nullptr;  // set: a network design
+  double filter_norm_ = 0.0;
   tbb::enumerable_thread_specific<SimulationWorkspace> workspaces_;
   std::vector<DesignCase> train_;
   std::vector<double> reference_;
@@ -217,6 +272,7 @@ bool QDesignOptions::IsValid(std::string* error) const {
 }
 
 std::vector<double> warm_start_for(const QDesignSummary& previous, const QDesignOptions& options) {
+  if (options.family == DesignFamily::kNetwork) return previous.theta;  // the projection rescales W2 itself
   QParameterization p = options.parameterization;
   p.dof = static_cast<int>(previous.q.system.outputs());
   const double gain = p.gain == 0.0 ? 2.0 * options.rho / options.gamma : p.gain;
@@ -245,17 +301,50 @@ QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenar
   parameterization.dof = static_cast<int>(model.inputs());
   if (parameterization.gain == 0.0) parameterization.gain = 2.0 * options.rho / options.gamma;
   if (!parameterization.IsValid(&error)) throw std::invalid_argument("design: " + error);
-  const int dims = parameterization.dimension();
+  const bool network = options.family == DesignFamily::kNetwork;
+  const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+  tbb::task_arena arena(threads);
+  DesignObjective objective(model, scenario, options, parameterization, arena);
+  NetworkFamily family = options.network;
+  double filter_norm = 0.0;
+  if (network) {
+    // Each row's RMS under K0 (J closed with s = 0) over the training cases, then ||F||_inf once.
+    family.dof = static_cast<int>(model.inputs());
+    const Index ny = model.outputs();
+    NetworkParameter zero_net;
+    zero_net.filter = StateSpace(-Matrix::Identity(1, 1), Matrix::Zero(1, ny), Matrix::Identity(1, 1),
+                                 Matrix::Zero(1, ny));
+    zero_net.layers.push_back({Matrix::Zero(model.inputs(), 1), Vector::Zero(model.inputs()), Activation::kIdentity});
+    std::vector<ParameterEnergies> energies;
+    std::vector<SimulationVerdict> verdicts;
+    objective.simulate_network(zero_net, objective.training_cases(), &verdicts, nullptr, &energies);
+    family.row_scale = Vector::Zero(ny);
+    for (const ParameterEnergies& e : energies)
+      family.row_scale = family.row_scale.cwiseMax((e.input_rows / objective.simulation().duration).cwiseSqrt());
+    // Rows far below the largest of their kind carry rounding, not signal.
+    for (Index j = 0; j < ny; ++j)
+      if (family.row_scale(j) < 1e-12 * family.row_scale.maxCoeff()) family.row_scale(j) = 0.0;
+    family.output_gain = 1.0;
+    if (!family.IsValid(&error)) throw std::invalid_argument("design: network family: " + error);
+    NetworkParameter probe = family.build(std::vector<double>(family.dimension(), 0.0).data());
+    filter_norm = network_gain_bound(probe).filter_norm;
+    family.output_gain = options.rho / options.gamma / filter_norm;
+    objective.set_network(family, filter_norm);
+  }
+  const int dims = network ? family.dimension() : parameterization.dimension();
   if (!options.warm_start.empty() && static_cast<int>(options.warm_start.size()) != dims)
     throw std::invalid_argument(
         fmt::format("design: warm_start has {} numbers; the parameterization has {}", options.warm_start.size(), dims));
 
-  const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
-  tbb::task_arena arena(threads);
-  DesignObjective objective(model, scenario, options, parameterization, arena);
-
-  // Q = 0: gains 0, poles in the middle of their range.
+  // Q = 0: gains 0, poles in the middle of their range; a network's hidden weights from the seed's
+  // first stream (in [-0.5, 0.5]: with them zero, no single coordinate would move s) and its output
+  // weights 0.
   std::vector<double> zero(static_cast<std::size_t>(dims), 0.0);
+  if (network) {
+    RandomStream stream(options.seed, 0, kStartStream);
+    const Index hidden_weights = static_cast<Index>(family.hidden) * family.rows_used();
+    for (Index k = 0; k < hidden_weights; ++k) zero[static_cast<std::size_t>(k)] = stream.uniform() - 0.5;
+  }
   bool complete = true;
   if (options.method == DesignMethod::kMultistart) {
     for (int s = 0; s < options.starts && complete; ++s) {
@@ -286,16 +375,27 @@ QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenar
   QDesignSummary summary;
   summary.complete = complete;
   summary.theta = objective.best_theta();
-  const ProjectedParameter best =
-      project_onto_certified_set(parameterization.build(summary.theta.data()), options.gamma, options.rho);
-  summary.q = best.q;
-  summary.gain = parameterization.gain;
-  summary.scale = best.scale;
+  if (network) {
+    const ProjectedNetwork best = objective.network_of(summary.theta.data());
+    summary.q = zero_parameter(model);
+    summary.network = best.q;
+    summary.network_bound = best.bound;
+    summary.gain = family.output_gain;
+    summary.scale = best.scale;
+    summary.q_norm = best.bound.gain;
+    summary.loop_norm = best.loop_norm;
+  } else {
+    const ProjectedParameter best =
+        project_onto_certified_set(parameterization.build(summary.theta.data()), options.gamma, options.rho);
+    summary.q = best.q;
+    summary.gain = parameterization.gain;
+    summary.scale = best.scale;
+    summary.q_norm = best.q_norm;
+    summary.loop_norm = best.loop_norm;
+  }
   summary.gamma = options.gamma;
   summary.rho = options.rho;
-  summary.q_norm = best.q_norm;
-  summary.loop_norm = best.loop_norm;
-  summary.certified = best.loop_norm < 1.0;
+  summary.certified = summary.loop_norm < 1.0;
   summary.train_objective = objective.evaluations() > 0 ? objective.best() : 1.0;
   summary.max_candidate_loop_norm = objective.max_loop_norm();
   summary.evaluations = objective.evaluations();
@@ -310,7 +410,8 @@ QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenar
       objective.simulate_all(implemented_controller(model, zero_parameter(model), continuous, sim.ts), test, &v0);
   std::vector<double> speeds;
   const std::vector<double> ed =
-      objective.simulate_all(implemented_controller(model, summary.q, continuous, sim.ts), test, &vd, &speeds);
+      network ? objective.simulate_network(*summary.network, test, &vd, &speeds)
+              : objective.simulate_all(implemented_controller(model, summary.q, continuous, sim.ts), test, &vd, &speeds);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> ec(test.size(), nan);
   vc.assign(test.size(), SimulationVerdict::kStable);

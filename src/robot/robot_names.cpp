@@ -13,6 +13,8 @@ namespace {
 constexpr enum_table::Named<InnerLoop> kInnerLoop[] = {{InnerLoop::kPFL, "PFL"}, {InnerLoop::kAID, "AID"},
                                                        {InnerLoop::kSID, "SID"}, {InnerLoop::kDS, "DS"},
                                                        {InnerLoop::kGC, "GC"},   {InnerLoop::kNID, "NID"}};
+constexpr enum_table::Named<DesignFamily> kDesignFamily[] = {{DesignFamily::kLinear, "linear"},
+                                                             {DesignFamily::kNetwork, "network"}};
 constexpr enum_table::Named<DesignMethod> kDesignMethod[] = {{DesignMethod::kMultistart, "multistart"},
                                                              {DesignMethod::kGlobal, "global"}};
 constexpr enum_table::Named<PsiMethod> kPsiMethod[] = {{PsiMethod::kTightest, "tightest"},
@@ -27,6 +29,9 @@ constexpr enum_table::Named<JointType> kJointType[] = {{JointType::kRevolute, "r
 }  // namespace
 
 const char* to_string(DesignMethod v) { return enum_table::name_in(kDesignMethod, v); }
+const char* to_string(DesignFamily v) { return enum_table::name_in(kDesignFamily, v); }
+bool from_string(std::string_view text, DesignFamily* v) { return enum_table::parse_in(kDesignFamily, text, v); }
+std::string name_list(DesignFamily) { return enum_table::list_in(kDesignFamily); }
 const char* to_string(InnerLoop v) { return enum_table::name_in(kInnerLoop, v); }
 const char* to_string(PsiMethod v) { return enum_table::name_in(kPsiMethod, v); }
 const char* to_string(JointType v) { return enum_table::name_in(kJointType, v); }

@@ -127,6 +127,7 @@ struct SimulationWorkspace {
   BogackiShampine stepper;
   Vector z, xc, xc_next, y, u, held, ref_q, ref_qd, ref_qdd, xdot;
   Vector s, ext, jout;  // simulate_sampled_q: s held, (y, s), (u, r)
+  Vector r_previous;    // simulate_continuous_q's energies: r at the instant before
 };
 
 // Simulates `plant` from x0 = (q0, q'0) under `controller` (continuous, or discrete at options.ts
@@ -148,6 +149,7 @@ SimulationSummary simulate_sampled_q(SimulatedPlant& plant, const StateSpace& ce
 // sampling grid (simulate_continuous_q).
 struct ParameterEnergies {
   double input = 0.0, output = 0.0;
+  Vector input_rows;  // int r_j^2 per row of r (their sum is `input`)
 };
 
 // K(Q) with J and Q both in continuous time, integrated with the plant (the certificate's setting for

@@ -12,7 +12,10 @@
 //               the scenario's trajectory for both),
 //               v_max (10 rad/s: the bounds' speed limit; faster held-out runs are counted),
 //               compare_q (a Q file run as it is on the test payloads, e.g. Figure 9's best random Q),
-//               reference_labels and reference_gammas (other gammas drawn on the Pareto plot)
+//               reference_labels and reference_gammas (other gammas drawn on the Pareto plot),
+//               family ("linear", the default, or "network": a network Q with its gain bound,
+//               network_family.hpp, with hidden (6 tanh units), filter_pole (50 rad/s) and
+//               network_inputs ("all" | "feedback") instead of order, structure and poles)
 //   [scenario]  as in a study config (study_file.hpp)
 
 #include <optional>

@@ -27,6 +27,7 @@ struct DesignOverrides {
   std::optional<int> order, budget;
   std::optional<double> rho;  // replaces the file's list by this one value
   std::string method;         // empty: the file's
+  std::string family;         // empty: the file's
   int threads = 0;            // 0: all cores
 };
 
@@ -69,7 +70,7 @@ DesignPartial parse_design_partial(const std::string& text, const std::string& o
 // What a design's report starts with (dyra design --json, dyra.design in Python): the files with
 // their hashes and the search, from one field table.
 struct DesignReportHeader {
-  std::string design, design_hash, name, config, config_hash, gamma_source, structure;
+  std::string design, design_hash, name, config, config_hash, gamma_source, family, structure;
   int order = 0;
   std::string method;
   int budget = 0;
@@ -85,7 +86,8 @@ struct FieldTable<DesignReportHeader> {
       std::make_tuple(field("design", &S::design, kReported), field("design_hash", &S::design_hash, kReported),
                       field("name", &S::name, kReported), field("config", &S::config, kReported),
                       field("config_hash", &S::config_hash, kReported),
-                      field("gamma_source", &S::gamma_source, kReported), field("structure", &S::structure, kReported),
+                      field("gamma_source", &S::gamma_source, kReported), field("family", &S::family, kReported),
+                      field("structure", &S::structure, kReported),
                       field("order", &S::order, kReported), field("method", &S::method, kReported),
                       field("budget", &S::budget, kReported), field("seed", &S::seed, kReported),
                       field("compare_q", &S::compare_q, kReported), field("version", &S::version, kReported));
@@ -102,6 +104,9 @@ QDesignSummary reported_design(const PreparedDesign& design, const QDesignSummar
 
 // The Q file of design d, its comment recording the search, the provenance and the held-out result.
 std::string design_q_file_text(const PreparedDesign& design, const QDesignSummary& d);
+// What the design searches over, for headers: "decentralized Q of order 1" or "network Q (6 tanh
+// units, filter pole 50 rad/s, inputs all)".
+std::string design_family_text(const QDesignOptions& o);
 
 // dyra design --json and the Python dict: the header, every design (reported_design, with
 // certified_for_gamma and its certificate text) and the chosen one's index (null: none).

@@ -26,6 +26,7 @@
 
 #include "dyra/core/dual_youla.hpp"
 #include "dyra/core/fields.hpp"
+#include "dyra/core/network_family.hpp"
 #include "dyra/core/q_parameterization.hpp"
 #include "dyra/robot/robot_simulation.hpp"
 
@@ -36,6 +37,14 @@ const char* to_string(DesignMethod method);
 bool from_string(std::string_view text, DesignMethod* method);  // false for an unknown name
 std::string name_list(DesignMethod);
 
+// What the search runs over: a linear Q of `parameterization` (K(Q) discrete or continuous per the
+// simulation options), or a network Q of `network` (network_family.hpp; J and the network run in
+// continuous time, and so do K0 and the comparison Q, so that every error is of the same loop).
+enum class DesignFamily { kLinear, kNetwork };
+const char* to_string(DesignFamily family);
+bool from_string(std::string_view text, DesignFamily* family);
+std::string name_list(DesignFamily);
+
 inline constexpr double kUnstablePenalty = 1e3;
 
 // One objective evaluation of a search, as a checkpoint records it.
@@ -45,7 +54,11 @@ struct RecordedEvaluation {
 };
 
 struct QDesignOptions {
+  DesignFamily family = DesignFamily::kLinear;
   QParameterization parameterization;  // dof is set from the scenario; gain 0: 2 rho / gamma
+  // kNetwork: hidden, filter_pole and feedback_only; design_q sets dof, row_scale (each row's RMS under
+  // K0 over the training cases) and output_gain ((rho / gamma) / ||F||_inf).
+  NetworkFamily network;
   double gamma = 0.0;                  // the gamma of the loop norm (> 0): gamma_upper for a certified design
   double rho = 0.95;                   // the loop norm allowed; >= 1 only with allow_uncertified
   bool allow_uncertified = false;
@@ -91,7 +104,9 @@ struct DesignTestRun {
 };
 
 struct QDesignSummary {
-  YoulaParameter q;                // the design, scaled onto the certified set
+  YoulaParameter q;                // the design, scaled onto the certified set (zero for a network)
+  std::optional<NetworkParameter> network;  // a network design, scaled onto the certified set
+  NetworkGainBound network_bound;           // its gain bound: q_norm is network_bound.gain
   std::vector<double> theta;       // its point in the box (before the projection's scale)
   double gain = 0.0, scale = 1.0;  // the box's gain, and the projection's scale of the design
   double gamma = 0.0, rho = 0.0;
