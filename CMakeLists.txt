@@ -95,7 +95,7 @@ set(DYRA_CORE_SOURCES
   src/core/dual_youla.cpp src/core/hinf.cpp src/core/sampling.cpp src/core/sample.cpp src/core/delta_evaluation.cpp
   src/core/montecarlo.cpp src/core/discrete.cpp src/core/youla_controller.cpp src/core/integrator.cpp
   src/core/simulation.cpp src/core/trajectory.cpp src/core/random_system.cpp src/core/sobol.cpp
-  src/core/q_parameterization.cpp src/core/sampled_parameter.cpp src/core/network_parameter.cpp src/core/network_family.cpp
+  src/core/q_parameterization.cpp src/core/sampled_parameter.cpp src/core/network_parameter.cpp src/core/network_family.cpp src/core/online_learner.cpp
   ${DYRA_VERSION_CPP})
 set(DYRA_SEARCH_SOURCES src/search/refine.cpp src/search/margin.cpp src/search/certify.cpp src/search/bracket.cpp
   src/search/sweep.cpp src/search/search_names.cpp)

@@ -5,7 +5,8 @@
 # builds the rest.
 #   ./run.sh                 the Table C1 job
 #   ./run.sh figures         the paper's Figures 6-9 (results/fig*.csv and .png), resumable
-#   ./run.sh design          Q designed inside the certified set: the P560, its Pareto study, the elbow
+#   ./run.sh design          Q designed inside the certified set: the P560, its Pareto study, the elbow;
+#                            the elbow and the P560 also in continuous time, linear and network Q
 #                            (results/design_*)
 #   ./run.sh bounds          alpha_M, alpha_Psi from the robot models (Table C1, P560) and the configs
 #                            they give (results/bounds/), then gamma --bracket on each
@@ -45,6 +46,15 @@ elif [[ "$1" == "design" ]]; then
     --plot results/design_pareto.png --json --force "$@" > results/design_pareto.json
   ./build/dyra design --config configs/design_elbow.toml --out-q results/design_elbow_q.toml \
     --out results/design_elbow.csv --json --force "$@" > results/design_elbow.json
+  # The elbow in continuous time, linear and network Q (the network is compared with the linear one).
+  ./build/dyra design --config configs/design_elbow_continuous.toml --out-q results/design_elbow_continuous_q.toml \
+    --out results/design_elbow_continuous.csv --json --force "$@" > results/design_elbow_continuous.json
+  ./build/dyra design --config configs/design_elbow_network.toml --out-q results/design_elbow_network_q.toml \
+    --out results/design_elbow_network.csv --json --force "$@" > results/design_elbow_network.json
+  ./build/dyra design --config configs/design_p560_continuous.toml --out-q results/design_p560_continuous_q.toml \
+    --out results/design_p560_continuous.csv --json --force "$@" > results/design_p560_continuous.json
+  ./build/dyra design --config configs/design_p560_network.toml --out-q results/design_p560_network_q.toml \
+    --out results/design_p560_network.csv --json --force "$@" > results/design_p560_network.json
   echo "wrote results/design_*"
 elif [[ "$1" == "bounds" ]]; then
   scripts/bounds_pipeline.sh build results/bounds

@@ -263,6 +263,26 @@ TEST(CliNetworkQ, WeightsPastTheRecordedBoundAndOptionsThatCannotApplyAreRefused
   EXPECT_NE(mujoco.err.find("--engine mujoco with the network Q file"), std::string::npos) << mujoco.err;
 }
 
+// --learner: an online learner is the Q, behind the tank; it tracks better than K0 over the run.
+TEST(CliSimulate, AnOnlineLearnerBehindTheTankTracksBetterThanK0) {
+  const CliRun k0 = run("simulate --config " + elbow_config() + kElbow + " --duration 10 --json");
+  const CliRun learner = run("simulate --config " + elbow_config() + kElbow +
+                             " --duration 10 --learner fxlms --tank-gain 69.8 --tank-budget 1e-4 --json");
+  ASSERT_EQ(k0.status, 0) << k0.err;
+  ASSERT_EQ(learner.status, 0) << learner.err;
+  const auto a = nlohmann::json::parse(k0.out), b = nlohmann::json::parse(learner.out);
+  EXPECT_EQ(b["controller_mode"], "J continuous, an online learner sampled behind a gain tank");
+  EXPECT_LT(b["error_l2"].get<double>(), 0.8 * a["error_l2"].get<double>());
+  EXPECT_LE(b["tank"]["worst_excess"].get<double>(), 1e-12);
+  const CliRun both =
+      run("simulate --config " + elbow_config() + kElbow + " --learner fxlms --q " + write_q("learner_q.toml", 1.0));
+  EXPECT_EQ(both.status, 2);
+  EXPECT_NE(both.err.find("--learner and --q"), std::string::npos) << both.err;
+  const CliRun rate = run("simulate --config " + elbow_config() + kElbow + " --learner fxlms --learner-rate 2.5");
+  EXPECT_EQ(rate.status, 2);
+  EXPECT_NE(rate.err.find("--learner-rate"), std::string::npos) << rate.err;
+}
+
 // --tank-gain: J in continuous time, Q sampled behind the tank; the JSON reports what the tank did,
 // and its energy inequality held at every instant.
 TEST(CliSimulate, TheGainTankReportsWhatItDid) {

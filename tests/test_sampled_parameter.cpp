@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "dyra/core/discrete.hpp"
+#include "dyra/core/online_learner.hpp"
 #include "dyra/core/sampled_parameter.hpp"
 #include "dyra/core/simulation.hpp"
 #include "dyra/core/youla_controller.hpp"
@@ -183,6 +184,49 @@ TEST(GainTank, ThatNeverBindsChangesNothing) {
   EXPECT_EQ(tank.scaled_samples(), 0);
   EXPECT_EQ(b.error_l2, a.error_l2);
   EXPECT_TRUE(MatrixNear(b.series, a.series, 0.0));
+}
+
+// RMS of the tracking error over the samples in [t0, t1) of a run's series.
+double window_rms(const Matrix& series, int n, double t0, double t1) {
+  double sum = 0.0;
+  int count = 0;
+  for (Index k = 0; k < series.rows(); ++k)
+    if (series(k, 0) >= t0 && series(k, 0) < t1) {
+      sum += series.row(k).segment(1 + 3 * n, n).squaredNorm();
+      ++count;
+    }
+  return std::sqrt(sum / std::max(count, 1));
+}
+
+// The online learner behind a tank improves the tracking during the run: its error over the last
+// seconds is well below K0's over the same seconds and below its own over the first; the tank's
+// inequality holds at every instant.
+TEST(OnlineLearner, BehindATankItImprovesTrackingDuringTheRun) {
+  ElbowLoop loop;
+  loop.options.duration = 10.0;
+  LinearSampledParameter zero(zero_parameter(loop.model).system);
+  const SimulationSummary k0 = loop.sampled(zero);
+  OnlineLearner learner(loop.model, loop.options.ts);
+  GainTank tank(learner, 0.5 / 0.0071657, 1e-4);  // gamma_Q gamma_upper = 0.5
+  const SimulationSummary s = loop.sampled(tank);
+  ASSERT_TRUE(k0.stable() && s.stable()) << k0.reason << s.reason;
+  const double k0_late = window_rms(k0.series, 2, 7.0, 10.0), late = window_rms(s.series, 2, 7.0, 10.0);
+  const double early = window_rms(s.series, 2, 0.0, 3.0);
+  EXPECT_LT(late, 0.5 * k0_late) << late << " vs K0 " << k0_late;
+  EXPECT_LT(late, early);
+  EXPECT_LT(s.error_l2, k0.error_l2);
+  EXPECT_GT(learner.updates(), 20);
+  // The tank never had to act here, so it cost nothing: the learner alone gives the same run.
+  EXPECT_EQ(tank.scaled_samples(), 0);
+  OnlineLearner alone(loop.model, loop.options.ts);
+  EXPECT_TRUE(MatrixNear(loop.sampled(alone).series, s.series, 0.0));
+  for (const GainTankRecord& r : tank.records())
+    EXPECT_LE(r.output_energy, (tank.gain() * tank.gain() * r.input_energy + tank.budget()) * (1 + 1e-12)) << r.t;
+  RecordProperty(
+      "learner",
+      fmt::format("last 3 s RMS {:.4g} (K0 {:.4g}), first 3 s {:.4g}; error_l2 {:.4g} (K0 {:.4g}); "
+                  "tank scaled {} of {}",
+                  late, k0_late, early, s.error_l2, k0.error_l2, tank.scaled_samples(), tank.records().size()));
 }
 
 TEST(GainTank, RefusesANegativeOrNonFiniteGainOrBudget) {

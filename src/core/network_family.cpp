@@ -34,9 +34,7 @@ Index NetworkFamily::rows_used() const {
   return used;
 }
 
-int NetworkFamily::dimension() const {
-  return static_cast<int>(hidden * rows_used() + hidden + dof * hidden);
-}
+int NetworkFamily::dimension() const { return static_cast<int>(hidden * rows_used() + hidden + dof * hidden); }
 
 StateSpace NetworkFamily::filter() const {
   const Index used = rows_used(), ny = 5 * dof, last = feedback_only ? 2 * dof : ny;

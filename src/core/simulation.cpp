@@ -200,7 +200,8 @@ SimulationSummary run_loop(SimulatedPlant& plant, const StateSpace& k, SampledPa
         const double output = w.s.squaredNorm();
         if (i > 0) {
           const double dt = t - time_of(i - 1);
-          energies->input_rows += (0.5 * dt) * (w.jout.tail(ny).array().square() + w.r_previous.array().square()).matrix();
+          energies->input_rows +=
+              (0.5 * dt) * (w.jout.tail(ny).array().square() + w.r_previous.array().square()).matrix();
           energies->output += 0.5 * dt * (output + output_previous);
         }
         w.r_previous = w.jout.tail(ny);

@@ -91,7 +91,8 @@ DesignFile parse_design_file(const std::string& text, const std::string& path) {
   o.network.feedback_only = inputs == "feedback";
   if (o.family == DesignFamily::kNetwork)
     for (const char* key : {"design.order", "design.structure", "design.poles"})
-      if (r.has(key)) r.fail(key, "no linear parameterization with family = \"network\" (hidden, filter_pole, network_inputs)");
+      if (r.has(key))
+        r.fail(key, "no linear parameterization with family = \"network\" (hidden, filter_pole, network_inputs)");
   const std::string method = r.string("design.method", "multistart");
   if (!from_string(method, &o.method)) r.fail("design.method", name_list(DesignMethod{}));
   const std::int64_t budget = r.integer("design.budget", 1000), starts = r.integer("design.starts", 4);

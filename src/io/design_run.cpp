@@ -156,8 +156,8 @@ std::string design_text(const DesignRequest& request, const DesignRun& run) {
     fmt::format_to(out,
                    "  rho {:<8g} {} {:.6g} (loop norm {:.6g}, {}); train {:.6f}; held out: K0 {:.6g}, design "
                    "{:.6g} ({:+.3f} %)",
-                   d.rho, d.network ? "gamma_Q" : "||Q||_inf", d.q_norm, d.loop_norm, design_certificate(prepared, d), d.train_objective, d.test_error_q0,
-                   d.test_error_design, 100 * d.improvement);
+                   d.rho, d.network ? "gamma_Q" : "||Q||_inf", d.q_norm, d.loop_norm, design_certificate(prepared, d),
+                   d.train_objective, d.test_error_q0, d.test_error_design, 100 * d.improvement);
     if (o.compare)
       fmt::format_to(out, ", random Q {:.6g} ({:+.3f} %, loop norm {:.4g})", d.test_error_compare,
                      100 * d.compare_improvement, d.compare_loop_norm);

@@ -218,11 +218,11 @@ std::string design_csv(const PreparedDesign& design, const QDesignSweepSummary& 
                        format_number(f.gamma), f.gamma_source, design_family_text(o), to_string(o.method), o.seed,
                        o.budget, o.starts);
   else
-    csv += fmt::format(
-        "# gamma {} ({}); {} Q of order {}, poles [{}, {}] rad/s; {} from seed {}, budget {}, {} starts\n",
-        format_number(f.gamma), f.gamma_source, to_string(o.parameterization.structure), o.parameterization.order,
-        format_number(o.parameterization.pole_min), format_number(o.parameterization.pole_max), to_string(o.method),
-        o.seed, o.budget, o.starts);
+    csv +=
+        fmt::format("# gamma {} ({}); {} Q of order {}, poles [{}, {}] rad/s; {} from seed {}, budget {}, {} starts\n",
+                    format_number(f.gamma), f.gamma_source, to_string(o.parameterization.structure),
+                    o.parameterization.order, format_number(o.parameterization.pole_min),
+                    format_number(o.parameterization.pole_max), to_string(o.method), o.seed, o.budget, o.starts);
   csv += fmt::format("# v_max {} rad/s (the bounds' speed limit)\n", format_number(o.v_max));
   csv += "# test trajectories: ";
   if (f.test_trajectories.empty()) csv += "1 = " + f.trajectory;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <optional>
 
 #include "dyra/core/discrete.hpp"
 #include "dyra/core/sampled_parameter.hpp"
@@ -32,11 +33,20 @@ SimulationRun run_simulation_request(const Config& config, const DualYoulaModel&
   const RobotScenario& scenario = run.prepared.loaded.scenario;
   SimulationWorkspace workspace;
   const auto start = std::chrono::steady_clock::now();
-  if (request.tank_gain) {
+  if (!request.learner.empty() && !request.tank_gain) {
+    OnlineLearner learner(model, run.prepared.options.ts, {request.learner_rate, request.learner_period});
+    run.summary = simulate_robot_sampled_q(scenario, central_system(model), learner, run.prepared.options, workspace);
+  } else if (request.tank_gain) {
     const YoulaParameter& q = run.prepared.controller.q;
     const double ts = run.prepared.options.ts;
-    LinearSampledParameter inner(q.is_discrete() ? q.system : zoh_discretize(q.system, ts));
-    GainTank tank(inner, *request.tank_gain, request.tank_budget);
+    std::optional<LinearSampledParameter> linear;
+    std::optional<OnlineLearner> learner;
+    SampledParameter* inner = nullptr;
+    if (!request.learner.empty())
+      inner = &learner.emplace(model, ts, OnlineLearnerOptions{request.learner_rate, request.learner_period});
+    else
+      inner = &linear.emplace(q.is_discrete() ? q.system : zoh_discretize(q.system, ts));
+    GainTank tank(*inner, *request.tank_gain, request.tank_budget);
     tank.reserve(static_cast<std::size_t>(std::ceil(run.prepared.options.duration / ts)) + 2);
     run.summary = simulate_robot_sampled_q(scenario, central_system(model), tank, run.prepared.options, workspace);
     TankReport t;
@@ -83,7 +93,9 @@ SimulationRun run_simulation_request(const Config& config, const DualYoulaModel&
   if (!request.plot.empty()) {
     SimulationPlot plot;
     plot.title = fmt::format("{} — {} — {}", run.prepared.loaded.robot.robot.name, scenario.estimate.spec,
-                             request.q_file.empty() ? std::string("K0 (Q = 0)") : "K(Q), Q from " + request.q_file);
+                             !request.learner.empty() ? "K(Q), Q an online learner (" + request.learner + ")"
+                             : request.q_file.empty() ? std::string("K0 (Q = 0)")
+                                                      : "K(Q), Q from " + request.q_file);
     plot.series = run.summary.series;
     plot.dof = run.prepared.loaded.robot.robot.dof();
     if (run.tank) {
@@ -132,12 +144,22 @@ std::string simulation_text(const Config& config, const SimulationRequest& reque
                  scenario.estimate.spec);
   for (const ModelWarning& w : robot.warnings) fmt::format_to(out, "  warning       {}\n", w.message);
   fmt::format_to(out, "  controller    {} ({}), {} = {:.6g}, ts = {} s\n",
-                 request.q_file.empty() ? std::string("K0") : "K(Q), Q from " + request.q_file,
-                 run.tank                        ? "J continuous, Q sampled at ts behind a gain tank"
-                 : run.network                   ? "J and the network Q in continuous time"
-                 : options.continuous_controller ? "continuous"
-                                                 : "discrete, ZOH torque",
-                 run.network ? "gain bound gamma_Q" : "||Q||_inf", run.prepared.controller.q_norm, options.ts);
+                 !request.learner.empty()
+                     ? fmt::format("K(Q), Q an online learner ({}, rate {}, update every {} samples)", request.learner,
+                                   request.learner_rate, request.learner_period)
+                 : request.q_file.empty() ? std::string("K0")
+                                          : "K(Q), Q from " + request.q_file,
+                 !request.learner.empty() && !run.tank ? "J continuous, Q sampled at ts, no tank: not certified"
+                 : run.tank                            ? "J continuous, Q sampled at ts behind a gain tank"
+                 : run.network                         ? "J and the network Q in continuous time"
+                 : options.continuous_controller       ? "continuous"
+                                                       : "discrete, ZOH torque",
+                 !request.learner.empty() ? (run.tank ? "gain held by the tank gamma_Q" : "gain bound: none, ||Q||")
+                 : run.network            ? "gain bound gamma_Q"
+                                          : "||Q||_inf",
+                 !request.learner.empty() ? (run.tank ? run.tank->gain : std::numeric_limits<double>::infinity())
+                                          : run.prepared.controller.q_norm,
+                 options.ts);
   if (run.network)
     fmt::format_to(out,
                    "  network       gamma_Q <= {:.6g} (Lipschitz bound {:.6g} x ||F||_inf {:.6g}); measured "

@@ -73,6 +73,25 @@ const RequestOptions<SimulationRequest>& request_options() {
         .keyword = "tank_out",
         .help = "--tank-gain: the tank per instant as tidy CSV (t, scale, level, s_norm, energies)"},
        &R::tank_out},
+      {{.flag = "--learner",
+        .keyword = "learner",
+        .help = "Q is an online learner (fxlms: a feedforward on the references, a normalized filtered-regressor "
+                "LMS step on the tracking error every --learner-period samples), J in continuous time; behind "
+                "the tank with --tank-gain",
+        .choices = {"fxlms"}},
+       &R::learner},
+      {{.flag = "--learner-rate",
+        .keyword = "learner_rate",
+        .help = "--learner: the normalized step, in (0, 2)",
+        .min = 1e-12,
+        .max = 1.999999},
+       &R::learner_rate},
+      {{.flag = "--learner-period",
+        .keyword = "learner_period",
+        .help = "--learner: samples per update",
+        .min = 1,
+        .max = 1000000},
+       &R::learner_period},
       {{.flag = "--mujoco-timestep",
         .keyword = "mujoco_timestep",
         .help = "--engine mujoco: MuJoCo's largest step (s; whole steps per sampling period)",
@@ -231,7 +250,21 @@ PreparedSimulation prepare_simulation(const Config& config, const DualYoulaModel
                     "needs dyra's integrator",
                     option_name(names, &named.tank_gain, spelling), option_name(names, &named.engine, spelling)));
   }
-  if (request.tank_gain) run.options.continuous_controller = true;  // J runs in continuous time
+  if (!request.learner.empty()) {
+    SimulationRequest named = request;
+    const std::vector<BoundOption> names = bind_simulation_request(named);
+    if (!request.q_file.empty())
+      throw ConfigError(fmt::format("{} and {}: the learner is the Q; give one",
+                                    option_name(names, &named.learner, spelling),
+                                    option_name(names, &named.q_file, spelling)));
+    if (run.engine.engine == RobotEngine::kMujoco)
+      throw ConfigError(
+          fmt::format("{} with {} mujoco: J runs in continuous time with the robot, which needs dyra's "
+                      "integrator",
+                      option_name(names, &named.learner, spelling), option_name(names, &named.engine, spelling)));
+  }
+  if (request.tank_gain || !request.learner.empty())
+    run.options.continuous_controller = true;  // J runs in continuous time
   if (!request.tank_gain && !request.tank_out.empty()) {
     SimulationRequest named = request;
     const std::vector<BoundOption> names = bind_simulation_request(named);
@@ -338,7 +371,10 @@ SimulationReport simulation_report(const SimulationRequest& request, const Prepa
   r.qdot0 = run.loaded.scenario.x0.tail(n);
   r.ts = run.options.ts;
   r.duration = run.options.duration;
-  r.controller_mode = request.tank_gain                   ? "J continuous, Q sampled behind a gain tank"
+  r.controller_mode = !request.learner.empty()
+                          ? (request.tank_gain ? "J continuous, an online learner sampled behind a gain tank"
+                                               : "J continuous, an online learner sampled (no tank: not certified)")
+                      : request.tank_gain                 ? "J continuous, Q sampled behind a gain tank"
                       : run.controller.network            ? "J and the network Q in continuous time"
                       : run.options.continuous_controller ? "continuous"
                                                           : "discrete";

@@ -312,8 +312,8 @@ QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenar
     family.dof = static_cast<int>(model.inputs());
     const Index ny = model.outputs();
     NetworkParameter zero_net;
-    zero_net.filter = StateSpace(-Matrix::Identity(1, 1), Matrix::Zero(1, ny), Matrix::Identity(1, 1),
-                                 Matrix::Zero(1, ny));
+    zero_net.filter =
+        StateSpace(-Matrix::Identity(1, 1), Matrix::Zero(1, ny), Matrix::Identity(1, 1), Matrix::Zero(1, ny));
     zero_net.layers.push_back({Matrix::Zero(model.inputs(), 1), Vector::Zero(model.inputs()), Activation::kIdentity});
     std::vector<ParameterEnergies> energies;
     std::vector<SimulationVerdict> verdicts;
@@ -410,8 +410,9 @@ QDesignSummary design_q(const DualYoulaModel& model, const RobotScenario& scenar
       objective.simulate_all(implemented_controller(model, zero_parameter(model), continuous, sim.ts), test, &v0);
   std::vector<double> speeds;
   const std::vector<double> ed =
-      network ? objective.simulate_network(*summary.network, test, &vd, &speeds)
-              : objective.simulate_all(implemented_controller(model, summary.q, continuous, sim.ts), test, &vd, &speeds);
+      network
+          ? objective.simulate_network(*summary.network, test, &vd, &speeds)
+          : objective.simulate_all(implemented_controller(model, summary.q, continuous, sim.ts), test, &vd, &speeds);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> ec(test.size(), nan);
   vc.assign(test.size(), SimulationVerdict::kStable);

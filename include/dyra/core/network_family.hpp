@@ -20,8 +20,8 @@ struct NetworkFamily {
   int hidden = 6;
   double filter_pole = 50.0;  // rad/s
   bool feedback_only = false;
-  Vector row_scale;           // sigma_j for the 5n rows of r (>= 0)
-  double output_gain = 1.0;   // W2's box
+  Vector row_scale;          // sigma_j for the 5n rows of r (>= 0)
+  double output_gain = 1.0;  // W2's box
 
   bool IsValid(std::string* error) const;
   Index rows_used() const;

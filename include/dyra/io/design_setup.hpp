@@ -82,15 +82,14 @@ DesignReportHeader design_report_header(const PreparedDesign& design);
 template <>
 struct FieldTable<DesignReportHeader> {
   using S = DesignReportHeader;
-  static constexpr auto fields =
-      std::make_tuple(field("design", &S::design, kReported), field("design_hash", &S::design_hash, kReported),
-                      field("name", &S::name, kReported), field("config", &S::config, kReported),
-                      field("config_hash", &S::config_hash, kReported),
-                      field("gamma_source", &S::gamma_source, kReported), field("family", &S::family, kReported),
-                      field("structure", &S::structure, kReported),
-                      field("order", &S::order, kReported), field("method", &S::method, kReported),
-                      field("budget", &S::budget, kReported), field("seed", &S::seed, kReported),
-                      field("compare_q", &S::compare_q, kReported), field("version", &S::version, kReported));
+  static constexpr auto fields = std::make_tuple(
+      field("design", &S::design, kReported), field("design_hash", &S::design_hash, kReported),
+      field("name", &S::name, kReported), field("config", &S::config, kReported),
+      field("config_hash", &S::config_hash, kReported), field("gamma_source", &S::gamma_source, kReported),
+      field("family", &S::family, kReported), field("structure", &S::structure, kReported),
+      field("order", &S::order, kReported), field("method", &S::method, kReported),
+      field("budget", &S::budget, kReported), field("seed", &S::seed, kReported),
+      field("compare_q", &S::compare_q, kReported), field("version", &S::version, kReported));
 };
 
 // "certified (...)" or "none (...)": whether d's K(Q) carries the small-gain certificate, which

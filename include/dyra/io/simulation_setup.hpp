@@ -9,6 +9,7 @@
 
 #include "dyra/core/dual_youla.hpp"
 #include "dyra/core/fields.hpp"
+#include "dyra/core/online_learner.hpp"
 #include "dyra/core/sampled_parameter.hpp"
 #include "dyra/io/config.hpp"
 #include "dyra/io/request_options.hpp"
@@ -34,6 +35,11 @@ struct SimulationRequest {
   std::optional<double> tank_gain;
   double tank_budget = 0.0;
   std::string tank_out;  // the tank's record per instant, tidy CSV
+  // Set ("fxlms"): Q is the online learner of online_learner.hpp instead of a Q file's, at the
+  // sampling instants with J in continuous time (behind the tank when tank_gain is set).
+  std::string learner;
+  double learner_rate = OnlineLearnerOptions{}.rate;
+  int learner_period = OnlineLearnerOptions{}.period;
   double mujoco_timestep = EngineOptions{}.mujoco_timestep;
 };
 // Every option of the request (its scenario's, chain's, simulation's and integrator's members

@@ -59,8 +59,8 @@ struct QDesignOptions {
   // kNetwork: hidden, filter_pole and feedback_only; design_q sets dof, row_scale (each row's RMS under
   // K0 over the training cases) and output_gain ((rho / gamma) / ||F||_inf).
   NetworkFamily network;
-  double gamma = 0.0;                  // the gamma of the loop norm (> 0): gamma_upper for a certified design
-  double rho = 0.95;                   // the loop norm allowed; >= 1 only with allow_uncertified
+  double gamma = 0.0;  // the gamma of the loop norm (> 0): gamma_upper for a certified design
+  double rho = 0.95;   // the loop norm allowed; >= 1 only with allow_uncertified
   bool allow_uncertified = false;
   double v_max = 10.0;  // the bounds' speed limit (rad/s): held-out design runs above it are counted
   // The cases: every payload (kg) with every trajectory. No trajectories: the scenario's own (and its
@@ -104,11 +104,11 @@ struct DesignTestRun {
 };
 
 struct QDesignSummary {
-  YoulaParameter q;                // the design, scaled onto the certified set (zero for a network)
+  YoulaParameter q;                         // the design, scaled onto the certified set (zero for a network)
   std::optional<NetworkParameter> network;  // a network design, scaled onto the certified set
   NetworkGainBound network_bound;           // its gain bound: q_norm is network_bound.gain
-  std::vector<double> theta;       // its point in the box (before the projection's scale)
-  double gain = 0.0, scale = 1.0;  // the box's gain, and the projection's scale of the design
+  std::vector<double> theta;                // its point in the box (before the projection's scale)
+  double gain = 0.0, scale = 1.0;           // the box's gain, and the projection's scale of the design
   double gamma = 0.0, rho = 0.0;
   double q_norm = 0.0, loop_norm = 0.0;  // ||Q||_inf and gamma ||Q||_inf of the design
   bool certified = false;                // loop_norm < 1
