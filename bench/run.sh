@@ -58,6 +58,15 @@ refine_samples=()
 /usr/bin/time -f '%M' -o "$tmp/simulate_p560.rss" \
   "$build/dyra" simulate --config configs/p560.toml --model models/p560.toml --estimate payload:min=0.5,max=1.5 \
   --trajectory models/p560_trajectory.toml --json > "$tmp/simulate_p560.json"
+# A network Q against a linear one on the same loop (target: the elbow's 10-s simulation with the
+# network design's Q <= 3x the continuous linear design's time; the fastest of 5 runs each).
+elbow_run=(--config configs/elbow_aid.toml --model models/elbow.toml --estimate AID:models/elbow_aid_estimate.toml
+  --trajectory models/elbow_trajectory_c.toml --duration 10 --json)
+for k in 1 2 3 4 5; do
+  "$build/dyra" simulate "${elbow_run[@]}" --q results/design_elbow_network_q.toml > "$tmp/simulate_elbow_network_$k.json"
+  "$build/dyra" simulate "${elbow_run[@]}" --q results/design_elbow_continuous_q.toml --continuous-controller \
+    > "$tmp/simulate_elbow_linear_$k.json"
+done
 study=configs/fig9.toml
 if ((quick)); then
   sed 's/^runs_per_threshold = 50/runs_per_threshold = 2/' configs/fig9.toml > "$tmp/fig9_quick.toml"
@@ -72,6 +81,10 @@ design_budget=()
 /usr/bin/time -f '%M' -o "$tmp/design_p560.rss" \
   "$build/dyra" design --config configs/design_p560.toml --threads "$threads" --quiet --json "${design_budget[@]}" \
   > "$tmp/design_p560.json"
+# Designing a network Q (target: configs/design_elbow_network.toml <= 10 min on 2 cores).
+/usr/bin/time -f '%M' -o "$tmp/design_elbow_network.rss" \
+  "$build/dyra" design --config configs/design_elbow_network.toml --threads "$threads" --quiet --json \
+  "${design_budget[@]}" > "$tmp/design_elbow_network.json"
 "$build/bench/compare_slicot" --systems-per-size "$systems" --json "$tmp/slicot.json" > "$tmp/slicot.txt"
 if ((!quick)); then
   "$build/bench/dyra_micro" --benchmark_min_time=0.2 --benchmark_format=json > "$tmp/micro.json" 2>/dev/null
@@ -124,6 +137,20 @@ simulation.append({"run": "design_p560", "seconds": design["seconds"],
                    "target_seconds": 600.0 * design["evaluations"] / 1500,
                    "result": design["improvement"], "peak_rss_mib": rss_kib / 1024.0, "target_peak_rss_mib": 200.0,
                    "threads": design["threads"]})
+fastest = lambda name: min((json.load(open(os.path.join(tmp, f"{name}_{k}.json"))) for k in range(1, 6)),
+                           key=lambda j: j["seconds"])
+net, lin = fastest("simulate_elbow_network"), fastest("simulate_elbow_linear")
+simulation.append({"run": "simulate_elbow_network", "seconds": net["seconds"], "target_seconds": 3.0 * lin["seconds"],
+                   "result": net["error_l2"], "linear_seconds": lin["seconds"], "linear_result": lin["error_l2"],
+                   "threads": 1})
+d = json.load(open(os.path.join(tmp, "design_elbow_network.json")))
+rss_kib = int(open(os.path.join(tmp, "design_elbow_network.rss")).read().split()[-1])
+design = d["designs"][0]
+simulation.append({"run": "design_elbow_network", "seconds": design["seconds"],
+                   # 10 min for the config's 2 000 evaluations, pro rata for the quick run's 30
+                   "target_seconds": 600.0 * design["evaluations"] / 2000,
+                   "result": design["improvement"], "peak_rss_mib": rss_kib / 1024.0, "target_peak_rss_mib": 200.0,
+                   "threads": design["threads"]})
 slicot = json.load(open(os.path.join(tmp, "slicot.json")))
 micro = json.load(open(os.path.join(tmp, "micro.json")))
 report = {"revision": revision, "date": datetime.datetime.utcnow().strftime("%Y-%m-%dT%H:%M:%SZ"),
@@ -147,9 +174,10 @@ print(f"{'run':<14} {'wall s':>8} {'target s':>9} {'evaluations':>12} {'result':
 for r in worst_case:
     print(f"{r['run']:<14} {r['seconds']:>8.3f} {r['target_seconds']:>9.1f} {r['evaluations']:>12} {str(r['result']):>22}")
 print()
-print(f"{'run':<14} {'wall s':>8} {'target s':>9} {'RSS MiB':>8} {'result':>22}")
+print(f"{'run':<22} {'wall s':>8} {'target s':>9} {'RSS MiB':>8} {'result':>22}")
 for r in simulation:
-    print(f"{r['run']:<14} {r['seconds']:>8.3f} {r['target_seconds']:>9.1f} {r['peak_rss_mib']:>8.1f} {str(r['result']):>22}")
+    rss = f"{r['peak_rss_mib']:>8.1f}" if "peak_rss_mib" in r else f"{'-':>8}"
+    print(f"{r['run']:<22} {r['seconds']:>8.3f} {r['target_seconds']:>9.3f} {rss} {str(r['result']):>22}")
 print()
 print(f"{'states':>6} {'systems':>8} {'dyra err':>10} {'AB13DD err':>11} {'dyra us':>9} {'AB13DD us':>10} {'speedup':>8}")
 for s in slicot:
