@@ -11,6 +11,7 @@
 
 #include "dyra/core/hinf.hpp"
 #include "dyra/core/integrator.hpp"
+#include "dyra/core/network_family.hpp"
 #include "dyra/core/network_parameter.hpp"
 #include "dyra/core/simulation.hpp"
 #include "dyra/core/youla_controller.hpp"
@@ -243,6 +244,41 @@ TEST(NetworkFile, RoundTripsAndRefusesWeightsPastTheRecordedBound) {
       EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
     }
   }
+}
+
+// The design family: rows without signal are left out, each used row is scaled by 1 / sigma_j, and
+// the projection lands every point on gamma_Q gamma <= rho (at rho when it scales).
+TEST(NetworkFamily, BuildsScaledFiltersAndProjectsOntoTheCertifiedSet) {
+  NetworkFamily f;
+  f.dof = 2;
+  f.hidden = 3;
+  f.row_scale = (Vector(10) << 0.01, 0.02, 0.1, 0.2, 1.0, 0.5, 0.0, 0.0, 4.0, 0.0).finished();
+  f.output_gain = 7.0;
+  std::string error;
+  ASSERT_TRUE(f.IsValid(&error)) << error;
+  EXPECT_EQ(f.rows_used(), 7);
+  EXPECT_EQ(f.dimension(), 3 * 7 + 3 + 2 * 3);
+  const StateSpace F = f.filter();
+  EXPECT_EQ(F.B(0, 0), f.filter_pole / 0.01);
+  EXPECT_EQ(F.B(6, 8), f.filter_pole / 4.0);
+  EXPECT_EQ(F.B.col(6).norm(), 0.0);
+  f.feedback_only = true;
+  EXPECT_EQ(f.rows_used(), 4);
+  f.feedback_only = false;
+  const double filter_norm = network_gain_bound(f.build(std::vector<double>(f.dimension(), 0.5).data())).filter_norm;
+  EXPECT_NEAR(filter_norm, 100.0, 1e-6);  // the DC gain of the row with the smallest sigma
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 20; ++k) {
+    std::vector<double> theta(static_cast<std::size_t>(f.dimension()));
+    for (double& t : theta) t = u(rng);
+    const ProjectedNetwork p = project_onto_certified_set(f.build(theta.data()), filter_norm, 0.01, 0.9);
+    EXPECT_LE(p.loop_norm, 0.9);
+    EXPECT_LE(network_gain_bound(p.q).gain * 0.01, 0.9 * (1 + 1e-9));
+    if (p.scale < 1.0) EXPECT_NEAR(p.loop_norm, 0.9, 1e-9);
+  }
+  f.row_scale.setZero();
+  EXPECT_FALSE(f.IsValid(&error));
 }
 
 struct ElbowLoop {

@@ -135,36 +135,29 @@ SimulationSummary run_loop(SimulatedPlant& plant, const StateSpace& k, SampledPa
   const Vector& upper = plant.upper_limits();
   const bool limits = options.check_joint_limits && lower.size() == n && upper.size() == n;
 
+  // J closed with the s in w.s: the plant's and J's derivatives (J continuous, closing Q).
+  auto closed_j = [&](double t, const Vector& z, Vector& dz) {
+    reference.at(t, w.ref_q, w.ref_qd, w.ref_qdd);
+    measurements(z.head(nx), w, w.y);
+    w.ext.head(ny) = w.y;
+    w.ext.tail(n) = w.s;
+    w.jout.noalias() = k.D * w.ext;
+    if (nc > 0) w.jout.noalias() += k.C * z.segment(nx, nc);
+    plant.actuate(z.head(nx), w.jout.head(n), w.held);
+    plant.derivative(z.head(nx), w.held, dz.head(nx));
+    if (nc > 0) {
+      dz.segment(nx, nc).noalias() = k.A * z.segment(nx, nc);
+      dz.segment(nx, nc).noalias() += k.B * w.ext;
+    }
+  };
   // The ODE right-hand side: plant only (discrete: `held` fixed), or plant and controller.
   auto rhs = [&](double t, const Vector& z, Vector& dz) {
     if (cq) {
-      reference.at(t, w.ref_q, w.ref_qd, w.ref_qdd);
-      measurements(z.head(nx), w, w.y);
       cq->output(z.tail(nq), w.s);
-      w.ext.head(ny) = w.y;
-      w.ext.tail(n) = w.s;
-      w.jout.noalias() = k.D * w.ext;
-      if (nc > 0) w.jout.noalias() += k.C * z.segment(nx, nc);
-      plant.actuate(z.head(nx), w.jout.head(n), w.held);
-      plant.derivative(z.head(nx), w.held, dz.head(nx));
-      if (nc > 0) {
-        dz.segment(nx, nc).noalias() = k.A * z.segment(nx, nc);
-        dz.segment(nx, nc).noalias() += k.B * w.ext;
-      }
+      closed_j(t, z, dz);
       cq->derivative(z.tail(nq), w.jout.tail(ny), dz.tail(nq));
     } else if (sampled) {
-      reference.at(t, w.ref_q, w.ref_qd, w.ref_qdd);
-      measurements(z.head(nx), w, w.y);
-      w.ext.head(ny) = w.y;
-      w.ext.tail(n) = w.s;
-      w.jout.noalias() = k.D * w.ext;
-      if (nc > 0) w.jout.noalias() += k.C * z.segment(nx, nc);
-      plant.actuate(z.head(nx), w.jout.head(n), w.held);
-      plant.derivative(z.head(nx), w.held, dz.head(nx));
-      if (nc > 0) {
-        dz.segment(nx, nc).noalias() = k.A * z.segment(nx, nc);
-        dz.segment(nx, nc).noalias() += k.B * w.ext;
-      }
+      closed_j(t, z, dz);
       dz(nx + nc) = w.jout.tail(ny).squaredNorm();
     } else if (continuous) {
       reference.at(t, w.ref_q, w.ref_qd, w.ref_qdd);

@@ -42,28 +42,34 @@ Vector resolve_diagonal(const RobotDescription& truth, const Estimate& estimate)
 
 std::string mujoco_version() { return mujoco::version(); }
 
-SimulationSummary simulate_robot_sampled_q(const RobotScenario& scenario, const StateSpace& central,
-                                           SampledParameter& q, const SimulationOptions& options,
-                                           SimulationWorkspace& workspace) {
+namespace {
+// f(plant) with the scenario's true robot under its inner loop (dyra's engine).
+template <class F>
+SimulationSummary with_robot_plant(const RobotScenario& scenario, F&& f) {
   std::string error;
   if (!scenario.IsValid(&error)) throw std::invalid_argument("scenario: " + error);
   const RobotModel truth(scenario.truth());
   const InverseDynamicsLaw law(truth.description(), scenario.unloaded, scenario.estimate, scenario.diagonal,
                                scenario.coulomb_smoothing);
   RobotPlant plant(truth, law, scenario.coulomb_smoothing);
-  return simulate_sampled_q(plant, central, q, scenario.reference, scenario.x0, options, workspace);
+  return f(plant);
+}
+}  // namespace
+
+SimulationSummary simulate_robot_sampled_q(const RobotScenario& scenario, const StateSpace& central,
+                                           SampledParameter& q, const SimulationOptions& options,
+                                           SimulationWorkspace& workspace) {
+  return with_robot_plant(scenario, [&](RobotPlant& plant) {
+    return simulate_sampled_q(plant, central, q, scenario.reference, scenario.x0, options, workspace);
+  });
 }
 
 SimulationSummary simulate_robot_continuous_q(const RobotScenario& scenario, const StateSpace& central,
                                               ContinuousParameter& q, const SimulationOptions& options,
                                               SimulationWorkspace& workspace, ParameterEnergies* energies) {
-  std::string error;
-  if (!scenario.IsValid(&error)) throw std::invalid_argument("scenario: " + error);
-  const RobotModel truth(scenario.truth());
-  const InverseDynamicsLaw law(truth.description(), scenario.unloaded, scenario.estimate, scenario.diagonal,
-                               scenario.coulomb_smoothing);
-  RobotPlant plant(truth, law, scenario.coulomb_smoothing);
-  return simulate_continuous_q(plant, central, q, scenario.reference, scenario.x0, options, workspace, energies);
+  return with_robot_plant(scenario, [&](RobotPlant& plant) {
+    return simulate_continuous_q(plant, central, q, scenario.reference, scenario.x0, options, workspace, energies);
+  });
 }
 
 SimulationSummary simulate_robot(const RobotScenario& scenario, const StateSpace& controller,

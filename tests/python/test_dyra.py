@@ -164,6 +164,25 @@ class MatchesTheCli(unittest.TestCase):
         self.assertGreaterEqual(ours["upper"], 2.0)
         self.assertFalse(dyra.eval(config.with_value("uncertainty.scale", ours["upper"]), ours["witness"])["stable"])
 
+    def test_simulate_a_network_q_and_an_online_learner(self):
+        args = dict(model=os.path.join(SOURCE, "models", "elbow.toml"),
+                    estimate="AID:" + os.path.join(SOURCE, "models", "elbow_aid_estimate.toml"),
+                    trajectory=os.path.join(SOURCE, "models", "elbow_trajectory_c.toml"))
+        config = dyra.load_config(config_path("elbow_aid"))
+        net = os.path.join(SOURCE, "results", "design_elbow_network_q.toml")
+        ours = dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], duration=2.0, q=net)
+        theirs = cli_json("simulate", "--config", config_path("elbow_aid"), "--model", args["model"], "--estimate",
+                          args["estimate"], "--trajectory", args["trajectory"], "--duration", "2", "--q", net)
+        self.compare(ours, theirs, ["error_l2", "controller_mode", "q_norm"])
+        self.assertEqual(ours["network"], theirs["network"])
+        learner = dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], duration=2.0,
+                                learner="fxlms", tank_gain=69.8, tank_budget=1e-4)
+        self.assertEqual(learner["controller_mode"], "J continuous, an online learner sampled behind a gain tank")
+        self.assertLessEqual(learner["tank"]["worst_excess"], 1e-12)
+        with self.assertRaisesRegex(dyra.ConfigError, "learner_rate"):
+            dyra.simulate(config, args["model"], args["estimate"], args["trajectory"], learner="fxlms",
+                          learner_rate=3.0)
+
     def test_simulate(self):
         args = dict(model=os.path.join(SOURCE, "models", "elbow.toml"),
                     estimate="AID:" + os.path.join(SOURCE, "models", "elbow_aid_estimate.toml"),
