@@ -38,7 +38,7 @@ elif [[ "$1" == "figures" ]]; then
   done
 elif [[ "$1" == "design" ]]; then
   # Step 5 designed (configs/design_*.toml): each writes its Q file, CSV and JSON (the Pareto study
-  # also its plot). About 5 + 5 + 3 minutes on 2 cores.
+  # also its plot). About 35 minutes on 2 cores (the two P560 designs in continuous time, 6 each).
   shift
   ./build/dyra design --config configs/design_p560.toml --out-q results/design_p560_q.toml \
     --out results/design_p560.csv --json --force "$@" > results/design_p560.json
