@@ -20,6 +20,7 @@
 #include "dyra/robot/inner_loop.hpp"
 #include "dyra/robot/robot_plant.hpp"
 #include "elbow_fixture.hpp"
+#include "sanitizers.hpp"
 #include "test_helpers.hpp"
 
 namespace dyra {
@@ -62,8 +63,8 @@ double measured_gain(NetworkOperator& q, const std::vector<Tone>& tones, double 
   BogackiShampine stepper(nf + 2);
   Vector z = Vector::Zero(nf + 2), r(ni), s(no);
   IntegratorOptions o;
-  o.relative_tolerance = 1e-8;
-  o.absolute_tolerance = 1e-10;
+  o.relative_tolerance = 1e-7;  // the ratios are compared at the 1e-2 level
+  o.absolute_tolerance = 1e-9;
   IntegratorStatistics stats;
   auto rhs = [&](double t, const Vector& y, Vector& dy) {
     r.setZero();
@@ -88,14 +89,15 @@ Vector unit(std::mt19937_64& rng, Index n) {
 // The largest ratio a short search finds: a log-spaced frequency scan (three random directions and
 // amplitudes each, short runs), then coordinate ascent from the best tone on its log frequency, log
 // amplitude and each entry of its direction, with shrinking steps, over the full horizon T.
-double adversarial_gain(NetworkOperator& q, unsigned seed, double T) {
+double adversarial_gain(NetworkOperator& q, unsigned seed, double T, int scan) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Tone best_tone;
   double best = 0.0;
-  for (int k = 0; k < 40; ++k)
+  for (int k = 0; k < scan; ++k)
     for (int d = 0; d < 2; ++d) {
-      Tone t{std::pow(10.0, 3.0 * u(rng) - 1.0) * unit(rng, q.inputs()), std::pow(10.0, -1.5 + 3.5 * k / 39.0), 0.0};
+      Tone t{std::pow(10.0, 3.0 * u(rng) - 1.0) * unit(rng, q.inputs()), std::pow(10.0, -1.5 + 3.5 * k / (scan - 1.0)),
+             0.0};
       const double v = measured_gain(q, {t}, std::min(T, 10.0));
       if (v > best) best = v, best_tone = t;
     }
@@ -126,7 +128,7 @@ TEST(NetworkGainBound, HoldsOnRandomInputs) {
     std::mt19937_64 rng(seed + 100);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     double worst = 0.0;
-    for (int k = 0; k < 20; ++k) {
+    for (int k = 0; k < sanitizer_scaled(20); ++k) {
       std::vector<Tone> tones;
       for (int j = 0; j < 3; ++j)
         tones.push_back(
@@ -144,7 +146,8 @@ TEST(NetworkGainBound, HoldsOnOptimizedAdversarialInputs) {
     const NetworkParameter net = random_network(seed);
     const NetworkGainBound bound = network_gain_bound(net);
     NetworkOperator q(net);
-    const double found = adversarial_gain(q, seed, 10.0);
+    // Under the sanitizers (10-20x slower) a coarser scan; the ascent refines the frequency.
+    const double found = adversarial_gain(q, seed, 10.0, sanitizer_scaled(40, 2));
     EXPECT_LE(found, bound.gain) << seed;
     RecordProperty(fmt::format("seed{}", seed), fmt::format("adversarial {:.4g} <= bound {:.4g}", found, bound.gain));
   }
@@ -164,7 +167,7 @@ TEST(NetworkGainBound, TheAdversaryReachesTheBoundOfALinearNetwork) {
   net.layers.push_back({(Matrix(2, 1) << 3.0, -4.0).finished(), Vector::Zero(2), Activation::kIdentity});
   const NetworkGainBound bound = network_gain_bound(net);
   NetworkOperator q(net);
-  const double found = adversarial_gain(q, 7u, 30.0);
+  const double found = adversarial_gain(q, 7u, 30.0, 40);
   RecordProperty("linear", fmt::format("adversarial {:.6g} of the bound {:.6g}", found, bound.gain));
   EXPECT_LE(found, bound.gain);
   EXPECT_GE(found, 0.97 * bound.gain) << "the adversary found " << found << " of " << bound.gain;
