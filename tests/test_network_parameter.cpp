@@ -284,25 +284,7 @@ TEST(NetworkFamily, BuildsScaledFiltersAndProjectsOntoTheCertifiedSet) {
   EXPECT_FALSE(f.IsValid(&error));
 }
 
-struct ElbowLoop {
-  RobotScenario scenario = testing::elbow_scenario();
-  DualYoulaModel model = testing::elbow_model();
-  SimulationOptions options;
-  SimulationWorkspace ws;
-  ElbowLoop() {
-    options.duration = 3.0;
-    options.integrator.relative_tolerance = 1e-9;
-    options.integrator.absolute_tolerance = 1e-11;
-  }
-  SimulationSummary run(ContinuousParameter& q, ParameterEnergies* energies = nullptr) {
-    const RobotModel truth(scenario.truth());
-    const InverseDynamicsLaw law(truth.description(), scenario.unloaded, scenario.estimate, scenario.diagonal,
-                                 scenario.coulomb_smoothing);
-    RobotPlant plant(truth, law, scenario.coulomb_smoothing);
-    return simulate_continuous_q(plant, central_system(model), q, scenario.reference, scenario.x0, options, ws,
-                                 energies);
-  }
-};
+using testing::ElbowLoop;
 
 // Tight integrator tolerances: the two paths assemble the same right-hand side in a different order,
 // so their adaptive steps differ by rounding, and the runs agree to the integration error.
@@ -319,7 +301,7 @@ TEST(NetworkQ, ALinearQThroughTheNetworkPathIsTheContinuousKOfQ) {
   q.system.D = Matrix::Zero(2, 10);
   const NetworkParameter net = network_from_linear(q.system);
   NetworkOperator op(net);
-  const SimulationSummary a = loop.run(op);
+  const SimulationSummary a = loop.continuous_q(op);
   SimulationOptions o = loop.options;
   o.continuous_controller = true;
   const SimulationSummary b = simulate_robot(loop.scenario, augmented_controller(loop.model, q), o, loop.ws);
@@ -342,7 +324,7 @@ TEST(NetworkQ, UnderPflANetworkOfAnyGainKeepsTheLoopStable) {
   net.layers.back().W *= 3500.0 / gain;
   NetworkOperator op(net);
   ParameterEnergies e;
-  const SimulationSummary s = loop.run(op, &e);
+  const SimulationSummary s = loop.continuous_q(op, &e);
   EXPECT_TRUE(s.stable()) << s.reason;
   EXPECT_GT(e.output, 0.0);
   RecordProperty("pfl", fmt::format("gamma_Q {:.4g}: error_l2 {:.4g}, int |s|^2 {:.4g}", network_gain_bound(net).gain,
@@ -356,8 +338,8 @@ TEST(NetworkQ, RerunsAreIdenticalAndTheMeasuredGainIsBelowTheBound) {
   const double bound = network_gain_bound(net).gain;
   NetworkOperator op(net);
   ParameterEnergies e1, e2;
-  const SimulationSummary a = loop.run(op, &e1);
-  const SimulationSummary b = loop.run(op, &e2);
+  const SimulationSummary a = loop.continuous_q(op, &e1);
+  const SimulationSummary b = loop.continuous_q(op, &e2);
   ASSERT_TRUE(a.stable()) << a.reason;
   EXPECT_TRUE(testing::MatrixNear(a.series, b.series, 0.0));
   EXPECT_EQ(e1.output, e2.output);

@@ -77,29 +77,7 @@ TEST(CentralSystem, ClosedWithALinearQItIsKOfQ) {
   }
 }
 
-struct ElbowLoop {
-  RobotScenario scenario = testing::elbow_scenario();
-  DualYoulaModel model = testing::elbow_model();
-  RobotModel truth{scenario.truth()};
-  InverseDynamicsLaw law{truth.description(), scenario.unloaded, scenario.estimate, scenario.diagonal,
-                         scenario.coulomb_smoothing};
-  RobotPlant plant{truth, law, scenario.coulomb_smoothing};
-  SimulationOptions options;
-  SimulationWorkspace ws;
-  ElbowLoop() {
-    options.duration = 3.0;
-    options.integrator.relative_tolerance = 1e-9;
-    options.integrator.absolute_tolerance = 1e-11;
-  }
-  SimulationSummary continuous(const YoulaParameter& q) {
-    SimulationOptions o = options;
-    o.continuous_controller = true;
-    return simulate(plant, augmented_controller(model, q), scenario.reference, scenario.x0, o, ws);
-  }
-  SimulationSummary sampled(SampledParameter& q) {
-    return simulate_sampled_q(plant, central_system(model), q, scenario.reference, scenario.x0, options, ws);
-  }
-};
+using testing::ElbowLoop;
 
 TEST(SampledQ, WithAFineSamplingItTracksTheContinuousLoop) {
   ElbowLoop loop;
