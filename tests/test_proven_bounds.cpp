@@ -624,6 +624,68 @@ TEST(TaylorModel, OperationsEncloseTheExactValuesAndRoundOutward) {
   EXPECT_GT(proven::to_affine(uv).r, 0.49);  // the affine view: [0, 1] around 1/2
 }
 
+// 1/y and sqrt(y) where y varies by up to 90 % of its centre over the box (the pivots of a wide
+// joint box): the Taylor model's polynomial at a point is within its remainder of the exact value
+// (MPFR, 200 bits), the contract the solves rest on. A remainder of |d|^3 / |c|^4 (min |y| taken as
+// |c|) fails it.
+TEST(TaylorModel, InverseAndRootHoldTheirRemaindersOverWideRanges) {
+  using proven::Taylor2;
+  std::mt19937_64 rng(23);
+  auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  Mpfr ey, ez, t;
+  // f's polynomial (no remainder) at (e0, e1), exactly (a form without symbols is its centre).
+  auto polynomial = [&](const Taylor2& f, double e0, double e1, Mpfr& out) {
+    const bool s = f.slots == 2;
+    const double terms[][3] = {{s ? f.a[0] : 0.0, e0, 1.0},
+                               {s ? f.a[1] : 0.0, e1, 1.0},
+                               {s ? f.q[0] : 0.0, e0, e0},
+                               {s ? f.q[1] : 0.0, e0, e1},
+                               {s ? f.q[2] : 0.0, e1, e1}};
+    mpfr_set_d(out.x, f.c, MPFR_RNDN);
+    for (const auto& term : terms) {
+      mpfr_set_d(t.x, term[0], MPFR_RNDN);
+      mpfr_mul_d(t.x, t.x, term[1], MPFR_RNDN);
+      mpfr_mul_d(t.x, t.x, term[2], MPFR_RNDN);
+      mpfr_add(out.x, out.x, t.x, MPFR_RNDN);
+    }
+  };
+  Mpfr p;
+  long checks = 0, failures = 0, finite = 0;
+  double tightest = 1.0;  // the smallest remainder-to-miss ratio seen: how close the bound comes
+  for (int k = 0; k < 3000; ++k) {
+    Taylor2 y = Taylor2::variable(Interval(0.0), 0, 2);
+    const double c = uniform(0.5, 3.0) * (k % 2 ? 1.0 : -1.0), spread = uniform(0.05, 0.9) * std::abs(c);
+    y.c = c;
+    y.a[0] = uniform(-0.6, 0.6) * spread;
+    y.a[1] = uniform(-0.6, 0.6) * spread;
+    for (int i = 0; i < 3; ++i) y.q[i] = uniform(-0.2, 0.2) * spread;
+    const Taylor2 arg = c > 0.0 ? y : -y, inv = 1.0 / y, root = proven::sqrt(arg);
+    for (const Taylor2* f : {&inv, &root}) {
+      if (!std::isfinite(f->r)) continue;
+      ++finite;
+      for (int j = 0; j < 20; ++j) {
+        const double e0 = uniform(-1.0, 1.0), e1 = uniform(-1.0, 1.0);
+        polynomial(f == &inv ? y : arg, e0, e1, ey);
+        if (f == &inv) {
+          mpfr_ui_div(ez.x, 1, ey.x, MPFR_RNDN);
+        } else {
+          if (mpfr_sgn(ey.x) <= 0) continue;  // sqrt's domain: y > 0 there
+          mpfr_sqrt(ez.x, ey.x, MPFR_RNDN);
+        }
+        polynomial(*f, e0, e1, p);
+        mpfr_sub(ez.x, ez.x, p.x, MPFR_RNDN);
+        mpfr_abs(ez.x, ez.x, MPFR_RNDN);
+        ++checks;
+        failures += mpfr_cmp_d(ez.x, f->r) > 0;
+        if (f->r > 0.0) tightest = std::min(tightest, 1.0 - mpfr_get_d(ez.x, MPFR_RNDN) / f->r);
+      }
+    }
+  }
+  EXPECT_EQ(failures, 0) << "of " << checks;
+  EXPECT_GT(finite, 5000);     // nearly every wide y still gives a finite model
+  EXPECT_LT(tightest, 0.999);  // and some come near their remainders (the check can bite)
+}
+
 // A matrix of affine forms: its norm and lambda_min bounds at the cube's vertices hold over random
 // points of the box, are reached there within the verification's slack, and a NaN entry (an
 // unknown) gives no bound at all rather than one a max or min silently dropped.

@@ -251,6 +251,10 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
   config.payload = pb.payload.has_value();
   config.n = n;
 
+  std::vector<double> mass_scale;  // the widths splits are relative to, as prove_maximum's
+  initial_boxes(pb, config, &mass_scale, v_max);
+  const int mass_joints = static_cast<int>(config.joints.size());
+
   // M_u = 1 / inf lambda_min(M).
   s.M_u = prove_maximum(
       pb, config, proven_options, "M_u", searched.M_u, v_max,
@@ -293,10 +297,15 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
           box.split = most_sensitive(w.affine.M);
           for (int j = 0; j < n; ++j) {
             for (int i = 0; i < n; ++i) w.rhs_a[i] = w.taylor.E[i * n + j];
-            if (!proven::preconditioned_solve(n, w.taylor.M.data(), w.rhs_a.data(), w.taylor_solve, w.A.data()))
+            if (!proven::preconditioned_solve(n, w.taylor.M.data(), w.rhs_a.data(), w.taylor_solve, w.A.data())) {
+              box.split = relative_variation_split(w.taylor.M, n, box, mass_scale, mass_joints);
               return bound;
+            }
             for (int i = 0; i < n; ++i) w.affine_X[i * n + j] = proven::to_affine(w.A[i]);
           }
+          // Split where M^-1 E itself moves most, once its forms' coefficients outweigh their
+          // remainders: M's heaviest entries need not be where its inverse varies.
+          if (const int k = most_sensitive(w.affine_X); k >= 0) box.split = k;
           return std::min(bound, proven::affine_spectral_norm_upper(w.affine_X, n, n));
         },
         [&](const Box& box, Workspace& w) {

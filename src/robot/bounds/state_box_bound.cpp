@@ -296,4 +296,44 @@ int most_sensitive(const std::vector<Affine>& M) {
   return *best > remainder ? static_cast<int>(best - weight.begin()) : -1;
 }
 
+// Where M's Taylor solve fails, M varies too much relative to itself over the box (its heavy
+// entries by tens of per cent): the coordinate that moves D^-1/2 M D^-1/2 most (D = diag of M at
+// the centre; a row-sum norm of each coordinate's linear, square and half its mixed coefficients),
+// the widest of the first `joints` coordinates when the remainders outweigh it (wide boxes put sin
+// and cos into them). Absolute weights would split where M is heavy, not where it varies.
+int relative_variation_split(const std::vector<Taylor2>& M, int n, const Box& box, const std::vector<double>& scale,
+                             int joints) {
+  const int dims = static_cast<int>(box.lo.size());
+  std::array<double, kMaxAffineSymbols> d{};
+  for (int i = 0; i < n; ++i) d[i] = 1.0 / std::sqrt(std::max(M[i * n + i].c, 1e-300));
+  auto row_norm = [&](auto&& entry) {
+    double norm = 0.0;
+    for (int i = 0; i < n; ++i) {
+      double row = 0.0;
+      for (int j = 0; j < n; ++j) row += d[i] * entry(M[i * n + j]) * d[j];
+      norm = std::max(norm, row);
+    }
+    return norm;
+  };
+  int best = -1;
+  double best_weight = -1.0;
+  for (int k = 0; k < dims; ++k) {
+    const double weight = row_norm([k](const Taylor2& t) {
+      if (k >= t.slots) return 0.0;
+      double v = std::abs(t.a[k]);
+      for (int m = 0; m < t.slots; ++m)
+        v += (m == k ? 1.0 : 0.5) * std::abs(t.q[m < k ? pair_index(m, k) : pair_index(k, m)]);
+      return v;
+    });
+    if (weight > best_weight) best = k, best_weight = weight;
+  }
+  if (row_norm([](const Taylor2& t) { return t.r; }) <= best_weight) return best;
+  int widest = -1;
+  double widest_width = -1.0;
+  for (int k = 0; k < std::min(joints, dims); ++k)
+    if ((box.hi[k] - box.lo[k]) / scale[k] > widest_width)
+      widest = k, widest_width = (box.hi[k] - box.lo[k]) / scale[k];
+  return widest;
+}
+
 }  // namespace dyra::proven::box

@@ -307,17 +307,21 @@ inline Taylor2 expanded(const Taylor2& x, const Interval& f0, const Interval& f1
 }
 }  // namespace taylor_detail
 
-// 1/y, with remainder |d|^3 / min|y|^4; +inf when y's range reaches 0.
+// 1/y for y = c + d: 1/y = 1/c - d/c^2 + d^2/c^3 - d^3/(c^3 y) exactly, so the remainder is at most
+// |d|^3 / (|c|^3 min|y|), |d| and min|y| from y's centred range; +inf when that range reaches 0.
 inline Taylor2 inverse(const Taylor2& y) {
-  const double R = radius(y);
+  const Interval d = centred_range(y);
   const double m = std::abs(y.c);
-  if (!(m > R)) {
+  const double toward_zero = y.c > 0.0 ? -d.lower() : d.upper();
+  const double lowest = sub_down(m, toward_zero);  // min |y| over the box
+  if (!(lowest > 0.0)) {
     Taylor2 z;
     z.r = std::numeric_limits<double>::infinity();
     return z;
   }
-  const Interval c(y.c), inv = 1.0 / c, lo = Interval(m) - R;
-  const Interval rem = boost::numeric::pow(Interval(R), 3) / boost::numeric::pow(Interval(lo.lower()), 4);
+  const double D = std::max(-d.lower(), d.upper());
+  const Interval c(y.c), inv = 1.0 / c;
+  const Interval rem = boost::numeric::pow(Interval(D), 3) / (boost::numeric::pow(Interval(m), 3) * Interval(lowest));
   return taylor_detail::expanded(y, inv, -square(inv), inv * square(inv), rem.upper());
 }
 inline Taylor2 operator/(const Taylor2& x, const Taylor2& y) { return x * inverse(y); }
@@ -325,11 +329,12 @@ inline Taylor2 operator/(const Taylor2& x, double s) { return x * inverse(Taylor
 
 inline Taylor2 square(const Taylor2& x) { return x * x; }
 
-// sqrt(x) for x's range above 0 (else the interval enclosure): remainder 3 |d|^3 / (48 lo^5/2)
+// sqrt(x) for x's range above 0 (else the interval enclosure): remainder |d|^3 / (16 lo^5/2)
 // (f''' = 3 / (8 x^5/2), over 3!).
 inline Taylor2 sqrt(const Taylor2& x) {
-  const double R = radius(x);
-  const Interval lo = Interval(x.c) - R;
+  const Interval d = centred_range(x);
+  const double R = std::max(-d.lower(), d.upper());  // |x - c| over the box
+  const Interval lo = Interval(x.c) + d.lower();
   if (!(lo.lower() > 0.0)) {
     const Interval whole = range(x);
     return Taylor2(boost::numeric::sqrt(Interval(std::max(0.0, whole.lower()), whole.upper())));
