@@ -250,7 +250,8 @@ void evaluate_joint_box(const Problem& pb, const Layout& layout, const SpeedLine
     return best;
   };
   if (!solved) {
-    box.split = widest(true);
+    const int k = relative_variation_split(w.taylor.M, n, dims);
+    box.split = k >= 0 ? full_index(layout, box, k) : widest(true);
     return;
   }
   const Ends c = centre_bound(pb, col, line.v_max, w);

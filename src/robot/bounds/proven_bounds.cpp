@@ -253,7 +253,12 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
 
   std::vector<double> mass_scale;  // the widths splits are relative to, as prove_maximum's
   initial_boxes(pb, config, &mass_scale, v_max);
-  const int mass_joints = static_cast<int>(config.joints.size());
+  auto widest_mass_joint = [&](const Box& box) {
+    int best = 0;
+    for (int k = 1; k < static_cast<int>(config.joints.size()); ++k)
+      if ((box.hi[k] - box.lo[k]) / mass_scale[k] > (box.hi[best] - box.lo[best]) / mass_scale[best]) best = k;
+    return best;
+  };
 
   // M_u = 1 / inf lambda_min(M).
   s.M_u = prove_maximum(
@@ -298,7 +303,8 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
           for (int j = 0; j < n; ++j) {
             for (int i = 0; i < n; ++i) w.rhs_a[i] = w.taylor.E[i * n + j];
             if (!proven::preconditioned_solve(n, w.taylor.M.data(), w.rhs_a.data(), w.taylor_solve, w.A.data())) {
-              box.split = relative_variation_split(w.taylor.M, n, box, mass_scale, mass_joints);
+              const int k = relative_variation_split(w.taylor.M, n, static_cast<int>(box.lo.size()));
+              box.split = k >= 0 ? k : widest_mass_joint(box);
               return bound;
             }
             for (int i = 0; i < n; ++i) w.affine_X[i * n + j] = proven::to_affine(w.A[i]);

@@ -262,7 +262,8 @@ void evaluate_state_box(const Problem& pb, const Layout& layout, const SpeedLine
     box.bound_u = {std::isnan(na) ? kInf : na, std::isnan(top) ? kInf : top};
     box.complete = false;
     box.excess = kInf;
-    box.split = widest_joint(pb, layout, box);
+    const int k = relative_variation_split(ev.M, n, dims);
+    box.split = k >= 0 ? k : widest_joint(pb, layout, box);
     return;
   }
   if (!coulomb) w.A0 = w.A;
@@ -299,11 +300,9 @@ int most_sensitive(const std::vector<Affine>& M) {
 // Where M's Taylor solve fails, M varies too much relative to itself over the box (its heavy
 // entries by tens of per cent): the coordinate that moves D^-1/2 M D^-1/2 most (D = diag of M at
 // the centre; a row-sum norm of each coordinate's linear, square and half its mixed coefficients),
-// the widest of the first `joints` coordinates when the remainders outweigh it (wide boxes put sin
-// and cos into them). Absolute weights would split where M is heavy, not where it varies.
-int relative_variation_split(const std::vector<Taylor2>& M, int n, const Box& box, const std::vector<double>& scale,
-                             int joints) {
-  const int dims = static_cast<int>(box.lo.size());
+// or -1 when the remainders outweigh it (wide boxes put sin and cos into them). Absolute weights
+// would split where M is heavy, not where it varies.
+int relative_variation_split(const std::vector<Taylor2>& M, int n, int dims) {
   std::array<double, kMaxAffineSymbols> d{};
   for (int i = 0; i < n; ++i) d[i] = 1.0 / std::sqrt(std::max(M[i * n + i].c, 1e-300));
   auto row_norm = [&](auto&& entry) {
@@ -316,7 +315,7 @@ int relative_variation_split(const std::vector<Taylor2>& M, int n, const Box& bo
     return norm;
   };
   int best = -1;
-  double best_weight = -1.0;
+  double best_weight = 0.0;
   for (int k = 0; k < dims; ++k) {
     const double weight = row_norm([k](const Taylor2& t) {
       if (k >= t.slots) return 0.0;
@@ -327,13 +326,7 @@ int relative_variation_split(const std::vector<Taylor2>& M, int n, const Box& bo
     });
     if (weight > best_weight) best = k, best_weight = weight;
   }
-  if (row_norm([](const Taylor2& t) { return t.r; }) <= best_weight) return best;
-  int widest = -1;
-  double widest_width = -1.0;
-  for (int k = 0; k < std::min(joints, dims); ++k)
-    if ((box.hi[k] - box.lo[k]) / scale[k] > widest_width)
-      widest = k, widest_width = (box.hi[k] - box.lo[k]) / scale[k];
-  return widest;
+  return row_norm([](const Taylor2& t) { return t.r; }) <= best_weight ? best : -1;
 }
 
 }  // namespace dyra::proven::box

@@ -74,9 +74,8 @@ void evaluate_state_box(const Problem& pb, const Layout& layout, const SpeedLine
 // The coordinate the affine M moves most with, or -1 (the widest) when its remainders dominate.
 int most_sensitive(const std::vector<Affine>& M);
 
-// The coordinate to split where M's Taylor solve fails: the one M varies most with relative to
-// its own diagonal, or the widest of the first `joints` coordinates (state_box_bound.cpp).
-int relative_variation_split(const std::vector<Taylor2>& M, int n, const Box& box, const std::vector<double>& scale,
-                             int joints);
+// The coordinate to split where M's Taylor solve fails: the one of the first `dims` M varies most
+// with relative to its own diagonal, or -1 when its remainders dominate (state_box_bound.cpp).
+int relative_variation_split(const std::vector<Taylor2>& M, int n, int dims);
 
 }  // namespace dyra::proven::box
