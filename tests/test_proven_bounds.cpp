@@ -651,7 +651,7 @@ TEST(TaylorModel, InverseAndRootHoldTheirRemaindersOverWideRanges) {
   };
   Mpfr p;
   long checks = 0, failures = 0, finite = 0;
-  double tightest = 1.0;  // the smallest remainder-to-miss ratio seen: how close the bound comes
+  double tightest = 1.0;  // the smallest 1 - error / remainder seen: how close the bound comes
   for (int k = 0; k < 3000; ++k) {
     Taylor2 y = Taylor2::variable(Interval(0.0), 0, 2);
     const double c = uniform(0.5, 3.0) * (k % 2 ? 1.0 : -1.0), spread = uniform(0.05, 0.9) * std::abs(c);
@@ -682,8 +682,8 @@ TEST(TaylorModel, InverseAndRootHoldTheirRemaindersOverWideRanges) {
     }
   }
   EXPECT_EQ(failures, 0) << "of " << checks;
-  EXPECT_GT(finite, 5000);     // nearly every wide y still gives a finite model
-  EXPECT_LT(tightest, 0.999);  // and some come near their remainders (the check can bite)
+  EXPECT_GT(finite, 5000);   // nearly every wide y still gives a finite model
+  EXPECT_LT(tightest, 0.1);  // some come within 10 % of their remainders (0.038 measured)
 }
 
 // A matrix of affine forms: its norm and lambda_min bounds at the cube's vertices hold over random
