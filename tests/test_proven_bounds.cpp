@@ -436,6 +436,22 @@ struct Mpfr {
   ~Mpfr() { mpfr_clear(x); }
 };
 
+// A two-symbol Taylor model's value c + a0 e0 + a1 e1 + q00 e0^2 + q01 e0 e1 + q11 e1^2 + r rr, exactly
+// (a form without symbols is its centre plus r rr).
+void two_symbol_value(const proven::Taylor2& f, double e0, double e1, double rr, Mpfr& out) {
+  const bool s = f.slots == 2;
+  const double terms[][3] = {{s ? f.a[0] : 0.0, e0, 1.0}, {s ? f.a[1] : 0.0, e1, 1.0}, {s ? f.q[0] : 0.0, e0, e0},
+                             {s ? f.q[1] : 0.0, e0, e1},  {s ? f.q[2] : 0.0, e1, e1},  {f.r, rr, 1.0}};
+  Mpfr t;
+  mpfr_set_d(out.x, f.c, MPFR_RNDN);
+  for (const auto& term : terms) {
+    mpfr_set_d(t.x, term[0], MPFR_RNDN);
+    mpfr_mul_d(t.x, t.x, term[1], MPFR_RNDN);
+    mpfr_mul_d(t.x, t.x, term[2], MPFR_RNDN);
+    mpfr_add(out.x, out.x, t.x, MPFR_RNDN);
+  }
+}
+
 TEST(IntervalArithmetic, RoundsOutwardWhereRoundToNearestFallsBelowTheTrueValue) {
   int below = 0;
   Mpfr exact;
@@ -555,21 +571,12 @@ TEST(TaylorModel, OperationsEncloseTheExactValuesAndRoundOutward) {
   using proven::Taylor2;
   std::mt19937_64 rng(19);
   auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
-  Mpfr ex, ey, ez, t;
+  Mpfr ex, ey, ez;
   auto inside = [](const Interval& r, const Mpfr& v) {
     return mpfr_cmp_d(v.x, r.lower()) >= 0 && mpfr_cmp_d(v.x, r.upper()) <= 0;
   };
-  // f = c + a0 e0 + a1 e1 + q00 e0^2 + q01 e0 e1 + q11 e1^2 + r rr, exactly.
-  auto exact = [&](const Taylor2& f, double e0, double e1, double rr, Mpfr& out) {
-    const double terms[][3] = {{f.a[0], e0, 1.0}, {f.a[1], e1, 1.0}, {f.q[0], e0, e0},
-                               {f.q[1], e0, e1},  {f.q[2], e1, e1},  {f.r, rr, 1.0}};
-    mpfr_set_d(out.x, f.c, MPFR_RNDN);
-    for (const auto& term : terms) {
-      mpfr_set_d(t.x, term[0], MPFR_RNDN);
-      mpfr_mul_d(t.x, t.x, term[1], MPFR_RNDN);
-      mpfr_mul_d(t.x, t.x, term[2], MPFR_RNDN);
-      mpfr_add(out.x, out.x, t.x, MPFR_RNDN);
-    }
+  auto exact = [](const Taylor2& f, double e0, double e1, double rr, Mpfr& out) {
+    two_symbol_value(f, e0, e1, rr, out);
   };
   long checks = 0, failures = 0;
   for (int k = 0; k < 4000; ++k) {
@@ -632,23 +639,8 @@ TEST(TaylorModel, InverseAndRootHoldTheirRemaindersOverWideRanges) {
   using proven::Taylor2;
   std::mt19937_64 rng(23);
   auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
-  Mpfr ey, ez, t;
-  // f's polynomial (no remainder) at (e0, e1), exactly (a form without symbols is its centre).
-  auto polynomial = [&](const Taylor2& f, double e0, double e1, Mpfr& out) {
-    const bool s = f.slots == 2;
-    const double terms[][3] = {{s ? f.a[0] : 0.0, e0, 1.0},
-                               {s ? f.a[1] : 0.0, e1, 1.0},
-                               {s ? f.q[0] : 0.0, e0, e0},
-                               {s ? f.q[1] : 0.0, e0, e1},
-                               {s ? f.q[2] : 0.0, e1, e1}};
-    mpfr_set_d(out.x, f.c, MPFR_RNDN);
-    for (const auto& term : terms) {
-      mpfr_set_d(t.x, term[0], MPFR_RNDN);
-      mpfr_mul_d(t.x, t.x, term[1], MPFR_RNDN);
-      mpfr_mul_d(t.x, t.x, term[2], MPFR_RNDN);
-      mpfr_add(out.x, out.x, t.x, MPFR_RNDN);
-    }
-  };
+  Mpfr ey, ez;
+  auto polynomial = [](const Taylor2& f, double e0, double e1, Mpfr& out) { two_symbol_value(f, e0, e1, 0.0, out); };
   Mpfr p;
   long checks = 0, failures = 0, finite = 0;
   double tightest = 1.0;  // the smallest 1 - error / remainder seen: how close the bound comes
