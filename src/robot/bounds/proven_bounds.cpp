@@ -253,8 +253,8 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
 
   std::vector<double> mass_scale;  // the widths splits are relative to, as prove_maximum's
   initial_boxes(pb, config, &mass_scale, v_max);
-  auto widest_mass_joint = [&](const Box& box) {
-    int best = 0;
+  auto widest_mass_joint = [&](const Box& box) {  // -1 (the driver's widest) without joints
+    int best = config.joints.empty() ? -1 : 0;
     for (int k = 1; k < static_cast<int>(config.joints.size()); ++k)
       if ((box.hi[k] - box.lo[k]) / mass_scale[k] > (box.hi[best] - box.lo[best]) / mass_scale[best]) best = k;
     return best;
