@@ -727,6 +727,59 @@ TEST(AffineMatrix, VertexBoundsHoldOverTheBoxAndTreatNanAsUnknown) {
   EXPECT_EQ(proven::affine_min_eigenvalue_lower(bad, 2), -std::numeric_limits<double>::infinity());
 }
 
+// Second-order Taylor models' norm at the cube's vertices with the mixed terms exact: it holds at
+// random points of the box (each entry anywhere within its remainder), and on
+// x = 1 + (e0 + e1 - e0 e1) / 2, whose largest value over the box is 1.5, it gives 1.5 where the
+// affine forms (the mixed term into the remainder) give 2.5.
+TEST(AffineMatrix, TaylorVertexNormHoldsAndKeepsMixedTermsExact) {
+  using proven::Taylor2;
+  std::mt19937_64 rng(31);
+  auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  const int rows = 3, cols = 2, symbols = 3;
+  long checks = 0, failures = 0;
+  double closest = 1.0;  // the smallest 1 - seen / bound
+  for (int trial = 0; trial < 60; ++trial) {
+    std::vector<Taylor2> X(rows * cols);
+    for (Taylor2& x : X) {
+      x = Taylor2::variable(Interval(0.0), 0, symbols);
+      x.a[0] = 0.0;
+      x.c = uniform(-1.0, 1.0);
+      for (int k = 0; k < symbols; ++k) x.a[k] = uniform(-0.3, 0.3);
+      for (int k = 0; k < x.pairs(); ++k) x.q[k] = uniform(-0.3, 0.3);
+      x.r = trial % 2 ? 1e-3 : 0.0;
+    }
+    const double bound = proven::taylor_spectral_norm_upper(X.data(), rows, cols);
+    for (int k = 0; k < 400; ++k) {
+      double e[symbols];
+      for (int j = 0; j < symbols; ++j) e[j] = k < 8 ? ((k >> j) & 1 ? 1.0 : -1.0) : uniform(-1.0, 1.0);
+      Matrix V(rows, cols);
+      for (int i = 0; i < rows * cols; ++i) {
+        const Taylor2& x = X[i];
+        double v = x.c + x.r * uniform(-1.0, 1.0);
+        for (int a = 0; a < symbols; ++a) {
+          v += x.a[a] * e[a];
+          for (int b = 0; b <= a; ++b) v += x.q[proven::pair_index(b, a)] * e[a] * e[b];
+        }
+        V(i / cols, i % cols) = v;
+      }
+      const double seen = Eigen::JacobiSVD<Matrix>(V).singularValues()(0);
+      ++checks;
+      failures += seen > bound;
+      closest = std::min(closest, 1.0 - seen / bound);
+    }
+  }
+  EXPECT_EQ(failures, 0) << "of " << checks;
+  EXPECT_LT(closest, 0.15);  // some points come within 15 % (8.8 % measured: the squares are the slack)
+
+  Taylor2 x = Taylor2::variable(Interval(0.0), 0, 2);
+  x.c = 1.0;
+  x.a[0] = x.a[1] = 0.5;
+  x.q[proven::pair_index(0, 1)] = -0.5;
+  std::vector<Taylor2> one{x};
+  EXPECT_NEAR(proven::taylor_spectral_norm_upper(one.data(), 1, 1), 1.5, 1e-12);
+  EXPECT_NEAR(proven::affine_spectral_norm_upper({proven::to_affine(x)}, 1, 1), 2.5, 1e-12);
+}
+
 // lambda_min with the remainders as a diagonal shift: it holds for every matrix within the
 // remainders at random points of the box, and where a manipulator's remainder sits in a base
 // joint's large diagonal entry (weight 3, remainder 1.3) it keeps the wrist's small eigenvalue 0.2
@@ -1237,6 +1290,35 @@ TEST(ProvenBounds, AidWithTheTruthsKinematicsIsBoundedOnOneDifferenceChain) {
   EXPECT_GE(s.alpha_M.proven, alpha_M);
   EXPECT_TRUE(s.alpha_M.within_tolerance) << s.alpha_M.gap;
   EXPECT_GE(s.alpha_Psi, c.searched.tightest_minv.alpha_Psi * (1.0 - 1e-12));
+}
+
+// A child box keeps its parent's bound where its own enclosure is looser (they are not nested), so
+// more boxes never give a larger proven value. On the P560 with its payload range, alpha_M's own
+// enclosures alone rose at 9 of 29 budget steps of 200 boxes, here at 2 200 (7.73 after 7.08) and
+// 2 600 boxes.
+TEST(ProvenBounds, MoreBoxesNeverRaiseAProvenMaximum) {
+  const RobotDescription p560 = load_robot_file(model_path("p560.toml")).robot;
+  Estimate estimate;
+  estimate.payload = PayloadRange{1.0, 0.5, 1.5, Eigen::Vector3d(0.0, 0.0, 0.1)};
+  BoundsOptions options;
+  options.sobol_points = 1 << 10;
+  options.starts = 2;
+  options.psi_method = PsiMethod::kTightestMinv;
+  const BoundsSummary searched = compute_bounds(p560, estimate, options);
+  ProvenBoundsOptions o;
+  o.gap_tolerance = 0.01;
+  o.majorant = false;
+  double previous = std::numeric_limits<double>::infinity();
+  int steps = 0;
+  for (long boxes = DYRA_UNDER_ASAN ? 200 : 2000; boxes <= (DYRA_UNDER_ASAN ? 600 : 2600); boxes += 200, ++steps) {
+    o.max_boxes = boxes;
+    const ProvenBoundsSummary s = prove_bounds(p560, estimate, options, searched, o);
+    EXPECT_LE(s.alpha_M.proven, previous) << boxes << " boxes";
+    EXPECT_LE(s.M_u.proven, s.M_u.searched * 1.1);
+    EXPECT_GE(s.alpha_M.proven, searched.alpha_M.value);
+    previous = s.alpha_M.proven;
+  }
+  EXPECT_GE(steps, 3);
 }
 
 TEST(ProvenBounds, OneAndTwoThreadsGiveTheSameBits) {

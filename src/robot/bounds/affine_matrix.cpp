@@ -99,6 +99,77 @@ double affine_spectral_norm_upper(const std::vector<Affine>& X, int rows, int co
   return worst;
 }
 
+double taylor_spectral_norm_upper(const Taylor2* X, int rows, int cols) {
+  const std::size_t entries = static_cast<std::size_t>(rows) * cols;
+  struct Scratch {
+    std::vector<int> used;
+    std::vector<double> sign, centre, radius;
+    IntervalMatrix V;
+  };
+  thread_local Scratch s;
+  int slots = 0;
+  for (std::size_t e = 0; e < entries; ++e) slots = std::max(slots, X[e].slots);
+  s.used.clear();
+  for (int k = 0; k < slots; ++k) {
+    const bool used = std::any_of(X, X + entries, [k](const Taylor2& x) {
+      if (k >= x.slots) return false;
+      if (x.a[k] != 0.0) return true;
+      for (int j = 0; j < x.slots; ++j)
+        if (x.q[j < k ? pair_index(j, k) : pair_index(k, j)] != 0.0) return true;
+      return false;
+    });
+    if (used) s.used.push_back(k);
+  }
+  if (static_cast<int>(s.used.size()) > kMaxVertexSymbols) {
+    std::vector<Affine> A(entries);
+    for (std::size_t e = 0; e < entries; ++e) A[e] = to_affine(X[e]);
+    return affine_spectral_norm_upper(A, rows, cols);
+  }
+  // Each entry's constant (c and the squares' centres) and the radius it carries at every vertex:
+  // the remainder, the squares' spread and the rounding of a vertex's sum in double, which is at
+  // most 2^-44 of the magnitudes summed (at most 1 + 16 + 136 + 16 terms; 2^-1000: underflow).
+  s.centre.resize(entries);
+  s.radius.resize(entries);
+  for (std::size_t e = 0; e < entries; ++e) {
+    const Taylor2& x = X[e];
+    double half = 0.0, spread = 0.0, terms = std::abs(x.c);
+    for (int k = 0; k < x.slots; ++k) {
+      const int base = k * (k + 1) / 2;
+      half += 0.5 * x.q[base + k];
+      spread += 0.5 * std::abs(x.q[base + k]);
+      terms += std::abs(x.a[k]);
+      for (int j = 0; j < k; ++j) terms += std::abs(x.q[base + j]);
+    }
+    s.centre[e] = x.c + half;
+    const double rounding = next_up(add_up(add_up(terms, spread), spread) * 0x1p-44 + 0x1p-1000);
+    s.radius[e] = add_up(add_up(x.r, sum_bound(spread)), rounding);
+  }
+  s.sign.assign(slots, 0.0);
+  s.V.rows = rows;
+  s.V.cols = cols;
+  s.V.a.resize(entries);
+  double worst = 0.0;
+  for (unsigned mask = 0; mask < (1u << s.used.size()); ++mask) {
+    for (std::size_t b = 0; b < s.used.size(); ++b) s.sign[s.used[b]] = (mask >> b) & 1u ? 1.0 : -1.0;
+    for (std::size_t e = 0; e < entries; ++e) {
+      const Taylor2& x = X[e];
+      double v = s.centre[e];
+      for (int k = 0; k < x.slots; ++k) {
+        const double sk = s.sign[k];  // 0 for a symbol no entry uses (its coefficients are 0)
+        const int base = k * (k + 1) / 2;
+        double mixed = x.a[k];
+        for (int j = 0; j < k; ++j) mixed += s.sign[j] * x.q[base + j];
+        v += sk * mixed;
+      }
+      s.V.a[e] = Interval(sub_down(v, s.radius[e]), add_up(v, s.radius[e]));
+    }
+    const double norm = spectral_norm_upper(s.V);
+    worst = std::isnan(norm) ? std::numeric_limits<double>::infinity() : std::max(worst, norm);  // NaN: unknown
+    if (!std::isfinite(worst)) break;
+  }
+  return worst;
+}
+
 double affine_min_eigenvalue_lower(const std::vector<Affine>& M, int n) {
   // Two bounds, the better one kept: the remainders by their spectral norm (Weyl), and as a
   // diagonal shift; the vertices' minimum of each is a bound on its own (not their vertex-wise max).

@@ -11,6 +11,7 @@
 
 #include "robot/bounds/affine_arithmetic.hpp"
 #include "robot/bounds/interval_matrix.hpp"
+#include "robot/bounds/taylor_model.hpp"
 
 namespace dyra::proven {
 
@@ -27,6 +28,14 @@ void for_each_affine_vertex(const std::vector<Affine>& X, int rows, int cols,
 
 // Upper bound of max ||X||_2 over the box, X row-major rows x cols.
 double affine_spectral_norm_upper(const std::vector<Affine>& X, int rows, int cols);
+
+// Upper bound of max ||X||_2 over the box for second-order Taylor models X. X(e) lies within
+// B(e) + [-rho, rho] entrywise, B the constant, linear and mixed terms (each e_k^2 taken as
+// 1/2 +- 1/2 into rho with the remainder). B is affine in each e_k alone, so the norm of the worst
+// matrix in B(e) + [-rho, rho] (convex in B) is convex in each e_k alone and its maximum lies at a
+// vertex: the mixed terms stay exact there, where to_affine puts them into the remainder (a
+// payload's range times a joint's, say). Beyond kMaxVertexSymbols symbols, the affine forms' bound.
+double taylor_spectral_norm_upper(const Taylor2* X, int rows, int cols);  // row-major
 
 // Lower bound of min lambda_min(M) over the box, M symmetric n x n.
 double affine_min_eigenvalue_lower(const std::vector<Affine>& M, int n);

@@ -102,9 +102,13 @@ ProvenValue prove_maximum(const Problem& pb, const Layout& layout, const ProvenB
   std::vector<double> scale;
   auto boxes = initial_boxes(pb, layout, &scale, v_max);
   const double tol = o.gap_tolerance;
+  for (Box& box : boxes) box.upper = kInf;  // what a child inherits: nothing known yet
+  // A child lies inside its parent, so the parent's bound holds on it too: the better one is kept,
+  // which makes refinement monotone (the enclosures alone are not: a child's can be looser).
   std::function<void(Box&, Workspace&)> evaluate = [&](Box& box, Workspace& w) {
-    box.upper = upper(box, w);
-    if (std::isnan(box.upper)) box.upper = kInf;  // unknown, never dropped by a max
+    const double inherited = box.upper;
+    const double own = upper(box, w);
+    box.upper = std::isnan(own) ? inherited : std::min(own, inherited);  // NaN: unknown, never dropped
     box.value = value(box, w);
   };
   // Called in box order (deterministic): a centre above the lower end raises it.
@@ -129,6 +133,37 @@ ProvenValue prove_maximum(const Problem& pb, const Layout& layout, const ProvenB
   r.depth = st.depth;
   r.seconds = st.seconds;
   return r;
+}
+
+// ||M^-1 E|| over the box from X_c = M_c^-1 E_c at its centre, where the solve in the forms fails:
+// M^-1 E = X_c + M^-1 (E - M X_c), so it is at most ||X_c|| + ||E - M X_c|| / lambda for any
+// lambda <= lambda_min(M) over the box, whatever X_c is in floating point. The residual's forms
+// vanish at the centre, so the bound is first order in the box's width, where ||E|| / lambda is not.
+// `known` is a bound already held: +inf without the costly vertex norms where they cannot beat it
+// (an entry's largest magnitude over the box is below the norm's).
+double residual_norm_upper(const std::vector<proven::Taylor2>& M, const std::vector<proven::Taylor2>& E, int n,
+                           double lambda, double known, Workspace& w) {
+  if (!(lambda > 0.0)) return kInf;
+  for (int k = 0; k < n * n; ++k) {
+    w.point_M(k / n, k % n) = M[k].c;
+    w.point_X(k / n, k % n) = E[k].c;
+  }
+  w.point_llt.compute(w.point_M);
+  if (w.point_llt.info() != Eigen::Success) return kInf;
+  w.point_llt.solveInPlace(w.point_X);
+  if (!w.point_X.allFinite()) return kInf;
+  double largest = 0.0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      proven::Taylor2 r = E[i * n + j];
+      for (int k = 0; k < n; ++k) r = r - w.point_X(k, j) * M[i * n + k];
+      largest = std::max(largest, proven::magnitude(r));
+      w.columns[i * n + j] = std::move(r);
+    }
+  if (largest / lambda >= known) return kInf;
+  for (int k = 0; k < n * n; ++k) w.affine_point[k] = proven::Affine(w.point_X(k / n, k % n));
+  const double centre = proven::affine_spectral_norm_upper(w.affine_point, n, n);
+  return proven::add_up(centre, proven::div_up(proven::taylor_spectral_norm_upper(w.columns.data(), n, n), lambda));
 }
 
 double min_norm_constraints(const std::vector<bounds_detail::Point>& constraints, double* alpha0, double* alpha1) {
@@ -300,19 +335,20 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
           masses(pb, pt, w.taylor);
           for (int k = 0; k < n * n; ++k) w.affine.M[k] = proven::to_affine(w.taylor.M[k]);
           box.split = most_sensitive(w.affine.M);
-          for (int j = 0; j < n; ++j) {
-            for (int i = 0; i < n; ++i) w.rhs_a[i] = w.taylor.E[i * n + j];
-            if (!proven::preconditioned_solve(n, w.taylor.M.data(), w.rhs_a.data(), w.taylor_solve, w.A.data())) {
-              const int k = relative_variation_split(w.taylor.M, n, static_cast<int>(box.lo.size()));
-              box.split = k >= 0 ? k : widest_mass_joint(box);
-              return bound;
-            }
-            for (int i = 0; i < n; ++i) w.affine_X[i * n + j] = proven::to_affine(w.A[i]);
+          // Every column in one solve: the elimination is done once.
+          if (!proven::preconditioned_solve(n, w.taylor.M.data(), w.taylor.E.data(), w.taylor_solve, w.columns.data(),
+                                            n)) {
+            const int k = relative_variation_split(w.taylor.M, n, static_cast<int>(box.lo.size()));
+            box.split = k >= 0 ? k : widest_mass_joint(box);
+            const double lambda = std::max({proven::affine_min_eigenvalue_lower(w.affine.M, n),
+                                            proven::min_eigenvalue_lower(as_matrix(w.box.M, n, n)), pb.lambda_floor});
+            return std::min(bound, residual_norm_upper(w.taylor.M, w.taylor.E, n, lambda, bound, w));
           }
+          for (int k = 0; k < n * n; ++k) w.affine_X[k] = proven::to_affine(w.columns[k]);
           // Split where M^-1 E itself moves most, once its forms' coefficients outweigh their
           // remainders: M's heaviest entries need not be where its inverse varies.
           if (const int k = most_sensitive(w.affine_X); k >= 0) box.split = k;
-          return std::min(bound, proven::affine_spectral_norm_upper(w.affine_X, n, n));
+          return std::min(bound, proven::taylor_spectral_norm_upper(w.columns.data(), n, n));
         },
         [&](const Box& box, Workspace& w) {
           const double p = decode<double>(pb, config, box, w.centre, nullptr, nullptr);

@@ -222,15 +222,23 @@ void evaluate_state_box(const Problem& pb, const Layout& layout, const SpeedLine
   for (int i = 0; i < n; ++i) {
     w.coulomb[i] = coulomb_error(pb, i, range(w.taylor_direction[i]), false);
     coulomb = coulomb || !(w.coulomb[i].lower() == 0.0 && w.coulomb[i].upper() == 0.0);
-    w.rhs_a0[i] = ev.g[i];
-    w.rhs_a[i] = ev.g[i] + Taylor2(w.coulomb[i]);
-    w.rhs_b[i] = pb.viscous_error[i] * w.taylor_direction[i];
-    w.rhs_c[i] = ev.cor[i];
   }
-  const bool solved = preconditioned_solve(n, ev.M.data(), w.rhs_a.data(), w.taylor_solve, w.A.data()) &&
-                      preconditioned_solve(n, ev.M.data(), w.rhs_b.data(), w.taylor_solve, w.B.data()) &&
-                      preconditioned_solve(n, ev.M.data(), w.rhs_c.data(), w.taylor_solve, w.C.data()) &&
-                      (!coulomb || preconditioned_solve(n, ev.M.data(), w.rhs_a0.data(), w.taylor_solve, w.A0.data()));
+  // a, b, c (and a at rest when Coulomb friction enters a) as the columns of one solve.
+  const int columns = coulomb ? 4 : 3;
+  for (int i = 0; i < n; ++i) {
+    w.rhs[i * columns] = ev.g[i] + Taylor2(w.coulomb[i]);
+    w.rhs[i * columns + 1] = pb.viscous_error[i] * w.taylor_direction[i];
+    w.rhs[i * columns + 2] = ev.cor[i];
+    if (coulomb) w.rhs[i * columns + 3] = ev.g[i];
+  }
+  const bool solved = preconditioned_solve(n, ev.M.data(), w.rhs.data(), w.taylor_solve, w.columns.data(), columns);
+  if (solved)
+    for (int i = 0; i < n; ++i) {
+      w.A[i] = w.columns[i * columns];
+      w.B[i] = w.columns[i * columns + 1];
+      w.C[i] = w.columns[i * columns + 2];
+      if (coulomb) w.A0[i] = w.columns[i * columns + 3];
+    }
   if (!solved) {
     // M too wide for the solve: plain intervals, ||M^-1 e|| <= ||e|| / lambda_min(M) (or the
     // Krawczyk bound), the triangle inequality in rho (a convex quadratic: below its chord), and

@@ -5,6 +5,7 @@
 // searches).
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <vector>
 
 #include "robot/bounds/affine_arithmetic.hpp"
@@ -22,10 +23,14 @@ struct Workspace {
   std::vector<Interval> direction, coulomb;
   std::vector<double> centre_direction;
   Evaluation<Affine> affine;  // the mass bounds' M, enclosed from the Taylor models
-  std::vector<Affine> affine_X;
+  std::vector<Affine> affine_X, affine_point;
+  Matrix point_M, point_X;  // a point solve at the box's centre (the residual bound)
+  Eigen::LLT<Matrix> point_llt;
   // The speed profile w(rho) = A + rho B + rho^2 C over the box (A0: A at rho = 0, no Coulomb).
   Evaluation<Taylor2> taylor;
-  std::vector<Taylor2> taylor_direction, A, A0, B, C, rhs_a, rhs_a0, rhs_b, rhs_c;
+  std::vector<Taylor2> taylor_direction, A, A0, B, C;
+  // Right-hand sides and solutions of one Taylor solve, row-major n x up to max(n, 4) columns.
+  std::vector<Taylor2> rhs, columns;
   SolveScratch<Taylor2> taylor_solve;
   std::vector<double> a, a0, b, c;  // the profile at the box's centre
   Eigen::LLT<Matrix> centre_llt;
@@ -39,16 +44,18 @@ struct Workspace {
         centre_direction(n),
         affine(n),
         affine_X(static_cast<std::size_t>(n) * n),
+        affine_point(static_cast<std::size_t>(n) * n),
+        point_M(n, n),
+        point_X(n, n),
+        point_llt(n),
         taylor(n),
         taylor_direction(n),
         A(n),
         A0(n),
         B(n),
         C(n),
-        rhs_a(n),
-        rhs_a0(n),
-        rhs_b(n),
-        rhs_c(n),
+        rhs(static_cast<std::size_t>(n) * std::max(n, 4)),
+        columns(static_cast<std::size_t>(n) * std::max(n, 4)),
         a(n),
         a0(n),
         b(n),
