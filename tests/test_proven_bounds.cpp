@@ -1319,6 +1319,18 @@ TEST(ProvenBounds, MoreBoxesNeverRaiseAProvenMaximum) {
     previous = s.alpha_M.proven;
   }
   EXPECT_GE(steps, 3);
+  // The majorant's boxes keep their parent's points where those miss the line by less: without it,
+  // alpha_Psi went from 1.0e4 at 1 000 boxes to 4.3e5 at 2 000.
+  if (DYRA_UNDER_ASAN) return;
+  o.majorant = true;
+  previous = std::numeric_limits<double>::infinity();
+  for (long boxes : {1000, 2000}) {
+    o.max_boxes = boxes;
+    const ProvenBoundsSummary s = prove_bounds(p560, estimate, options, searched, o);
+    EXPECT_LE(s.tightest_minv.alpha_Psi.proven, previous) << boxes << " boxes";
+    EXPECT_GE(s.tightest_minv.alpha_Psi.proven, searched.tightest_minv.alpha_Psi * (1.0 - 1e-12));
+    previous = s.tightest_minv.alpha_Psi.proven;
+  }
 }
 
 TEST(ProvenBounds, OneAndTwoThreadsGiveTheSameBits) {

@@ -206,8 +206,21 @@ ProvenMajorant prove_majorant(const Problem& pb, const ProvenBoundsOptions& o, c
   // the Christoffel bound cannot meet the line.
   boxes.resize(1);
   boxes.front().tag = -1;
+  // A child lies inside its parent, so the parent's points bound it too: where they miss the line
+  // by less than the child's own (its enclosures are not nested in the parent's), they are kept.
   std::function<void(Box&, Workspace&)> evaluate = [&](Box& box, Workspace& w) {
+    w.parent_x.assign(box.bound_x.begin(), box.bound_x.end());
+    w.parent_u.assign(box.bound_u.begin(), box.bound_u.end());
     evaluate_state_box(pb, layout, line, scale, box, w);
+    auto miss = [&](const std::vector<double>& x, const std::vector<double>& u) {
+      double m = -kInf;
+      for (std::size_t k = 0; k < x.size(); ++k) m = std::max(m, std::isnan(u[k]) ? kInf : u[k] - line.at(x[k]));
+      return m;
+    };
+    if (!w.parent_x.empty() && miss(w.parent_x, w.parent_u) < miss(box.bound_x, box.bound_u)) {
+      box.bound_x.swap(w.parent_x);
+      box.bound_u.swap(w.parent_u);
+    }
   };
   // In box order (deterministic): centre values above the lower majorant raise it; a box is done
   // when its points lie within (1 + tol) of it.

@@ -32,7 +32,8 @@ struct Workspace {
   // Right-hand sides and solutions of one Taylor solve, row-major n x up to max(n, 4) columns.
   std::vector<Taylor2> rhs, columns;
   SolveScratch<Taylor2> taylor_solve;
-  std::vector<double> a, a0, b, c;  // the profile at the box's centre
+  std::vector<double> a, a0, b, c;         // the profile at the box's centre
+  std::vector<double> parent_x, parent_u;  // the parent's points, kept where they are tighter
   Eigen::LLT<Matrix> centre_llt;
   Vector centre_rhs, centre_x;
   JointBoxWorkspace joint_box;
