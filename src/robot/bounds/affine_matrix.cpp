@@ -99,7 +99,7 @@ double affine_spectral_norm_upper(const std::vector<Affine>& X, int rows, int co
   return worst;
 }
 
-double taylor_spectral_norm_upper(const Taylor2* X, int rows, int cols) {
+double taylor_spectral_norm_upper(const Taylor2* X, int rows, int cols, double stop_above) {
   const std::size_t entries = static_cast<std::size_t>(rows) * cols;
   struct Scratch {
     std::vector<int> used;
@@ -165,7 +165,7 @@ double taylor_spectral_norm_upper(const Taylor2* X, int rows, int cols) {
     }
     const double norm = spectral_norm_upper(s.V);
     worst = std::isnan(norm) ? std::numeric_limits<double>::infinity() : std::max(worst, norm);  // NaN: unknown
-    if (!std::isfinite(worst)) break;
+    if (!std::isfinite(worst) || worst >= stop_above) break;
   }
   return worst;
 }

@@ -7,6 +7,7 @@
 // entries loses it. Internal to the robot module.
 
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "robot/bounds/affine_arithmetic.hpp"
@@ -35,7 +36,9 @@ double affine_spectral_norm_upper(const std::vector<Affine>& X, int rows, int co
 // matrix in B(e) + [-rho, rho] (convex in B) is convex in each e_k alone and its maximum lies at a
 // vertex: the mixed terms stay exact there, where to_affine puts them into the remainder (a
 // payload's range times a joint's, say). Beyond kMaxVertexSymbols symbols, the affine forms' bound.
-double taylor_spectral_norm_upper(const Taylor2* X, int rows, int cols);  // row-major
+// Once a vertex reaches `stop_above`, the rest are skipped and a value >= stop_above is returned.
+double taylor_spectral_norm_upper(const Taylor2* X, int rows, int cols,
+                                  double stop_above = std::numeric_limits<double>::infinity());  // row-major
 
 // Lower bound of min lambda_min(M) over the box, M symmetric n x n.
 double affine_min_eigenvalue_lower(const std::vector<Affine>& M, int n);

@@ -139,15 +139,17 @@ ProvenValue prove_maximum(const Problem& pb, const Layout& layout, const ProvenB
 // M^-1 E = X_c + M^-1 (E - M X_c), so it is at most ||X_c|| + ||E - M X_c|| / lambda for any
 // lambda <= lambda_min(M) over the box, whatever X_c is in floating point. The residual's forms
 // vanish at the centre, so the bound is first order in the box's width, where ||E|| / lambda is not.
-// `known` is a bound already held: +inf without the costly vertex norms where they cannot beat it
-// (an entry's largest magnitude over the box is below the norm's).
+// `known` is a bound already held: +inf, without the costly parts, where this one cannot beat it
+// (an entry's largest magnitude over the box is below the norm's, and lambda_min(M) below M's
+// diagonal at the centre); `lambda_of` gives lambda only then.
 double residual_norm_upper(const std::vector<proven::Taylor2>& M, const std::vector<proven::Taylor2>& E, int n,
-                           double lambda, double known, Workspace& w) {
-  if (!(lambda > 0.0)) return kInf;
+                           double known, const std::function<double()>& lambda_of, Workspace& w) {
+  double ceiling = kInf;  // >= lambda_min(M) at the centre
   for (int k = 0; k < n * n; ++k) {
     w.point_M(k / n, k % n) = M[k].c;
     w.point_X(k / n, k % n) = E[k].c;
   }
+  for (int i = 0; i < n; ++i) ceiling = std::min(ceiling, M[i * n + i].c + M[i * n + i].r);
   w.point_llt.compute(w.point_M);
   if (w.point_llt.info() != Eigen::Success) return kInf;
   w.point_llt.solveInPlace(w.point_X);
@@ -160,10 +162,15 @@ double residual_norm_upper(const std::vector<proven::Taylor2>& M, const std::vec
       largest = std::max(largest, proven::magnitude(r));
       w.columns[i * n + j] = std::move(r);
     }
-  if (largest / lambda >= known) return kInf;
+  if (!(largest / ceiling < known)) return kInf;
+  const double lambda = lambda_of();
+  if (!(lambda > 0.0) || !(largest / lambda < known)) return kInf;
   for (int k = 0; k < n * n; ++k) w.affine_point[k] = proven::Affine(w.point_X(k / n, k % n));
   const double centre = proven::affine_spectral_norm_upper(w.affine_point, n, n);
-  return proven::add_up(centre, proven::div_up(proven::taylor_spectral_norm_upper(w.columns.data(), n, n), lambda));
+  if (!(centre < known)) return kInf;
+  // A residual norm above (known - centre) lambda cannot win: its vertices stop there.
+  const double residual = proven::taylor_spectral_norm_upper(w.columns.data(), n, n, (known - centre) * lambda);
+  return proven::add_up(centre, proven::div_up(residual, lambda));
 }
 
 double min_norm_constraints(const std::vector<bounds_detail::Point>& constraints, double* alpha0, double* alpha1) {
@@ -353,9 +360,11 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
                                             n)) {
             const int k = relative_variation_split(w.taylor.M, n, static_cast<int>(box.lo.size()));
             box.split = k >= 0 ? k : widest_mass_joint(box);
-            const double lambda = std::max({proven::affine_min_eigenvalue_lower(w.affine.M, n),
-                                            proven::min_eigenvalue_lower(as_matrix(w.box.M, n, n)), pb.lambda_floor});
-            return std::min(bound, residual_norm_upper(w.taylor.M, w.taylor.E, n, lambda, bound, w));
+            const auto lambda = [&] {
+              return std::max({proven::affine_min_eigenvalue_lower(w.affine.M, n),
+                               proven::min_eigenvalue_lower(as_matrix(w.box.M, n, n)), pb.lambda_floor});
+            };
+            return std::min(bound, residual_norm_upper(w.taylor.M, w.taylor.E, n, bound, lambda, w));
           }
           for (int k = 0; k < n * n; ++k) w.affine_X[k] = proven::to_affine(w.columns[k]);
           // Split where M^-1 E itself moves most, once its forms' coefficients outweigh their
