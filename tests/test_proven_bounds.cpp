@@ -56,6 +56,33 @@ std::vector<NamedModel> every_model() {
   return models;
 }
 
+// A gallery arm with a payload range and its searched bounds at a light effort (tightest-minv).
+struct PayloadCase {
+  RobotDescription robot;
+  Estimate estimate;
+  BoundsOptions options;
+  BoundsSummary searched;
+};
+
+PayloadCase searched_payload_case(const char* model, const PayloadRange& payload) {
+  PayloadCase c;
+  c.robot = load_robot_file(model_path(model)).robot;
+  c.estimate.payload = payload;
+  c.options.sobol_points = 1 << 10;
+  c.options.starts = 2;
+  c.options.psi_method = PsiMethod::kTightestMinv;
+  c.searched = compute_bounds(c.robot, c.estimate, c.options);
+  return c;
+}
+
+// alpha_M and M_u alone, to a relative gap.
+ProvenBoundsOptions mass_bounds_only(double gap) {
+  ProvenBoundsOptions o;
+  o.gap_tolerance = gap;
+  o.majorant = false;
+  return o;
+}
+
 Vector random_in_limits(const RobotDescription& r, std::mt19937_64& rng) {
   Vector q(r.dof());
   for (int i = 0; i < r.dof(); ++i)
@@ -1018,26 +1045,17 @@ TEST(ProvenBounds, ProvenIsAtLeastSearchedOnEveryTableC1LoopWithinTheGap) {
 // floor in one box (0.13 % above the searched 9.987 at full effort). Before the floor, 880 127
 // boxes (200 s) left it at 25.2, and alpha_M was infinite on every box.
 TEST(ProvenBounds, GalleryUr5MassBoundIsProvenByTheRotorFloorInOneBox) {
-  const RobotDescription ur5 = load_robot_file(model_path("ur5_overlay.toml")).robot;
-  Estimate estimate;
-  estimate.payload = PayloadRange{0.25, 0.0, 0.5, Eigen::Vector3d(0.0, 0.0, 0.05)};
-  BoundsOptions options;
-  options.sobol_points = 1 << 10;
-  options.starts = 2;
-  options.psi_method = PsiMethod::kTightestMinv;
-  const BoundsSummary searched = compute_bounds(ur5, estimate, options);
-  ProvenBoundsOptions o;
-  o.gap_tolerance = 0.01;
-  o.majorant = false;
+  const PayloadCase c = searched_payload_case("ur5_overlay.toml", {0.25, 0.0, 0.5, Eigen::Vector3d(0.0, 0.0, 0.05)});
+  ProvenBoundsOptions o = mass_bounds_only(0.01);
   o.max_boxes = DYRA_UNDER_ASAN ? 64 : 2048;
-  const ProvenBoundsSummary s = prove_bounds(ur5, estimate, options, searched, o);
-  EXPECT_GE(s.M_u.proven, searched.M_u.value);
+  const ProvenBoundsSummary s = prove_bounds(c.robot, c.estimate, c.options, c.searched, o);
+  EXPECT_GE(s.M_u.proven, c.searched.M_u.value);
   EXPECT_LE(s.M_u.proven, 10.0 * (1.0 + 1e-9));
   EXPECT_EQ(s.M_u.boxes, 1);
   EXPECT_TRUE(s.M_u.within_tolerance) << s.M_u.gap;
   // alpha_M is finite now (||E|| / floor where the solve fails), not yet within its gap.
   EXPECT_TRUE(std::isfinite(s.alpha_M.proven));
-  EXPECT_GE(s.alpha_M.proven, searched.alpha_M.value);
+  EXPECT_GE(s.alpha_M.proven, c.searched.alpha_M.value);
 }
 
 // Issue 35's elbow target on the loops whose n_tilde is one chain's Coriolis and friction error:
@@ -1297,25 +1315,16 @@ TEST(ProvenBounds, AidWithTheTruthsKinematicsIsBoundedOnOneDifferenceChain) {
 // enclosures alone rose at 9 of 29 budget steps of 200 boxes, here at 2 200 (7.73 after 7.08) and
 // 2 600 boxes.
 TEST(ProvenBounds, MoreBoxesNeverRaiseAProvenMaximum) {
-  const RobotDescription p560 = load_robot_file(model_path("p560.toml")).robot;
-  Estimate estimate;
-  estimate.payload = PayloadRange{1.0, 0.5, 1.5, Eigen::Vector3d(0.0, 0.0, 0.1)};
-  BoundsOptions options;
-  options.sobol_points = 1 << 10;
-  options.starts = 2;
-  options.psi_method = PsiMethod::kTightestMinv;
-  const BoundsSummary searched = compute_bounds(p560, estimate, options);
-  ProvenBoundsOptions o;
-  o.gap_tolerance = 0.01;
-  o.majorant = false;
+  const PayloadCase c = searched_payload_case("p560.toml", {1.0, 0.5, 1.5, Eigen::Vector3d(0.0, 0.0, 0.1)});
+  ProvenBoundsOptions o = mass_bounds_only(0.01);
   double previous = std::numeric_limits<double>::infinity();
   int steps = 0;
   for (long boxes = DYRA_UNDER_ASAN ? 200 : 2000; boxes <= (DYRA_UNDER_ASAN ? 600 : 2600); boxes += 200, ++steps) {
     o.max_boxes = boxes;
-    const ProvenBoundsSummary s = prove_bounds(p560, estimate, options, searched, o);
+    const ProvenBoundsSummary s = prove_bounds(c.robot, c.estimate, c.options, c.searched, o);
     EXPECT_LE(s.alpha_M.proven, previous) << boxes << " boxes";
     EXPECT_LE(s.M_u.proven, s.M_u.searched * 1.1);
-    EXPECT_GE(s.alpha_M.proven, searched.alpha_M.value);
+    EXPECT_GE(s.alpha_M.proven, c.searched.alpha_M.value);
     previous = s.alpha_M.proven;
   }
   EXPECT_GE(steps, 3);
@@ -1326,9 +1335,9 @@ TEST(ProvenBounds, MoreBoxesNeverRaiseAProvenMaximum) {
   previous = std::numeric_limits<double>::infinity();
   for (long boxes : {1000, 2000}) {
     o.max_boxes = boxes;
-    const ProvenBoundsSummary s = prove_bounds(p560, estimate, options, searched, o);
+    const ProvenBoundsSummary s = prove_bounds(c.robot, c.estimate, c.options, c.searched, o);
     EXPECT_LE(s.tightest_minv.alpha_Psi.proven, previous) << boxes << " boxes";
-    EXPECT_GE(s.tightest_minv.alpha_Psi.proven, searched.tightest_minv.alpha_Psi * (1.0 - 1e-12));
+    EXPECT_GE(s.tightest_minv.alpha_Psi.proven, c.searched.tightest_minv.alpha_Psi * (1.0 - 1e-12));
     previous = s.tightest_minv.alpha_Psi.proven;
   }
 }
