@@ -142,8 +142,10 @@ ProvenValue prove_maximum(const Problem& pb, const Layout& layout, const ProvenB
 // `known` is a bound already held: +inf, without the costly parts, where this one cannot beat it
 // (an entry's largest magnitude over the box is below the norm's, and lambda_min(M) below M's
 // diagonal at the centre); `lambda_of` gives lambda only then.
+// (A template on `lambda_of`: a std::function of its captures would allocate on every failing box.)
+template <class LambdaOf>
 double residual_norm_upper(const std::vector<proven::Taylor2>& M, const std::vector<proven::Taylor2>& E, int n,
-                           double known, const std::function<double()>& lambda_of, Workspace& w) {
+                           double known, const LambdaOf& lambda_of, Workspace& w) {
   double ceiling = kInf;  // >= lambda_min(M) at the centre
   for (int k = 0; k < n * n; ++k) {
     w.point_M(k / n, k % n) = M[k].c;
