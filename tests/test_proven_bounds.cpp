@@ -268,10 +268,12 @@ TEST(ChainDynamics, MassMatrixFloorIsTheLeastRotorOfAPhysicalChainAndHolds) {
   EXPECT_EQ(proven::mass_matrix_floor(proven::chain_data(negative_mass)), 0.0);
 }
 
-// The payload point's Coriolis tensor from its kinematics equals the unit chain's Newton-Euler
-// Coriolis error at random states of every gallery arm (the joint boxes use the tensor in place
-// of n (n + 1) / 2 recursions).
-TEST(ChainDynamics, PayloadCoriolisTensorEqualsTheNewtonEulerPasses) {
+bool contains(const Interval& x, double v) { return x.lower() <= v && v <= x.upper(); }
+
+// The payload point's Coriolis tensor and gravity torque from its kinematics equal the unit chain's
+// Newton-Euler passes (the oracle) at random states of every gallery arm, and so do coriolis_errors
+// and gravity_errors, which use them.
+TEST(ChainDynamics, PayloadTensorAndGravityEqualTheNewtonEulerPasses) {
   std::mt19937_64 rng(36);
   for (const char* name : {"p560.toml", "ur5_overlay.toml", "panda_overlay.toml"}) {
     SCOPED_TRACE(name);
@@ -280,29 +282,105 @@ TEST(ChainDynamics, PayloadCoriolisTensorEqualsTheNewtonEulerPasses) {
     estimate.payload = PayloadRange{1.0, 0.5, 1.5, Eigen::Vector3d(0.02, -0.01, 0.1)};
     const proven::box::Problem pb = proven::box::make_problem(r, estimate, BoundsOptions{}, Vector::Ones(r.dof()));
     ASSERT_TRUE(pb.payload_tensor);
+    ASSERT_TRUE(pb.unit.has_value());
     const int n = r.dof();
     proven::box::Evaluation<double> ev(n);
-    double worst = 0.0, scale = 0.0;
+    proven::ChainScratch<double> scratch(n);
+    std::vector<double> oracle(n), zero(n, 0.0);
+    double worst_c = 0.0, worst_g = 0.0, scale_c = 0.0, scale_g = 0.0;
     for (int t = 0; t < 50; ++t) {
       const Vector q = random_in_limits(r, rng), qdot = Vector::Random(n);
-      const double p = 0.5 + std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+      const double p = 0.5 + std::uniform_real_distribution<double>(0.0, 1.0)(rng), dp = 1.0 - p;
       for (int i = 0; i < n; ++i) ev.q[i] = q(i);
-      proven::box::masses(pb, p, ev);
+      proven::box::masses(pb, p, ev);  // poses at q1 = 0: M and c are free of q1
       Vector tensor = Vector::Zero(n);
       proven::box::payload_coriolis_tensor(
           pb, p, ev, [&](int i, int j, int k, double v) { tensor(i) += (j == k ? 1.0 : 2.0) * v * qdot(j) * qdot(k); });
       for (int i = 0; i < n; ++i) ev.qdot[i] = qdot(i);
       proven::box::coriolis_errors(pb, p, ev);
-      const Vector recursion = Eigen::Map<const Vector>(ev.cor.data(), n);
-      worst = std::max(worst, (tensor - recursion).norm());
-      scale = std::max(scale, recursion.norm());
+      proven::chain_bias_torque(*pb.unit, 1.0, qdot.data(), false, ev.truth, oracle.data());
+      const Vector c_oracle = dp * Eigen::Map<const Vector>(oracle.data(), n);
+      worst_c = std::max(
+          {worst_c, (tensor - c_oracle).norm(), (Eigen::Map<const Vector>(ev.cor.data(), n) - c_oracle).norm()});
+      scale_c = std::max(scale_c, c_oracle.norm());
+      proven::box::gravity_errors(pb, p, ev);  // poses at q1 where g depends on it
+      std::vector<double> s(n), c(n);
+      for (int i = 0; i < n; ++i) proven::sin_cos(q(i), &s[i], &c[i]);
+      proven::chain_poses(*pb.unit, q.data(), s.data(), c.data(), scratch);
+      proven::chain_bias_torque(*pb.unit, 1.0, zero.data(), true, scratch, oracle.data());
+      const Vector g_oracle = dp * Eigen::Map<const Vector>(oracle.data(), n);
+      worst_g = std::max(worst_g, (Eigen::Map<const Vector>(ev.g.data(), n) - g_oracle).norm());
+      scale_g = std::max(scale_g, g_oracle.norm());
     }
-    EXPECT_GT(scale, 1e-3);
-    EXPECT_LE(worst, 1e-12 * scale);
+    EXPECT_GT(scale_c, 1e-3);
+    EXPECT_GT(scale_g, 1e-2);
+    EXPECT_LE(worst_c, 1e-12 * scale_c);
+    EXPECT_LE(worst_g, 1e-12 * scale_g);
   }
 }
 
-bool contains(const Interval& x, double v) { return x.lower() <= v && v <= x.upper(); }
+// Over random boxes of (joints, payload) the payload's Taylor-model gravity torque and Coriolis
+// tensor enclose their values at random points, and keep what is exact: the torque of a first
+// joint whose axis is along gravity is 0 (Newton-Euler's enclosure of it was 3.15 on a P560 box of
+// an eighth of each range, where the rest of g moved by 0.1), and so is every J_i . (z_j x J_i).
+TEST(ChainDynamics, PayloadGravityAndTensorEnclosuresHoldAndKeepTheirExactZeros) {
+  using proven::Taylor2;
+  std::mt19937_64 rng(41);
+  for (const char* name : {"p560.toml", "ur5_overlay.toml"}) {
+    SCOPED_TRACE(name);
+    const RobotDescription r = load_robot_file(model_path(name)).robot;
+    Estimate estimate;
+    estimate.payload = PayloadRange{1.0, 0.5, 1.5, Eigen::Vector3d(0.0, 0.0, 0.05)};
+    const proven::box::Problem pb = proven::box::make_problem(r, estimate, BoundsOptions{}, Vector::Ones(r.dof()));
+    const int n = r.dof(), pairs = n * (n + 1) / 2;
+    proven::box::Layout layout;
+    layout.joints = pb.state_joints;
+    layout.payload = true;
+    layout.n = n;
+    ASSERT_TRUE(pb.state_joints.empty() || pb.state_joints.front() != 0);  // q1 along gravity
+    std::vector<double> scale;
+    const proven::Box whole = proven::box::initial_boxes(pb, layout, &scale, 1.0).front();
+    proven::box::Evaluation<Taylor2> ev(n);
+    proven::box::Evaluation<double> point(n);
+    std::vector<Taylor2> gamma(n * pairs);
+    std::vector<double> gamma_point(n * pairs);
+    long outside = 0;
+    for (int b = 0; b < sanitizer_scaled(6); ++b) {
+      proven::Box box = whole;
+      for (std::size_t d = 0; d < box.lo.size(); ++d) {
+        const double w = (whole.hi[d] - whole.lo[d]) / 8.0;
+        const double lo = std::uniform_real_distribution<double>(whole.lo[d], whole.hi[d] - w)(rng);
+        box.lo[d] = lo;
+        box.hi[d] = lo + w;
+      }
+      const Taylor2 p = proven::box::decode_variables<Taylor2>(pb, layout, box, ev, nullptr);
+      proven::box::masses(pb, p, ev);
+      proven::box::payload_coriolis_tensor(
+          pb, p, ev, [&](int i, int j, int k, const Taylor2& v) { gamma[i * pairs + proven::pair_index(j, k)] = v; });
+      proven::box::gravity_errors(pb, p, ev);
+      EXPECT_LE(proven::magnitude(ev.g[0]), 1e-12);
+      for (int k = 0; k < n; ++k)
+        for (int j = 0; j <= k; ++j) EXPECT_LE(proven::magnitude(gamma[k * pairs + proven::pair_index(j, k)]), 1e-300);
+      for (int t = 0; t < 200; ++t) {
+        proven::Box at = box;
+        for (std::size_t d = 0; d < box.lo.size(); ++d)
+          at.lo[d] = at.hi[d] = std::uniform_real_distribution<double>(box.lo[d], box.hi[d])(rng);
+        const double pp = proven::box::decode<double>(pb, layout, at, point, nullptr, nullptr);
+        proven::box::masses(pb, pp, point);
+        proven::box::payload_coriolis_tensor(pb, pp, point, [&](int i, int j, int k, double v) {
+          gamma_point[i * pairs + proven::pair_index(j, k)] = v;
+        });
+        proven::box::gravity_errors(pb, pp, point);
+        // The points' own rounding (about 1e-17 here) as slack: an entry that vanishes by the arm's
+        // geometry is enclosed to that width, and a point's value in another frame rounds off it.
+        auto near = [](const Interval& x, double v) { return x.lower() - 1e-14 <= v && v <= x.upper() + 1e-14; };
+        for (int i = 0; i < n; ++i) outside += !near(proven::range(ev.g[i]), point.g[i]);
+        for (int k = 0; k < n * pairs; ++k) outside += !near(proven::range(gamma[k]), gamma_point[k]);
+      }
+    }
+    EXPECT_EQ(outside, 0);
+  }
+}
 
 // An estimate of the same arm with other inertial parameters (a model from CAD kinematics and
 // identified masses): every link heavier, its centre of mass and inertia moved, other rotors.
