@@ -101,7 +101,7 @@ set(DYRA_SEARCH_SOURCES src/search/refine.cpp src/search/margin.cpp src/search/c
   src/search/sweep.cpp src/search/search_names.cpp)
 set(DYRA_PROVEN_SOURCES src/robot/bounds/interval.cpp src/robot/bounds/chain_dynamics.cpp
   src/robot/bounds/interval_matrix.cpp src/robot/bounds/affine_matrix.cpp src/robot/bounds/state_box_bound.cpp
-  src/robot/bounds/joint_box_bound.cpp src/robot/bounds/proven_bounds.cpp)
+  src/robot/bounds/joint_box_bound.cpp src/robot/bounds/proven_bounds.cpp src/robot/bounds/third_order_mass.cpp)
 set(DYRA_ROBOT_SOURCES src/robot/robot.cpp src/robot/bounds.cpp src/robot/bounds/global_search.cpp
   src/robot/bounds/affine_majorant.cpp ${DYRA_PROVEN_SOURCES} src/robot/inner_loop.cpp src/robot/robot_plant.cpp
   src/robot/robot_simulation.cpp src/robot/q_study.cpp src/robot/q_design.cpp src/robot/robot_names.cpp

@@ -7,6 +7,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <array>
 #include <cmath>
 #include <map>
 #include <random>
@@ -24,7 +25,9 @@
 #include "robot/bounds/joint_box_bound.hpp"
 #include "robot/bounds/preconditioned_solve.hpp"
 #include "robot/bounds/state_box_bound.hpp"
+#include "robot/bounds/taylor3_model.hpp"
 #include "robot/bounds/taylor_model.hpp"
+#include "robot/bounds/third_order_mass.hpp"
 #include "sanitizers.hpp"
 #include "test_helpers.hpp"
 
@@ -534,6 +537,67 @@ TEST(ChainDynamics, IntervalsAffineFormsAndTaylorModelsEncloseEveryValueOverRand
   }
 }
 
+// M through third-order models (third_order_mass_matrix) over random boxes of the joints and the
+// payload: its second-order models contain M at random points of every model, and their remainders
+// are smaller than the second-order recursion's (summed over the boxes of each 6- or 7-joint arm:
+// less than half).
+TEST(ChainDynamics, ThirdOrderMassMatrixEnclosesEveryValueWithSmallerRemainders) {
+  using proven::Taylor2;
+  std::mt19937_64 rng(31);
+  const Eigen::Vector3d offset(0.0, 0.03, 0.05);
+  for (const NamedModel& m : every_model()) {
+    SCOPED_TRACE(m.name);
+    const int n = m.robot.dof(), symbols = n + 1;
+    DoubleDynamics dyn(m.robot, offset);
+    proven::ChainScratch<Taylor2> ts(n);
+    proven::ThirdOrderMassScratch third(n);
+    std::vector<Taylor2> tq(n), tsn(n), tcs(n), M2(n * n), M3(n * n);
+    std::vector<Interval> range3(n * n);
+    long outside = 0;
+    double remainder2 = 0.0, remainder3 = 0.0;
+    for (int b = 0; b < sanitizer_scaled(20); ++b) {
+      const Vector centre = random_in_limits(m.robot, rng);
+      std::vector<Interval> q(n);
+      for (int i = 0; i < n; ++i) {
+        const double half = std::uniform_real_distribution<double>(0.0, 0.3)(rng);
+        q[i] = Interval(centre(i) - half, centre(i) + half);
+        tq[i] = Taylor2::variable(q[i], i, symbols);
+        proven::sin_cos(tq[i], &tsn[i], &tcs[i]);
+      }
+      const double plo = std::uniform_real_distribution<double>(0.0, 1.0)(rng), phi = plo + 0.5;
+      const Taylor2 tp = Taylor2::variable(Interval(plo, phi), n, symbols);
+      proven::chain_poses(dyn.chain, tq.data(), tsn.data(), tcs.data(), ts);
+      proven::chain_mass_matrix(dyn.chain, tp, ts, M2.data());
+      ASSERT_TRUE(proven::third_order_mass_matrix(dyn.chain, tq.data(), tp, third, M3.data()));
+      for (int k = 0; k < n * n; ++k) {
+        range3[k] = proven::range(M3[k]);
+        remainder2 += M2[k].r;
+        remainder3 += M3[k].r;
+      }
+      for (int t = 0; t < 500; ++t) {
+        Vector x(n);
+        for (int i = 0; i < n; ++i) x(i) = std::uniform_real_distribution<double>(q[i].lower(), q[i].upper())(rng);
+        dyn.poses(x);
+        const Matrix Mx = dyn.M(std::uniform_real_distribution<double>(plo, phi)(rng));
+        for (int k = 0; k < n * n; ++k) outside += !contains(range3[k], Mx(k / n, k % n));
+      }
+    }
+    EXPECT_EQ(outside, 0);
+    if (n >= 6) EXPECT_LT(remainder3, 0.5 * remainder2) << remainder3 << " against " << remainder2;
+  }
+  // Seven joints and the payload in 12 slots: accepted; a coordinate that is not a plain variable: refused.
+  const RobotDescription panda = load_robot_file(model_path("panda_overlay.toml")).robot;
+  const int n = panda.dof();
+  proven::ThirdOrderMassScratch third(n);
+  std::vector<Taylor2> q(n), M(n * n);
+  for (int i = 0; i < n; ++i) q[i] = Taylor2::variable(Interval(0.1, 0.2), i, 12);
+  const proven::ChainData chain = proven::chain_data(panda);
+  EXPECT_TRUE(
+      proven::third_order_mass_matrix(chain, q.data(), Taylor2::variable(Interval(0.0, 1.0), 11, 12), third, M.data()));
+  q[1] = q[1] * q[1];
+  EXPECT_FALSE(proven::third_order_mass_matrix(chain, q.data(), Taylor2(1.0), third, M.data()));
+}
+
 // MPFR at 200 bits as the oracle for what the interval operations must enclose.
 struct Mpfr {
   mpfr_t x;
@@ -734,6 +798,104 @@ TEST(TaylorModel, OperationsEncloseTheExactValuesAndRoundOutward) {
   EXPECT_GT(proven::range(uv).lower(), -1e-14);
   EXPECT_LT(proven::range(uv).upper(), 1.0 + 1e-14);
   EXPECT_GT(proven::to_affine(uv).r, 0.49);  // the affine view: [0, 1] around 1/2
+}
+
+// A three-symbol third-order model's value, every term exact (200 bits).
+void three_symbol_value(const proven::Taylor3& f, const std::array<double, 3>& e, double rr, Mpfr& out) {
+  Mpfr t;
+  mpfr_set_d(out.x, f.c, MPFR_RNDN);
+  auto add = [&](double coefficient, double x, double y, double z) {
+    mpfr_set_d(t.x, coefficient, MPFR_RNDN);
+    mpfr_mul_d(t.x, t.x, x, MPFR_RNDN);
+    mpfr_mul_d(t.x, t.x, y, MPFR_RNDN);
+    mpfr_mul_d(t.x, t.x, z, MPFR_RNDN);
+    mpfr_add(out.x, out.x, t.x, MPFR_RNDN);
+  };
+  add(f.r, rr, 1.0, 1.0);
+  for (int l = 0; l < f.slots; ++l) {
+    add(f.a[l], e[l], 1.0, 1.0);
+    for (int j = 0; j <= l; ++j) {
+      add(f.q[proven::pair_index(j, l)], e[j], e[l], 1.0);
+      for (int i = 0; i <= j; ++i) add(f.t[proven::triple_index(i, j, l)], e[i], e[j], e[l]);
+    }
+  }
+}
+
+// Third-order Taylor models in three symbols (so every kind of cubic monomial occurs): each
+// operation, sin and cos of a coordinate, and the second-order model to_taylor2 makes of a result
+// contain the exact value (MPFR, 200 bits) at random points; a product of three linear forms is
+// exact but for rounding, and e^3 comes back as 3e/4 within 1/4.
+TEST(TaylorModel3, OperationsEncloseTheExactValuesAndKeepTheCubicTerms) {
+  using proven::Taylor2;
+  using proven::Taylor3;
+  std::mt19937_64 rng(29);
+  auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  Mpfr ex, ey, ez;
+  auto inside = [](const Interval& r, const Mpfr& v) {
+    return mpfr_cmp_d(v.x, r.lower()) >= 0 && mpfr_cmp_d(v.x, r.upper()) <= 0;
+  };
+  const int map[3] = {0, 2, 3};  // to_taylor2 into 4 slots, one of them unused
+  long checks = 0, failures = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const double w = k % 3 == 0 ? 1e-9 : k % 3 == 1 ? 1e-3 : 0.3;
+    Taylor3 x = Taylor3::zero(3), y = Taylor3::zero(3);
+    for (Taylor3* f : {&x, &y}) {
+      for (int i = 0; i < 3; ++i) f->a[i] = uniform(-w, w);
+      for (int i = 0; i < 6; ++i) f->q[i] = uniform(-w, w) * w;
+      for (int i = 0; i < 10; ++i) f->t[i] = uniform(-w, w) * w * w;
+    }
+    x.c = uniform(-3.0, 3.0);
+    y.c = uniform(1.0, 4.0) * (k % 2 ? 1.0 : -1.0);
+    x.r = uniform(0.0, w * w * w);
+    const Taylor3 sum = x + y, diff = x - y, prod = x * y, shifted = 0.5 + x, scaled = 3.0 * x;
+    const Taylor3 constant_times = Taylor3(Interval(1.5, 1.5 + w)) * y;
+    Taylor3 sn, cs;
+    const double centre = uniform(-4.0, 4.0), half = uniform(0.0, 3.0 * w);
+    proven::sin_cos_linear(centre, half, 1, 3, &sn, &cs);
+    for (int j = 0; j < 5; ++j) {
+      const std::array<double, 3> e{uniform(-1.0, 1.0), uniform(-1.0, 1.0), uniform(-1.0, 1.0)};
+      const double rr = uniform(-1.0, 1.0), kk = uniform(1.5, 1.5 + w);
+      three_symbol_value(x, e, rr, ex);
+      three_symbol_value(y, e, 0.0, ey);
+      auto check = [&](const Taylor3& f, auto op) {
+        op();
+        const Taylor2 g = proven::to_taylor2(f, map, 4);
+        Mpfr v;  // f's polynomial at e, widened by r
+        three_symbol_value(f, e, 0.0, v);
+        checks += 2;
+        failures += !inside(Interval(proven::sub_down(mpfr_get_d(v.x, MPFR_RNDD), f.r),
+                                     proven::add_up(mpfr_get_d(v.x, MPFR_RNDU), f.r)),
+                            ez) +
+                    !inside(proven::range(g), ez);
+      };
+      check(sum, [&] { mpfr_add(ez.x, ex.x, ey.x, MPFR_RNDN); });
+      check(diff, [&] { mpfr_sub(ez.x, ex.x, ey.x, MPFR_RNDN); });
+      check(prod, [&] { mpfr_mul(ez.x, ex.x, ey.x, MPFR_RNDN); });
+      check(shifted, [&] { mpfr_add_d(ez.x, ex.x, 0.5, MPFR_RNDN); });
+      check(scaled, [&] { mpfr_mul_d(ez.x, ex.x, 3.0, MPFR_RNDN); });
+      check(constant_times, [&] { mpfr_mul_d(ez.x, ey.x, kk, MPFR_RNDN); });
+      mpfr_set_d(ez.x, half, MPFR_RNDN);
+      mpfr_mul_d(ez.x, ez.x, e[1], MPFR_RNDN);
+      mpfr_add_d(ez.x, ez.x, centre, MPFR_RNDN);
+      Mpfr angle;
+      mpfr_set(angle.x, ez.x, MPFR_RNDN);
+      check(sn, [&] { mpfr_sin(ez.x, angle.x, MPFR_RNDN); });
+      check(cs, [&] { mpfr_cos(ez.x, angle.x, MPFR_RNDN); });
+    }
+  }
+  EXPECT_EQ(failures, 0) << "of " << checks;
+  // (1 + e0)(1 + e1)(1 + e2): its e0 e1 e2 coefficient exact, the remainder rounding alone.
+  Taylor3 f = 1.0 + Taylor3::linear(0.0, 1.0, 0, 3);
+  f = f * (1.0 + Taylor3::linear(0.0, 1.0, 1, 3));
+  f = f * (1.0 + Taylor3::linear(0.0, 1.0, 2, 3));
+  EXPECT_EQ(f.t[proven::triple_index(0, 1, 2)], 1.0);
+  EXPECT_LT(f.r, 1e-13);  // the products' rounding bound
+  const Taylor3 e = Taylor3::linear(0.0, 1.0, 0, 1), cube = e * e * e;
+  EXPECT_EQ(cube.t[0], 1.0);
+  const Taylor2 back = proven::to_taylor2(cube, map, 1);
+  EXPECT_EQ(back.a[0], 0.75);
+  EXPECT_LT(back.r, 0.25 + 1e-14);
+  EXPECT_LT(proven::range(back).upper(), 1.0 + 1e-14);
 }
 
 // 1/y and sqrt(y) where y varies by up to 90 % of its centre over the box (the pivots of a wide

@@ -21,6 +21,7 @@
 #include "robot/bounds/interval_matrix.hpp"
 #include "robot/bounds/robot_evaluator.hpp"
 #include "robot/bounds/taylor_model.hpp"
+#include "robot/bounds/third_order_mass.hpp"
 
 namespace dyra::proven::box {
 
@@ -136,6 +137,7 @@ struct Evaluation {
   ChainScratch<T> truth, model;
   std::vector<T> q, s, c, qdot, zero, M, Mhat, E, g, ghat, cor, corhat, n_tilde, slope;
   std::vector<Vec3<T>> axis, jacobian, shift, base_axis, base_jacobian;  // payload_jacobian's
+  std::optional<ThirdOrderMassScratch> third;                            // Taylor2's M
   explicit Evaluation(int n)
       : truth(n),
         model(n),
@@ -157,7 +159,9 @@ struct Evaluation {
         jacobian(n),
         shift(n),
         base_axis(n),
-        base_jacobian(n) {}
+        base_jacobian(n) {
+    if constexpr (std::is_same_v<T, Taylor2>) third.emplace(n);
+  }
 };
 
 template <class T>
@@ -292,20 +296,44 @@ void payload_gravity(const Problem& pb, Evaluation<T>& ev, T* g) {
   }
 }
 
+// What masses() computes: E as well (alpha_M's; the majorant and M_u need M alone), and M's
+// second-order models through third-order ones where the coordinates allow (M_u's bound, through
+// affine forms, gains nothing from them: the same bits at 20 095 P560 boxes).
+struct MassRequest {
+  // Up to six coordinates: at seven (the Panda's six joints and payload) a box of alpha_M cost
+  // twice as much for a bound 1 % tighter at 20 095 boxes (48.00 -> 47.57).
+  static constexpr int kThirdOrderSymbols = 6;
+  bool error = true;
+  bool third_order = true;
+};
+
 // M (truth at payload p) and E = M_hat - M; the poses for q are computed here.
 template <class T>
-void masses(const Problem& pb, const T& p, Evaluation<T>& ev) {
+void masses(const Problem& pb, const T& p, Evaluation<T>& ev, MassRequest request = {}) {
   const int n = pb.n;
   // M and C do not depend on the first joint: evaluated at q1 = 0, so an interval over it costs
   // nothing (bias_errors puts it back for g).
   const T q1 = ev.q[0];
   ev.q[0] = T(0.0);
   sines(ev.q, ev.s, ev.c);
+  auto third_order = [&](const ChainData& chain, const T& payload, T* out) {  // false: not done
+    if constexpr (std::is_same_v<T, Taylor2>)
+      return request.third_order && proven::third_order_mass_matrix(chain, ev.q.data(), payload, *ev.third, out,
+                                                                    MassRequest::kThirdOrderSymbols);
+    return false;
+  };
+  const bool truth_done = third_order(pb.truth, p, ev.M.data());
+  const bool aid = pb.loop == InnerLoop::kAID && !pb.unit;
+  const bool error_done = request.error && (pb.unit                ? third_order(*pb.unit, T(1.0), ev.Mhat.data())
+                                            : aid && pb.difference ? third_order(*pb.difference, T(0.0), ev.E.data())
+                                            : aid && pb.model      ? third_order(*pb.model, T(0.0), ev.Mhat.data())
+                                                                   : false);
   ev.q[0] = q1;
   poses(pb, ev);
-  proven::chain_mass_matrix(pb.truth, p, ev.truth, ev.M.data());
+  if (!truth_done) proven::chain_mass_matrix(pb.truth, p, ev.truth, ev.M.data());
+  if (!request.error) return;
   if (pb.unit) {
-    proven::chain_mass_matrix(*pb.unit, T(1.0), ev.truth, ev.Mhat.data());  // M of the unit payload
+    if (!error_done) proven::chain_mass_matrix(*pb.unit, T(1.0), ev.truth, ev.Mhat.data());  // M of the unit payload
     const T dp = pb.payload->nominal - p;
     for (int k = 0; k < n * n; ++k) ev.E[k] = dp * ev.Mhat[k];
     return;
@@ -316,10 +344,10 @@ void masses(const Problem& pb, const T& p, Evaluation<T>& ev) {
       break;
     case InnerLoop::kAID:
       if (pb.difference) {  // the truth's poses are the model's
-        proven::chain_mass_matrix(*pb.difference, T(0.0), ev.truth, ev.E.data());
+        if (!error_done) proven::chain_mass_matrix(*pb.difference, T(0.0), ev.truth, ev.E.data());
         break;
       }
-      proven::chain_mass_matrix(*pb.model, T(0.0), ev.model, ev.Mhat.data());
+      if (!error_done) proven::chain_mass_matrix(*pb.model, T(0.0), ev.model, ev.Mhat.data());
       for (int k = 0; k < n * n; ++k) ev.E[k] = ev.Mhat[k] - ev.M[k];
       break;
     case InnerLoop::kSID:

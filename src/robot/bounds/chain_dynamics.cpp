@@ -7,6 +7,7 @@
 
 #include "robot/bounds/affine_arithmetic.hpp"
 #include "robot/bounds/interval.hpp"
+#include "robot/bounds/taylor3_model.hpp"
 #include "robot/bounds/taylor_model.hpp"
 
 namespace dyra::proven {
@@ -353,5 +354,8 @@ DYRA_CHAIN_INSTANTIATE(Interval)
 DYRA_CHAIN_INSTANTIATE(Affine)
 DYRA_CHAIN_INSTANTIATE(Taylor2)
 #undef DYRA_CHAIN_INSTANTIATE
+template void chain_poses<Taylor3>(const ChainData&, const Taylor3*, const Taylor3*, const Taylor3*,
+                                   ChainScratch<Taylor3>&);
+template void chain_mass_matrix<Taylor3>(const ChainData&, const Taylor3&, ChainScratch<Taylor3>&, Taylor3*);
 
 }  // namespace dyra::proven

@@ -145,7 +145,7 @@ Ends centre_bound(const Problem& pb, const Columns& col, double v_max, JointBoxW
   Ends worst;
   for (int end = 0; end < (w.layout.payload ? 2 : 1); ++end) {
     const double p = w.layout.payload ? (end ? w.joints.hi.back() : w.joints.lo.back()) : centre_p;
-    masses(pb, p, ev);
+    masses(pb, p, ev, {.error = false});
     std::vector<double>& rhs = w.centre_values;
     fill_right_hand_side(
         pb, col, p, [&](int i) { return magnitude(coulomb_error(pb, i, Interval(-1.0, 1.0), false)); }, ev, rhs);
@@ -184,7 +184,7 @@ Ends interval_bound(const Problem& pb, JointBoxWorkspace& w, double v_max) {
   const int n = pb.n;
   Evaluation<Interval>& iv = w.box;
   const Interval p = decode<Interval>(pb, w.layout, w.joints, iv, nullptr, nullptr);
-  masses(pb, p, iv);
+  masses(pb, p, iv, {.error = false});
   for (int i = 0; i < n; ++i) iv.qdot[i] = Interval(-1.0, 1.0);
   coriolis_errors(pb, p, iv);
   gravity_errors(pb, p, iv);
@@ -215,7 +215,7 @@ void evaluate_joint_box(const Problem& pb, const Layout& layout, const SpeedLine
 
   Evaluation<Taylor2>& ev = w.taylor;
   const Taylor2 p = decode_variables<Taylor2>(pb, w.layout, w.joints, ev, nullptr);
-  masses(pb, p, ev);
+  masses(pb, p, ev, {.error = false});
   fill_right_hand_side(
       pb, col, p, [&](int i) { return Taylor2(coulomb_error(pb, i, Interval(-1.0, 1.0), false)); }, ev, w.rhs);
   w.x.resize(w.rhs.size());

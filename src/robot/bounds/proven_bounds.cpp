@@ -322,9 +322,9 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
       pb, config, proven_options, "M_u", searched.M_u, v_max,
       [&](Box& box, Workspace& w) {
         const Interval p = decode<Interval>(pb, config, box, w.box, nullptr, nullptr);
-        masses(pb, p, w.box);
+        masses(pb, p, w.box, {.error = false, .third_order = false});
         const proven::Taylor2 pt = decode_variables<proven::Taylor2>(pb, config, box, w.taylor, nullptr);
-        masses(pb, pt, w.taylor);
+        masses(pb, pt, w.taylor, {.error = false, .third_order = false});
         for (int k = 0; k < n * n; ++k) w.affine.M[k] = proven::to_affine(w.taylor.M[k]);
         box.split = most_sensitive(w.affine.M);
         const double lambda = std::max({proven::min_eigenvalue_lower(as_matrix(w.box.M, n, n)),
@@ -333,7 +333,7 @@ ProvenBoundsSummary prove_bounds(const RobotDescription& truth, const Estimate& 
       },
       [&](const Box& box, Workspace& w) {
         const double p = decode<double>(pb, config, box, w.centre, nullptr, nullptr);
-        masses(pb, p, w.centre);
+        masses(pb, p, w.centre, {.error = false, .third_order = false});
         const double lambda =
             Eigen::SelfAdjointEigenSolver<Matrix>(as_matrix(w.centre.M, n), Eigen::EigenvaluesOnly).eigenvalues()(0);
         return 1.0 / lambda;

@@ -156,7 +156,7 @@ void centre_samples(const Problem& pb, const Layout& layout, const SpeedLine& li
   const int n = pb.n;
   Evaluation<double>& ev = w.centre;
   const double p = decode(pb, layout, box, ev, static_cast<double*>(nullptr), w.centre_direction.data());
-  masses(pb, p, ev);
+  masses(pb, p, ev, {.error = false});
   for (int i = 0; i < n; ++i) ev.qdot[i] = w.centre_direction[i];
   bias_errors(pb, p, ev);
   w.centre_llt.compute(as_matrix(ev.M, n));  // into the workspace's storage: no allocation per box
@@ -215,7 +215,7 @@ void evaluate_state_box(const Problem& pb, const Layout& layout, const SpeedLine
 
   Evaluation<Taylor2>& ev = w.taylor;
   const Taylor2 p = decode_variables(pb, layout, box, ev, w.taylor_direction.data());
-  masses(pb, p, ev);
+  masses(pb, p, ev, {.error = false});
   for (int i = 0; i < n; ++i) ev.qdot[i] = w.taylor_direction[i];
   bias_errors(pb, p, ev);
   bool coulomb = false;
@@ -245,7 +245,7 @@ void evaluate_state_box(const Problem& pb, const Layout& layout, const SpeedLine
     // the widest joint M depends on bisected.
     Evaluation<Interval>& iv = w.box;
     const Interval pi = decode(pb, layout, box, iv, static_cast<Interval*>(nullptr), w.direction.data());
-    masses(pb, pi, iv);
+    masses(pb, pi, iv, {.error = false});
     for (int i = 0; i < n; ++i) iv.qdot[i] = w.direction[i];
     bias_errors(pb, pi, iv);
     const IntervalMatrix M = as_matrix(iv.M, n, n);
