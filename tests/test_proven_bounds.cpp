@@ -325,7 +325,8 @@ TEST(ChainDynamics, PayloadTensorAndGravityEqualTheNewtonEulerPasses) {
 // Over random boxes of (joints, payload) the payload's Taylor-model gravity torque and Coriolis
 // tensor enclose their values at random points, and keep what is exact: the torque of a first
 // joint whose axis is along gravity is 0 (Newton-Euler's enclosure of it was 3.15 on a P560 box of
-// an eighth of each range, where the rest of g moved by 0.1), and so is every J_i . (z_j x J_i).
+// an eighth of each range, where the rest of g moved by 0.1), and so is every J_i . (z_j x J_i);
+// in second order and through third-order models alike.
 TEST(ChainDynamics, PayloadGravityAndTensorEnclosuresHoldAndKeepTheirExactZeros) {
   using proven::Taylor2;
   std::mt19937_64 rng(41);
@@ -348,7 +349,7 @@ TEST(ChainDynamics, PayloadGravityAndTensorEnclosuresHoldAndKeepTheirExactZeros)
     std::vector<Taylor2> gamma(n * pairs);
     std::vector<double> gamma_point(n * pairs);
     long outside = 0;
-    for (int b = 0; b < sanitizer_scaled(6); ++b) {
+    for (int b = 0; b < std::max(2, sanitizer_scaled(6)); ++b) {
       proven::Box box = whole;
       for (std::size_t d = 0; d < box.lo.size(); ++d) {
         const double w = (whole.hi[d] - whole.lo[d]) / 8.0;
@@ -356,8 +357,11 @@ TEST(ChainDynamics, PayloadGravityAndTensorEnclosuresHoldAndKeepTheirExactZeros)
         box.lo[d] = lo;
         box.hi[d] = lo + w;
       }
+      // Second order, then through third-order models (the default where the box allows it).
+      const bool third_order = b % 2 == 1;
       const Taylor2 p = proven::box::decode_variables<Taylor2>(pb, layout, box, ev, nullptr);
-      proven::box::masses(pb, p, ev);
+      proven::box::masses(pb, p, ev, {.third_order = third_order});
+      ASSERT_EQ(ev.third->posed, third_order);
       proven::box::payload_coriolis_tensor(
           pb, p, ev, [&](int i, int j, int k, const Taylor2& v) { gamma[i * pairs + proven::pair_index(j, k)] = v; });
       proven::box::gravity_errors(pb, p, ev);

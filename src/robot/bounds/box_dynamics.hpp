@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <type_traits>
 #include <vector>
@@ -133,11 +134,25 @@ inline Problem make_problem(const RobotDescription& truth, const Estimate& estim
 }
 
 template <class T>
+struct Evaluation;
+
+// A second-order evaluation's third-order twin: its coordinates lifted (when masses() could), the
+// chain posed there, and the payload's kinematics; M, Gamma and g_unit are computed in it and
+// lowered back.
+struct ThirdOrder {
+  ThirdOrderCoordinates coordinates;
+  std::unique_ptr<Evaluation<Taylor3>> ev;
+  bool posed = false;  // by the last masses()
+  explicit ThirdOrder(int n);
+  ~ThirdOrder();
+};
+
+template <class T>
 struct Evaluation {
   ChainScratch<T> truth, model;
   std::vector<T> q, s, c, qdot, zero, M, Mhat, E, g, ghat, cor, corhat, n_tilde, slope;
   std::vector<Vec3<T>> axis, jacobian, shift, base_axis, base_jacobian;  // payload_jacobian's
-  std::optional<ThirdOrderMassScratch> third;                            // Taylor2's M
+  std::unique_ptr<ThirdOrder> third;                                     // Taylor2's
   explicit Evaluation(int n)
       : truth(n),
         model(n),
@@ -160,9 +175,12 @@ struct Evaluation {
         shift(n),
         base_axis(n),
         base_jacobian(n) {
-    if constexpr (std::is_same_v<T, Taylor2>) third.emplace(n);
+    if constexpr (std::is_same_v<T, Taylor2>) third = std::make_unique<ThirdOrder>(n);
   }
 };
+
+inline ThirdOrder::ThirdOrder(int n) : coordinates(n), ev(std::make_unique<Evaluation<Taylor3>>(n)) {}
+inline ThirdOrder::~ThirdOrder() = default;
 
 template <class T>
 void sines(const std::vector<T>& q, std::vector<T>& s, std::vector<T>& c) {
@@ -282,6 +300,7 @@ const T& tighter(const T& a, const T&) {
 inline const Taylor2& tighter(const Taylor2& a, const Taylor2& b) { return b.r < a.r ? b : a; }
 inline const Affine& tighter(const Affine& a, const Affine& b) { return b.r < a.r ? b : a; }
 inline const Interval& tighter(const Interval& a, const Interval& b) { return width(b) < width(a) ? b : a; }
+inline const Taylor3& tighter(const Taylor3& a, const Taylor3& b) { return truncation(b) < truncation(a) ? b : a; }
 
 // The unit payload point's gravity torque -J_k . gravity (after payload_jacobian, at the poses g
 // needs), each in link k's frame: the gravity vector goes down the chain once, where Newton-Euler
@@ -316,18 +335,32 @@ void masses(const Problem& pb, const T& p, Evaluation<T>& ev, MassRequest reques
   const T q1 = ev.q[0];
   ev.q[0] = T(0.0);
   sines(ev.q, ev.s, ev.c);
-  auto third_order = [&](const ChainData& chain, const T& payload, T* out) {  // false: not done
-    if constexpr (std::is_same_v<T, Taylor2>)
-      return request.third_order && proven::third_order_mass_matrix(chain, ev.q.data(), payload, *ev.third, out,
-                                                                    MassRequest::kThirdOrderSymbols);
-    return false;
-  };
-  const bool truth_done = third_order(pb.truth, p, ev.M.data());
-  const bool aid = pb.loop == InnerLoop::kAID && !pb.unit;
-  const bool error_done = request.error && (pb.unit                ? third_order(*pb.unit, T(1.0), ev.Mhat.data())
-                                            : aid && pb.difference ? third_order(*pb.difference, T(0.0), ev.E.data())
-                                            : aid && pb.model      ? third_order(*pb.model, T(0.0), ev.Mhat.data())
-                                                                   : false);
+  bool truth_done = false, error_done = false;
+  if constexpr (std::is_same_v<T, Taylor2>) {
+    const bool aid = pb.loop == InnerLoop::kAID;
+    ThirdOrder& third = *ev.third;
+    const ThirdOrderCoordinates& x = third.coordinates;
+    third.posed =
+        request.third_order && lift_coordinates(ev.q.data(), n, p, MassRequest::kThirdOrderSymbols, third.coordinates);
+    if (third.posed) {
+      Evaluation<Taylor3>& e3 = *third.ev;
+      proven::chain_poses(pb.truth, x.q.data(), x.s.data(), x.c.data(), e3.truth);
+      auto mass_matrix = [&](const ChainData& chain, const Taylor3& payload, ChainScratch<Taylor3>& posed, T* out) {
+        proven::chain_mass_matrix(chain, payload, posed, e3.M.data());
+        for (int k = 0; k < n * n; ++k) out[k] = lowered(e3.M[k], x);
+        return true;
+      };
+      truth_done = mass_matrix(pb.truth, x.payload, e3.truth, ev.M.data());
+      if (request.error && pb.unit) {
+        error_done = mass_matrix(*pb.unit, Taylor3(1.0), e3.truth, ev.Mhat.data());
+      } else if (request.error && aid && pb.difference) {
+        error_done = mass_matrix(*pb.difference, Taylor3(0.0), e3.truth, ev.E.data());
+      } else if (request.error && aid && pb.model) {
+        proven::chain_poses(*pb.model, x.q.data(), x.s.data(), x.c.data(), e3.model);
+        error_done = mass_matrix(*pb.model, Taylor3(0.0), e3.model, ev.Mhat.data());
+      }
+    }
+  }
   ev.q[0] = q1;
   poses(pb, ev);
   if (!truth_done) proven::chain_mass_matrix(pb.truth, p, ev.truth, ev.M.data());
@@ -383,6 +416,14 @@ void gravity_poses(const Problem& pb, Evaluation<T>& ev) {
 template <class T, class Out>
 void payload_coriolis_tensor(const Problem& pb, const T& p, Evaluation<T>& ev, Out&& gamma) {
   const int n = pb.n;
+  if constexpr (std::is_same_v<T, Taylor2>) {
+    if (ev.third->posed) {  // in third order, lowered
+      const ThirdOrderCoordinates& x = ev.third->coordinates;
+      payload_coriolis_tensor(pb, x.payload, *ev.third->ev,
+                              [&](int i, int j, int k, const Taylor3& v) { gamma(i, j, k, lowered(v, x)); });
+      return;
+    }
+  }
   payload_base_jacobian(pb, ev);  // its ev.shift is overwritten next
   payload_jacobian(pb, ev);
   const T dp = pb.payload->nominal - p;
@@ -439,6 +480,18 @@ void gravity_errors(const Problem& pb, const T& p, Evaluation<T>& ev) {
   const int n = pb.n;
   const T* zero = ev.zero.data();
   if (pb.unit) {  // (p_hat - p) g_unit
+    if constexpr (std::is_same_v<T, Taylor2>) {
+      const bool free_of_q1 = pb.state_joints.empty() || pb.state_joints.front() != 0;  // the lifted poses hold
+      if (pb.payload_tensor && ev.third->posed && free_of_q1) {
+        const ThirdOrderCoordinates& x = ev.third->coordinates;
+        Evaluation<Taylor3>& e3 = *ev.third->ev;
+        payload_jacobian(pb, e3);
+        payload_gravity(pb, e3, e3.g.data());
+        const Taylor3 dp = pb.payload->nominal - x.payload;
+        for (int i = 0; i < n; ++i) ev.g[i] = lowered(dp * e3.g[i], x);
+        return;
+      }
+    }
     gravity_poses(pb, ev);
     if (pb.payload_tensor) {
       payload_jacobian(pb, ev);

@@ -265,6 +265,9 @@ inline Taylor3 operator*(const Taylor3& x, const Taylor3& y) {
 
 inline Taylor3& operator+=(Taylor3& a, const Taylor3& b) { return a = a + b; }
 
+// What lowering x to second order puts into the remainder, at most: r and the cubic terms.
+inline double truncation(const Taylor3& x) { return add_up(x.r, taylor3_detail::magnitude_of(x.t, x.triples())); }
+
 // sin and cos of c + a e_slot (or, for slots == 0, of the constant's interval): the cubic Taylor
 // polynomial at c, exact but for the coefficients' rounding, and the Lagrange remainder a^4 / 24
 // times the range's |sin| (|cos|); the interval enclosure where it is tighter.

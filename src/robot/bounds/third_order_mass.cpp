@@ -1,6 +1,7 @@
 #include "robot/bounds/third_order_mass.hpp"
 
 #include <algorithm>
+#include <array>
 
 namespace dyra::proven {
 namespace {
@@ -20,30 +21,29 @@ int coordinate_of(const Taylor2& x) {
 
 }  // namespace
 
-bool third_order_mass_matrix(const ChainData& chain, const Taylor2* q, const Taylor2& payload, ThirdOrderMassScratch& w,
-                             Taylor2* M, int max_symbols) {
-  const int n = chain.dof();
-  int slots = payload.slots;
+bool lift_coordinates(const Taylor2* q, int n, const Taylor2& payload, int max_symbols, ThirdOrderCoordinates& out) {
   std::array<int, kMaxTaylorSymbols> compact;
   compact.fill(-1);
-  w.map.clear();
+  out.map.clear();
+  out.slots = payload.slots;
+  const int most = std::min(max_symbols, kMaxTaylor3Symbols);
   auto use = [&](const Taylor2& x) {
-    slots = std::max(slots, x.slots);
+    out.slots = std::max(out.slots, x.slots);
     const int k = coordinate_of(x);
     if (k == -2) return false;
     if (k >= 0 && compact[k] < 0) {
-      if (static_cast<int>(w.map.size()) >= std::min(max_symbols, kMaxTaylor3Symbols)) return false;
+      if (static_cast<int>(out.map.size()) >= most) return false;
       compact[k] = 0;  // numbered below, in slot order
-      w.map.push_back(k);
+      out.map.push_back(k);
     }
     return true;
   };
   for (int i = 0; i < n; ++i)
     if (!use(q[i])) return false;
   if (!use(payload)) return false;
-  std::sort(w.map.begin(), w.map.end());
-  for (std::size_t b = 0; b < w.map.size(); ++b) compact[w.map[b]] = static_cast<int>(b);
-  const int symbols = static_cast<int>(w.map.size());
+  std::sort(out.map.begin(), out.map.end());
+  for (std::size_t b = 0; b < out.map.size(); ++b) compact[out.map[b]] = static_cast<int>(b);
+  const int symbols = static_cast<int>(out.map.size());
   auto lift = [&](const Taylor2& x) {
     const int k = coordinate_of(x);
     if (k < 0) {
@@ -54,20 +54,29 @@ bool third_order_mass_matrix(const ChainData& chain, const Taylor2* q, const Tay
     return Taylor3::linear(x.c, x.a[k], compact[k], symbols);
   };
   for (int i = 0; i < n; ++i) {
-    w.q[i] = lift(q[i]);
+    out.q[i] = lift(q[i]);
     const int k = coordinate_of(q[i]);
     if (k >= 0) {
-      sin_cos_linear(q[i].c, q[i].a[k], compact[k], symbols, &w.s[i], &w.c[i]);
+      sin_cos_linear(q[i].c, q[i].a[k], compact[k], symbols, &out.s[i], &out.c[i]);
     } else {
       Interval s, c;
       sin_cos(Interval(q[i].c) + Interval(-q[i].r, q[i].r), &s, &c);
-      w.s[i] = Taylor3(s);
-      w.c[i] = Taylor3(c);
+      out.s[i] = Taylor3(s);
+      out.c[i] = Taylor3(c);
     }
   }
-  chain_poses(chain, w.q.data(), w.s.data(), w.c.data(), w.chain);
-  chain_mass_matrix(chain, lift(payload), w.chain, w.M.data());
-  for (int k = 0; k < n * n; ++k) M[k] = to_taylor2(w.M[k], w.map.data(), slots);
+  out.payload = lift(payload);
+  return true;
+}
+
+bool third_order_mass_matrix(const ChainData& chain, const Taylor2* q, const Taylor2& payload, ThirdOrderMassScratch& w,
+                             Taylor2* M, int max_symbols) {
+  const int n = chain.dof();
+  ThirdOrderCoordinates& x = w.coordinates;
+  if (!lift_coordinates(q, n, payload, max_symbols, x)) return false;
+  chain_poses(chain, x.q.data(), x.s.data(), x.c.data(), w.chain);
+  chain_mass_matrix(chain, x.payload, w.chain, w.M.data());
+  for (int k = 0; k < n * n; ++k) M[k] = lowered(w.M[k], x);
   return true;
 }
 

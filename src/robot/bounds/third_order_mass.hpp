@@ -1,7 +1,7 @@
 #pragma once
-// M(q) over a box through third-order Taylor models: second-order models of the joints and the
-// payload in, second-order models of M out (to_taylor2), the composite-rigid-body recursion's cubic
-// terms exact in between. Internal to the robot module.
+// A box's joint and payload coordinates as third-order Taylor models, and M(q) through them:
+// second-order models in, second-order models out (to_taylor2), the recursions' cubic terms exact
+// in between. Internal to the robot module.
 
 #include <vector>
 
@@ -11,19 +11,36 @@
 
 namespace dyra::proven {
 
-// Per-evaluation scratch, sized once for the chain.
-struct ThirdOrderMassScratch {
-  ChainScratch<Taylor3> chain;
-  std::vector<Taylor3> q, s, c, M;
+// The joints (their sines and cosines) and the payload in the box coordinates the second-order
+// models use, renumbered from 0 in slot order.
+struct ThirdOrderCoordinates {
+  std::vector<Taylor3> q, s, c;
+  Taylor3 payload;
   std::vector<int> map;  // the compact symbols' slots in the second-order models
-  explicit ThirdOrderMassScratch(int n) : chain(n), q(n), s(n), c(n), M(static_cast<std::size_t>(n) * n) {
-    map.reserve(kMaxTaylor3Symbols);
-  }
+  int slots = 0;         // the second-order models' slot count
+  explicit ThirdOrderCoordinates(int n) : q(n), s(n), c(n) { map.reserve(kMaxTaylor3Symbols); }
 };
 
-// M of `chain` at q (n models) and payload into M (row-major n x n). Every input must be a
-// constant (an interval) or one box coordinate c + a e_k as Taylor2::variable makes it, and at
-// most max_symbols (<= kMaxTaylor3Symbols) coordinates may appear; false (M untouched) otherwise.
+// Lifts q (n models) and the payload into `out`. Every input must be a constant (an interval) or
+// one box coordinate c + a e_k as Taylor2::variable makes it, and at most max_symbols (<=
+// kMaxTaylor3Symbols) coordinates may appear; false otherwise.
+bool lift_coordinates(const Taylor2* q, int n, const Taylor2& payload, int max_symbols, ThirdOrderCoordinates& out);
+
+// The second-order model of a quantity computed from lifted coordinates.
+inline Taylor2 lowered(const Taylor3& x, const ThirdOrderCoordinates& from) {
+  return to_taylor2(x, from.map.data(), from.slots);
+}
+
+// Per-evaluation scratch of third_order_mass_matrix, sized once for the chain.
+struct ThirdOrderMassScratch {
+  ThirdOrderCoordinates coordinates;
+  ChainScratch<Taylor3> chain;
+  std::vector<Taylor3> M;
+  explicit ThirdOrderMassScratch(int n) : coordinates(n), chain(n), M(static_cast<std::size_t>(n) * n) {}
+};
+
+// M of `chain` at q and payload into M (row-major n x n) through lift_coordinates; false (M
+// untouched) where those cannot be lifted.
 bool third_order_mass_matrix(const ChainData& chain, const Taylor2* q, const Taylor2& payload, ThirdOrderMassScratch& w,
                              Taylor2* M, int max_symbols = kMaxTaylor3Symbols);
 
