@@ -389,6 +389,77 @@ TEST(ChainDynamics, PayloadGravityAndTensorEnclosuresHoldAndKeepTheirExactZeros)
   }
 }
 
+// g_tilde and c_tilde(q, d) of the loops without a payload, on the majorant's state boxes (joints,
+// a face of the direction cube): through the third-order twin (d lifted with it, the twin posed at
+// q1 where g depends on it) they contain the double values at random points, and their summed
+// widths are below the second-order recursion's.
+TEST(ChainDynamics, BiasErrorsThroughTheThirdOrderTwinEncloseEveryValueMoreTightly) {
+  using proven::Taylor2;
+  using namespace proven::box;
+  const RobotDescription elbow = load_robot_file(model_path("elbow.toml")).robot;
+  std::vector<std::pair<std::string, Estimate>> cases;
+  for (InnerLoop loop : {InnerLoop::kDS, InnerLoop::kNID, InnerLoop::kSID}) {
+    Estimate e;
+    e.loop = loop;
+    cases.emplace_back(to_string(loop), e);
+  }
+  Estimate aid;
+  aid.loop = InnerLoop::kAID;
+  aid.model = load_robot_file(model_path("elbow_aid_estimate.toml")).robot;
+  cases.emplace_back("AID", aid);
+  std::mt19937_64 rng(43);
+  for (const auto& [name, estimate] : cases) {
+    SCOPED_TRACE(name);
+    const Problem pb = make_problem(elbow, estimate, BoundsOptions{}, Vector::Ones(2));
+    const int n = pb.n;
+    const Layout layout = majorant_layout(pb);
+    std::vector<double> scale;
+    const std::vector<proven::Box> faces = initial_boxes(pb, layout, &scale, 1.0);
+    Evaluation<Taylor2> ev(n);
+    Evaluation<double> point(n);
+    std::vector<Taylor2> direction(n);
+    std::vector<double> d(n);
+    std::array<double, 2> width{};  // summed widths: second order, third
+    long outside = 0;
+    for (int b = 0; b < sanitizer_scaled(10); ++b) {
+      proven::Box box = faces[b % faces.size()];
+      for (std::size_t k = 0; k < box.lo.size(); ++k) {
+        const double w = (box.hi[k] - box.lo[k]) / 16.0;
+        const double lo = std::uniform_real_distribution<double>(box.lo[k], box.hi[k] - w)(rng);
+        box.lo[k] = lo;
+        box.hi[k] = lo + w;
+      }
+      std::array<std::vector<Interval>, 2> g, cor;  // the box's enclosures in second order, third
+      for (int third_order = 0; third_order < 2; ++third_order) {
+        const Taylor2 p = decode_variables(pb, layout, box, ev, direction.data());
+        masses(pb, p, ev, {.error = false, .third_order = third_order == 1});
+        ASSERT_EQ(ev.third->posed, third_order == 1);
+        for (int i = 0; i < n; ++i) ev.qdot[i] = direction[i];
+        bias_errors(pb, p, ev);
+        for (int i = 0; i < n; ++i) {
+          g[third_order].push_back(proven::range(ev.g[i]));
+          cor[third_order].push_back(proven::range(ev.cor[i]));
+          width[third_order] += boost::numeric::width(g[third_order][i]) + boost::numeric::width(cor[third_order][i]);
+        }
+      }
+      for (int t = 0; t < 300; ++t) {
+        proven::Box at = box;
+        for (std::size_t k = 0; k < box.lo.size(); ++k)
+          at.lo[k] = at.hi[k] = std::uniform_real_distribution<double>(box.lo[k], box.hi[k])(rng);
+        const double pp = decode(pb, layout, at, point, static_cast<double*>(nullptr), d.data());
+        masses(pb, pp, point, {.error = false});
+        for (int i = 0; i < n; ++i) point.qdot[i] = d[i];
+        bias_errors(pb, pp, point);
+        for (int order = 0; order < 2; ++order)
+          for (int i = 0; i < n; ++i)
+            outside += !contains(g[order][i], point.g[i]) + !contains(cor[order][i], point.cor[i]);
+      }
+    }
+    EXPECT_EQ(outside, 0);
+    EXPECT_LT(width[1], width[0]);
+  }
+}
+
 // An estimate of the same arm with other inertial parameters (a model from CAD kinematics and
 // identified masses): every link heavier, its centre of mass and inertia moved, other rotors.
 RobotDescription reweighted(RobotDescription r) {
@@ -906,6 +977,58 @@ TEST(TaylorModel3, OperationsEncloseTheExactValuesAndKeepTheCubicTerms) {
 // joint box): the Taylor model's polynomial at a point is within its remainder of the exact value
 // (MPFR, 200 bits), the contract the solves rest on. A remainder of |d|^3 / |c|^4 (min |y| taken as
 // |c|) fails it.
+// lift_model appends a model's symbols to coordinates lifted before (so the map is not increasing):
+// lowered back, a second-order model is itself, coefficient for coefficient, and a product of lifted
+// models lowers to an enclosure of the second-order product's values.
+TEST(TaylorModel3, LiftedModelsLowerBackToThemselvesWhateverTheMapOrder) {
+  using proven::Taylor2;
+  using proven::Taylor3;
+  const int slots = 5;
+  // Coordinates lifted on slots 3 and 1 (map {1, 3}), then a model on slots 0, 2 and 3.
+  std::vector<Taylor2> q = {Taylor2::variable(Interval(0.2, 0.4), 3, slots),
+                            Taylor2::variable(Interval(-1, 1), 1, slots)};
+  proven::ThirdOrderCoordinates x(2);
+  ASSERT_TRUE(proven::lift_coordinates(q.data(), 2, Taylor2(1.0), 6, x));
+  ASSERT_EQ(x.map, (std::vector<int>{1, 3}));
+  Taylor2 m = Taylor2::variable(Interval(-0.5, 0.5), 0, slots);
+  m = m * m + 0.3 * Taylor2::variable(Interval(1.0, 2.0), 2, slots) - m * q[0];
+  m.r = 1e-9;
+  Taylor3 lifted;
+  ASSERT_TRUE(proven::lift_model(m, 6, x, &lifted));
+  EXPECT_EQ(x.map, (std::vector<int>{1, 3, 0, 2}));
+  const Taylor2 back = proven::lowered(lifted, x);
+  ASSERT_EQ(back.slots, m.slots);
+  EXPECT_EQ(back.c, m.c);
+  EXPECT_GE(back.r, m.r);  // rounded up, by at most a few ulps
+  EXPECT_LE(back.r, m.r * (1.0 + 1e-15) + 1e-300);
+  for (int k = 0; k < slots; ++k) EXPECT_EQ(back.a[k], m.a[k]) << k;
+  for (int k = 0; k < m.pairs(); ++k) EXPECT_EQ(back.q[k], m.q[k]) << k;
+  // Past the symbols allowed: refused, the coordinates kept.
+  proven::ThirdOrderCoordinates y(2);
+  ASSERT_TRUE(proven::lift_coordinates(q.data(), 2, Taylor2(1.0), 6, y));
+  EXPECT_FALSE(proven::lift_model(m, 3, y, &lifted));
+  EXPECT_EQ(y.map, (std::vector<int>{1, 3}));
+  // A product in third order, lowered, holds the product's values.
+  Taylor3 q0;
+  ASSERT_TRUE(proven::lift_model(q[0], 6, x, &q0));
+  const Taylor2 product = proven::lowered(lifted * q0 * q0, x);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> e(-1.0, 1.0);
+  for (int t = 0; t < 1000; ++t) {
+    std::array<double, slots> at;
+    for (double& v : at) v = e(rng);
+    auto value = [&](const Taylor2& f) {
+      double v = f.c;
+      for (int k = 0; k < slots; ++k) v += f.a[k] * at[k];
+      for (int j = 0; j < slots; ++j)
+        for (int k = 0; k <= j; ++k) v += f.q[proven::pair_index(k, j)] * at[k] * at[j];
+      return v;
+    };
+    const double exact = (value(m) + 1e-9 * e(rng)) * value(q[0]) * value(q[0]);
+    EXPECT_TRUE(contains(proven::range(product), exact)) << exact;
+  }
+}
+
 TEST(TaylorModel, InverseAndRootHoldTheirRemaindersOverWideRanges) {
   using proven::Taylor2;
   std::mt19937_64 rng(23);
@@ -1049,6 +1172,44 @@ TEST(AffineMatrix, TaylorVertexNormHoldsAndKeepsMixedTermsExact) {
   std::vector<Taylor2> one{x};
   EXPECT_NEAR(proven::taylor_spectral_norm_upper(one.data(), 1, 1), 1.5, 1e-12);
   EXPECT_NEAR(proven::affine_spectral_norm_upper({proven::to_affine(x)}, 1, 1), 2.5, 1e-12);
+  // The vertices one by one (what the majorant's joint boxes read): the same 1.5 at the worst, and
+  // a convex function of two entries of the random matrices above is bounded by its vertex maximum.
+  double worst = 0.0;
+  proven::for_each_taylor_vertex(one.data(), 1, 1, [&](const proven::IntervalMatrix& V) {
+    worst = std::max(worst, proven::magnitude(V(0, 0)));
+    return true;
+  });
+  EXPECT_NEAR(worst, 1.5, 1e-12);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<Taylor2> X(rows * cols);
+    for (Taylor2& y : X) {
+      y = Taylor2::variable(Interval(0.0), 0, symbols);
+      y.c = uniform(-1.0, 1.0);
+      for (int k = 0; k < symbols; ++k) y.a[k] = uniform(-0.3, 0.3);
+      for (int k = 0; k < y.pairs(); ++k) y.q[k] = uniform(-0.3, 0.3);
+      y.r = 1e-3;
+    }
+    double most = 0.0;  // max over the vertices of sup |X_00 - 2 X_21| over each vertex's intervals
+    int vertices = 0;
+    proven::for_each_taylor_vertex(X.data(), rows, cols, [&](const proven::IntervalMatrix& V) {
+      ++vertices;
+      most = std::max(most, proven::magnitude(V(0, 0) - 2.0 * V(2, 1)));
+      return true;
+    });
+    EXPECT_EQ(vertices, 1 << symbols);
+    for (int k = 0; k < 400; ++k) {
+      double e[symbols];
+      for (int j = 0; j < symbols; ++j) e[j] = uniform(-1.0, 1.0);
+      auto value = [&](const Taylor2& y) {
+        double v = y.c + y.r * uniform(-1.0, 1.0);
+        for (int a = 0; a < symbols; ++a)
+          for (int b = 0; b <= a; ++b) v += y.q[proven::pair_index(b, a)] * e[a] * e[b];
+        for (int a = 0; a < symbols; ++a) v += y.a[a] * e[a];
+        return v;
+      };
+      EXPECT_LE(std::abs(value(X[0]) - 2.0 * value(X[5])), most);
+    }
+  }
 }
 
 // lambda_min with the remainders as a diagonal shift: it holds for every matrix within the
@@ -1355,13 +1516,16 @@ double exact_w_norm(const proven::box::Problem& pb, const std::vector<double>& q
 // The joint box's bound (the Christoffel tensor by polarisation, u(rho) convex: its chord) holds
 // for every direction and speed at random points of random boxes: the P560 with its payload range,
 // the elbow's AID and DS loops (gravity, q1 searched) and a friction error (viscous and Coulomb).
-TEST(JointBoxBound, HoldsForEveryDirectionAndSpeedAtRandomPointsOfRandomBoxes) {
-  using namespace proven::box;
-  struct Setup {
-    std::string name;
-    RobotDescription truth;
-    Estimate estimate;
-  };
+// The joint boxes' cases: the P560 with a payload range, the elbow's AID and DS, a pendulum with
+// Coulomb friction.
+struct JointBoxSetup {
+  std::string name;
+  RobotDescription truth;
+  Estimate estimate;
+};
+
+std::vector<JointBoxSetup> joint_box_setups() {
+  using Setup = JointBoxSetup;
   std::vector<Setup> setups;
   {
     Setup p560{"p560 payload", load_robot_file(model_path("p560.toml")).robot, {}};
@@ -1385,6 +1549,55 @@ TEST(JointBoxBound, HoldsForEveryDirectionAndSpeedAtRandomPointsOfRandomBoxes) {
     friction.estimate.model = pendulum(2.4, 0.5, 0.12, 1.5);
     setups.push_back(friction);
   }
+  return setups;
+}
+
+// A box for every direction (tag -1) of half-width h around the joints' `centre`, the whole payload range.
+proven::Box joint_box_around(const proven::box::Problem& pb, const proven::box::Layout& layout,
+                             const std::vector<double>& centre, double h) {
+  proven::Box box;
+  box.tag = -1;
+  for (int j : layout.joints) {
+    box.lo.push_back(centre[j] - h);
+    box.hi.push_back(centre[j] + h);
+  }
+  for (int i = 0; i + 1 < pb.n; ++i) {
+    box.lo.push_back(-1.0);
+    box.hi.push_back(1.0);
+  }
+  if (layout.payload) {
+    box.lo.push_back(pb.payload->min);
+    box.hi.push_back(pb.payload->max);
+  }
+  return box;
+}
+
+// A random state of a joint box: joints and payload inside it, a unit direction of q'.
+struct JointBoxState {
+  std::vector<double> q;
+  double p = 0.0;
+  Vector d;
+};
+
+JointBoxState random_state_in(const proven::box::Problem& pb, const proven::box::Layout& layout, const proven::Box& box,
+                              std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> normal;
+  JointBoxState x;
+  x.q.assign(pb.n, 0.0);
+  for (std::size_t a = 0; a < layout.joints.size(); ++a)
+    x.q[layout.joints[a]] = box.lo[a] + (box.hi[a] - box.lo[a]) * unit(rng);
+  if (layout.payload) x.p = pb.payload->min + (pb.payload->max - pb.payload->min) * unit(rng);
+  x.d.resize(pb.n);
+  for (int i = 0; i < pb.n; ++i) x.d(i) = normal(rng);
+  x.d.normalize();
+  return x;
+}
+
+TEST(JointBoxBound, HoldsForEveryDirectionAndSpeedAtRandomPointsOfRandomBoxes) {
+  using namespace proven::box;
+  using Setup = JointBoxSetup;
+  const std::vector<Setup> setups = joint_box_setups();
   std::mt19937_64 rng(35);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> normal;
@@ -1400,23 +1613,8 @@ TEST(JointBoxBound, HoldsForEveryDirectionAndSpeedAtRandomPointsOfRandomBoxes) {
     line.v_max = 5.0;
     std::vector<double> scale(layout.dims(), 1.0);
     JointBoxWorkspace w(n);
-    // A box for every direction (tag -1) of half-width h around the joints' `centre`, the whole payload range.
     auto joint_box = [&](const std::vector<double>& centre, double h) {
-      proven::Box box;
-      box.tag = -1;
-      for (int j : layout.joints) {
-        box.lo.push_back(centre[j] - h);
-        box.hi.push_back(centre[j] + h);
-      }
-      for (int i = 0; i + 1 < n; ++i) {
-        box.lo.push_back(-1.0);
-        box.hi.push_back(1.0);
-      }
-      if (layout.payload) {
-        box.lo.push_back(pb.payload->min);
-        box.hi.push_back(pb.payload->max);
-      }
-      return box;
+      return joint_box_around(pb, layout, centre, h);
     };
     int checked = 0;
     for (int b = 0; b < boxes; ++b) {
@@ -1432,15 +1630,9 @@ TEST(JointBoxBound, HoldsForEveryDirectionAndSpeedAtRandomPointsOfRandomBoxes) {
       const double rest = box.bound_u[0], moving = box.bound_u[1], top = box.bound_u[2];
       ASSERT_TRUE(std::isfinite(top)) << "box " << b;
       for (int k = 0; k < points; ++k) {
-        std::vector<double> q(n, 0.0);
-        for (std::size_t a = 0; a < layout.joints.size(); ++a)
-          q[layout.joints[a]] = box.lo[a] + (box.hi[a] - box.lo[a]) * unit(rng);
-        const double p = layout.payload ? pb.payload->min + (pb.payload->max - pb.payload->min) * unit(rng) : 0.0;
-        Vector d(n);
-        for (int i = 0; i < n; ++i) d(i) = normal(rng);
-        d.normalize();
+        const JointBoxState x = random_state_in(pb, layout, box, rng);
         const double rho = k % 4 == 0 ? 0.0 : line.v_max * unit(rng);
-        const double value = exact_w_norm(pb, q, p, d, rho);
+        const double value = exact_w_norm(pb, x.q, x.p, x.d, rho);
         const double bound = rho == 0.0 ? rest : moving + (top - moving) * rho / line.v_max;
         EXPECT_LE(value, bound) << "box " << b << " rho " << rho;
         ++checked;
@@ -1471,6 +1663,71 @@ TEST(JointBoxBound, HoldsForEveryDirectionAndSpeedAtRandomPointsOfRandomBoxes) {
       EXPECT_GE(reached, box.bound_u[2] / 4.0) << "the bound " << box.bound_u[2] << " is loose";
     }
   }
+}
+
+// A joint box whose bound meets the line at rest and at low speeds but misses it at v_max fans out
+// into the direction faces and keeps the speeds it covers: its carried points (at rest, in motion
+// at 0, at speed_from) bound ||P M^-1 n_tilde|| for every direction, speed up to speed_from and
+// point of the box, and the faces' boxes then start at speed_from.
+TEST(JointBoxBound, LowSpeedsKeptForTheFacesHoldForEveryDirection) {
+  using namespace proven::box;
+  std::mt19937_64 rng(37);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> normal;
+  const int points = DYRA_UNDER_ASAN ? 100 : 400;
+  int carried = 0;
+  for (const JointBoxSetup& setup : joint_box_setups()) {
+    SCOPED_TRACE(setup.name);
+    const Problem pb = make_problem(setup.truth, setup.estimate, BoundsOptions{}, Vector::Ones(setup.truth.dof()));
+    const int n = pb.n;
+    const Layout layout = majorant_layout(pb);
+    std::vector<double> scale(layout.dims(), 1.0);
+    JointBoxWorkspace jw(n);
+    Workspace sw(n);
+    for (int b = 0; b < (DYRA_UNDER_ASAN ? 2 : 6); ++b) {
+      const double h = 0.01 + 0.03 * unit(rng);
+      std::vector<double> centre(n, 0.0);
+      for (int j : layout.joints) {
+        const double lo = std::max(pb.lower[j], -3.0), hi = std::min(pb.upper[j], 3.0);
+        centre[j] = lo + h + (hi - lo - 2 * h) * unit(rng);
+      }
+      // The line: flat, 10 % above the box's bound in motion at 0, so low speeds pass and the
+      // tensor's rho^2 term misses it at v_max.
+      SpeedLine line;
+      line.l0 = line.l1 = 1e300;
+      line.v_max = 10.0;
+      proven::Box probe = joint_box_around(pb, layout, centre, h);
+      evaluate_joint_box(pb, layout, line, scale, probe, jw);
+      line.l0 = 1.1 * std::max(probe.bound_u[0], probe.bound_u[1]);
+      line.l1 = 0.0;
+      proven::Box box = joint_box_around(pb, layout, centre, h);
+      evaluate_joint_box(pb, layout, line, scale, box, jw);
+      if (box.fan_out == 0 || !(box.speed_from > 0.0)) continue;
+      ++carried;
+      ASSERT_EQ(box.carried_x.size(), 3u);
+      EXPECT_LE(box.speed_from, line.v_max);
+      for (std::size_t k = 0; k < 3; ++k) EXPECT_LE(box.carried_u[k], line.at(box.carried_x[k]));
+      const double rest = box.carried_u[0], moving = box.carried_u[1], reach = box.carried_u[2];
+      for (int k = 0; k < points; ++k) {
+        const JointBoxState x = random_state_in(pb, layout, box, rng);
+        const double rho = k % 4 == 0 ? 0.0 : box.speed_from * unit(rng);
+        const double bound = rho == 0.0 ? rest : moving + (reach - moving) * rho / box.speed_from;
+        EXPECT_LE(exact_w_norm(pb, x.q, x.p, x.d, rho), bound) << "box " << b << " rho " << rho;
+      }
+      // Its faces' boxes bound the speeds from speed_from on and keep the carried points.
+      for (int t = 0; t < box.fan_out; ++t) {
+        proven::Box face = box;
+        face.tag = t;
+        face.fan_out = 0;
+        evaluate_state_box(pb, layout, line, scale, face, sw);
+        EXPECT_EQ(face.speed_from, box.speed_from);
+        ASSERT_GE(face.bound_x.size(), 5u);
+        for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(face.bound_u[k], box.carried_u[k]);
+        for (std::size_t k = 3; k < face.bound_x.size(); ++k) EXPECT_GE(face.bound_x[k], box.speed_from);
+      }
+    }
+  }
+  EXPECT_GT(carried, 0);
 }
 
 // w_Psi = M^-1 n_tilde of the elbow's AID loop over a state box (q1, q2, the direction's face

@@ -99,32 +99,38 @@ double affine_spectral_norm_upper(const std::vector<Affine>& X, int rows, int co
   return worst;
 }
 
-double taylor_spectral_norm_upper(const Taylor2* X, int rows, int cols, double stop_above) {
-  const std::size_t entries = static_cast<std::size_t>(rows) * cols;
-  struct Scratch {
-    std::vector<int> used;
-    std::vector<double> sign, centre, radius;
-    IntervalMatrix V;
-  };
-  thread_local Scratch s;
+namespace {
+
+// The symbols second-order models use (a linear or a quadratic coefficient).
+void taylor_symbols(const Taylor2* X, std::size_t entries, std::vector<int>& used) {
   int slots = 0;
   for (std::size_t e = 0; e < entries; ++e) slots = std::max(slots, X[e].slots);
-  s.used.clear();
+  used.clear();
   for (int k = 0; k < slots; ++k) {
-    const bool used = std::any_of(X, X + entries, [k](const Taylor2& x) {
+    const bool uses = std::any_of(X, X + entries, [k](const Taylor2& x) {
       if (k >= x.slots) return false;
       if (x.a[k] != 0.0) return true;
       for (int j = 0; j < x.slots; ++j)
         if (x.q[j < k ? pair_index(j, k) : pair_index(k, j)] != 0.0) return true;
       return false;
     });
-    if (used) s.used.push_back(k);
+    if (uses) used.push_back(k);
   }
-  if (static_cast<int>(s.used.size()) > kMaxVertexSymbols) {
-    std::vector<Affine> A(entries);
-    for (std::size_t e = 0; e < entries; ++e) A[e] = to_affine(X[e]);
-    return affine_spectral_norm_upper(A, rows, cols);
-  }
+}
+
+struct TaylorVertexScratch {
+  std::vector<int> used;
+  std::vector<double> sign, centre, radius;
+  IntervalMatrix V;
+};
+
+// The vertices of taylor_spectral_norm_upper's B(e) + [-rho, rho], `used` (<= kMaxVertexSymbols)
+// the symbols, in s.
+template <class F>
+void taylor_vertices(const Taylor2* X, int rows, int cols, TaylorVertexScratch& s, F&& f) {
+  const std::size_t entries = static_cast<std::size_t>(rows) * cols;
+  int slots = 0;
+  for (std::size_t e = 0; e < entries; ++e) slots = std::max(slots, X[e].slots);
   // Each entry's constant (c and the squares' centres) and the radius it carries at every vertex:
   // the remainder, the squares' spread and the rounding of a vertex's sum in double, which is at
   // most 2^-44 of the magnitudes summed (at most 1 + 16 + 136 + 16 terms; 2^-1000: underflow).
@@ -148,7 +154,6 @@ double taylor_spectral_norm_upper(const Taylor2* X, int rows, int cols, double s
   s.V.rows = rows;
   s.V.cols = cols;
   s.V.a.resize(entries);
-  double worst = 0.0;
   for (unsigned mask = 0; mask < (1u << s.used.size()); ++mask) {
     for (std::size_t b = 0; b < s.used.size(); ++b) s.sign[s.used[b]] = (mask >> b) & 1u ? 1.0 : -1.0;
     for (std::size_t e = 0; e < entries; ++e) {
@@ -163,10 +168,42 @@ double taylor_spectral_norm_upper(const Taylor2* X, int rows, int cols, double s
       }
       s.V.a[e] = Interval(sub_down(v, s.radius[e]), add_up(v, s.radius[e]));
     }
-    const double norm = spectral_norm_upper(s.V);
-    worst = std::isnan(norm) ? std::numeric_limits<double>::infinity() : std::max(worst, norm);  // NaN: unknown
-    if (!std::isfinite(worst) || worst >= stop_above) break;
+    if (!f(s.V)) return;
   }
+}
+
+}  // namespace
+
+void for_each_taylor_vertex(const Taylor2* X, int rows, int cols, const std::function<bool(const IntervalMatrix&)>& f) {
+  thread_local TaylorVertexScratch s;
+  const std::size_t entries = static_cast<std::size_t>(rows) * cols;
+  taylor_symbols(X, entries, s.used);
+  if (static_cast<int>(s.used.size()) > kMaxVertexSymbols) {
+    s.V.rows = rows;
+    s.V.cols = cols;
+    s.V.a.resize(entries);
+    for (std::size_t e = 0; e < entries; ++e) s.V.a[e] = range(X[e]);
+    f(s.V);
+    return;
+  }
+  taylor_vertices(X, rows, cols, s, f);
+}
+
+double taylor_spectral_norm_upper(const Taylor2* X, int rows, int cols, double stop_above) {
+  const std::size_t entries = static_cast<std::size_t>(rows) * cols;
+  thread_local TaylorVertexScratch s;
+  taylor_symbols(X, entries, s.used);
+  if (static_cast<int>(s.used.size()) > kMaxVertexSymbols) {
+    std::vector<Affine> A(entries);
+    for (std::size_t e = 0; e < entries; ++e) A[e] = to_affine(X[e]);
+    return affine_spectral_norm_upper(A, rows, cols);
+  }
+  double worst = 0.0;
+  taylor_vertices(X, rows, cols, s, [&](const IntervalMatrix& V) {
+    const double norm = spectral_norm_upper(V);
+    worst = std::isnan(norm) ? std::numeric_limits<double>::infinity() : std::max(worst, norm);  // NaN: unknown
+    return std::isfinite(worst) && worst < stop_above;
+  });
   return worst;
 }
 

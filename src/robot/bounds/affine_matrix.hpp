@@ -30,6 +30,12 @@ void for_each_affine_vertex(const std::vector<Affine>& X, int rows, int cols,
 // Upper bound of max ||X||_2 over the box, X row-major rows x cols.
 double affine_spectral_norm_upper(const std::vector<Affine>& X, int rows, int cols);
 
+// Calls f with second-order models X (row-major rows x cols) at each vertex of
+// taylor_spectral_norm_upper's B(e) + [-rho, rho] below (beyond kMaxVertexSymbols symbols, once
+// with the entries' ranges); f returns false to stop. A function convex in the entries (B's
+// worst matrix) takes its maximum over the box at one of them, the mixed terms exact.
+void for_each_taylor_vertex(const Taylor2* X, int rows, int cols, const std::function<bool(const IntervalMatrix&)>& f);
+
 // Upper bound of max ||X||_2 over the box for second-order Taylor models X. X(e) lies within
 // B(e) + [-rho, rho] entrywise, B the constant, linear and mixed terms (each e_k^2 taken as
 // 1/2 +- 1/2 into rho with the remainder). B is affine in each e_k alone, so the norm of the worst

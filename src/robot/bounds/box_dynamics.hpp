@@ -51,6 +51,7 @@ void masses(const Problem& pb, const T& p, Evaluation<T>& ev, MassRequest reques
     const ThirdOrderCoordinates& x = third.coordinates;
     third.posed =
         request.third_order && lift_coordinates(ev.q.data(), n, p, MassRequest::kThirdOrderSymbols, third.coordinates);
+    third.model_posed = false;
     if (third.posed) {
       Evaluation<Taylor3>& e3 = *third.ev;
       proven::chain_poses(pb.truth, x.q.data(), x.s.data(), x.c.data(), e3.truth);
@@ -66,6 +67,7 @@ void masses(const Problem& pb, const T& p, Evaluation<T>& ev, MassRequest reques
         error_done = mass_matrix(*pb.difference, Taylor3(0.0), e3.truth, ev.E.data());
       } else if (request.error && aid && pb.model) {
         proven::chain_poses(*pb.model, x.q.data(), x.s.data(), x.c.data(), e3.model);
+        third.model_posed = true;
         error_done = mass_matrix(*pb.model, Taylor3(0.0), e3.model, ev.Mhat.data());
       }
     }
@@ -115,6 +117,28 @@ void gravity_poses(const Problem& pb, Evaluation<T>& ev) {
   poses(pb, ev);
 }
 
+// The third-order twin posed at q with its first joint (masses() lifted q1 = 0), where g depends
+// on it: false (the twin unposed) where q cannot be lifted.
+inline bool twin_posed_for_gravity(const Problem& pb, const Taylor2& p, Evaluation<Taylor2>& ev) {
+  ThirdOrder& third = *ev.third;
+  if (!third.posed) return false;
+  if (pb.state_joints.empty() || pb.state_joints.front() != 0) return true;  // g is free of q1: the poses hold
+  ThirdOrderCoordinates& x = third.coordinates;
+  third.posed = lift_coordinates(ev.q.data(), pb.n, p, MassRequest::kThirdOrderSymbols, x);
+  if (!third.posed) return false;
+  proven::chain_poses(pb.truth, x.q.data(), x.s.data(), x.c.data(), third.ev->truth);
+  third.model_posed = false;
+  return true;
+}
+
+// The estimate model's chain posed in the twin (at the truth's coordinates) where it is needed.
+inline void pose_twin_model(const Problem& pb, ThirdOrder& third) {
+  if (!pb.model || pb.difference || third.model_posed) return;
+  const ThirdOrderCoordinates& x = third.coordinates;
+  proven::chain_poses(*pb.model, x.q.data(), x.s.data(), x.c.data(), third.ev->model);
+  third.model_posed = true;
+}
+
 // The Coriolis part of n_tilde after masses() (poses set): ev.cor = (c_hat - c)(q, ev.qdot); for
 // q' = rho d with ev.qdot = d it is rho^2 ev.cor (quadratic in q').
 template <class T>
@@ -137,6 +161,27 @@ void coriolis_errors(const Problem& pb, const T& p, Evaluation<T>& ev) {
     for (int i = 0; i < n; ++i) ev.cor[i] = T(0.0);
     return;
   }
+  if constexpr (std::is_same_v<T, Taylor2>) {
+    ThirdOrder& third = *ev.third;
+    bool lifted = third.posed;
+    for (int i = 0; i < n && lifted; ++i)
+      lifted = lift_model(ev.qdot[i], MassRequest::kThirdOrderSymbols, third.coordinates, &third.qdot[i]);
+    if (lifted) {  // the twin's poses (q1 = 0 holds: c is free of it)
+      const ThirdOrderCoordinates& x = third.coordinates;
+      Evaluation<Taylor3>& e3 = *third.ev;
+      if (pb.difference) {
+        proven::chain_bias_torque(*pb.difference, Taylor3(0.0), third.qdot.data(), false, e3.truth, e3.cor.data());
+      } else {
+        proven::chain_bias_torque(pb.truth, x.payload, third.qdot.data(), false, e3.truth, e3.cor.data());
+        pose_twin_model(pb, third);
+        if (pb.model)
+          proven::chain_bias_torque(*pb.model, Taylor3(0.0), third.qdot.data(), false, e3.model, e3.corhat.data());
+        for (int i = 0; i < n; ++i) e3.cor[i] = pb.loop == InnerLoop::kAID ? e3.corhat[i] - e3.cor[i] : -e3.cor[i];
+      }
+      for (int i = 0; i < n; ++i) ev.cor[i] = lowered(e3.cor[i], x);
+      return;
+    }
+  }
   if (pb.difference) {
     proven::chain_bias_torque(*pb.difference, T(0.0), ev.qdot.data(), false, ev.truth, ev.cor.data());
     return;
@@ -147,15 +192,15 @@ void coriolis_errors(const Problem& pb, const T& p, Evaluation<T>& ev) {
 }
 
 // The gravity part of n_tilde after masses(): ev.g = g_hat - g (the poses move to q1 when g
-// depends on it).
+// depends on it). Taylor2's through its third-order twin where it can be posed: the recursion's
+// products of sines and cosines keep their cubic terms.
 template <class T>
 void gravity_errors(const Problem& pb, const T& p, Evaluation<T>& ev) {
   const int n = pb.n;
   const T* zero = ev.zero.data();
   if (pb.unit) {  // (p_hat - p) g_unit
     if constexpr (std::is_same_v<T, Taylor2>) {
-      const bool free_of_q1 = pb.state_joints.empty() || pb.state_joints.front() != 0;  // the lifted poses hold
-      if (pb.payload_tensor && ev.third->posed && free_of_q1) {
+      if (pb.payload_tensor && twin_posed_for_gravity(pb, p, ev)) {
         const ThirdOrderCoordinates& x = ev.third->coordinates;
         Evaluation<Taylor3>& e3 = *ev.third->ev;
         payload_jacobian(pb, e3);
@@ -180,6 +225,23 @@ void gravity_errors(const Problem& pb, const T& p, Evaluation<T>& ev) {
   if (pb.loop == InnerLoop::kPFL || pb.loop == InnerLoop::kSID || pb.loop == InnerLoop::kGC) {
     for (int i = 0; i < n; ++i) ev.g[i] = T(0.0);
     return;
+  }
+  if constexpr (std::is_same_v<T, Taylor2>) {
+    if (twin_posed_for_gravity(pb, p, ev)) {
+      const ThirdOrderCoordinates& x = ev.third->coordinates;
+      Evaluation<Taylor3>& e3 = *ev.third->ev;
+      const Taylor3* zero3 = e3.zero.data();
+      if (pb.difference) {
+        proven::chain_bias_torque(*pb.difference, Taylor3(0.0), zero3, true, e3.truth, e3.g.data());
+      } else {
+        proven::chain_bias_torque(pb.truth, x.payload, zero3, true, e3.truth, e3.g.data());
+        pose_twin_model(pb, *ev.third);
+        if (pb.model) proven::chain_bias_torque(*pb.model, Taylor3(0.0), zero3, true, e3.model, e3.ghat.data());
+        for (int i = 0; i < n; ++i) e3.g[i] = pb.loop == InnerLoop::kAID ? e3.ghat[i] - e3.g[i] : -e3.g[i];
+      }
+      for (int i = 0; i < n; ++i) ev.g[i] = lowered(e3.g[i], x);
+      return;
+    }
   }
   gravity_poses(pb, ev);
   if (pb.difference) {

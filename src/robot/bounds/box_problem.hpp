@@ -138,7 +138,9 @@ struct Evaluation;
 struct ThirdOrder {
   ThirdOrderCoordinates coordinates;
   std::unique_ptr<Evaluation<Taylor3>> ev;
-  bool posed = false;  // by the last masses()
+  bool posed = false;         // by the last masses()
+  bool model_posed = false;   // the estimate model's chain too
+  std::vector<Taylor3> qdot;  // q' lifted (coriolis_errors)
   explicit ThirdOrder(int n);
   ~ThirdOrder();
 };
@@ -175,7 +177,7 @@ struct Evaluation {
   }
 };
 
-inline ThirdOrder::ThirdOrder(int n) : coordinates(n), ev(std::make_unique<Evaluation<Taylor3>>(n)) {}
+inline ThirdOrder::ThirdOrder(int n) : coordinates(n), ev(std::make_unique<Evaluation<Taylor3>>(n)), qdot(n) {}
 inline ThirdOrder::~ThirdOrder() = default;
 
 template <class T>

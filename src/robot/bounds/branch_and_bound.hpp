@@ -39,6 +39,10 @@ struct Box {
   // A box with tag < 0 spans every value of the discrete coordinate; fan_out > 0 splits it into
   // fan_out copies tagged 0 .. fan_out - 1 instead of bisecting.
   int fan_out = 0;
+  // Majorant boxes: the speeds below speed_from are bounded for every direction by the joint box
+  // this one was fanned out of, whose points there (carried_x, carried_u) it keeps.
+  double speed_from = 0.0;
+  std::vector<double> carried_x, carried_u;
   double key = 0.0;
 };
 

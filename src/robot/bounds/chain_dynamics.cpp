@@ -357,5 +357,7 @@ DYRA_CHAIN_INSTANTIATE(Taylor2)
 template void chain_poses<Taylor3>(const ChainData&, const Taylor3*, const Taylor3*, const Taylor3*,
                                    ChainScratch<Taylor3>&);
 template void chain_mass_matrix<Taylor3>(const ChainData&, const Taylor3&, ChainScratch<Taylor3>&, Taylor3*);
+template void chain_bias_torque<Taylor3>(const ChainData&, const Taylor3&, const Taylor3*, bool, ChainScratch<Taylor3>&,
+                                         Taylor3*);
 
 }  // namespace dyra::proven

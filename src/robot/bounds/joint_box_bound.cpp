@@ -97,6 +97,7 @@ double profile(double alpha, double beta, double gamma, double b, double rho) {
 
 struct Ends {
   double rest = 0.0, moving = 0.0, top = 0.0;
+  double gamma = 0.0, b = 0.0;  // sup ||Y|| and sup ||B|| over the box (their vertices' largest)
 };
 
 // The bound's values over the box from the affine forms of P M^-1 [rhs], vertex by vertex.
@@ -105,7 +106,7 @@ Ends vertex_bound(const Problem& pb, const Columns& col, double v_max, JointBoxW
   Ends e;
   if (w.Yt.rows != pairs || w.Yt.cols != rows) w.Yt = IntervalMatrix(pairs, rows);
   if (w.B.rows != rows || w.B.cols != std::max(col.viscous, 1)) w.B = IntervalMatrix(rows, std::max(col.viscous, 1));
-  for_each_affine_vertex(w.W, rows, m, [&](const IntervalMatrix& V) {
+  for_each_taylor_vertex(w.Px.data(), rows, m, [&](const IntervalMatrix& V) {
     double rest = 0.0, alpha = 0.0, beta = 0.0;
     for (int r = 0; r < rows; ++r) {
       const double a0 = magnitude(V(r, 0)), a = magnitude(V(r, 1));
@@ -130,9 +131,39 @@ Ends vertex_bound(const Problem& pb, const Columns& col, double v_max, JointBoxW
     e.rest = std::max(e.rest, sqrt_up(rest));
     e.moving = std::max(e.moving, sqrt_up(alpha));
     e.top = std::max(e.top, profile(alpha, beta, gamma, b, v_max));
+    e.gamma = std::max(e.gamma, gamma);
+    e.b = std::max(e.b, b);
     return true;
   });
   return e;
+}
+
+// sup ||P x|| over the box for the Taylor models x of rows `pb.rows` in column `c` of w.x: the sum
+// of squares in second order (at a maximum its linear terms vanish, where an affine vertex bound
+// keeps them).
+double taylor_norm_upper(const Problem& pb, const Columns& col, int c, const JointBoxWorkspace& w) {
+  Taylor2 s(0.0);
+  for (int r : pb.rows) s += square(w.x[r * col.total + c]);
+  const double top = add_up(s.c, centred_range(s).upper());
+  return std::isfinite(top) ? sqrt_up(std::max(0.0, top)) : kInf;
+}
+
+// u(rho) = moving + rho b + rho^2 gamma, rounded up: ||A + rho B d + rho^2 Y m(d)|| for every
+// direction (|m(d)| = |d|^2 = 1), convex in rho, so a line above it at 0 and rho is above it between.
+double low_speed_bound(const Ends& e, double rho) {
+  return add_up(e.moving, add_up(mul_up(rho, e.b), mul_up(mul_up(rho, rho), e.gamma)));
+}
+
+// The largest speed up to v_max where low_speed_bound meets the line (0 where it does not at 0).
+double low_speed_reach(const Ends& e, const SpeedLine& line) {
+  if (!(low_speed_bound(e, 0.0) <= line.at(0.0))) return 0.0;
+  if (low_speed_bound(e, line.v_max) <= line.at(line.v_max)) return line.v_max;
+  // gamma rho^2 + (b - (1 + tol) l1) rho + (moving - (1 + tol) l0) = 0, the root above 0.
+  const double qa = e.gamma, qb = e.b - (1.0 + line.tol) * line.l1, qc = e.moving - (1.0 + line.tol) * line.l0;
+  double rho = qa > 0.0 ? (-qb + std::sqrt(std::max(0.0, qb * qb - 4.0 * qa * qc))) / (2.0 * qa)
+                        : (qb < 0.0 ? -qc / qb : line.v_max);
+  rho = std::clamp(rho * (1.0 - 1e-9), 0.0, line.v_max);
+  return low_speed_bound(e, rho) <= line.at(rho) ? rho : 0.0;
 }
 
 // The same bound at the box's centre in double arithmetic: what the box's bound tends to as it
@@ -222,10 +253,17 @@ void evaluate_joint_box(const Problem& pb, const Layout& layout, const SpeedLine
   const bool solved = preconditioned_solve(n, ev.M.data(), w.rhs.data(), w.solve, w.x.data(), col.total);
   Ends e;
   if (solved) {
+    w.Px.resize(static_cast<std::size_t>(rows) * col.total);
     w.W.resize(static_cast<std::size_t>(rows) * col.total);
     for (int r = 0; r < rows; ++r)
-      for (int c = 0; c < col.total; ++c) w.W[r * col.total + c] = to_affine(w.x[pb.rows[r] * col.total + c]);
+      for (int c = 0; c < col.total; ++c) {
+        w.Px[r * col.total + c] = w.x[pb.rows[r] * col.total + c];
+        w.W[r * col.total + c] = to_affine(w.Px[r * col.total + c]);
+      }
     e = vertex_bound(pb, col, line.v_max, w);
+    e.rest = std::min(e.rest, taylor_norm_upper(pb, col, 0, w));
+    e.moving = std::min(e.moving, taylor_norm_upper(pb, col, 1, w));
+    e.top = std::min(e.top, low_speed_bound(e, line.v_max));
   } else {
     e = interval_bound(pb, w, line.v_max);
   }
@@ -264,15 +302,30 @@ void evaluate_joint_box(const Problem& pb, const Layout& layout, const SpeedLine
     const double target = near * (line.l0 + line.l1 * at);
     return centre_bound > target && (n <= kCheapFaceJoints || box_bound - centre_bound <= centre_bound - target);
   };
+  // Where the bound misses at rest or at low speeds, faces cannot help (those parts do not depend
+  // on the direction): the joints are split until it meets the line there.
+  const bool low_misses = e.rest > line.at(0.0) || e.moving > line.at(0.0);
   if (tensor_dominates(e.rest, c.rest, 0.0) || tensor_dominates(e.moving, c.moving, 0.0) ||
-      tensor_dominates(e.top, c.top, line.v_max)) {
+      (!low_misses && tensor_dominates(e.top, c.top, line.v_max))) {
     box.fan_out = 2 * n;
+    // The speeds the low-speed bound covers stay proven here for every direction: the faces'
+    // boxes start above them (with rest and low speeds at a peak of g_tilde, four faces would
+    // each refine the same joints).
+    box.speed_from = e.rest <= line.at(0.0) ? low_speed_reach(e, line) : 0.0;
+    box.carried_x.clear();
+    box.carried_u.clear();
+    if (box.speed_from > 0.0) {
+      box.carried_x = {0.0, 0.0, box.speed_from};
+      box.carried_u = {e.rest, e.moving, low_speed_bound(e, box.speed_from)};
+    }
     return;
   }
   // The coordinate the forms move most with, or the widest when the remainders dominate.
   std::array<double, kMaxAffineSymbols> weight{};
   double remainder = 0.0;
-  for (const Affine& a : w.W) {
+  for (std::size_t i = 0; i < w.W.size(); ++i) {
+    if (low_misses && i % col.total > 1) continue;  // a and a at rest alone
+    const Affine& a = w.W[i];
     remainder += a.r;
     for (int k = 0; k < std::min(dims, a.slots); ++k) weight[k] += std::abs(a.a[k]);
   }

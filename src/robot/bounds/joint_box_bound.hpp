@@ -9,8 +9,9 @@
 //   ||P M^-1 n_tilde|| <= sqrt(|A|^2 + 2 rho^2 |Y^T A| + rho^4 |Y|^2) + rho |B|   (u(rho)),
 // as |A + rho^2 Y m|^2 = |A|^2 + 2 rho^2 A'Y m + rho^4 |Y m|^2. u is convex in rho (|Y^T A| >= 0
 // makes the root a norm nondecreasing in rho^2), so a line above u at 0 and v_max is above it on
-// [0, v_max]. Each of the three norms is convex in (A, B, Y), affine forms over the box: their
-// maximum is at a vertex of the box's cube (affine_matrix.hpp).
+// [0, v_max]. Each of the three norms is convex in (A, B, Y), affine in each box coordinate alone
+// but for the squares' terms (taken as 1/2 +- 1/2): their maximum is at a vertex of the box's cube
+// (for_each_taylor_vertex, affine_matrix.hpp).
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -33,7 +34,8 @@ struct JointBoxWorkspace {
   Evaluation<double> centre;
   SolveScratch<Taylor2> solve;
   std::vector<Taylor2> rhs, x;  // n x columns: a at rest, a moving, F, Gamma's columns
-  std::vector<Affine> W;        // the rows of P M^-1 [rhs], as affine forms
+  std::vector<Taylor2> Px;      // the rows of P M^-1 [rhs]
+  std::vector<Affine> W;        // and as affine forms (where to split)
   IntervalMatrix Yt, B;         // one vertex's Y^T and B
   std::vector<double> centre_values;
   Matrix centre_rhs, centre_x, centre_rows, centre_gram;

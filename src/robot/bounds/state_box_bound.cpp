@@ -277,15 +277,28 @@ void evaluate_state_box(const Problem& pb, const Layout& layout, const SpeedLine
   if (!coulomb) w.A0 = w.A;
 
   SpeedSearch search{pb, line, box, w, dims};
-  const PieceBound rest = piece_bound(pb, dims, 0.0, 0.0, w, /*at_rest=*/true);
-  search.emit(0.0, 0.0, rest);
-  if (rest.u_a > line.at(0.0)) search.fail(rest.u_a - line.at(0.0), 0.0);
-  const PieceBound all = piece_bound(pb, dims, 0.0, line.v_max, w);
-  const double m = search.miss(0.0, line.v_max, all);
-  if (m <= 0.0 || (search.point_passes(0.0, m) && search.point_passes(line.v_max, m)))
-    search.refine(0.0, line.v_max, all, 0);
+  // The low speeds a joint box covered, while its points still meet the line (it may have moved).
+  for (std::size_t k = 0; k < box.carried_x.size(); ++k)
+    if (box.carried_u[k] > line.at(box.carried_x[k])) box.speed_from = 0.0;
+  const double from = box.speed_from;
+  if (from > 0.0) {
+    for (std::size_t k = 0; k < box.carried_x.size(); ++k) {
+      box.bound_x.push_back(box.carried_x[k]);
+      box.bound_u.push_back(box.carried_u[k]);
+    }
+  } else {
+    box.carried_x.clear();
+    box.carried_u.clear();
+    const PieceBound rest = piece_bound(pb, dims, 0.0, 0.0, w, /*at_rest=*/true);
+    search.emit(0.0, 0.0, rest);
+    if (rest.u_a > line.at(0.0)) search.fail(rest.u_a - line.at(0.0), 0.0);
+  }
+  const PieceBound all = piece_bound(pb, dims, from, line.v_max, w);
+  const double m = search.miss(from, line.v_max, all);
+  if (m <= 0.0 || (search.point_passes(from, m) && search.point_passes(line.v_max, m)))
+    search.refine(from, line.v_max, all, 0);
   else
-    search.emit(0.0, line.v_max, all);
+    search.emit(from, line.v_max, all);
   box.complete = search.excess <= 0.0;
   box.excess = std::max(0.0, search.excess);
   box.split = box.complete || dims == 0 ? -1 : split_coordinate(pb, box, scale, search.failed_at, w);

@@ -304,7 +304,7 @@ inline void sin_cos_linear(double centre, double a, int slot, int slots, Taylor3
   fill(c, c0, -s0 * h, -c0 * h2 / 2.0, s0 * h3 / 6.0, mul_up(quartic, magnitude(cr)), cr);
 }
 
-// The second-order model enclosing x, its symbol k at slot map[k] of `slots`: the cubic terms are
+// The second-order model enclosing x, its symbol k at slot map[k] of `slots` (distinct slots): the cubic terms are
 // economised onto the linear ones where that halves their range (e^3 = 3e/4 + [-1/4, 1/4] on
 // [-1, 1], e_i^2 e_l = e_l / 2 + [-1/2, 1/2]), the rest by their magnitudes into the remainder.
 inline Taylor2 to_taylor2(const Taylor3& x, const int* map, int slots) {
@@ -317,7 +317,8 @@ inline Taylor2 to_taylor2(const Taylor3& x, const int* map, int slots) {
   std::fill_n(z.q.begin(), z.pairs(), 0.0);
   for (int k = 0; k < x.slots; ++k) z.a[map[k]] = x.a[k];
   for (int j = 0; j < x.slots; ++j)
-    for (int k = 0; k <= j; ++k) z.q[pair_index(map[k], map[j])] = x.q[pair_index(k, j)];
+    for (int k = 0; k <= j; ++k)  // the map need not be increasing (lift_model appends to it)
+      z.q[pair_index(std::min(map[k], map[j]), std::max(map[k], map[j]))] = x.q[pair_index(k, j)];
   double rest = 0.0, rounding = 0.0;
   auto onto = [&](int k, double share) {  // a[k] += share, its rounding into the remainder
     const double before = z.a[map[k]];

@@ -69,6 +69,49 @@ bool lift_coordinates(const Taylor2* q, int n, const Taylor2& payload, int max_s
   return true;
 }
 
+bool lift_model(const Taylor2& x, int max_symbols, ThirdOrderCoordinates& out, Taylor3* lifted) {
+  if (x.slots == 0) {
+    *lifted = Taylor3(x.c);
+    lifted->r = x.r;
+    return true;
+  }
+  std::array<int, kMaxTaylorSymbols> compact;
+  compact.fill(-1);
+  for (std::size_t b = 0; b < out.map.size(); ++b) compact[out.map[b]] = static_cast<int>(b);
+  const int most = std::min(max_symbols, kMaxTaylor3Symbols);
+  const std::size_t before = out.map.size();
+  auto symbol = [&](int k) {
+    if (compact[k] < 0) {
+      if (static_cast<int>(out.map.size()) >= most) return false;
+      compact[k] = static_cast<int>(out.map.size());
+      out.map.push_back(k);
+    }
+    return true;
+  };
+  for (int j = 0; j < x.slots; ++j) {
+    bool used = x.a[j] != 0.0;
+    for (int k = 0; k < x.slots && !used; ++k) used = x.q[k < j ? pair_index(k, j) : pair_index(j, k)] != 0.0;
+    if (used && !symbol(j)) {
+      out.map.resize(before);
+      return false;
+    }
+  }
+  out.slots = std::max(out.slots, x.slots);
+  const int symbols = static_cast<int>(out.map.size());
+  Taylor3 v = Taylor3::zero(symbols);
+  v.c = x.c;
+  v.r = x.r;
+  for (int j = 0; j < x.slots; ++j) {
+    if (compact[j] < 0) continue;
+    v.a[compact[j]] = x.a[j];
+    for (int k = 0; k <= j; ++k)
+      if (compact[k] >= 0)
+        v.q[pair_index(std::min(compact[k], compact[j]), std::max(compact[k], compact[j]))] = x.q[pair_index(k, j)];
+  }
+  *lifted = v;
+  return true;
+}
+
 bool third_order_mass_matrix(const ChainData& chain, const Taylor2* q, const Taylor2& payload, ThirdOrderMassScratch& w,
                              Taylor2* M, int max_symbols) {
   const int n = chain.dof();

@@ -26,6 +26,11 @@ struct ThirdOrderCoordinates {
 // kMaxTaylor3Symbols) coordinates may appear; false otherwise.
 bool lift_coordinates(const Taylor2* q, int n, const Taylor2& payload, int max_symbols, ThirdOrderCoordinates& out);
 
+// Any second-order model x (the direction of q', say) as a third-order one in `out`'s symbols: those
+// of x not lifted yet are appended to out.map (the models already lifted keep their numbering);
+// false (`out` unchanged) where that would pass max_symbols (<= kMaxTaylor3Symbols).
+bool lift_model(const Taylor2& x, int max_symbols, ThirdOrderCoordinates& out, Taylor3* lifted);
+
 // The second-order model of a quantity computed from lifted coordinates.
 inline Taylor2 lowered(const Taylor3& x, const ThirdOrderCoordinates& from) {
   return to_taylor2(x, from.map.data(), from.slots);
