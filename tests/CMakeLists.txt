@@ -79,28 +79,28 @@ while(DYRA_TEST_COSTS)
   list(POP_FRONT DYRA_TEST_COSTS name cost)
   set_tests_properties(${name} PROPERTIES COST ${cost})
 endwhile()
-# Under the sanitizers the library keeps -O1, and so do the tests that compute their own oracles
-# (test_hinf's references, test_montecarlo's closed forms: at -O0 they ran 540 s and 481 s). The rest
-# only drive the library and read its answers: they compile at -O0, 2.8x faster with ASan
-# (test_q_design.cpp 88 s -> 32 s).
+# The library keeps its optimisation (-O3 in Release, -O1 under the sanitizers), and so do the tests
+# that compute their own oracles (test_hinf's references, test_montecarlo's closed forms: at -O0 under
+# ASan they ran 540 s and 481 s; test_network_parameter's network passes: 37.7 s at -O0 in Release
+# against 2.9 s, 149 s under ASan against 25 s at -O1). The rest only drive the library and read its answers: they compile
+# at -O0, 2.8x faster with ASan (test_q_design.cpp 88 s -> 32 s) and up to 3.3x in Release
+# (test_cli_simulate.cpp 14.0 s -> 4.2 s, test_q_design.cpp 29.4 s -> 20.9 s).
 set(DYRA_ORACLE_HEAVY_TESTS test_state_space test_dual_youla test_skew_hamiltonian test_hessenberg_eigenvalues
     test_hinf test_sampling test_montecarlo test_refine test_margin test_certify test_bracket test_local_search
-    test_discrete test_bounds test_proven_bounds)
-if(DYRA_SANITIZE)
-  foreach(name ${DYRA_TESTS})
-    if(NOT name IN_LIST DYRA_ORACLE_HEAVY_TESTS)
-      target_compile_options(${name} PRIVATE -O0)
-    endif()
-  endforeach()
-endif()
-# One precompiled GoogleTest, Eigen and fmt per set of compile flags (all tests, or under the
-# sanitizers the -O1 and the -O0 ones), which saves 3 to 7 s of each test's compile time.
+    test_discrete test_bounds test_proven_bounds test_network_parameter)
+foreach(name ${DYRA_TESTS})
+  if(NOT name IN_LIST DYRA_ORACLE_HEAVY_TESTS)
+    target_compile_options(${name} PRIVATE -O0)
+  endif()
+endforeach()
+# One precompiled GoogleTest, Eigen and fmt per set of compile flags (the optimised tests and the
+# -O0 ones), which saves 3 to 7 s of each test's compile time.
 if(DYRA_PRECOMPILE_HEADERS)
   set(pch_owner_heavy "")
   set(pch_owner_light "")
   foreach(name ${DYRA_TESTS})
     set(group light)
-    if(NOT DYRA_SANITIZE OR name IN_LIST DYRA_ORACLE_HEAVY_TESTS)
+    if(name IN_LIST DYRA_ORACLE_HEAVY_TESTS)
       set(group heavy)
     endif()
     if(pch_owner_${group} STREQUAL "")

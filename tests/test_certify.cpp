@@ -110,9 +110,9 @@ TEST(Certify, UpperBoundDominatesEverySampleOnRandomPoints) {
   std::mt19937_64 rng(17);
   std::uniform_real_distribution<double> am(0.02, 0.45), ap(0.5, 30.0);
   int certified = 0;
-  // Each point is a full certificate search (its Monte Carlo check is cheap): half of them under
-  // the sanitizers, where the ten took 77 s.
-  const int points = sanitizer_scaled(10, 2);
+  // Each point is a full certificate search (its Monte Carlo check is cheap): three under the
+  // sanitizers, where the ten took 77 s and five 52 s.
+  const int points = sanitizer_scaled(10, 4);
   for (int point = 0; point < points; ++point) {
     const double alpha_m = am(rng), alpha_psi = ap(rng);
     const Config c =

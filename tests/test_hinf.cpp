@@ -8,6 +8,7 @@
 #include "dyra/core/hinf.hpp"
 #include "oracles.hpp"
 #include "random_systems.hpp"
+#include "sanitizers.hpp"
 #include "slicot_oracle.hpp"
 #include "test_helpers.hpp"
 
@@ -179,7 +180,8 @@ TEST(Hinf, LightlyDampedNonNormalSystemsReachTheOraclesPeak) {
   std::mt19937_64 rng(19);
   HinfSolver solver;
   int compared = 0;
-  for (int k = 0; k < 120; ++k) {
+  const int systems = sanitizer_scaled(120, 3);  // 40 under the sanitizers (22 s there for 120)
+  for (int k = 0; k < systems; ++k) {
     const StateSpace sys = oracle::lightly_damped_system(rng, k);
     const HinfSummary ours = solver.norm(sys);
     if (ours.status == HinfStatus::kUnstable || ours.status == HinfStatus::kMarginal) continue;
@@ -193,7 +195,7 @@ TEST(Hinf, LightlyDampedNonNormalSystemsReachTheOraclesPeak) {
     EXPECT_LE(std::abs(ours.value - oracle::accurate_gain(sys, ours.peak_frequency)), 1e-6 * best) << k;
     ++compared;
   }
-  EXPECT_GE(compared, 100);
+  EXPECT_GE(compared, systems * 5 / 6);
 }
 
 // u -> first -> second.
@@ -271,7 +273,8 @@ TEST(Hinf, RandomFourStateSystemsWithAPoleNearTheAxis) {
   std::uniform_real_distribution<double> exponent(-4.0, -1.0);
   HinfSolver solver;
   double worst = 0.0;
-  for (int k = 0; k < 500; ++k) {
+  const int systems = sanitizer_scaled(500, 2);
+  for (int k = 0; k < systems; ++k) {
     Matrix a(4, 4), b(4, 1), c(1, 4), d(1, 1);
     for (Matrix* m : {&a, &b, &c, &d})
       for (Index i = 0; i < m->size(); ++i) m->data()[i] = normal(rng);
@@ -287,7 +290,7 @@ TEST(Hinf, RandomFourStateSystemsWithAPoleNearTheAxis) {
     EXPECT_LE(error, 1e-8) << "system " << k << ": dyra " << ours.value << ", oracle " << best;
     EXPECT_LE(std::abs(ours.value - oracle::accurate_gain(sys, ours.peak_frequency)), 1e-8 * best) << k;
   }
-  std::printf("worst relative error against the oracle over 500 systems: %.3g\n", worst);
+  std::printf("worst relative error against the oracle over %d systems: %.3g\n", systems, worst);
 }
 
 // Poles at 1e-3 .. 1e-1 beside poles at 1e3 .. 1e4 rad/s (Fig. 8's stiff corner has 0.017 beside
