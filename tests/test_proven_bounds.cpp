@@ -1269,11 +1269,15 @@ TEST(IntervalMatrix, NormAndEigenvalueBoundsHoldAndAreTightOnPointMatrices) {
         IA(i, j) = Interval(A(i, j));
         IS(i, j) = Interval(S(i, j));
       }
-    const double sigma = Eigen::JacobiSVD<Matrix>(A).singularValues()(0);
+    // The oracle in long double (64-bit mantissa): a double SVD's own rounding can exceed a bound
+    // verified to 1e-15.
+    using LongMatrix = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+    const long double sigma_long = Eigen::JacobiSVD<LongMatrix>(A.cast<long double>()).singularValues()(0);
+    const double sigma = static_cast<double>(sigma_long);
     const double lambda = Eigen::SelfAdjointEigenSolver<Matrix>(S).eigenvalues()(0);
     const double norm_upper = proven::spectral_norm_upper(IA);
     const double eig_lower = proven::min_eigenvalue_lower(IS);
-    EXPECT_GE(norm_upper, sigma);
+    EXPECT_GE(static_cast<long double>(norm_upper), sigma_long * (1.0L - 1e-18L));
     EXPECT_LE(norm_upper, sigma * (1.0 + 1e-9));
     EXPECT_LE(eig_lower, lambda);
     EXPECT_GE(eig_lower, lambda * (1.0 - 1e-9));
@@ -1663,6 +1667,75 @@ TEST(JointBoxBound, HoldsForEveryDirectionAndSpeedAtRandomPointsOfRandomBoxes) {
       EXPECT_GE(reached, box.bound_u[2] / 4.0) << "the bound " << box.bound_u[2] << " is loose";
     }
   }
+}
+
+// The tensor's norm over unit directions, sup_d ||Y m(d)||, bounded by the smaller of two
+// flattenings (Y itself, and Y's symmetric slices side by side): at the P560's searched witness at
+// v_max, ||Y|| is 1.63 % above the most any direction reaches and the slices 1.13 %; at random
+// states of the P560 the bound is within 3 % of the directions' most on average (||Y|| alone:
+// 11 %; a scratch run over 100 states). Read off joint boxes of half-width 1e-7 at v_max = 1e4,
+// where rho^2 times the tensor's norm is the bound.
+TEST(JointBoxBound, TensorNormFromTheSmallerFlatteningHoldsAndIsTight) {
+  using namespace proven::box;
+  const JointBoxSetup setup = joint_box_setups()[0];
+  ASSERT_EQ(setup.name, "p560 payload");
+  const Problem pb = make_problem(setup.truth, setup.estimate, BoundsOptions{}, Vector::Ones(setup.truth.dof()));
+  const int n = pb.n;
+  const Layout layout = majorant_layout(pb);
+  std::vector<double> scale(layout.dims(), 1.0);
+  JointBoxWorkspace w(n);
+  SpeedLine line;
+  line.l0 = line.l1 = 0.0;  // every vertex misses it: the slices are always tried
+  line.v_max = 1e4;
+  const double rho2 = line.v_max * line.v_max;
+  std::mt19937_64 rng(53);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto tensor_bound = [&](const std::vector<double>& q, double p) {
+    proven::Box box = joint_box_around(pb, layout, q, 1e-7);
+    box.lo.back() = p;
+    box.hi.back() = p + 1e-9;
+    evaluate_joint_box(pb, layout, line, scale, box, w);
+    return box.bound_u[2] / rho2;
+  };
+  // The most the directions reach: random ones, then a shrinking random walk from the best.
+  auto most_reached = [&](const std::vector<double>& q, double p, Vector d, int tries) {
+    double best = exact_w_norm(pb, q, p, d, line.v_max) / rho2;
+    for (int k = 0; k < 2 * tries; ++k) {
+      Vector e(n);
+      for (int i = 0; i < n; ++i) e(i) = k < tries ? normal(rng) : d(i) + 0.3 * std::pow(0.99, k - tries) * normal(rng);
+      e.normalize();
+      const double v = exact_w_norm(pb, q, p, e, line.v_max) / rho2;
+      if (v > best) best = v, d = e;
+    }
+    return best;
+  };
+  const std::vector<double> witness = {2.6796921974547367,  3.9269908169872414, -0.9984475699395046,
+                                       -1.3499132716723676, 0.7609625774970994, 0.2794998560292212};
+  Vector d(n);
+  d << 5.251518733917604, 7.150655896842597, 4.573347871106203, 0.6059003826288631, -0.08393573995152584, 0.0;
+  d.normalize();
+  const double at_witness = most_reached(witness, 0.5, d, DYRA_UNDER_ASAN ? 50 : 300);
+  const double bound = tensor_bound(witness, 0.5);
+  EXPECT_GE(bound, at_witness);
+  EXPECT_LE(bound, 1.013 * at_witness);  // ||Y|| alone: 1.0163
+  double ratios = 0.0;
+  const int states = DYRA_UNDER_ASAN ? 4 : 24;
+  for (int t = 0; t < states; ++t) {
+    std::vector<double> q(n, 0.0);
+    for (int j : layout.joints) {
+      const double lo = std::max(pb.lower[j], -3.0), hi = std::min(pb.upper[j], 3.0);
+      q[j] = lo + (hi - lo) * unit(rng);
+    }
+    const double p = t % 2 ? 0.5 : 1.5;
+    Vector start(n);
+    for (int i = 0; i < n; ++i) start(i) = normal(rng);
+    start.normalize();
+    const double reached = most_reached(q, p, start, DYRA_UNDER_ASAN ? 50 : 300), at = tensor_bound(q, p);
+    ASSERT_GE(at, reached) << "state " << t;
+    ratios += reached / at;
+  }
+  EXPECT_GT(ratios / states, 0.94);  // ||Y|| alone: 0.920 on these states
 }
 
 // A joint box whose bound meets the line at rest and at low speeds but misses it at v_max fans out

@@ -16,7 +16,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Per-thread scratch, grown on first use and then reused (no allocation per box).
 struct Scratch {
-  Eigen::MatrixXd mid, rad, R, estimate, centre, Xc, part;
+  Eigen::MatrixXd mid, rad, R, estimate, centre, Xc, part, gram;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> gram_eigen;
   IntervalMatrix A, B, L, residual;
   std::vector<Interval> x;
   void size(int r, int c) {
@@ -87,33 +88,34 @@ bool proven_positive_definite(const IntervalMatrix& S, IntervalMatrix& L) {
 }
 
 // Verified upper bound of ||A||_2 for a point matrix: s with s^2 I - A^T A proven definite, from
-// the SVD's estimate; the Frobenius norm if that fails.
+// the estimate sqrt(lambda_max(A^T A)) (a symmetric eigenproblem of A's column count, where an SVD
+// of a tall matrix costs a QR first); the Frobenius norm if that fails. A^T A is formed in double:
+// each entry is a dot product of length m = rows, within gamma_m (|A|^T |A|)_ij of the exact one
+// (gamma_m = m u / (1 - m u), any order of summation, fused or not), so ||G - A^T A||_2 <=
+// gamma_m ||A||_F^2 =: e, and (s^2 - e) I - G definite proves s^2 I - A^T A definite.
 double point_norm_upper(const Eigen::MatrixXd& A) {
   Scratch& s = scratch();
   if (A.size() == 0) return 0.0;
-  const double sigma =
-      A.rows() == 1 || A.cols() == 1 ? A.norm() : Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues()(0);
-  double frobenius = 0.0;
-  for (Eigen::Index k = 0; k < A.size(); ++k) frobenius = add_up(frobenius, mul_up(A.data()[k], A.data()[k]));
-  frobenius = sqrt_up(frobenius);
-  if (sigma == 0.0) return frobenius;                    // A = 0 exactly, or an estimate too small to verify
+  double frobenius2 = 0.0;
+  for (Eigen::Index k = 0; k < A.size(); ++k) frobenius2 = add_up(frobenius2, mul_up(A.data()[k], A.data()[k]));
+  const double frobenius = sqrt_up(frobenius2);
   if (A.rows() == 1 || A.cols() == 1) return frobenius;  // a vector: its 2-norm
   const int n = static_cast<int>(A.cols());
-  reshape(s.B, n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j <= i; ++j) {
-      Interval g(0.0);
-      for (Eigen::Index k = 0; k < A.rows(); ++k) g += Interval(A(k, i)) * A(k, j);
-      s.B(i, j) = -g;
-      s.B(j, i) = -g;
-    }
+  s.gram.noalias() = A.transpose() * A;
+  s.gram_eigen.compute(s.gram, Eigen::EigenvaluesOnly);
+  const double sigma = std::sqrt(std::max(0.0, s.gram_eigen.eigenvalues()(n - 1)));
+  if (!(sigma > 0.0)) return frobenius;  // A = 0 exactly, or an estimate too small to verify
+  const double mu = static_cast<double>(A.rows()) * 0x1p-53;
+  const double gamma_m = div_up(mu, sub_down(1.0, mu));
+  // Underflow: each of the n^2 m products may lose up to 2^-1075 besides its relative error.
+  const double e = add_up(mul_up(gamma_m, frobenius2), static_cast<double>(A.rows()) * 0x1p-1000);
   for (double slack : {1e-15, 1e-12, 1e-9, 1e-6}) {
     const double bound = sigma * (1.0 + slack);
     if (bound >= frobenius) break;
-    const Interval b2 = square(Interval(bound));
+    const Interval diagonal = square(Interval(bound)) - e;
     reshape(s.A, n, n);
     for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) s.A(i, j) = i == j ? s.B(i, j) + b2 : s.B(i, j);
+      for (int j = 0; j < n; ++j) s.A(i, j) = i == j ? diagonal - s.gram(i, j) : Interval(-s.gram(i, j));
     if (proven_positive_definite(s.A, s.L)) return bound;
   }
   return frobenius;

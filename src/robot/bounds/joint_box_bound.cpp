@@ -54,12 +54,14 @@ int full_index(const Layout& layout, const Box& box, int k) {
 // polarisation, c(e_j + e_k) - c(e_j) - c(e_k) = 2 Gamma_jk, scaled by an upper bound of
 // 1 / sqrt(2) (a larger factor on the column and the smaller monomial keep |m| <= 1); for a
 // payload on a revolute chain from its point's kinematics (payload_coriolis_tensor).
+// Gamma's off-diagonal columns carry 2 h Gamma_jk, h this upper bound of 1 / sqrt(2).
+const double half_root2 = sqrt_up(0.5);
+
 template <class T, class Coulomb>
 void fill_right_hand_side(const Problem& pb, const Columns& col, const T& p, Coulomb&& coulomb, Evaluation<T>& ev,
                           std::vector<T>& rhs) {
   const int n = pb.n, m = col.total;
   rhs.resize(static_cast<std::size_t>(n) * m);
-  static const double half_root2 = sqrt_up(0.5);
   if (pb.payload_tensor) {
     // j < k: the monomial sqrt(2) d_j d_k carries 2 J_i . H_jk / sqrt(2).
     payload_coriolis_tensor(pb, p, ev, [&](int i, int j, int k, const T& v) {
@@ -100,11 +102,30 @@ struct Ends {
   double gamma = 0.0, b = 0.0;  // sup ||Y|| and sup ||B|| over the box (their vertices' largest)
 };
 
-// The bound's values over the box from the affine forms of P M^-1 [rhs], vertex by vertex.
-Ends vertex_bound(const Problem& pb, const Columns& col, double v_max, JointBoxWorkspace& w) {
-  const int rows = static_cast<int>(pb.rows.size()), m = col.total, pairs = m - col.gamma();
+// The transposed second flattening of Y: row (r n + k), column j holds S_r[j][k], the symmetric
+// slice with (Y m(d))_r = d' S_r d, from Y's columns (V's from column `first`).
+void fill_slices(const IntervalMatrix& V, int rows, int n, int first, IntervalMatrix& Ft) {
+  static const Interval twice_h = 2.0 * Interval(half_root2);
+  for (int r = 0; r < rows; ++r)
+    for (int k = 0; k < n; ++k)
+      for (int j = 0; j <= k; ++j) {
+        const Interval y = V(r, first + k * (k + 1) / 2 + j);
+        const Interval s = j == k ? y : y / twice_h;
+        Ft(r * n + k, j) = s;
+        Ft(r * n + j, k) = s;
+      }
+}
+
+// The bound's values over the box from the Taylor models of P M^-1 [rhs], vertex by vertex. At each
+// vertex sup_d ||Y m(d)|| is bounded by ||Y|| (unit m in place of m(d)) and, where that vertex's
+// value at v_max misses `top_line`, by the smaller of it and ||[S_1 ... S_rows]||, as
+// u'Y m(d) = d'[S_1 ... S_rows](u (x) d) with |u (x) d| = 1. The slices are tighter on small boxes
+// (the P560's searched peak: 1.1 % above the directions' most against 1.6 %), ||Y|| on wide ones.
+Ends vertex_bound(const Problem& pb, const Columns& col, double v_max, double top_line, JointBoxWorkspace& w) {
+  const int n = pb.n, rows = static_cast<int>(pb.rows.size()), m = col.total, pairs = m - col.gamma();
   Ends e;
   if (w.Yt.rows != pairs || w.Yt.cols != rows) w.Yt = IntervalMatrix(pairs, rows);
+  if (w.Ft.rows != rows * n || w.Ft.cols != n) w.Ft = IntervalMatrix(rows * n, n);
   if (w.B.rows != rows || w.B.cols != std::max(col.viscous, 1)) w.B = IntervalMatrix(rows, std::max(col.viscous, 1));
   for_each_taylor_vertex(w.Px.data(), rows, m, [&](const IntervalMatrix& V) {
     double rest = 0.0, alpha = 0.0, beta = 0.0;
@@ -122,8 +143,13 @@ Ends vertex_bound(const Problem& pb, const Columns& col, double v_max, JointBoxW
       beta = add_up(beta, mul_up(mt, mt));
     }
     beta = sqrt_up(beta);
-    const double gamma = spectral_norm_upper(w.Yt);
     const double b = col.viscous ? spectral_norm_upper(w.B) : 0.0;
+    double gamma = spectral_norm_upper(w.Yt);
+    if (!(profile(alpha, beta, gamma, b, v_max) <= top_line)) {
+      fill_slices(V, rows, n, col.gamma(), w.Ft);
+      const double sliced = spectral_norm_upper(w.Ft);
+      if (sliced < gamma || std::isnan(gamma)) gamma = sliced;
+    }
     if (std::isnan(gamma) || std::isnan(b)) {
       e = {kInf, kInf, kInf};
       return false;
@@ -196,7 +222,19 @@ Ends centre_bound(const Problem& pb, const Columns& col, double v_max, JointBoxW
       w.centre_eigen.compute(w.centre_gram, Eigen::EigenvaluesOnly);
       return std::sqrt(std::max(0.0, w.centre_eigen.eigenvalues().maxCoeff()));
     };
-    const double gamma = largest_singular_value(Y);
+    w.centre_slices.resize(rows * n, n);
+    for (int r = 0; r < rows; ++r)
+      for (int k = 0; k < n; ++k)
+        for (int j = 0; j <= k; ++j) {
+          const double y = Y(r, k * (k + 1) / 2 + j), sym = j == k ? y : y / (2.0 * half_root2);
+          w.centre_slices(r * n + k, j) = sym;
+          w.centre_slices(r * n + j, k) = sym;
+        }
+    // The slices' Gram matrix is n x n: their norm through (F')' F'.
+    w.centre_gram.noalias() = w.centre_slices.transpose() * w.centre_slices;
+    w.centre_eigen.compute(w.centre_gram, Eigen::EigenvaluesOnly);
+    const double gamma =
+        std::min(largest_singular_value(Y), std::sqrt(std::max(0.0, w.centre_eigen.eigenvalues().maxCoeff())));
     const double b = col.viscous ? largest_singular_value(X.middleCols(2, col.viscous)) : 0.0;
     w.centre_ya.noalias() = Y.transpose() * a;
     const double alpha = a.squaredNorm(), beta = w.centre_ya.norm();
@@ -260,7 +298,7 @@ void evaluate_joint_box(const Problem& pb, const Layout& layout, const SpeedLine
         w.Px[r * col.total + c] = w.x[pb.rows[r] * col.total + c];
         w.W[r * col.total + c] = to_affine(w.Px[r * col.total + c]);
       }
-    e = vertex_bound(pb, col, line.v_max, w);
+    e = vertex_bound(pb, col, line.v_max, line.at(line.v_max), w);
     e.rest = std::min(e.rest, taylor_norm_upper(pb, col, 0, w));
     e.moving = std::min(e.moving, taylor_norm_upper(pb, col, 1, w));
     e.top = std::min(e.top, low_speed_bound(e, line.v_max));

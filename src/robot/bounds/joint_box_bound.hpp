@@ -6,8 +6,10 @@
 // With q' = rho d, |d| = 1: n_tilde = a(q, sign d) + rho F d + rho^2 c_tilde(q, d), and
 // c_tilde(q, d) = Gamma(q) m(d) with m(d) the monomials d_j^2 and sqrt(2) d_j d_k (j < k), whose
 // norm is |d|^2 = 1. For A = P M^-1 a, B = P M^-1 F, Y = P M^-1 Gamma and every d,
-//   ||P M^-1 n_tilde|| <= sqrt(|A|^2 + 2 rho^2 |Y^T A| + rho^4 |Y|^2) + rho |B|   (u(rho)),
-// as |A + rho^2 Y m|^2 = |A|^2 + 2 rho^2 A'Y m + rho^4 |Y m|^2. u is convex in rho (|Y^T A| >= 0
+//   ||P M^-1 n_tilde|| <= sqrt(|A|^2 + 2 rho^2 |Y^T A| + rho^4 g^2) + rho |B|   (u(rho)),
+// as |A + rho^2 Y m|^2 = |A|^2 + 2 rho^2 A'Y m + rho^4 |Y m|^2, with g >= |Y m(d)| the smaller of
+// |Y| and |[S_1 ... S_r]|, S_i the symmetric slice with (Y m(d))_i = d' S_i d: for unit u,
+// u'Y m(d) = d' [S_1 ... S_r] (u (x) d) and |u (x) d| = 1. u is convex in rho (|Y^T A| >= 0
 // makes the root a norm nondecreasing in rho^2), so a line above u at 0 and v_max is above it on
 // [0, v_max]. Each of the three norms is convex in (A, B, Y), affine in each box coordinate alone
 // but for the squares' terms (taken as 1/2 +- 1/2): their maximum is at a vertex of the box's cube
@@ -36,9 +38,9 @@ struct JointBoxWorkspace {
   std::vector<Taylor2> rhs, x;  // n x columns: a at rest, a moving, F, Gamma's columns
   std::vector<Taylor2> Px;      // the rows of P M^-1 [rhs]
   std::vector<Affine> W;        // and as affine forms (where to split)
-  IntervalMatrix Yt, B;         // one vertex's Y^T and B
+  IntervalMatrix Yt, Ft, B;     // one vertex's Y^T, Y's slices stacked (rows n x n) and B
   std::vector<double> centre_values;
-  Matrix centre_rhs, centre_x, centre_rows, centre_gram;
+  Matrix centre_rhs, centre_x, centre_rows, centre_gram, centre_slices;
   Vector centre_ya;
   Eigen::SelfAdjointEigenSolver<Matrix> centre_eigen;
   Eigen::LLT<Matrix> centre_llt;
