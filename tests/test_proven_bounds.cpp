@@ -1715,12 +1715,13 @@ TEST(JointBoxBound, TensorNormFromTheSmallerFlatteningHoldsAndIsTight) {
   Vector d(n);
   d << 5.251518733917604, 7.150655896842597, 4.573347871106203, 0.6059003826288631, -0.08393573995152584, 0.0;
   d.normalize();
-  const double at_witness = most_reached(witness, 0.5, d, DYRA_UNDER_ASAN ? 50 : 300);
+  // The same counts under the sanitizers (about 2 s there): fewer directions or states move the mean.
+  const double at_witness = most_reached(witness, 0.5, d, 300);
   const double bound = tensor_bound(witness, 0.5);
   EXPECT_GE(bound, at_witness);
   EXPECT_LE(bound, 1.013 * at_witness);  // ||Y|| alone: 1.0163
   double ratios = 0.0;
-  const int states = DYRA_UNDER_ASAN ? 4 : 24;
+  const int states = 24;
   for (int t = 0; t < states; ++t) {
     std::vector<double> q(n, 0.0);
     for (int j : layout.joints) {
@@ -1731,11 +1732,11 @@ TEST(JointBoxBound, TensorNormFromTheSmallerFlatteningHoldsAndIsTight) {
     Vector start(n);
     for (int i = 0; i < n; ++i) start(i) = normal(rng);
     start.normalize();
-    const double reached = most_reached(q, p, start, DYRA_UNDER_ASAN ? 50 : 300), at = tensor_bound(q, p);
+    const double reached = most_reached(q, p, start, 300), at = tensor_bound(q, p);
     ASSERT_GE(at, reached) << "state " << t;
     ratios += reached / at;
   }
-  EXPECT_GT(ratios / states, 0.94);  // ||Y|| alone: 0.920 on these states
+  EXPECT_GT(ratios / states, 0.94);  // 0.976 measured; ||Y|| alone 0.920
 }
 
 // A joint box whose bound meets the line at rest and at low speeds but misses it at v_max fans out
