@@ -18,7 +18,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 struct Scratch {
   Eigen::MatrixXd mid, rad, R, estimate, centre, Xc, part, gram;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> gram_eigen;
-  IntervalMatrix A, B, L, residual;
+  IntervalMatrix A, L, residual;
   std::vector<Interval> x;
   void size(int r, int c) {
     if (mid.rows() != r || mid.cols() != c) {
