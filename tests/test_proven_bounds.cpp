@@ -922,7 +922,7 @@ TEST(TaylorModel3, OperationsEncloseTheExactValuesAndKeepTheCubicTerms) {
     x.c = uniform(-3.0, 3.0);
     y.c = uniform(1.0, 4.0) * (k % 2 ? 1.0 : -1.0);
     x.r = uniform(0.0, w * w * w);
-    const Taylor3 sum = x + y, diff = x - y, prod = x * y, shifted = 0.5 + x, scaled = 3.0 * x;
+    const Taylor3 sum = x + y, diff = x - y, prod = x * y, shifted = 0.5 + x, scaled = 3.0 * x, quotient = x / y;
     const Taylor3 constant_times = Taylor3(Interval(1.5, 1.5 + w)) * y;
     Taylor3 sn, cs;
     const double centre = uniform(-4.0, 4.0), half = uniform(0.0, 3.0 * w);
@@ -946,6 +946,7 @@ TEST(TaylorModel3, OperationsEncloseTheExactValuesAndKeepTheCubicTerms) {
       check(sum, [&] { mpfr_add(ez.x, ex.x, ey.x, MPFR_RNDN); });
       check(diff, [&] { mpfr_sub(ez.x, ex.x, ey.x, MPFR_RNDN); });
       check(prod, [&] { mpfr_mul(ez.x, ex.x, ey.x, MPFR_RNDN); });
+      check(quotient, [&] { mpfr_div(ez.x, ex.x, ey.x, MPFR_RNDN); });
       check(shifted, [&] { mpfr_add_d(ez.x, ex.x, 0.5, MPFR_RNDN); });
       check(scaled, [&] { mpfr_mul_d(ez.x, ex.x, 3.0, MPFR_RNDN); });
       check(constant_times, [&] { mpfr_mul_d(ez.x, ey.x, kk, MPFR_RNDN); });
@@ -971,6 +972,12 @@ TEST(TaylorModel3, OperationsEncloseTheExactValuesAndKeepTheCubicTerms) {
   EXPECT_EQ(back.a[0], 0.75);
   EXPECT_LT(back.r, 0.25 + 1e-14);
   EXPECT_LT(proven::range(back).upper(), 1.0 + 1e-14);
+  // 1 / (2 + e / 10): its cubic coefficient -1/16000 kept, the remainder the quartic tail's
+  // (1/10)^4 / (2^4 1.9) = 3.3e-6 (a second-order inverse leaves 6.6e-5 there).
+  const Taylor3 inverse = 1.0 / (2.0 + Taylor3::linear(0.0, 0.1, 0, 1));
+  EXPECT_NEAR(inverse.t[0], -1.0 / 16000.0, 1e-18);
+  EXPECT_LT(inverse.r, 3.4e-6);
+  EXPECT_GT(inverse.r, 3.2e-6);
 }
 
 // 1/y and sqrt(y) where y varies by up to 90 % of its centre over the box (the pivots of a wide
@@ -1737,6 +1744,40 @@ TEST(JointBoxBound, TensorNormFromTheSmallerFlatteningHoldsAndIsTight) {
     ratios += reached / at;
   }
   EXPECT_GT(ratios / states, 0.94);  // 0.976 measured; ||Y|| alone 0.920
+}
+
+// A payload's n_tilde alone is (p_hat - p) R: the joint box bounds M^-1 R and takes sup |p_hat - p|
+// apart. Around the P560's searched peak at v_max, over the whole payload range, the bound holds
+// and is within 1.12 of the peak's value at half-width 0.1 and 1.04 at 0.05 (1.24 and 1.09 with the
+// factor inside the models, whose products with it fold R's cubic terms into the remainders).
+TEST(JointBoxBound, PayloadFactorApartHoldsAndIsTight) {
+  using namespace proven::box;
+  const JointBoxSetup setup = joint_box_setups()[0];
+  ASSERT_EQ(setup.name, "p560 payload");
+  const Problem pb = make_problem(setup.truth, setup.estimate, BoundsOptions{}, Vector::Ones(setup.truth.dof()));
+  const int n = pb.n;
+  const Layout layout = majorant_layout(pb);
+  std::vector<double> scale(layout.dims(), 1.0);
+  JointBoxWorkspace w(n);
+  SpeedLine line;
+  line.l0 = 3.346;
+  line.l1 = 3.492;
+  line.v_max = 10.0;
+  const std::vector<double> witness = {2.6796921974547367,  3.9269908169872414, -0.9984475699395046,
+                                       -1.3499132716723676, 0.7609625774970994, 0.2794998560292212};
+  Vector d(n);
+  d << 5.251518733917604, 7.150655896842597, 4.573347871106203, 0.6059003826288631, -0.08393573995152584, 0.0;
+  d.normalize();
+  const double peak = exact_w_norm(pb, witness, 0.5, d, line.v_max);
+  ASSERT_GT(peak, 38.2);
+  for (const auto& [h, within] : {std::pair{0.1, 1.12}, std::pair{0.05, 1.04}}) {
+    proven::Box box = joint_box_around(pb, layout, witness, h);
+    ASSERT_EQ(box.lo.back(), 0.5);
+    ASSERT_EQ(box.hi.back(), 1.5);
+    evaluate_joint_box(pb, layout, line, scale, box, w);
+    EXPECT_GE(box.bound_u[2], peak) << h;
+    EXPECT_LE(box.bound_u[2], within * peak) << h;
+  }
 }
 
 // A joint box whose bound meets the line at rest and at low speeds but misses it at v_max fans out

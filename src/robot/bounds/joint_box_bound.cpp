@@ -90,6 +90,45 @@ void fill_right_hand_side(const Problem& pb, const Columns& col, const T& p, Cou
   }
 }
 
+// Whether n_tilde is a payload's alone, (p_hat - p) R(q, q') with R a unit point mass's torques
+// from its point's kinematics (no friction error).
+bool payload_alone(const Problem& pb) {
+  if (!pb.payload_tensor || !pb.unit) return false;
+  for (int i = 0; i < pb.n; ++i)
+    if (pb.viscous_error[i] != 0.0 || magnitude(coulomb_error(pb, i, Interval(-1.0, 1.0), false)) != 0.0) return false;
+  return true;
+}
+
+// R's columns as the right-hand side (through the third-order twin where masses() posed it, in
+// the coordinates g uses too), for n_tilde = (p_hat - p) R: returns sup |p_hat - p| over the box,
+// the factor every column's bound then takes. Out of the models, the payload's factor no longer
+// multiplies R's cubic terms and remainders into theirs. The factor is exact where |p_hat - p|
+// and ||M^-1 R|| peak at the same end of the box's payload range.
+double fill_payload_right_hand_side(const Problem& pb, const Columns& col, const Box& joints, Evaluation<Taylor2>& ev,
+                                    std::vector<Taylor2>& rhs) {
+  const int n = pb.n, m = col.total;
+  rhs.resize(static_cast<std::size_t>(n) * m);
+  auto fill = [&](auto& e, auto&& lower, auto&& pose_for_gravity) {
+    payload_unit_coriolis_tensor(pb, e, [&](int i, int j, int k, const auto& v) {
+      rhs[i * m + col.pair(j, k)] = j == k ? lower(v) : (2.0 * half_root2) * lower(v);
+    });
+    pose_for_gravity();
+    payload_jacobian(pb, e);
+    payload_gravity(pb, e, e.g.data());
+    for (int i = 0; i < n; ++i) rhs[i * m] = rhs[i * m + 1] = lower(e.g[i]);
+  };
+  // The twin's poses are at q1 = 0 (masses()): they hold for g where g is free of q1.
+  if (ev.third->posed && (pb.state_joints.empty() || pb.state_joints.front() != 0)) {
+    const ThirdOrderCoordinates& x = ev.third->coordinates;
+    fill(
+        *ev.third->ev, [&](const Taylor3& v) { return lowered(v, x); }, [] {});
+  } else {
+    fill(
+        ev, [](const Taylor2& v) { return v; }, [&] { gravity_poses(pb, ev); });
+  }
+  return magnitude(Interval(pb.payload->nominal) - Interval(joints.lo.back(), joints.hi.back()));
+}
+
 // u(rho) = sqrt(alpha + 2 rho^2 beta + rho^4 gamma^2) + rho b, rounded up.
 double profile(double alpha, double beta, double gamma, double b, double rho) {
   const double r2 = mul_up(rho, rho);
@@ -285,8 +324,13 @@ void evaluate_joint_box(const Problem& pb, const Layout& layout, const SpeedLine
   Evaluation<Taylor2>& ev = w.taylor;
   const Taylor2 p = decode_variables<Taylor2>(pb, w.layout, w.joints, ev, nullptr);
   masses(pb, p, ev, {.error = false});
-  fill_right_hand_side(
-      pb, col, p, [&](int i) { return Taylor2(coulomb_error(pb, i, Interval(-1.0, 1.0), false)); }, ev, w.rhs);
+  // With a payload alone, M^-1 R and the payload's factor apart; else M^-1 n_tilde.
+  double factor = 1.0;
+  if (payload_alone(pb))
+    factor = fill_payload_right_hand_side(pb, col, w.joints, ev, w.rhs);
+  else
+    fill_right_hand_side(
+        pb, col, p, [&](int i) { return Taylor2(coulomb_error(pb, i, Interval(-1.0, 1.0), false)); }, ev, w.rhs);
   w.x.resize(w.rhs.size());
   const bool solved = preconditioned_solve(n, ev.M.data(), w.rhs.data(), w.solve, w.x.data(), col.total);
   Ends e;
@@ -298,10 +342,13 @@ void evaluate_joint_box(const Problem& pb, const Layout& layout, const SpeedLine
         w.Px[r * col.total + c] = w.x[pb.rows[r] * col.total + c];
         w.W[r * col.total + c] = to_affine(w.Px[r * col.total + c]);
       }
-    e = vertex_bound(pb, col, line.v_max, line.at(line.v_max), w);
+    // The vertices test the line against the values before the factor.
+    e = vertex_bound(pb, col, line.v_max, factor > 0.0 ? div_down(line.at(line.v_max), factor) : kInf, w);
     e.rest = std::min(e.rest, taylor_norm_upper(pb, col, 0, w));
     e.moving = std::min(e.moving, taylor_norm_upper(pb, col, 1, w));
     e.top = std::min(e.top, low_speed_bound(e, line.v_max));
+    if (factor != 1.0)
+      for (double* v : {&e.rest, &e.moving, &e.top, &e.gamma, &e.b}) *v = mul_up(*v, factor);
   } else {
     e = interval_bound(pb, w, line.v_max);
   }

@@ -14,6 +14,10 @@
 // [0, v_max]. Each of the three norms is convex in (A, B, Y), affine in each box coordinate alone
 // but for the squares' terms (taken as 1/2 +- 1/2): their maximum is at a vertex of the box's cube
 // (for_each_taylor_vertex, affine_matrix.hpp).
+//
+// A payload's n_tilde alone is (p_hat - p) R(q, q'), R a unit point mass's torques: then
+// ||P M^-1 n_tilde|| <= sup |p_hat - p| ||P M^-1 R|| over the box, the factor kept out of the
+// models, whose products with it would fold R's cubic terms and remainders into theirs.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>

@@ -140,23 +140,14 @@ void payload_gravity(const Problem& pb, Evaluation<T>& ev, T* g) {
 // (poses set), straight from its kinematics instead of n (n + 1) / 2 Newton-Euler passes: with J_k
 // the point's Jacobian and z_k joint k's axis (payload_jacobian) and H_jk = d^2 P / dq_j dq_k =
 // z_min(j,k) x J_max(j,k), the unit mass's bias is c_unit(q, q') = J^T sum_jk H_jk q'_j q'_k.
-// gamma(i, j, k) receives (p_hat - p) J_i . H_jk for j <= k, the tighter of its enclosures in the
+// gamma(i, j, k) receives J_i . H_jk for j <= k (a unit mass's), the tighter of its enclosures in the
 // last link's frame and the base's: 0 exactly for i = k (a triple product with a repeated vector),
 // which the enclosures would not find.
 template <class T, class Out>
-void payload_coriolis_tensor(const Problem& pb, const T& p, Evaluation<T>& ev, Out&& gamma) {
+void payload_unit_coriolis_tensor(const Problem& pb, Evaluation<T>& ev, Out&& gamma) {
   const int n = pb.n;
-  if constexpr (std::is_same_v<T, Taylor2>) {
-    if (ev.third->posed) {  // in third order, lowered
-      const ThirdOrderCoordinates& x = ev.third->coordinates;
-      payload_coriolis_tensor(pb, x.payload, *ev.third->ev,
-                              [&](int i, int j, int k, const Taylor3& v) { gamma(i, j, k, lowered(v, x)); });
-      return;
-    }
-  }
   payload_base_jacobian(pb, ev);  // its ev.shift is overwritten next
   payload_jacobian(pb, ev);
-  const T dp = pb.payload->nominal - p;
   for (int k = 0; k < n; ++k)
     for (int j = 0; j <= k; ++j) {
       const Vec3<T> H = payload_detail::cross(ev.axis[j], ev.jacobian[k]);
@@ -167,9 +158,24 @@ void payload_coriolis_tensor(const Problem& pb, const T& p, Evaluation<T>& ev, O
           continue;
         }
         const T tool = payload_detail::dot(ev.jacobian[i], H), base = payload_detail::dot(ev.base_jacobian[i], base_H);
-        gamma(i, j, k, dp * tighter(tool, base));
+        gamma(i, j, k, tighter(tool, base));
       }
     }
+}
+
+// The same times p_hat - p: the payload's Coriolis error.
+template <class T, class Out>
+void payload_coriolis_tensor(const Problem& pb, const T& p, Evaluation<T>& ev, Out&& gamma) {
+  if constexpr (std::is_same_v<T, Taylor2>) {
+    if (ev.third->posed) {  // in third order, lowered
+      const ThirdOrderCoordinates& x = ev.third->coordinates;
+      payload_coriolis_tensor(pb, x.payload, *ev.third->ev,
+                              [&](int i, int j, int k, const Taylor3& v) { gamma(i, j, k, lowered(v, x)); });
+      return;
+    }
+  }
+  const T dp = pb.payload->nominal - p;
+  payload_unit_coriolis_tensor(pb, ev, [&](int i, int j, int k, const T& v) { gamma(i, j, k, dp * v); });
 }
 
 }  // namespace dyra::proven::box

@@ -17,7 +17,7 @@ inline const Interval& value_of(const Interval& x) { return x; }
 template <class T>
 struct SolveScratch {
   Eigen::MatrixXd mid, R;
-  std::vector<T> A, y;
+  std::vector<T> A, y, inverse;  // inverse: the pivots' (models with inverse())
   void size(int n, int m) {
     if (mid.rows() != n) {
       mid.resize(n, n);
@@ -49,11 +49,21 @@ bool preconditioned_solve(int n, const T* M, const T* b, SolveScratch<T>& s, T* 
       s.A[i * n + j] = a;
     }
   }
+  // Models whose x / y is x inverse(y) take each pivot's inverse once (the same bits).
+  constexpr bool reciprocal = requires(const T& y) { inverse(y); };
+  if constexpr (reciprocal) s.inverse.resize(n);
+  auto over = [&](const T& x, int k) {
+    if constexpr (reciprocal)
+      return x * s.inverse[k];
+    else
+      return x / s.A[k * n + k];
+  };
   for (int k = 0; k < n; ++k) {
     const T& pivot = s.A[k * n + k];
     if (!(value_of(pivot).lower() > 0.0)) return false;
+    if constexpr (reciprocal) s.inverse[k] = inverse(pivot);
     for (int i = k + 1; i < n; ++i) {
-      const T l = s.A[i * n + k] / pivot;
+      const T l = over(s.A[i * n + k], k);
       for (int j = k + 1; j < n; ++j) s.A[i * n + j] = s.A[i * n + j] - l * s.A[k * n + j];
       for (int c = 0; c < m; ++c) s.y[i * m + c] = s.y[i * m + c] - l * s.y[k * m + c];
     }
@@ -62,7 +72,7 @@ bool preconditioned_solve(int n, const T* M, const T* b, SolveScratch<T>& s, T* 
     for (int c = 0; c < m; ++c) {
       T v = s.y[i * m + c];
       for (int j = i + 1; j < n; ++j) v = v - s.A[i * n + j] * x[j * m + c];
-      x[i * m + c] = v / s.A[i * n + i];
+      x[i * m + c] = over(v, i);
     }
   return true;
 }

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "robot/bounds/affine_arithmetic.hpp"
 #include "robot/bounds/interval.hpp"
@@ -343,5 +344,66 @@ inline Taylor2 to_taylor2(const Taylor3& x, const int* map, int slots) {
   z.r = add_up(z.r, add_up(rest, rounding));
   return z;
 }
+
+// The range of x - c: x lowered to second order (its own symbols) and centred_range's bound.
+inline Interval centred_range(const Taylor3& x) {
+  if (x.slots == 0) return Interval(-x.r, x.r);
+  static constexpr std::array<int, kMaxTaylor3Symbols> identity = [] {
+    std::array<int, kMaxTaylor3Symbols> m{};
+    for (int k = 0; k < kMaxTaylor3Symbols; ++k) m[k] = k;
+    return m;
+  }();
+  return centred_range(to_taylor2(x, identity.data(), x.slots));
+}
+inline Interval range(const Taylor3& x) {
+  const Interval d = centred_range(x);
+  return Interval(next_down(x.c + d.lower()), next_up(x.c + d.upper()));
+}
+inline Interval value_of(const Taylor3& x) { return range(x); }
+
+// The most |d| / |c| at which inverse() keeps 1/y's cubic term: beyond it the product d^2 d,
+// bounded by its parts' magnitudes, costs more than the term it keeps.
+inline constexpr double kCubicInverseReach = 0.2;
+
+// 1/y for y = c + d: 1/y = 1/c - d/c^2 + d^2/c^3 - d^3/c^4 + d^4/(c^4 y) exactly, so the remainder
+// is at most D^4 / (|c|^4 min|y|), D >= |d| from y's centred range (with D > kCubicInverseReach |c|,
+// to the quadratic term: D^3 / (|c|^3 min|y|)); +inf when that range reaches 0. The coefficients'
+// intervals leave their radii times D^k in the remainder.
+inline Taylor3 inverse(const Taylor3& y) {
+  const Interval d = centred_range(y);
+  const double m = std::abs(y.c);
+  const double toward_zero = y.c > 0.0 ? -d.lower() : d.upper();
+  const double lowest = sub_down(m, toward_zero);  // min |y| over the box
+  if (!(lowest > 0.0)) {
+    Taylor3 z;
+    z.r = std::numeric_limits<double>::infinity();
+    return z;
+  }
+  const Interval D(std::max(-d.lower(), d.upper()));
+  const int terms = D.upper() <= kCubicInverseReach * m ? 4 : 3;  // 1, d, d^2 (, d^3)
+  const Interval inv = 1.0 / Interval(y.c);
+  Interval k[4] = {inv, -square(inv), Interval(0.0), Interval(0.0)};
+  k[2] = -k[1] * inv;
+  k[3] = -k[2] * inv;
+  Interval tail = Interval(1.0) / Interval(lowest);  // D^terms / (|c|^terms min|y|)
+  for (int t = 0; t < terms; ++t) tail = tail * D / Interval(m);
+  Taylor3 dy = y;
+  dy.c = 0.0;
+  Taylor3 power = dy, z = Taylor3(0.0);
+  double r = tail.upper();
+  Interval D_power(1.0);
+  for (int t = 0; t < terms; ++t) {
+    const double mid = median(k[t]);
+    r = add_up(r, mul_up(std::max(sub_up(k[t].upper(), mid), sub_up(mid, k[t].lower())), D_power.upper()));
+    D_power = D_power * D;
+    if (t == 0) continue;
+    z = z + mid * power;
+    if (t + 1 < terms) power = power * dy;
+  }
+  z = median(k[0]) + z;
+  z.r = add_up(z.r, r);
+  return z;
+}
+inline Taylor3 operator/(const Taylor3& x, const Taylor3& y) { return x * inverse(y); }
 
 }  // namespace dyra::proven
