@@ -1527,8 +1527,9 @@ double exact_w_norm(const proven::box::Problem& pb, const std::vector<double>& q
 // The joint box's bound (the Christoffel tensor by polarisation, u(rho) convex: its chord) holds
 // for every direction and speed at random points of random boxes: the P560 with its payload range,
 // the elbow's AID and DS loops (gravity, q1 searched) and a friction error (viscous and Coulomb).
-// The joint boxes' cases: the P560 with a payload range, the elbow's AID and DS, a pendulum with
-// Coulomb friction.
+// The joint boxes' cases: the P560 with a payload range, the Panda with one (seven coordinates: its
+// payload's torques in second order, without the third-order twin), the elbow's AID and DS, a
+// pendulum with Coulomb friction.
 struct JointBoxSetup {
   std::string name;
   RobotDescription truth;
@@ -1545,6 +1546,13 @@ std::vector<JointBoxSetup> joint_box_setups() {
     p560.estimate.payload->max = 1.5;
     p560.estimate.payload->nominal = 1.0;
     setups.push_back(p560);
+    Setup panda{"panda payload", load_robot_file(model_path("panda_overlay.toml")).robot, {}};
+    panda.estimate.payload = PayloadRange{};
+    panda.estimate.payload->min = 0.0;
+    panda.estimate.payload->max = 1.0;
+    panda.estimate.payload->nominal = 0.5;
+    panda.estimate.payload->offset = Eigen::Vector3d(0.0, 0.0, 0.21);
+    setups.push_back(panda);
     const RobotDescription elbow = load_robot_file(model_path("elbow.toml")).robot;
     Setup aid{"elbow AID", elbow, {}};
     aid.estimate.loop = InnerLoop::kAID;
