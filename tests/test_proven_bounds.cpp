@@ -1684,6 +1684,27 @@ TEST(JointBoxBound, HoldsForEveryDirectionAndSpeedAtRandomPointsOfRandomBoxes) {
   }
 }
 
+// The P560 with its payload range as joint boxes, and the search's peak at v_max (its state and
+// direction; 38.262 at payload 0.5 and rho = 10).
+struct P560Peak {
+  JointBoxSetup setup = joint_box_setups()[0];
+  proven::box::Problem pb =
+      proven::box::make_problem(setup.truth, setup.estimate, BoundsOptions{}, Vector::Ones(setup.truth.dof()));
+  proven::box::Layout layout = proven::box::majorant_layout(pb);
+  std::vector<double> scale = std::vector<double>(layout.dims(), 1.0);
+  proven::box::JointBoxWorkspace w{pb.n};
+  std::vector<double> q = {2.6796921974547367,  3.9269908169872414, -0.9984475699395046,
+                           -1.3499132716723676, 0.7609625774970994, 0.2794998560292212};
+  Vector d = direction();
+
+ private:
+  Vector direction() const {
+    Vector v(pb.n);
+    v << 5.251518733917604, 7.150655896842597, 4.573347871106203, 0.6059003826288631, -0.08393573995152584, 0.0;
+    return v.normalized();
+  }
+};
+
 // The tensor's norm over unit directions, sup_d ||Y m(d)||, bounded by the smaller of two
 // flattenings (Y itself, and Y's symmetric slices side by side): at the P560's searched witness at
 // v_max, ||Y|| is 1.63 % above the most any direction reaches and the slices 1.13 %; at random
@@ -1692,13 +1713,13 @@ TEST(JointBoxBound, HoldsForEveryDirectionAndSpeedAtRandomPointsOfRandomBoxes) {
 // where rho^2 times the tensor's norm is the bound.
 TEST(JointBoxBound, TensorNormFromTheSmallerFlatteningHoldsAndIsTight) {
   using namespace proven::box;
-  const JointBoxSetup setup = joint_box_setups()[0];
-  ASSERT_EQ(setup.name, "p560 payload");
-  const Problem pb = make_problem(setup.truth, setup.estimate, BoundsOptions{}, Vector::Ones(setup.truth.dof()));
+  P560Peak f;
+  ASSERT_EQ(f.setup.name, "p560 payload");
+  const Problem& pb = f.pb;
   const int n = pb.n;
-  const Layout layout = majorant_layout(pb);
-  std::vector<double> scale(layout.dims(), 1.0);
-  JointBoxWorkspace w(n);
+  const Layout& layout = f.layout;
+  const std::vector<double>& scale = f.scale;
+  JointBoxWorkspace& w = f.w;
   SpeedLine line;
   line.l0 = line.l1 = 0.0;  // every vertex misses it: the slices are always tried
   line.v_max = 1e4;
@@ -1725,11 +1746,8 @@ TEST(JointBoxBound, TensorNormFromTheSmallerFlatteningHoldsAndIsTight) {
     }
     return best;
   };
-  const std::vector<double> witness = {2.6796921974547367,  3.9269908169872414, -0.9984475699395046,
-                                       -1.3499132716723676, 0.7609625774970994, 0.2794998560292212};
-  Vector d(n);
-  d << 5.251518733917604, 7.150655896842597, 4.573347871106203, 0.6059003826288631, -0.08393573995152584, 0.0;
-  d.normalize();
+  const std::vector<double>& witness = f.q;
+  const Vector& d = f.d;
   // The same counts under the sanitizers (about 2 s there): fewer directions or states move the mean.
   const double at_witness = most_reached(witness, 0.5, d, 300);
   const double bound = tensor_bound(witness, 0.5);
@@ -1760,22 +1778,19 @@ TEST(JointBoxBound, TensorNormFromTheSmallerFlatteningHoldsAndIsTight) {
 // factor inside the models, whose products with it fold R's cubic terms into the remainders).
 TEST(JointBoxBound, PayloadFactorApartHoldsAndIsTight) {
   using namespace proven::box;
-  const JointBoxSetup setup = joint_box_setups()[0];
-  ASSERT_EQ(setup.name, "p560 payload");
-  const Problem pb = make_problem(setup.truth, setup.estimate, BoundsOptions{}, Vector::Ones(setup.truth.dof()));
+  P560Peak f;
+  ASSERT_EQ(f.setup.name, "p560 payload");
+  const Problem& pb = f.pb;
   const int n = pb.n;
-  const Layout layout = majorant_layout(pb);
-  std::vector<double> scale(layout.dims(), 1.0);
-  JointBoxWorkspace w(n);
+  const Layout& layout = f.layout;
+  const std::vector<double>& scale = f.scale;
+  JointBoxWorkspace& w = f.w;
   SpeedLine line;
   line.l0 = 3.346;
   line.l1 = 3.492;
   line.v_max = 10.0;
-  const std::vector<double> witness = {2.6796921974547367,  3.9269908169872414, -0.9984475699395046,
-                                       -1.3499132716723676, 0.7609625774970994, 0.2794998560292212};
-  Vector d(n);
-  d << 5.251518733917604, 7.150655896842597, 4.573347871106203, 0.6059003826288631, -0.08393573995152584, 0.0;
-  d.normalize();
+  const std::vector<double>& witness = f.q;
+  const Vector& d = f.d;
   const double peak = exact_w_norm(pb, witness, 0.5, d, line.v_max);
   ASSERT_GT(peak, 38.2);
   for (const auto& [h, within] : {std::pair{0.1, 1.12}, std::pair{0.05, 1.04}}) {

@@ -370,16 +370,14 @@ inline constexpr double kCubicInverseReach = 0.2;
 // to the quadratic term: D^3 / (|c|^3 min|y|)); +inf when that range reaches 0. The coefficients'
 // intervals leave their radii times D^k in the remainder.
 inline Taylor3 inverse(const Taylor3& y) {
-  const Interval d = centred_range(y);
   const double m = std::abs(y.c);
-  const double toward_zero = y.c > 0.0 ? -d.lower() : d.upper();
-  const double lowest = sub_down(m, toward_zero);  // min |y| over the box
+  const auto [lowest, reach] = inverse_reach(y.c, centred_range(y));
   if (!(lowest > 0.0)) {
     Taylor3 z;
     z.r = std::numeric_limits<double>::infinity();
     return z;
   }
-  const Interval D(std::max(-d.lower(), d.upper()));
+  const Interval D(reach);
   const int terms = D.upper() <= kCubicInverseReach * m ? 4 : 3;  // 1, d, d^2 (, d^3)
   const Interval inv = 1.0 / Interval(y.c);
   Interval k[4] = {inv, -square(inv), Interval(0.0), Interval(0.0)};

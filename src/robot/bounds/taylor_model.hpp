@@ -307,19 +307,25 @@ inline Taylor2 expanded(const Taylor2& x, const Interval& f0, const Interval& f1
 }
 }  // namespace taylor_detail
 
+// For y = c + d with d in `d`: min |y| over the box (not > 0 where y may vanish) and D >= |d|.
+struct InverseReach {
+  double lowest, D;
+};
+inline InverseReach inverse_reach(double c, const Interval& d) {
+  const double toward_zero = c > 0.0 ? -d.lower() : d.upper();
+  return {sub_down(std::abs(c), toward_zero), std::max(-d.lower(), d.upper())};
+}
+
 // 1/y for y = c + d: 1/y = 1/c - d/c^2 + d^2/c^3 - d^3/(c^3 y) exactly, so the remainder is at most
 // |d|^3 / (|c|^3 min|y|), |d| and min|y| from y's centred range; +inf when that range reaches 0.
 inline Taylor2 inverse(const Taylor2& y) {
-  const Interval d = centred_range(y);
   const double m = std::abs(y.c);
-  const double toward_zero = y.c > 0.0 ? -d.lower() : d.upper();
-  const double lowest = sub_down(m, toward_zero);  // min |y| over the box
+  const auto [lowest, D] = inverse_reach(y.c, centred_range(y));
   if (!(lowest > 0.0)) {
     Taylor2 z;
     z.r = std::numeric_limits<double>::infinity();
     return z;
   }
-  const double D = std::max(-d.lower(), d.upper());
   const Interval c(y.c), inv = 1.0 / c;
   const Interval rem = boost::numeric::pow(Interval(D), 3) / (boost::numeric::pow(Interval(m), 3) * Interval(lowest));
   return taylor_detail::expanded(y, inv, -square(inv), inv * square(inv), rem.upper());
